@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.22)
+project(scenecheck VERSION 0.1.0 LANGUAGES CXX)
+
+# One library target per module (sim, perception, kb), the CLI in tools/, tests last.
+# Dependency rule (DESIGN.md): sim -> perception types; kb -> perception types;
+# tools -> everything. Heavy third-party libraries are linked PRIVATE so that their
+# headers never leak into another module's translation units.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(SCENECHECK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SCENECHECK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SCENECHECK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(SCENECHECK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs rgbd)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(assimp REQUIRED)
+# PCL's config drags in VTK, Qt and Boost finders; ask only for what segmentation uses.
+find_package(PCL 1.10 REQUIRED COMPONENTS common sample_consensus segmentation search kdtree filters)
+
+set(SCENECHECK_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(perception)
+add_subdirectory(kb)
+add_subdirectory(sim)
+add_subdirectory(tools)
+
+if(SCENECHECK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

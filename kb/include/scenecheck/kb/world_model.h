@@ -1,0 +1,102 @@
+#pragma once
+// The robot's temporal knowledge base of objects (paper: "Scene Interpretation",
+// eq. 2-5 and 7): confidences, field-of-view expectations, weighted types and colours,
+// location fusion, gripper updates and occluded bottoms.
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "scenecheck/perception/camera.h"
+#include "scenecheck/perception/detection.h"
+#include "scenecheck/perception/segmentation.h"
+
+namespace scenecheck::kb {
+
+using perception::Detection;
+using perception::OrientedBox;
+using perception::Source;
+using perception::SupportPlane;
+
+/// Every constant of the paper's KB, with its unit. Validate() checks them once.
+struct WorldModelParams {
+  /// w_j of eq. 2 per source, indexed by Source. LINE-MOD&HS weighs more than LINE-MOD.
+  std::array<double, perception::kNumSources> source_weight{0.25, 0.2, 0.3};
+  double unseen_decay = 0.1;        ///< eq. 2: confidence lost per frame when expected but unseen
+  double def_dist_m = 2.5;          ///< eq. 3: full expectation up to this camera distance
+  double max_dist_m = 3.5;          ///< eq. 3: no expectation beyond this distance
+  double fov_margin_px = 10.0;      ///< a centre this close to the image border is not expected
+  double occlusion_margin_m = 0.05; ///< hidden when the depth image is nearer by more than this
+  double associate_min_iou = 0.05;  ///< 3D IoU that makes a detection update an object
+  double associate_max_center_m = 0.05;  ///< or centres at most this far apart
+  double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
+  double grasp_radius_m = 0.15;     ///< the object nearest the gripper within this is held
+
+  void Validate() const;  ///< throws std::invalid_argument naming the first bad field
+};
+
+/// The camera view an observation was taken from: what the KB may expect to see.
+struct View {
+  perception::CameraIntrinsics K;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  cv::Mat depth;  ///< CV_32FC1 metres, optional: used to tell occluded from absent
+};
+
+/// What the robot knows of its gripper from its own sensors and kinematics.
+struct GripperState {
+  bool holding = false;                          ///< the gripper senses an object in it
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero(); ///< centre of the grasp (the held object)
+};
+
+/// One update of the KB: everything perceived in one frame, and the robot's own state.
+struct Observation {
+  int frame = 0;
+  double stamp_s = 0.0;
+  std::vector<Detection> detections;
+  std::vector<SupportPlane> planes;
+  View view;
+  GripperState gripper;
+};
+
+/// What the KB believes about one object.
+struct ObjectBelief {
+  int id = 0;                       ///< stable KB id; printed as "kb<id>"
+  OrientedBox box_W;                ///< fused location (eq. 5) and extent
+  double confidence = 0.0;          ///< c_i of eq. 2, in [0, 1]
+  std::optional<std::string> type;    ///< heaviest of type_weights, none if untyped
+  std::optional<std::string> colour;  ///< heaviest of colour_weights
+  std::map<std::string, double> type_weights;
+  std::map<std::string, double> colour_weights;
+  bool held = false;                ///< in the robot's gripper
+  int last_seen_frame = -1;
+};
+
+/// The temporal world model. Update() once per observed frame.
+class WorldModel {
+ public:
+  explicit WorldModel(WorldModelParams params = {});
+
+  void Update(const Observation& obs);
+
+  /// Every object the KB keeps (confidence > 0), by id.
+  const std::vector<ObjectBelief>& objects() const { return objects_; }
+  /// Objects with confidence >= report_min_confidence: what the robot believes exists.
+  std::vector<ObjectBelief> Believed() const;
+  /// Support planes seen so far (fused by height), highest first.
+  const std::vector<SupportPlane>& planes() const { return planes_; }
+  const WorldModelParams& params() const { return params_; }
+
+ private:
+  WorldModelParams params_;
+  std::vector<ObjectBelief> objects_;
+  std::vector<SupportPlane> planes_;
+  int next_id_ = 1;
+  bool was_holding_ = false;
+};
+
+}  // namespace scenecheck::kb

@@ -1,0 +1,14 @@
+# scenecheck::perception: RgbdFrame in, Detections out. Never depends on sim/.
+add_library(scenecheck_perception
+  src/camera.cpp
+  src/rgbd_frame.cpp
+  src/detection.cpp
+  src/segmentation.cpp   # the only translation unit that includes PCL
+)
+add_library(scenecheck::perception ALIAS scenecheck_perception)
+target_include_directories(scenecheck_perception PUBLIC include PRIVATE src)
+target_link_libraries(scenecheck_perception
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc ${PCL_LIBRARIES})
+target_include_directories(scenecheck_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(scenecheck_perception PRIVATE ${PCL_DEFINITIONS})

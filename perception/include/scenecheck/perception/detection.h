@@ -1,0 +1,49 @@
+#pragma once
+// What perception reports about one object hypothesis in one frame.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <opencv2/core/types.hpp>
+
+namespace scenecheck::perception {
+
+/// Gravity-aligned oriented box in the world frame W: centre, extents along its own
+/// x, y (the footprint, rotated by yaw_rad about world +z) and z (height).
+struct OrientedBox {
+  Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+
+  double bottom_z() const { return center_W.z() - 0.5 * size_m.z(); }
+  double top_z() const { return center_W.z() + 0.5 * size_m.z(); }
+  /// The four footprint corners (x, y in W), counter-clockwise.
+  std::array<Eigen::Vector2d, 4> FootprintCorners() const;
+};
+
+/// The sources of the paper's KB (s_j in eq. 2). Their weights live in kb::WorldModelParams.
+enum class Source : std::uint8_t {
+  kSegmentation = 0,  ///< depth segmentation: untyped, similarity 1
+  kLinemod = 1,       ///< LINE-MOD alone: typed, colour not verified
+  kLinemodHs = 2,     ///< LINE-MOD verified by the Hue-Saturation histogram: typed, coloured
+};
+inline constexpr int kNumSources = 3;
+std::string_view ToString(Source s);
+
+/// One detection in one frame. Value type; crosses the perception -> kb boundary.
+struct Detection {
+  Source source = Source::kSegmentation;
+  std::optional<std::string> type;    ///< catalog type; none for segments
+  std::optional<std::string> colour;  ///< colour name; none when not verified
+  double similarity = 1.0;            ///< c_ij of eq. 2, in [0, 1]; 1 for segments
+  cv::Rect roi;                       ///< image region (pixels)
+  OrientedBox box_W;                  ///< 3D extent of the visible points, world frame
+  std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};  ///< mean colour of the object's pixels
+  int num_points = 0;                 ///< depth points behind the detection
+};
+
+}  // namespace scenecheck::perception

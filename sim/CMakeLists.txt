@@ -1,0 +1,14 @@
+# scenecheck::sim: scene loading, Bullet world, OSMesa RGB-D camera, ground-truth oracle.
+# Bullet, OSMesa and assimp stay inside src/ (linked PRIVATE).
+add_library(scenecheck_sim
+  src/mesh.cpp            # assimp
+  src/renderer_osmesa.cpp # OSMesa / GL
+  src/catalog.cpp
+  src/scene.cpp
+  src/world.cpp           # Bullet
+)
+add_library(scenecheck::sim ALIAS scenecheck_sim)
+target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)
+target_link_libraries(scenecheck_sim
+  PUBLIC scenecheck::perception Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)

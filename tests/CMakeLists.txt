@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# scenecheck_add_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# One executable per module test file set; cases are discovered at test time so that the
+# build does not run them.
+function(scenecheck_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
+  set(labels unit ${ARG_LABELS})
+  gtest_discover_tests(${name}
+    DISCOVERY_MODE PRE_TEST
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES LABELS "${labels}")
+endfunction()
+
+add_subdirectory(perception)
+add_subdirectory(kb)
+add_subdirectory(sim)
+add_subdirectory(tools)

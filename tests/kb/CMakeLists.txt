@@ -1,0 +1,3 @@
+scenecheck_add_test(kb_tests
+  SOURCES world_model_test.cpp relations_test.cpp
+  LIBS scenecheck::kb)

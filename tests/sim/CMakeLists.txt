@@ -1,0 +1,8 @@
+# Rendering and meshes (OSMesa, assimp).
+scenecheck_add_test(sim_render_tests
+  SOURCES mesh_test.cpp renderer_test.cpp
+  LIBS scenecheck::sim opencv_imgproc)
+# Scenes, catalog, Bullet world and the ground-truth oracle.
+scenecheck_add_test(sim_world_tests
+  SOURCES scene_test.cpp world_test.cpp
+  LIBS scenecheck::sim)

@@ -37,8 +37,16 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(assimp REQUIRED)
-# PCL's config drags in VTK, Qt and Boost finders; ask only for what segmentation uses.
-find_package(PCL 1.10 REQUIRED COMPONENTS common sample_consensus segmentation search kdtree filters)
+# PCL: only the libraries segmentation uses, found directly. PCLConfig.cmake would find
+# VTK, Qt and MPI and put them on every link line: slow to configure, and VTK's GL
+# libraries must not meet OSMesa in one executable. None of these .so files needs VTK.
+find_path(PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 pcl-1.12 pcl-1.11 REQUIRED)
+set(PCL_PART_LIBRARIES "")
+foreach(part common sample_consensus segmentation search kdtree filters octree)
+  find_library(PCL_${part}_LIBRARY pcl_${part} REQUIRED)
+  list(APPEND PCL_PART_LIBRARIES ${PCL_${part}_LIBRARY})
+endforeach()
+find_library(LZ4_LIBRARY lz4 REQUIRED)  # flann (behind pcl::search::KdTree) wants it
 
 set(SCENECHECK_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 

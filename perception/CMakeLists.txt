@@ -9,6 +9,5 @@ add_library(scenecheck::perception ALIAS scenecheck_perception)
 target_include_directories(scenecheck_perception PUBLIC include PRIVATE src)
 target_link_libraries(scenecheck_perception
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc ${PCL_LIBRARIES})
-target_include_directories(scenecheck_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(scenecheck_perception PRIVATE ${PCL_DEFINITIONS})
+  PRIVATE opencv_imgproc ${PCL_PART_LIBRARIES} ${LZ4_LIBRARY})
+target_include_directories(scenecheck_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIR})

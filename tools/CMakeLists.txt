@@ -1,2 +1,4 @@
 # The scenecheck command line and the harness that wires sim -> perception -> kb -> metrics.
-# (Filled in below as the harness lands.)
+if(SCENECHECK_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

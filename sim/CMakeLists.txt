@@ -5,10 +5,13 @@ add_library(scenecheck_sim
   src/renderer_osmesa.cpp # OSMesa / GL
   src/catalog.cpp
   src/scene.cpp
+  src/yaml_util.cpp
   src/world.cpp           # Bullet
+  src/camera.cpp
 )
 add_library(scenecheck::sim ALIAS scenecheck_sim)
 target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)
 target_link_libraries(scenecheck_sim
   PUBLIC scenecheck::perception Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
+target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")

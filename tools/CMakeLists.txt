@@ -1,4 +1,25 @@
 # The scenecheck command line and the harness that wires sim -> perception -> kb -> metrics.
+find_package(CLI11 REQUIRED)
+
+# The harness is the only code that sees both truth (sim) and belief (kb).
+add_library(scenecheck_harness
+  harness/src/scenario.cpp
+  harness/src/matching.cpp
+  harness/src/report.cpp
+)
+add_library(scenecheck::harness ALIAS scenecheck_harness)
+target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
+target_link_libraries(scenecheck_harness
+  PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
+  PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(scenecheck scenecheck/main.cpp)
+target_link_libraries(scenecheck PRIVATE scenecheck::harness CLI11::CLI11)
+
+# Generates the catalog's meshes into a folder: `make_meshes meshes/`.
+add_executable(make_meshes make_meshes.cpp)
+target_link_libraries(make_meshes PRIVATE scenecheck::sim)
+
 if(SCENECHECK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -1,0 +1,352 @@
+#include "scenecheck/sim/scene.h"
+
+#include <cmath>
+#include <regex>
+#include <set>
+#include <stdexcept>
+
+#include "yaml_util.h"
+
+namespace scenecheck::sim {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+using yaml::Fail;
+
+Eigen::Vector3d Vec3(const std::string& file, const YAML::Node& map, const std::string& key) {
+  return yaml::Numbers(file, map, key, 3);
+}
+Eigen::Vector2d Vec2(const std::string& file, const YAML::Node& map, const std::string& key) {
+  return yaml::Numbers(file, map, key, 2);
+}
+
+/// Ids known at a point of the scenario, for checking that steps name real objects.
+class IdSet {
+ public:
+  IdSet(const std::string& file, const Catalog& catalog) : file_(file), catalog_(catalog) {}
+  void Add(const ObjectDesc& o) {
+    if (!ids_.insert(o.id).second) Fail(file_, o.line, "duplicate object id '" + o.id + "'");
+    ever_.insert(o.id);
+  }
+  void Require(const std::string& id, const YAML::Node& at, const std::string& key) const {
+    if (ids_.count(id) == 0) {
+      Fail(file_, at, "'" + key + "' names unknown object '" + id + "'");
+    }
+  }
+  void Remove(const std::string& id) { ids_.erase(id); }
+  bool Ever(const std::string& id) const { return ever_.count(id) > 0; }
+
+ private:
+  const std::string& file_;
+  const Catalog& catalog_;
+  std::set<std::string> ids_;
+  std::set<std::string> ever_;
+};
+
+ObjectDesc ParseObject(const std::string& file, const YAML::Node& n, const Catalog& catalog) {
+  yaml::OnlyKeys(file, n, {"id", "type", "xyz", "on", "offset", "yaw_deg", "size", "colour"},
+                 "an object");
+  ObjectDesc o;
+  o.line = yaml::Line(n);
+  o.id = yaml::String(file, n, "id");
+  if (o.id.empty() || o.id.find_first_of("(), ") != std::string::npos) {
+    Fail(file, n["id"], "object id '" + o.id + "' must be non-empty without '(', ')', ',' or spaces");
+  }
+  o.type = yaml::String(file, n, "type");
+  if (!catalog.Has(o.type)) {
+    Fail(file, n["type"], "unknown object type '" + o.type + "' (not in " + catalog.path() + ")");
+  }
+  if (n["xyz"] && n["on"]) Fail(file, n, "object '" + o.id + "': give 'xyz' or 'on', not both");
+  if (n["xyz"]) o.xyz_m = Vec3(file, n, "xyz");
+  if (n["on"]) o.on = yaml::String(file, n, "on");
+  if (!o.xyz_m && !o.on) Fail(file, n, "object '" + o.id + "': needs 'xyz' or 'on'");
+  if (n["offset"]) {
+    if (!o.on) Fail(file, n["offset"], "object '" + o.id + "': 'offset' goes with 'on'");
+    o.offset_m = Vec2(file, n, "offset");
+  }
+  if (n["yaw_deg"]) o.yaw_rad = yaml::Number(file, n, "yaw_deg") * kDegToRad;
+  const CatalogEntry& entry = catalog.Get(o.type);
+  if (entry.parametric()) {
+    if (!n["size"]) Fail(file, n, "object '" + o.id + "' of type " + o.type + " needs 'size'");
+    if (!n["colour"]) Fail(file, n, "object '" + o.id + "' of type " + o.type + " needs 'colour'");
+    o.size_m = Vec3(file, n, "size");
+    if ((o.size_m->array() <= 0.0).any() || (o.size_m->array() > 2.0).any()) {
+      Fail(file, n["size"], "object '" + o.id + "': 'size' must be in (0, 2] m");
+    }
+    const Eigen::Vector3d c = Vec3(file, n, "colour");
+    if ((c.array() < 0.0).any() || (c.array() > 255.0).any()) {
+      Fail(file, n["colour"], "object '" + o.id + "': 'colour' must be RGB in 0-255");
+    }
+    o.colour = Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
+                   static_cast<std::uint8_t>(std::lround(c.y())),
+                   static_cast<std::uint8_t>(std::lround(c.z()))};
+  } else if (n["size"] || n["colour"]) {
+    Fail(file, n, "object '" + o.id + "': 'size' and 'colour' are only for parametric types");
+  }
+  return o;
+}
+
+const std::set<std::string>& UnaryPredicates() {
+  static const std::set<std::string> s{"on_table", "on_ground", "clear", "holding"};
+  return s;
+}
+const std::set<std::string>& BinaryPredicates() {
+  static const std::set<std::string> s{"on", "near", "stable"};
+  return s;
+}
+
+/// Checks "pred(a,b)" / "handempty" and that its arguments are objects of the scene.
+void CheckFact(const std::string& file, const YAML::Node& at, const std::string& fact,
+               const IdSet& ids) {
+  if (fact == "handempty") return;
+  static const std::regex re(R"(^([a-z_]+)\(([^,()\s]+)(?:,([^,()\s]+))?\)$)");
+  std::smatch m;
+  if (!std::regex_match(fact, m, re)) {
+    Fail(file, at, "fact '" + fact + "' must look like pred(a) or pred(a,b) (quote facts in YAML)");
+  }
+  const std::string pred = m[1];
+  const bool binary = m[3].matched;
+  if ((binary && BinaryPredicates().count(pred) == 0) ||
+      (!binary && UnaryPredicates().count(pred) == 0)) {
+    Fail(file, at, "fact '" + fact + "': unknown predicate or wrong arity for '" + pred + "'");
+  }
+  for (int i = 2; i <= (binary ? 3 : 2); ++i) {
+    if (!ids.Ever(m[i])) Fail(file, at, "fact '" + fact + "' names unknown object '" +
+                                            std::string(m[i]) + "'");
+  }
+}
+
+Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& catalog,
+               IdSet& ids) {
+  Step s;
+  s.line = yaml::Line(n);
+  if (!n.IsMap()) Fail(file, n, "a step must be a mapping such as {observe: 10} or {pick: a}");
+  auto object = [&](const std::string& key) {
+    s.object = yaml::String(file, n, key);
+    ids.Require(s.object, n[key], key);
+  };
+  auto optional_observe = [&](std::vector<std::string> keys) {
+    keys.push_back("observe");
+    yaml::OnlyKeys(file, n, keys, "a step");
+    if (n["observe"]) s.frames = yaml::Integer(file, n, "observe");
+  };
+  if (n["observe"] && n.size() == 1) {
+    s.kind = Step::Kind::kObserve;
+    s.frames = yaml::Integer(file, n, "observe");
+  } else if (n["pick"]) {
+    s.kind = Step::Kind::kPick;
+    optional_observe({"pick"});
+    object("pick");
+  } else if (n["unstack"]) {
+    s.kind = Step::Kind::kUnstack;
+    optional_observe({"unstack"});
+    object("unstack");
+  } else if (n["stack"]) {
+    s.kind = Step::Kind::kStack;
+    optional_observe({"stack", "onto", "offset"});
+    object("stack");
+    s.onto = yaml::String(file, n, "onto");
+    ids.Require(s.onto, n["onto"], "onto");
+    if (s.onto == s.object) Fail(file, n["onto"], "cannot stack '" + s.object + "' onto itself");
+    if (n["offset"]) s.offset_m = Vec2(file, n, "offset");
+  } else if (n["place"]) {
+    s.kind = Step::Kind::kPlace;
+    optional_observe({"place", "xyz"});
+    object("place");
+    s.xyz_m = Vec3(file, n, "xyz");
+  } else if (n["put_down"]) {
+    s.kind = Step::Kind::kPutDown;
+    optional_observe({"put_down"});
+    object("put_down");
+  } else if (n["drop"]) {
+    s.kind = Step::Kind::kDrop;
+    optional_observe({"drop"});
+    object("drop");
+  } else if (n["wait"]) {
+    s.kind = Step::Kind::kWait;
+    yaml::OnlyKeys(file, n, {"wait"}, "a step");
+    s.seconds = yaml::Number(file, n, "wait");
+    if (!(s.seconds >= 0.0)) Fail(file, n["wait"], "'wait' must be >= 0 seconds");
+  } else if (n["turn_deg"]) {
+    s.kind = Step::Kind::kTurn;
+    yaml::OnlyKeys(file, n, {"turn_deg"}, "a step");
+    s.angle_rad = yaml::Number(file, n, "turn_deg") * kDegToRad;
+  } else if (n["drive"]) {
+    s.kind = Step::Kind::kDrive;
+    yaml::OnlyKeys(file, n, {"drive"}, "a step");
+    s.distance_m = yaml::Number(file, n, "drive");
+  } else if (n["remove"]) {
+    s.kind = Step::Kind::kRemove;
+    optional_observe({"remove"});
+    object("remove");
+    ids.Remove(s.object);
+  } else if (n["add"]) {
+    s.kind = Step::Kind::kAdd;
+    optional_observe({"add"});
+    s.added = ParseObject(file, n["add"], catalog);
+    if (s.added->on) ids.Require(*s.added->on, n["add"]["on"], "on");
+    ids.Add(*s.added);
+    s.object = s.added->id;
+  } else if (n["move"]) {
+    s.kind = Step::Kind::kMove;
+    optional_observe({"move", "xyz"});
+    object("move");
+    s.xyz_m = Vec3(file, n, "xyz");
+  } else if (n["light"]) {
+    s.kind = Step::Kind::kLight;
+    optional_observe({"light"});
+    s.light_scale = yaml::Number(file, n, "light");
+    if (!(s.light_scale >= 0.0)) Fail(file, n["light"], "'light' must be >= 0");
+  } else {
+    std::string key = n.begin() != n.end() ? n.begin()->first.Scalar() : "";
+    Fail(file, n, "unknown step '" + key +
+                      "' (expected observe, pick, unstack, stack, place, put_down, drop, wait, "
+                      "turn_deg, drive, remove, add, move or light)");
+  }
+  if (s.frames < 0) Fail(file, n["observe"], "'observe' must be >= 0 frames");
+  return s;
+}
+
+std::vector<std::string> FactList(const std::string& file, const YAML::Node& map,
+                                  const std::string& key, const IdSet& ids) {
+  std::vector<std::string> facts;
+  const YAML::Node list = map[key];
+  if (!list) return facts;
+  if (!list.IsSequence()) Fail(file, list, "'" + key + "' must be a list of quoted facts");
+  for (const auto& f : list) {
+    if (!f.IsScalar()) Fail(file, f, "'" + key + "' must be a list of quoted facts");
+    CheckFact(file, f, f.Scalar(), ids);
+    facts.push_back(f.Scalar());
+  }
+  return facts;
+}
+
+}  // namespace
+
+const ObjectDesc* SceneDescription::FindObject(const std::string& id) const {
+  for (const auto& o : objects) {
+    if (o.id == id) return &o;
+  }
+  return nullptr;
+}
+
+const char* ToString(Step::Kind kind) {
+  switch (kind) {
+    case Step::Kind::kObserve: return "observe";
+    case Step::Kind::kPick: return "pick";
+    case Step::Kind::kStack: return "stack";
+    case Step::Kind::kPlace: return "place";
+    case Step::Kind::kPutDown: return "put_down";
+    case Step::Kind::kUnstack: return "unstack";
+    case Step::Kind::kDrop: return "drop";
+    case Step::Kind::kWait: return "wait";
+    case Step::Kind::kTurn: return "turn";
+    case Step::Kind::kDrive: return "drive";
+    case Step::Kind::kRemove: return "remove";
+    case Step::Kind::kAdd: return "add";
+    case Step::Kind::kMove: return "move";
+    case Step::Kind::kLight: return "light";
+  }
+  return "?";
+}
+
+SceneDescription ParseScene(const std::string& text, const std::string& file,
+                            const Catalog& catalog) {
+  const YAML::Node root = yaml::LoadText(text, file);
+  if (!root.IsMap()) Fail(file, root, "a scene must be a YAML mapping");
+  yaml::OnlyKeys(file, root,
+                 {"name", "seed", "support", "table", "robot", "objects", "steps", "expect"},
+                 "the scene");
+  SceneDescription scene;
+  scene.path = file;
+  scene.name = yaml::String(file, root, "name");
+  if (root["seed"]) {
+    const int seed = yaml::Integer(file, root, "seed");
+    if (seed < 0) Fail(file, root["seed"], "'seed' must be >= 0");
+    scene.seed = static_cast<std::uint64_t>(seed);
+  }
+  const std::string support = root["support"] ? yaml::String(file, root, "support") : "table";
+  if (support == "table") {
+    scene.support = Support::kTable;
+    TableDesc table;
+    if (const YAML::Node t = root["table"]) {
+      yaml::OnlyKeys(file, t, {"size", "xyz"}, "'table'");
+      if (t["size"]) table.size_m = Vec3(file, t, "size");
+      if (t["xyz"]) table.xyz_m = Vec3(file, t, "xyz");
+      if ((table.size_m.array() <= 0.0).any()) Fail(file, t["size"], "'size' must be positive");
+    }
+    scene.table = table;
+  } else if (support == "ground") {
+    scene.support = Support::kGround;
+    if (root["table"]) Fail(file, root["table"], "'table' given but 'support' is ground");
+  } else {
+    Fail(file, root["support"], "'support' must be 'table' or 'ground', got '" + support + "'");
+  }
+
+  if (const YAML::Node r = root["robot"]) {
+    yaml::OnlyKeys(file, r, {"camera", "mount", "base"}, "'robot'");
+    if (r["camera"]) scene.robot.camera = yaml::String(file, r, "camera");
+    if (const YAML::Node m = r["mount"]) {
+      yaml::OnlyKeys(file, m, {"xyz", "pitch_deg"}, "'mount'");
+      if (m["xyz"]) scene.robot.mount_xyz_m = Vec3(file, m, "xyz");
+      if (m["pitch_deg"]) scene.robot.mount_pitch_rad = yaml::Number(file, m, "pitch_deg") * kDegToRad;
+    }
+    if (const YAML::Node b = r["base"]) {
+      yaml::OnlyKeys(file, b, {"xy", "yaw_deg"}, "'base'");
+      if (b["xy"]) scene.robot.base_xy_m = Vec2(file, b, "xy");
+      if (b["yaw_deg"]) scene.robot.base_yaw_rad = yaml::Number(file, b, "yaw_deg") * kDegToRad;
+    }
+  }
+
+  IdSet ids(file, catalog);
+  const YAML::Node objects = root["objects"];
+  if (!objects || !objects.IsSequence()) {
+    Fail(file, objects ? objects : root, "'objects' must be a list of objects");
+  }
+  for (const auto& n : objects) {
+    ObjectDesc o = ParseObject(file, n, catalog);
+    if (o.on) ids.Require(*o.on, n["on"], "on");
+    ids.Add(o);
+    scene.objects.push_back(std::move(o));
+  }
+
+  if (const YAML::Node steps = root["steps"]) {
+    if (!steps.IsSequence()) Fail(file, steps, "'steps' must be a list");
+    for (const auto& n : steps) scene.steps.push_back(ParseStep(file, n, catalog, ids));
+  }
+
+  if (const YAML::Node expects = root["expect"]) {
+    if (!expects.IsSequence()) Fail(file, expects, "'expect' must be a list");
+    for (const auto& n : expects) {
+      yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent"}, "an expectation");
+      Expectation e;
+      e.line = yaml::Line(n);
+      if (n["after"] && n["at"]) Fail(file, n, "give 'after: N' or 'at: end', not both");
+      if (n["after"]) {
+        e.after_step = yaml::Integer(file, n, "after");
+        if (e.after_step < 1 || e.after_step > static_cast<int>(scene.steps.size())) {
+          Fail(file, n["after"], "'after' must name a step from 1 to " +
+                                     std::to_string(scene.steps.size()));
+        }
+      } else if (n["at"]) {
+        if (yaml::String(file, n, "at") != "end") Fail(file, n["at"], "'at' must be 'end'");
+        e.at_end = true;
+        e.after_step = static_cast<int>(scene.steps.size());
+      } else {
+        Fail(file, n, "an expectation needs 'after: N' or 'at: end'");
+      }
+      e.holds = FactList(file, n, "holds", ids);
+      e.absent = FactList(file, n, "absent", ids);
+      if (e.holds.empty() && e.absent.empty()) Fail(file, n, "an expectation needs 'holds' or 'absent'");
+      scene.expects.push_back(std::move(e));
+    }
+  }
+  return scene;
+}
+
+SceneDescription LoadScene(const std::string& path, const Catalog& catalog) {
+  return ParseScene(yaml::ReadFile(path), path, catalog);
+}
+
+}  // namespace scenecheck::sim

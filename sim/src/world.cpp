@@ -1,0 +1,600 @@
+// The Bullet world. This is the only translation unit of sim/ that includes Bullet.
+#include "scenecheck/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include <btBulletDynamicsCommon.h>
+
+namespace scenecheck::sim {
+namespace {
+
+btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d FromBt(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+btTransform ToBt(const Eigen::Isometry3d& X) {
+  const Eigen::Quaterniond q(X.rotation());
+  return btTransform(btQuaternion(q.x(), q.y(), q.z(), q.w()), ToBt(X.translation()));
+}
+Eigen::Isometry3d FromBt(const btTransform& t) {
+  const btQuaternion q = t.getRotation();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  X.translation() = FromBt(t.getOrigin());
+  return X;
+}
+
+Eigen::Isometry3d PoseXyzYaw(const Eigen::Vector3d& xyz, double yaw) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() = xyz;
+  return X;
+}
+
+double YawOf(const Eigen::Isometry3d& X) {
+  const Eigen::Vector3d x = X.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+
+/// Volume centroid of a closed mesh (divergence theorem); the box centre when the mesh
+/// encloses no volume.
+Eigen::Vector3d Centroid(const TriangleMesh& mesh) {
+  double volume = 0.0;
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>();
+    const Eigen::Vector3d b = mesh.positions[t[1]].cast<double>();
+    const Eigen::Vector3d c = mesh.positions[t[2]].cast<double>();
+    const double v = a.dot(b.cross(c)) / 6.0;
+    volume += v;
+    moment += v * (a + b + c) / 4.0;
+  }
+  if (std::abs(volume) < 1e-12) return mesh.Bounds().center();
+  return moment / volume;
+}
+
+enum class BodyKind { kObject, kTable, kGround };
+
+/// One rigid body and everything Bullet needs for it. Owns its shape and motion state.
+struct Body {
+  BodyKind kind = BodyKind::kObject;
+  std::string id;
+  std::string type;
+  const TriangleMesh* mesh = nullptr;
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_O = Eigen::Vector3d::Zero();  ///< centre of mass in O
+  std::optional<Rgb> colour;
+  std::uint16_t instance = 0;
+  bool in_world = false;
+  std::unique_ptr<btCollisionShape> shape;
+  std::unique_ptr<btDefaultMotionState> motion;
+  std::unique_ptr<btRigidBody> body;
+
+  /// Object frame O from the body's (centre-of-mass) frame.
+  Eigen::Isometry3d X_WO() const {
+    Eigen::Isometry3d X_WB = FromBt(body->getWorldTransform());
+    return X_WB * Eigen::Translation3d(-com_O);
+  }
+};
+
+}  // namespace
+
+void WorldParams::Validate() const {
+  auto need = [](bool ok, const char* field) {
+    if (!ok) throw std::invalid_argument(std::string("WorldParams: bad '") + field + "'");
+  };
+  need(step_s > 0.0 && step_s <= 0.02, "step_s");
+  need(solver_iterations > 0, "solver_iterations");
+  need(collision_margin_m > 0.0 && collision_margin_m < 0.01, "collision_margin_m");
+  need(settle_max_s >= 0.0, "settle_max_s");
+  need(settle_speed_mps > 0.0 && settle_spin_rps > 0.0, "settle_speed_mps");
+  need(place_clearance_m >= 0.0, "place_clearance_m");
+  need(contact_distance_m > 0.0, "contact_distance_m");
+  need(contact_min_normal_z > 0.0 && contact_min_normal_z <= 1.0, "contact_min_normal_z");
+}
+
+struct World::Impl {
+  SceneDescription scene;
+  const Catalog* catalog;
+  WorldParams params;
+
+  // Bullet's pieces, in construction order; the destructor removes bodies first.
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btBroadphaseInterface> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
+
+  std::map<std::string, std::unique_ptr<TriangleMesh>> meshes;  // by path or key
+  std::vector<std::unique_ptr<Body>> bodies;  // table and ground first, then objects
+  std::uint16_t next_instance = 1;
+
+  std::int64_t steps = 0;
+  Eigen::Vector2d base_xy;
+  double base_yaw;
+  Body* held = nullptr;
+  Eigen::Isometry3d held_from_pose = Eigen::Isometry3d::Identity();  // where it was picked
+
+  Impl(const SceneDescription& s, const Catalog& c, WorldParams p)
+      : scene(s), catalog(&c), params(p) {
+    params.Validate();
+    config = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
+    broadphase = std::make_unique<btDbvtBroadphase>();
+    solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+    world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(),
+                                                      solver.get(), config.get());
+    world->setGravity(btVector3(0, 0, -9.81));
+    world->getSolverInfo().m_numIterations = params.solver_iterations;
+    base_xy = scene.robot.base_xy_m;
+    base_yaw = scene.robot.base_yaw_rad;
+  }
+
+  ~Impl() {
+    for (auto& b : bodies) {
+      if (b->in_world) world->removeRigidBody(b->body.get());
+    }
+  }
+
+  const TriangleMesh* Mesh(const std::string& key, const std::function<TriangleMesh()>& make) {
+    auto it = meshes.find(key);
+    if (it == meshes.end()) {
+      it = meshes.emplace(key, std::make_unique<TriangleMesh>(make())).first;
+    }
+    return it->second.get();
+  }
+
+  Body& AddStatic(BodyKind kind, std::unique_ptr<btCollisionShape> shape,
+                  const Eigen::Isometry3d& X_WB, double friction) {
+    auto b = std::make_unique<Body>();
+    b->kind = kind;
+    b->shape = std::move(shape);
+    b->motion = std::make_unique<btDefaultMotionState>(ToBt(X_WB));
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, b->motion.get(), b->shape.get());
+    info.m_friction = friction;
+    b->body = std::make_unique<btRigidBody>(info);
+    b->body->setUserPointer(b.get());
+    world->addRigidBody(b->body.get());
+    b->in_world = true;
+    bodies.push_back(std::move(b));
+    return *bodies.back();
+  }
+
+  void BuildSupport() {
+    // The ground is a static plane at z = 0 (always there); drawn as a large box top.
+    auto& ground = AddStatic(BodyKind::kGround,
+                             std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0),
+                             Eigen::Isometry3d::Identity(), 0.8);
+    ground.mesh = Mesh("builtin:ground", [] {
+      return MakeBox(Eigen::Vector3d(20.0, 20.0, 0.01), Rgb{150, 140, 125});
+    });
+    ground.size_m = Eigen::Vector3d(20.0, 20.0, 0.01);
+    ground.com_O = Eigen::Vector3d(0, 0, 0.01);  // draw the slab just below z = 0
+    if (scene.table) {
+      const TableDesc& t = *scene.table;
+      auto shape = std::make_unique<btBoxShape>(ToBt(0.5 * t.size_m));
+      shape->setMargin(params.collision_margin_m);
+      const Eigen::Isometry3d X_WB =
+          PoseXyzYaw(t.xyz_m + Eigen::Vector3d(0, 0, 0.5 * t.size_m.z()), 0.0);
+      auto& table = AddStatic(BodyKind::kTable, std::move(shape), X_WB, 0.6);
+      table.mesh = Mesh("builtin:table", [&] { return MakeBox(t.size_m, Rgb{185, 160, 120}); });
+      table.size_m = t.size_m;
+      table.com_O = Eigen::Vector3d(0, 0, 0.5 * t.size_m.z());
+    }
+  }
+
+  Body* Find(const std::string& id) {
+    for (auto& b : bodies) {
+      if (b->kind == BodyKind::kObject && b->id == id) return b.get();
+    }
+    return nullptr;
+  }
+
+  Body& Get(const std::string& id) {
+    Body* b = Find(id);
+    if (b == nullptr) throw std::out_of_range("unknown object '" + id + "'");
+    return *b;
+  }
+
+  /// Creates the rigid body of an object with its bottom-centre frame at X_WO.
+  Body& AddObject(const ObjectDesc& desc, const Eigen::Isometry3d& X_WO) {
+    if (Find(desc.id) != nullptr) {
+      throw std::runtime_error(scene.path + ":" + std::to_string(desc.line) +
+                               ": object '" + desc.id + "' already exists");
+    }
+    const CatalogEntry& entry = catalog->Get(desc.type);
+    auto b = std::make_unique<Body>();
+    b->kind = BodyKind::kObject;
+    b->id = desc.id;
+    b->type = desc.type;
+    b->mesh = Mesh(entry.mesh_path, [&] { return LoadMesh(entry.mesh_path); });
+    const Eigen::AlignedBox3d bounds = b->mesh->Bounds();
+    if (entry.parametric()) {
+      b->scale = desc.size_m->cwiseQuotient(bounds.sizes());
+      b->colour = desc.colour;
+    }
+    b->size_m = bounds.sizes().cwiseProduct(b->scale);
+    b->com_O = Centroid(*b->mesh).cwiseProduct(b->scale);
+    b->instance = next_instance++;
+
+    // Convex hull around the centre of mass, shrunk so that hull + margin has the
+    // mesh's true size (Bullet inflates hulls by their margin).
+    const double min_half = 0.5 * b->size_m.minCoeff();
+    const double shrink = std::max(0.5, 1.0 - params.collision_margin_m / min_half);
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (const auto& p : b->mesh->positions) {
+      const Eigen::Vector3d p_O = p.cast<double>().cwiseProduct(b->scale);
+      hull->addPoint(ToBt(b->com_O + shrink * (p_O - b->com_O) - b->com_O), false);
+    }
+    hull->recalcLocalAabb();
+    hull->setMargin(params.collision_margin_m);
+    hull->optimizeConvexHull();
+    b->shape = std::move(hull);
+
+    const double mass = entry.mass_kg > 0.0
+                            ? entry.mass_kg
+                            : entry.density_kg_m3 * b->size_m.prod();
+    btVector3 inertia(0, 0, 0);
+    b->shape->calculateLocalInertia(mass, inertia);
+    const Eigen::Isometry3d X_WB = X_WO * Eigen::Translation3d(b->com_O);
+    b->motion = std::make_unique<btDefaultMotionState>(ToBt(X_WB));
+    btRigidBody::btRigidBodyConstructionInfo info(mass, b->motion.get(), b->shape.get(), inertia);
+    info.m_friction = entry.friction;
+    info.m_rollingFriction = entry.rolling_friction;
+    info.m_spinningFriction = entry.rolling_friction;
+    info.m_restitution = 0.0;
+    b->body = std::make_unique<btRigidBody>(info);
+    b->body->setUserPointer(b.get());
+    world->addRigidBody(b->body.get());
+    b->in_world = true;
+    bodies.push_back(std::move(b));
+    return *bodies.back();
+  }
+
+  /// Pose for an object described by xyz or `on: id` (+ offset in the support's frame).
+  Eigen::Isometry3d InitialPose(const ObjectDesc& d) {
+    if (d.xyz_m) return PoseXyzYaw(*d.xyz_m, d.yaw_rad);
+    Body& under = Get(*d.on);
+    const Eigen::Isometry3d X_WU = under.X_WO();
+    const double yaw_u = YawOf(X_WU);
+    const Eigen::Vector2d off_W = Eigen::Rotation2Dd(yaw_u) * d.offset_m;
+    const Eigen::Vector3d top = X_WU.translation() + Eigen::Vector3d(off_W.x(), off_W.y(),
+                                                                     under.size_m.z() +
+                                                                         params.place_clearance_m);
+    return PoseXyzYaw(top, yaw_u + d.yaw_rad);
+  }
+
+  void SetPose(Body& b, const Eigen::Isometry3d& X_WO) {
+    const btTransform t = ToBt(X_WO * Eigen::Translation3d(b.com_O));
+    b.body->setWorldTransform(t);
+    b.motion->setWorldTransform(t);
+    b.body->setLinearVelocity(btVector3(0, 0, 0));
+    b.body->setAngularVelocity(btVector3(0, 0, 0));
+    b.body->clearForces();
+    b.body->activate(true);
+  }
+
+  Eigen::Isometry3d X_WB() const {
+    return PoseXyzYaw(Eigen::Vector3d(base_xy.x(), base_xy.y(), 0.0), base_yaw);
+  }
+
+  Eigen::Vector3d GripperW() const { return X_WB() * params.gripper_in_base_m; }
+
+  void CarryHeld() {
+    if (held == nullptr) return;
+    // The held object's bounding-box centre sits at the grasp point, upright.
+    const Eigen::Vector3d center_O(0, 0, 0.5 * held->size_m.z());
+    const Eigen::Isometry3d X_WO =
+        PoseXyzYaw(GripperW() - Eigen::AngleAxisd(base_yaw, Eigen::Vector3d::UnitZ()) * center_O,
+                   base_yaw);
+    held->body->setWorldTransform(ToBt(X_WO * Eigen::Translation3d(held->com_O)));
+  }
+
+  void Step() {
+    world->stepSimulation(params.step_s, 1, params.step_s);
+    ++steps;
+    CarryHeld();
+  }
+
+  bool AtRest() const {
+    for (const auto& b : bodies) {
+      if (b->kind != BodyKind::kObject || !b->in_world) continue;
+      if (!b->body->isActive()) continue;
+      if (b->body->getLinearVelocity().length() > params.settle_speed_mps ||
+          b->body->getAngularVelocity().length() > params.settle_spin_rps) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Objects resting on each body (by contact manifolds), keyed by the supporting body.
+  struct Support {
+    std::map<const Body*, std::set<const Body*>> on;  // lower -> uppers
+  };
+
+  Support Contacts() const {
+    world->performDiscreteCollisionDetection();
+    Support s;
+    const int n = dispatcher->getNumManifolds();
+    for (int i = 0; i < n; ++i) {
+      const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+      const auto* a = static_cast<const Body*>(m->getBody0()->getUserPointer());
+      const auto* b = static_cast<const Body*>(m->getBody1()->getUserPointer());
+      if (a == nullptr || b == nullptr) continue;
+      // Average normal (on b, pointing from b towards a) over touching points.
+      btVector3 normal(0, 0, 0);
+      int touching = 0;
+      for (int k = 0; k < m->getNumContacts(); ++k) {
+        const btManifoldPoint& p = m->getContactPoint(k);
+        if (p.getDistance() < params.contact_distance_m) {
+          normal += p.m_normalWorldOnB;
+          ++touching;
+        }
+      }
+      if (touching == 0) continue;
+      normal /= touching;
+      if (normal.z() >= params.contact_min_normal_z) {
+        s.on[b].insert(a);  // a rests on b
+      } else if (normal.z() <= -params.contact_min_normal_z) {
+        s.on[a].insert(b);
+      }
+    }
+    return s;
+  }
+};
+
+World::World(const SceneDescription& scene, const Catalog& catalog, WorldParams params)
+    : impl_(std::make_unique<Impl>(scene, catalog, params)) {
+  impl_->BuildSupport();
+  for (const ObjectDesc& d : impl_->scene.objects) {
+    impl_->AddObject(d, impl_->InitialPose(d));
+  }
+}
+
+World::~World() = default;
+
+const WorldParams& World::params() const { return impl_->params; }
+const SceneDescription& World::scene() const { return impl_->scene; }
+
+void World::Step() { impl_->Step(); }
+
+void World::Advance(double seconds) {
+  const auto n = static_cast<std::int64_t>(std::llround(seconds / impl_->params.step_s));
+  for (std::int64_t i = 0; i < n; ++i) impl_->Step();
+}
+
+bool World::Settle() {
+  const auto max_steps =
+      static_cast<std::int64_t>(std::ceil(impl_->params.settle_max_s / impl_->params.step_s));
+  // At least a few steps so that freshly placed objects make contact.
+  for (std::int64_t i = 0; i < max_steps; ++i) {
+    impl_->Step();
+    if (i >= 24 && impl_->AtRest()) return true;
+  }
+  return impl_->AtRest();
+}
+
+double World::time_s() const { return impl_->steps * impl_->params.step_s; }
+std::int64_t World::steps() const { return impl_->steps; }
+
+namespace {
+ObjectState StateOf(const Body& b, bool held) {
+  ObjectState s;
+  s.id = b.id;
+  s.type = b.type;
+  s.X_WO = b.X_WO();
+  s.size_m = b.size_m;
+  s.p_W_center = s.X_WO * Eigen::Vector3d(0, 0, 0.5 * b.size_m.z());
+  s.colour = b.colour;
+  s.instance = b.instance;
+  s.held = held;
+  return s;
+}
+}  // namespace
+
+std::vector<ObjectState> World::Objects() const {
+  std::vector<ObjectState> out;
+  for (const auto& b : impl_->bodies) {
+    if (b->kind == BodyKind::kObject) out.push_back(StateOf(*b, b.get() == impl_->held));
+  }
+  return out;
+}
+
+ObjectState World::Object(const std::string& id) const {
+  const Body& b = impl_->Get(id);
+  return StateOf(b, &b == impl_->held);
+}
+
+bool World::Has(const std::string& id) const { return impl_->Find(id) != nullptr; }
+
+std::vector<Visual> World::Visuals() const {
+  std::vector<Visual> out;
+  for (const auto& b : impl_->bodies) {
+    Visual v;
+    v.mesh = b->mesh;
+    v.scale = b->scale;
+    v.colour = b->colour;
+    v.instance = b->instance;
+    v.X_WO = b->X_WO();
+    out.push_back(v);
+  }
+  return out;
+}
+
+Eigen::Isometry3d World::X_WB() const { return impl_->X_WB(); }
+
+Eigen::Isometry3d World::X_WC() const {
+  // Mount frame M: camera position in the base frame, pitched down about the base's y.
+  const RobotDesc& r = impl_->scene.robot;
+  Eigen::Isometry3d X_BM = Eigen::Isometry3d::Identity();
+  X_BM.translation() = r.mount_xyz_m;
+  X_BM.linear() = Eigen::AngleAxisd(r.mount_pitch_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  // Optical frame C in M: z_C = x_M (forward), x_C = -y_M (right), y_C = -z_M (down).
+  Eigen::Matrix3d R_MC;
+  R_MC << 0, 0, 1,  //
+      -1, 0, 0,     //
+      0, -1, 0;
+  Eigen::Isometry3d X_MC = Eigen::Isometry3d::Identity();
+  X_MC.linear() = R_MC;
+  return impl_->X_WB() * X_BM * X_MC;
+}
+
+void World::SetBase(const Eigen::Vector2d& xy_m, double yaw_rad) {
+  impl_->base_xy = xy_m;
+  impl_->base_yaw = yaw_rad;
+  impl_->CarryHeld();
+}
+Eigen::Vector2d World::base_xy_m() const { return impl_->base_xy; }
+double World::base_yaw_rad() const { return impl_->base_yaw; }
+
+std::optional<std::string> World::held() const {
+  if (impl_->held == nullptr) return std::nullopt;
+  return impl_->held->id;
+}
+
+Eigen::Vector3d World::gripper_p_W() const { return impl_->GripperW(); }
+
+void World::Pick(const std::string& id) {
+  Body& b = impl_->Get(id);
+  if (impl_->held != nullptr) {
+    throw std::runtime_error("cannot pick '" + id + "': the gripper already holds '" +
+                             impl_->held->id + "'");
+  }
+  const auto contacts = impl_->Contacts();
+  if (auto it = contacts.on.find(&b); it != contacts.on.end() && !it->second.empty()) {
+    throw std::runtime_error("cannot pick '" + id + "': '" + (*it->second.begin())->id +
+                             "' is on it");
+  }
+  impl_->held_from_pose = b.X_WO();
+  impl_->world->removeRigidBody(b.body.get());
+  b.in_world = false;
+  impl_->held = &b;
+  impl_->CarryHeld();
+}
+
+namespace {
+Body& TakeHeld(Body* held, const char* action) {
+  if (held == nullptr) {
+    throw std::runtime_error(std::string("cannot ") + action + ": the gripper is empty");
+  }
+  return *held;
+}
+}  // namespace
+
+void World::StackHeld(const std::string& onto, const Eigen::Vector2d& offset_m) {
+  Body& b = TakeHeld(impl_->held, "stack");
+  Body& under = impl_->Get(onto);
+  if (&under == &b) throw std::runtime_error("cannot stack '" + onto + "' onto itself");
+  ObjectDesc d;
+  d.id = b.id;
+  d.on = onto;
+  d.offset_m = offset_m;
+  const Eigen::Isometry3d X_WO = impl_->InitialPose(d);
+  impl_->held = nullptr;
+  impl_->SetPose(b, X_WO);
+  impl_->world->addRigidBody(b.body.get());
+  b.in_world = true;
+}
+
+void World::PlaceHeld(const Eigen::Vector3d& xyz_m) {
+  Body& b = TakeHeld(impl_->held, "place");
+  impl_->held = nullptr;
+  impl_->SetPose(b, PoseXyzYaw(xyz_m + Eigen::Vector3d(0, 0, impl_->params.place_clearance_m),
+                               YawOf(impl_->held_from_pose)));
+  impl_->world->addRigidBody(b.body.get());
+  b.in_world = true;
+}
+
+void World::PutDownHeld() {
+  Body& b = TakeHeld(impl_->held, "put down");
+  impl_->held = nullptr;
+  Eigen::Isometry3d X = impl_->held_from_pose;
+  X.translation().z() += impl_->params.place_clearance_m;
+  impl_->SetPose(b, X);
+  impl_->world->addRigidBody(b.body.get());
+  b.in_world = true;
+}
+
+void World::DropHeld() {
+  Body& b = TakeHeld(impl_->held, "drop");
+  const Eigen::Isometry3d X = b.X_WO();
+  impl_->held = nullptr;
+  impl_->SetPose(b, X);
+  impl_->world->addRigidBody(b.body.get());
+  b.in_world = true;
+}
+
+void World::Remove(const std::string& id) {
+  Body& b = impl_->Get(id);
+  if (&b == impl_->held) impl_->held = nullptr;
+  if (b.in_world) impl_->world->removeRigidBody(b.body.get());
+  auto& bodies = impl_->bodies;
+  // Wake whatever rested on or under it.
+  for (auto& o : bodies) {
+    if (o->in_world) o->body->activate(true);
+  }
+  bodies.erase(std::remove_if(bodies.begin(), bodies.end(),
+                              [&](const std::unique_ptr<Body>& p) { return p.get() == &b; }),
+               bodies.end());
+}
+
+void World::Add(const ObjectDesc& object) {
+  impl_->AddObject(object, impl_->InitialPose(object));
+}
+
+void World::Move(const std::string& id, const Eigen::Vector3d& xyz_m) {
+  Body& b = impl_->Get(id);
+  if (&b == impl_->held) throw std::runtime_error("cannot move '" + id + "': it is held");
+  impl_->SetPose(b, PoseXyzYaw(xyz_m + Eigen::Vector3d(0, 0, impl_->params.place_clearance_m),
+                               YawOf(b.X_WO())));
+  for (auto& o : impl_->bodies) {
+    if (o->in_world) o->body->activate(true);
+  }
+}
+
+std::vector<std::string> World::TrueFacts() const {
+  const auto contacts = impl_->Contacts();
+  std::vector<std::string> facts;
+  for (const auto& b : impl_->bodies) {
+    if (b->kind != BodyKind::kObject) continue;
+    if (b.get() == impl_->held) {
+      facts.push_back("holding(" + b->id + ")");
+      continue;
+    }
+    bool has_top = false;
+    if (auto it = contacts.on.find(b.get()); it != contacts.on.end()) {
+      for (const Body* top : it->second) {
+        if (top->kind == BodyKind::kObject) has_top = true;
+      }
+    }
+    if (!has_top) facts.push_back("clear(" + b->id + ")");
+  }
+  for (const auto& [lower, uppers] : contacts.on) {
+    for (const Body* upper : uppers) {
+      if (upper->kind != BodyKind::kObject) continue;
+      switch (lower->kind) {
+        case BodyKind::kObject:
+          facts.push_back("on(" + upper->id + "," + lower->id + ")");
+          break;
+        case BodyKind::kTable:
+          facts.push_back("on_table(" + upper->id + ")");
+          break;
+        case BodyKind::kGround:
+          facts.push_back("on_ground(" + upper->id + ")");
+          break;
+      }
+    }
+  }
+  if (impl_->held == nullptr) facts.push_back("handempty");
+  std::sort(facts.begin(), facts.end());
+  facts.erase(std::unique(facts.begin(), facts.end()), facts.end());
+  return facts;
+}
+
+}  // namespace scenecheck::sim

@@ -1,0 +1,166 @@
+#include "scenecheck/sim/scene.h"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "test_catalog.h"
+
+namespace scenecheck::sim {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::ProjectCatalog;
+
+constexpr char kGood[] = R"yaml(name: demo
+seed: 7
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+robot:
+  camera: xtion
+  mount: {xyz: [0.0, 0.0, 1.05], pitch_deg: 20}
+  base: {xy: [0.5, -0.1], yaw_deg: 90}
+objects:
+  - {id: c, type: green_block, xyz: [1.2, 0.05, 0.72], yaw_deg: 10}
+  - {id: b, type: blue_block, on: c}
+  - {id: a, type: red_block, xyz: [1.25, -0.2, 0.72]}
+  - {id: u, type: unknown_box, size: [0.08, 0.05, 0.12], colour: [200, 180, 40], xyz: [1.0, 0.2, 0.72]}
+steps:
+  - observe: 10
+  - {pick: a}
+  - {stack: a, onto: b, offset: [0.03, 0.0]}
+  - {wait: 1.0}
+  - {turn_deg: 40}
+  - {drive: 0.3}
+  - {remove: c}
+  - {light: 0.6}
+  - {add: {id: n, type: yellow_block, xyz: [1.1, 0.0, 0.72]}}
+  - {move: n, xyz: [1.2, 0.1, 0.72]}
+expect:
+  - {after: 3, holds: ["on(b,c)", "clear(a)"], absent: ["on(a,b)"]}
+  - {at: end, holds: ["on_table(n)"]}
+)yaml";
+
+std::string WithLine(const std::string& text, const std::string& from, const std::string& to) {
+  std::string s = text;
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  s.replace(pos, from.size(), to);
+  return s;
+}
+
+TEST(SceneTest, ParsesEveryDocumentedField) {
+  const SceneDescription s = ParseScene(kGood, "demo.yaml", ProjectCatalog());
+  EXPECT_EQ(s.name, "demo");
+  EXPECT_EQ(s.seed, 7u);
+  ASSERT_TRUE(s.table.has_value());
+  EXPECT_DOUBLE_EQ(s.table->top_z(), 0.72);
+  EXPECT_NEAR(s.robot.mount_pitch_rad, 20.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(s.robot.base_yaw_rad, M_PI / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(s.robot.base_xy_m.x(), 0.5);
+  ASSERT_EQ(s.objects.size(), 4u);
+  EXPECT_EQ(*s.objects[1].on, "c");
+  EXPECT_NEAR(s.objects[0].yaw_rad, 10.0 * M_PI / 180.0, 1e-12);
+  EXPECT_EQ((*s.objects[3].colour)[0], 200);
+  EXPECT_DOUBLE_EQ(s.objects[3].size_m->z(), 0.12);
+  ASSERT_EQ(s.steps.size(), 10u);
+  EXPECT_EQ(s.steps[0].kind, Step::Kind::kObserve);
+  EXPECT_EQ(s.steps[0].frames, 10);
+  EXPECT_EQ(s.steps[2].kind, Step::Kind::kStack);
+  EXPECT_EQ(s.steps[2].onto, "b");
+  EXPECT_DOUBLE_EQ(s.steps[2].offset_m.x(), 0.03);
+  EXPECT_DOUBLE_EQ(s.steps[3].seconds, 1.0);
+  EXPECT_NEAR(s.steps[4].angle_rad, 40.0 * M_PI / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s.steps[5].distance_m, 0.3);
+  EXPECT_DOUBLE_EQ(s.steps[7].light_scale, 0.6);
+  ASSERT_TRUE(s.steps[8].added.has_value());
+  EXPECT_EQ(s.steps[8].added->type, "yellow_block");
+  ASSERT_EQ(s.expects.size(), 2u);
+  EXPECT_EQ(s.expects[0].after_step, 3);
+  EXPECT_EQ(s.expects[0].holds[0], "on(b,c)");
+  EXPECT_TRUE(s.expects[1].at_end);
+  EXPECT_EQ(s.expects[1].after_step, 10);
+}
+
+void ExpectError(const std::string& text, const std::string& what) {
+  try {
+    ParseScene(text, "scenes/x.yaml", ProjectCatalog());
+    ADD_FAILURE() << "no error for: " << what;
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("scenes/x.yaml:")) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr(what)) << e.what();
+  }
+}
+
+TEST(SceneTest, MalformedYamlNamesFileAndLine) {
+  ExpectError(WithLine(kGood, "  - observe: 10", "  - {observe: 10"), "malformed YAML");
+}
+
+TEST(SceneTest, UnknownTypeIsAnError) {
+  ExpectError(WithLine(kGood, "type: red_block", "type: red_blok"), "unknown object type 'red_blok'");
+}
+
+TEST(SceneTest, OnNamingUnknownIdIsAnError) {
+  ExpectError(WithLine(kGood, "on: c}", "on: q}"), "'on' names unknown object 'q'");
+}
+
+TEST(SceneTest, OntoNamingUnknownIdIsAnErrorWithItsLine) {
+  try {
+    ParseScene(WithLine(kGood, "onto: b", "onto: q"), "scenes/x.yaml", ProjectCatalog());
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("scenes/x.yaml:17: 'onto' names unknown object 'q'"));
+  }
+}
+
+TEST(SceneTest, UnquotedFactIsAnError) {
+  ExpectError(WithLine(kGood, R"x(holds: ["on(b,c)", "clear(a)"])x", "holds: [on(b,c)]"),
+              "must look like pred(a)");
+}
+
+TEST(SceneTest, UnknownKeyIsAnError) {
+  ExpectError(WithLine(kGood, "offset: [0.03, 0.0]", "ofset: [0.03, 0.0]"), "unknown key 'ofset'");
+}
+
+TEST(SceneTest, DuplicateIdIsAnError) {
+  ExpectError(WithLine(kGood, "id: a,", "id: c,"), "duplicate object id 'c'");
+}
+
+TEST(SceneTest, StepAfterRemovalCannotNameTheObject) {
+  ExpectError(WithLine(kGood, "{move: n,", "{move: c,"), "'move' names unknown object 'c'");
+}
+
+TEST(SceneTest, ParametricTypeNeedsSize) {
+  ExpectError(WithLine(kGood, "size: [0.08, 0.05, 0.12], ", ""), "needs 'size'");
+}
+
+TEST(SceneTest, ExpectAfterBeyondLastStepIsAnError) {
+  ExpectError(WithLine(kGood, "{after: 3,", "{after: 11,"), "'after' must name a step from 1 to 10");
+}
+
+TEST(SceneTest, MissingFileIsAnError) {
+  try {
+    LoadScene("/nonexistent/scene.yaml", ProjectCatalog());
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/scene.yaml: cannot open file"));
+  }
+}
+
+TEST(SceneTest, EveryProjectSceneLoads) {
+  int scenes = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(SCENECHECK_SOURCE_DIR) + "/scenes")) {
+    if (entry.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(LoadScene(entry.path().string(), ProjectCatalog())) << entry.path();
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 2);
+}
+
+}  // namespace
+}  // namespace scenecheck::sim

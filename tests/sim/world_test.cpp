@@ -1,0 +1,171 @@
+#include "scenecheck/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "scenecheck/sim/scene.h"
+#include "test_catalog.h"
+
+namespace scenecheck::sim {
+namespace {
+
+using ::testing::Contains;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testing::ProjectCatalog;
+
+SceneDescription Scene(const std::string& objects) {
+  return ParseScene(R"(name: t
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+)" + objects,
+                    "inline.yaml", ProjectCatalog());
+}
+
+constexpr char kTower[] = R"(  - {id: c, type: blue_block, xyz: [1.2, 0.0, 0.72], yaw_deg: 10}
+  - {id: b, type: green_block, on: c}
+  - {id: a, type: red_block, on: b}
+  - {id: f, type: yellow_block, xyz: [1.1, 0.25, 0.72]}
+)";
+
+TEST(WorldTest, SettledBlockRestsOnTheTableTop) {
+  World world(Scene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72], yaw_deg: 30}\n"),
+              ProjectCatalog());
+  ASSERT_TRUE(world.Settle());
+  const ObjectState a = world.Object("a");
+  // Bottom face on the table top (0.72 m) within 1 mm; still upright; yaw kept.
+  EXPECT_NEAR(a.X_WO.translation().z(), 0.72, 0.001);
+  EXPECT_NEAR(a.X_WO.translation().x(), 1.2, 0.001);
+  EXPECT_GT(a.X_WO.linear().col(2).z(), std::cos(1.0 * M_PI / 180.0));
+  EXPECT_NEAR(std::atan2(a.X_WO.linear()(1, 0), a.X_WO.linear()(0, 0)), 30.0 * M_PI / 180.0, 0.01);
+  EXPECT_NEAR(a.size_m.x(), 0.06, 1e-4);
+}
+
+TEST(WorldTest, OracleReportsTowerFactsFromContacts) {
+  World world(Scene(kTower), ProjectCatalog());
+  ASSERT_TRUE(world.Settle());
+  const auto facts = world.TrueFacts();
+  EXPECT_THAT(facts, Contains("on(a,b)"));
+  EXPECT_THAT(facts, Contains("on(b,c)"));
+  EXPECT_THAT(facts, Contains("on_table(c)"));
+  EXPECT_THAT(facts, Contains("on_table(f)"));
+  EXPECT_THAT(facts, Contains("clear(a)"));
+  EXPECT_THAT(facts, Contains("clear(f)"));
+  EXPECT_THAT(facts, Contains("handempty"));
+  EXPECT_THAT(facts, Not(Contains("clear(b)")));
+  EXPECT_THAT(facts, Not(Contains("clear(c)")));
+  EXPECT_THAT(facts, Not(Contains("on_table(a)")));
+  EXPECT_THAT(facts, Not(Contains("on_table(b)")));
+  EXPECT_THAT(facts, Not(Contains("on(a,c)")));
+  // Stacked heights: 0.72 + k * 0.06 within 1 mm.
+  EXPECT_NEAR(world.Object("b").X_WO.translation().z(), 0.78, 0.001);
+  EXPECT_NEAR(world.Object("a").X_WO.translation().z(), 0.84, 0.001);
+}
+
+TEST(WorldTest, GroundSupportGivesOnGround) {
+  const SceneDescription scene = ParseScene(R"(name: g
+support: ground
+objects:
+  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.0]}
+  - {id: b, type: green_block, on: a}
+)",
+                                            "inline.yaml", ProjectCatalog());
+  World world(scene, ProjectCatalog());
+  ASSERT_TRUE(world.Settle());
+  EXPECT_THAT(world.TrueFacts(), Contains("on_ground(a)"));
+  EXPECT_THAT(world.TrueFacts(), Contains("on(b,a)"));
+  EXPECT_THAT(world.TrueFacts(), Not(Contains("on_ground(b)")));
+}
+
+TEST(WorldTest, PickingAnObjectUnderAnotherIsRefused) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  try {
+    world.Pick("b");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot pick 'b': 'a' is on it"));
+  }
+  EXPECT_THROW(world.StackHeld("c", {0, 0}), std::runtime_error);  // empty hand
+}
+
+TEST(WorldTest, PickAndStackMovesTheObjectAndTheFacts) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  world.Pick("f");
+  EXPECT_EQ(world.held(), "f");
+  EXPECT_THAT(world.TrueFacts(), Contains("holding(f)"));
+  EXPECT_THAT(world.TrueFacts(), Not(Contains("handempty")));
+  // Held objects follow the gripper.
+  EXPECT_LT((world.Object("f").p_W_center - world.gripper_p_W()).norm(), 1e-6);
+  world.StackHeld("a", {0.0, 0.0});
+  ASSERT_TRUE(world.Settle());
+  EXPECT_THAT(world.TrueFacts(), Contains("on(f,a)"));
+  EXPECT_THAT(world.TrueFacts(), Not(Contains("clear(a)")));
+  EXPECT_NEAR(world.Object("f").X_WO.translation().z(), 0.90, 0.0015);
+}
+
+TEST(WorldTest, StackFarOffCentreFalls) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  world.Pick("f");
+  // 4.5 cm off a 6 cm block: the centre of mass is 1.5 cm beyond the support edge.
+  world.StackHeld("a", {0.045, 0.0});
+  world.Advance(2.0);
+  EXPECT_THAT(world.TrueFacts(), Not(Contains("on(f,a)")));
+  EXPECT_LT(world.Object("f").X_WO.translation().z(), 0.85);
+}
+
+TEST(WorldTest, RemovingTheBaseBringsTheTowerDown) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  world.Remove("c");
+  EXPECT_FALSE(world.Has("c"));
+  world.Settle();
+  const auto facts = world.TrueFacts();
+  EXPECT_THAT(facts, Contains("on_table(b)"));
+  EXPECT_NEAR(world.Object("b").X_WO.translation().z(), 0.72, 0.002);
+  // The 6 cm drop may or may not topple a; the oracle must agree with where it is.
+  const double a_bottom = world.Object("a").X_WO.translation().z();
+  if (std::abs(a_bottom - 0.78) < 0.002) {
+    EXPECT_THAT(facts, Contains("on(a,b)"));
+  } else {
+    EXPECT_THAT(facts, Contains("on_table(a)"));
+    EXPECT_THAT(facts, Contains("clear(b)"));
+  }
+}
+
+TEST(WorldTest, SameSceneGivesBitIdenticalPoses) {
+  World w1(Scene(kTower), ProjectCatalog());
+  World w2(Scene(kTower), ProjectCatalog());
+  w1.Advance(1.5);
+  w2.Advance(1.5);
+  const auto o1 = w1.Objects();
+  const auto o2 = w2.Objects();
+  ASSERT_EQ(o1.size(), o2.size());
+  for (std::size_t i = 0; i < o1.size(); ++i) {
+    EXPECT_TRUE(o1[i].X_WO.matrix() == o2[i].X_WO.matrix()) << o1[i].id;
+  }
+}
+
+TEST(WorldTest, CameraLooksAlongBaseXPitchedDown) {
+  SceneDescription scene = Scene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n");
+  World world(scene, ProjectCatalog());
+  const Eigen::Isometry3d X_WC = world.X_WC();
+  EXPECT_NEAR(X_WC.translation().z(), 1.05, 1e-12);
+  const Eigen::Vector3d z_C = X_WC.linear().col(2);  // optical axis
+  EXPECT_NEAR(z_C.x(), std::cos(20.0 * M_PI / 180.0), 1e-9);
+  EXPECT_NEAR(z_C.z(), -std::sin(20.0 * M_PI / 180.0), 1e-9);
+  EXPECT_NEAR(X_WC.linear().col(0).y(), -1.0, 1e-9);  // image x is the robot's right
+  world.SetBase({0.0, 0.0}, M_PI / 2);
+  EXPECT_NEAR(world.X_WC().linear().col(2).y(), std::cos(20.0 * M_PI / 180.0), 1e-9);
+}
+
+}  // namespace
+}  // namespace scenecheck::sim

@@ -1,0 +1,103 @@
+#pragma once
+// Scene files (YAML, DESIGN.md "Scene files"): an immutable description of a world, a
+// robot, the steps it takes and what the KB must believe. Loading checks everything
+// once, so the simulation never meets a malformed scene.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scenecheck/sim/catalog.h"
+#include "scenecheck/sim/mesh.h"
+
+namespace scenecheck::sim {
+
+enum class Support { kTable, kGround };
+
+/// The table: a box standing on the ground. xyz is the centre of its bottom face.
+struct TableDesc {
+  Eigen::Vector3d size_m{1.0, 0.8, 0.72};
+  Eigen::Vector3d xyz_m{1.3, 0.0, 0.0};
+  double top_z() const { return xyz_m.z() + size_m.z(); }
+};
+
+/// The robot: a base on the ground carrying a camera on a mount.
+struct RobotDesc {
+  std::string camera = "xtion";                       ///< sensor preset name
+  Eigen::Vector3d mount_xyz_m{0.0, 0.0, 1.05};        ///< camera in the base frame
+  double mount_pitch_rad = 20.0 * 3.14159265358979323846 / 180.0;  ///< tilted down
+  Eigen::Vector2d base_xy_m{0.0, 0.0};
+  double base_yaw_rad = 0.0;                          ///< +ccw; 0 looks along +x
+};
+
+/// One object of the scene (or of an `add` step).
+struct ObjectDesc {
+  std::string id;
+  std::string type;
+  std::optional<Eigen::Vector3d> xyz_m;  ///< centre of the object's bottom face
+  std::optional<std::string> on;         ///< placed centred on this object (+ offset)
+  Eigen::Vector2d offset_m{0.0, 0.0};
+  double yaw_rad = 0.0;
+  std::optional<Eigen::Vector3d> size_m;  ///< unknown_box only
+  std::optional<Rgb> colour;              ///< unknown_box only (RGB 0-255)
+  int line = 0;                           ///< line in the scene file
+};
+
+/// One step of the scenario, run in order.
+struct Step {
+  enum class Kind {
+    kObserve, kPick, kStack, kPlace, kPutDown, kUnstack, kDrop, kWait,
+    kTurn, kDrive, kRemove, kAdd, kMove, kLight,
+  };
+  Kind kind = Kind::kObserve;
+  int frames = 0;                 ///< observe
+  std::string object;             ///< pick, stack, place, put_down, unstack, drop, remove, move
+  std::string onto;               ///< stack
+  Eigen::Vector2d offset_m{0.0, 0.0};  ///< stack
+  Eigen::Vector3d xyz_m{0.0, 0.0, 0.0};  ///< place, move
+  double seconds = 0.0;           ///< wait
+  double angle_rad = 0.0;         ///< turn (+ccw)
+  double distance_m = 0.0;        ///< drive
+  double light_scale = 1.0;       ///< light
+  std::optional<ObjectDesc> added;  ///< add
+  int line = 0;
+};
+
+/// What the KB must (holds) and must not (absent) believe after a step or at the end.
+struct Expectation {
+  int after_step = 0;  ///< 1-based step index; equal to the number of steps for `at: end`
+  bool at_end = false;
+  std::vector<std::string> holds;
+  std::vector<std::string> absent;
+  int line = 0;
+};
+
+/// A whole scene file.
+struct SceneDescription {
+  std::string path;  ///< file it came from (for messages)
+  std::string name;
+  std::uint64_t seed = 0;
+  Support support = Support::kTable;
+  std::optional<TableDesc> table;  ///< present when support is table
+  RobotDesc robot;
+  std::vector<ObjectDesc> objects;
+  std::vector<Step> steps;
+  std::vector<Expectation> expects;
+
+  const ObjectDesc* FindObject(const std::string& id) const;
+};
+
+/// Reads and checks a scene file. Throws std::runtime_error "<file>:<line>: <problem>"
+/// for malformed YAML, unknown keys' values, unknown types, unknown or duplicate ids.
+SceneDescription LoadScene(const std::string& path, const Catalog& catalog);
+/// The same from text; `path` is only used in messages.
+SceneDescription ParseScene(const std::string& yaml_text, const std::string& path,
+                            const Catalog& catalog);
+
+/// Human-readable name of a step kind as written in scene files ("observe", "pick", ...).
+const char* ToString(Step::Kind kind);
+
+}  // namespace scenecheck::sim

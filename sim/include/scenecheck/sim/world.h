@@ -1,0 +1,121 @@
+#pragma once
+// The simulated world: a Bullet rigid-body blocks world (fixed 240 Hz step, single
+// thread, deterministic), the robot's base, camera mount and gripper, an external agent
+// that adds, removes and moves objects, and the ground-truth oracle that reads facts
+// from Bullet's contacts. Bullet stays behind the pimpl: no Bullet header here.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "scenecheck/sim/catalog.h"
+#include "scenecheck/sim/mesh.h"
+#include "scenecheck/sim/scene.h"
+
+namespace scenecheck::sim {
+
+/// Physics and robot constants, with units.
+struct WorldParams {
+  double step_s = 1.0 / 240.0;           ///< fixed physics step
+  int solver_iterations = 30;
+  double collision_margin_m = 0.001;     ///< small: Bullet's 0.04 m default is most of a block
+  double settle_max_s = 4.0;             ///< Settle() gives up after this
+  double settle_speed_mps = 0.002;       ///< at rest below this linear speed ...
+  double settle_spin_rps = 0.02;         ///< ... and this angular speed
+  double place_clearance_m = 0.0005;     ///< objects are released this far above their support
+  Eigen::Vector3d gripper_in_base_m{0.25, -0.35, 0.85};  ///< where a held object is carried
+  double contact_distance_m = 0.004;     ///< oracle: contact points closer than this touch
+  double contact_min_normal_z = 0.7;     ///< oracle: a normal this vertical means "rests on"
+
+  void Validate() const;  ///< throws std::invalid_argument naming the first bad field
+};
+
+/// The state of one object, as the oracle knows it.
+struct ObjectState {
+  std::string id;
+  std::string type;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< O: bottom-centre frame
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();        ///< bounding box in O
+  Eigen::Vector3d p_W_center = Eigen::Vector3d::Zero();    ///< centre of the bounding box
+  std::optional<Rgb> colour;    ///< colour override (parametric types), else the mesh's
+  std::uint16_t instance = 0;   ///< id in instance images (1-based, stable per object)
+  bool held = false;
+};
+
+/// Something to draw: an object, the table or the ground.
+struct Visual {
+  const TriangleMesh* mesh = nullptr;  ///< owned by the World; stable address
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  std::optional<Rgb> colour;
+  std::uint16_t instance = 0;  ///< 0 for the table and the ground
+};
+
+/// A simulated world built from a scene description. Not copyable.
+class World {
+ public:
+  /// Builds the world and places the scene's objects (not yet settled).
+  /// Throws std::runtime_error for a missing or unreadable mesh.
+  World(const SceneDescription& scene, const Catalog& catalog, WorldParams params = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const WorldParams& params() const;
+  const SceneDescription& scene() const;
+
+  /// One fixed physics step.
+  void Step();
+  /// Whole steps covering `seconds`.
+  void Advance(double seconds);
+  /// Steps until every object is at rest (or settle_max_s); returns true when at rest.
+  bool Settle();
+  double time_s() const;
+  std::int64_t steps() const;
+
+  std::vector<ObjectState> Objects() const;
+  /// Throws std::out_of_range for an unknown id.
+  ObjectState Object(const std::string& id) const;
+  bool Has(const std::string& id) const;
+  std::vector<Visual> Visuals() const;
+
+  // Robot.
+  Eigen::Isometry3d X_WB() const;  ///< base on the ground: x forward, z up
+  Eigen::Isometry3d X_WC() const;  ///< camera optical frame: x right, y down, z forward
+  void SetBase(const Eigen::Vector2d& xy_m, double yaw_rad);
+  Eigen::Vector2d base_xy_m() const;
+  double base_yaw_rad() const;
+  /// The id of the object in the gripper, if any.
+  std::optional<std::string> held() const;
+  /// Centre of the grasp in W (where a held object's centre is).
+  Eigen::Vector3d gripper_p_W() const;
+
+  // Manipulation (the robot) and the external agent. Throw std::runtime_error when the
+  // action is impossible (picking an object under another, stacking with an empty hand).
+  void Pick(const std::string& id);
+  /// Puts the held object centred on `onto` (+ offset in onto's frame) and releases it.
+  void StackHeld(const std::string& onto, const Eigen::Vector2d& offset_m);
+  /// Puts the held object with its bottom centre at xyz and releases it.
+  void PlaceHeld(const Eigen::Vector3d& xyz_m);
+  /// Puts the held object back where it was picked up.
+  void PutDownHeld();
+  /// Opens the gripper where it is: the object falls.
+  void DropHeld();
+  void Remove(const std::string& id);
+  void Add(const ObjectDesc& object);
+  /// Teleports an object (bottom centre to xyz, keeping yaw), at rest.
+  void Move(const std::string& id, const Eigen::Vector3d& xyz_m);
+
+  /// Ground truth from Bullet's contacts: on(a,b), on_table(a) / on_ground(a), clear(a),
+  /// holding(a) / handempty. Sorted strings with scene ids.
+  std::vector<std::string> TrueFacts() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace scenecheck::sim

@@ -1,0 +1,95 @@
+#pragma once
+// The harness: runs a scene through sim -> perception -> kb, frame by frame, and
+// compares what the KB believes with the simulator's ground truth. It is the only
+// place of the project that sees both truth and belief.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "scenecheck/sim/catalog.h"
+#include "scenecheck/sim/scene.h"
+
+namespace scenecheck::harness {
+
+/// One KB object as reported: named after the true object it matched, else "kb<id>".
+struct ObjectRecord {
+  std::string id;
+  std::optional<std::string> type;
+  std::optional<std::string> colour;
+  double confidence = 0.0;
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();   ///< box centre, world frame
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+};
+
+/// What happened in one observed frame.
+struct FrameRecord {
+  int step = 0;   ///< 1-based step index (0: the initial look before the first step)
+  int frame = 0;  ///< frame index over the whole run
+  double t_s = 0.0;
+  std::vector<std::string> believed;  ///< KB facts, scene ids where matched
+  std::vector<std::string> truth;     ///< oracle facts
+  std::vector<ObjectRecord> objects;
+  std::vector<std::string> missing;     ///< compared truth facts the KB lacks
+  std::vector<std::string> unexpected;  ///< compared KB facts that are not true
+  double agreement = 1.0;  ///< |believed ^ truth| / |believed u truth| over compared predicates
+};
+
+/// An `expect` entry, evaluated on the believed facts after its step.
+struct ExpectRecord {
+  int index = 0;  ///< 0-based position in the scene's expect list
+  int line = 0;
+  int after_step = 0;
+  bool ok = false;
+  std::vector<std::string> missing;     ///< `holds` facts not believed
+  std::vector<std::string> unexpected;  ///< `absent` facts believed
+};
+
+/// A failed action and the KB's symbolic state just before it (paper eq. 1).
+struct FailureRecord {
+  int step = 0;
+  std::string kind;  ///< e.g. "StackFailure"
+  std::vector<std::string> context;
+};
+
+/// Mean wall time per frame of each stage (ms).
+struct StageTiming {
+  double render_ms = 0.0;
+  double physics_ms = 0.0;
+  double segment_ms = 0.0;
+  double kb_ms = 0.0;
+  int frames = 0;
+};
+
+struct RunResult {
+  std::string scene;
+  bool ok = false;
+  std::vector<FrameRecord> frames;
+  std::vector<ExpectRecord> expects;
+  std::vector<FailureRecord> failures;
+  std::string pddl;  ///< problem for the final believed state
+  StageTiming timing;
+};
+
+/// Options of a run.
+struct RunOptions {
+  /// Frames observed before the first step, after the scene settled (the robot's first look).
+  int initial_frames = 0;
+  /// Called after each frame (for a live trace); may be empty.
+  std::function<void(const FrameRecord&)> on_frame;
+  /// Called when a step begins (1-based index).
+  std::function<void(int, const sim::Step&)> on_step;
+};
+
+/// Runs a scene. Throws std::runtime_error "<scene>:<line>: ..." when a step cannot be
+/// carried out (bad input); the caller maps that to exit status 2.
+RunResult RunScenario(const sim::SceneDescription& scene, const sim::Catalog& catalog,
+                      const RunOptions& options = {});
+
+/// The predicates that belief and truth are compared on (those the oracle reports).
+bool IsComparedFact(const std::string& fact);
+
+}  // namespace scenecheck::harness

@@ -1,0 +1,121 @@
+#include "scenecheck/harness/report.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+namespace scenecheck::harness {
+namespace {
+
+using nlohmann::json;
+
+json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json Optional(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
+
+}  // namespace
+
+std::string RunResultToJson(const RunResult& r) {
+  json doc;
+  doc["scene"] = r.scene;
+  doc["ok"] = r.ok;
+  json frames = json::array();
+  for (const FrameRecord& f : r.frames) {
+    json objects = json::array();
+    for (const ObjectRecord& o : f.objects) {
+      objects.push_back({{"id", o.id},
+                         {"type", Optional(o.type)},
+                         {"colour", Optional(o.colour)},
+                         {"confidence", o.confidence},
+                         {"xyz", Vec(o.xyz_m)},
+                         {"size", Vec(o.size_m)}});
+    }
+    frames.push_back({{"step", f.step},
+                      {"frame", f.frame},
+                      {"t", f.t_s},
+                      {"believed", f.believed},
+                      {"truth", f.truth},
+                      {"missing", f.missing},
+                      {"unexpected", f.unexpected},
+                      {"agreement", f.agreement},
+                      {"objects", objects}});
+  }
+  doc["frames"] = frames;
+  json expects = json::array();
+  for (const ExpectRecord& e : r.expects) {
+    expects.push_back({{"index", e.index},
+                       {"line", e.line},
+                       {"after", e.after_step},
+                       {"ok", e.ok},
+                       {"missing", e.missing},
+                       {"unexpected", e.unexpected}});
+  }
+  doc["expects"] = expects;
+  json failures = json::array();
+  for (const FailureRecord& f : r.failures) {
+    failures.push_back({{"step", f.step}, {"kind", f.kind}, {"context", f.context}});
+  }
+  doc["failures"] = failures;
+  doc["pddl"] = r.pddl;
+  doc["timing_ms_per_frame"] = {{"physics", r.timing.physics_ms},
+                                {"render", r.timing.render_ms},
+                                {"segment", r.timing.segment_ms},
+                                {"kb", r.timing.kb_ms},
+                                {"frames", r.timing.frames}};
+  return doc.dump(1) + "\n";
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) {
+    throw std::runtime_error(path + ": cannot write: folder '" + dir.string() +
+                             "' does not exist");
+  }
+  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" +
+                              std::to_string(::getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot write: folder is not writable");
+    out << text;
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(tmp);
+      throw std::runtime_error(path + ": cannot write (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp);
+    throw std::runtime_error(path + ": cannot write: " + ec.message());
+  }
+}
+
+void PrintFrame(std::ostream& os, const FrameRecord& f) {
+  os << "  f" << std::setw(4) << std::setfill('0') << f.frame << std::setfill(' ')
+     << "  t=" << std::fixed << std::setprecision(2) << f.t_s << "s  kb:";
+  for (const ObjectRecord& o : f.objects) {
+    os << ' ' << o.id << '[' << (o.type ? *o.type : "?") << ' ' << std::setprecision(2)
+       << o.confidence << ']';
+  }
+  os << "  agree " << std::setprecision(0) << 100.0 * f.agreement << "%";
+  if (!f.missing.empty()) {
+    os << "  missing:";
+    for (const auto& m : f.missing) os << ' ' << m;
+  }
+  if (!f.unexpected.empty()) {
+    os << "  unexpected:";
+    for (const auto& m : f.unexpected) os << ' ' << m;
+  }
+  os << '\n';
+}
+
+}  // namespace scenecheck::harness

@@ -1,0 +1,327 @@
+#include "scenecheck/harness/scenario.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "matching.h"
+#include "scenecheck/kb/relations.h"
+#include "scenecheck/kb/world_model.h"
+#include "scenecheck/perception/segmentation.h"
+#include "scenecheck/sim/camera.h"
+#include "scenecheck/sim/renderer.h"
+#include "scenecheck/sim/world.h"
+
+namespace scenecheck::harness {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// Base motion speeds of the robot while it turns or drives (observing as it goes).
+constexpr double kTurnRateRps = 0.6;
+constexpr double kDriveSpeedMps = 0.3;
+/// Frames observed after an action step when the scene gives no `observe`.
+constexpr int kFramesAfterAction = 1;
+/// A stacked object that is no longer on its target this long after release has fallen.
+constexpr double kStackCheckDelayS = 0.3;
+
+std::string PredicateOf(const std::string& fact) { return fact.substr(0, fact.find('(')); }
+
+class Runner {
+ public:
+  Runner(const sim::SceneDescription& scene, const sim::Catalog& catalog, const RunOptions& opts)
+      : scene_(scene),
+        opts_(opts),
+        world_(scene, catalog),
+        camera_(sim::SensorPreset(scene.robot.camera), sim::MakeOsMesaRenderer()),
+        base_light_(camera_.light()) {
+    result_.scene = scene.name;
+  }
+
+  RunResult Run() {
+    world_.Settle();
+    if (opts_.initial_frames > 0) Observe(0, opts_.initial_frames);
+    for (std::size_t i = 0; i < scene_.steps.size(); ++i) {
+      const int index = static_cast<int>(i) + 1;
+      const sim::Step& step = scene_.steps[i];
+      if (opts_.on_step) opts_.on_step(index, step);
+      try {
+        Execute(index, step);
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(scene_.path + ":" + std::to_string(step.line) + ": step " +
+                                 std::to_string(index) + " (" + sim::ToString(step.kind) +
+                                 "): " + e.what());
+      }
+      Evaluate(index);
+    }
+    result_.pddl = kb::ToPddl(last_relations_, last_ids_, Namer(), scene_.name);
+    result_.ok = std::all_of(result_.expects.begin(), result_.expects.end(),
+                             [](const ExpectRecord& e) { return e.ok; });
+    if (result_.timing.frames > 0) {
+      const double n = result_.timing.frames;
+      result_.timing.render_ms /= n;
+      result_.timing.physics_ms /= n;
+      result_.timing.segment_ms /= n;
+      result_.timing.kb_ms /= n;
+    }
+    return std::move(result_);
+  }
+
+ private:
+  double FramePeriod() const { return 1.0 / camera_.model().rate_hz; }
+
+  void Execute(int index, const sim::Step& step) {
+    using K = sim::Step::Kind;
+    const int after = step.frames > 0 ? step.frames : kFramesAfterAction;
+    if (step.kind != K::kObserve && step.kind != K::kWait && step.kind != K::kTurn &&
+        step.kind != K::kDrive) {
+      pending_stack_.reset();  // a new action: the last stack is judged no further
+    }
+    switch (step.kind) {
+      case K::kObserve:
+        Observe(index, step.frames);
+        break;
+      case K::kWait:
+        Observe(index, static_cast<int>(std::lround(step.seconds / FramePeriod())));
+        break;
+      case K::kPick:
+      case K::kUnstack:
+        world_.Pick(step.object);
+        Observe(index, after);
+        break;
+      case K::kStack: {
+        PendingStack p;
+        p.step = index;
+        p.object = step.object;
+        p.onto = step.onto;
+        p.context = last_believed_;
+        world_.StackHeld(step.onto, step.offset_m);
+        p.release_t = world_.time_s();
+        pending_stack_ = p;
+        Observe(index, after);
+        break;
+      }
+      case K::kPlace:
+        world_.PlaceHeld(step.xyz_m);
+        Observe(index, after);
+        break;
+      case K::kPutDown:
+        world_.PutDownHeld();
+        Observe(index, after);
+        break;
+      case K::kDrop:
+        world_.DropHeld();
+        Observe(index, after);
+        break;
+      case K::kRemove:
+        world_.Remove(step.object);
+        Observe(index, after);
+        break;
+      case K::kAdd:
+        world_.Add(*step.added);
+        world_.Settle();
+        Observe(index, after);
+        break;
+      case K::kMove:
+        world_.Move(step.object, step.xyz_m);
+        world_.Settle();
+        Observe(index, after);
+        break;
+      case K::kLight:
+        camera_.light().intensity = base_light_.intensity * step.light_scale;
+        camera_.light().ambient = base_light_.ambient * step.light_scale;
+        Observe(index, after);
+        break;
+      case K::kTurn: {
+        const double per_frame = kTurnRateRps * FramePeriod();
+        const int n = std::max(1, static_cast<int>(std::ceil(std::abs(step.angle_rad) / per_frame)));
+        const double yaw0 = world_.base_yaw_rad();
+        for (int k = 1; k <= n; ++k) {
+          world_.SetBase(world_.base_xy_m(), yaw0 + step.angle_rad * k / n);
+          Observe(index, 1);
+        }
+        break;
+      }
+      case K::kDrive: {
+        const double per_frame = kDriveSpeedMps * FramePeriod();
+        const int n = std::max(1, static_cast<int>(std::ceil(std::abs(step.distance_m) / per_frame)));
+        const Eigen::Vector2d xy0 = world_.base_xy_m();
+        const double yaw = world_.base_yaw_rad();
+        const Eigen::Vector2d dir(std::cos(yaw), std::sin(yaw));
+        for (int k = 1; k <= n; ++k) {
+          world_.SetBase(xy0 + dir * (step.distance_m * k / n), yaw);
+          Observe(index, 1);
+        }
+        break;
+      }
+    }
+  }
+
+  std::function<std::string(int)> Namer() const {
+    return [this](int id) {
+      const auto it = names_.find(id);
+      return it != names_.end() ? it->second : "kb" + std::to_string(id);
+    };
+  }
+
+  void Observe(int step, int frames) {
+    for (int k = 0; k < frames; ++k) ObserveOne(step);
+  }
+
+  void ObserveOne(int step) {
+    auto t0 = Clock::now();
+    world_.Advance(FramePeriod());
+    result_.timing.physics_ms += MsSince(t0);
+
+    t0 = Clock::now();
+    camera_.Capture(world_, frame_index_, &capture_);
+    result_.timing.render_ms += MsSince(t0);
+    const perception::RgbdFrame frame = capture_.Frame(camera_.model().K);
+
+    t0 = Clock::now();
+    perception::SegmentResult seg = segmenter_.Run(frame);
+    result_.timing.segment_ms += MsSince(t0);
+
+    t0 = Clock::now();
+    kb::Observation obs;
+    obs.frame = frame_index_;
+    obs.stamp_s = frame.stamp_s();
+    obs.detections = std::move(seg.objects);
+    obs.planes = std::move(seg.planes);
+    obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
+    obs.gripper.holding = world_.held().has_value();
+    obs.gripper.p_W = world_.gripper_p_W();
+    model_.Update(obs);
+    const std::vector<kb::ObjectBelief> believed = model_.Believed();
+    last_relations_ = kb::ComputeRelations(believed, model_.planes(), relation_params_);
+    result_.timing.kb_ms += MsSince(t0);
+    ++result_.timing.frames;
+
+    // Name KB objects after the true objects they match (the harness alone sees both).
+    const std::map<int, int> match = MatchByPosition(believed, capture_.objects);
+    names_.clear();
+    last_ids_.clear();
+    for (const auto& b : believed) {
+      last_ids_.push_back(b.id);
+      if (auto it = match.find(b.id); it != match.end()) {
+        names_[b.id] = capture_.objects[it->second].id;
+      }
+    }
+
+    FrameRecord rec;
+    rec.step = step;
+    rec.frame = frame_index_;
+    rec.t_s = world_.time_s();
+    rec.believed = kb::ToFacts(last_relations_, Namer());
+    rec.truth = capture_.facts;
+    for (const auto& b : believed) {
+      ObjectRecord o;
+      o.id = Namer()(b.id);
+      o.type = b.type;
+      o.colour = b.colour;
+      o.confidence = b.confidence;
+      o.xyz_m = b.box_W.center_W;
+      o.size_m = b.box_W.size_m;
+      rec.objects.push_back(std::move(o));
+    }
+    Compare(&rec);
+    last_believed_ = rec.believed;
+    CheckPendingStack(rec);
+    if (opts_.on_frame) opts_.on_frame(rec);
+    result_.frames.push_back(std::move(rec));
+    ++frame_index_;
+  }
+
+  static void Compare(FrameRecord* rec) {
+    std::set<std::string> b, t;
+    for (const auto& f : rec->believed) {
+      if (IsComparedFact(f)) b.insert(f);
+    }
+    for (const auto& f : rec->truth) {
+      if (IsComparedFact(f)) t.insert(f);
+    }
+    std::set_difference(t.begin(), t.end(), b.begin(), b.end(), std::back_inserter(rec->missing));
+    std::set_difference(b.begin(), b.end(), t.begin(), t.end(),
+                        std::back_inserter(rec->unexpected));
+    std::vector<std::string> both;
+    std::set_union(b.begin(), b.end(), t.begin(), t.end(), std::back_inserter(both));
+    const double common = static_cast<double>(both.size() - rec->missing.size() -
+                                              rec->unexpected.size());
+    rec->agreement = both.empty() ? 1.0 : common / static_cast<double>(both.size());
+  }
+
+  void CheckPendingStack(const FrameRecord& rec) {
+    if (!pending_stack_ || world_.time_s() - pending_stack_->release_t < kStackCheckDelayS) return;
+    const std::string on = "on(" + pending_stack_->object + "," + pending_stack_->onto + ")";
+    if (std::find(rec.truth.begin(), rec.truth.end(), on) == rec.truth.end()) {
+      result_.failures.push_back({pending_stack_->step, "StackFailure", pending_stack_->context});
+      pending_stack_.reset();
+    }
+  }
+
+  void Evaluate(int step_index) {
+    for (std::size_t i = 0; i < scene_.expects.size(); ++i) {
+      const sim::Expectation& e = scene_.expects[i];
+      if (e.after_step != step_index) continue;
+      ExpectRecord r;
+      r.index = static_cast<int>(i);
+      r.line = e.line;
+      r.after_step = e.after_step;
+      const std::set<std::string> believed(last_believed_.begin(), last_believed_.end());
+      for (const auto& f : e.holds) {
+        if (believed.count(f) == 0) r.missing.push_back(f);
+      }
+      for (const auto& f : e.absent) {
+        if (believed.count(f) > 0) r.unexpected.push_back(f);
+      }
+      r.ok = r.missing.empty() && r.unexpected.empty();
+      result_.expects.push_back(std::move(r));
+    }
+  }
+
+  struct PendingStack {
+    int step = 0;
+    std::string object, onto;
+    std::vector<std::string> context;
+    double release_t = 0.0;
+  };
+
+  const sim::SceneDescription& scene_;
+  const RunOptions& opts_;
+  sim::World world_;
+  sim::RgbdCamera camera_;
+  sim::Light base_light_;
+  perception::Segmenter segmenter_;
+  kb::WorldModel model_;
+  kb::RelationParams relation_params_;
+  sim::CapturedFrame capture_;
+  int frame_index_ = 0;
+  std::map<int, std::string> names_;
+  std::vector<int> last_ids_;
+  kb::Relations last_relations_;
+  std::vector<std::string> last_believed_;
+  std::optional<PendingStack> pending_stack_;
+  RunResult result_;
+};
+
+}  // namespace
+
+bool IsComparedFact(const std::string& fact) {
+  static const std::set<std::string> compared{"on",    "on_table", "on_ground",
+                                              "clear", "holding",  "handempty"};
+  return compared.count(PredicateOf(fact)) > 0;
+}
+
+RunResult RunScenario(const sim::SceneDescription& scene, const sim::Catalog& catalog,
+                      const RunOptions& options) {
+  Runner runner(scene, catalog, options);
+  return runner.Run();
+}
+
+}  // namespace scenecheck::harness

@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.22)
+cmake_minimum_required(VERSION 3.25)
 project(scenecheck VERSION 0.1.0 LANGUAGES CXX)
 
 # One library target per module (sim, perception, kb), the CLI in tools/, tests last.

@@ -13,7 +13,10 @@ target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
   PRIVATE nlohmann_json::nlohmann_json)
 
-add_executable(scenecheck scenecheck/main.cpp)
+add_executable(scenecheck
+  scenecheck/main.cpp
+  scenecheck/cmd_run.cpp
+)
 target_link_libraries(scenecheck PRIVATE scenecheck::harness CLI11::CLI11)
 
 # Generates the catalog's meshes into a folder: `make_meshes meshes/`.

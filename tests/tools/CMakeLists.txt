@@ -1,0 +1,14 @@
+# Every scene under scenes/ is a scenario test: `scenecheck run` must exit 0.
+file(GLOB scene_files CONFIGURE_DEPENDS ${SCENECHECK_SOURCE_DIR}/scenes/*.yaml)
+foreach(scene ${scene_files})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME scenario.${name} COMMAND scenecheck run --quiet ${scene})
+  set_tests_properties(scenario.${name} PROPERTIES LABELS "scenario")
+endforeach()
+
+# The command line's contract (exit codes, one-line errors, JSON keys) and the module rules.
+scenecheck_add_test(tools_tests
+  SOURCES cli_test.cpp layout_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(tools_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
+add_dependencies(tools_tests scenecheck)

@@ -1,138 +1,39 @@
 // The scenecheck command line (DESIGN.md "The scenecheck command line").
-// Exit status: 0 success / every expect holds, 1 an expect fails, 2 bad input.
+// Exit status: 0 success / every check holds, 1 a check fails, 2 bad input.
 
 #include <algorithm>
-#include <cstdlib>
-#include <iomanip>
+#include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
-#include "scenecheck/harness/report.h"
-#include "scenecheck/harness/scenario.h"
+#include "commands.h"
 #include "scenecheck/sim/catalog.h"
-#include "scenecheck/sim/scene.h"
 
 namespace {
-
-using namespace scenecheck;
-
-constexpr int kExitOk = 0;
-constexpr int kExitExpectFailed = 1;
-constexpr int kExitBadInput = 2;
 
 /// One line on stderr, whatever the message holds.
 int BadInput(const std::string& what) {
   std::string line = what;
   std::replace(line.begin(), line.end(), '\n', ' ');
   std::cerr << "scenecheck: " << line << '\n';
-  return kExitBadInput;
-}
-
-void PrintFacts(const char* label, const std::vector<std::string>& facts) {
-  std::cout << "    " << label;
-  for (const auto& f : facts) std::cout << ' ' << f;
-  std::cout << '\n';
-}
-
-struct RunArgs {
-  std::string scene;
-  std::string json;
-  bool quiet = false;
-  bool timing = false;
-  int initial_frames = 0;
-};
-
-int Run(const RunArgs& args, const std::string& catalog_path) {
-  const sim::Catalog catalog = sim::Catalog::Load(catalog_path);
-  const sim::SceneDescription scene = sim::LoadScene(args.scene, catalog);
-  if (!args.json.empty()) {
-    // Fail before running when the report cannot be written.
-    harness::WriteFileAtomic(args.json, "");
-    std::remove(args.json.c_str());
-  }
-  std::cout << "scene " << scene.name << " (" << scene.path << "): " << scene.objects.size()
-            << " objects, " << scene.steps.size() << " steps, camera " << scene.robot.camera
-            << '\n';
-
-  harness::RunOptions options;
-  options.initial_frames = args.initial_frames;
-  const harness::FrameRecord* last = nullptr;
-  std::vector<harness::FrameRecord> kept;  // the last frame of the running step
-  auto close_step = [&] {
-    if (kept.empty()) return;
-    PrintFacts("believed:", kept.back().believed);
-    PrintFacts("truth:   ", kept.back().truth);
-    kept.clear();
-  };
-  options.on_step = [&](int index, const sim::Step& step) {
-    close_step();
-    std::cout << "step " << index << '/' << scene.steps.size() << ": " << sim::ToString(step.kind);
-    if (!step.object.empty()) std::cout << ' ' << step.object;
-    if (!step.onto.empty()) std::cout << " onto " << step.onto;
-    if (step.kind == sim::Step::Kind::kObserve) std::cout << ' ' << step.frames << " frames";
-    std::cout << " (line " << step.line << ")\n";
-  };
-  options.on_frame = [&](const harness::FrameRecord& f) {
-    if (!args.quiet) harness::PrintFrame(std::cout, f);
-    kept.assign(1, f);
-  };
-  const harness::RunResult result = harness::RunScenario(scene, catalog, options);
-  close_step();
-  (void)last;
-
-  double agreement = 0.0;
-  for (const auto& f : result.frames) agreement += f.agreement;
-  if (!result.frames.empty()) agreement /= static_cast<double>(result.frames.size());
-  int held = 0;
-  for (const auto& e : result.expects) {
-    const sim::Expectation& spec = scene.expects[e.index];
-    std::cout << "expect " << e.index + 1 << " (line " << e.line << ", "
-              << (spec.at_end ? std::string("at end") : "after step " + std::to_string(e.after_step))
-              << "): " << (e.ok ? "ok" : "FAILED");
-    for (const auto& m : e.missing) std::cout << "  missing " << m;
-    for (const auto& u : e.unexpected) std::cout << "  unexpected " << u;
-    std::cout << '\n';
-    held += e.ok ? 1 : 0;
-  }
-  for (const auto& f : result.failures) {
-    std::cout << "failure at step " << f.step << ": " << f.kind << " <= ";
-    for (std::size_t i = 0; i < f.context.size(); ++i) {
-      std::cout << (i ? " ^ " : "") << f.context[i];
-    }
-    std::cout << '\n';
-  }
-  std::cout << "result: " << (result.ok ? "PASS" : "FAIL") << ", " << held << " of "
-            << result.expects.size() << " expects hold, mean agreement with truth "
-            << std::fixed << std::setprecision(1) << 100.0 * agreement << "% over "
-            << result.frames.size() << " frames\n";
-  if (args.timing) {
-    std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
-              << ", render " << result.timing.render_ms << ", segment "
-              << result.timing.segment_ms << ", kb " << result.timing.kb_ms << '\n';
-  }
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::RunResultToJson(result));
-  return result.ok ? kExitOk : kExitExpectFailed;
+  return scenecheck::cli::kExitBadInput;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace scenecheck::cli;
   CLI::App app{"scenecheck: simulation-backed tests of robot scene interpretation"};
   app.require_subcommand(1);
-  std::string catalog_path = sim::Catalog::DefaultPath();
-  app.add_option("--catalog", catalog_path, "object catalog (meshes/catalog.yaml)");
+  Globals globals;
+  globals.catalog_path = scenecheck::sim::Catalog::DefaultPath();
+  app.add_option("--catalog", globals.catalog_path, "object catalog (meshes/catalog.yaml)");
 
-  RunArgs run;
-  CLI::App* run_cmd = app.add_subcommand("run", "run a scenario and check its expectations");
-  run_cmd->add_option("scene", run.scene, "scene file (YAML)")->required();
-  run_cmd->add_option("--json", run.json, "write the run as JSON to this file");
-  run_cmd->add_flag("--quiet", run.quiet, "no per-frame trace lines");
-  run_cmd->add_flag("--timing", run.timing, "print mean ms per frame of each stage");
-  run_cmd->add_option("--initial-frames", run.initial_frames,
-                      "frames observed before the first step")
-      ->check(CLI::NonNegativeNumber);
+  std::vector<Runner> runners;
+  runners.push_back(AddRunCommand(app, globals));
 
   try {
     app.parse(argc, argv);
@@ -146,7 +47,10 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (run_cmd->parsed()) return Run(run, catalog_path);
+    for (const Runner& run : runners) {
+      const int status = run();
+      if (status >= 0) return status;
+    }
   } catch (const std::exception& e) {
     return BadInput(e.what());
   }

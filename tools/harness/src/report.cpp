@@ -70,7 +70,7 @@ std::string RunResultToJson(const RunResult& r) {
   return doc.dump(1) + "\n";
 }
 
-void WriteFileAtomic(const std::string& path, const std::string& text) {
+void CheckWritable(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -78,6 +78,18 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
     throw std::runtime_error(path + ": cannot write: folder '" + dir.string() +
                              "' does not exist");
   }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    throw std::runtime_error(path + ": cannot write: folder '" + dir.string() +
+                             "' is not writable");
+  }
+  if (fs::is_directory(target)) throw std::runtime_error(path + ": cannot write: is a folder");
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  CheckWritable(path);
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" +
                               std::to_string(::getpid()));
   {

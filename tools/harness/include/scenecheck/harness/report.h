@@ -15,6 +15,10 @@ std::string RunResultToJson(const RunResult& result);
 /// failed run never leaves a half-written file. Throws std::runtime_error naming the path.
 void WriteFileAtomic(const std::string& path, const std::string& text);
 
+/// Throws std::runtime_error naming the path when a file cannot be created there
+/// (missing or unwritable folder). Creates nothing.
+void CheckWritable(const std::string& path);
+
 /// One trace line for a frame.
 void PrintFrame(std::ostream& os, const FrameRecord& f);
 

@@ -1,0 +1,166 @@
+// The scenecheck command line as a user meets it: exit codes, one-line errors that name
+// the file and what was expected, no half-written output, and the JSON keys of DESIGN.md.
+
+#include <sys/wait.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Outcome {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("scenecheck_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  Outcome Cli(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(SCENECHECK_CLI) + " " + args + " >" + out.string() +
+                            " 2>" + err.string();
+    const int raw = std::system(cmd.c_str());
+    Outcome o;
+    o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    o.out = Slurp(out);
+    o.err = Slurp(err);
+    return o;
+  }
+
+  /// Bad input: exit 2, exactly one line on stderr containing `what`, no JSON left.
+  void ExpectBadInput(const std::string& args, const std::string& what) {
+    const fs::path json = dir_ / "report.json";
+    const Outcome o = Cli(args + " --json " + json.string());
+    EXPECT_EQ(o.status, 2) << o.err;
+    EXPECT_THAT(o.err, HasSubstr(what));
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    EXPECT_FALSE(fs::exists(json));
+  }
+
+  fs::path dir_;
+};
+
+const char kScene[] = R"yaml(name: cli
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: a, type: red_block, xyz: [1.15, -0.1, 0.72]}
+  - {id: b, type: blue_block, xyz: [1.15, 0.1, 0.72]}
+steps:
+  - observe: 6
+expect:
+  - {after: 1, holds: ["on_table(a)", "clear(b)"]}
+)yaml";
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  s.replace(s.find(from), from.size(), to);
+  return s;
+}
+
+TEST_F(CliTest, MalformedYamlIsBadInput) {
+  const auto p = Write("bad.yaml", Replace(kScene, "  - observe: 6", "  - {observe: 6"));
+  ExpectBadInput("run " + p.string(), p.string() + ":");
+}
+
+TEST_F(CliTest, UnknownTypeIsBadInput) {
+  const auto p = Write("bad.yaml", Replace(kScene, "type: red_block", "type: teapot"));
+  ExpectBadInput("run " + p.string(), p.string() + ":5: unknown object type 'teapot'");
+}
+
+TEST_F(CliTest, OnNamingUnknownIdIsBadInput) {
+  const auto p = Write("bad.yaml", Replace(kScene, "xyz: [1.15, 0.1, 0.72]", "on: zz"));
+  ExpectBadInput("run " + p.string(), p.string() + ":6: 'on' names unknown object 'zz'");
+}
+
+TEST_F(CliTest, MissingSceneFileIsBadInput) {
+  ExpectBadInput("run " + (dir_ / "nope.yaml").string(), "nope.yaml: cannot open file");
+}
+
+TEST_F(CliTest, MissingMeshFileIsBadInput) {
+  const auto catalog = Write("catalog.yaml", R"(types:
+  red_block: {mesh: missing_block.ply, colour: red, size: [0.06, 0.06, 0.06], mass: 0.15}
+)");
+  const auto p = Write("s.yaml", kScene);
+  ExpectBadInput("--catalog " + catalog.string() + " run " + p.string(), "missing_block.ply");
+}
+
+TEST_F(CliTest, UnwritableJsonPathIsBadInput) {
+  const auto p = Write("s.yaml", kScene);
+  const Outcome o = Cli("run " + p.string() + " --json " + (dir_ / "no/such/dir/r.json").string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_THAT(o.err, HasSubstr("r.json: cannot write"));
+}
+
+TEST_F(CliTest, PassingSceneExitsZeroAndWritesDesignKeys) {
+  const auto p = Write("s.yaml", kScene);
+  const fs::path json = dir_ / "r.json";
+  const Outcome o = Cli("run " + p.string() + " --json " + json.string());
+  ASSERT_EQ(o.status, 0) << o.out << o.err;
+  EXPECT_THAT(o.out, HasSubstr("result: PASS"));
+  const auto doc = nlohmann::json::parse(Slurp(json));
+  EXPECT_EQ(doc["scene"], "cli");
+  EXPECT_EQ(doc["ok"], true);
+  ASSERT_EQ(doc["frames"].size(), 6u);
+  const auto& f = doc["frames"].back();
+  for (const char* key : {"step", "frame", "t", "believed", "truth", "objects"}) {
+    EXPECT_TRUE(f.contains(key)) << key;
+  }
+  ASSERT_FALSE(f["objects"].empty());
+  for (const char* key : {"id", "type", "colour", "confidence", "xyz", "size"}) {
+    EXPECT_TRUE(f["objects"][0].contains(key)) << key;
+  }
+  EXPECT_EQ(doc["expects"][0]["index"], 0);
+  EXPECT_EQ(doc["expects"][0]["ok"], true);
+  EXPECT_TRUE(doc["failures"].is_array());
+  EXPECT_THAT(doc["pddl"].get<std::string>(), HasSubstr("(:domain BLOCKS)"));
+}
+
+TEST_F(CliTest, FailingExpectationExitsOne) {
+  const auto p = Write("s.yaml", Replace(kScene, R"x(holds: ["on_table(a)", "clear(b)"])x",
+                                         R"x(holds: ["on(a,b)"])x"));
+  const fs::path json = dir_ / "r.json";
+  const Outcome o = Cli("run --quiet " + p.string() + " --json " + json.string());
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("missing on(a,b)"));
+  const auto doc = nlohmann::json::parse(Slurp(json));
+  EXPECT_EQ(doc["ok"], false);
+  EXPECT_EQ(doc["expects"][0]["missing"][0], "on(a,b)");
+}
+
+}  // namespace

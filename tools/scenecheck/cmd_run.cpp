@@ -1,0 +1,120 @@
+// `scenecheck run SCENE.yaml`: run a scenario, print a compact trace, check its expects.
+
+#include <algorithm>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "scenecheck/harness/report.h"
+#include "scenecheck/harness/scenario.h"
+#include "scenecheck/sim/catalog.h"
+#include "scenecheck/sim/scene.h"
+
+namespace scenecheck::cli {
+namespace {
+
+void PrintFacts(const char* label, const std::vector<std::string>& facts) {
+  std::cout << "    " << label;
+  for (const auto& f : facts) std::cout << ' ' << f;
+  std::cout << '\n';
+}
+
+struct RunArgs {
+  std::string scene;
+  std::string json;
+  bool quiet = false;
+  bool timing = false;
+  int initial_frames = 0;
+};
+
+int Run(const RunArgs& args, const std::string& catalog_path) {
+  const sim::Catalog catalog = sim::Catalog::Load(catalog_path);
+  const sim::SceneDescription scene = sim::LoadScene(args.scene, catalog);
+  if (!args.json.empty()) {
+    harness::CheckWritable(args.json);  // fail before running, not after
+  }
+  std::cout << "scene " << scene.name << " (" << scene.path << "): " << scene.objects.size()
+            << " objects, " << scene.steps.size() << " steps, camera " << scene.robot.camera
+            << '\n';
+
+  harness::RunOptions options;
+  options.initial_frames = args.initial_frames;
+  std::vector<harness::FrameRecord> kept;  // the last frame of the running step
+  auto close_step = [&] {
+    if (kept.empty()) return;
+    PrintFacts("believed:", kept.back().believed);
+    PrintFacts("truth:   ", kept.back().truth);
+    kept.clear();
+  };
+  options.on_step = [&](int index, const sim::Step& step) {
+    close_step();
+    std::cout << "step " << index << '/' << scene.steps.size() << ": " << sim::ToString(step.kind);
+    if (!step.object.empty()) std::cout << ' ' << step.object;
+    if (!step.onto.empty()) std::cout << " onto " << step.onto;
+    if (step.kind == sim::Step::Kind::kObserve) std::cout << ' ' << step.frames << " frames";
+    std::cout << " (line " << step.line << ")\n";
+  };
+  options.on_frame = [&](const harness::FrameRecord& f) {
+    if (!args.quiet) harness::PrintFrame(std::cout, f);
+    kept.assign(1, f);
+  };
+  const harness::RunResult result = harness::RunScenario(scene, catalog, options);
+  close_step();
+
+  double agreement = 0.0;
+  for (const auto& f : result.frames) agreement += f.agreement;
+  if (!result.frames.empty()) agreement /= static_cast<double>(result.frames.size());
+  int held = 0;
+  for (const auto& e : result.expects) {
+    const sim::Expectation& spec = scene.expects[e.index];
+    std::cout << "expect " << e.index + 1 << " (line " << e.line << ", "
+              << (spec.at_end ? std::string("at end") : "after step " + std::to_string(e.after_step))
+              << "): " << (e.ok ? "ok" : "FAILED");
+    for (const auto& m : e.missing) std::cout << "  missing " << m;
+    for (const auto& u : e.unexpected) std::cout << "  unexpected " << u;
+    std::cout << '\n';
+    held += e.ok ? 1 : 0;
+  }
+  for (const auto& f : result.failures) {
+    std::cout << "failure at step " << f.step << ": " << f.kind << " <= ";
+    for (std::size_t i = 0; i < f.context.size(); ++i) {
+      std::cout << (i ? " ^ " : "") << f.context[i];
+    }
+    std::cout << '\n';
+  }
+  std::cout << "result: " << (result.ok ? "PASS" : "FAIL") << ", " << held << " of "
+            << result.expects.size() << " expects hold, mean agreement with truth "
+            << std::fixed << std::setprecision(1) << 100.0 * agreement << "% over "
+            << result.frames.size() << " frames\n";
+  if (args.timing) {
+    std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
+              << ", render " << result.timing.render_ms << ", segment "
+              << result.timing.segment_ms << ", kb " << result.timing.kb_ms << '\n';
+  }
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::RunResultToJson(result));
+  return result.ok ? kExitOk : kExitCheckFailed;
+}
+
+}  // namespace
+
+Runner AddRunCommand(CLI::App& app, const Globals& globals) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "run a scenario and check its expectations");
+  cmd->add_option("scene", args->scene, "scene file (YAML)")->required();
+  cmd->add_option("--json", args->json, "write the run as JSON to this file");
+  cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
+  cmd->add_flag("--timing", args->timing, "print mean ms per frame of each stage");
+  cmd->add_option("--initial-frames", args->initial_frames,
+                  "frames observed before the first step")
+      ->check(CLI::NonNegativeNumber);
+  return [args, cmd, &globals]() -> int {
+    if (!cmd->parsed()) return -1;
+    return Run(*args, globals.catalog_path);
+  };
+}
+
+}  // namespace scenecheck::cli

@@ -1,0 +1,27 @@
+#pragma once
+// Subcommands of the scenecheck command line. Each one lives in its own cmd_*.cpp:
+// Add*Command registers its options on the app and returns a runner that is called
+// when that subcommand was parsed. A runner returns the exit status (0 ok, 1 a check
+// failed, 2 bad input) and may throw std::exception for bad input.
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace scenecheck::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitCheckFailed = 1;
+inline constexpr int kExitBadInput = 2;
+
+/// Options every subcommand shares.
+struct Globals {
+  std::string catalog_path;  ///< meshes/catalog.yaml
+};
+
+using Runner = std::function<int()>;
+
+Runner AddRunCommand(CLI::App& app, const Globals& globals);
+
+}  // namespace scenecheck::cli

@@ -2,6 +2,7 @@
 add_library(scenecheck_kb
   src/world_model.cpp
   src/relations.cpp
+  src/geometry.cpp
 )
 add_library(scenecheck::kb ALIAS scenecheck_kb)
 target_include_directories(scenecheck_kb PUBLIC include PRIVATE src)

@@ -1,0 +1,534 @@
+#include "scenecheck/kb/world_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "scenecheck/kb/geometry.h"
+#include "scenecheck/kb/relations.h"
+
+namespace scenecheck::kb {
+namespace {
+
+// A confidence this small is zero: decaying by 0.1 from 0.3 leaves ~1e-17, not 0.
+constexpr double kConfidenceEpsilon = 1e-9;
+constexpr double kQuarterTurnRad = 0.5 * M_PI;
+constexpr int kMaxOcclusionWindowPx = 7;
+constexpr int kMaxWindowPixels = (2 * kMaxOcclusionWindowPx + 1) * (2 * kMaxOcclusionWindowPx + 1);
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void Require(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+void RequireAtLeast(const char* name, double v, double lo) {
+  Require(std::isfinite(v) && v >= lo,
+          std::string("WorldModelParams.") + name + " must be >= " + Num(lo) + ", got " + Num(v));
+}
+
+void RequireIn(const char* name, double v, double lo, double hi) {
+  Require(std::isfinite(v) && v >= lo && v <= hi, std::string("WorldModelParams.") + name +
+                                                      " must be in [" + Num(lo) + ", " + Num(hi) +
+                                                      "], got " + Num(v));
+}
+
+bool Finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+void ValidateObservation(const Observation& obs) {
+  const std::string where = "Observation (frame " + std::to_string(obs.frame) + ")";
+  for (std::size_t i = 0; i < obs.detections.size(); ++i) {
+    const Detection& d = obs.detections[i];
+    const std::string what = where + " detection " + std::to_string(i);
+    Require(static_cast<int>(d.source) < perception::kNumSources, what + ": unknown source");
+    Require(std::isfinite(d.similarity) && d.similarity >= 0.0 && d.similarity <= 1.0,
+            what + ": similarity must be in [0, 1], got " + Num(d.similarity));
+    Require(Finite(d.box_W.center_W) && std::isfinite(d.box_W.yaw_rad),
+            what + ": box centre and yaw must be finite");
+    Require(Finite(d.box_W.size_m) && (d.box_W.size_m.array() >= 0.0).all(),
+            what + ": box size must be finite and >= 0");
+  }
+  for (std::size_t i = 0; i < obs.planes.size(); ++i) {
+    const SupportPlane& p = obs.planes[i];
+    Require(Finite(p.normal_W) && std::isfinite(p.d) && p.normal_W.z() > 0.0,
+            where + " plane " + std::to_string(i) + ": need a finite upward normal and finite d");
+  }
+  const cv::Mat& depth = obs.view.depth;
+  if (!depth.empty()) {
+    Require(depth.type() == CV_32FC1, where + ": view.depth must be CV_32FC1 metres");
+    Require(depth.cols == obs.view.K.width() && depth.rows == obs.view.K.height(),
+            where + ": view.depth is " + std::to_string(depth.cols) + "x" +
+                std::to_string(depth.rows) + ", K expects " + std::to_string(obs.view.K.width()) +
+                "x" + std::to_string(obs.view.K.height()));
+  }
+  Require(obs.view.X_WC.matrix().allFinite(), where + ": view.X_WC must be finite");
+  Require(Finite(obs.gripper.p_W), where + ": gripper.p_W must be finite");
+}
+
+// A footprint rectangle is the same after a quarter turn with its x and y sizes swapped.
+// Returns box re-expressed with its yaw within 45 deg of ref_yaw_rad, so that yaws can be
+// averaged without wrap-around.
+OrientedBox AlignYaw(OrientedBox box, double ref_yaw_rad) {
+  const long long k = std::llround((box.yaw_rad - ref_yaw_rad) / kQuarterTurnRad);
+  box.yaw_rad -= static_cast<double>(k) * kQuarterTurnRad;
+  if (k % 2 != 0) std::swap(box.size_m.x(), box.size_m.y());
+  return box;
+}
+
+// Canonical form kept in the KB: yaw in [-45, 45] deg.
+OrientedBox NormalizeYaw(const OrientedBox& box) { return AlignYaw(box, 0.0); }
+
+// How well two boxes overlap, for the deterministic greedy assignment.
+struct Match {
+  double iou = 0.0;
+  double center_m = 0.0;
+  int a = 0;  // first index (detection, or KB object)
+  int b = 0;  // second index (detection, or hypothesis)
+};
+
+bool Overlaps(const OrientedBox& x, const OrientedBox& y, const WorldModelParams& p, Match* m) {
+  m->iou = Iou3d(x, y);
+  m->center_m = (x.center_W - y.center_W).norm();
+  return m->iou >= p.associate_min_iou || m->center_m <= p.associate_max_center_m;
+}
+
+// Larger IoU first, then nearer centres, then lower indices: a total order, so the
+// assignment does not depend on the sort algorithm.
+bool BetterMatch(const Match& x, const Match& y) {
+  if (x.iou != y.iou) return x.iou > y.iou;
+  if (x.center_m != y.center_m) return x.center_m < y.center_m;
+  if (x.a != y.a) return x.a < y.a;
+  return x.b < y.b;
+}
+
+// The detections of one object in one frame: at most one per source.
+struct Hypothesis {
+  std::array<int, perception::kNumSources> detection;  // index into obs.detections, or -1
+  std::array<double, perception::kNumSources> weight;  // w_j * f_ij * c_ij
+  double total_weight = 0.0;
+};
+
+std::optional<std::string> Heaviest(const std::map<std::string, double>& weights) {
+  std::optional<std::string> best;
+  double best_w = 0.0;
+  for (const auto& [name, w] : weights) {
+    if (w > best_w) {  // strict: on a tie the name first in order wins
+      best = name;
+      best_w = w;
+    }
+  }
+  return best;
+}
+
+// Eq. 2 (seen case), eq. 5 and the weighted type / colour lists, for one object and its
+// detections in this frame. belief.confidence is c^{t-1} on entry (0 for a new object).
+void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
+          const WorldModelParams& params, int frame) {
+  const double c_prev = belief.confidence;
+  const double w_sum = h.total_weight;
+
+  // Eq. 5. The paper divides by c^t; when c^{t-1} = 1 eq. 2 leaves c^t = 1 and the
+  // result would not be a weighted mean (it would drift away from every input). Dividing
+  // by c^{t-1} + sum_j w_j f_ij c_ij, the sum of the weights, keeps it a weighted mean and
+  // equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way.
+  if (w_sum > 0.0) {
+    double ref_yaw = belief.box_W.yaw_rad;
+    if (!(c_prev > 0.0)) {
+      double heaviest = -1.0;
+      for (int j = 0; j < perception::kNumSources; ++j) {
+        if (h.detection[j] >= 0 && h.weight[j] > heaviest) {
+          heaviest = h.weight[j];
+          ref_yaw = detections[h.detection[j]].box_W.yaw_rad;
+        }
+      }
+    }
+    const OrientedBox prev = AlignYaw(belief.box_W, ref_yaw);
+    Eigen::Vector3d center = c_prev * prev.center_W;
+    Eigen::Vector3d size = c_prev * prev.size_m;
+    double yaw = c_prev * prev.yaw_rad;
+    for (int j = 0; j < perception::kNumSources; ++j) {
+      if (h.detection[j] < 0) continue;
+      const OrientedBox b = AlignYaw(detections[h.detection[j]].box_W, ref_yaw);
+      center += h.weight[j] * b.center_W;
+      size += h.weight[j] * b.size_m;
+      yaw += h.weight[j] * b.yaw_rad;
+    }
+    const double denom = c_prev + w_sum;
+    OrientedBox fused;
+    fused.center_W = center / denom;
+    fused.size_m = size / denom;
+    fused.yaw_rad = yaw / denom;
+    belief.box_W = NormalizeYaw(fused);
+  }
+
+  // Weighted lists: each recognition adds w_j * c_ij to its type and colour.
+  for (int j = 0; j < perception::kNumSources; ++j) {
+    if (h.detection[j] < 0) continue;
+    const Detection& d = detections[h.detection[j]];
+    const double w = params.source_weight[j] * d.similarity;
+    if (d.type) belief.type_weights[*d.type] += w;
+    if (d.colour) belief.colour_weights[*d.colour] += w;
+  }
+  belief.type = Heaviest(belief.type_weights);
+  belief.colour = Heaviest(belief.colour_weights);
+
+  // Eq. 2, seen: rises while c^{t-1} < 1, clamped at 1.
+  if (c_prev < 1.0) belief.confidence = std::min(1.0, c_prev + w_sum);
+  belief.last_seen_frame = frame;
+}
+
+// Median of the valid (> 0, finite) depth readings in a window around (u, v); negative when
+// there is none. buffer holds kMaxWindowPixels values: no allocation per sample.
+float WindowMedianDepth(const cv::Mat& depth, int u, int v, int half,
+                        std::array<float, kMaxWindowPixels>& buffer) {
+  int n = 0;
+  for (int y = std::max(0, v - half); y <= std::min(depth.rows - 1, v + half); ++y) {
+    const float* row = depth.ptr<float>(y);
+    for (int x = std::max(0, u - half); x <= std::min(depth.cols - 1, u + half); ++x) {
+      const float z = row[x];
+      if (z > 0.0f && std::isfinite(z)) buffer[n++] = z;
+    }
+  }
+  if (n == 0) return -1.0f;
+  std::nth_element(buffer.begin(), buffer.begin() + n / 2, buffer.begin() + n);
+  return buffer[n / 2];
+}
+
+}  // namespace
+
+void WorldModelParams::Validate() const {
+  for (int j = 0; j < perception::kNumSources; ++j) {
+    const std::string name =
+        "source_weight[" + std::string(perception::ToString(static_cast<Source>(j))) + "]";
+    RequireIn(name.c_str(), source_weight[j], 0.0, 1.0);
+  }
+  RequireIn("unseen_decay", unseen_decay, 0.0, 1.0);
+  Require(unseen_decay > 0.0, "WorldModelParams.unseen_decay must be > 0, got 0");
+  RequireAtLeast("def_dist_m", def_dist_m, 0.0);
+  Require(std::isfinite(max_dist_m) && max_dist_m > def_dist_m,
+          "WorldModelParams.max_dist_m must be > def_dist_m (" + Num(def_dist_m) + "), got " +
+              Num(max_dist_m));
+  RequireAtLeast("fov_margin_px", fov_margin_px, 0.0);
+  RequireAtLeast("occlusion_margin_m", occlusion_margin_m, 0.0);
+  RequireIn("associate_min_iou", associate_min_iou, 0.0, 1.0);
+  Require(associate_min_iou > 0.0, "WorldModelParams.associate_min_iou must be > 0, got 0");
+  RequireAtLeast("associate_max_center_m", associate_max_center_m, 0.0);
+  RequireIn("report_min_confidence", report_min_confidence, 0.0, 1.0);
+  RequireAtLeast("grasp_radius_m", grasp_radius_m, 0.0);
+  RequireIn("occlusion_sample_fraction", occlusion_sample_fraction, 0.0, 1.0);
+  Require(occlusion_window_px >= 0 && occlusion_window_px <= kMaxOcclusionWindowPx,
+          "WorldModelParams.occlusion_window_px must be in [0, " +
+              std::to_string(kMaxOcclusionWindowPx) + "], got " +
+              std::to_string(occlusion_window_px));
+  RequireIn("occlusion_min_fraction", occlusion_min_fraction, 0.0, 1.0);
+  Require(occlusion_min_fraction > 0.0,
+          "WorldModelParams.occlusion_min_fraction must be > 0, got 0");
+  RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
+  relations.Validate();
+}
+
+double FieldOfViewCoefficient(const Eigen::Vector3d& p_W, const View& view,
+                              const WorldModelParams& params) {
+  const Eigen::Vector3d p_C = view.X_WC.inverse() * p_W;
+  // Behind the camera, or nearer than the sensor measures depth (along its optical axis).
+  if (p_C.z() < view.K.min_range_m()) return 0.0;
+  const Eigen::Vector2d uv = view.K.Project(p_C);
+  const double m = params.fov_margin_px;
+  // Pixel centres are at integers: the image spans [-0.5, size - 0.5].
+  if (uv.x() < -0.5 + m || uv.x() > view.K.width() - 0.5 - m || uv.y() < -0.5 + m ||
+      uv.y() > view.K.height() - 0.5 - m) {
+    return 0.0;
+  }
+  // Eq. 3, Fig. 5: full expectation up to def_dist, falling linearly to 0 at max_dist.
+  const double dist_m = p_C.norm();
+  if (dist_m <= params.def_dist_m) return 1.0;
+  if (dist_m >= params.max_dist_m) return 0.0;
+  return (params.max_dist_m - dist_m) / (params.max_dist_m - params.def_dist_m);
+}
+
+bool IsOccluded(const OrientedBox& box_W, const View& view, const WorldModelParams& params) {
+  const cv::Mat& depth = view.depth;
+  if (depth.empty()) return false;
+  if (depth.type() != CV_32FC1 || depth.cols != view.K.width() || depth.rows != view.K.height()) {
+    throw std::invalid_argument("IsOccluded: view.depth must be CV_32FC1 of K's size");
+  }
+  const Eigen::Isometry3d X_CW = view.X_WC.inverse();
+  const double c = std::cos(box_W.yaw_rad);
+  const double s = std::sin(box_W.yaw_rad);
+  Eigen::Matrix3d R_WB;
+  R_WB << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
+  const Eigen::Vector3d half = 0.5 * box_W.size_m;
+  const Eigen::Vector3d o_B = R_WB.transpose() * (view.X_WC.translation() - box_W.center_W);
+
+  std::array<float, kMaxWindowPixels> buffer;
+  int occluded = 0;
+  int visible = 0;
+  for (int sample = 0; sample < 9; ++sample) {
+    // Sample 0 is the centre, 1..8 the corners pulled towards it.
+    Eigen::Vector3d p_B = Eigen::Vector3d::Zero();
+    if (sample > 0) {
+      const int k = sample - 1;
+      const Eigen::Vector3d sign((k & 1) ? 1.0 : -1.0, (k & 2) ? 1.0 : -1.0, (k & 4) ? 1.0 : -1.0);
+      p_B = params.occlusion_sample_fraction * sign.cwiseProduct(half);
+    }
+    const Eigen::Vector3d p_C = X_CW * (box_W.center_W + R_WB * p_B);
+    if (p_C.z() <= view.K.min_range_m()) continue;
+    const Eigen::Vector2d uv = view.K.Project(p_C);
+    const long u = std::lround(uv.x());
+    const long v = std::lround(uv.y());
+    if (u < 0 || v < 0 || u >= view.K.width() || v >= view.K.height()) continue;
+
+    // The depth the sensor should read if the box were unoccluded there: where the ray
+    // from the camera through the sample enters the box (slab test in the box frame, the
+    // ray parametrised as o + t (p - o), t = 1 at the sample).
+    const Eigen::Vector3d dir_B = p_B - o_B;
+    double t_enter = -std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(dir_B[a]) < 1e-12) continue;  // parallel to the slab; the sample is inside it
+      const double t1 = (-half[a] - o_B[a]) / dir_B[a];
+      const double t2 = (half[a] - o_B[a]) / dir_B[a];
+      t_enter = std::max(t_enter, std::min(t1, t2));
+    }
+    if (!(t_enter > 0.0)) continue;  // the camera is inside the box: no test possible
+    const double expected_z = t_enter * p_C.z();
+
+    const float measured = WindowMedianDepth(depth, static_cast<int>(u), static_cast<int>(v),
+                                             params.occlusion_window_px, buffer);
+    if (measured < 0.0f) continue;  // no reading is no evidence either way
+    if (measured < expected_z - params.occlusion_margin_m) {
+      ++occluded;
+    } else {
+      ++visible;
+    }
+  }
+  return occluded > 0 && occluded >= params.occlusion_min_fraction * (occluded + visible);
+}
+
+double ExpectedVisibility(const OrientedBox& box_W, const View& view,
+                          const WorldModelParams& params) {
+  const double f = FieldOfViewCoefficient(box_W.center_W, view, params);
+  if (f > 0.0 && IsOccluded(box_W, view, params)) return 0.0;
+  return f;
+}
+
+WorldModel::WorldModel(WorldModelParams params) : params_(std::move(params)) { params_.Validate(); }
+
+std::vector<ObjectBelief> WorldModel::Believed() const {
+  std::vector<ObjectBelief> out;
+  for (const ObjectBelief& o : objects_) {
+    if (o.confidence >= params_.report_min_confidence) out.push_back(o);
+  }
+  return out;
+}
+
+void WorldModel::Update(const Observation& obs) {
+  ValidateObservation(obs);
+  const std::vector<Detection>& dets = obs.detections;
+
+  // Eq. 7 reads the on relations of the state before this frame.
+  const std::vector<OnRelation> previous_on =
+      ComputeRelations(objects_, planes_, params_.relations).on;
+
+  // Support planes: an observed plane joins the fused plane nearest in height (running
+  // mean of normal and height) or starts a new one.
+  for (const SupportPlane& observed : obs.planes) {
+    const Eigen::Vector3d n = observed.normal_W.normalized();
+    const double height_m = -observed.d / observed.normal_W.z();
+    int nearest = -1;
+    double nearest_dh = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < planes_.size(); ++k) {
+      const double dh = std::abs(planes_[k].height_m() - height_m);
+      if (dh <= params_.plane_merge_m && dh < nearest_dh) {
+        nearest = static_cast<int>(k);
+        nearest_dh = dh;
+      }
+    }
+    if (nearest < 0) {
+      SupportPlane p;
+      p.normal_W = n;
+      p.d = -height_m * n.z();
+      p.inliers = observed.inliers;
+      planes_.push_back(p);
+      plane_observations_.push_back(1);
+      continue;
+    }
+    SupportPlane& p = planes_[nearest];
+    const double count = ++plane_observations_[nearest];
+    const double h = p.height_m() + (height_m - p.height_m()) / count;
+    p.normal_W = (p.normal_W + (n - p.normal_W) / count).normalized();
+    p.d = -h * p.normal_W.z();
+    p.inliers = std::max(p.inliers, observed.inliers);
+  }
+  {
+    std::vector<std::size_t> order(planes_.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return planes_[a].height_m() > planes_[b].height_m();
+    });
+    std::vector<SupportPlane> planes;
+    std::vector<int> counts;
+    for (std::size_t k : order) {
+      planes.push_back(planes_[k]);
+      counts.push_back(plane_observations_[k]);
+    }
+    planes_ = std::move(planes);
+    plane_observations_ = std::move(counts);
+  }
+
+  // Gripper: a grasp takes the object nearest the grasp point; a release leaves the
+  // object where the gripper last was, until it is seen again.
+  const GripperState& gripper = obs.gripper;
+  if (gripper.holding && !was_holding_) {
+    int nearest = -1;
+    double nearest_m = params_.grasp_radius_m;
+    for (std::size_t i = 0; i < objects_.size(); ++i) {
+      const double d = (objects_[i].box_W.center_W - gripper.p_W).norm();
+      if (d <= nearest_m) {
+        nearest = static_cast<int>(i);
+        nearest_m = d;
+      }
+    }
+    if (nearest >= 0) objects_[nearest].held = true;
+  } else if (!gripper.holding && was_holding_) {
+    for (ObjectBelief& o : objects_) o.held = false;
+  }
+  was_holding_ = gripper.holding;
+  for (ObjectBelief& o : objects_) {
+    if (o.held) o.box_W.center_W = gripper.p_W;
+  }
+
+  // Within the frame, detections of different sources that overlap are one object: merge
+  // greedily by overlap, never two detections of one source in one group.
+  const int n_det = static_cast<int>(dets.size());
+  std::vector<int> group(n_det, -1);
+  std::vector<unsigned> source_mask(n_det, 0u);
+  for (int i = 0; i < n_det; ++i) {
+    if (!(dets[i].similarity > 0.0)) continue;  // no similarity, no evidence
+    group[i] = i;
+    source_mask[i] = 1u << static_cast<int>(dets[i].source);
+  }
+  std::vector<Match> pairs;
+  for (int i = 0; i < n_det; ++i) {
+    for (int k = i + 1; k < n_det; ++k) {
+      if (group[i] < 0 || group[k] < 0 || dets[i].source == dets[k].source) continue;
+      Match m;
+      m.a = i;
+      m.b = k;
+      if (Overlaps(dets[i].box_W, dets[k].box_W, params_, &m)) pairs.push_back(m);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), BetterMatch);
+  for (const Match& m : pairs) {
+    const int ga = group[m.a];
+    const int gb = group[m.b];
+    if (ga == gb || (source_mask[ga] & source_mask[gb]) != 0u) continue;
+    for (int& g : group) {
+      if (g == gb) g = ga;
+    }
+    source_mask[ga] |= source_mask[gb];
+  }
+
+  // One hypothesis per group, in the order of its first detection. f_ij is taken at the
+  // detection's own location (eq. 3): it weighs how reliable that detection is.
+  std::vector<Hypothesis> hyps;
+  std::vector<int> hyp_of_group(n_det, -1);
+  for (int i = 0; i < n_det; ++i) {
+    if (group[i] < 0) continue;
+    int& h = hyp_of_group[group[i]];
+    if (h < 0) {
+      h = static_cast<int>(hyps.size());
+      Hypothesis fresh;
+      fresh.detection.fill(-1);
+      fresh.weight.fill(0.0);
+      hyps.push_back(fresh);
+    }
+    const int j = static_cast<int>(dets[i].source);
+    const double f = FieldOfViewCoefficient(dets[i].box_W.center_W, obs.view, params_);
+    hyps[h].detection[j] = i;
+    hyps[h].weight[j] = params_.source_weight[j] * f * dets[i].similarity;
+    hyps[h].total_weight += hyps[h].weight[j];
+  }
+
+  // Hypotheses to KB objects, one to one, greedy by the best overlap of any member.
+  std::vector<Match> candidates;
+  for (int o = 0; o < static_cast<int>(objects_.size()); ++o) {
+    for (int h = 0; h < static_cast<int>(hyps.size()); ++h) {
+      bool any = false;
+      Match best;
+      for (int j = 0; j < perception::kNumSources; ++j) {
+        if (hyps[h].detection[j] < 0) continue;
+        Match m;
+        m.a = o;
+        m.b = h;
+        if (Overlaps(dets[hyps[h].detection[j]].box_W, objects_[o].box_W, params_, &m) &&
+            (!any || BetterMatch(m, best))) {
+          best = m;
+          any = true;
+        }
+      }
+      if (any) candidates.push_back(best);
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(), BetterMatch);
+  std::vector<int> hyp_of_object(objects_.size(), -1);
+  std::vector<int> object_of_hyp(hyps.size(), -1);
+  for (const Match& m : candidates) {
+    if (hyp_of_object[m.a] >= 0 || object_of_hyp[m.b] >= 0) continue;
+    hyp_of_object[m.a] = m.b;
+    object_of_hyp[m.b] = m.a;
+  }
+
+  for (std::size_t o = 0; o < objects_.size(); ++o) {
+    if (hyp_of_object[o] >= 0) Fuse(objects_[o], hyps[hyp_of_object[o]], dets, params_, obs.frame);
+    // The gripper's kinematics place a held object; detections refine only its extent.
+    if (objects_[o].held) objects_[o].box_W.center_W = gripper.p_W;
+  }
+
+  // Unseen objects: eq. 2 (decay when expected), eq. 4 (unchanged when not expected),
+  // eq. 7 (the bottom of a stack is kept while its top is still on it), gripper (kept).
+  for (std::size_t k = 0; k < objects_.size(); ++k) {
+    ObjectBelief& bottom = objects_[k];
+    if (hyp_of_object[k] >= 0 || bottom.held) continue;
+    bool kept_by_top = false;
+    for (const OnRelation& on : previous_on) {
+      if (on.bottom != bottom.id) continue;
+      const auto top = std::find_if(objects_.begin(), objects_.end(),
+                                    [&](const ObjectBelief& o) { return o.id == on.top; });
+      // on(top, bottom) now excludes on_ground(top) / on_table(top) by definition (a
+      // supported object has nothing under it), which is eq. 7's second condition.
+      if (top != objects_.end() && !top->held &&
+          OnGap(top->box_W, bottom.box_W, params_.relations).has_value()) {
+        kept_by_top = true;
+        break;
+      }
+    }
+    if (kept_by_top) continue;
+    if (ExpectedVisibility(bottom.box_W, obs.view, params_) > 0.0) {
+      bottom.confidence = std::max(0.0, bottom.confidence - params_.unseen_decay);
+    }
+  }
+  objects_.erase(
+      std::remove_if(objects_.begin(), objects_.end(),
+                     [](const ObjectBelief& o) { return o.confidence <= kConfidenceEpsilon; }),
+      objects_.end());
+
+  // Unmatched hypotheses are new objects; one whose detections carry no weight (all out
+  // of the field of view) would start at confidence 0 and is not created.
+  for (std::size_t h = 0; h < hyps.size(); ++h) {
+    if (object_of_hyp[h] >= 0 || !(hyps[h].total_weight > 0.0)) continue;
+    ObjectBelief fresh;
+    fresh.id = next_id_++;
+    Fuse(fresh, hyps[h], dets, params_, obs.frame);
+    objects_.push_back(std::move(fresh));
+  }
+}
+
+}  // namespace scenecheck::kb

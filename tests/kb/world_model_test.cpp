@@ -1,0 +1,578 @@
+// Tests of kb/src/world_model.cpp: eq. 2-5 and 7 of the paper, with hand-computed numbers.
+// Default weights: segmentation 0.25, LINE-MOD 0.2, LINE-MOD&HS 0.3.
+
+#include "scenecheck/kb/world_model.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+namespace scenecheck::kb {
+namespace {
+
+constexpr double kTol = 1e-12;
+constexpr double kDeg = M_PI / 180.0;
+
+// A 640x480 camera with fx = fy = 525 (half field of view atan(320/525) = 31.4 deg).
+perception::CameraIntrinsics TestK() {
+  return perception::CameraIntrinsics(640, 480, 525.0, 525.0, 319.5, 239.5, 0.5, 5.0);
+}
+
+// Camera at p_W looking along world +x (optical z = W x, image right = W -y, down = W -z),
+// turned by yaw_rad about world +z.
+Eigen::Isometry3d CameraPose(const Eigen::Vector3d& p_W, double yaw_rad = 0.0) {
+  Eigen::Matrix3d R_WC;
+  R_WC.col(0) = Eigen::Vector3d(0, -1, 0);
+  R_WC.col(1) = Eigen::Vector3d(0, 0, -1);
+  R_WC.col(2) = Eigen::Vector3d(1, 0, 0);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_WC;
+  X_WC.translation() = p_W;
+  return X_WC;
+}
+
+View TestView(const Eigen::Isometry3d& X_WC = CameraPose(Eigen::Vector3d::Zero())) {
+  View v;
+  v.K = TestK();
+  v.X_WC = X_WC;
+  return v;
+}
+
+OrientedBox Box(double x, double y, double z, double size = 0.06, double yaw_rad = 0.0) {
+  OrientedBox b;
+  b.center_W = Eigen::Vector3d(x, y, z);
+  b.size_m = Eigen::Vector3d::Constant(size);
+  b.yaw_rad = yaw_rad;
+  return b;
+}
+
+Detection Segment(const OrientedBox& box) {
+  Detection d;
+  d.source = Source::kSegmentation;
+  d.similarity = 1.0;
+  d.box_W = box;
+  return d;
+}
+
+Detection Linemod(const OrientedBox& box, double similarity, const std::string& type) {
+  Detection d;
+  d.source = Source::kLinemod;
+  d.similarity = similarity;
+  d.type = type;
+  d.box_W = box;
+  return d;
+}
+
+Detection LinemodHs(const OrientedBox& box, double similarity, const std::string& type,
+                    const std::string& colour) {
+  Detection d;
+  d.source = Source::kLinemodHs;
+  d.similarity = similarity;
+  d.type = type;
+  d.colour = colour;
+  d.box_W = box;
+  return d;
+}
+
+Observation Frame(int frame, std::vector<Detection> detections, View view = TestView()) {
+  Observation obs;
+  obs.frame = frame;
+  obs.stamp_s = frame / 30.0;
+  obs.detections = std::move(detections);
+  obs.view = std::move(view);
+  return obs;
+}
+
+// --- eq. 2 -------------------------------------------------------------------------------
+
+TEST(WorldModelConfidence, RisesByWeightedSimilarityAndClampsAtOne) {
+  WorldModel kb;
+  const OrientedBox box = Box(1.0, 0.0, 0.03);
+  // 0.2 * 0.9 + 0.25 * 1 = 0.43
+  kb.Update(Frame(0, {Linemod(box, 0.9, "red_block"), Segment(box)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.43, kTol);
+  // + 0.3 * 0.8 + 0.2 * 0.9 = 0.43 + 0.42 = 0.85
+  kb.Update(Frame(1, {LinemodHs(box, 0.8, "red_block", "red"), Linemod(box, 0.9, "red_block")}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.85, kTol);
+  // + 0.25 would be 1.1: clamped at 1, and no further rise at 1.
+  kb.Update(Frame(2, {Segment(box)}));
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  kb.Update(Frame(3, {Segment(box), Linemod(box, 1.0, "red_block")}));
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  EXPECT_EQ(kb.objects()[0].last_seen_frame, 3);
+}
+
+TEST(WorldModelConfidence, DecaysWhenExpectedButUnseen) {
+  WorldModel kb;
+  kb.Update(
+      Frame(0, {Linemod(Box(1.0, 0.0, 0.03), 0.9, "red_block"), Segment(Box(1.0, 0.0, 0.03))}));
+  kb.Update(Frame(1, {}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.33, kTol);
+  kb.Update(Frame(2, {}));
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.23, kTol);
+  EXPECT_EQ(kb.objects()[0].last_seen_frame, 0);
+}
+
+TEST(WorldModelConfidence, RemovedWhenConfidenceReturnsToZero) {
+  WorldModel kb;
+  kb.Update(
+      Frame(0, {Linemod(Box(1.0, 0.0, 0.03), 0.9, "red_block"), Segment(Box(1.0, 0.0, 0.03))}));
+  for (int f = 1; f <= 4; ++f) kb.Update(Frame(f, {}));
+  ASSERT_EQ(kb.objects().size(), 1u);  // 0.43 - 0.4 = 0.03
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.03, 1e-9);
+  kb.Update(Frame(5, {}));
+  EXPECT_TRUE(kb.objects().empty());
+}
+
+TEST(WorldModelConfidence, RemovedExactlyAtZero) {
+  // 0.25 + 0.25 = 0.5, then five decays of 0.1 reach 0 (up to rounding): removed.
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  kb.Update(Frame(1, {Segment(Box(1.0, 0.0, 0.03))}));
+  for (int f = 2; f <= 5; ++f) kb.Update(Frame(f, {}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.1, 1e-9);
+  kb.Update(Frame(6, {}));
+  EXPECT_TRUE(kb.objects().empty());
+}
+
+TEST(WorldModelConfidence, UnchangedWhenBehindTheCamera) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  // The robot turns round: the object is behind the camera (eq. 4).
+  for (int f = 1; f <= 3; ++f) kb.Update(Frame(f, {}, TestView(CameraPose({0, 0, 0}, M_PI))));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 0.25);
+}
+
+TEST(WorldModelConfidence, UnchangedWhenBeyondMaxDist) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  // The robot backs off to 3.6 m (> max_dist 3.5 m), still looking at the object.
+  for (int f = 1; f <= 3; ++f) {
+    kb.Update(Frame(f, {}, TestView(CameraPose({-2.6, 0, 0.03}))));
+  }
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 0.25);
+}
+
+TEST(WorldModelConfidence, SeenIncrementScaledByFieldOfViewCoefficient) {
+  WorldModel kb;
+  // At 3.0 m, halfway between def_dist 2.5 and max_dist 3.5: f = 0.5, c = 0.25 * 0.5.
+  kb.Update(Frame(0, {Segment(Box(3.0, 0.0, 0.0))}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.125, kTol);
+}
+
+TEST(WorldModelConfidence, DetectionWithoutExpectationCreatesNothing) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(3.6, 0.0, 0.0))}));  // beyond max_dist: f = 0
+  EXPECT_TRUE(kb.objects().empty());
+}
+
+// --- eq. 3 -------------------------------------------------------------------------------
+
+TEST(FieldOfView, OneUpToDefDistThenLinearToZeroAtMaxDist) {
+  const WorldModelParams p;
+  const View v = TestView();
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({1.0, 0, 0}, v, p), 1.0);
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({2.5, 0, 0}, v, p), 1.0);
+  EXPECT_NEAR(FieldOfViewCoefficient({3.0, 0, 0}, v, p), 0.5, kTol);
+  EXPECT_NEAR(FieldOfViewCoefficient({3.25, 0, 0}, v, p), 0.25, kTol);
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({3.5, 0, 0}, v, p), 0.0);
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({4.0, 0, 0}, v, p), 0.0);
+}
+
+TEST(FieldOfView, DistanceIsMeasuredToTheCentreNotAlongTheAxis) {
+  const WorldModelParams p;
+  const View v = TestView();
+  // (2.8, 0.96, 0) is 2.96 m from the camera (its depth is 2.8 m) at 18.9 deg: in view.
+  const double dist = std::hypot(2.8, 0.96);
+  EXPECT_NEAR(FieldOfViewCoefficient({2.8, 0.96, 0}, v, p), (3.5 - dist) / 1.0, kTol);
+}
+
+TEST(FieldOfView, ZeroOutsideTheAngularField) {
+  const WorldModelParams p;
+  const View v = TestView();
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({1.0, 1.0, 0}, v, p), 0.0);  // 45 deg left
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({-1.0, 0, 0}, v, p), 0.0);   // behind
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({0.3, 0, 0}, v, p), 0.0);    // nearer than 0.5 m
+  // u = 525 * (-y / x) + 319.5: 5 px from the left border is inside the 10 px margin,
+  // 15 px is outside it.
+  const double y5 = (319.5 - 5.0) / 525.0;
+  const double y15 = (319.5 - 15.0) / 525.0;
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({1.0, y5, 0}, v, p), 0.0);
+  EXPECT_DOUBLE_EQ(FieldOfViewCoefficient({1.0, y15, 0}, v, p), 1.0);
+}
+
+cv::Mat DepthImage(float z_m) { return cv::Mat(480, 640, CV_32FC1, cv::Scalar(z_m)); }
+
+TEST(FieldOfView, NearerDepthOccludesTheObject) {
+  const WorldModelParams p;
+  View v = TestView();
+  const OrientedBox box = Box(2.0, 0.0, 0.0);  // front face at 1.97 m
+  v.depth = DepthImage(1.0f);
+  EXPECT_TRUE(IsOccluded(box, v, p));
+  EXPECT_DOUBLE_EQ(ExpectedVisibility(box, v, p), 0.0);
+  v.depth = DepthImage(1.97f);  // the object's own front face
+  EXPECT_FALSE(IsOccluded(box, v, p));
+  EXPECT_DOUBLE_EQ(ExpectedVisibility(box, v, p), 1.0);
+  v.depth = DepthImage(1.93f);  // 4 cm nearer: within occlusion_margin_m (5 cm)
+  EXPECT_FALSE(IsOccluded(box, v, p));
+  v.depth = DepthImage(1.91f);  // 6 cm nearer
+  EXPECT_TRUE(IsOccluded(box, v, p));
+  v.depth = DepthImage(3.0f);  // background: the object is gone, not hidden
+  EXPECT_FALSE(IsOccluded(box, v, p));
+  v.depth = DepthImage(0.0f);  // no readings: no evidence of occlusion
+  EXPECT_FALSE(IsOccluded(box, v, p));
+}
+
+TEST(FieldOfView, OcclusionNeedsMostOfTheBoxNotOnePatch) {
+  const WorldModelParams p;
+  View v = TestView();
+  const OrientedBox box = Box(2.0, 0.0, 0.0, 0.3);  // a 30 cm box, front face at 1.85 m
+  v.depth = DepthImage(1.85f);
+  // Something near covers only the 5x5 window at the centre pixel (320, 240) and a stray
+  // pixel elsewhere: 1 of 9 samples is occluded.
+  v.depth(cv::Rect(318, 238, 5, 5)).setTo(1.0f);
+  v.depth.at<float>(219, 299) = 0.5f;  // inside the window of a corner sample
+  EXPECT_FALSE(IsOccluded(box, v, p));
+  // Covering the whole box's image region hides it.
+  v.depth(cv::Rect(240, 160, 160, 160)).setTo(1.0f);
+  EXPECT_TRUE(IsOccluded(box, v, p));
+}
+
+TEST(FieldOfView, OcclusionIsTestedAtThePointsOfTheBoxSeenFromTheCamera) {
+  const WorldModelParams p;
+  // Looking down from above at 45 deg: the sensor sees the box's top and front faces; a
+  // depth image rendered of the box alone must not count as occluding it. Build it by
+  // casting each pixel's ray against the box.
+  const Eigen::Isometry3d X_WC =
+      CameraPose({0.0, 0.0, 1.0}) *
+      Eigen::Isometry3d(Eigen::AngleAxisd(-45.0 * kDeg, Eigen::Vector3d::UnitX()));
+  View v = TestView(X_WC);
+  // A 30 cm box: its centre is 15-20 cm behind the faces the sensor sees.
+  const OrientedBox box = Box(1.2, 0.0, 0.15, 0.3, 30.0 * kDeg);
+  const double half = 0.15;
+  cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(0.0f));
+  const Eigen::Matrix3d R_BW =
+      Eigen::AngleAxisd(-box.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d o_B = R_BW * (X_WC.translation() - box.center_W);
+  for (int y = 0; y < 480; ++y) {
+    for (int x = 0; x < 640; ++x) {
+      const Eigen::Vector3d d_C = v.K.Backproject(x, y, 1.0);
+      const Eigen::Vector3d d_B = R_BW * (X_WC.linear() * d_C);
+      double t0 = 0.0, t1 = 1e9;
+      for (int a = 0; a < 3; ++a) {
+        const double ta = (-half - o_B[a]) / d_B[a];
+        const double tb = (half - o_B[a]) / d_B[a];
+        t0 = std::max(t0, std::min(ta, tb));
+        t1 = std::min(t1, std::max(ta, tb));
+      }
+      // t is the depth along the optical axis since d_C.z = 1; elsewhere: a far wall.
+      depth.at<float>(y, x) = static_cast<float>(t0 <= t1 ? t0 : 4.0);
+    }
+  }
+  v.depth = depth;
+  EXPECT_FALSE(IsOccluded(box, v, p));
+  // A plate 10 cm in front of the box along the view ray hides it.
+  v.depth.setTo(0.5f);
+  EXPECT_TRUE(IsOccluded(box, v, p));
+}
+
+TEST(WorldModelConfidence, OccludedObjectKeepsItsConfidence) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(2.0, 0.0, 0.0))}));
+  View hidden = TestView();
+  hidden.depth = DepthImage(1.0f);  // someone stands between the robot and the object
+  for (int f = 1; f <= 3; ++f) kb.Update(Frame(f, {}, hidden));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 0.25);
+  View empty_scene = TestView();
+  empty_scene.depth = DepthImage(3.0f);  // the wall behind: the object is gone
+  kb.Update(Frame(4, {}, empty_scene));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.15, kTol);
+}
+
+// --- eq. 5 -------------------------------------------------------------------------------
+
+TEST(WorldModelLocation, FusesByConfidenceAndWeights) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.00, 0.0, 0.03))}));  // c = 0.25, x = 1.00
+  kb.Update(Frame(1, {LinemodHs(Box(1.02, 0.0, 0.03), 0.8, "red_block", "red"),
+                      Segment(Box(1.01, 0.0, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  // (0.25 * 1.00 + 0.3 * 0.8 * 1.02 + 0.25 * 1.01) / (0.25 + 0.24 + 0.25)
+  const double x = (0.25 * 1.00 + 0.24 * 1.02 + 0.25 * 1.01) / 0.74;
+  EXPECT_NEAR(kb.objects()[0].box_W.center_W.x(), x, kTol);
+  EXPECT_NEAR(kb.objects()[0].box_W.center_W.y(), 0.0, kTol);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.74, kTol);
+}
+
+TEST(WorldModelLocation, StaysAWeightedMeanAtFullConfidence) {
+  WorldModel kb;
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(Box(1.0, 0.0, 0.03))}));
+  ASSERT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  kb.Update(Frame(4, {Segment(Box(1.04, 0.0, 0.03))}));
+  // (1 * 1.0 + 0.25 * 1.04) / (1 + 0.25) = 1.008; dividing by c^t = 1 would give 1.26.
+  EXPECT_NEAR(kb.objects()[0].box_W.center_W.x(), 1.008, kTol);
+}
+
+TEST(WorldModelLocation, FusesSizeAndYawAcrossTheQuarterTurnWrap) {
+  WorldModel kb;
+  OrientedBox a = Box(1.0, 0.0, 0.03);
+  a.size_m = Eigen::Vector3d(0.10, 0.06, 0.06);
+  a.yaw_rad = 40.0 * kDeg;
+  // The same rectangle described a quarter turn on: yaw -46 deg with x and y swapped is
+  // yaw 44 deg with the sizes of a.
+  OrientedBox b = a;
+  b.size_m = Eigen::Vector3d(0.06, 0.10, 0.06);
+  b.yaw_rad = -46.0 * kDeg;
+  kb.Update(Frame(0, {Segment(a)}));
+  kb.Update(Frame(1, {Segment(b)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  const OrientedBox& fused = kb.objects()[0].box_W;
+  EXPECT_NEAR(fused.yaw_rad, 42.0 * kDeg, 1e-9);
+  EXPECT_NEAR(fused.size_m.x(), 0.10, 1e-12);
+  EXPECT_NEAR(fused.size_m.y(), 0.06, 1e-12);
+}
+
+// --- weighted type and colour lists ---------------------------------------------------------
+
+TEST(WorldModelTypes, HeaviestWeightedTypeAndColourWin) {
+  WorldModel kb;
+  const OrientedBox box = Box(1.0, 0.0, 0.03);
+  kb.Update(Frame(0, {Linemod(box, 0.9, "red_block")}));  // red 0.18
+  EXPECT_EQ(kb.objects()[0].type, "red_block");
+  EXPECT_FALSE(kb.objects()[0].colour.has_value());  // LINE-MOD alone verifies no colour
+  kb.Update(Frame(1, {LinemodHs(box, 0.85, "blue_block", "blue")}));  // blue 0.255
+  EXPECT_EQ(kb.objects()[0].type, "blue_block");
+  EXPECT_EQ(kb.objects()[0].colour, "blue");
+  kb.Update(Frame(2, {Linemod(box, 0.9, "red_block")}));  // red 0.36
+  const ObjectBelief& o = kb.objects()[0];
+  EXPECT_EQ(o.type, "red_block");
+  EXPECT_EQ(o.colour, "blue");
+  EXPECT_NEAR(o.type_weights.at("red_block"), 0.36, kTol);
+  EXPECT_NEAR(o.type_weights.at("blue_block"), 0.255, kTol);
+  EXPECT_NEAR(o.colour_weights.at("blue"), 0.255, kTol);
+}
+
+TEST(WorldModelTypes, SegmentationOnlyObjectStaysUntyped) {
+  WorldModel kb;
+  for (int f = 0; f < 3; ++f) kb.Update(Frame(f, {Segment(Box(1.0, 0.0, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_FALSE(kb.objects()[0].type.has_value());
+  EXPECT_FALSE(kb.objects()[0].colour.has_value());
+  EXPECT_TRUE(kb.objects()[0].type_weights.empty());
+  // Recognised once, it gets a type.
+  kb.Update(Frame(3, {Linemod(Box(1.0, 0.0, 0.03), 0.85, "unknown_box")}));
+  EXPECT_EQ(kb.objects()[0].type, "unknown_box");
+}
+
+// --- association ---------------------------------------------------------------------------
+
+TEST(WorldModelAssociation, OverlappingDetectionsOfDifferentSourcesAreOneObject) {
+  WorldModel kb;
+  kb.Update(
+      Frame(0, {Segment(Box(1.0, 0.0, 0.03)), Linemod(Box(1.01, 0.005, 0.03), 0.9, "red_block"),
+                Segment(Box(1.5, 0.3, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.43, kTol);
+  EXPECT_EQ(kb.objects()[0].type, "red_block");
+  EXPECT_NEAR(kb.objects()[1].confidence, 0.25, kTol);
+  EXPECT_NE(kb.objects()[0].id, kb.objects()[1].id);
+}
+
+TEST(WorldModelAssociation, AtMostOneDetectionPerSourcePerObject) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  // Two segments overlap the object; the better one (centred) updates it, the other is new.
+  kb.Update(Frame(1, {Segment(Box(1.03, 0.0, 0.03)), Segment(Box(1.0, 0.0, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.5, kTol);
+  EXPECT_NEAR(kb.objects()[0].box_W.center_W.x(), 1.0, kTol);
+  EXPECT_NEAR(kb.objects()[1].confidence, 0.25, kTol);
+  EXPECT_NEAR(kb.objects()[1].box_W.center_W.x(), 1.03, kTol);
+}
+
+TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  kb.Update(Frame(1, {Segment(Box(1.0, 0.2, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.15, kTol);  // expected, unseen: decays
+  EXPECT_NEAR(kb.objects()[1].confidence, 0.25, kTol);
+}
+
+// --- gripper -------------------------------------------------------------------------------
+
+TEST(WorldModelGripper, HeldObjectFollowsTheGripperAndKeepsItsConfidence) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  kb.Update(Frame(1, {Segment(Box(1.0, 0.0, 0.03)), Segment(Box(1.0, 0.1, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  const int held_id = kb.objects()[0].id;
+
+  Observation grasp = Frame(2, {});
+  grasp.gripper.holding = true;
+  grasp.gripper.p_W = Eigen::Vector3d(1.02, 0.0, 0.05);  // both within 15 cm; the first nearer
+  kb.Update(grasp);
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_TRUE(kb.objects()[0].held);
+  EXPECT_FALSE(kb.objects()[1].held);
+  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(grasp.gripper.p_W));
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.5, kTol);  // in view and unseen, yet kept
+  EXPECT_NEAR(kb.objects()[1].confidence, 0.15, kTol);
+
+  Observation carry = Frame(3, {});
+  carry.gripper.holding = true;
+  carry.gripper.p_W = Eigen::Vector3d(1.2, -0.3, 0.2);
+  kb.Update(carry);
+  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(carry.gripper.p_W));
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.5, kTol);
+
+  // A detection of the object in the gripper updates it rather than making a new object.
+  // (The other object, expected and unseen, has decayed 0.25 -> 0.15 -> 0.05 -> gone.)
+  Observation seen = Frame(4, {Segment(Box(1.21, -0.3, 0.2))});
+  seen.gripper = carry.gripper;
+  kb.Update(seen);
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_EQ(kb.objects()[0].id, held_id);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.75, kTol);
+  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(carry.gripper.p_W));
+
+  // Released: it stays where it was last held, even where the camera cannot see it.
+  Observation release = Frame(5, {}, TestView(CameraPose({0, 0, 0}, M_PI)));
+  release.gripper.holding = false;
+  release.gripper.p_W = Eigen::Vector3d(0.0, 0.0, 1.0);
+  kb.Update(release);
+  EXPECT_FALSE(kb.objects()[0].held);
+  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(carry.gripper.p_W));
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.75, kTol);
+}
+
+TEST(WorldModelGripper, NothingHeldBeyondTheGraspRadius) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
+  Observation grasp = Frame(1, {});
+  grasp.gripper.holding = true;
+  grasp.gripper.p_W = Eigen::Vector3d(1.0, 0.16, 0.03);  // 16 cm > 15 cm
+  kb.Update(grasp);
+  EXPECT_FALSE(kb.objects()[0].held);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.15, kTol);
+}
+
+// --- eq. 7 -------------------------------------------------------------------------------
+
+TEST(WorldModelStack, BottomKeptWhileUnseenUnderTheTopObject) {
+  WorldModel kb;
+  const OrientedBox bottom = Box(1.0, 0.0, 0.03);
+  const OrientedBox top = Box(1.0, 0.0, 0.09);
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(bottom), Segment(top)}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  ASSERT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  // Only the top is seen (e.g. the camera looks down on the tower): the bottom is kept.
+  for (int f = 4; f < 7; ++f) kb.Update(Frame(f, {Segment(top)}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  // The whole tower is gone: the top decays; the bottom is kept while the top is on it...
+  for (int f = 7; f < 16; ++f) kb.Update(Frame(f, {}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_NEAR(kb.objects()[1].confidence, 0.1, 1e-9);
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  kb.Update(Frame(16, {}));  // the top reaches 0 and is removed
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
+  // ... and then decays like any object.
+  kb.Update(Frame(17, {}));
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.9, kTol);
+}
+
+TEST(WorldModelStack, BottomDecaysOnceTheTopIsPickedUp) {
+  WorldModel kb;
+  const OrientedBox bottom = Box(1.0, 0.0, 0.03);
+  const OrientedBox top = Box(1.0, 0.0, 0.09);
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(bottom), Segment(top)}));
+  Observation grasp = Frame(4, {});
+  grasp.gripper.holding = true;
+  grasp.gripper.p_W = top.center_W;
+  kb.Update(grasp);
+  ASSERT_TRUE(kb.objects()[1].held);
+  // The previous state still had on(top, bottom), but the top is now held: no protection.
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.9, kTol);
+}
+
+// --- planes, believed, validation ----------------------------------------------------------
+
+SupportPlane Plane(double height_m, int inliers = 1000) {
+  SupportPlane p;
+  p.normal_W = Eigen::Vector3d::UnitZ();
+  p.d = -height_m;
+  p.inliers = inliers;
+  return p;
+}
+
+TEST(WorldModelPlanes, FusedByHeightHighestFirst) {
+  WorldModel kb;
+  Observation a = Frame(0, {});
+  a.planes = {Plane(0.0, 5000), Plane(0.72, 2000)};
+  kb.Update(a);
+  Observation b = Frame(1, {});
+  b.planes = {Plane(0.73, 3000)};
+  kb.Update(b);
+  ASSERT_EQ(kb.planes().size(), 2u);
+  EXPECT_NEAR(kb.planes()[0].height_m(), 0.725, kTol);
+  EXPECT_EQ(kb.planes()[0].inliers, 3000);
+  EXPECT_NEAR(kb.planes()[1].height_m(), 0.0, kTol);
+  Observation c = Frame(2, {});
+  c.planes = {Plane(0.40)};
+  kb.Update(c);
+  ASSERT_EQ(kb.planes().size(), 3u);
+  EXPECT_NEAR(kb.planes()[1].height_m(), 0.40, kTol);
+}
+
+TEST(WorldModelBelieved, OnlyObjectsAtTheReportConfidence) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03)), Segment(Box(1.0, 0.3, 0.03))}));
+  kb.Update(Frame(1, {Segment(Box(1.0, 0.0, 0.03)), Segment(Box(1.0, 0.3, 0.03)),
+                      Segment(Box(1.0, -0.3, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 3u);
+  const std::vector<ObjectBelief> believed = kb.Believed();  // 0.5, 0.5 >= 0.3 > 0.25
+  ASSERT_EQ(believed.size(), 2u);
+  EXPECT_EQ(believed[0].id, kb.objects()[0].id);
+  EXPECT_EQ(believed[1].id, kb.objects()[1].id);
+}
+
+TEST(WorldModelValidation, RejectsBadParametersAndObservations) {
+  WorldModelParams p;
+  p.max_dist_m = 2.0;  // below def_dist_m
+  EXPECT_THROW((void)WorldModel{p}, std::invalid_argument);
+  p = WorldModelParams{};
+  p.source_weight[1] = -0.1;
+  EXPECT_THROW((void)WorldModel{p}, std::invalid_argument);
+  p = WorldModelParams{};
+  p.relations.stable_min_stability = 1.5;
+  EXPECT_THROW((void)WorldModel{p}, std::invalid_argument);
+
+  WorldModel kb;
+  Detection bad = Segment(Box(1.0, 0.0, 0.03));
+  bad.similarity = 1.2;
+  EXPECT_THROW(kb.Update(Frame(0, {bad})), std::invalid_argument);
+  bad = Segment(Box(1.0, 0.0, 0.03));
+  bad.box_W.size_m.x() = -0.01;
+  EXPECT_THROW(kb.Update(Frame(0, {bad})), std::invalid_argument);
+  View v = TestView();
+  v.depth = cv::Mat(240, 320, CV_32FC1, cv::Scalar(1.0f));
+  EXPECT_THROW(kb.Update(Frame(0, {}, v)), std::invalid_argument);
+  v.depth = cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000));
+  EXPECT_THROW(kb.Update(Frame(0, {}, v)), std::invalid_argument);
+  EXPECT_TRUE(kb.objects().empty());
+}
+
+}  // namespace
+}  // namespace scenecheck::kb

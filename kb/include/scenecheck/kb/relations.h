@@ -3,25 +3,16 @@
 // they make: facts as strings, and a PDDL problem for the 4-operator blocksworld.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "scenecheck/kb/geometry.h"
+#include "scenecheck/kb/relation_params.h"
 #include "scenecheck/kb/world_model.h"
 
 namespace scenecheck::kb {
-
-/// Thresholds of the spatial predicates, with units. Validate() checks them once.
-struct RelationParams {
-  double on_max_gap_m = 0.025;          ///< eq. 6 UP: |bottom(i) - top(k)| at most this
-  double on_min_overlap_m = 0.005;      ///< footprints must overlap this deep (not DC/EC)
-  double support_max_gap_m = 0.025;     ///< on_table / on_ground: bottom within this of a plane
-  double ground_height_m = 0.0;         ///< a plane at this height is the ground
-  double ground_tolerance_m = 0.05;     ///< ... within this
-  double stable_min_stability = 0.5;    ///< eq. 8: stable(i,k) when stability >= this
-
-  void Validate() const;  ///< throws std::invalid_argument naming the first bad field
-};
 
 /// Relation between two KB objects, by ObjectBelief::id.
 struct OnRelation {
@@ -41,11 +32,20 @@ struct Relations {
   std::vector<int> held;
 };
 
+/// Eq. 6 for one ordered pair: when top_W is on bottom_W (footprints neither DC nor EC at
+/// resolution on_min_overlap_m, top's centre higher, |bottom(top) - top(bottom)| <=
+/// on_max_gap_m) returns that gap (m), else nothing.
+std::optional<double> OnGap(const OrientedBox& top_W, const OrientedBox& bottom_W,
+                            const RelationParams& params);
+
+/// Eq. 8: stability in [0, 1] of top_W resting on bottom_W, from the part of the top's
+/// footprint that the bottom's footprint does not support (definition in relations.cpp).
+double OnStability(const OrientedBox& top_W, const OrientedBox& bottom_W);
+
 /// Computes eq. 6, 8, 9 and the unary predicates. Objects that are held take part only
 /// as holding(x). planes: the support surfaces (from segmentation), highest first.
 Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
-                           const std::vector<SupportPlane>& planes,
-                           const RelationParams& params);
+                           const std::vector<SupportPlane>& planes, const RelationParams& params);
 
 /// Facts as strings ("on(a,b)", "stable(a,b)", "near(a,b)" with names in sorted order,
 /// "handempty" when nothing is held), sorted. name maps an object id to its name.
@@ -55,7 +55,6 @@ std::vector<std::string> ToFacts(const Relations& relations,
 /// A PDDL problem of the IPC 4-operator BLOCKS domain (on, ontable, clear, holding,
 /// handempty) for the given facts; on_ground counts as ontable.
 std::string ToPddl(const Relations& relations, const std::vector<int>& object_ids,
-                   const std::function<std::string(int)>& name,
-                   const std::string& problem_name);
+                   const std::function<std::string(int)>& name, const std::string& problem_name);
 
 }  // namespace scenecheck::kb

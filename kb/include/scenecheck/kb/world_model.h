@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "scenecheck/kb/relation_params.h"
 #include "scenecheck/perception/camera.h"
 #include "scenecheck/perception/detection.h"
 #include "scenecheck/perception/segmentation.h"
@@ -27,30 +28,39 @@ using perception::SupportPlane;
 struct WorldModelParams {
   /// w_j of eq. 2 per source, indexed by Source. LINE-MOD&HS weighs more than LINE-MOD.
   std::array<double, perception::kNumSources> source_weight{0.25, 0.2, 0.3};
-  double unseen_decay = 0.1;        ///< eq. 2: confidence lost per frame when expected but unseen
-  double def_dist_m = 2.5;          ///< eq. 3: full expectation up to this camera distance
-  double max_dist_m = 3.5;          ///< eq. 3: no expectation beyond this distance
-  double fov_margin_px = 10.0;      ///< a centre this close to the image border is not expected
-  double occlusion_margin_m = 0.05; ///< hidden when the depth image is nearer by more than this
-  double associate_min_iou = 0.05;  ///< 3D IoU that makes a detection update an object
+  double unseen_decay = 0.1;         ///< eq. 2: confidence lost per frame when expected but unseen
+  double def_dist_m = 2.5;           ///< eq. 3: full expectation up to this camera distance
+  double max_dist_m = 3.5;           ///< eq. 3: no expectation beyond this distance
+  double fov_margin_px = 10.0;       ///< a centre this close to the image border is not expected
+  double occlusion_margin_m = 0.05;  ///< hidden when the depth image is nearer by more than this
+  double associate_min_iou = 0.05;   ///< 3D IoU that makes a detection update an object
   double associate_max_center_m = 0.05;  ///< or centres at most this far apart
   double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
-  double grasp_radius_m = 0.15;     ///< the object nearest the gripper within this is held
+  double grasp_radius_m = 0.15;          ///< the object nearest the gripper within this is held
+  /// Occlusion test (beyond the paper): the depth image is read at the box centre and at
+  /// its 8 corners pulled towards the centre to this fraction of the half extents.
+  double occlusion_sample_fraction = 0.5;
+  int occlusion_window_px = 2;  ///< median over a (2n+1)^2 window around each sample, n <= 7
+  /// hidden when at least this fraction of the samples with a depth reading is occluded
+  double occlusion_min_fraction = 0.5;
+  double plane_merge_m = 0.03;  ///< observed planes this close in height are one plane
+  RelationParams relations;     ///< eq. 7 uses on() of the previous state
 
   void Validate() const;  ///< throws std::invalid_argument naming the first bad field
 };
 
 /// The camera view an observation was taken from: what the KB may expect to see.
 struct View {
-  perception::CameraIntrinsics K;
+  /// Defaults to an Asus Xtion Pro Live (the paper's sensor) at 640x480, range 0.8-3.5 m.
+  perception::CameraIntrinsics K{640, 480, 570.3, 570.3, 319.5, 239.5, 0.8, 3.5};
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   cv::Mat depth;  ///< CV_32FC1 metres, optional: used to tell occluded from absent
 };
 
 /// What the robot knows of its gripper from its own sensors and kinematics.
 struct GripperState {
-  bool holding = false;                          ///< the gripper senses an object in it
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero(); ///< centre of the grasp (the held object)
+  bool holding = false;                           ///< the gripper senses an object in it
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< centre of the grasp (the held object)
 };
 
 /// One update of the KB: everything perceived in one frame, and the robot's own state.
@@ -65,22 +75,38 @@ struct Observation {
 
 /// What the KB believes about one object.
 struct ObjectBelief {
-  int id = 0;                       ///< stable KB id; printed as "kb<id>"
-  OrientedBox box_W;                ///< fused location (eq. 5) and extent
-  double confidence = 0.0;          ///< c_i of eq. 2, in [0, 1]
+  int id = 0;                         ///< stable KB id; printed as "kb<id>"
+  OrientedBox box_W;                  ///< fused location (eq. 5) and extent
+  double confidence = 0.0;            ///< c_i of eq. 2, in [0, 1]
   std::optional<std::string> type;    ///< heaviest of type_weights, none if untyped
   std::optional<std::string> colour;  ///< heaviest of colour_weights
   std::map<std::string, double> type_weights;
   std::map<std::string, double> colour_weights;
-  bool held = false;                ///< in the robot's gripper
+  bool held = false;  ///< in the robot's gripper
   int last_seen_frame = -1;
 };
+
+/// Eq. 3 (Fig. 5): expectation in [0, 1] that an object centred at p_W is detected from
+/// view, by distance to the camera and the angular field; no occlusion test.
+double FieldOfViewCoefficient(const Eigen::Vector3d& p_W, const View& view,
+                              const WorldModelParams& params);
+
+/// True when view.depth shows something nearer than the box at the majority of its sample
+/// points (centre and inner corners; see WorldModelParams). False without a depth image.
+bool IsOccluded(const OrientedBox& box_W, const View& view, const WorldModelParams& params);
+
+/// f of eq. 2 for a KB object: FieldOfViewCoefficient, 0 when IsOccluded.
+double ExpectedVisibility(const OrientedBox& box_W, const View& view,
+                          const WorldModelParams& params);
 
 /// The temporal world model. Update() once per observed frame.
 class WorldModel {
  public:
+  /// Throws std::invalid_argument when params are invalid.
   explicit WorldModel(WorldModelParams params = {});
 
+  /// Folds one frame into the KB (eq. 2-5, 7, gripper). Throws std::invalid_argument on
+  /// a malformed observation (bad similarity or box, depth image of the wrong type/size).
   void Update(const Observation& obs);
 
   /// Every object the KB keeps (confidence > 0), by id.
@@ -95,6 +121,7 @@ class WorldModel {
   WorldModelParams params_;
   std::vector<ObjectBelief> objects_;
   std::vector<SupportPlane> planes_;
+  std::vector<int> plane_observations_;  ///< per fused plane: how many observations it has
   int next_id_ = 1;
   bool was_holding_ = false;
 };

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -55,6 +56,66 @@ Eigen::Vector3d Centroid(const TriangleMesh& mesh) {
   }
   if (std::abs(volume) < 1e-12) return mesh.Bounds().center();
   return moment / volume;
+}
+
+using Polygon = std::vector<Eigen::Vector2d>;
+
+/// Footprint of a box of size (x, y) at pose X_WO, counter-clockwise.
+Polygon Footprint(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& size_m) {
+  Polygon p;
+  const double hx = 0.5 * size_m.x(), hy = 0.5 * size_m.y();
+  for (const auto& c : {Eigen::Vector3d(-hx, -hy, 0), Eigen::Vector3d(hx, -hy, 0),
+                        Eigen::Vector3d(hx, hy, 0), Eigen::Vector3d(-hx, hy, 0)}) {
+    p.push_back((X_WO * c).head<2>());
+  }
+  return p;
+}
+
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+/// Intersection of two convex counter-clockwise polygons (Sutherland-Hodgman).
+Polygon Clip(const Polygon& subject, const Polygon& clip) {
+  Polygon out = subject;
+  for (std::size_t i = 0; i < clip.size() && !out.empty(); ++i) {
+    const Eigen::Vector2d a = clip[i], b = clip[(i + 1) % clip.size()];
+    const Polygon in = out;
+    out.clear();
+    // Points within 1e-9 m of the clipping line count as inside: coincident edges
+    // (a block exactly on another) must not produce 0/0 intersections.
+    const double len = (b - a).norm();
+    auto side = [&](const Eigen::Vector2d& p) { return Cross(b - a, p - a) / len; };
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const Eigen::Vector2d p = in[k], q = in[(k + 1) % in.size()];
+      const double sp = side(p), sq = side(q);
+      const bool pin = sp >= -1e-9, qin = sq >= -1e-9;
+      if (pin) out.push_back(p);
+      if (pin != qin) out.push_back(p + (sp / (sp - sq)) * (q - p));
+    }
+  }
+  return out;
+}
+
+/// Signed distance of p to the boundary of a convex counter-clockwise polygon:
+/// positive inside, negative outside (-inf for an empty polygon).
+double SignedDistance(const Polygon& poly, const Eigen::Vector2d& p) {
+  if (poly.size() < 3) return -std::numeric_limits<double>::infinity();
+  double inside = std::numeric_limits<double>::infinity();
+  double outside = std::numeric_limits<double>::infinity();
+  bool is_inside = true;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
+    const Eigen::Vector2d e = b - a;
+    const double len = e.norm();
+    if (len < 1e-12) continue;
+    const double side = Cross(e, p - a) / len;  // > 0: inside half-plane
+    if (side < 0.0) is_inside = false;
+    inside = std::min(inside, side);
+    const double t = std::clamp((p - a).dot(e) / (len * len), 0.0, 1.0);
+    outside = std::min(outside, (a + t * e - p).norm());
+  }
+  return is_inside ? inside : -outside;
 }
 
 enum class BodyKind { kObject, kTable, kGround };
@@ -131,6 +192,7 @@ struct World::Impl {
                                                       solver.get(), config.get());
     world->setGravity(btVector3(0, 0, -9.81));
     world->getSolverInfo().m_numIterations = params.solver_iterations;
+    world->getDispatchInfo().m_enableSatConvex = true;
     base_xy = scene.robot.base_xy_m;
     base_yaw = scene.robot.base_yaw_rad;
   }
@@ -177,8 +239,18 @@ struct World::Impl {
     ground.com_O = Eigen::Vector3d(0, 0, 0.01);  // draw the slab just below z = 0
     if (scene.table) {
       const TableDesc& t = *scene.table;
-      auto shape = std::make_unique<btBoxShape>(ToBt(0.5 * t.size_m));
+      // A hull with polyhedral features, like the objects, so that object-table contacts
+      // are clipped face against face too.
+      auto shape = std::make_unique<btConvexHullShape>();
+      for (int i = 0; i < 8; ++i) {
+        shape->addPoint(btVector3((i & 1 ? 0.5 : -0.5) * t.size_m.x(),
+                                  (i & 2 ? 0.5 : -0.5) * t.size_m.y(),
+                                  (i & 4 ? 0.5 : -0.5) * t.size_m.z()),
+                        false);
+      }
+      shape->recalcLocalAabb();
       shape->setMargin(params.collision_margin_m);
+      shape->initializePolyhedralFeatures();
       const Eigen::Isometry3d X_WB =
           PoseXyzYaw(t.xyz_m + Eigen::Vector3d(0, 0, 0.5 * t.size_m.z()), 0.0);
       auto& table = AddStatic(BodyKind::kTable, std::move(shape), X_WB, 0.6);
@@ -222,18 +294,19 @@ struct World::Impl {
     b->com_O = Centroid(*b->mesh).cwiseProduct(b->scale);
     b->instance = next_instance++;
 
-    // Convex hull around the centre of mass, shrunk so that hull + margin has the
-    // mesh's true size (Bullet inflates hulls by their margin).
-    const double min_half = 0.5 * b->size_m.minCoeff();
-    const double shrink = std::max(0.5, 1.0 - params.collision_margin_m / min_half);
+    // Convex hull around the centre of mass, at the mesh's true size: contacts between
+    // hulls come from polyhedral clipping (below), which does not inflate by the margin.
     auto hull = std::make_unique<btConvexHullShape>();
     for (const auto& p : b->mesh->positions) {
-      const Eigen::Vector3d p_O = p.cast<double>().cwiseProduct(b->scale);
-      hull->addPoint(ToBt(b->com_O + shrink * (p_O - b->com_O) - b->com_O), false);
+      hull->addPoint(ToBt(p.cast<double>().cwiseProduct(b->scale) - b->com_O), false);
     }
     hull->recalcLocalAabb();
     hull->setMargin(params.collision_margin_m);
     hull->optimizeConvexHull();
+    // Polyhedral features let Bullet clip face against face (a full 4-point manifold
+    // for a block on a block); plain GJK with a 1 mm margin leaves resting stacks
+    // rocking on one or two points until they walk off.
+    hull->initializePolyhedralFeatures();
     b->shape = std::move(hull);
 
     const double mass = entry.mass_kg > 0.0
@@ -556,6 +629,68 @@ void World::Move(const std::string& id, const Eigen::Vector3d& xyz_m) {
   for (auto& o : impl_->bodies) {
     if (o->in_world) o->body->activate(true);
   }
+}
+
+StabilityTruth World::Stability(const std::string& top, const std::string& bottom,
+                                const StabilityParams& sp) const {
+  Impl& me = *impl_;
+  const Body& t = me.Get(top);
+  const Body& u = me.Get(bottom);
+  StabilityTruth truth;
+
+  // Analytic: the centre of mass of the top and of everything it carries must lie over
+  // the region where the top's footprint meets the bottom's.
+  const auto contacts = me.Contacts();
+  std::vector<const Body*> load{&t};
+  for (std::size_t i = 0; i < load.size(); ++i) {
+    if (auto it = contacts.on.find(load[i]); it != contacts.on.end()) {
+      for (const Body* above : it->second) {
+        if (above->kind == BodyKind::kObject &&
+            std::find(load.begin(), load.end(), above) == load.end()) {
+          load.push_back(above);
+        }
+      }
+    }
+  }
+  double mass = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  for (const Body* b : load) {
+    const double m = 1.0 / b->body->getInvMass();
+    mass += m;
+    com += m * FromBt(b->body->getCenterOfMassPosition());
+  }
+  com /= mass;
+  const Polygon support = Clip(Footprint(t.X_WO(), t.size_m), Footprint(u.X_WO(), u.size_m));
+  truth.com_margin_m = SignedDistance(support, com.head<2>());
+  truth.analytic_stable = truth.com_margin_m > 0.0;
+
+  // Forward simulation of a copy: every object as it is now (the held one excluded,
+  // so nothing touches the stack), simulated for the horizon.
+  Impl copy(me.scene, *me.catalog, me.params);
+  copy.BuildSupport();
+  for (const auto& b : me.bodies) {
+    if (b->kind != BodyKind::kObject || !b->in_world) continue;
+    ObjectDesc d;
+    d.id = b->id;
+    d.type = b->type;
+    if (me.catalog->Get(b->type).parametric()) {
+      d.size_m = b->size_m;
+      d.colour = b->colour;
+    }
+    Body& c = copy.AddObject(d, b->X_WO());
+    c.body->setLinearVelocity(b->body->getLinearVelocity());
+    c.body->setAngularVelocity(b->body->getAngularVelocity());
+  }
+  const Body& ct = copy.Get(top);
+  const Eigen::Isometry3d X0 = ct.X_WO();
+  const Eigen::Vector3d p0 = X0 * Eigen::Vector3d(0, 0, 0.5 * ct.size_m.z());
+  const auto n = static_cast<std::int64_t>(std::llround(sp.horizon_s / me.params.step_s));
+  for (std::int64_t i = 0; i < n; ++i) copy.Step();
+  const Eigen::Isometry3d X1 = ct.X_WO();
+  truth.moved_m = (X1 * Eigen::Vector3d(0, 0, 0.5 * ct.size_m.z()) - p0).norm();
+  truth.tilt_rad = std::acos(std::clamp(X0.linear().col(2).dot(X1.linear().col(2)), -1.0, 1.0));
+  truth.stable = truth.moved_m <= sp.max_move_m && truth.tilt_rad <= sp.max_tilt_rad;
+  return truth;
 }
 
 std::vector<std::string> World::TrueFacts() const {

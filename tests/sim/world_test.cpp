@@ -169,3 +169,53 @@ TEST(WorldTest, CameraLooksAlongBaseXPitchedDown) {
 
 }  // namespace
 }  // namespace scenecheck::sim
+
+namespace scenecheck::sim {
+namespace {
+
+SceneDescription PairWithOffset(double offset_x_m) {
+  return ParseScene(R"(name: p
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: b, type: blue_block, xyz: [1.2, 0.0, 0.72]}
+  - {id: a, type: red_block, on: b, offset: [)" +
+                        std::to_string(offset_x_m) + R"(, 0.0]}
+)",
+                    "inline.yaml", testing::ProjectCatalog());
+}
+
+TEST(StabilityTest, CentredTopIsStableBothWays) {
+  World world(PairWithOffset(0.0), testing::ProjectCatalog());
+  world.Settle();
+  const StabilityTruth s = world.Stability("a", "b");
+  EXPECT_TRUE(s.stable);
+  EXPECT_TRUE(s.analytic_stable);
+  // Centre of a 6 cm cube over a 6 cm support: 3 cm from every edge.
+  EXPECT_NEAR(s.com_margin_m, 0.03, 0.001);
+  EXPECT_LT(s.moved_m, 0.001);
+}
+
+TEST(StabilityTest, TopPastItsTippingPointIsUnstableBothWays) {
+  World world(PairWithOffset(0.04), testing::ProjectCatalog());
+  // Judged at once, before the world itself lets it fall.
+  const StabilityTruth s = world.Stability("a", "b");
+  EXPECT_FALSE(s.stable);
+  EXPECT_FALSE(s.analytic_stable);
+  EXPECT_NEAR(s.com_margin_m, -0.01, 0.001);
+  EXPECT_GT(s.moved_m, 0.01);
+  // The world judged is not changed by the judging.
+  EXPECT_NEAR(world.Object("a").X_WO.translation().x(), 1.24, 1e-4);
+}
+
+TEST(StabilityTest, OffsetShortOfTheEdgeStaysStable) {
+  World world(PairWithOffset(0.02), testing::ProjectCatalog());
+  world.Settle();
+  const StabilityTruth s = world.Stability("a", "b");
+  EXPECT_TRUE(s.stable);
+  EXPECT_TRUE(s.agree());
+  EXPECT_NEAR(s.com_margin_m, 0.01, 0.001);
+}
+
+}  // namespace
+}  // namespace scenecheck::sim

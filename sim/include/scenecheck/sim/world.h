@@ -21,7 +21,9 @@ namespace scenecheck::sim {
 struct WorldParams {
   double step_s = 1.0 / 240.0;           ///< fixed physics step
   int solver_iterations = 30;
-  double collision_margin_m = 0.001;     ///< small: Bullet's 0.04 m default is most of a block
+  /// Small: Bullet's 0.04 m default is most of a block. Hull-hull contacts are clipped
+  /// polyhedra (no margin); the margin only inflates contacts with the ground plane.
+  double collision_margin_m = 0.0002;
   double settle_max_s = 4.0;             ///< Settle() gives up after this
   double settle_speed_mps = 0.002;       ///< at rest below this linear speed ...
   double settle_spin_rps = 0.02;         ///< ... and this angular speed
@@ -52,6 +54,26 @@ struct Visual {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   std::optional<Rgb> colour;
   std::uint16_t instance = 0;  ///< 0 for the table and the ground
+};
+
+/// How the oracle judges the stability of a stack by simulating it forward.
+struct StabilityParams {
+  double horizon_s = 2.0;          ///< simulated time after which the top is compared
+  double max_move_m = 0.01;        ///< the top moved more than this: unstable
+  double max_tilt_rad = 5.0 * 3.14159265358979323846 / 180.0;  ///< or tilted more than this
+};
+
+/// The true stability of on(top, bottom): forward simulation of a copy of the world,
+/// cross-checked with the analytic centre-of-mass-over-support test, so that an engine
+/// artefact (a resting stack that drifts, a tipping one held by friction) is reported
+/// rather than trusted.
+struct StabilityTruth {
+  bool stable = true;           ///< by forward simulation
+  double moved_m = 0.0;         ///< top's centre displacement over the horizon
+  double tilt_rad = 0.0;        ///< top's tilt over the horizon
+  bool analytic_stable = true;  ///< centre of mass of the top (and all it carries) over support
+  double com_margin_m = 0.0;    ///< signed distance of that centre inside the support region
+  bool agree() const { return stable == analytic_stable; }
 };
 
 /// A simulated world built from a scene description. Not copyable.
@@ -108,6 +130,11 @@ class World {
   void Add(const ObjectDesc& object);
   /// Teleports an object (bottom centre to xyz, keeping yaw), at rest.
   void Move(const std::string& id, const Eigen::Vector3d& xyz_m);
+
+  /// Stability of on(top, bottom) (see StabilityTruth). This world is not changed.
+  /// Throws std::out_of_range for unknown ids.
+  StabilityTruth Stability(const std::string& top, const std::string& bottom,
+                           const StabilityParams& params = {}) const;
 
   /// Ground truth from Bullet's contacts: on(a,b), on_table(a) / on_ground(a), clear(a),
   /// holding(a) / handempty. Sorted strings with scene ids.

@@ -6,12 +6,13 @@ add_library(scenecheck_harness
   harness/src/scenario.cpp
   harness/src/matching.cpp
   harness/src/report.cpp
+  harness/src/overlay.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
 target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
 add_executable(scenecheck
   scenecheck/main.cpp

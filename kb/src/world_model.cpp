@@ -384,7 +384,7 @@ void WorldModel::Update(const Observation& obs) {
   }
 
   // Gripper: a grasp takes the object nearest the grasp point; a release leaves the
-  // object where the gripper last was, until it is seen again.
+  // object where the gripper opened, until it is seen again.
   const GripperState& gripper = obs.gripper;
   if (gripper.holding && !was_holding_) {
     int nearest = -1;
@@ -398,7 +398,11 @@ void WorldModel::Update(const Observation& obs) {
     }
     if (nearest >= 0) objects_[nearest].held = true;
   } else if (!gripper.holding && was_holding_) {
-    for (ObjectBelief& o : objects_) o.held = false;
+    // Opened where the gripper is now: the object keeps that location until seen.
+    for (ObjectBelief& o : objects_) {
+      if (o.held) o.box_W.center_W = gripper.p_W;
+      o.held = false;
+    }
   }
   was_holding_ = gripper.holding;
   for (ObjectBelief& o : objects_) {

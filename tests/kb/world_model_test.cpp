@@ -446,13 +446,18 @@ TEST(WorldModelGripper, HeldObjectFollowsTheGripperAndKeepsItsConfidence) {
   EXPECT_NEAR(kb.objects()[0].confidence, 0.75, kTol);
   EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(carry.gripper.p_W));
 
-  // Released: it stays where it was last held, even where the camera cannot see it.
+  // Released: it stays where the gripper opened, even where the camera cannot see it.
   Observation release = Frame(5, {}, TestView(CameraPose({0, 0, 0}, M_PI)));
   release.gripper.holding = false;
   release.gripper.p_W = Eigen::Vector3d(0.0, 0.0, 1.0);
   kb.Update(release);
   EXPECT_FALSE(kb.objects()[0].held);
-  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(carry.gripper.p_W));
+  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(release.gripper.p_W));
+  // ... and keeps it while the gripper moves on.
+  Observation later = Frame(6, {}, TestView(CameraPose({0, 0, 0}, M_PI)));
+  later.gripper.p_W = Eigen::Vector3d(0.5, 0.5, 1.0);
+  kb.Update(later);
+  EXPECT_TRUE(kb.objects()[0].box_W.center_W.isApprox(release.gripper.p_W));
   EXPECT_NEAR(kb.objects()[0].confidence, 0.75, kTol);
 }
 

@@ -26,6 +26,7 @@ void PrintFacts(const char* label, const std::vector<std::string>& facts) {
 struct RunArgs {
   std::string scene;
   std::string json;
+  std::string out_dir;
   bool quiet = false;
   bool timing = false;
   int initial_frames = 0;
@@ -37,6 +38,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   if (!args.json.empty()) {
     harness::CheckWritable(args.json);  // fail before running, not after
   }
+  if (!args.out_dir.empty()) harness::PrepareOutputDir(args.out_dir);
   std::cout << "scene " << scene.name << " (" << scene.path << "): " << scene.objects.size()
             << " objects, " << scene.steps.size() << " steps, camera " << scene.robot.camera
             << '\n';
@@ -62,6 +64,12 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
     kept.assign(1, f);
   };
+  if (!args.out_dir.empty()) {
+    options.on_capture = [&](const harness::FrameRecord& rec, const sim::CapturedFrame& cap,
+                             const perception::CameraIntrinsics& K) {
+      harness::WriteFrameImages(args.out_dir, rec, cap, K);
+    };
+  }
   const harness::RunResult result = harness::RunScenario(scene, catalog, options);
   close_step();
 
@@ -95,7 +103,11 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
               << ", render " << result.timing.render_ms << ", segment "
               << result.timing.segment_ms << ", kb " << result.timing.kb_ms << '\n';
   }
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::RunResultToJson(result));
+  if (!args.json.empty() || !args.out_dir.empty()) {
+    const std::string json = harness::RunResultToJson(result);
+    if (!args.json.empty()) harness::WriteFileAtomic(args.json, json);
+    if (!args.out_dir.empty()) harness::WriteFileAtomic(args.out_dir + "/report.json", json);
+  }
   return result.ok ? kExitOk : kExitCheckFailed;
 }
 
@@ -106,6 +118,9 @@ Runner AddRunCommand(CLI::App& app, const Globals& globals) {
   CLI::App* cmd = app.add_subcommand("run", "run a scenario and check its expectations");
   cmd->add_option("scene", args->scene, "scene file (YAML)")->required();
   cmd->add_option("--json", args->json, "write the run as JSON to this file");
+  cmd->add_option("--out", args->out_dir,
+                  "write rgb/, depth/ (uint16 mm), instance/, overlay/ images per frame and "
+                  "report.json into this folder");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
   cmd->add_flag("--timing", args->timing, "print mean ms per frame of each stage");
   cmd->add_option("--initial-frames", args->initial_frames,

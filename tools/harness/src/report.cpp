@@ -33,7 +33,17 @@ std::string RunResultToJson(const RunResult& r) {
                          {"colour", Optional(o.colour)},
                          {"confidence", o.confidence},
                          {"xyz", Vec(o.xyz_m)},
-                         {"size", Vec(o.size_m)}});
+                         {"size", Vec(o.size_m)},
+                         {"yaw", o.yaw_rad}});
+    }
+    json truth_objects = json::array();
+    for (const TruthRecord& t : f.truth_objects) {
+      truth_objects.push_back({{"id", t.id},
+                               {"type", t.type},
+                               {"xyz", Vec(t.xyz_m)},
+                               {"size", Vec(t.size_m)},
+                               {"yaw", t.yaw_rad},
+                               {"held", t.held}});
     }
     frames.push_back({{"step", f.step},
                       {"frame", f.frame},
@@ -43,7 +53,8 @@ std::string RunResultToJson(const RunResult& r) {
                       {"missing", f.missing},
                       {"unexpected", f.unexpected},
                       {"agreement", f.agreement},
-                      {"objects", objects}});
+                      {"objects", objects},
+                      {"truth_objects", truth_objects}});
   }
   doc["frames"] = frames;
   json expects = json::array();

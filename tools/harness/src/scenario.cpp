@@ -92,6 +92,7 @@ class Runner {
         break;
       case K::kPick:
       case K::kUnstack:
+        arm_p_W_ = world_.Object(step.object).p_W_center;  // the gripper closes here
         world_.Pick(step.object);
         Observe(index, after);
         break;
@@ -102,21 +103,22 @@ class Runner {
         p.onto = step.onto;
         p.context = last_believed_;
         world_.StackHeld(step.onto, step.offset_m);
+        arm_p_W_ = world_.Object(step.object).p_W_center;  // ... and opens here
         p.release_t = world_.time_s();
         pending_stack_ = p;
         Observe(index, after);
         break;
       }
       case K::kPlace:
-        world_.PlaceHeld(step.xyz_m);
+        ReleaseHeld([&] { world_.PlaceHeld(step.xyz_m); });
         Observe(index, after);
         break;
       case K::kPutDown:
-        world_.PutDownHeld();
+        ReleaseHeld([&] { world_.PutDownHeld(); });
         Observe(index, after);
         break;
       case K::kDrop:
-        world_.DropHeld();
+        ReleaseHeld([&] { world_.DropHeld(); });
         Observe(index, after);
         break;
       case K::kRemove:
@@ -163,6 +165,13 @@ class Runner {
     }
   }
 
+  /// Carries out a release and notes where the gripper opened (the object's centre).
+  void ReleaseHeld(const std::function<void()>& release) {
+    const std::optional<std::string> held = world_.held();
+    release();
+    if (held) arm_p_W_ = world_.Object(*held).p_W_center;
+  }
+
   std::function<std::string(int)> Namer() const {
     return [this](int id) {
       const auto it = names_.find(id);
@@ -196,7 +205,10 @@ class Runner {
     obs.planes = std::move(seg.planes);
     obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
     obs.gripper.holding = world_.held().has_value();
-    obs.gripper.p_W = world_.gripper_p_W();
+    // The arm's own kinematics: where the gripper closed or opened in the last action,
+    // then where it carries its load.
+    obs.gripper.p_W = arm_p_W_.value_or(world_.gripper_p_W());
+    arm_p_W_.reset();
     model_.Update(obs);
     const std::vector<kb::ObjectBelief> believed = model_.Believed();
     last_relations_ = kb::ComputeRelations(believed, model_.planes(), relation_params_);
@@ -228,12 +240,24 @@ class Runner {
       o.confidence = b.confidence;
       o.xyz_m = b.box_W.center_W;
       o.size_m = b.box_W.size_m;
+      o.yaw_rad = b.box_W.yaw_rad;
       rec.objects.push_back(std::move(o));
+    }
+    for (const sim::ObjectState& t : capture_.objects) {
+      TruthRecord r;
+      r.id = t.id;
+      r.type = t.type;
+      r.xyz_m = t.p_W_center;
+      r.size_m = t.size_m;
+      r.yaw_rad = std::atan2(t.X_WO.linear()(1, 0), t.X_WO.linear()(0, 0));
+      r.held = t.held;
+      rec.truth_objects.push_back(std::move(r));
     }
     Compare(&rec);
     last_believed_ = rec.believed;
     CheckPendingStack(rec);
     if (opts_.on_frame) opts_.on_frame(rec);
+    if (opts_.on_capture) opts_.on_capture(rec, capture_, camera_.model().K);
     result_.frames.push_back(std::move(rec));
     ++frame_index_;
   }
@@ -307,6 +331,7 @@ class Runner {
   kb::Relations last_relations_;
   std::vector<std::string> last_believed_;
   std::optional<PendingStack> pending_stack_;
+  std::optional<Eigen::Vector3d> arm_p_W_;  // gripper position of the last arm action
   RunResult result_;
 };
 

@@ -59,8 +59,10 @@ struct View {
 
 /// What the robot knows of its gripper from its own sensors and kinematics.
 struct GripperState {
-  bool holding = false;                           ///< the gripper senses an object in it
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();  ///< centre of the grasp (the held object)
+  bool holding = false;  ///< the gripper senses an object in it
+  /// Centre of the grasp (where a held object's centre is). In the frame where holding
+  /// turns true it is where the gripper closed; where it turns false, where it opened.
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
 };
 
 /// One update of the KB: everything perceived in one frame, and the robot's own state.

@@ -4,6 +4,8 @@
 #include <ostream>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 #include "scenecheck/harness/scenario.h"
 
 namespace scenecheck::harness {
@@ -21,5 +23,24 @@ void CheckWritable(const std::string& path);
 
 /// One trace line for a frame.
 void PrintFrame(std::ostream& os, const FrameRecord& f);
+
+}  // namespace scenecheck::harness
+
+namespace scenecheck::harness {
+
+/// The colour image with every KB object's box drawn (green: matched to a true
+/// object, red: unmatched) and its name, plus true objects' centres as white crosses.
+cv::Mat DrawOverlay(const FrameRecord& record, const sim::CapturedFrame& capture,
+                    const perception::CameraIntrinsics& K);
+
+/// Writes DIR/rgb/NNNNNN.png, DIR/depth/NNNNNN.png (uint16 mm), DIR/instance/NNNNNN.png
+/// (uint16 instance ids) and DIR/overlay/NNNNNN.png for one frame, each atomically.
+/// The folders must exist (see PrepareOutputDir).
+void WriteFrameImages(const std::string& dir, const FrameRecord& record,
+                      const sim::CapturedFrame& capture, const perception::CameraIntrinsics& K);
+
+/// Creates DIR and its image folders; throws std::runtime_error naming DIR when it
+/// cannot (a file in the way, no permission).
+void PrepareOutputDir(const std::string& dir);
 
 }  // namespace scenecheck::harness

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "scenecheck/perception/camera.h"
+#include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/scene.h"
 
@@ -18,11 +20,22 @@ namespace scenecheck::harness {
 /// One KB object as reported: named after the true object it matched, else "kb<id>".
 struct ObjectRecord {
   std::string id;
+  double yaw_rad = 0.0;
   std::optional<std::string> type;
   std::optional<std::string> colour;
   double confidence = 0.0;
   Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();   ///< box centre, world frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+};
+
+/// A true object as the oracle knows it, for reports.
+struct TruthRecord {
+  std::string id;
+  std::string type;
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();   ///< bounding-box centre, world frame
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  bool held = false;
 };
 
 /// What happened in one observed frame.
@@ -33,6 +46,7 @@ struct FrameRecord {
   std::vector<std::string> believed;  ///< KB facts, scene ids where matched
   std::vector<std::string> truth;     ///< oracle facts
   std::vector<ObjectRecord> objects;
+  std::vector<TruthRecord> truth_objects;
   std::vector<std::string> missing;     ///< compared truth facts the KB lacks
   std::vector<std::string> unexpected;  ///< compared KB facts that are not true
   double agreement = 1.0;  ///< |believed ^ truth| / |believed u truth| over compared predicates
@@ -80,6 +94,10 @@ struct RunOptions {
   int initial_frames = 0;
   /// Called after each frame (for a live trace); may be empty.
   std::function<void(const FrameRecord&)> on_frame;
+  /// Called after each frame with its images (for `run --out`); may be empty.
+  std::function<void(const FrameRecord&, const sim::CapturedFrame&,
+                     const perception::CameraIntrinsics&)>
+      on_capture;
   /// Called when a step begins (1-based index).
   std::function<void(int, const sim::Step&)> on_step;
 };

@@ -1,0 +1,103 @@
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "scenecheck/harness/report.h"
+
+namespace scenecheck::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// The 8 corners of a gravity-aligned box (centre, size, yaw about z) in W.
+std::vector<Eigen::Vector3d> Corners(const Eigen::Vector3d& c, const Eigen::Vector3d& size,
+                                     double yaw) {
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
+    out.push_back(c + R * s.cwiseProduct(size));
+  }
+  return out;
+}
+
+std::string Numbered(const std::string& dir, const char* sub, int frame) {
+  std::ostringstream name;
+  name << dir << '/' << sub << '/' << std::setw(6) << std::setfill('0') << frame << ".png";
+  return name.str();
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+    throw std::runtime_error(path + ": cannot encode PNG");
+  }
+  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+}
+
+}  // namespace
+
+cv::Mat DrawOverlay(const FrameRecord& record, const sim::CapturedFrame& capture,
+                    const perception::CameraIntrinsics& K) {
+  cv::Mat out = capture.images.bgr.clone();
+  const Eigen::Isometry3d X_CW = capture.X_WC.inverse();
+  auto project = [&](const Eigen::Vector3d& p_W, cv::Point* px) {
+    const Eigen::Vector3d p_C = X_CW * p_W;
+    if (p_C.z() <= 0.05) return false;
+    const Eigen::Vector2d uv = K.Project(p_C);
+    *px = cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+    return true;
+  };
+  static const int kEdges[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
+                                    {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  for (const ObjectRecord& o : record.objects) {
+    const bool matched = o.id.rfind("kb", 0) != 0;
+    const cv::Scalar colour = matched ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 40, 230);
+    const auto corners = Corners(o.xyz_m, o.size_m, o.yaw_rad);
+    std::vector<cv::Point> px(8);
+    bool ok = true;
+    for (int i = 0; i < 8; ++i) ok = ok && project(corners[i], &px[i]);
+    if (!ok) continue;
+    for (const auto& e : kEdges) cv::line(out, px[e[0]], px[e[1]], colour, 1, cv::LINE_AA);
+    cv::Point label;
+    if (project(o.xyz_m + Eigen::Vector3d(0, 0, 0.5 * o.size_m.z() + 0.01), &label)) {
+      std::ostringstream text;
+      text << o.id << ' ' << std::fixed << std::setprecision(2) << o.confidence;
+      cv::putText(out, text.str(), label, cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1, cv::LINE_AA);
+    }
+  }
+  for (const TruthRecord& t : record.truth_objects) {
+    cv::Point c;
+    if (!t.held && project(t.xyz_m, &c)) {
+      cv::drawMarker(out, c, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 8, 1);
+    }
+  }
+  return out;
+}
+
+void PrepareOutputDir(const std::string& dir) {
+  std::error_code ec;
+  for (const char* sub : {"rgb", "depth", "instance", "overlay"}) {
+    fs::create_directories(fs::path(dir) / sub, ec);
+    if (ec) throw std::runtime_error(dir + ": cannot create output folder: " + ec.message());
+  }
+}
+
+void WriteFrameImages(const std::string& dir, const FrameRecord& record,
+                      const sim::CapturedFrame& capture, const perception::CameraIntrinsics& K) {
+  cv::Mat depth_mm;
+  capture.images.depth.convertTo(depth_mm, CV_16UC1, 1000.0);
+  WritePng(Numbered(dir, "rgb", record.frame), capture.images.bgr);
+  WritePng(Numbered(dir, "depth", record.frame), depth_mm);
+  WritePng(Numbered(dir, "instance", record.frame), capture.images.instance);
+  WritePng(Numbered(dir, "overlay", record.frame), DrawOverlay(record, capture, K));
+}
+
+}  // namespace scenecheck::harness

@@ -232,6 +232,7 @@ class Runner {
     rec.t_s = world_.time_s();
     rec.believed = kb::ToFacts(last_relations_, Namer());
     rec.truth = capture_.facts;
+    AddTrueStability(&rec.truth);
     for (const auto& b : believed) {
       ObjectRecord o;
       o.id = Namer()(b.id);
@@ -260,6 +261,38 @@ class Runner {
     if (opts_.on_capture) opts_.on_capture(rec, capture_, camera_.model().K);
     result_.frames.push_back(std::move(rec));
     ++frame_index_;
+  }
+
+  /// Adds stable(a,b) for each true on(a,b) that the oracle judges stable by forward
+  /// simulation. Judging costs a few ms per stack, so verdicts are kept while the
+  /// objects stay where they were (within 1 mm) and the on facts are unchanged.
+  void AddTrueStability(std::vector<std::string>* truth) {
+    std::vector<std::pair<std::string, std::string>> on;
+    for (const std::string& f : *truth) {
+      if (f.rfind("on(", 0) != 0) continue;
+      const auto comma = f.find(',');
+      on.emplace_back(f.substr(3, comma - 3), f.substr(comma + 1, f.size() - comma - 2));
+    }
+    bool fresh = on == stability_on_ && capture_.objects.size() == stability_poses_.size();
+    for (std::size_t i = 0; fresh && i < capture_.objects.size(); ++i) {
+      fresh = capture_.objects[i].id == stability_poses_[i].first &&
+              (capture_.objects[i].p_W_center - stability_poses_[i].second).norm() < 0.001;
+    }
+    if (!fresh) {
+      stability_on_ = on;
+      stability_poses_.clear();
+      for (const auto& o : capture_.objects) stability_poses_.emplace_back(o.id, o.p_W_center);
+      stability_verdicts_.clear();
+      for (const auto& [top, bottom] : on) {
+        stability_verdicts_.push_back(world_.Stability(top, bottom).stable);
+      }
+    }
+    for (std::size_t i = 0; i < on.size(); ++i) {
+      if (stability_verdicts_[i]) {
+        truth->push_back("stable(" + on[i].first + "," + on[i].second + ")");
+      }
+    }
+    std::sort(truth->begin(), truth->end());
   }
 
   static void Compare(FrameRecord* rec) {
@@ -332,14 +365,18 @@ class Runner {
   std::vector<std::string> last_believed_;
   std::optional<PendingStack> pending_stack_;
   std::optional<Eigen::Vector3d> arm_p_W_;  // gripper position of the last arm action
+  // The last true stability verdicts and what they were judged on.
+  std::vector<std::pair<std::string, std::string>> stability_on_;
+  std::vector<std::pair<std::string, Eigen::Vector3d>> stability_poses_;
+  std::vector<bool> stability_verdicts_;
   RunResult result_;
 };
 
 }  // namespace
 
 bool IsComparedFact(const std::string& fact) {
-  static const std::set<std::string> compared{"on",    "on_table", "on_ground",
-                                              "clear", "holding",  "handempty"};
+  static const std::set<std::string> compared{"on",      "on_table", "on_ground", "clear",
+                                              "holding", "handempty", "stable"};
   return compared.count(PredicateOf(fact)) > 0;
 }
 

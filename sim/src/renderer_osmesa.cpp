@@ -1,0 +1,455 @@
+// OSMesa (Mesa's llvmpipe, on the CPU) backend of sim::Renderer. The only translation
+// unit that sees GL or OSMesa headers.
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+// osmesa.h brings in GL/gl.h; libOSMesa exports the GL 3.3 entry points themselves.
+#include <GL/glext.h>
+
+#include "scenecheck/sim/renderer.h"
+
+namespace scenecheck::sim {
+namespace {
+
+// One draw call fills colour (attachment 0) and instance id (attachment 1, an integer
+// target: no blending, filtering or antialiasing can touch it) together, so the instance
+// image is exact and costs no second pass.
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position_O;
+layout(location = 1) in vec3 normal_O;
+layout(location = 2) in vec3 vertex_colour;
+uniform mat4 clip_from_object;  // projection * X_CO * scale
+uniform mat3 normal_to_world;   // R_WO * scale^-1: normals under a non-uniform scale
+uniform bool use_override;
+uniform vec3 override_colour;
+uniform vec3 towards_light_W;  // unit
+uniform float diffuse;
+uniform float ambient;
+uniform vec3 light_rgb;
+out vec3 bgr;
+void main() {
+  gl_Position = clip_from_object * vec4(position_O, 1.0);
+  // Lambert: albedo * light colour * (ambient + intensity * max(0, n . l)).
+  float lambert = max(dot(normalize(normal_to_world * normal_O), towards_light_W), 0.0);
+  vec3 albedo = use_override ? override_colour : vertex_colour;
+  bgr = (albedo * light_rgb * (ambient + diffuse * lambert)).bgr;
+}
+)";
+
+constexpr const char* kFragmentShader = R"(#version 330 core
+in vec3 bgr;
+uniform uint instance;
+layout(location = 0) out vec4 out_bgra;
+layout(location = 1) out uint out_instance;
+void main() {
+  out_bgra = vec4(bgr, 1.0);  // stored as BGR so the readback is a plain copy
+  out_instance = instance;
+}
+)";
+
+// Interleaved vertex as uploaded: 28 bytes.
+struct GpuVertex {
+  float position[3];
+  float normal[3];
+  std::uint8_t colour[4];
+};
+
+struct GpuMesh {
+  GLuint vao = 0;
+  GLuint vertices = 0;
+  GLuint indices = 0;
+  GLsizei index_count = 0;
+  bool cull_back_faces = false;  // closed and outward-wound: back faces are never seen
+};
+
+// True when the mesh is a closed surface wound counter-clockwise seen from outside:
+// then, from any camera outside it, the nearest surface on every ray is a front face
+// and culling back faces changes no pixel (it halves llvmpipe's work on round objects).
+// Vertices are welded by position on a 1 um grid, because seams and caps duplicate them;
+// every welded edge must then be used exactly once in each direction.
+bool IsClosedOutward(const TriangleMesh& mesh) {
+  if (mesh.triangles.empty()) return false;
+  std::map<std::array<long long, 3>, std::uint32_t> weld;
+  std::vector<std::uint32_t> id(mesh.positions.size());
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    const std::array<long long, 3> key = {std::llround(mesh.positions[i].x() * 1e6),
+                                          std::llround(mesh.positions[i].y() * 1e6),
+                                          std::llround(mesh.positions[i].z() * 1e6)};
+    id[i] = weld.emplace(key, static_cast<std::uint32_t>(weld.size())).first->second;
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  double volume = 0.0;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = id[t[k]], b = id[t[(k + 1) % 3]];
+      if (a != b) ++edges[{a, b}];
+    }
+    volume += mesh.positions[t[0]].cast<double>().dot(
+        mesh.positions[t[1]].cast<double>().cross(mesh.positions[t[2]].cast<double>()));
+  }
+  for (const auto& [edge, count] : edges) {
+    if (count != 1) return false;
+    const auto twin = edges.find({edge.second, edge.first});
+    if (twin == edges.end() || twin->second != 1) return false;
+  }
+  return volume > 0.0;
+}
+
+// The OSMesa context and the (tiny) default buffer it must be bound with; all real
+// drawing goes to framebuffer objects. One owner, released on destruction.
+class OsMesaContext {
+ public:
+  OsMesaContext() {
+    const int core[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS,
+                        0, OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                        OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+    context_ = OSMesaCreateContextAttribs(core, nullptr);
+    if (context_ == nullptr) {
+      throw std::runtime_error("OSMesa renderer: cannot create a GL 3.3 core context");
+    }
+    try {
+      MakeCurrent();
+    } catch (...) {
+      OSMesaDestroyContext(context_);
+      throw;
+    }
+  }
+  ~OsMesaContext() {
+    // Unbind first: the thread must not keep a dangling current context.
+    if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesaDestroyContext(context_);
+  }
+  OsMesaContext(const OsMesaContext&) = delete;
+  OsMesaContext& operator=(const OsMesaContext&) = delete;
+
+  /// Binds the context to the calling thread (cheap when it already is).
+  void MakeCurrent() {
+    if (OSMesaGetCurrentContext() == context_) return;
+    if (!OSMesaMakeCurrent(context_, buffer_, GL_UNSIGNED_BYTE, 1, 1)) {
+      throw std::runtime_error("OSMesa renderer: cannot make the context current");
+    }
+  }
+
+ private:
+  OSMesaContext context_ = nullptr;
+  std::uint8_t buffer_[4] = {0, 0, 0, 0};
+};
+
+GLuint CompileShader(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    char log[2048] = {};
+    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
+    glDeleteShader(shader);
+    throw std::runtime_error(std::string("OSMesa renderer: shader does not compile: ") + log);
+  }
+  return shader;
+}
+
+void CheckGl(const char* what) {
+  const GLenum error = glGetError();
+  if (error != GL_NO_ERROR) {
+    char code[16];
+    std::snprintf(code, sizeof(code), "0x%04x", error);
+    throw std::runtime_error(std::string("OSMesa renderer: GL error ") + code + " in " + what);
+  }
+}
+
+class OsMesaRenderer final : public Renderer {
+ public:
+  explicit OsMesaRenderer(const OsMesaParams& params) : params_(Checked(params)) {
+    BuildProgram();
+    glGenFramebuffers(1, &framebuffer_);
+    glGenRenderbuffers(3, renderbuffers_);
+    glDisable(GL_DITHER);  // exact, repeatable colours
+    glDisable(GL_BLEND);
+    // The projection flips window y (see Projection), so faces wound counter-clockwise
+    // seen from outside arrive clockwise in window coordinates.
+    glFrontFace(GL_CW);
+    glCullFace(GL_BACK);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    CheckGl("setup");
+  }
+
+  ~OsMesaRenderer() override {
+    // GL names belong to this context: release them while it is current.
+    context_.MakeCurrent();
+    for (const GpuMesh& m : meshes_) {
+      glDeleteVertexArrays(1, &m.vao);
+      glDeleteBuffers(1, &m.vertices);
+      glDeleteBuffers(1, &m.indices);
+    }
+    glDeleteRenderbuffers(3, renderbuffers_);
+    glDeleteFramebuffers(1, &framebuffer_);
+    glDeleteProgram(program_);
+  }
+
+  int AddMesh(const TriangleMesh& mesh) override {
+    mesh.Validate();
+    context_.MakeCurrent();
+    std::vector<GpuVertex> vertices(mesh.positions.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        vertices[i].position[k] = mesh.positions[i][k];
+        vertices[i].normal[k] = mesh.normals[i][k];
+        vertices[i].colour[k] = mesh.colours[i][k];
+      }
+      vertices[i].colour[3] = 255;
+    }
+    GpuMesh gpu;
+    gpu.cull_back_faces = IsClosedOutward(mesh);
+    gpu.index_count = static_cast<GLsizei>(3 * mesh.triangles.size());
+    glGenVertexArrays(1, &gpu.vao);
+    glBindVertexArray(gpu.vao);
+    glGenBuffers(1, &gpu.vertices);
+    glBindBuffer(GL_ARRAY_BUFFER, gpu.vertices);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(GpuVertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    glGenBuffers(1, &gpu.indices);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.indices);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(mesh.triangles.size() * sizeof(mesh.triangles[0])),
+                 mesh.triangles.data(), GL_STATIC_DRAW);
+    const auto stride = static_cast<GLsizei>(sizeof(GpuVertex));
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(offsetof(GpuVertex, position)));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(offsetof(GpuVertex, normal)));
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, stride,
+                          reinterpret_cast<const void*>(offsetof(GpuVertex, colour)));
+    glBindVertexArray(0);
+    CheckGl("AddMesh");
+    meshes_.push_back(gpu);
+    return static_cast<int>(meshes_.size()) - 1;
+  }
+
+  void Render(const std::vector<RenderItem>& items, const perception::CameraIntrinsics& K,
+              const Eigen::Isometry3d& X_WC, const Light& light, RenderOutput* out) override {
+    CheckInputs(items, light, out);
+    context_.MakeCurrent();
+    const int width = K.width(), height = K.height();
+    EnsureFramebuffer(width, height);
+
+    const GLfloat background[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+    const GLuint no_instance[4] = {0, 0, 0, 0};
+    const GLfloat far_depth = 1.0f;
+    glClearBufferfv(GL_COLOR, 0, background);
+    glClearBufferuiv(GL_COLOR, 1, no_instance);
+    glClearBufferfv(GL_DEPTH, 0, &far_depth);
+
+    glUseProgram(program_);
+    const Eigen::Vector3d towards_light_W = light.direction_W.normalized();
+    glUniform3f(loc_.towards_light, static_cast<float>(towards_light_W.x()),
+                static_cast<float>(towards_light_W.y()), static_cast<float>(towards_light_W.z()));
+    glUniform1f(loc_.diffuse, static_cast<float>(light.intensity));
+    glUniform1f(loc_.ambient, static_cast<float>(light.ambient));
+    glUniform3f(loc_.light_rgb, static_cast<float>(light.colour_rgb.x()),
+                static_cast<float>(light.colour_rgb.y()), static_cast<float>(light.colour_rgb.z()));
+
+    const Eigen::Matrix4d clip_from_C = Projection(K);
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    bool culling = false;
+    glDisable(GL_CULL_FACE);
+    for (const RenderItem& item : items) {
+      const GpuMesh& mesh = meshes_[static_cast<std::size_t>(item.mesh)];
+      if (mesh.index_count == 0) continue;
+      const Eigen::Matrix4d clip_from_O =
+          clip_from_C * (X_CW * item.X_WO).matrix() *
+          Eigen::Vector4d(item.scale.x(), item.scale.y(), item.scale.z(), 1.0).asDiagonal();
+      const Eigen::Matrix3f normal_to_world =
+          (item.X_WO.linear() * item.scale.cwiseInverse().asDiagonal()).cast<float>();
+      const Eigen::Matrix4f clip_from_O_f = clip_from_O.cast<float>();
+      // Eigen's default storage is column-major, as GL expects.
+      glUniformMatrix4fv(loc_.clip_from_object, 1, GL_FALSE, clip_from_O_f.data());
+      glUniformMatrix3fv(loc_.normal_to_world, 1, GL_FALSE, normal_to_world.data());
+      glUniform1i(loc_.use_override, item.colour.has_value() ? 1 : 0);
+      if (item.colour) {
+        glUniform3f(loc_.override_colour, (*item.colour)[0] / 255.0f,
+                    (*item.colour)[1] / 255.0f, (*item.colour)[2] / 255.0f);
+      }
+      glUniform1ui(loc_.instance, item.instance);
+      if (mesh.cull_back_faces != culling) {
+        culling = mesh.cull_back_faces;
+        culling ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
+      }
+      glBindVertexArray(mesh.vao);
+      glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+    glBindVertexArray(0);
+
+    ReadBack(width, height, out);
+    CheckGl("Render");
+  }
+
+ private:
+  struct Uniforms {
+    GLint clip_from_object = -1, normal_to_world = -1, use_override = -1, override_colour = -1;
+    GLint towards_light = -1, diffuse = -1, ambient = -1, light_rgb = -1, instance = -1;
+  };
+
+  static OsMesaParams Checked(const OsMesaParams& params) {
+    if (!(params.near_m > 0.0) || !(params.near_m < params.far_m)) {
+      throw std::invalid_argument("OSMesa renderer: need 0 < near_m < far_m, got " +
+                                  std::to_string(params.near_m) + ", " +
+                                  std::to_string(params.far_m));
+    }
+    return params;
+  }
+
+  void BuildProgram() {
+    const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader);
+    const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
+    program_ = glCreateProgram();
+    glAttachShader(program_, vs);
+    glAttachShader(program_, fs);
+    glLinkProgram(program_);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = GL_FALSE;
+    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
+    if (ok != GL_TRUE) {
+      char log[2048] = {};
+      glGetProgramInfoLog(program_, sizeof(log), nullptr, log);
+      throw std::runtime_error(std::string("OSMesa renderer: shaders do not link: ") + log);
+    }
+    loc_.clip_from_object = glGetUniformLocation(program_, "clip_from_object");
+    loc_.normal_to_world = glGetUniformLocation(program_, "normal_to_world");
+    loc_.use_override = glGetUniformLocation(program_, "use_override");
+    loc_.override_colour = glGetUniformLocation(program_, "override_colour");
+    loc_.towards_light = glGetUniformLocation(program_, "towards_light_W");
+    loc_.diffuse = glGetUniformLocation(program_, "diffuse");
+    loc_.ambient = glGetUniformLocation(program_, "ambient");
+    loc_.light_rgb = glGetUniformLocation(program_, "light_rgb");
+    loc_.instance = glGetUniformLocation(program_, "instance");
+  }
+
+  void CheckInputs(const std::vector<RenderItem>& items, const Light& light,
+                   const RenderOutput* out) const {
+    if (out == nullptr) throw std::invalid_argument("Render: output must not be null");
+    if (!(light.intensity >= 0.0) || !(light.ambient >= 0.0) ||
+        !(light.colour_rgb.minCoeff() >= 0.0) || !(light.direction_W.norm() > 0.0)) {
+      throw std::invalid_argument(
+          "Render: light needs a non-zero direction and intensity, ambient, colour >= 0");
+    }
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (items[i].mesh < 0 || items[i].mesh >= static_cast<int>(meshes_.size())) {
+        throw std::invalid_argument("Render: item " + std::to_string(i) + " names mesh " +
+                                    std::to_string(items[i].mesh) + ", expected 0.." +
+                                    std::to_string(static_cast<int>(meshes_.size()) - 1));
+      }
+      if (!(items[i].scale.minCoeff() > 0.0)) {
+        throw std::invalid_argument("Render: item " + std::to_string(i) +
+                                    " needs a positive scale on every axis");
+      }
+    }
+  }
+
+  // Pinhole K and the optical frame C (x right, y down, z forward) straight to clip space.
+  // Pixel (u, v) has its centre at integer coordinates while GL's window pixel i covers
+  // [i, i+1], so window x = u + 0.5 and window y = v + 0.5. Window row 0 is the first row
+  // glReadPixels returns, so rows come back top-down: the vertical flip is done here, once,
+  // for free. (This equals the usual GL frustum applied to the GL camera frame, which is C
+  // rotated by diag(1, -1, -1), followed by a flip of window y.) clip w = z_C, and window
+  // depth d runs from 0 at near to 1 at far: z_C = f n / (f - d (f - n)), see ReadBack.
+  Eigen::Matrix4d Projection(const perception::CameraIntrinsics& K) const {
+    const double w = K.width(), h = K.height(), n = params_.near_m, f = params_.far_m;
+    Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+    P(0, 0) = 2.0 * K.fx() / w;
+    P(0, 2) = 2.0 * (K.cx() + 0.5) / w - 1.0;
+    P(1, 1) = 2.0 * K.fy() / h;
+    P(1, 2) = 2.0 * (K.cy() + 0.5) / h - 1.0;
+    P(2, 2) = (f + n) / (f - n);
+    P(2, 3) = -2.0 * f * n / (f - n);
+    P(3, 2) = 1.0;
+    return P;
+  }
+
+  void EnsureFramebuffer(int width, int height) {
+    if (width == fb_width_ && height == fb_height_) return;
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+    const GLenum formats[3] = {GL_RGBA8, GL_R16UI, GL_DEPTH_COMPONENT32F};
+    const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                   GL_DEPTH_ATTACHMENT};
+    for (int i = 0; i < 3; ++i) {
+      glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers_[i]);
+      glRenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[i], GL_RENDERBUFFER,
+                                renderbuffers_[i]);
+    }
+    const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, draw);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("OSMesa renderer: incomplete framebuffer for " +
+                               std::to_string(width) + "x" + std::to_string(height));
+    }
+    glViewport(0, 0, width, height);
+    CheckGl("framebuffer");
+    fb_width_ = width;
+    fb_height_ = height;
+  }
+
+  // Reads the three attachments straight into out's (reused) images; see Projection for
+  // why no row flip is needed.
+  void ReadBack(int width, int height, RenderOutput* out) {
+    out->bgr.create(height, width, CV_8UC3);
+    out->depth.create(height, width, CV_32FC1);
+    out->instance.create(height, width, CV_16UC1);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    auto read = [&](cv::Mat& image, GLenum buffer, GLenum format, GLenum type) {
+      glPixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(image.step1() / image.channels()));
+      if (buffer != GL_NONE) glReadBuffer(buffer);
+      glReadPixels(0, 0, width, height, format, type, image.data);
+    };
+    // The shader stored B, G, R in the R, G, B channels.
+    read(out->bgr, GL_COLOR_ATTACHMENT0, GL_RGB, GL_UNSIGNED_BYTE);
+    read(out->instance, GL_COLOR_ATTACHMENT1, GL_RED_INTEGER, GL_UNSIGNED_SHORT);
+    read(out->depth, GL_NONE, GL_DEPTH_COMPONENT, GL_FLOAT);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+
+    // Window depth to metres along the optical axis; the cleared value 1 means no hit.
+    const float n = static_cast<float>(params_.near_m), f = static_cast<float>(params_.far_m);
+    const float fn = f * n, f_minus_n = f - n;
+    for (int v = 0; v < height; ++v) {
+      float* row = out->depth.ptr<float>(v);
+      for (int u = 0; u < width; ++u) {
+        const float d = row[u];
+        row[u] = d < 1.0f ? fn / (f - d * f_minus_n) : 0.0f;
+      }
+    }
+  }
+
+  OsMesaParams params_;
+  OsMesaContext context_;  // declared first among GL owners: destroyed after them
+  GLuint program_ = 0;
+  Uniforms loc_;
+  GLuint framebuffer_ = 0;
+  GLuint renderbuffers_[3] = {0, 0, 0};  // colour, instance, depth
+  int fb_width_ = 0, fb_height_ = 0;
+  std::vector<GpuMesh> meshes_;
+};
+
+}  // namespace
+
+std::unique_ptr<Renderer> MakeOsMesaRenderer(const OsMesaParams& params) {
+  return std::make_unique<OsMesaRenderer>(params);
+}
+
+}  // namespace scenecheck::sim

@@ -1,7 +1,7 @@
 # Rendering and meshes (OSMesa, assimp).
 scenecheck_add_test(sim_render_tests
   SOURCES mesh_test.cpp renderer_test.cpp
-  LIBS scenecheck::sim opencv_imgproc)
+  LIBS scenecheck::sim opencv_imgproc yaml-cpp)
 # Scenes, catalog, Bullet world and the ground-truth oracle.
 scenecheck_add_test(sim_world_tests
   SOURCES scene_test.cpp world_test.cpp

@@ -46,10 +46,17 @@ struct RenderOutput {
 class Renderer {
  public:
   virtual ~Renderer() = default;
-  /// Uploads a mesh once; returns its id for RenderItem::mesh.
+  /// Uploads a mesh once; returns its id for RenderItem::mesh. A closed mesh wound
+  /// counter-clockwise seen from outside may be drawn with back faces culled (invisible
+  /// from inside it); any other mesh is drawn two-sided. Throws std::invalid_argument
+  /// for an invalid mesh (TriangleMesh::Validate).
   virtual int AddMesh(const TriangleMesh& mesh) = 0;
   /// Draws items seen from X_WC (optical frame: x right, y down, z forward) with
   /// intrinsics K. Reuses out's buffers when their size and type already fit.
+  /// Colour = albedo (vertex colour or RenderItem::colour) * Light::colour_rgb *
+  /// (ambient + intensity * max(0, n . l)), background black. Depth is geometric (the
+  /// sensor's range and noise are the camera model's business). Throws
+  /// std::invalid_argument for an unknown mesh id, a non-positive scale or a bad light.
   virtual void Render(const std::vector<RenderItem>& items,
                       const perception::CameraIntrinsics& K, const Eigen::Isometry3d& X_WC,
                       const Light& light, RenderOutput* out) = 0;

@@ -5,6 +5,7 @@ find_package(CLI11 REQUIRED)
 add_library(scenecheck_harness
   harness/src/scenario.cpp
   harness/src/matching.cpp
+  harness/src/stack_under_test.cpp
   harness/src/report.cpp
   harness/src/overlay.cpp
 )

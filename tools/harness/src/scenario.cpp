@@ -6,7 +6,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "matching.h"
+#include "stack_under_test.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
 #include "scenecheck/perception/segmentation.h"
@@ -60,7 +60,9 @@ class Runner {
       }
       Evaluate(index);
     }
-    result_.pddl = kb::ToPddl(last_relations_, last_ids_, Namer(), scene_.name);
+    std::vector<int> ids;
+    for (const auto& b : stack_.believed()) ids.push_back(b.id);
+    result_.pddl = kb::ToPddl(stack_.relations(), ids, naming_.AsFunction(), scene_.name);
     result_.ok = std::all_of(result_.expects.begin(), result_.expects.end(),
                              [](const ExpectRecord& e) { return e.ok; });
     if (result_.timing.frames > 0) {
@@ -172,13 +174,6 @@ class Runner {
     if (held) arm_p_W_ = world_.Object(*held).p_W_center;
   }
 
-  std::function<std::string(int)> Namer() const {
-    return [this](int id) {
-      const auto it = names_.find(id);
-      return it != names_.end() ? it->second : "kb" + std::to_string(id);
-    };
-  }
-
   void Observe(int step, int frames) {
     for (int k = 0; k < frames; ++k) ObserveOne(step);
   }
@@ -193,68 +188,23 @@ class Runner {
     result_.timing.render_ms += MsSince(t0);
     const perception::RgbdFrame frame = capture_.Frame(camera_.model().K);
 
-    t0 = Clock::now();
-    perception::SegmentResult seg = segmenter_.Run(frame);
-    result_.timing.segment_ms += MsSince(t0);
-
-    t0 = Clock::now();
-    kb::Observation obs;
-    obs.frame = frame_index_;
-    obs.stamp_s = frame.stamp_s();
-    obs.detections = std::move(seg.objects);
-    obs.planes = std::move(seg.planes);
-    obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
-    obs.gripper.holding = world_.held().has_value();
+    kb::GripperState gripper;
+    gripper.holding = world_.held().has_value();
     // The arm's own kinematics: where the gripper closed or opened in the last action,
     // then where it carries its load.
-    obs.gripper.p_W = arm_p_W_.value_or(world_.gripper_p_W());
+    gripper.p_W = arm_p_W_.value_or(world_.gripper_p_W());
     arm_p_W_.reset();
-    model_.Update(obs);
-    const std::vector<kb::ObjectBelief> believed = model_.Believed();
-    last_relations_ = kb::ComputeRelations(believed, model_.planes(), relation_params_);
-    result_.timing.kb_ms += MsSince(t0);
+    stack_.Update(frame, gripper);
+    result_.timing.segment_ms += stack_.last_timing().segment_ms;
+    result_.timing.kb_ms += stack_.last_timing().kb_ms;
     ++result_.timing.frames;
 
     // Name KB objects after the true objects they match (the harness alone sees both).
-    const std::map<int, int> match = MatchByPosition(believed, capture_.objects);
-    names_.clear();
-    last_ids_.clear();
-    for (const auto& b : believed) {
-      last_ids_.push_back(b.id);
-      if (auto it = match.find(b.id); it != match.end()) {
-        names_[b.id] = capture_.objects[it->second].id;
-      }
-    }
-
-    FrameRecord rec;
-    rec.step = step;
-    rec.frame = frame_index_;
-    rec.t_s = world_.time_s();
-    rec.believed = kb::ToFacts(last_relations_, Namer());
-    rec.truth = capture_.facts;
-    AddTrueStability(&rec.truth);
-    for (const auto& b : believed) {
-      ObjectRecord o;
-      o.id = Namer()(b.id);
-      o.type = b.type;
-      o.colour = b.colour;
-      o.confidence = b.confidence;
-      o.xyz_m = b.box_W.center_W;
-      o.size_m = b.box_W.size_m;
-      o.yaw_rad = b.box_W.yaw_rad;
-      rec.objects.push_back(std::move(o));
-    }
-    for (const sim::ObjectState& t : capture_.objects) {
-      TruthRecord r;
-      r.id = t.id;
-      r.type = t.type;
-      r.xyz_m = t.p_W_center;
-      r.size_m = t.size_m;
-      r.yaw_rad = std::atan2(t.X_WO.linear()(1, 0), t.X_WO.linear()(0, 0));
-      r.held = t.held;
-      rec.truth_objects.push_back(std::move(r));
-    }
-    Compare(&rec);
+    naming_ = Naming(stack_.believed(), capture_.objects);
+    std::vector<std::string> truth = capture_.facts;
+    AddTrueStability(&truth);
+    FrameRecord rec =
+        MakeFrameRecord(step, stack_, naming_, capture_, std::move(truth), world_.time_s());
     last_believed_ = rec.believed;
     CheckPendingStack(rec);
     if (opts_.on_frame) opts_.on_frame(rec);
@@ -293,24 +243,6 @@ class Runner {
       }
     }
     std::sort(truth->begin(), truth->end());
-  }
-
-  static void Compare(FrameRecord* rec) {
-    std::set<std::string> b, t;
-    for (const auto& f : rec->believed) {
-      if (IsComparedFact(f)) b.insert(f);
-    }
-    for (const auto& f : rec->truth) {
-      if (IsComparedFact(f)) t.insert(f);
-    }
-    std::set_difference(t.begin(), t.end(), b.begin(), b.end(), std::back_inserter(rec->missing));
-    std::set_difference(b.begin(), b.end(), t.begin(), t.end(),
-                        std::back_inserter(rec->unexpected));
-    std::vector<std::string> both;
-    std::set_union(b.begin(), b.end(), t.begin(), t.end(), std::back_inserter(both));
-    const double common = static_cast<double>(both.size() - rec->missing.size() -
-                                              rec->unexpected.size());
-    rec->agreement = both.empty() ? 1.0 : common / static_cast<double>(both.size());
   }
 
   void CheckPendingStack(const FrameRecord& rec) {
@@ -354,14 +286,10 @@ class Runner {
   sim::World world_;
   sim::RgbdCamera camera_;
   sim::Light base_light_;
-  perception::Segmenter segmenter_;
-  kb::WorldModel model_;
-  kb::RelationParams relation_params_;
+  StackUnderTest stack_;
+  Naming naming_{{}, {}};
   sim::CapturedFrame capture_;
   int frame_index_ = 0;
-  std::map<int, std::string> names_;
-  std::vector<int> last_ids_;
-  kb::Relations last_relations_;
   std::vector<std::string> last_believed_;
   std::optional<PendingStack> pending_stack_;
   std::optional<Eigen::Vector3d> arm_p_W_;  // gripper position of the last arm action

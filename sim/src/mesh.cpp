@@ -52,29 +52,41 @@ void AddQuad(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::
 
 // One face of a box (bottom at z = 0, centred in x, y): the face whose outward normal is
 // `sign` along `axis`, cut along `split_axis` into cells of width stripe_m starting at
-// the face's low edge; cell k gets colour a for even k, b for odd k.
+// the face's low edge; cell k gets colour a for even k, b for odd k. With grid_m > 0 the
+// cells are also cut every grid_m along the face's other axis (same colour), so that
+// its edges meet the neighbouring faces' cuts: no T-junctions, no cracks in renders.
 void AddBoxFace(const Eigen::Vector3d& size_m, int axis, double sign, int split_axis,
-                double stripe_m, const Rgb& a, const Rgb& b, TriangleMesh* mesh) {
+                double stripe_m, const Rgb& a, const Rgb& b, TriangleMesh* mesh,
+                double grid_m = 0.0) {
   const Eigen::Vector3d lo(-0.5 * size_m.x(), -0.5 * size_m.y(), 0.0);
   const Eigen::Vector3d hi = lo + size_m;
   const int other = 3 - axis - split_axis;  // the in-plane axis that is not split
   Eigen::Vector3f normal = Eigen::Vector3f::Zero();
   normal[axis] = static_cast<float>(sign);
   const double plane = sign > 0 ? hi[axis] : lo[axis];
-  const double length = hi[split_axis] - lo[split_axis];
-  const int cells = std::max(1, static_cast<int>(std::ceil(length / stripe_m - 1e-9)));
-  for (int k = 0; k < cells; ++k) {
-    const double s0 = lo[split_axis] + k * stripe_m;
-    const double s1 = std::min(hi[split_axis], s0 + stripe_m);
-    auto corner = [&](double s, double t) {
-      Eigen::Vector3d p;
-      p[axis] = plane;
-      p[split_axis] = s;
-      p[other] = t;
-      return p.cast<float>().eval();
-    };
-    AddQuad(corner(s0, lo[other]), corner(s1, lo[other]), corner(s1, hi[other]),
-            corner(s0, hi[other]), normal, k % 2 == 0 ? a : b, mesh);
+  auto cuts = [&](int along, double width) {
+    const double length = hi[along] - lo[along];
+    const int n = width > 0.0 ? std::max(1, static_cast<int>(std::ceil(length / width - 1e-9))) : 1;
+    std::vector<double> at;
+    for (int k = 0; k < n; ++k) at.push_back(lo[along] + k * width);
+    at.push_back(hi[along]);
+    return at;
+  };
+  const std::vector<double> s_cuts = cuts(split_axis, stripe_m);
+  const std::vector<double> t_cuts = cuts(other, grid_m);
+  for (std::size_t k = 0; k + 1 < s_cuts.size(); ++k) {
+    for (std::size_t m = 0; m + 1 < t_cuts.size(); ++m) {
+      auto corner = [&](double s, double t) {
+        Eigen::Vector3d p;
+        p[axis] = plane;
+        p[split_axis] = s;
+        p[other] = t;
+        return p.cast<float>().eval();
+      };
+      const double s0 = s_cuts[k], s1 = s_cuts[k + 1], t0 = t_cuts[m], t1 = t_cuts[m + 1];
+      AddQuad(corner(s0, t0), corner(s1, t0), corner(s1, t1), corner(s0, t1), normal,
+              k % 2 == 0 ? a : b, mesh);
+    }
   }
 }
 
@@ -473,7 +485,8 @@ TriangleMesh MakeStripedBox(const Eigen::Vector3d& size_m, double stripe_m, cons
   for (double sign : {-1.0, 1.0}) {
     AddBoxFace(size_m, 0, sign, 1, stripe_m, a, b, &mesh);  // +-x faces: stripes along y
     AddBoxFace(size_m, 1, sign, 0, stripe_m, a, b, &mesh);  // +-y faces: along x
-    AddBoxFace(size_m, 2, sign, 0, stripe_m, a, b, &mesh);  // top, bottom: along x
+    // Top and bottom: along x, and cut along y where the +-x faces are, to meet them.
+    AddBoxFace(size_m, 2, sign, 0, stripe_m, a, b, &mesh, stripe_m);
   }
   return mesh;
 }

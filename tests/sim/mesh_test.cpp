@@ -2,10 +2,12 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -51,6 +53,31 @@ void ExpectWindingMatchesNormals(const TriangleMesh& mesh) {
   EXPECT_EQ(disagree, 0);
 }
 
+// A closed surface without cracks or T-junctions: with vertices welded by position
+// (seams and caps duplicate them), every edge is used once in each direction.
+bool IsWatertight(const TriangleMesh& mesh) {
+  std::map<std::array<long long, 3>, int> weld;
+  std::vector<int> id(mesh.positions.size());
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+    const Eigen::Vector3f& p = mesh.positions[i];
+    const std::array<long long, 3> key = {std::llround(p.x() * 1e6), std::llround(p.y() * 1e6),
+                                          std::llround(p.z() * 1e6)};
+    id[i] = weld.emplace(key, static_cast<int>(weld.size())).first->second;
+  }
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& t : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = id[t[k]], b = id[t[(k + 1) % 3]];
+      if (a != b) ++edges[{a, b}];
+    }
+  }
+  for (const auto& [edge, count] : edges) {
+    const auto twin = edges.find({edge.second, edge.first});
+    if (count != 1 || twin == edges.end() || twin->second != 1) return false;
+  }
+  return !edges.empty();
+}
+
 void ExpectBounds(const TriangleMesh& mesh, const Eigen::Vector3d& min,
                   const Eigen::Vector3d& max, double tolerance) {
   const Eigen::AlignedBox3d box = mesh.Bounds();
@@ -94,6 +121,7 @@ TEST(MakeBox, HasTheSizeVolumeAndOutwardFaces) {
   ExpectBounds(box, {-0.15, -0.1, 0.0}, {0.15, 0.1, 0.1}, 1e-7);
   EXPECT_NEAR(SignedVolume(box), 0.3 * 0.2 * 0.1, 1e-9);
   ExpectWindingMatchesNormals(box);
+  EXPECT_TRUE(IsWatertight(box));
   for (const Rgb& c : box.colours) EXPECT_EQ(c, (Rgb{10, 20, 30}));
 }
 
@@ -111,6 +139,7 @@ TEST(MakeStripedBox, EachStripeHasOneColourAlternatingFromTheLowEdge) {
   ExpectBounds(box, {-0.15, -0.1, 0.0}, {0.15, 0.1, 0.15}, 1e-7);
   EXPECT_NEAR(SignedVolume(box), size.prod(), 1e-9);
   ExpectWindingMatchesNormals(box);
+  EXPECT_TRUE(IsWatertight(box));  // stripe cuts meet across the box's edges
   std::set<int> stripes_seen;
   for (const auto& t : box.triangles) {
     // Seams are duplicated: a triangle never mixes colours.
@@ -137,6 +166,7 @@ TEST(MakeLathe, CylinderEnclosesThePolygonalPrismVolume) {
   EXPECT_NEAR(SignedVolume(cylinder), area * 0.2, 1e-9);
   ExpectBounds(cylinder, {-0.05, -0.05, 0.0}, {0.05, 0.05, 0.2}, 1e-7);
   ExpectWindingMatchesNormals(cylinder);
+  EXPECT_TRUE(IsWatertight(cylinder));
   // Side normals are radial and horizontal; caps face -z and +z.
   for (std::size_t i = 0; i < cylinder.positions.size(); ++i) {
     const Eigen::Vector3f& n_O = cylinder.normals[i];
@@ -162,6 +192,8 @@ TEST(MakeLathe, PartialSweepsTileTheFullOne) {
   EXPECT_EQ(pieces.triangles.size(), full.triangles.size());
   EXPECT_NEAR(SignedVolume(pieces), SignedVolume(full), 1e-9);
   ExpectWindingMatchesNormals(pieces);
+  EXPECT_TRUE(IsWatertight(pieces));
+  EXPECT_TRUE(IsWatertight(full));
 }
 
 TEST(MakeLathe, RejectsBadProfiles) {
@@ -186,6 +218,7 @@ TEST(MakeSphere, IsARoundBallWithAFlatBottom) {
   EXPECT_NEAR(SignedVolume(ball), exact, 0.01 * exact);
   EXPECT_LT(SignedVolume(ball), exact);
   ExpectWindingMatchesNormals(ball);
+  EXPECT_TRUE(IsWatertight(ball));
   // Off the flat bottom, vertices lie on the sphere and normals point away from its centre.
   const Eigen::Vector3f centre(0.0f, 0.0f, static_cast<float>(radius - flatten));
   for (std::size_t i = 0; i < ball.positions.size(); ++i) {
@@ -391,6 +424,7 @@ TEST(Catalog, EveryMeshLoadsWithTheCatalogSize) {
     }
     EXPECT_EQ(mixed, 0);
     EXPECT_GT(SignedVolume(mesh), 0.0);
+    EXPECT_TRUE(IsWatertight(mesh));
     EXPECT_TRUE(spec["friction"].IsDefined());
     EXPECT_TRUE(spec["mass"].IsDefined() || spec["density"].IsDefined());
   }

@@ -3,7 +3,9 @@ add_library(scenecheck_perception
   src/camera.cpp
   src/rgbd_frame.cpp
   src/detection.cpp
-  src/segmentation.cpp   # the only translation unit that includes PCL
+  src/segmentation.cpp        # the only translation unit that includes PCL
+  src/segmentation_split.cpp  # splitting touching objects (no PCL)
+  src/segmentation_fit.cpp    # boxes, ROIs and support of the parts (no PCL)
 )
 add_library(scenecheck::perception ALIAS scenecheck_perception)
 target_include_directories(scenecheck_perception PUBLIC include PRIVATE src)

@@ -1,0 +1,580 @@
+// Depth segmentation: strided back-projection, support planes by PCL RANSAC, object
+// points over the planes, Euclidean clustering on the organised grid, then the
+// splitting and box fitting of segmentation_split.cpp / segmentation_fit.cpp. The only
+// translation unit that includes PCL.
+
+#include "scenecheck/perception/segmentation.h"
+
+#include <pcl/console/print.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_perpendicular_plane.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "segmentation_internal.h"
+
+namespace scenecheck::perception {
+namespace {
+
+using internal::GridCloud;
+using internal::ObjectCloud;
+using internal::ObjectPoint;
+using internal::PlaneF;
+using internal::PointSet;
+
+// Two planes closer in height than this are one surface seen with noise: the second is
+// the first's noisy tail (far floor points), not another support.
+constexpr double kMinPlaneSeparationM = 0.05;
+// Sample points this many inlier distances from an accepted plane leave the RANSAC
+// sample, so that the noisy fringe of a plane cannot become the next plane.
+constexpr double kPlaneRemovalFactor = 2.5;
+// Cell of the raster that records which plane a point stands over.
+constexpr double kExtentCellM = 0.01;
+constexpr int kMaxExtentCells = 4 << 20;
+// A surface whose normal is within 20 deg of horizontal is a side face.
+constexpr float kVerticalNormalZ = 0.34f;
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void Require(bool ok, const char* field, const char* expected, double got) {
+  if (!ok) {
+    throw std::invalid_argument(std::string("SegmentParams.") + field + " must be " + expected +
+                                ", got " + Num(got));
+  }
+}
+
+// HSV of an 8-bit BGR pixel: hue in degrees [0, 360), saturation and value in [0, 1].
+void BgrToHsv(const cv::Vec3b& bgr, float* hue_deg, float* sat, float* val) {
+  const int b = bgr[0], g = bgr[1], r = bgr[2];
+  const int mx = std::max({r, g, b});
+  const int mn = std::min({r, g, b});
+  *val = mx / 255.0f;
+  *sat = mx > 0 ? static_cast<float>(mx - mn) / mx : 0.0f;
+  if (mx == mn) {
+    *hue_deg = 0.0f;
+    return;
+  }
+  const float delta = static_cast<float>(mx - mn);
+  float h;
+  if (mx == r) {
+    h = 60.0f * (g - b) / delta;
+  } else if (mx == g) {
+    h = 60.0f * (b - r) / delta + 120.0f;
+  } else {
+    h = 60.0f * (r - g) / delta + 240.0f;
+  }
+  if (h < 0.0f) h += 360.0f;
+  *hue_deg = h;
+}
+
+}  // namespace
+
+void SegmentParams::Validate() const {
+  constexpr double kHalfPi = 0.5 * M_PI;
+  Require(pixel_stride >= 1 && pixel_stride <= 16, "pixel_stride", "in [1, 16]", pixel_stride);
+  Require(std::isfinite(plane_distance_m) && plane_distance_m > 0.0, "plane_distance_m", "> 0",
+          plane_distance_m);
+  Require(plane_max_tilt_rad > 0.0 && plane_max_tilt_rad < kHalfPi, "plane_max_tilt_rad",
+          "in (0, pi/2)", plane_max_tilt_rad);
+  Require(plane_min_inliers >= 3, "plane_min_inliers", ">= 3", plane_min_inliers);
+  Require(max_planes >= 1 && max_planes <= 16, "max_planes", "in [1, 16]", max_planes);
+  Require(std::isfinite(min_height_above_plane_m) && min_height_above_plane_m >= 0.0,
+          "min_height_above_plane_m", ">= 0", min_height_above_plane_m);
+  Require(std::isfinite(cluster_tolerance_m) && cluster_tolerance_m > 0.0, "cluster_tolerance_m",
+          "> 0", cluster_tolerance_m);
+  Require(min_cluster_points >= 1, "min_cluster_points", ">= 1", min_cluster_points);
+  Require(std::isfinite(min_object_size_m) && min_object_size_m >= 0.0, "min_object_size_m", ">= 0",
+          min_object_size_m);
+  Require(std::isfinite(max_object_size_m) && max_object_size_m > min_object_size_m,
+          "max_object_size_m", "finite and > min_object_size_m", max_object_size_m);
+  Require(std::isfinite(max_gap_to_support_m) && max_gap_to_support_m >= 0.0,
+          "max_gap_to_support_m", ">= 0", max_gap_to_support_m);
+  Require(colour_split_hue_deg > 0.0 && colour_split_hue_deg <= 180.0, "colour_split_hue_deg",
+          "in (0, 180]", colour_split_hue_deg);
+  Require(plane_sample_points >= 10, "plane_sample_points", ">= 10", plane_sample_points);
+  Require(plane_max_iterations >= 1, "plane_max_iterations", ">= 1", plane_max_iterations);
+  Require(std::isfinite(plane_extent_margin_m) && plane_extent_margin_m >= 0.0,
+          "plane_extent_margin_m", ">= 0", plane_extent_margin_m);
+  Require(std::isfinite(depth_sigma_per_m2) && depth_sigma_per_m2 >= 0.0, "depth_sigma_per_m2",
+          ">= 0", depth_sigma_per_m2);
+  Require(std::isfinite(noise_sigmas) && noise_sigmas >= 0.0, "noise_sigmas", ">= 0", noise_sigmas);
+  Require(std::isfinite(min_split_part_height_m) && min_split_part_height_m > 0.0,
+          "min_split_part_height_m", "> 0", min_split_part_height_m);
+  Require(min_part_points >= 1, "min_part_points", ">= 1", min_part_points);
+  Require(colour_min_saturation >= 0.0 && colour_min_saturation <= 1.0, "colour_min_saturation",
+          "in [0, 1]", colour_min_saturation);
+  Require(colour_min_value >= 0.0 && colour_min_value <= 1.0, "colour_min_value", "in [0, 1]",
+          colour_min_value);
+  Require(grey_value_tolerance > 0.0 && grey_value_tolerance <= 1.0, "grey_value_tolerance",
+          "in (0, 1]", grey_value_tolerance);
+  Require(colour_min_region_points >= 1, "colour_min_region_points", ">= 1",
+          colour_min_region_points);
+  Require(std::isfinite(stack_boundary_max_slope) && stack_boundary_max_slope >= 0.0,
+          "stack_boundary_max_slope", ">= 0", stack_boundary_max_slope);
+  Require(std::isfinite(side_split_min_width_m) && side_split_min_width_m >= 0.0,
+          "side_split_min_width_m", ">= 0", side_split_min_width_m);
+  Require(up_facing_max_tilt_rad > 0.0 && up_facing_max_tilt_rad < kHalfPi,
+          "up_facing_max_tilt_rad", "in (0, pi/2)", up_facing_max_tilt_rad);
+  Require(surface_min_patch_points >= 1, "surface_min_patch_points", ">= 1",
+          surface_min_patch_points);
+  Require(surface_max_continuation >= 0.0 && surface_max_continuation <= 1.0,
+          "surface_max_continuation", "in [0, 1]", surface_max_continuation);
+}
+
+struct Segmenter::Workspace {
+  GridCloud grid;
+  std::vector<Eigen::Vector3f> col_ray_W;  // per strided column: (u - cx) / fx * R.col(0)
+
+  // RANSAC sample: flat points on every m-th strided row and column.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::Indices remaining;
+  std::vector<int> flat;            // grid cells that may lie on a horizontal plane
+  std::vector<std::uint8_t> taken;  // per grid cell: within reach of a plane found
+  std::vector<PlaneF> planes;
+
+  // Which plane a point stands over: a raster of the planes' hulls (grown by the margin)
+  // in the xy plane of W; 0 = no plane, k + 1 = plane k (the highest one there).
+  std::vector<std::uint8_t> extent;
+  int extent_rows = 0, extent_cols = 0;
+  double extent_x0 = 0.0, extent_y0 = 0.0, extent_cell = kExtentCellM;
+
+  ObjectCloud objects;
+  std::vector<int> cluster_of_point;
+  std::vector<PointSet> clusters;
+  std::vector<PointSet> parts;
+  internal::SplitScratch split;
+};
+
+namespace {
+
+// PCL reports routine outcomes of RANSAC on real data (a degenerate sample, no plane
+// left to find) as errors on stderr. Segment() checks return values instead (STYLE.md
+// rule 8), so PCL's console is silenced once, before the first segmentation.
+void SilencePclConsole() {
+  static std::once_flag once;
+  std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
+}
+
+}  // namespace
+
+Segmenter::Segmenter(SegmentParams params)
+    : params_(std::move(params)), ws_(std::make_unique<Workspace>()) {
+  params_.Validate();
+  SilencePclConsole();
+}
+Segmenter::~Segmenter() = default;
+Segmenter::Segmenter(Segmenter&&) noexcept = default;
+Segmenter& Segmenter::operator=(Segmenter&&) noexcept = default;
+
+namespace {
+
+// Back-projects every stride-th pixel with a depth inside the sensor's range into W.
+void BuildGrid(const RgbdFrame& frame, const SegmentParams& params, GridCloud* grid,
+               std::vector<Eigen::Vector3f>* col_ray_W) {
+  const CameraIntrinsics& K = frame.K();
+  const int s = params.pixel_stride;
+  grid->stride = s;
+  grid->rows = (K.height() + s - 1) / s;
+  grid->cols = (K.width() + s - 1) / s;
+  const std::size_t n = static_cast<std::size_t>(grid->rows) * grid->cols;
+  grid->p_W.resize(n);
+  grid->valid.assign(n, 0);
+  grid->height_sigma_m.resize(n);
+  grid->normal_z.assign(n, -1.0f);  // computed on first use
+  grid->num_valid = 0;
+
+  const Eigen::Matrix3f R = frame.X_WC().rotation().cast<float>();
+  const Eigen::Vector3f t = frame.X_WC().translation().cast<float>();
+  col_ray_W->resize(grid->cols);
+  for (int c = 0; c < grid->cols; ++c) {
+    (*col_ray_W)[c] = static_cast<float>((c * s - K.cx()) / K.fx()) * R.col(0);
+  }
+  const float z_min = static_cast<float>(K.min_range_m());
+  const float z_max = static_cast<float>(K.max_range_m());
+  const float sigma_k = static_cast<float>(params.depth_sigma_per_m2);
+  const cv::Mat& depth = frame.depth();
+  for (int r = 0; r < grid->rows; ++r) {
+    const float* row = depth.ptr<float>(r * s);
+    const Eigen::Vector3f row_ray_W =
+        static_cast<float>((r * s - K.cy()) / K.fy()) * R.col(1) + R.col(2);
+    for (int c = 0; c < grid->cols; ++c) {
+      const float z = row[c * s];
+      // NaN fails both comparisons.
+      if (!(z >= z_min && z <= z_max)) continue;
+      const int cell = grid->Cell(r, c);
+      const Eigen::Vector3f ray_W = (*col_ray_W)[c] + row_ray_W;  // p_W = t + z * ray_W
+      grid->p_W[cell] = t + z * ray_W;
+      grid->valid[cell] = 1;
+      grid->height_sigma_m[cell] = sigma_k * z * z * std::abs(ray_W.z());
+      ++grid->num_valid;
+    }
+  }
+}
+
+// |n.z| of the surface at a valid cell, computed on first use (only object points need
+// it): from the flattest connected neighbour on each side along the row and along the
+// column, so that a point on the edge of a top face (one neighbour on the face, one on
+// the side below it) still reads as horizontal. 0 when a direction has no neighbour.
+float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell) {
+  float& cached = grid->normal_z[cell];
+  if (cached >= 0.0f) return cached;
+  const int r = cell / grid->cols, c = cell % grid->cols;
+  const Eigen::Vector3f& p0 = grid->p_W[cell];
+  const float sigma0 = grid->height_sigma_m[cell];
+  auto flattest = [&](int dr, int dc, Eigen::Vector3f* best) {
+    float best_slope = std::numeric_limits<float>::infinity();
+    for (int sign : {-1, 1}) {
+      const int rr = r + sign * dr, cc = c + sign * dc;
+      if (rr < 0 || cc < 0 || rr >= grid->rows || cc >= grid->cols) continue;
+      const int j = grid->Cell(rr, cc);
+      if (!grid->valid[j]) continue;
+      const Eigen::Vector3f diff = grid->p_W[j] - p0;
+      const float slope = std::abs(diff.z()) / (diff.head<2>().norm() + 1e-6f);
+      if (slope >= best_slope) continue;
+      if (!connected(p0, sigma0, grid->p_W[j], grid->height_sigma_m[j], /*adjacent=*/true,
+                     /*alike=*/true)) {
+        continue;
+      }
+      best_slope = slope;
+      *best = diff;
+    }
+    return std::isfinite(best_slope);
+  };
+  Eigen::Vector3f du, dv;
+  cached = 0.0f;
+  if (flattest(0, 1, &du) && flattest(1, 0, &dv)) {
+    const Eigen::Vector3f n = du.cross(dv);
+    const float len = n.norm();
+    if (len > 0.0f) cached = std::abs(n.z()) / len;
+  }
+  return cached;
+}
+
+// The cells that may lie on a horizontal plane: the flatter of the steps to the cells
+// above and below in the image rises at most tan(max_tilt) per metre. Along a column
+// is where the table's sides and the faces of objects rise; a tilted plane that gets
+// through is rejected by RANSAC's and the refit's tilt checks.
+void FindFlatCells(const GridCloud& grid, double max_tilt, std::vector<int>* flat) {
+  flat->clear();
+  const float tan2 = static_cast<float>(std::tan(max_tilt) * std::tan(max_tilt));
+  for (int r = 0; r < grid.rows; ++r) {
+    for (int c = 0; c < grid.cols; ++c) {
+      const int cell = grid.Cell(r, c);
+      if (!grid.valid[cell]) continue;
+      const Eigen::Vector3f& p0 = grid.p_W[cell];
+      for (int rr : {r - 1, r + 1}) {
+        if (rr < 0 || rr >= grid.rows) continue;
+        const int j = grid.Cell(rr, c);
+        if (!grid.valid[j]) continue;
+        const Eigen::Vector3f d = grid.p_W[j] - p0;
+        if (d.z() * d.z() <= tan2 * d.head<2>().squaredNorm()) {
+          flat->push_back(cell);
+          break;
+        }
+      }
+    }
+  }
+}
+
+// Least-squares plane through the flat grid points within `distance` of (n, d) that no
+// earlier plane has taken; false when too few points or the refit plane tilts more
+// than max_tilt from +z. Only flat points take part, so that the top rows of the
+// table's sides do not tilt the fit, and a tilted plane through a strip of the table
+// and an object's top cannot count the table's points as its own.
+bool RefinePlane(const GridCloud& grid, const std::vector<int>& flat,
+                 const std::vector<std::uint8_t>& taken, double distance, double max_tilt,
+                 PlaneF* plane, int* inliers) {
+  const float dist = static_cast<float>(distance);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_sq = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (int i : flat) {
+    if (taken[i] || std::abs(plane->SignedDistance(grid.p_W[i])) > dist) continue;
+    const Eigen::Vector3d p = grid.p_W[i].cast<double>();
+    sum += p;
+    sum_sq += p * p.transpose();
+    ++count;
+  }
+  if (count < 3) return false;
+  const Eigen::Vector3d mean = sum / count;
+  const Eigen::Matrix3d cov = sum_sq / count - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d normal = eig.eigenvectors().col(0);  // smallest eigenvalue: the normal
+  if (normal.z() < 0.0) normal = -normal;
+  if (std::acos(std::min(1.0, normal.z())) > max_tilt) return false;
+  plane->n_W = normal.cast<float>();
+  plane->d = static_cast<float>(-normal.dot(mean));
+  int refit_inliers = 0;
+  for (int i : flat) {
+    refit_inliers += !taken[i] && std::abs(plane->SignedDistance(grid.p_W[i])) <= dist;
+  }
+  *inliers = refit_inliers;
+  return true;
+}
+
+// Up to max_planes horizontal planes: PCL RANSAC (plane perpendicular to +z) on a
+// subsample of the flat points, a least-squares refit on all flat strided points, the
+// seen extent as the convex hull of the sample's inliers. Sorted highest first.
+void FindPlanes(const GridCloud& grid, const SegmentParams& params,
+                pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
+                std::vector<int>* flat, std::vector<std::uint8_t>* taken,
+                std::vector<PlaneF>* planes_f, std::vector<SupportPlane>* planes) {
+  planes_f->clear();
+  planes->clear();
+  taken->assign(grid.p_W.size(), 0);
+  FindFlatCells(grid, params.plane_max_tilt_rad, flat);
+  if (static_cast<int>(flat->size()) < params.plane_min_inliers) return;
+  // The sample: every step-th flat cell, about plane_sample_points of them.
+  const std::size_t step =
+      std::max<std::size_t>(1, flat->size() / static_cast<std::size_t>(params.plane_sample_points));
+  sample->clear();
+  for (std::size_t k = 0; k < flat->size(); k += step) {
+    const Eigen::Vector3f& p = grid.p_W[(*flat)[k]];
+    sample->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  }
+  remaining->resize(sample->size());
+  for (std::size_t i = 0; i < remaining->size(); ++i) (*remaining)[i] = static_cast<int>(i);
+
+  std::vector<cv::Point2f> hull_input;
+  std::vector<cv::Point2f> hull;
+  pcl::Indices kept;
+  const int max_attempts = params.max_planes + 4;
+  for (int attempt = 0;
+       attempt < max_attempts && static_cast<int>(planes->size()) < params.max_planes; ++attempt) {
+    if (remaining->size() < 3) break;
+    // A fresh model per search: its generator starts from the same seed, so the result
+    // depends on this frame only, not on the frames before it.
+    auto model = std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(
+        sample, *remaining);
+    model->setAxis(Eigen::Vector3f::UnitZ());
+    model->setEpsAngle(params.plane_max_tilt_rad);
+    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.plane_distance_m);
+    ransac.setMaxIterations(params.plane_max_iterations);
+    if (!ransac.computeModel()) break;
+    Eigen::VectorXf coeff;
+    ransac.getModelCoefficients(coeff);
+    if (coeff.size() != 4 || !coeff.allFinite() || coeff.head<3>().norm() <= 0.0f) break;
+    PlaneF plane;
+    const float norm = coeff.head<3>().norm();
+    const float sign = coeff[2] < 0.0f ? -1.0f : 1.0f;
+    plane.n_W = sign * coeff.head<3>() / norm;
+    plane.d = sign * coeff[3] / norm;
+
+    int inliers = 0;
+    const bool refined = RefinePlane(grid, *flat, *taken, params.plane_distance_m,
+                                     params.plane_max_tilt_rad, &plane, &inliers);
+    // RANSAC found the largest horizontal plane left: if it is too small, so is the rest.
+    if (!refined || inliers < params.plane_min_inliers) break;
+
+    const float removal = static_cast<float>(kPlaneRemovalFactor * params.plane_distance_m);
+    const float inlier_dist = static_cast<float>(params.plane_distance_m);
+    hull_input.clear();
+    kept.clear();
+    for (int i : *remaining) {
+      const pcl::PointXYZ& q = (*sample)[i];
+      const float dist = std::abs(plane.SignedDistance(Eigen::Vector3f(q.x, q.y, q.z)));
+      if (dist <= inlier_dist) hull_input.emplace_back(q.x, q.y);
+      if (dist > removal) kept.push_back(i);
+    }
+    remaining->swap(kept);
+
+    const double height = -plane.d / plane.n_W.z();
+    bool duplicate = false;
+    for (const SupportPlane& other : *planes) {
+      if (std::abs(other.height_m() - height) < kMinPlaneSeparationM) duplicate = true;
+    }
+    if (duplicate || hull_input.size() < 3) continue;
+
+    // A horizontal surface no larger than an object, above another plane, is an object's
+    // top (a big box on the floor), not a support: it stays object points.
+    cv::convexHull(hull_input, hull, /*clockwise=*/false);
+    const cv::RotatedRect extent = cv::minAreaRect(hull);
+    const bool small = std::max(extent.size.width, extent.size.height) <= params.max_object_size_m;
+    bool above_another = false;
+    for (const SupportPlane& other : *planes) above_another |= other.height_m() < height;
+    if (small && above_another) continue;
+
+    SupportPlane out;
+    out.normal_W = plane.n_W.cast<double>();
+    out.d = plane.d;
+    out.inliers = inliers;
+    out.hull_W.reserve(hull.size());
+    for (const cv::Point2f& h : hull) out.hull_W.emplace_back(h.x, h.y);
+    planes->push_back(std::move(out));
+    planes_f->push_back(plane);
+    for (std::size_t i = 0; i < grid.p_W.size(); ++i) {
+      if (grid.valid[i] && std::abs(plane.SignedDistance(grid.p_W[i])) <= removal) {
+        (*taken)[i] = 1;
+      }
+    }
+  }
+
+  // Highest first.
+  std::vector<int> order(planes->size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return (*planes)[a].height_m() > (*planes)[b].height_m(); });
+  std::vector<SupportPlane> sorted;
+  std::vector<PlaneF> sorted_f;
+  for (int i : order) {
+    sorted.push_back(std::move((*planes)[i]));
+    sorted_f.push_back((*planes_f)[i]);
+  }
+  *planes = std::move(sorted);
+  *planes_f = std::move(sorted_f);
+}
+
+}  // namespace
+
+SegmentResult Segmenter::Run(const RgbdFrame& frame) {
+  Workspace& ws = *ws_;
+  const SegmentParams& p = params_;
+  SegmentResult result;
+
+  BuildGrid(frame, p, &ws.grid, &ws.col_ray_W);
+  if (ws.grid.num_valid == 0) return result;
+
+  ObjectCloud& objects = ws.objects;
+  internal::Connectivity& connected = objects.connected;
+  connected.tolerance_m = static_cast<float>(p.cluster_tolerance_m);
+  connected.pixel_angle_rad = static_cast<float>(p.pixel_stride / frame.K().fx());
+  connected.camera_W = frame.X_WC().translation().cast<float>();
+
+  FindPlanes(ws.grid, p, ws.sample, &ws.remaining, &ws.flat, &ws.taken, &ws.planes, &result.planes);
+  if (result.planes.empty()) return result;
+
+  // Which plane each xy cell stands over: the planes' hulls grown by the margin,
+  // rasterised lowest first so that a cell names the highest plane over it.
+  {
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0;
+    double x1 = -x0, y1 = -x0;
+    for (const SupportPlane& plane : result.planes) {
+      for (const Eigen::Vector2d& v : plane.hull_W) {
+        x0 = std::min(x0, v.x());
+        y0 = std::min(y0, v.y());
+        x1 = std::max(x1, v.x());
+        y1 = std::max(y1, v.y());
+      }
+    }
+    const double margin = p.plane_extent_margin_m;
+    x0 -= margin + kExtentCellM;
+    y0 -= margin + kExtentCellM;
+    x1 += margin + kExtentCellM;
+    y1 += margin + kExtentCellM;
+    double cell = kExtentCellM;
+    const double area_cells = (x1 - x0) * (y1 - y0) / (cell * cell);
+    if (area_cells > kMaxExtentCells) cell *= std::sqrt(area_cells / kMaxExtentCells);
+    ws.extent_cell = cell;
+    ws.extent_x0 = x0;
+    ws.extent_y0 = y0;
+    ws.extent_cols = static_cast<int>(std::ceil((x1 - x0) / cell)) + 1;
+    ws.extent_rows = static_cast<int>(std::ceil((y1 - y0) / cell)) + 1;
+    ws.extent.assign(static_cast<std::size_t>(ws.extent_rows) * ws.extent_cols, 0);
+    cv::Mat raster(ws.extent_rows, ws.extent_cols, CV_8UC1, ws.extent.data());
+    const int thickness = std::max(1, 2 * static_cast<int>(std::lround(margin / cell)) + 1);
+    std::vector<cv::Point> poly;
+    for (int k = static_cast<int>(result.planes.size()) - 1; k >= 0; --k) {
+      poly.clear();
+      for (const Eigen::Vector2d& v : result.planes[k].hull_W) {
+        poly.emplace_back(static_cast<int>(std::lround((v.x() - x0) / cell)),
+                          static_cast<int>(std::lround((v.y() - y0) / cell)));
+      }
+      const cv::Scalar value(k + 1);
+      cv::fillConvexPoly(raster, poly, value);
+      cv::polylines(raster, poly, /*isClosed=*/true, value, thickness);
+    }
+  }
+
+  // Object points: above the highest plane they stand over, by more than the minimum
+  // height and the height noise at their range.
+  objects.points.clear();
+  objects.index_of_cell.assign(ws.grid.p_W.size(), -1);
+  const float min_height = static_cast<float>(p.min_height_above_plane_m);
+  const float max_height = static_cast<float>(p.max_object_size_m);
+  const float sigmas = static_cast<float>(p.noise_sigmas);
+  const float up_normal_z = static_cast<float>(std::cos(p.up_facing_max_tilt_rad));
+  const int s = ws.grid.stride;
+  for (int r = 0; r < ws.grid.rows; ++r) {
+    const cv::Vec3b* rgb_row = frame.rgb().ptr<cv::Vec3b>(r * s);
+    for (int c = 0; c < ws.grid.cols; ++c) {
+      const int cell = ws.grid.Cell(r, c);
+      if (!ws.grid.valid[cell]) continue;
+      const Eigen::Vector3f& q = ws.grid.p_W[cell];
+      const int ex = static_cast<int>(std::floor((q.x() - ws.extent_x0) / ws.extent_cell));
+      const int ey = static_cast<int>(std::floor((q.y() - ws.extent_y0) / ws.extent_cell));
+      if (ex < 0 || ey < 0 || ex >= ws.extent_cols || ey >= ws.extent_rows) continue;
+      const int k = ws.extent[static_cast<std::size_t>(ey) * ws.extent_cols + ex] - 1;
+      if (k < 0) continue;
+      const float h = ws.planes[k].SignedDistance(q);
+      const float sigma = ws.grid.height_sigma_m[cell];
+      if (h <= min_height || h <= sigmas * sigma || h > max_height) continue;
+      ObjectPoint o;
+      o.p_W = q;
+      o.cell = cell;
+      o.plane = k;
+      o.height_sigma_m = sigma;
+      const float normal_z = NormalZ(connected, &ws.grid, cell);
+      o.up_facing = normal_z >= up_normal_z;
+      o.vertical = normal_z > 0.0f && normal_z <= kVerticalNormalZ;
+      const cv::Vec3b& bgr = rgb_row[c * s];
+      o.bgr = {bgr[0], bgr[1], bgr[2]};
+      BgrToHsv(bgr, &o.hue_deg, &o.sat, &o.val);
+      objects.index_of_cell[cell] = static_cast<int>(objects.points.size());
+      objects.points.push_back(o);
+    }
+  }
+  if (objects.points.empty()) return result;
+
+  // Euclidean clustering (paper: "segmented using Euclidean clustering") as connected
+  // components on the strided grid: neighbours within a 5 x 5 window closer than the
+  // tolerance, plus same-height grid neighbours (Connectivity). A k-d tree search finds
+  // no more: two points closer than the tolerance are near in the image too, unless
+  // something in front hides what lies between them.
+  constexpr int kClusterWindow = 2;
+  ws.cluster_of_point.assign(objects.points.size(), -1);
+  ws.clusters.clear();
+  for (std::size_t seed = 0; seed < objects.points.size(); ++seed) {
+    if (ws.cluster_of_point[seed] >= 0) continue;
+    const int id = static_cast<int>(ws.clusters.size());
+    ws.clusters.emplace_back(1, static_cast<int>(seed));
+    PointSet& members = ws.clusters.back();
+    ws.cluster_of_point[seed] = id;
+    for (std::size_t q = 0; q < members.size(); ++q) {
+      internal::ForEachNeighbour(ws.grid, objects, members[q], kClusterWindow, [&](int j) {
+        if (ws.cluster_of_point[j] >= 0) return;
+        ws.cluster_of_point[j] = id;
+        members.push_back(j);
+      });
+    }
+  }
+
+  ws.split.BeginFrame(objects.points.size());
+  for (const PointSet& cluster : ws.clusters) {
+    if (static_cast<int>(cluster.size()) < p.min_cluster_points) continue;
+    ws.parts.clear();
+    internal::SplitCluster(cluster, ws.grid, objects, ws.planes, p, &ws.split, &ws.parts);
+    internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
+  }
+  return result;
+}
+
+SegmentResult Segment(const RgbdFrame& frame, const SegmentParams& params) {
+  return Segmenter(params).Run(frame);
+}
+
+}  // namespace scenecheck::perception

@@ -1,0 +1,450 @@
+// Tests of perception/src/segmentation*.cpp on frames ray-cast analytically
+// (test_scene.h): a table (top at 0.72 m) on the floor, seen by the robot's Xtion from
+// 1.05 m, pitched 20 deg down, with blocks, boxes and a beach ball on it.
+
+#include "scenecheck/perception/segmentation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "test_scene.h"
+
+namespace scenecheck::perception {
+namespace {
+
+using raycast::BoxShape;
+using raycast::Cube;
+using raycast::kBlue;
+using raycast::kGreen;
+using raycast::kRed;
+using raycast::kTableTopZ;
+using raycast::kYellow;
+using raycast::Render;
+using raycast::RenderOptions;
+using raycast::RobotCameraPose;
+using raycast::TableScene;
+using raycast::TestScene;
+using raycast::XtionIntrinsics;
+
+constexpr double kCube = 0.06;
+
+RgbdFrame RenderScene(const TestScene& scene, const RenderOptions& options = {}) {
+  return Render(scene, XtionIntrinsics(), RobotCameraPose(), options);
+}
+
+Eigen::Vector3d BoxCentre(const BoxShape& b) {
+  return b.bottom_center_W + Eigen::Vector3d(0, 0, 0.5 * b.size_m.z());
+}
+
+// The detection whose box centre is nearest to p_W.
+const Detection& Nearest(const std::vector<Detection>& objects, const Eigen::Vector3d& p_W) {
+  const Detection* best = &objects.front();
+  for (const Detection& d : objects) {
+    if ((d.box_W.center_W - p_W).norm() < (best->box_W.center_W - p_W).norm()) best = &d;
+  }
+  return *best;
+}
+
+// Sizes along the footprint's sides, smaller first, then height.
+Eigen::Vector3d SortedFootprint(const Eigen::Vector3d& size_m) {
+  return {std::min(size_m.x(), size_m.y()), std::max(size_m.x(), size_m.y()), size_m.z()};
+}
+
+std::vector<Detection> ByHeight(std::vector<Detection> objects) {
+  std::sort(objects.begin(), objects.end(), [](const Detection& a, const Detection& b) {
+    return a.box_W.center_W.z() < b.box_W.center_W.z();
+  });
+  return objects;
+}
+
+void ExpectBoxNear(const Detection& d, const BoxShape& truth, double centre_tol_m,
+                   double size_tol_m) {
+  EXPECT_LT((d.box_W.center_W - BoxCentre(truth)).norm(), centre_tol_m)
+      << "centre " << d.box_W.center_W.transpose() << " vs " << BoxCentre(truth).transpose();
+  const Eigen::Vector3d got = SortedFootprint(d.box_W.size_m);
+  const Eigen::Vector3d want = SortedFootprint(truth.size_m);
+  EXPECT_LT((got - want).cwiseAbs().maxCoeff(), size_tol_m)
+      << "size " << got.transpose() << " vs " << want.transpose();
+}
+
+TEST(SegmentTest, FindsTableAndFloorPlanes) {
+  const SegmentResult result = Segment(RenderScene(TableScene()));
+  ASSERT_EQ(result.planes.size(), 2u);
+  EXPECT_NEAR(result.planes[0].height_m(), kTableTopZ, 0.005);
+  EXPECT_NEAR(result.planes[1].height_m(), 0.0, 0.005);
+  for (const SupportPlane& plane : result.planes) {
+    EXPECT_GT(plane.normal_W.z(), std::cos(0.02));
+    EXPECT_GE(plane.hull_W.size(), 3u);
+  }
+  // The table's hull lies within the table top (x 0.8..1.8, y -0.4..0.4).
+  for (const Eigen::Vector2d& v : result.planes[0].hull_W) {
+    EXPECT_GT(v.x(), 0.79);
+    EXPECT_LT(v.x(), 1.81);
+    EXPECT_LT(std::abs(v.y()), 0.41);
+  }
+  // The table's sides and the floor are not objects.
+  EXPECT_TRUE(result.objects.empty());
+}
+
+TEST(SegmentTest, ThreeSeparateCubesGiveThreeAccurateBoxes) {
+  TestScene scene = TableScene();
+  const std::vector<BoxShape> cubes = {Cube(1.20, -0.18, kTableTopZ, kRed),
+                                       Cube(1.30, 0.00, kTableTopZ, kGreen, 0.4),
+                                       Cube(1.25, 0.20, kTableTopZ, kBlue, -0.2)};
+  scene.boxes.insert(scene.boxes.end(), cubes.begin(), cubes.end());
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 3u);
+  for (const BoxShape& cube : cubes) {
+    const Detection& d = Nearest(result.objects, BoxCentre(cube));
+    ExpectBoxNear(d, cube, 0.01, 0.01);
+    // Yaw modulo a quarter turn (a cube's footprint is a square).
+    const double dyaw = std::remainder(d.box_W.yaw_rad - cube.yaw_rad, 0.5 * M_PI);
+    EXPECT_LT(std::abs(dyaw), 0.1) << "yaw " << d.box_W.yaw_rad << " vs " << cube.yaw_rad;
+    EXPECT_EQ(d.source, Source::kSegmentation);
+    EXPECT_DOUBLE_EQ(d.similarity, 1.0);
+    EXPECT_FALSE(d.type.has_value());
+    EXPECT_FALSE(d.colour.has_value());
+    EXPECT_GT(d.num_points, 50);
+  }
+  // Mean colours in RGB order: the red cube is mostly red.
+  const Detection& red = Nearest(result.objects, BoxCentre(cubes[0]));
+  EXPECT_GT(red.mean_rgb[0], 2 * red.mean_rgb[1]);
+  EXPECT_GT(red.mean_rgb[0], 2 * red.mean_rgb[2]);
+}
+
+TEST(SegmentTest, RoiBoundsTheObjectsPixels) {
+  TestScene scene = TableScene();
+  const BoxShape cube = Cube(1.25, 0.05, kTableTopZ, kRed);
+  scene.boxes.push_back(cube);
+  const RgbdFrame frame = RenderScene(scene);
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 1u);
+  // The cube's projected corners bound its pixels; the ROI matches within 2 px.
+  const CameraIntrinsics K = frame.K();
+  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner_W =
+        cube.bottom_center_W + Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * kCube,
+                                               (i & 2 ? 0.5 : -0.5) * kCube, i & 4 ? kCube : 0);
+    const Eigen::Vector2d uv = K.Project(frame.X_WC().inverse() * corner_W);
+    u0 = std::min(u0, uv.x());
+    v0 = std::min(v0, uv.y());
+    u1 = std::max(u1, uv.x());
+    v1 = std::max(v1, uv.y());
+  }
+  const cv::Rect roi = result.objects[0].roi;
+  EXPECT_NEAR(roi.x, u0, 2.0);
+  EXPECT_NEAR(roi.y, v0, 2.0);
+  EXPECT_NEAR(roi.x + roi.width - 1, u1, 2.0);
+  // The lowest object points are min_height_above_plane_m above the table: a few pixels.
+  EXPECT_NEAR(roi.y + roi.height - 1, v1, 5.0);
+}
+
+TEST(SegmentTest, TowerOfThreeColouredCubesGivesThreeStackedDetections) {
+  TestScene scene = TableScene();
+  const double x = 1.25, y = 0.05;
+  scene.boxes.push_back(Cube(x, y, kTableTopZ, kRed));
+  scene.boxes.push_back(Cube(x, y, kTableTopZ + kCube, kGreen));
+  scene.boxes.push_back(Cube(x, y, kTableTopZ + 2 * kCube, kBlue));
+  const std::vector<Detection> objects = ByHeight(Segment(RenderScene(scene)).objects);
+  ASSERT_EQ(objects.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const OrientedBox& box = objects[k].box_W;
+    EXPECT_NEAR(box.bottom_z(), kTableTopZ + k * kCube, 0.01) << "block " << k;
+    EXPECT_NEAR(box.top_z(), kTableTopZ + (k + 1) * kCube, 0.01) << "block " << k;
+    EXPECT_LT((box.center_W.head<2>() - Eigen::Vector2d(x, y)).norm(), 0.015) << "block " << k;
+  }
+  // Colours bottom to top: red, green, blue.
+  EXPECT_GT(objects[0].mean_rgb[0], objects[0].mean_rgb[1]);
+  EXPECT_GT(objects[1].mean_rgb[1], objects[1].mean_rgb[0]);
+  EXPECT_GT(objects[2].mean_rgb[2], objects[2].mean_rgb[0]);
+  // Every block's footprint overlaps the one below (the KB's `on` needs it).
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_GT(objects[k - 1].box_W.size_m.head<2>().minCoeff(), 0.04) << "block " << k - 1;
+  }
+}
+
+TEST(SegmentTest, SplittingByColourCanBeTurnedOff) {
+  TestScene scene = TableScene();
+  scene.boxes.push_back(Cube(1.25, 0.05, kTableTopZ, kRed));
+  scene.boxes.push_back(Cube(1.25, 0.05, kTableTopZ + kCube, kGreen));
+  SegmentParams params;
+  params.split_by_colour = false;
+  const SegmentResult result = Segment(RenderScene(scene), params);
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_NEAR(result.objects[0].box_W.size_m.z(), 2 * kCube, 0.01);
+}
+
+TEST(SegmentTest, OffsetStackOfSameColourSplitsAtTheLowerTop) {
+  for (const Eigen::Vector2d& offset :
+       {Eigen::Vector2d(0.0, 0.025), Eigen::Vector2d(0.0, -0.025), Eigen::Vector2d(0.025, 0.0)}) {
+    SCOPED_TRACE("offset " + std::to_string(offset.x()) + ", " + std::to_string(offset.y()));
+    TestScene scene = TableScene();
+    const BoxShape lower = Cube(1.25, -0.05, kTableTopZ, kYellow);
+    const BoxShape upper = Cube(1.25 + offset.x(), -0.05 + offset.y(), kTableTopZ + kCube, kYellow);
+    scene.boxes.push_back(lower);
+    scene.boxes.push_back(upper);
+    const std::vector<Detection> objects = ByHeight(Segment(RenderScene(scene)).objects);
+    ASSERT_EQ(objects.size(), 2u);
+    EXPECT_NEAR(objects[0].box_W.bottom_z(), kTableTopZ, 0.005);
+    EXPECT_NEAR(objects[0].box_W.top_z(), kTableTopZ + kCube, 0.005);
+    EXPECT_NEAR(objects[1].box_W.bottom_z(), kTableTopZ + kCube, 0.005);
+    EXPECT_NEAR(objects[1].box_W.top_z(), kTableTopZ + 2 * kCube, 0.005);
+    // The upper block is fully seen: its box is accurate.
+    ExpectBoxNear(objects[1], upper, 0.01, 0.01);
+    // The lower block's visible part fixes its centre across the offset within 1 cm.
+    const Eigen::Vector2d lateral =
+        offset.y() != 0.0 ? Eigen::Vector2d::UnitY() : Eigen::Vector2d::UnitX();
+    const double lower_err =
+        lateral.dot(objects[0].box_W.center_W.head<2>() - BoxCentre(lower).head<2>());
+    if (offset.y() != 0.0) {
+      EXPECT_LT(std::abs(lower_err), 0.01);
+    }
+  }
+}
+
+TEST(SegmentTest, SmallBlockOnBigBoxIsCutAtTheBoxTop) {
+  TestScene scene = TableScene();
+  BoxShape big;
+  big.bottom_center_W = Eigen::Vector3d(1.3, 0.0, kTableTopZ);
+  big.size_m = Eigen::Vector3d(0.14, 0.14, 0.08);
+  big.colours = {kGreen};
+  BoxShape small = Cube(1.3, 0.0, kTableTopZ + 0.08, kGreen);
+  small.size_m = Eigen::Vector3d(0.05, 0.05, 0.05);
+  scene.boxes.push_back(big);
+  scene.boxes.push_back(small);
+  const std::vector<Detection> objects = ByHeight(Segment(RenderScene(scene)).objects);
+  ASSERT_EQ(objects.size(), 2u);
+  ExpectBoxNear(objects[0], big, 0.015, 0.015);
+  ExpectBoxNear(objects[1], small, 0.01, 0.01);
+}
+
+TEST(SegmentTest, StripedBoxStaysOneDetection) {
+  for (double yaw : {0.0, 0.5 * M_PI, 0.3}) {
+    SCOPED_TRACE("yaw " + std::to_string(yaw));
+    TestScene scene = TableScene();
+    BoxShape box;
+    box.bottom_center_W = Eigen::Vector3d(1.35, 0.0, kTableTopZ);
+    box.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+    box.yaw_rad = yaw;
+    box.colours = {{235, 230, 215}, {40, 90, 170}};  // the catalog's striped_box
+    box.stripe_m = 0.05;
+    scene.boxes.push_back(box);
+    const SegmentResult result = Segment(RenderScene(scene));
+    ASSERT_EQ(result.objects.size(), 1u);
+    EXPECT_NEAR(result.objects[0].box_W.bottom_z(), kTableTopZ, 0.005);
+    EXPECT_NEAR(result.objects[0].box_W.top_z(), kTableTopZ + 0.15, 0.005);
+  }
+}
+
+TEST(SegmentTest, VerticallyStripedCubeStaysOneDetection) {
+  TestScene scene = TableScene();
+  BoxShape box = Cube(1.25, 0.0, kTableTopZ, kRed);
+  box.size_m = Eigen::Vector3d(0.08, 0.08, 0.08);
+  box.colours = {kRed, kYellow, kBlue, kGreen};
+  box.stripe_m = 0.02;
+  scene.boxes.push_back(box);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 1u);
+  ExpectBoxNear(result.objects[0], box, 0.01, 0.01);
+}
+
+TEST(SegmentTest, BeachBallWithGoresStaysOneDetection) {
+  TestScene scene = TableScene();
+  raycast::SphereShape ball;
+  ball.radius_m = 0.2;
+  ball.center_W = Eigen::Vector3d(1.45, 0.0, kTableTopZ + 0.19);
+  ball.colours = {{220, 40, 40}, {245, 210, 40}, {40, 90, 210},
+                  {50, 170, 70}, {245, 130, 30}, {235, 235, 235}};
+  ball.has_cap = true;
+  ball.cap_latitude_rad = 75.0 * M_PI / 180.0;
+  for (double azimuth : {0.0, 0.5, 1.0}) {
+    SCOPED_TRACE("gores turned by " + std::to_string(azimuth));
+    // Turning the gores = looking at the ball from another side.
+    std::vector<raycast::Rgb> colours = ball.colours;
+    std::rotate(colours.begin(), colours.begin() + static_cast<int>(azimuth * 2), colours.end());
+    TestScene s = scene;
+    s.spheres.push_back(ball);
+    s.spheres.back().colours = colours;
+    const SegmentResult result = Segment(RenderScene(s));
+    ASSERT_EQ(result.objects.size(), 1u);
+    const OrientedBox& box = result.objects[0].box_W;
+    EXPECT_NEAR(box.bottom_z(), kTableTopZ, 0.01);
+    EXPECT_NEAR(box.top_z(), kTableTopZ + 0.39, 0.01);
+  }
+}
+
+TEST(SegmentTest, TwoTouchingCubesOfDifferentColourSideBySideGiveTwoDetections) {
+  TestScene scene = TableScene();
+  const BoxShape left = Cube(1.25, 0.03, kTableTopZ, kRed);
+  const BoxShape right = Cube(1.25, -0.03, kTableTopZ, kBlue);
+  scene.boxes.push_back(left);
+  scene.boxes.push_back(right);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 2u);
+  ExpectBoxNear(Nearest(result.objects, BoxCentre(left)), left, 0.01, 0.01);
+  ExpectBoxNear(Nearest(result.objects, BoxCentre(right)), right, 0.01, 0.01);
+}
+
+TEST(SegmentTest, TouchingCubesOfOneColourStayOneDetection) {
+  // Nothing in depth or colour separates two aligned touching blocks of one colour from
+  // one 12 x 6 x 6 cm box: one detection covering both.
+  TestScene scene = TableScene();
+  scene.boxes.push_back(Cube(1.25, 0.03, kTableTopZ, kRed));
+  scene.boxes.push_back(Cube(1.25, -0.03, kTableTopZ, kRed));
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_NEAR(result.objects[0].box_W.size_m.head<2>().maxCoeff(), 2 * kCube, 0.01);
+}
+
+TEST(SegmentTest, ObjectsOnTheFloorStandOnTheFloor) {
+  // The robot turned 25 deg left sees the floor beside the table. A box on the floor
+  // there is the floor's object; a block on the table stays the table's.
+  TestScene scene = TableScene();
+  BoxShape box;
+  box.bottom_center_W = Eigen::Vector3d(1.3, 0.9, 0.0);
+  box.size_m = Eigen::Vector3d(0.2, 0.15, 0.1);
+  box.colours = {{40, 40, 40}};  // the catalog's black_box
+  const BoxShape cube = Cube(1.2, 0.25, kTableTopZ, kRed);
+  scene.boxes.push_back(box);
+  scene.boxes.push_back(cube);
+  const RgbdFrame frame =
+      Render(scene, XtionIntrinsics(),
+             raycast::CameraPose(Eigen::Vector3d(0, 0, raycast::kCameraHeightM),
+                                 raycast::kCameraPitchDeg * M_PI / 180.0, 25.0 * M_PI / 180.0));
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.planes.size(), 2u);
+  ASSERT_EQ(result.objects.size(), 2u);
+  const Detection& on_floor = Nearest(result.objects, BoxCentre(box));
+  EXPECT_NEAR(on_floor.box_W.bottom_z(), 0.0, 0.005);
+  EXPECT_NEAR(on_floor.box_W.top_z(), 0.1, 0.005);
+  // The box's far half is hidden behind its top at this range: its footprint is only
+  // checked loosely.
+  ExpectBoxNear(on_floor, box, 0.03, 0.03);
+  ExpectBoxNear(Nearest(result.objects, BoxCentre(cube)), cube, 0.01, 0.01);
+}
+
+TEST(SegmentTest, NoisyDepthStillGivesAccurateBoxes) {
+  TestScene scene = TableScene();
+  const std::vector<BoxShape> cubes = {Cube(1.20, -0.18, kTableTopZ, kRed),
+                                       Cube(1.30, 0.00, kTableTopZ, kGreen),
+                                       Cube(1.25, 0.20, kTableTopZ, kBlue)};
+  scene.boxes.insert(scene.boxes.end(), cubes.begin(), cubes.end());
+  scene.boxes.push_back(Cube(1.4, -0.05, kTableTopZ, kYellow));
+  scene.boxes.push_back(Cube(1.4, -0.05, kTableTopZ + kCube, kRed));
+  RenderOptions noisy;
+  noisy.depth_sigma_per_m2 = 1.425e-3;  // structured-light depth noise
+  noisy.seed = 7;
+  const SegmentResult result = Segment(RenderScene(scene, noisy));
+  ASSERT_EQ(result.objects.size(), 5u);
+  ASSERT_EQ(result.planes.size(), 2u);
+  EXPECT_NEAR(result.planes[0].height_m(), kTableTopZ, 0.005);
+  for (const BoxShape& cube : cubes) {
+    ExpectBoxNear(Nearest(result.objects, BoxCentre(cube)), cube, 0.015, 0.015);
+  }
+}
+
+TEST(SegmentTest, SegmenterReusedOverFramesGivesTheSameResult) {
+  TestScene scene = TableScene();
+  scene.boxes.push_back(Cube(1.20, -0.1, kTableTopZ, kRed));
+  scene.boxes.push_back(Cube(1.30, 0.1, kTableTopZ, kBlue));
+  TestScene other = TableScene();
+  other.boxes.push_back(Cube(1.4, 0.0, kTableTopZ, kGreen));
+  const RgbdFrame frame = RenderScene(scene);
+  Segmenter segmenter;
+  const SegmentResult first = segmenter.Run(frame);
+  segmenter.Run(RenderScene(other));
+  const SegmentResult again = segmenter.Run(frame);
+  ASSERT_EQ(first.objects.size(), 2u);
+  ASSERT_EQ(again.objects.size(), first.objects.size());
+  for (std::size_t k = 0; k < first.objects.size(); ++k) {
+    EXPECT_EQ(again.objects[k].box_W.center_W, first.objects[k].box_W.center_W);
+    EXPECT_EQ(again.objects[k].num_points, first.objects[k].num_points);
+  }
+}
+
+TEST(SegmentTest, PixelStrideOneAlsoWorks) {
+  TestScene scene = TableScene();
+  const BoxShape cube = Cube(1.25, 0.05, kTableTopZ, kRed, 0.3);
+  scene.boxes.push_back(cube);
+  SegmentParams params;
+  params.pixel_stride = 1;
+  params.plane_min_inliers = 3200;
+  params.min_cluster_points = 120;
+  const SegmentResult result = Segment(RenderScene(scene), params);
+  ASSERT_EQ(result.objects.size(), 1u);
+  ExpectBoxNear(result.objects[0], cube, 0.01, 0.01);
+}
+
+TEST(SegmentTest, EmptyDepthGivesEmptyResult) {
+  const CameraIntrinsics K = XtionIntrinsics();
+  const RgbdFrame frame(cv::Mat(K.height(), K.width(), CV_8UC3, cv::Scalar::all(128)),
+                        cv::Mat(K.height(), K.width(), CV_32FC1, cv::Scalar::all(0)), K,
+                        RobotCameraPose(), 0.0, 0);
+  const SegmentResult result = Segment(frame);
+  EXPECT_TRUE(result.planes.empty());
+  EXPECT_TRUE(result.objects.empty());
+}
+
+TEST(SegmentTest, DepthWithoutAHorizontalPlaneGivesNoObjects) {
+  // A wall straight ahead: valid depth everywhere, no support plane, nothing to report.
+  TestScene scene;
+  scene.floor = false;
+  BoxShape wall;
+  wall.bottom_center_W = Eigen::Vector3d(2.0, 0.0, -1.0);
+  wall.size_m = Eigen::Vector3d(0.1, 6.0, 4.0);
+  scene.boxes.push_back(wall);
+  const SegmentResult result = Segment(RenderScene(scene));
+  EXPECT_TRUE(result.planes.empty());
+  EXPECT_TRUE(result.objects.empty());
+}
+
+TEST(SegmentParamsTest, DefaultsAreValid) { EXPECT_NO_THROW(SegmentParams{}.Validate()); }
+
+TEST(SegmentParamsTest, InvalidFieldsThrowNamingTheField) {
+  auto expect_throw_naming = [](SegmentParams params, const std::string& field) {
+    try {
+      params.Validate();
+      ADD_FAILURE() << "no throw for " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(field));
+    }
+    EXPECT_THROW(Segmenter{params}, std::invalid_argument) << field;
+  };
+  SegmentParams p;
+  p.pixel_stride = 0;
+  expect_throw_naming(p, "pixel_stride");
+  p = {};
+  p.plane_distance_m = -0.01;
+  expect_throw_naming(p, "plane_distance_m");
+  p = {};
+  p.plane_max_tilt_rad = 2.0;
+  expect_throw_naming(p, "plane_max_tilt_rad");
+  p = {};
+  p.max_planes = 0;
+  expect_throw_naming(p, "max_planes");
+  p = {};
+  p.cluster_tolerance_m = 0.0;
+  expect_throw_naming(p, "cluster_tolerance_m");
+  p = {};
+  p.min_object_size_m = 1.0;  // above max_object_size_m
+  expect_throw_naming(p, "max_object_size_m");
+  p = {};
+  p.colour_split_hue_deg = 0.0;
+  expect_throw_naming(p, "colour_split_hue_deg");
+  p = {};
+  p.max_gap_to_support_m = std::nan("");
+  expect_throw_naming(p, "max_gap_to_support_m");
+  p = {};
+  p.surface_max_continuation = 1.5;
+  expect_throw_naming(p, "surface_max_continuation");
+}
+
+}  // namespace
+}  // namespace scenecheck::perception

@@ -3,32 +3,58 @@
 // planes by RANSAC, Euclidean clusters above them, size/support filtering, and the
 // splitting of touching objects that Euclidean clustering merges.
 
+#include <Eigen/Core>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scenecheck/perception/detection.h"
 #include "scenecheck/perception/rgbd_frame.h"
 
 namespace scenecheck::perception {
 
-/// Parameters of Segment(). Units in the names; IsValid() checks them once.
+/// Parameters of Segment(). Units in the names; Validate() checks them once.
 struct SegmentParams {
-  int pixel_stride = 2;                    ///< use every n-th pixel in u and v
-  double plane_distance_m = 0.012;         ///< RANSAC inlier distance to a support plane
-  double plane_max_tilt_rad = 0.17;        ///< a support plane's normal within this of world +z
-  int plane_min_inliers = 800;             ///< smaller planes are not support surfaces
-  int max_planes = 3;                      ///< horizontal planes sought (table, ground, ...)
-  double min_height_above_plane_m = 0.008; ///< object points start this far above a plane
-  double cluster_tolerance_m = 0.015;      ///< Euclidean clustering distance
-  int min_cluster_points = 30;             ///< after striding
-  double min_object_size_m = 0.02;         ///< largest box side at least this
-  double max_object_size_m = 0.8;          ///< largest box side at most this
-  double max_gap_to_support_m = 0.03;      ///< a cluster's bottom must be this close to a plane
-  bool split_by_colour = true;             ///< split stacked regions of different colour
-  double colour_split_hue_deg = 25.0;      ///< hue difference that separates regions
-  bool split_at_surfaces = true;           ///< split at up-facing surfaces inside a cluster
+  int pixel_stride = 2;                     ///< use every n-th pixel in u and v
+  double plane_distance_m = 0.012;          ///< RANSAC inlier distance to a support plane
+  double plane_max_tilt_rad = 0.17;         ///< a support plane's normal within this of world +z
+  int plane_min_inliers = 800;              ///< smaller planes are not support surfaces
+  int max_planes = 3;                       ///< horizontal planes sought (table, ground, ...)
+  double min_height_above_plane_m = 0.008;  ///< object points start this far above a plane
+  double cluster_tolerance_m = 0.015;       ///< Euclidean clustering distance
+  int min_cluster_points = 30;              ///< after striding
+  double min_object_size_m = 0.02;          ///< largest box side at least this
+  double max_object_size_m = 0.8;           ///< largest box side at most this
+  double max_gap_to_support_m = 0.03;       ///< a cluster's bottom must be this close to a plane
+  bool split_by_colour = true;              ///< split stacked regions of different colour
+  double colour_split_hue_deg = 25.0;       ///< hue difference that separates regions
+  bool split_at_surfaces = true;            ///< split at up-facing surfaces inside a cluster
+
+  // Support planes.
+  int plane_sample_points = 2500;        ///< RANSAC runs on about this many of the
+                                         ///< strided points on flat surfaces
+  int plane_max_iterations = 200;        ///< RANSAC trials per plane
+  double plane_extent_margin_m = 0.03;   ///< a point stands over a plane within this of
+                                         ///< the plane's seen extent (convex hull)
+  double depth_sigma_per_m2 = 1.425e-3;  ///< depth noise: sigma (m) = this * depth^2 (m^2);
+                                         ///< structured-light sensors; 0 = noise-free
+  double noise_sigmas = 3.0;             ///< object points also clear their plane by this
+                                         ///< many sigmas of the height noise at their range
+
+  // Splitting touching objects.
+  double min_split_part_height_m = 0.02;   ///< both parts of a horizontal cut at least this tall
+  int min_part_points = 12;                ///< smaller parts of a split cluster are dropped
+  double colour_min_saturation = 0.25;     ///< below this (HSV S in [0, 1]) a pixel is grey
+  double colour_min_value = 0.12;          ///< below this (HSV V in [0, 1]) a pixel is dark grey
+  double grey_value_tolerance = 0.3;       ///< grey pixels of one region differ by at most this V
+  int colour_min_region_points = 10;       ///< smaller colour regions join a neighbour
+  double stack_boundary_max_slope = 0.35;  ///< a stacking boundary rises at most this (dz/dxy)
+  bool split_side_by_side_colour = true;   ///< split a cluster of exactly two colour regions
+                                           ///< that meet at a vertical boundary
+  double side_split_min_width_m = 0.03;    ///< ... when each region is at least this wide
+  double up_facing_max_tilt_rad = 0.21;    ///< an up-facing surface's normal within this of +z
+  int surface_min_patch_points = 6;        ///< an up-facing patch that may end an object
+  double surface_max_continuation = 0.75;  ///< cut unless this fraction of the part above
+                                           ///< continues straight down past the patch
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -39,6 +65,8 @@ struct SupportPlane {
   Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();
   double d = 0.0;
   int inliers = 0;
+  /// The seen extent: convex hull (x, y in W, counter-clockwise) of the inliers.
+  std::vector<Eigen::Vector2d> hull_W;
   double height_m() const { return -d / normal_W.z(); }  ///< z of the plane at x = y = 0
 };
 
@@ -53,12 +81,14 @@ struct SegmentResult {
 /// allocates nothing per frame in steady state; holds no other state.
 class Segmenter {
  public:
+  /// Throws std::invalid_argument when params are invalid (SegmentParams::Validate).
   explicit Segmenter(SegmentParams params = {});
   ~Segmenter();
   Segmenter(Segmenter&&) noexcept;
   Segmenter& operator=(Segmenter&&) noexcept;
 
   const SegmentParams& params() const { return params_; }
+  /// Support planes and objects of one frame; empty when the frame has no valid depth.
   SegmentResult Run(const RgbdFrame& frame);
 
  private:

@@ -1,0 +1,316 @@
+// From the parts of one cluster to Detections: which part rests on which, each part's
+// bottom (its support plane or the part under it) and top, a gravity-aligned box from
+// the minimum-area rectangle of its footprint, the pixel ROI and the mean colour.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "segmentation_internal.h"
+
+namespace scenecheck::perception::internal {
+namespace {
+
+// Grid window for adjacency between parts (as in splitting).
+constexpr int kWindow = 2;
+// A part rests on another when its lowest point is at most this below the other's top.
+constexpr float kRestToleranceM = 0.01f;
+// The up-facing points this close to a part's top are its top surface.
+constexpr float kTopPatchM = 0.006f;
+constexpr int kTopPatchMinPoints = 3;
+// Full-resolution edge walk: a pixel continues a top face when this close in height,
+// any surface when this close in 3D to the previous pixel's point.
+constexpr float kFlatToleranceM = 0.005f;
+// The ray of the first pixel off a top face meets the face's plane this far at most
+// from the last pixel on it; farther means a grazing ray that says nothing.
+constexpr float kMaxEdgeStepM = 0.03f;
+
+struct Part {
+  const PointSet* members = nullptr;
+  int id = -1;
+  float min_z = 0, max_z = 0, mean_z = 0;
+  Eigen::Vector2f centroid = Eigen::Vector2f::Zero();
+  float plane_z = 0;
+  bool on_plane = false;
+  bool has_top_patch = false;
+  float top_patch_z = 0;
+  bool rests = false;
+  float rest_z = -std::numeric_limits<float>::infinity();      // highest support under it
+  float supports_z = -std::numeric_limits<float>::infinity();  // highest part resting on it
+  std::vector<int> on;                                         // parts resting on this one
+  std::vector<cv::Point2f> footprint;
+  int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  double sum_bgr[3] = {0, 0, 0};
+};
+
+class Fitter {
+ public:
+  Fitter(const GridCloud& grid, const ObjectCloud& objects, const std::vector<PlaneF>& planes,
+         const RgbdFrame& frame, const SegmentParams& params, SplitScratch* scratch)
+      : grid_(grid),
+        objects_(objects),
+        planes_(planes),
+        frame_(frame),
+        p_(params),
+        s_(*scratch),
+        R_(frame.X_WC().rotation().cast<float>()),
+        t_(frame.X_WC().translation().cast<float>()) {}
+
+  void Run(const std::vector<PointSet>& sets, std::vector<Detection>* out) {
+    std::vector<Part> parts(sets.size());
+    const int first_id = s_.next_set_id;
+    for (std::size_t k = 0; k < sets.size(); ++k) {
+      parts[k].members = &sets[k];
+      parts[k].id = s_.Mark(sets[k]);
+      Summarise(&parts[k]);
+    }
+    FindRests(first_id, &parts);
+    for (Part& part : parts) Footprint(&part);
+
+    // Complete the footprint of a part under another with the upper part's footprint
+    // within the lower one's lateral extent and behind its front: the lower part's top
+    // is hidden under the upper one, and from the side a tower shows only its front.
+    // Highest first, so that a tower completes from the top down.
+    std::vector<int> order(parts.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return parts[a].mean_z > parts[b].mean_z; });
+    const Eigen::Vector2f cam_xy = t_.head<2>();
+    for (int k : order) {
+      Part& low = parts[k];
+      if (low.on.empty() || low.footprint.empty()) continue;
+      Eigen::Vector2f d = low.centroid - cam_xy;
+      if (d.norm() < 1e-6f) continue;
+      d.normalize();
+      const Eigen::Vector2f l(-d.y(), d.x());
+      float l_min = std::numeric_limits<float>::infinity(), l_max = -l_min, near = l_min;
+      for (const cv::Point2f& q : low.footprint) {
+        const Eigen::Vector2f v = Eigen::Vector2f(q.x, q.y) - cam_xy;
+        l_min = std::min(l_min, l.dot(v));
+        l_max = std::max(l_max, l.dot(v));
+        near = std::min(near, d.dot(v));
+      }
+      for (int u : low.on) {
+        for (const cv::Point2f& q : parts[u].footprint) {
+          const Eigen::Vector2f v = Eigen::Vector2f(q.x, q.y) - cam_xy;
+          const float lv = l.dot(v);
+          if (lv >= l_min && lv <= l_max && d.dot(v) >= near) low.footprint.push_back(q);
+        }
+      }
+    }
+
+    for (const Part& part : parts) {
+      if (static_cast<int>(part.members->size()) < p_.min_part_points) continue;
+      float bottom;
+      if (part.on_plane) {
+        bottom = part.plane_z;
+      } else if (part.rests) {
+        bottom = part.rest_z;
+      } else {
+        continue;  // floating: neither on a plane nor on another part of its cluster
+      }
+      const float top = std::max(part.max_z, part.supports_z);
+      if (!(top > bottom)) continue;
+
+      const cv::RotatedRect rect = cv::minAreaRect(part.footprint);
+      cv::Point2f corners[4];
+      rect.points(corners);
+      const Eigen::Vector2d e1(corners[1].x - corners[0].x, corners[1].y - corners[0].y);
+      const Eigen::Vector2d e2(corners[2].x - corners[1].x, corners[2].y - corners[1].y);
+      double yaw = std::atan2(e1.y(), e1.x());
+      double size_x = e1.norm(), size_y = e2.norm();
+      // Canonical yaw in (-pi/4, pi/4]: a quarter turn swaps the footprint's sides.
+      while (yaw > 0.25 * M_PI) {
+        yaw -= 0.5 * M_PI;
+        std::swap(size_x, size_y);
+      }
+      while (yaw <= -0.25 * M_PI) {
+        yaw += 0.5 * M_PI;
+        std::swap(size_x, size_y);
+      }
+
+      Detection det;
+      det.source = Source::kSegmentation;
+      det.similarity = 1.0;
+      det.box_W.center_W = Eigen::Vector3d(rect.center.x, rect.center.y, 0.5 * (top + bottom));
+      det.box_W.size_m = Eigen::Vector3d(size_x, size_y, top - bottom);
+      det.box_W.yaw_rad = yaw;
+      const double largest = det.box_W.size_m.maxCoeff();
+      if (largest < p_.min_object_size_m || largest > p_.max_object_size_m) continue;
+      det.roi = cv::Rect(part.u0, part.v0, part.u1 - part.u0 + 1, part.v1 - part.v0 + 1);
+      const double n = static_cast<double>(part.members->size());
+      for (int ch = 0; ch < 3; ++ch) {
+        // BGR sums to RGB means.
+        det.mean_rgb[2 - ch] = static_cast<std::uint8_t>(std::lround(part.sum_bgr[ch] / n));
+      }
+      det.num_points = static_cast<int>(part.members->size());
+      out->push_back(std::move(det));
+    }
+  }
+
+ private:
+  void Summarise(Part* part) const {
+    const PointSet& m = *part->members;
+    part->min_z = std::numeric_limits<float>::infinity();
+    part->max_z = -part->min_z;
+    double sum_z = 0.0;
+    std::vector<int> votes(planes_.size(), 0);
+    for (int i : m) {
+      const ObjectPoint& o = objects_.points[i];
+      part->min_z = std::min(part->min_z, o.p_W.z());
+      part->max_z = std::max(part->max_z, o.p_W.z());
+      sum_z += o.p_W.z();
+      part->centroid += o.p_W.head<2>();
+      ++votes[o.plane];
+      for (int ch = 0; ch < 3; ++ch) part->sum_bgr[ch] += o.bgr[ch];
+    }
+    part->mean_z = static_cast<float>(sum_z / m.size());
+    part->centroid /= static_cast<float>(m.size());
+    const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+    part->plane_z = planes_[k].HeightAt(part->centroid.x(), part->centroid.y());
+    part->on_plane = part->min_z - part->plane_z <= p_.max_gap_to_support_m;
+
+    std::vector<float> top;
+    for (int i : m) {
+      const ObjectPoint& o = objects_.points[i];
+      if (o.up_facing && o.p_W.z() >= part->max_z - kTopPatchM) top.push_back(o.p_W.z());
+    }
+    if (static_cast<int>(top.size()) >= kTopPatchMinPoints) {
+      std::nth_element(top.begin(), top.begin() + top.size() / 2, top.end());
+      part->has_top_patch = true;
+      part->top_patch_z = top[top.size() / 2];
+    }
+  }
+
+  // Part u rests on part l when they touch, u is the higher one and u's lowest points
+  // are at l's top: the rest height is l's top surface when seen, else the middle of
+  // the gap between l's highest and u's lowest points.
+  void FindRests(int first_id, std::vector<Part>* parts) const {
+    const int n = static_cast<int>(parts->size());
+    const float tol = static_cast<float>(p_.cluster_tolerance_m);
+    std::vector<char> touches(static_cast<std::size_t>(n) * n, 0);
+    for (int u = 0; u < n; ++u) {
+      const Part& up = (*parts)[u];
+      for (int i : *up.members) {
+        if (objects_.points[i].p_W.z() > up.min_z + kRestToleranceM + tol) continue;
+        ForEachNeighbour(grid_, objects_, i, kWindow, [&](int j) {
+          const int l = s_.member[j] - first_id;
+          if (l >= 0 && l < n && l != u) touches[static_cast<std::size_t>(u) * n + l] = 1;
+        });
+      }
+    }
+    for (int u = 0; u < n; ++u) {
+      for (int l = 0; l < n; ++l) {
+        if (!touches[static_cast<std::size_t>(u) * n + l]) continue;
+        Part& up = (*parts)[u];
+        Part& low = (*parts)[l];
+        if (!(up.mean_z > low.mean_z) || up.min_z < low.max_z - kRestToleranceM ||
+            up.min_z - low.max_z > p_.max_gap_to_support_m) {
+          continue;
+        }
+        const float rest = low.has_top_patch ? low.top_patch_z : 0.5f * (low.max_z + up.min_z);
+        up.rests = true;
+        up.rest_z = std::max(up.rest_z, rest);
+        low.supports_z = std::max(low.supports_z, rest);
+        low.on.push_back(u);
+      }
+    }
+  }
+
+  Eigen::Vector3f Ray(int u, int v) const {
+    const CameraIntrinsics& K = frame_.K();
+    return R_ * Eigen::Vector3f(static_cast<float>((u - K.cx()) / K.fx()),
+                                static_cast<float>((v - K.cy()) / K.fy()), 1.0f);
+  }
+
+  // The part's points in xy plus its silhouette refined at full resolution: from each
+  // strided edge point, walk the skipped pixels outwards while they continue the surface;
+  // on a top face, the edge lies between the last pixel on it and the next pixel's ray
+  // through the face's plane, so the midpoint is taken (the far edge of a top face seen
+  // at a grazing angle is otherwise short by up to a stride of foreshortened pixels).
+  void Footprint(Part* part) const {
+    const int s = grid_.stride;
+    const CameraIntrinsics& K = frame_.K();
+    const cv::Mat& depth = frame_.depth();
+    const float z_min = static_cast<float>(K.min_range_m());
+    const float z_max = static_cast<float>(K.max_range_m());
+    part->footprint.clear();
+    part->u0 = part->v0 = std::numeric_limits<int>::max();
+    part->u1 = part->v1 = -1;
+    auto include = [&](int u, int v) {
+      part->u0 = std::min(part->u0, u);
+      part->v0 = std::min(part->v0, v);
+      part->u1 = std::max(part->u1, u);
+      part->v1 = std::max(part->v1, v);
+    };
+    static constexpr int kDirs[4][2] = {{0, 1}, {0, -1}, {1, 0}, {-1, 0}};  // (dr, dc)
+    for (int i : *part->members) {
+      const ObjectPoint& o = objects_.points[i];
+      const int r = o.cell / grid_.cols, c = o.cell % grid_.cols;
+      const int u0 = c * s, v0 = r * s;
+      part->footprint.emplace_back(o.p_W.x(), o.p_W.y());
+      include(u0, v0);
+      for (const auto& dir : kDirs) {
+        const int rr = r + dir[0], cc = c + dir[1];
+        if (rr >= 0 && cc >= 0 && rr < grid_.rows && cc < grid_.cols) {
+          const int j = objects_.index_of_cell[grid_.Cell(rr, cc)];
+          if (j >= 0 && s_.member[j] == part->id) continue;  // not an edge this way
+        }
+        Eigen::Vector3f last = o.p_W;
+        int stop_u = -1, stop_v = -1;
+        for (int k = 1; k <= s; ++k) {
+          const int u = u0 + dir[1] * k, v = v0 + dir[0] * k;
+          if (u < 0 || v < 0 || u >= K.width() || v >= K.height()) break;
+          stop_u = u;
+          stop_v = v;
+          if (k == s) break;  // the next strided cell: known not to be in the part
+          const float z = depth.at<float>(v, u);
+          if (!(z >= z_min && z <= z_max)) break;
+          const Eigen::Vector3f q = t_ + z * Ray(u, v);
+          // A pixel step is shorter than a strided one: the frame's rule is lenient here.
+          bool continues = objects_.connected(last, o.height_sigma_m, q, o.height_sigma_m,
+                                              /*adjacent=*/true, /*alike=*/o.up_facing);
+          if (o.up_facing) continues = continues && std::abs(q.z() - o.p_W.z()) <= kFlatToleranceM;
+          if (!continues) break;
+          last = q;
+          stop_u = -1;
+          include(u, v);
+        }
+        if (o.up_facing && stop_u >= 0) {
+          const Eigen::Vector3f ray = Ray(stop_u, stop_v);
+          if (std::abs(ray.z()) > 1e-6f) {
+            const float depth_at_face = (o.p_W.z() - t_.z()) / ray.z();
+            const Eigen::Vector3f e = t_ + depth_at_face * ray;
+            if (depth_at_face > 0.0f && (e - last).norm() <= kMaxEdgeStepM) {
+              const Eigen::Vector3f mid = 0.5f * (e + last);
+              part->footprint.emplace_back(mid.x(), mid.y());
+              continue;
+            }
+          }
+        }
+        if (last != o.p_W) part->footprint.emplace_back(last.x(), last.y());
+      }
+    }
+  }
+
+  const GridCloud& grid_;
+  const ObjectCloud& objects_;
+  const std::vector<PlaneF>& planes_;
+  const RgbdFrame& frame_;
+  const SegmentParams& p_;
+  SplitScratch& s_;
+  const Eigen::Matrix3f R_;
+  const Eigen::Vector3f t_;
+};
+
+}  // namespace
+
+void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const ObjectCloud& objects,
+              const std::vector<PlaneF>& planes, const RgbdFrame& frame,
+              const SegmentParams& params, SplitScratch* scratch, std::vector<Detection>* out) {
+  Fitter(grid, objects, planes, frame, params, scratch).Run(parts, out);
+}
+
+}  // namespace scenecheck::perception::internal

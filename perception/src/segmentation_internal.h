@@ -1,0 +1,155 @@
+#pragma once
+// Internals of depth segmentation shared by its translation units: the strided
+// organised cloud, the object points above the support planes, and the two stages
+// after clustering (splitting touching objects, fitting boxes). No PCL here: only
+// segmentation.cpp includes PCL.
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "scenecheck/perception/detection.h"
+#include "scenecheck/perception/rgbd_frame.h"
+#include "scenecheck/perception/segmentation.h"
+
+namespace scenecheck::perception::internal {
+
+/// The frame's depth on the strided pixel grid, back-projected into W. Cell (r, c) is
+/// full-resolution pixel (u, v) = (c * stride, r * stride).
+struct GridCloud {
+  int rows = 0;
+  int cols = 0;
+  int stride = 1;
+  std::vector<Eigen::Vector3f> p_W;   ///< rows * cols; meaningful where valid
+  std::vector<std::uint8_t> valid;    ///< rows * cols
+  std::vector<float> height_sigma_m;  ///< rows * cols: sigma of the point's height noise
+  std::vector<float> normal_z;        ///< rows * cols: |n_W.z| of the local surface; 0 when
+                                      ///< it cannot be told, -1 until computed
+  int num_valid = 0;
+
+  int Cell(int r, int c) const { return r * cols + c; }
+};
+
+/// A horizontal support plane in float for the per-point passes.
+struct PlaneF {
+  Eigen::Vector3f n_W = Eigen::Vector3f::UnitZ();
+  float d = 0.0f;
+  float SignedDistance(const Eigen::Vector3f& p_W) const { return n_W.dot(p_W) + d; }
+  float HeightAt(float x, float y) const { return -(n_W.x() * x + n_W.y() * y + d) / n_W.z(); }
+};
+
+/// When two strided depth points belong to one surface: closer than the clustering
+/// tolerance in 3D (Euclidean clustering), or grid neighbours at the same height on
+/// surfaces of the same kind (both horizontal or both vertical). The second rule joins
+/// the rows of a top face seen at a grazing angle (at 1.3 m and a stride of 2 they are
+/// 2 cm apart, at 1.6 m 3.3 cm) and the columns of a side face seen edge-on; a gap
+/// narrower than one such sample step cannot be seen at this resolution.
+struct Connectivity {
+  float tolerance_m = 0.015f;
+  float same_height_m = 0.002f;     ///< plus 3 sigmas of both points' height noise
+  float pixel_angle_rad = 0.0035f;  ///< one strided pixel step, seen from the camera
+  float min_grazing_sin = 0.087f;   ///< steeper than 5 deg: farther steps are gaps
+  Eigen::Vector3f camera_W = Eigen::Vector3f::Zero();
+
+  /// adjacent: the points are 8-neighbours on the strided grid; alike: their surfaces
+  /// are both horizontal or both vertical.
+  bool operator()(const Eigen::Vector3f& a, float sigma_a, const Eigen::Vector3f& b, float sigma_b,
+                  bool adjacent, bool alike) const {
+    const Eigen::Vector3f d = b - a;
+    if (d.squaredNorm() <= tolerance_m * tolerance_m) return true;
+    if (!adjacent || !alike) return false;
+    if (std::abs(d.z()) > same_height_m + 3.0f * (sigma_a + sigma_b)) return false;
+    // A diagonal step is up to sqrt(2) pixel steps long.
+    const float max_step_m = 1.5f * pixel_angle_rad * (a - camera_W).norm() / min_grazing_sin;
+    return d.head<2>().squaredNorm() <= max_step_m * max_step_m;
+  }
+};
+
+/// A strided depth point above a support plane, with what clustering and splitting use.
+struct ObjectPoint {
+  Eigen::Vector3f p_W = Eigen::Vector3f::Zero();
+  int cell = 0;              ///< GridCloud cell
+  int plane = 0;             ///< index of the support plane it stands over
+  float height_sigma_m = 0;  ///< sigma of its height noise
+  float hue_deg = 0;         ///< HSV hue in [0, 360)
+  float sat = 0;             ///< HSV saturation in [0, 1]
+  float val = 0;             ///< HSV value in [0, 1]
+  std::array<std::uint8_t, 3> bgr{0, 0, 0};
+  bool up_facing = false;  ///< on a surface whose normal is within the tilt of +z
+  bool vertical = false;   ///< on a surface whose normal is within 20 deg of horizontal
+};
+
+/// The object points of a frame, the grid cell -> point lookup and the frame's rule of
+/// which points are connected.
+struct ObjectCloud {
+  std::vector<ObjectPoint> points;
+  std::vector<int> index_of_cell;  ///< GridCloud-sized; -1 where no object point
+  Connectivity connected;
+};
+
+/// Indices into ObjectCloud::points.
+using PointSet = std::vector<int>;
+
+/// Calls f(j) for every object point j in the (2 * radius + 1)^2 grid window around
+/// object point i (not i itself) that is connected to it.
+template <typename F>
+void ForEachNeighbour(const GridCloud& grid, const ObjectCloud& objects, int i, int radius, F&& f) {
+  const ObjectPoint& pi = objects.points[i];
+  const int r0 = pi.cell / grid.cols;
+  const int c0 = pi.cell % grid.cols;
+  for (int r = r0 - radius; r <= r0 + radius; ++r) {
+    if (r < 0 || r >= grid.rows) continue;
+    for (int c = c0 - radius; c <= c0 + radius; ++c) {
+      if (c < 0 || c >= grid.cols || (r == r0 && c == c0)) continue;
+      const int j = objects.index_of_cell[grid.Cell(r, c)];
+      if (j < 0) continue;
+      const ObjectPoint& pj = objects.points[j];
+      const bool adjacent = std::abs(r - r0) <= 1 && std::abs(c - c0) <= 1;
+      const bool alike = (pi.up_facing && pj.up_facing) || (pi.vertical && pj.vertical);
+      if (objects.connected(pi.p_W, pi.height_sigma_m, pj.p_W, pj.height_sigma_m, adjacent,
+                            alike)) {
+        f(j);
+      }
+    }
+  }
+}
+
+/// Scratch buffers of the splitting and fitting stages, reused between clusters and
+/// frames. A point set is marked by giving its points one fresh id in `member`.
+struct SplitScratch {
+  std::vector<int> member;  ///< per object point: id of the set it was last marked in
+  std::vector<int> region;  ///< per object point: colour region within its cluster
+  std::vector<int> queue;
+  int next_set_id = 0;
+
+  /// Resets the marks for a frame with n object points.
+  void BeginFrame(std::size_t n) {
+    member.assign(n, -1);
+    region.assign(n, -1);
+    next_set_id = 0;
+  }
+  /// Marks the points of a set with a fresh id and returns the id.
+  int Mark(const PointSet& set) {
+    const int id = next_set_id++;
+    for (int i : set) member[i] = id;
+    return id;
+  }
+};
+
+/// Splits one Euclidean cluster into object parts: stacked colour regions (and, when
+/// enabled, two side-by-side colour regions), then cuts at up-facing surfaces.
+/// Appends the parts to *parts; a cluster that needs no split is appended whole.
+void SplitCluster(const PointSet& cluster, const GridCloud& grid, const ObjectCloud& objects,
+                  const std::vector<PlaneF>& planes, const SegmentParams& params,
+                  SplitScratch* scratch, std::vector<PointSet>* parts);
+
+/// Fits one Detection per part of a cluster (gravity-aligned box, pixel ROI, mean
+/// colour) and appends those that pass the size and support filters to *out.
+void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const ObjectCloud& objects,
+              const std::vector<PlaneF>& planes, const RgbdFrame& frame,
+              const SegmentParams& params, SplitScratch* scratch, std::vector<Detection>* out);
+
+}  // namespace scenecheck::perception::internal

@@ -1,0 +1,445 @@
+// Splitting of touching objects that Euclidean clustering merges (the paper's
+// segmentation "only fails in detecting objects when they touch each other"):
+//  1. colour regions (region growing on hue, grey pixels by value) are cut apart where
+//     one stands on the other across a roughly horizontal boundary; regions that meet
+//     side by side stay one object (stripes, gores), except a pair of exactly two;
+//  2. each piece is cut at an up-facing surface below its top when the part above does
+//     not continue straight down past it (an offset stack, a small block on a big one).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "segmentation_internal.h"
+
+namespace scenecheck::perception::internal {
+namespace {
+
+// Grid window radius for adjacency inside a cluster: bridges a missing cell or two.
+constexpr int kWindow = 2;
+// Up-facing points closer in height than this belong to one horizontal layer.
+constexpr float kLayerGapM = 0.005f;
+// Points of the cut band belong to the lower part only when up-facing (its top surface).
+constexpr float kCutToleranceM = 0.004f;
+// The rim of the part above a cut: its lowest points, this tall.
+constexpr float kRimHeightM = 0.015f;
+// A rim point "continues down" when a point of the piece lies this close in xy, up to
+// kBelowM below the cut.
+constexpr float kContinuationXyM = 0.008f;
+constexpr float kBelowM = 0.025f;
+constexpr int kContinuationWindow = 8;
+// One side of a stacking boundary: at least this fraction of the region's points.
+constexpr double kStackedFraction = 0.9;
+// More regions than this in one cluster: too fragmented to reason about colour.
+constexpr int kMaxRegions = 48;
+constexpr int kMaxSurfaceDepth = 6;
+
+float HueDistance(float a, float b) {
+  const float d = std::abs(a - b);
+  return std::min(d, 360.0f - d);
+}
+
+struct Region {
+  bool chromatic = true;
+  double sum_cos = 0.0, sum_sin = 0.0, sum_val = 0.0;
+  double sum_z = 0.0;
+  float min_z = 0.0f, max_z = 0.0f;
+  float bottom_z = 0.0f;  // min_z, or the support plane under it when close
+  std::vector<int> members;
+
+  float MeanHue() const {
+    float h = static_cast<float>(std::atan2(sum_sin, sum_cos) * 180.0 / M_PI);
+    return h < 0.0f ? h + 360.0f : h;
+  }
+  float MeanVal() const { return static_cast<float>(sum_val / members.size()); }
+  float MeanZ() const { return static_cast<float>(sum_z / members.size()); }
+  void Add(int i, const ObjectPoint& o) {
+    if (members.empty()) {
+      min_z = max_z = o.p_W.z();
+    } else {
+      min_z = std::min(min_z, o.p_W.z());
+      max_z = std::max(max_z, o.p_W.z());
+    }
+    members.push_back(i);
+    const double a = o.hue_deg * M_PI / 180.0;
+    sum_cos += std::cos(a);
+    sum_sin += std::sin(a);
+    sum_val += o.val;
+    sum_z += o.p_W.z();
+  }
+};
+
+class Splitter {
+ public:
+  Splitter(const GridCloud& grid, const ObjectCloud& objects, const std::vector<PlaneF>& planes,
+           const SegmentParams& params, SplitScratch* scratch)
+      : grid_(grid), objects_(objects), planes_(planes), p_(params), s_(*scratch) {}
+
+  void Run(const PointSet& cluster, std::vector<PointSet>* parts) {
+    std::vector<PointSet> pieces;
+    if (p_.split_by_colour) {
+      SplitByColour(cluster, &pieces);
+    } else {
+      pieces.push_back(cluster);
+    }
+    for (PointSet& piece : pieces) {
+      if (p_.split_at_surfaces) {
+        SplitAtSurfaces(std::move(piece), 0, parts);
+      } else {
+        parts->push_back(std::move(piece));
+      }
+    }
+  }
+
+ private:
+  bool Chromatic(const ObjectPoint& o) const {
+    return o.sat >= p_.colour_min_saturation && o.val >= p_.colour_min_value;
+  }
+
+  bool Compatible(const ObjectPoint& o, const Region& r) const {
+    if (Chromatic(o) != r.chromatic) return false;
+    if (r.chromatic) return HueDistance(o.hue_deg, r.MeanHue()) <= p_.colour_split_hue_deg;
+    return std::abs(o.val - r.MeanVal()) <= p_.grey_value_tolerance;
+  }
+
+  // The lowest point of a set, or the support plane under it when within the gap: the
+  // points of an object's bottom 8 mm are not object points.
+  float Bottom(const std::vector<int>& members, float min_z) const {
+    Eigen::Vector2f c = Eigen::Vector2f::Zero();
+    std::vector<int> votes(planes_.size(), 0);
+    for (int i : members) {
+      c += objects_.points[i].p_W.head<2>();
+      ++votes[objects_.points[i].plane];
+    }
+    c /= static_cast<float>(members.size());
+    const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+    const float plane_z = planes_[k].HeightAt(c.x(), c.y());
+    return min_z - plane_z <= p_.max_gap_to_support_m ? plane_z : min_z;
+  }
+
+  // Region growing on colour inside the set marked `id`.
+  void GrowRegions(const PointSet& set, int id, std::vector<Region>* regions) {
+    for (int i : set) s_.region[i] = -1;
+    for (int seed : set) {
+      if (s_.region[seed] >= 0) continue;
+      const int k = static_cast<int>(regions->size());
+      regions->emplace_back();
+      Region& r = regions->back();
+      r.chromatic = Chromatic(objects_.points[seed]);
+      r.Add(seed, objects_.points[seed]);
+      s_.region[seed] = k;
+      s_.queue.assign(1, seed);
+      for (std::size_t q = 0; q < s_.queue.size(); ++q) {
+        ForEachNeighbour(grid_, objects_, s_.queue[q], kWindow, [&](int j) {
+          if (s_.member[j] != id || s_.region[j] >= 0) return;
+          if (!Compatible(objects_.points[j], r)) return;
+          s_.region[j] = k;
+          r.Add(j, objects_.points[j]);
+          s_.queue.push_back(j);
+        });
+      }
+    }
+  }
+
+  // Small regions (edge pixels, highlights, noise) join the neighbouring region they
+  // share most of their border with.
+  void MergeSmallRegions(int id, std::vector<Region>* regions) {
+    std::vector<int> votes(regions->size());
+    for (std::size_t k = 0; k < regions->size(); ++k) {
+      Region& small = (*regions)[k];
+      if (small.members.empty() ||
+          static_cast<int>(small.members.size()) >= p_.colour_min_region_points) {
+        continue;
+      }
+      std::fill(votes.begin(), votes.end(), 0);
+      for (int i : small.members) {
+        ForEachNeighbour(grid_, objects_, i, 1, [&](int j) {
+          if (s_.member[j] != id) return;
+          const int other = s_.region[j];
+          if (other == static_cast<int>(k)) return;
+          if (static_cast<int>((*regions)[other].members.size()) < p_.colour_min_region_points) {
+            return;
+          }
+          ++votes[other];
+        });
+      }
+      const int best =
+          static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+      if (votes[best] == 0) continue;
+      Region& into = (*regions)[best];
+      for (int i : small.members) {
+        s_.region[i] = best;
+        into.Add(i, objects_.points[i]);
+      }
+      small.members.clear();
+    }
+  }
+
+  struct Boundary {
+    std::vector<int> points;  // from both regions, each once
+    float z10 = 0, z50 = 0, z90 = 0;
+    float xy_extent = 0;
+  };
+
+  static float Percentile(std::vector<float>* v, double q) {
+    const std::size_t k = static_cast<std::size_t>(q * (v->size() - 1) + 0.5);
+    std::nth_element(v->begin(), v->begin() + k, v->end());
+    return (*v)[k];
+  }
+
+  void Summarise(Boundary* b) const {
+    std::vector<float> z;
+    z.reserve(b->points.size());
+    Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+    for (int i : b->points) {
+      const Eigen::Vector3f& q = objects_.points[i].p_W;
+      z.push_back(q.z());
+      lo = lo.cwiseMin(q.head<2>());
+      hi = hi.cwiseMax(q.head<2>());
+    }
+    b->z10 = Percentile(&z, 0.1);
+    b->z50 = Percentile(&z, 0.5);
+    b->z90 = Percentile(&z, 0.9);
+    b->xy_extent = (hi - lo).norm();
+  }
+
+  // One region stands on the other: the boundary between them is roughly horizontal,
+  // nearly all of one lies above it and of the other below, both are tall enough.
+  bool Stacked(const Region& a, const Region& b, const Boundary& bd) const {
+    if (bd.points.size() < 4) return false;
+    const float spread = bd.z90 - bd.z10;
+    if (spread > p_.stack_boundary_max_slope * bd.xy_extent + 0.005) return false;
+    const bool a_up = a.MeanZ() > b.MeanZ();
+    const Region& up = a_up ? a : b;
+    const Region& low = a_up ? b : a;
+    const float h = bd.z50;
+    const float tol = 0.5f * spread + 0.004f;
+    int above = 0, below = 0;
+    for (int i : up.members) above += objects_.points[i].p_W.z() >= h - tol;
+    for (int i : low.members) below += objects_.points[i].p_W.z() <= h + tol;
+    if (above < kStackedFraction * up.members.size()) return false;
+    if (below < kStackedFraction * low.members.size()) return false;
+    return up.max_z - h >= p_.min_split_part_height_m &&
+           h - low.bottom_z >= p_.min_split_part_height_m;
+  }
+
+  // Two regions meeting side by side that look like two objects: a vertical boundary,
+  // each region wide and tall enough on its own.
+  bool SideBySide(const Region& a, const Region& b, const Boundary& bd) const {
+    if (bd.points.size() < 4) return false;
+    const float height = std::min(a.max_z - a.bottom_z, b.max_z - b.bottom_z);
+    if (height < p_.min_split_part_height_m) return false;
+    if (bd.z90 - bd.z10 < 0.5f * height) return false;
+    for (const Region* r : {&a, &b}) {
+      std::vector<cv::Point2f> xy;
+      xy.reserve(r->members.size());
+      for (int i : r->members) {
+        xy.emplace_back(objects_.points[i].p_W.x(), objects_.points[i].p_W.y());
+      }
+      const cv::RotatedRect rect = cv::minAreaRect(xy);
+      if (std::min(rect.size.width, rect.size.height) < p_.side_split_min_width_m) return false;
+    }
+    return true;
+  }
+
+  static int Find(std::vector<int>* parent, int x) {
+    while ((*parent)[x] != x) x = (*parent)[x] = (*parent)[(*parent)[x]];
+    return x;
+  }
+
+  void SplitByColour(const PointSet& cluster, std::vector<PointSet>* pieces) {
+    const int id = s_.Mark(cluster);
+    std::vector<Region> regions;
+    GrowRegions(cluster, id, &regions);
+    MergeSmallRegions(id, &regions);
+
+    // Compact the surviving regions.
+    std::vector<int> remap(regions.size(), -1);
+    std::vector<Region> kept;
+    for (std::size_t k = 0; k < regions.size(); ++k) {
+      if (regions[k].members.empty()) continue;
+      remap[k] = static_cast<int>(kept.size());
+      kept.push_back(std::move(regions[k]));
+    }
+    const int n = static_cast<int>(kept.size());
+    if (n <= 1 || n > kMaxRegions) {
+      pieces->push_back(cluster);
+      return;
+    }
+    for (Region& r : kept) {
+      for (int i : r.members) s_.region[i] = remap[s_.region[i]];
+      r.bottom_z = Bottom(r.members, r.min_z);
+    }
+
+    // Boundaries: points with an 8-neighbour in another region.
+    std::vector<Boundary> boundary(static_cast<std::size_t>(n) * n);
+    std::vector<int> seen;
+    for (int i : cluster) {
+      const int a = s_.region[i];
+      seen.clear();
+      ForEachNeighbour(grid_, objects_, i, 1, [&](int j) {
+        if (s_.member[j] != id) return;
+        const int b = s_.region[j];
+        if (b == a || std::find(seen.begin(), seen.end(), b) != seen.end()) return;
+        seen.push_back(b);
+        boundary[static_cast<std::size_t>(std::min(a, b)) * n + std::max(a, b)].points.push_back(i);
+      });
+    }
+
+    // Regions that meet without one standing on the other are one object.
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) {
+        Boundary& bd = boundary[static_cast<std::size_t>(a) * n + b];
+        if (bd.points.size() < 2) continue;
+        Summarise(&bd);
+        if (Stacked(kept[a], kept[b], bd)) continue;
+        parent[Find(&parent, a)] = Find(&parent, b);
+      }
+    }
+
+    // Groups of regions; a group of exactly two side-by-side regions is two objects
+    // (two touching blocks), a group of three or more a patterned one (stripes, gores).
+    std::vector<std::vector<int>> groups(n);
+    for (int k = 0; k < n; ++k) groups[Find(&parent, k)].push_back(k);
+    for (std::vector<int>& group : groups) {
+      if (group.empty()) continue;
+      if (p_.split_side_by_side_colour && group.size() == 2) {
+        const int a = group[0], b = group[1];
+        const Boundary& bd = boundary[static_cast<std::size_t>(a) * n + b];
+        if (SideBySide(kept[a], kept[b], bd)) {
+          pieces->push_back(kept[a].members);
+          pieces->push_back(kept[b].members);
+          continue;
+        }
+      }
+      PointSet piece;
+      for (int k : group) piece.insert(piece.end(), kept[k].members.begin(), kept[k].members.end());
+      pieces->push_back(std::move(piece));
+    }
+  }
+
+  // Connected components (grid window, 3D distance) of a set.
+  void Components(const PointSet& set, std::vector<PointSet>* out) {
+    const int id = s_.Mark(set);
+    const int done = s_.next_set_id++;
+    for (int seed : set) {
+      if (s_.member[seed] != id) continue;
+      PointSet comp{seed};
+      s_.member[seed] = done;
+      for (std::size_t q = 0; q < comp.size(); ++q) {
+        ForEachNeighbour(grid_, objects_, comp[q], kWindow, [&](int j) {
+          if (s_.member[j] != id) return;
+          s_.member[j] = done;
+          comp.push_back(j);
+        });
+      }
+      out->push_back(std::move(comp));
+    }
+  }
+
+  // Fraction of the rim of the part above height h (its lowest points) that continues
+  // straight down past h within the piece marked `id`; -1 when there is no rim.
+  double Continuation(const PointSet& piece, int id, float h) const {
+    int rim = 0, continued = 0;
+    const float xy2 = kContinuationXyM * kContinuationXyM;
+    for (int i : piece) {
+      const ObjectPoint& o = objects_.points[i];
+      const float z = o.p_W.z();
+      if (z <= h + kCutToleranceM || z > h + kCutToleranceM + kRimHeightM) continue;
+      ++rim;
+      const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
+      bool found = false;
+      for (int r = r0 - kContinuationWindow; r <= r0 + kContinuationWindow && !found; ++r) {
+        if (r < 0 || r >= grid_.rows) continue;
+        for (int c = c0 - kContinuationWindow; c <= c0 + kContinuationWindow; ++c) {
+          if (c < 0 || c >= grid_.cols) continue;
+          const int j = objects_.index_of_cell[grid_.Cell(r, c)];
+          if (j < 0 || s_.member[j] != id) continue;
+          const Eigen::Vector3f& q = objects_.points[j].p_W;
+          if (q.z() > h - kCutToleranceM || q.z() < h - kBelowM) continue;
+          if ((q.head<2>() - o.p_W.head<2>()).squaredNorm() <= xy2) {
+            found = true;
+            break;
+          }
+        }
+      }
+      continued += found;
+    }
+    return rim == 0 ? -1.0 : static_cast<double>(continued) / rim;
+  }
+
+  void SplitAtSurfaces(PointSet piece, int depth, std::vector<PointSet>* parts) {
+    if (depth >= kMaxSurfaceDepth || static_cast<int>(piece.size()) < 2 * p_.min_part_points) {
+      parts->push_back(std::move(piece));
+      return;
+    }
+    float min_z = std::numeric_limits<float>::infinity(), max_z = -min_z;
+    std::vector<float> up_z;
+    for (int i : piece) {
+      const ObjectPoint& o = objects_.points[i];
+      min_z = std::min(min_z, o.p_W.z());
+      max_z = std::max(max_z, o.p_W.z());
+      if (o.up_facing) up_z.push_back(o.p_W.z());
+    }
+    const float bottom = Bottom(piece, min_z);
+    std::sort(up_z.begin(), up_z.end());
+
+    // Horizontal layers of up-facing points, highest first.
+    std::vector<float> candidates;
+    for (std::size_t begin = 0; begin < up_z.size();) {
+      std::size_t end = begin + 1;
+      while (end < up_z.size() && up_z[end] - up_z[end - 1] <= kLayerGapM) ++end;
+      const float h = up_z[(begin + end) / 2];
+      if (static_cast<int>(end - begin) >= p_.surface_min_patch_points &&
+          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_split_part_height_m) {
+        candidates.push_back(h);
+      }
+      begin = end;
+    }
+    std::sort(candidates.rbegin(), candidates.rend());
+
+    const int id = s_.Mark(piece);
+    for (float h : candidates) {
+      const double continuation = Continuation(piece, id, h);
+      if (continuation < 0.0 || continuation >= p_.surface_max_continuation) continue;
+      PointSet lower, upper;
+      for (int i : piece) {
+        const ObjectPoint& o = objects_.points[i];
+        const bool in_lower = o.p_W.z() < h || (o.up_facing && o.p_W.z() <= h + kCutToleranceM);
+        (in_lower ? lower : upper).push_back(i);
+      }
+      for (PointSet* side : {&lower, &upper}) {
+        std::vector<PointSet> comps;
+        Components(*side, &comps);
+        for (PointSet& comp : comps) {
+          if (static_cast<int>(comp.size()) >= p_.min_part_points) {
+            SplitAtSurfaces(std::move(comp), depth + 1, parts);
+          }
+        }
+      }
+      return;
+    }
+    parts->push_back(std::move(piece));
+  }
+
+  const GridCloud& grid_;
+  const ObjectCloud& objects_;
+  const std::vector<PlaneF>& planes_;
+  const SegmentParams& p_;
+  SplitScratch& s_;
+};
+
+}  // namespace
+
+void SplitCluster(const PointSet& cluster, const GridCloud& grid, const ObjectCloud& objects,
+                  const std::vector<PlaneF>& planes, const SegmentParams& params,
+                  SplitScratch* scratch, std::vector<PointSet>* parts) {
+  Splitter(grid, objects, planes, params, scratch).Run(cluster, parts);
+}
+
+}  // namespace scenecheck::perception::internal

@@ -8,6 +8,7 @@ add_library(scenecheck_harness
   harness/src/stack_under_test.cpp
   harness/src/report.cpp
   harness/src/overlay.cpp
+  harness/src/eval_stability.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
@@ -18,6 +19,7 @@ target_link_libraries(scenecheck_harness
 add_executable(scenecheck
   scenecheck/main.cpp
   scenecheck/cmd_run.cpp
+  scenecheck/cmd_eval.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness CLI11::CLI11)
 

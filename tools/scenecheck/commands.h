@@ -23,5 +23,6 @@ struct Globals {
 using Runner = std::function<int()>;
 
 Runner AddRunCommand(CLI::App& app, const Globals& globals);
+Runner AddEvalCommand(CLI::App& app, const Globals& globals);
 
 }  // namespace scenecheck::cli

@@ -1,0 +1,147 @@
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "scenecheck/harness/eval.h"
+#include "scenecheck/sim/camera.h"
+#include "scenecheck/sim/renderer.h"
+#include "scenecheck/sim/scene.h"
+#include "scenecheck/sim/world.h"
+#include "stack_under_test.h"
+
+namespace scenecheck::harness {
+namespace {
+
+/// A pair of objects to stack. Parametric types carry their size and colour.
+struct PairSpec {
+  std::string top_yaml;     ///< object entry without id / placement
+  std::string bottom_yaml;
+  double bottom_half_x_m;   ///< the bottom's half extents: the tipping offsets of a
+  double bottom_half_y_m;   ///< top whose centre of mass is at its centre
+  std::string name;
+};
+
+std::vector<PairSpec> Pairs() {
+  return {
+      {"type: red_block", "type: blue_block", 0.03, 0.03, "red_block/blue_block"},
+      {"type: yellow_block", "type: black_box", 0.10, 0.075, "yellow_block/black_box"},
+      {"type: green_block", "type: striped_box", 0.15, 0.10, "green_block/striped_box"},
+      // A block on a column narrower than itself.
+      {"type: red_block", "type: unknown_box, size: [0.04, 0.04, 0.08], colour: [60, 90, 220]",
+       0.02, 0.02, "red_block/column"},
+  };
+}
+
+std::string SceneYaml(const PairSpec& p, char axis, double offset_m) {
+  std::ostringstream s;
+  s << "name: stability\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
+    << "objects:\n"
+    << "  - {id: bottom, " << p.bottom_yaml << ", xyz: [1.15, 0.0, 0.72]}\n"
+    << "  - {id: top, " << p.top_yaml << ", on: bottom, offset: ["
+    << (axis == 'x' ? offset_m : 0.0) << ", " << (axis == 'y' ? offset_m : 0.0) << "]}\n";
+  return s.str();
+}
+
+}  // namespace
+
+int StabilityReport::agree() const {
+  return static_cast<int>(std::count_if(cases.begin(), cases.end(),
+                                        [](const StabilityCase& c) { return c.agree(); }));
+}
+int StabilityReport::outside_band() const {
+  return static_cast<int>(std::count_if(cases.begin(), cases.end(),
+                                        [](const StabilityCase& c) { return !c.in_band; }));
+}
+int StabilityReport::outside_band_agree() const {
+  return static_cast<int>(std::count_if(cases.begin(), cases.end(), [](const StabilityCase& c) {
+    return !c.in_band && c.agree();
+  }));
+}
+
+StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOptions& options) {
+  StabilityReport report;
+  report.threshold = kb::RelationParams{}.stable_min_stability;
+  for (const PairSpec& pair : Pairs()) {
+    for (const char axis : {'x', 'y'}) {
+      const double tipping = axis == 'x' ? pair.bottom_half_x_m : pair.bottom_half_y_m;
+      for (int k = 0; k < options.offsets_per_axis; ++k) {
+        const double offset =
+            1.5 * tipping * k / std::max(1, options.offsets_per_axis - 1);
+        const sim::SceneDescription scene =
+            sim::ParseScene(SceneYaml(pair, axis, offset), "stability sweep", catalog);
+        sim::World world(scene, catalog);
+        sim::RgbdCamera camera(sim::SensorPreset(scene.robot.camera), sim::MakeOsMesaRenderer());
+        StackUnderTest stack;
+        sim::CapturedFrame capture;
+        // The stack is observed as released, before the physics acts on it: the
+        // prediction must come before the outcome.
+        for (int f = 0; f < options.frames; ++f) {
+          camera.Capture(world, f, &capture);
+          stack.Update(capture.Frame(camera.model().K), kb::GripperState{});
+        }
+        const Naming naming(stack.believed(), capture.objects);
+        StabilityCase c;
+        c.pair = pair.name;
+        c.axis = axis;
+        c.offset_m = offset;
+        c.tipping_m = tipping;
+        c.in_band = std::abs(offset - tipping) <= options.band_m;
+        for (const kb::OnRelation& on : stack.relations().on) {
+          if (naming(on.top) == "top" && naming(on.bottom) == "bottom") {
+            c.perceived_on = true;
+            c.stability = on.stability;
+            c.predicted_stable = on.stable;
+          }
+        }
+        const sim::StabilityTruth truth = world.Stability("top", "bottom");
+        c.physics_stable = truth.stable;
+        c.oracle_consistent = truth.agree();
+        if (options.on_case) options.on_case(c);
+        report.cases.push_back(c);
+      }
+    }
+  }
+  for (int t = 0; t <= 18; ++t) {
+    const double threshold = 0.05 * t;
+    int n = 0, agree = 0;
+    for (const StabilityCase& c : report.cases) {
+      if (c.in_band) continue;
+      ++n;
+      const bool predicted = c.perceived_on && c.stability >= threshold;
+      agree += predicted == c.physics_stable ? 1 : 0;
+    }
+    report.threshold_sweep.emplace_back(threshold, n > 0 ? static_cast<double>(agree) / n : 0.0);
+  }
+  return report;
+}
+
+std::string ToJson(const StabilityReport& r) {
+  nlohmann::json doc;
+  doc["cases"] = r.cases.size();
+  doc["agree"] = r.agree();
+  doc["outside_band"] = {{"cases", r.outside_band()}, {"agree", r.outside_band_agree()}};
+  doc["threshold"] = r.threshold;
+  nlohmann::json sweep = nlohmann::json::array();
+  for (const auto& [t, a] : r.threshold_sweep) sweep.push_back({{"threshold", t}, {"agreement", a}});
+  doc["threshold_sweep"] = sweep;
+  nlohmann::json cases = nlohmann::json::array();
+  for (const StabilityCase& c : r.cases) {
+    cases.push_back({{"pair", c.pair},
+                     {"axis", std::string(1, c.axis)},
+                     {"offset", c.offset_m},
+                     {"tipping", c.tipping_m},
+                     {"in_band", c.in_band},
+                     {"perceived_on", c.perceived_on},
+                     {"stability", c.stability},
+                     {"predicted_stable", c.predicted_stable},
+                     {"physics_stable", c.physics_stable},
+                     {"oracle_consistent", c.oracle_consistent},
+                     {"agree", c.agree()}});
+  }
+  doc["details"] = cases;
+  return doc.dump(1) + "\n";
+}
+
+}  // namespace scenecheck::harness

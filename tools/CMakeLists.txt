@@ -9,6 +9,7 @@ add_library(scenecheck_harness
   harness/src/report.cpp
   harness/src/overlay.cpp
   harness/src/eval_stability.cpp
+  harness/src/eval_consistency.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)

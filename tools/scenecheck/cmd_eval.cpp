@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "scenecheck/harness/eval.h"
@@ -59,6 +60,44 @@ int RunStability(const StabilityArgs& args, const Globals& globals) {
   return out > 0 && out_agree >= 0.98 * out ? kExitOk : kExitCheckFailed;
 }
 
+struct ConsistencyArgs {
+  std::string json;
+  int trials = 10;
+  std::uint64_t seed = 1;
+  std::vector<std::string> criteria;
+  std::string out_dir;
+};
+
+int RunConsistency(const ConsistencyArgs& args, const Globals& globals) {
+  if (!args.json.empty()) harness::CheckWritable(args.json);
+  const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
+  harness::ConsistencyEvalOptions options;
+  options.trials = args.trials;
+  options.seed = args.seed;
+  options.criteria = args.criteria;
+  options.out_dir = args.out_dir;
+  options.on_trial = [](const harness::ConsistencyTrial& t) {
+    std::cout << std::left << std::setw(14) << t.criterion << " trial " << std::setw(3) << t.trial
+              << (t.passed ? "passed" : "FAILED");
+    for (const auto& m : t.missing) std::cout << "  missing " << m;
+    for (const auto& u : t.unexpected) std::cout << "  unexpected " << u;
+    std::cout << "\n";
+  };
+  const harness::ConsistencyReport report = harness::EvalConsistency(catalog, options);
+  std::cout << "\nconsistency of the world model (paper Fig. 10)\n"
+            << std::left << std::setw(14) << "criterion" << std::right << std::setw(8) << "trials"
+            << std::setw(8) << "passed" << std::setw(9) << "success" << "\n";
+  bool all = true;
+  for (const auto& [name, n, passed] : report.Summary()) {
+    std::cout << std::left << std::setw(14) << name << std::right << std::setw(8) << n
+              << std::setw(8) << passed << std::setw(8) << std::fixed << std::setprecision(0)
+              << 100.0 * passed / n << "%\n";
+    all = all && passed == n;
+  }
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  return all ? kExitOk : kExitCheckFailed;
+}
+
 }  // namespace
 
 Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
@@ -74,8 +113,21 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   st->add_option("--frames", stability->frames, "frames observed per case")
       ->check(CLI::Range(1, 100));
 
+  auto consistency = std::make_shared<ConsistencyArgs>();
+  CLI::App* co = eval->add_subcommand(
+      "consistency", "the paper's Fig. 10: the KB under added, removed, carried, unseen objects");
+  co->add_option("--json", consistency->json, "write the report as JSON to this file");
+  co->add_option("--trials", consistency->trials, "trials per criterion")->check(CLI::Range(1, 1000));
+  co->add_option("--seed", consistency->seed, "seed of the generated scenarios");
+  co->add_option("--out", consistency->out_dir,
+                 "write each trial's frames, overlays and report into DIR/<criterion>_<trial>/");
+  co->add_option("--criteria", consistency->criteria,
+                 "criteria to run (unknown added removed manipulation out_of_view touching)")
+      ->check(CLI::IsMember(harness::ConsistencyCriteria()));
+
   return [=, &globals]() -> int {
     if (st->parsed()) return RunStability(*stability, globals);
+    if (co->parsed()) return RunConsistency(*consistency, globals);
     return -1;
   };
 }

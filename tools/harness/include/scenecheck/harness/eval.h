@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "scenecheck/sim/catalog.h"
@@ -49,5 +50,46 @@ struct StabilityReport {
 /// prediction from perceived frames versus what the physics then did.
 StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOptions& options);
 std::string ToJson(const StabilityReport& report);
+
+}  // namespace scenecheck::harness
+
+namespace scenecheck::harness {
+
+// --- eval consistency ---------------------------------------------------------------------
+
+/// One trial of one criterion of the paper's Fig. 10.
+struct ConsistencyTrial {
+  std::string criterion;
+  int trial = 0;
+  bool passed = false;
+  std::vector<std::string> missing;     ///< expected facts the KB lacked
+  std::vector<std::string> unexpected;  ///< facts the KB held that it must not
+};
+
+struct ConsistencyEvalOptions {
+  int trials = 10;
+  std::uint64_t seed = 1;
+  /// Criteria to run; empty: all of ConsistencyCriteria().
+  std::vector<std::string> criteria;
+  /// When set, every trial writes its frames, overlays and report.json into
+  /// out_dir/<criterion>_<trial>/ (see `run --out`).
+  std::string out_dir;
+  std::function<void(const ConsistencyTrial&)> on_trial;
+};
+
+struct ConsistencyReport {
+  std::vector<ConsistencyTrial> trials;
+  /// criterion -> (trials, passed), in ConsistencyCriteria() order.
+  std::vector<std::tuple<std::string, int, int>> Summary() const;
+};
+
+/// unknown, added, removed, manipulation, out_of_view, touching.
+const std::vector<std::string>& ConsistencyCriteria();
+
+/// The paper's Fig. 10 protocol: each criterion in `trials` seeded scenarios; a trial
+/// passes when every expectation of its scenario holds.
+ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
+                                  const ConsistencyEvalOptions& options);
+std::string ToJson(const ConsistencyReport& report);
 
 }  // namespace scenecheck::harness

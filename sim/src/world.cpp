@@ -152,6 +152,8 @@ void WorldParams::Validate() const {
   need(step_s > 0.0 && step_s <= 0.02, "step_s");
   need(solver_iterations > 0, "solver_iterations");
   need(collision_margin_m > 0.0 && collision_margin_m < 0.01, "collision_margin_m");
+  need(round_margin_m > 0.0 && round_margin_m < 0.01, "round_margin_m");
+  need(polyhedral_max_points >= 4, "polyhedral_max_points");
   need(settle_max_s >= 0.0, "settle_max_s");
   need(settle_speed_mps > 0.0 && settle_spin_rps > 0.0, "settle_speed_mps");
   need(place_clearance_m >= 0.0, "place_clearance_m");
@@ -294,19 +296,21 @@ struct World::Impl {
     b->com_O = Centroid(*b->mesh).cwiseProduct(b->scale);
     b->instance = next_instance++;
 
-    // Convex hull around the centre of mass, at the mesh's true size: contacts between
-    // hulls come from polyhedral clipping (below), which does not inflate by the margin.
+    // Convex hull around the centre of mass. Flat-faced shapes (blocks, boxes: few hull
+    // points) get polyhedral features, so Bullet clips face against face (a full
+    // 4-point manifold for a block on a block; plain GJK with a small margin leaves
+    // resting stacks rocking until they walk off), at their true size since clipping
+    // ignores the margin. Round shapes (balls, pins: hundreds of hull points) would make
+    // that clipping cost seconds per step; they use GJK, inflated by round_margin_m.
     auto hull = std::make_unique<btConvexHullShape>();
     for (const auto& p : b->mesh->positions) {
       hull->addPoint(ToBt(p.cast<double>().cwiseProduct(b->scale) - b->com_O), false);
     }
-    hull->recalcLocalAabb();
-    hull->setMargin(params.collision_margin_m);
     hull->optimizeConvexHull();
-    // Polyhedral features let Bullet clip face against face (a full 4-point manifold
-    // for a block on a block); plain GJK with a 1 mm margin leaves resting stacks
-    // rocking on one or two points until they walk off.
-    hull->initializePolyhedralFeatures();
+    const bool flat_faced = hull->getNumPoints() <= params.polyhedral_max_points;
+    hull->recalcLocalAabb();
+    hull->setMargin(flat_faced ? params.collision_margin_m : params.round_margin_m);
+    if (flat_faced) hull->initializePolyhedralFeatures();
     b->shape = std::move(hull);
 
     const double mass = entry.mass_kg > 0.0

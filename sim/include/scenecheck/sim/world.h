@@ -24,6 +24,10 @@ struct WorldParams {
   /// Small: Bullet's 0.04 m default is most of a block. Hull-hull contacts are clipped
   /// polyhedra (no margin); the margin only inflates contacts with the ground plane.
   double collision_margin_m = 0.0002;
+  /// Hulls with at most this many points are flat-faced (polyhedral contact clipping);
+  /// larger ones are round and use GJK, inflated by round_margin_m.
+  int polyhedral_max_points = 64;
+  double round_margin_m = 0.0005;
   double settle_max_s = 4.0;             ///< Settle() gives up after this
   double settle_speed_mps = 0.002;       ///< at rest below this linear speed ...
   double settle_spin_rps = 0.02;         ///< ... and this angular speed

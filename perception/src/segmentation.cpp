@@ -58,30 +58,6 @@ void Require(bool ok, const char* field, const char* expected, double got) {
   }
 }
 
-// HSV of an 8-bit BGR pixel: hue in degrees [0, 360), saturation and value in [0, 1].
-void BgrToHsv(const cv::Vec3b& bgr, float* hue_deg, float* sat, float* val) {
-  const int b = bgr[0], g = bgr[1], r = bgr[2];
-  const int mx = std::max({r, g, b});
-  const int mn = std::min({r, g, b});
-  *val = mx / 255.0f;
-  *sat = mx > 0 ? static_cast<float>(mx - mn) / mx : 0.0f;
-  if (mx == mn) {
-    *hue_deg = 0.0f;
-    return;
-  }
-  const float delta = static_cast<float>(mx - mn);
-  float h;
-  if (mx == r) {
-    h = 60.0f * (g - b) / delta;
-  } else if (mx == g) {
-    h = 60.0f * (b - r) / delta + 120.0f;
-  } else {
-    h = 60.0f * (r - g) / delta + 240.0f;
-  }
-  if (h < 0.0f) h += 360.0f;
-  *hue_deg = h;
-}
-
 }  // namespace
 
 void SegmentParams::Validate() const {
@@ -104,6 +80,8 @@ void SegmentParams::Validate() const {
           "max_object_size_m", "finite and > min_object_size_m", max_object_size_m);
   Require(std::isfinite(max_gap_to_support_m) && max_gap_to_support_m >= 0.0,
           "max_gap_to_support_m", ">= 0", max_gap_to_support_m);
+  Require(support_gap_fraction >= 0.0 && support_gap_fraction < 1.0, "support_gap_fraction",
+          "in [0, 1)", support_gap_fraction);
   Require(colour_split_hue_deg > 0.0 && colour_split_hue_deg <= 180.0, "colour_split_hue_deg",
           "in (0, 180]", colour_split_hue_deg);
   Require(plane_sample_points >= 10, "plane_sample_points", ">= 10", plane_sample_points);
@@ -255,9 +233,26 @@ float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell
     }
     return std::isfinite(best_slope);
   };
+  // A face that rises steeply right above the point (its own surface, closer than the
+  // tolerance) while nothing that close lies below it makes it the lowest seen point of
+  // that face: the bottom row of a box's front seen just above a nearer block's top,
+  // at that top's height, is not a top surface.
+  const float tol2 = connected.tolerance_m * connected.tolerance_m;
+  auto near = [&](int rr, Eigen::Vector3f* diff) {
+    if (rr < 0 || rr >= grid->rows) return false;
+    const int j = grid->Cell(rr, c);
+    if (!grid->valid[j]) return false;
+    *diff = grid->p_W[j] - p0;
+    return diff->squaredNorm() <= tol2;
+  };
+  auto rising_above = [&](Eigen::Vector3f* up) {
+    Eigen::Vector3f below;
+    if (!near(r - 1, up) || near(r + 1, &below)) return false;
+    return up->z() > 0.0f && up->z() * up->z() > up->head<2>().squaredNorm();  // over 45 deg
+  };
   Eigen::Vector3f du, dv;
   cached = 0.0f;
-  if (flattest(0, 1, &du) && flattest(1, 0, &dv)) {
+  if (flattest(0, 1, &du) && (rising_above(&dv) || flattest(1, 0, &dv))) {
     const Eigen::Vector3f n = du.cross(dv);
     const float len = n.norm();
     if (len > 0.0f) cached = std::abs(n.z()) / len;
@@ -533,7 +528,7 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
       o.vertical = normal_z > 0.0f && normal_z <= kVerticalNormalZ;
       const cv::Vec3b& bgr = rgb_row[c * s];
       o.bgr = {bgr[0], bgr[1], bgr[2]};
-      BgrToHsv(bgr, &o.hue_deg, &o.sat, &o.val);
+      internal::BgrToHsv(bgr, &o.hue_deg, &o.sat, &o.val);
       objects.index_of_cell[cell] = static_cast<int>(objects.points.size());
       objects.points.push_back(o);
     }
@@ -564,12 +559,14 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   }
 
   ws.split.BeginFrame(objects.points.size());
+  ws.parts.clear();
   for (const PointSet& cluster : ws.clusters) {
     if (static_cast<int>(cluster.size()) < p.min_cluster_points) continue;
-    ws.parts.clear();
     internal::SplitCluster(cluster, ws.grid, objects, ws.planes, p, &ws.split, &ws.parts);
-    internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
   }
+  // Fitted together: a part may rest on a part of another cluster when what joins them
+  // is hidden (an upper block overhanging towards the camera).
+  internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
   return result;
 }
 

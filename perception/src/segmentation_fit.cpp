@@ -1,6 +1,7 @@
-// From the parts of one cluster to Detections: which part rests on which, each part's
-// bottom (its support plane or the part under it) and top, a gravity-aligned box from
-// the minimum-area rectangle of its footprint, the pixel ROI and the mean colour.
+// From the parts of a frame to Detections: which part rests on which, each part's
+// bottom (its support plane, the part under it, or the plane behind what hides its
+// bottom) and top, a gravity-aligned box from the minimum-area rectangle of its
+// footprint, the pixel ROI and the mean colour.
 
 #include <algorithm>
 #include <cmath>
@@ -13,10 +14,9 @@
 namespace scenecheck::perception::internal {
 namespace {
 
-// Grid window for adjacency between parts (as in splitting).
-constexpr int kWindow = 2;
-// A part rests on another when its lowest point is at most this below the other's top.
-constexpr float kRestToleranceM = 0.01f;
+// A part's lowest points may lie this far below the top of the part it rests on (noise
+// and the sampling of the seam).
+constexpr float kRestBelowM = 0.004f;
 // The up-facing points this close to a part's top are its top surface.
 constexpr float kTopPatchM = 0.006f;
 constexpr int kTopPatchMinPoints = 3;
@@ -27,16 +27,21 @@ constexpr float kFlatToleranceM = 0.005f;
 // from the last pixel on it; farther means a grazing ray that says nothing.
 constexpr float kMaxEdgeStepM = 0.03f;
 
+// A part rests on another when the other has points within this of its xy extent.
+constexpr float kRestXyM = 0.02f;
+
 struct Part {
   const PointSet* members = nullptr;
   int id = -1;
   float min_z = 0, max_z = 0, mean_z = 0;
   Eigen::Vector2f centroid = Eigen::Vector2f::Zero();
+  Eigen::Vector2f xy_min = Eigen::Vector2f::Zero(), xy_max = Eigen::Vector2f::Zero();
   float plane_z = 0;
   bool on_plane = false;
   bool has_top_patch = false;
   float top_patch_z = 0;
   bool rests = false;
+  bool bottom_hidden = false;
   float rest_z = -std::numeric_limits<float>::infinity();      // highest support under it
   float supports_z = -std::numeric_limits<float>::infinity();  // highest part resting on it
   std::vector<int> on;                                         // parts resting on this one
@@ -60,13 +65,19 @@ class Fitter {
 
   void Run(const std::vector<PointSet>& sets, std::vector<Detection>* out) {
     std::vector<Part> parts(sets.size());
-    const int first_id = s_.next_set_id;
     for (std::size_t k = 0; k < sets.size(); ++k) {
       parts[k].members = &sets[k];
       parts[k].id = s_.Mark(sets[k]);
       Summarise(&parts[k]);
     }
-    FindRests(first_id, &parts);
+    // Support, strongest evidence first: the plane right under the part; a part it
+    // stands on; the plane, when the part's bottom is hidden behind something in front.
+    FindRests(&parts);
+    for (Part& part : parts) {
+      if (part.on_plane || part.rests) continue;
+      part.bottom_hidden = BottomHidden(*part.members, part.min_z, grid_, objects_,
+                                        [&](int j) { return s_.member[j] == part.id; });
+    }
     for (Part& part : parts) Footprint(&part);
 
     // Complete the footprint of a part under another with the upper part's footprint
@@ -108,8 +119,10 @@ class Fitter {
         bottom = part.plane_z;
       } else if (part.rests) {
         bottom = part.rest_z;
+      } else if (part.bottom_hidden && part.plane_z < part.min_z) {
+        bottom = part.plane_z;
       } else {
-        continue;  // floating: neither on a plane nor on another part of its cluster
+        continue;  // floating: neither on a plane nor on another part
       }
       const float top = std::max(part.max_z, part.supports_z);
       if (!(top > bottom)) continue;
@@ -155,6 +168,8 @@ class Fitter {
     const PointSet& m = *part->members;
     part->min_z = std::numeric_limits<float>::infinity();
     part->max_z = -part->min_z;
+    part->xy_min = Eigen::Vector2f::Constant(part->min_z);
+    part->xy_max = Eigen::Vector2f::Constant(part->max_z);
     double sum_z = 0.0;
     std::vector<int> votes(planes_.size(), 0);
     for (int i : m) {
@@ -163,6 +178,8 @@ class Fitter {
       part->max_z = std::max(part->max_z, o.p_W.z());
       sum_z += o.p_W.z();
       part->centroid += o.p_W.head<2>();
+      part->xy_min = part->xy_min.cwiseMin(o.p_W.head<2>());
+      part->xy_max = part->xy_max.cwiseMax(o.p_W.head<2>());
       ++votes[o.plane];
       for (int ch = 0; ch < 3; ++ch) part->sum_bgr[ch] += o.bgr[ch];
     }
@@ -170,7 +187,7 @@ class Fitter {
     part->centroid /= static_cast<float>(m.size());
     const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     part->plane_z = planes_[k].HeightAt(part->centroid.x(), part->centroid.y());
-    part->on_plane = part->min_z - part->plane_z <= p_.max_gap_to_support_m;
+    part->on_plane = part->min_z - part->plane_z <= SupportGap(part->max_z - part->plane_z, p_);
 
     std::vector<float> top;
     for (int i : m) {
@@ -184,37 +201,50 @@ class Fitter {
     }
   }
 
-  // Part u rests on part l when they touch, u is the higher one and u's lowest points
-  // are at l's top: the rest height is l's top surface when seen, else the middle of
-  // the gap between l's highest and u's lowest points.
-  void FindRests(int first_id, std::vector<Part>* parts) const {
+  // Height conditions of u resting on l: u is higher, its lowest points are at l's top
+  // (not below it: a face that goes on down behind l stands behind it), and it rises
+  // above that by a part's height (a top face seen beyond another block's top, with
+  // nothing below it in view, is not a part resting there).
+  bool CanRestOn(const Part& up, const Part& low) const {
+    return up.mean_z > low.mean_z && up.min_z >= low.max_z - kRestBelowM &&
+           up.min_z - low.max_z <= p_.max_gap_to_support_m &&
+           up.max_z - up.min_z >= p_.min_split_part_height_m;
+  }
+
+  // The rest height is l's top surface when seen, else the middle of the gap between
+  // l's highest and u's lowest points.
+  static void Rest(int u, int l, std::vector<Part>* parts) {
+    Part& up = (*parts)[u];
+    Part& low = (*parts)[l];
+    const float rest = low.has_top_patch ? low.top_patch_z : 0.5f * (low.max_z + up.min_z);
+    up.rests = true;
+    up.rest_z = std::max(up.rest_z, rest);
+    low.supports_z = std::max(low.supports_z, rest);
+    low.on.push_back(u);
+  }
+
+  // Part u rests on part l when u's lowest points are at l's top (CanRestOn) and some of
+  // l's points lie under u's xy extent. Tested on all pairs of the frame, not only on
+  // touching ones: an upper block set back or overhanging hides the top it stands on and
+  // the seam, and may even be a cluster of its own.
+  void FindRests(std::vector<Part>* parts) const {
     const int n = static_cast<int>(parts->size());
-    const float tol = static_cast<float>(p_.cluster_tolerance_m);
-    std::vector<char> touches(static_cast<std::size_t>(n) * n, 0);
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
-      for (int i : *up.members) {
-        if (objects_.points[i].p_W.z() > up.min_z + kRestToleranceM + tol) continue;
-        ForEachNeighbour(grid_, objects_, i, kWindow, [&](int j) {
-          const int l = s_.member[j] - first_id;
-          if (l >= 0 && l < n && l != u) touches[static_cast<std::size_t>(u) * n + l] = 1;
-        });
-      }
-    }
-    for (int u = 0; u < n; ++u) {
+      if (up.on_plane) continue;
       for (int l = 0; l < n; ++l) {
-        if (!touches[static_cast<std::size_t>(u) * n + l]) continue;
-        Part& up = (*parts)[u];
-        Part& low = (*parts)[l];
-        if (!(up.mean_z > low.mean_z) || up.min_z < low.max_z - kRestToleranceM ||
-            up.min_z - low.max_z > p_.max_gap_to_support_m) {
-          continue;
+        const Part& low = (*parts)[l];
+        if (l == u || !CanRestOn(up, low)) continue;
+        bool under = false;
+        for (int j : *low.members) {
+          const Eigen::Vector2f q = objects_.points[j].p_W.head<2>();
+          if ((q.array() >= up.xy_min.array() - kRestXyM).all() &&
+              (q.array() <= up.xy_max.array() + kRestXyM).all()) {
+            under = true;
+            break;
+          }
         }
-        const float rest = low.has_top_patch ? low.top_patch_z : 0.5f * (low.max_z + up.min_z);
-        up.rests = true;
-        up.rest_z = std::max(up.rest_z, rest);
-        low.supports_z = std::max(low.supports_z, rest);
-        low.on.push_back(u);
+        if (under) Rest(u, l, parts);
       }
     }
   }
@@ -269,6 +299,11 @@ class Fitter {
           const float z = depth.at<float>(v, u);
           if (!(z >= z_min && z <= z_max)) break;
           const Eigen::Vector3f q = t_ + z * Ray(u, v);
+          // The colour must continue too: where two blocks' top faces meet, only colour
+          // tells where one ends.
+          float hue, sat, val;
+          BgrToHsv(frame_.rgb().at<cv::Vec3b>(v, u), &hue, &sat, &val);
+          if (!SameColour(hue, sat, val, o.hue_deg, o.sat, o.val, p_)) break;
           // A pixel step is shorter than a strided one: the frame's rule is lenient here.
           bool continues = objects_.connected(last, o.height_sigma_m, q, o.height_sigma_m,
                                               /*adjacent=*/true, /*alike=*/o.up_facing);

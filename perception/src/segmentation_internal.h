@@ -5,10 +5,12 @@
 // segmentation.cpp includes PCL.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "scenecheck/perception/detection.h"
@@ -68,6 +70,46 @@ struct Connectivity {
   }
 };
 
+/// HSV of an 8-bit BGR pixel: hue in degrees [0, 360), saturation and value in [0, 1].
+inline void BgrToHsv(const cv::Vec3b& bgr, float* hue_deg, float* sat, float* val) {
+  const int b = bgr[0], g = bgr[1], r = bgr[2];
+  const int mx = std::max({r, g, b});
+  const int mn = std::min({r, g, b});
+  *val = mx / 255.0f;
+  *sat = mx > 0 ? static_cast<float>(mx - mn) / mx : 0.0f;
+  if (mx == mn) {
+    *hue_deg = 0.0f;
+    return;
+  }
+  const float delta = static_cast<float>(mx - mn);
+  float h;
+  if (mx == r) {
+    h = 60.0f * (g - b) / delta;
+  } else if (mx == g) {
+    h = 60.0f * (b - r) / delta + 120.0f;
+  } else {
+    h = 60.0f * (r - g) / delta + 240.0f;
+  }
+  *hue_deg = h < 0.0f ? h + 360.0f : h;
+}
+
+/// Circular distance of two hues (deg).
+inline float HueDistance(float a, float b) {
+  const float d = std::abs(a - b);
+  return std::min(d, 360.0f - d);
+}
+
+/// Whether two HSV colours are one surface colour: both grey (saturation or value below
+/// the minimum) with close values, or both coloured with close hues.
+inline bool SameColour(float hue_a, float sat_a, float val_a, float hue_b, float sat_b, float val_b,
+                       const SegmentParams& p) {
+  const bool chromatic_a = sat_a >= p.colour_min_saturation && val_a >= p.colour_min_value;
+  const bool chromatic_b = sat_b >= p.colour_min_saturation && val_b >= p.colour_min_value;
+  if (chromatic_a != chromatic_b) return false;
+  if (chromatic_a) return HueDistance(hue_a, hue_b) <= p.colour_split_hue_deg;
+  return std::abs(val_a - val_b) <= p.grey_value_tolerance;
+}
+
 /// A strided depth point above a support plane, with what clustering and splitting use.
 struct ObjectPoint {
   Eigen::Vector3f p_W = Eigen::Vector3f::Zero();
@@ -117,6 +159,48 @@ void ForEachNeighbour(const GridCloud& grid, const ObjectCloud& objects, int i, 
   }
 }
 
+/// How far above its support plane an object's lowest seen points may be: the gap, or
+/// a fraction of its height for round objects whose bottom curves out of view.
+inline float SupportGap(float height_above_plane_m, const SegmentParams& params) {
+  return static_cast<float>(
+      std::max(params.max_gap_to_support_m, params.support_gap_fraction * height_above_plane_m));
+}
+
+/// True when the lowest points of a set (within 1 cm of min_z) mostly have, just below
+/// them in the image, another surface that is not farther from the camera (or the
+/// image's lower edge): the set's bottom is hidden behind something in front of it or
+/// touching it, not seen. is_member(object point index) tells the set's own points.
+template <typename IsMember>
+bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
+                  const ObjectCloud& objects, IsMember&& is_member) {
+  constexpr float kLowBandM = 0.01f;
+  constexpr int kSearchRows = 4;
+  // Farther than this behind the set's lowest points is background seen past its bottom.
+  constexpr float kFartherM = 0.01f;
+  const Eigen::Vector3f& camera_W = objects.connected.camera_W;
+  int low = 0, hidden = 0;
+  for (int i : set) {
+    const ObjectPoint& o = objects.points[i];
+    if (o.p_W.z() > min_z + kLowBandM) continue;
+    ++low;
+    const int r0 = o.cell / grid.cols, c = o.cell % grid.cols;
+    if (r0 + 1 >= grid.rows) {
+      ++hidden;  // cut by the image's edge
+      continue;
+    }
+    const float range = (o.p_W - camera_W).norm();
+    for (int r = r0 + 1; r < grid.rows && r <= r0 + kSearchRows; ++r) {
+      const int cell = grid.Cell(r, c);
+      if (!grid.valid[cell]) continue;
+      const int j = objects.index_of_cell[cell];
+      if (j >= 0 && is_member(j)) continue;
+      hidden += (grid.p_W[cell] - camera_W).norm() <= range + kFartherM;
+      break;
+    }
+  }
+  return low > 0 && 2 * hidden >= low;
+}
+
 /// Scratch buffers of the splitting and fitting stages, reused between clusters and
 /// frames. A point set is marked by giving its points one fresh id in `member`.
 struct SplitScratch {
@@ -146,8 +230,9 @@ void SplitCluster(const PointSet& cluster, const GridCloud& grid, const ObjectCl
                   const std::vector<PlaneF>& planes, const SegmentParams& params,
                   SplitScratch* scratch, std::vector<PointSet>* parts);
 
-/// Fits one Detection per part of a cluster (gravity-aligned box, pixel ROI, mean
-/// colour) and appends those that pass the size and support filters to *out.
+/// Fits one Detection per part of the frame (gravity-aligned box, pixel ROI, mean
+/// colour) and appends those that pass the size and support filters to *out. All the
+/// frame's parts at once: a part may rest on one split from another cluster.
 void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const ObjectCloud& objects,
               const std::vector<PlaneF>& planes, const RgbdFrame& frame,
               const SegmentParams& params, SplitScratch* scratch, std::vector<Detection>* out);

@@ -10,7 +10,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "segmentation_internal.h"
@@ -36,11 +35,11 @@ constexpr double kStackedFraction = 0.9;
 // More regions than this in one cluster: too fragmented to reason about colour.
 constexpr int kMaxRegions = 48;
 constexpr int kMaxSurfaceDepth = 6;
-
-float HueDistance(float a, float b) {
-  const float d = std::abs(a - b);
-  return std::min(d, 360.0f - d);
-}
+// Regions of one colour beside its main region, as a fraction of the main one, that are
+// still pieces of one object (cut off by occlusion or a grazing view) and not a pattern.
+constexpr double kFragmentFraction = 0.25;
+// A boundary this close to the lower of two regions' tops runs across their top faces.
+constexpr float kTopBoundaryM = 0.006f;
 
 struct Region {
   bool chromatic = true;
@@ -105,19 +104,24 @@ class Splitter {
     return std::abs(o.val - r.MeanVal()) <= p_.grey_value_tolerance;
   }
 
-  // The lowest point of a set, or the support plane under it when within the gap: the
-  // points of an object's bottom 8 mm are not object points.
-  float Bottom(const std::vector<int>& members, float min_z) const {
+  // The lowest point of a set, or the support plane under it when within the gap (the
+  // points of an object's bottom 8 mm are not object points) or when the set's bottom
+  // is hidden behind something in front of it.
+  template <typename IsMember>
+  float Bottom(const std::vector<int>& members, float min_z, IsMember&& is_member) const {
     Eigen::Vector2f c = Eigen::Vector2f::Zero();
+    float max_z = min_z;
     std::vector<int> votes(planes_.size(), 0);
     for (int i : members) {
       c += objects_.points[i].p_W.head<2>();
+      max_z = std::max(max_z, objects_.points[i].p_W.z());
       ++votes[objects_.points[i].plane];
     }
     c /= static_cast<float>(members.size());
     const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     const float plane_z = planes_[k].HeightAt(c.x(), c.y());
-    return min_z - plane_z <= p_.max_gap_to_support_m ? plane_z : min_z;
+    if (min_z - plane_z <= SupportGap(max_z - plane_z, p_)) return plane_z;
+    return BottomHidden(members, min_z, grid_, objects_, is_member) ? plane_z : min_z;
   }
 
   // Region growing on colour inside the set marked `id`.
@@ -226,21 +230,32 @@ class Splitter {
            h - low.bottom_z >= p_.min_split_part_height_m;
   }
 
-  // Two regions meeting side by side that look like two objects: a vertical boundary,
-  // each region wide and tall enough on its own.
+  // Two regions meeting side by side that look like two objects: each tall enough, the
+  // boundary runs down their sides (vertical) or across their tops (the top of one block
+  // seen behind another), and each is wide enough along the line between them.
   bool SideBySide(const Region& a, const Region& b, const Boundary& bd) const {
     if (bd.points.size() < 4) return false;
     const float height = std::min(a.max_z - a.bottom_z, b.max_z - b.bottom_z);
     if (height < p_.min_split_part_height_m) return false;
-    if (bd.z90 - bd.z10 < 0.5f * height) return false;
+    const bool vertical = bd.z90 - bd.z10 >= 0.5f * height;
+    const bool across_tops = std::abs(bd.z50 - std::min(a.max_z, b.max_z)) <= kTopBoundaryM;
+    if (!vertical && !across_tops) return false;
+    Eigen::Vector2f ca = Eigen::Vector2f::Zero(), cb = Eigen::Vector2f::Zero();
+    for (int i : a.members) ca += objects_.points[i].p_W.head<2>();
+    for (int i : b.members) cb += objects_.points[i].p_W.head<2>();
+    ca /= static_cast<float>(a.members.size());
+    cb /= static_cast<float>(b.members.size());
+    Eigen::Vector2f dir = cb - ca;
+    if (dir.norm() < 1e-4f) return false;
+    dir.normalize();
     for (const Region* r : {&a, &b}) {
-      std::vector<cv::Point2f> xy;
-      xy.reserve(r->members.size());
+      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
       for (int i : r->members) {
-        xy.emplace_back(objects_.points[i].p_W.x(), objects_.points[i].p_W.y());
+        const float t = dir.dot(objects_.points[i].p_W.head<2>());
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
       }
-      const cv::RotatedRect rect = cv::minAreaRect(xy);
-      if (std::min(rect.size.width, rect.size.height) < p_.side_split_min_width_m) return false;
+      if (hi - lo < p_.side_split_min_width_m) return false;
     }
     return true;
   }
@@ -271,7 +286,10 @@ class Splitter {
     }
     for (Region& r : kept) {
       for (int i : r.members) s_.region[i] = remap[s_.region[i]];
-      r.bottom_z = Bottom(r.members, r.min_z);
+    }
+    for (int k = 0; k < n; ++k) {
+      kept[k].bottom_z = Bottom(kept[k].members, kept[k].min_z,
+                                [&](int j) { return s_.member[j] == id && s_.region[j] == k; });
     }
 
     // Boundaries: points with an 8-neighbour in another region.
@@ -302,18 +320,32 @@ class Splitter {
       }
     }
 
-    // Groups of regions; a group of exactly two side-by-side regions is two objects
-    // (two touching blocks), a group of three or more a patterned one (stripes, gores).
+    // Groups of regions. A group of two colours, each one region (plus fragments cut
+    // off by occlusion or grazing views), meeting side by side is two objects (two
+    // touching blocks); more colours, or a colour in several large regions, is one
+    // patterned object (stripes, gores).
     std::vector<std::vector<int>> groups(n);
     for (int k = 0; k < n; ++k) groups[Find(&parent, k)].push_back(k);
     for (std::vector<int>& group : groups) {
       if (group.empty()) continue;
-      if (p_.split_side_by_side_colour && group.size() == 2) {
-        const int a = group[0], b = group[1];
-        const Boundary& bd = boundary[static_cast<std::size_t>(a) * n + b];
-        if (SideBySide(kept[a], kept[b], bd)) {
-          pieces->push_back(kept[a].members);
-          pieces->push_back(kept[b].members);
+      std::vector<int> colour_of;  // per group member: index of its colour class
+      if (p_.split_side_by_side_colour && TwoColours(kept, group, &colour_of)) {
+        int main[2] = {-1, -1};
+        for (std::size_t g = 0; g < group.size(); ++g) {
+          int& m = main[colour_of[g]];
+          if (m < 0 || kept[group[g]].members.size() > kept[m].members.size()) m = group[g];
+        }
+        const Boundary& bd = boundary[static_cast<std::size_t>(std::min(main[0], main[1])) * n +
+                                      std::max(main[0], main[1])];
+        if (SideBySide(kept[main[0]], kept[main[1]], bd)) {
+          PointSet sides[2];
+          for (std::size_t g = 0; g < group.size(); ++g) {
+            const Region& r = kept[group[g]];
+            sides[colour_of[g]].insert(sides[colour_of[g]].end(), r.members.begin(),
+                                       r.members.end());
+          }
+          pieces->push_back(std::move(sides[0]));
+          pieces->push_back(std::move(sides[1]));
           continue;
         }
       }
@@ -321,6 +353,44 @@ class Splitter {
       for (int k : group) piece.insert(piece.end(), kept[k].members.begin(), kept[k].members.end());
       pieces->push_back(std::move(piece));
     }
+  }
+
+  // Whether the regions of a group have exactly two colours, each made of one main
+  // region and fragments (together at most kFragmentFraction of the main one); fills
+  // colour_of with 0 or 1 per group member.
+  bool TwoColours(const std::vector<Region>& regions, const std::vector<int>& group,
+                  std::vector<int>* colour_of) const {
+    if (group.size() < 2) return false;
+    colour_of->assign(group.size(), -1);
+    std::vector<int> rep;  // a region of each colour
+    for (std::size_t g = 0; g < group.size(); ++g) {
+      const Region& r = regions[group[g]];
+      for (std::size_t c = 0; c < rep.size() && (*colour_of)[g] < 0; ++c) {
+        if (RegionColoursMatch(r, regions[rep[c]])) (*colour_of)[g] = static_cast<int>(c);
+      }
+      if ((*colour_of)[g] < 0) {
+        if (rep.size() == 2) return false;
+        (*colour_of)[g] = static_cast<int>(rep.size());
+        rep.push_back(group[g]);
+      }
+    }
+    if (rep.size() != 2) return false;
+    for (int c = 0; c < 2; ++c) {
+      std::size_t total = 0, largest = 0;
+      for (std::size_t g = 0; g < group.size(); ++g) {
+        if ((*colour_of)[g] != c) continue;
+        total += regions[group[g]].members.size();
+        largest = std::max(largest, regions[group[g]].members.size());
+      }
+      if (total - largest > kFragmentFraction * largest) return false;
+    }
+    return true;
+  }
+
+  bool RegionColoursMatch(const Region& a, const Region& b) const {
+    if (a.chromatic != b.chromatic) return false;
+    if (a.chromatic) return HueDistance(a.MeanHue(), b.MeanHue()) <= p_.colour_split_hue_deg;
+    return std::abs(a.MeanVal() - b.MeanVal()) <= p_.grey_value_tolerance;
   }
 
   // Connected components (grid window, 3D distance) of a set.
@@ -386,7 +456,8 @@ class Splitter {
       max_z = std::max(max_z, o.p_W.z());
       if (o.up_facing) up_z.push_back(o.p_W.z());
     }
-    const float bottom = Bottom(piece, min_z);
+    const int id = s_.Mark(piece);
+    const float bottom = Bottom(piece, min_z, [&](int j) { return s_.member[j] == id; });
     std::sort(up_z.begin(), up_z.end());
 
     // Horizontal layers of up-facing points, highest first.
@@ -403,7 +474,6 @@ class Splitter {
     }
     std::sort(candidates.rbegin(), candidates.rend());
 
-    const int id = s_.Mark(piece);
     for (float h : candidates) {
       const double continuation = Continuation(piece, id, h);
       if (continuation < 0.0 || continuation >= p_.surface_max_continuation) continue;

@@ -292,6 +292,73 @@ TEST(SegmentTest, TwoTouchingCubesOfDifferentColourSideBySideGiveTwoDetections) 
   ExpectBoxNear(Nearest(result.objects, BoxCentre(right)), right, 0.01, 0.01);
 }
 
+TEST(SegmentTest, TouchingCubesOneBehindTheOtherGiveTwoDetections) {
+  // Seen from the robot, the back block shows only its top (and, off-axis, a side
+  // face) behind the front block's top: its bottom is hidden, so it stands on the table.
+  for (double y : {0.0, 0.2}) {
+    SCOPED_TRACE("y " + std::to_string(y));
+    TestScene scene = TableScene();
+    const BoxShape front = Cube(1.22, y, kTableTopZ, kRed);
+    const BoxShape back = Cube(1.28, y, kTableTopZ, kBlue);
+    scene.boxes.push_back(front);
+    scene.boxes.push_back(back);
+    const SegmentResult result = Segment(RenderScene(scene));
+    ASSERT_EQ(result.objects.size(), 2u);
+    ExpectBoxNear(Nearest(result.objects, BoxCentre(front)), front, 0.01, 0.01);
+    ExpectBoxNear(Nearest(result.objects, BoxCentre(back)), back, 0.01, 0.01);
+  }
+}
+
+TEST(SegmentTest, TowerTouchingABlockGivesThreeDetections) {
+  TestScene scene = TableScene();
+  const BoxShape lower = Cube(1.25, 0.03, kTableTopZ, kRed);
+  const BoxShape upper = Cube(1.25, 0.03, kTableTopZ + kCube, kGreen);
+  const BoxShape beside = Cube(1.25, -0.03, kTableTopZ, kBlue);
+  for (const BoxShape& b : {lower, upper, beside}) scene.boxes.push_back(b);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 3u);
+  for (const BoxShape& b : {lower, upper, beside}) {
+    ExpectBoxNear(Nearest(result.objects, BoxCentre(b)), b, 0.01, 0.01);
+  }
+}
+
+TEST(SegmentTest, UpperBlockOverhangingTowardsTheCameraStillRestsOnTheLowerOne) {
+  // The overhang hides the lower block's top and the seam: the two are separate
+  // clusters, and the upper one has nothing under it but the lower block.
+  TestScene scene = TableScene();
+  const BoxShape lower = Cube(1.25, 0.0, kTableTopZ, kYellow);
+  const BoxShape upper = Cube(1.225, 0.0, kTableTopZ + kCube, kYellow);
+  scene.boxes.push_back(lower);
+  scene.boxes.push_back(upper);
+  const std::vector<Detection> objects = ByHeight(Segment(RenderScene(scene)).objects);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_NEAR(objects[1].box_W.bottom_z(), kTableTopZ + kCube, 0.005);
+  ExpectBoxNear(objects[1], upper, 0.01, 0.01);
+  EXPECT_NEAR(objects[0].box_W.bottom_z(), kTableTopZ, 0.005);
+  EXPECT_NEAR(objects[0].box_W.top_z(), kTableTopZ + kCube, 0.005);
+  // Only the lower block's front and what lies under the upper one are known: its
+  // footprint overlaps the upper block's (the KB's `on` needs that).
+  const double lower_far_x = objects[0].box_W.center_W.x() + 0.5 * objects[0].box_W.size_m.x();
+  EXPECT_GT(lower_far_x, 1.24);
+}
+
+TEST(SegmentTest, BoxPartlyHiddenBehindABlockStandsOnTheTable) {
+  TestScene scene = TableScene();
+  const BoxShape block = Cube(1.2, 0.0, kTableTopZ, kRed);
+  BoxShape tall;
+  tall.bottom_center_W = Eigen::Vector3d(1.3, 0.0, kTableTopZ);
+  tall.size_m = Eigen::Vector3d(0.1, 0.1, 0.2);
+  tall.colours = {kBlue};
+  scene.boxes.push_back(block);
+  scene.boxes.push_back(tall);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 2u);
+  const Detection& d = Nearest(result.objects, BoxCentre(tall));
+  EXPECT_NEAR(d.box_W.bottom_z(), kTableTopZ, 0.005);
+  EXPECT_NEAR(d.box_W.top_z(), kTableTopZ + 0.2, 0.005);
+  ExpectBoxNear(Nearest(result.objects, BoxCentre(block)), block, 0.01, 0.01);
+}
+
 TEST(SegmentTest, TouchingCubesOfOneColourStayOneDetection) {
   // Nothing in depth or colour separates two aligned touching blocks of one colour from
   // one 12 x 6 x 6 cm box: one detection covering both.
@@ -301,6 +368,39 @@ TEST(SegmentTest, TouchingCubesOfOneColourStayOneDetection) {
   const SegmentResult result = Segment(RenderScene(scene));
   ASSERT_EQ(result.objects.size(), 1u);
   EXPECT_NEAR(result.objects[0].box_W.size_m.head<2>().maxCoeff(), 2 * kCube, 0.01);
+}
+
+TEST(SegmentTest, BigBoxOnTheFloorIsAnObjectNotASupport) {
+  // Its top is a horizontal surface with many points, but no larger than an object.
+  TestScene scene;
+  BoxShape box;
+  box.bottom_center_W = Eigen::Vector3d(1.3, 0.0, 0.0);
+  box.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+  box.colours = {{235, 230, 215}, {40, 90, 170}};
+  box.stripe_m = 0.05;
+  scene.boxes.push_back(box);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.planes.size(), 1u);
+  EXPECT_NEAR(result.planes[0].height_m(), 0.0, 0.005);
+  ASSERT_EQ(result.objects.size(), 1u);
+  ExpectBoxNear(result.objects[0], box, 0.015, 0.015);
+}
+
+TEST(SegmentTest, BeachBallOnTheFloorStandsOnTheFloor) {
+  // Its lowest seen points are 5 cm up: the ball curves away under its equator.
+  TestScene scene;
+  raycast::SphereShape ball;
+  ball.radius_m = 0.2;
+  ball.center_W = Eigen::Vector3d(1.6, 0.0, 0.19);
+  ball.colours = {{220, 40, 40}, {245, 210, 40}, {40, 90, 210},
+                  {50, 170, 70}, {245, 130, 30}, {235, 235, 235}};
+  ball.has_cap = true;
+  ball.cap_latitude_rad = 75.0 * M_PI / 180.0;
+  scene.spheres.push_back(ball);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_NEAR(result.objects[0].box_W.bottom_z(), 0.0, 0.005);
+  EXPECT_NEAR(result.objects[0].box_W.top_z(), 0.39, 0.005);
 }
 
 TEST(SegmentTest, ObjectsOnTheFloorStandOnTheFloor) {

@@ -25,6 +25,8 @@ struct SegmentParams {
   double min_object_size_m = 0.02;          ///< largest box side at least this
   double max_object_size_m = 0.8;           ///< largest box side at most this
   double max_gap_to_support_m = 0.03;       ///< a cluster's bottom must be this close to a plane
+  double support_gap_fraction = 0.15;       ///< ... or this fraction of its height above it
+                                            ///< (a ball's bottom curves out of view)
   bool split_by_colour = true;              ///< split stacked regions of different colour
   double colour_split_hue_deg = 25.0;       ///< hue difference that separates regions
   bool split_at_surfaces = true;            ///< split at up-facing surfaces inside a cluster

@@ -8,6 +8,11 @@ add_library(scenecheck_sim
   src/yaml_util.cpp
   src/world.cpp           # Bullet
   src/camera.cpp
+  src/sensor.cpp          # depth and colour sensor model
+  src/sensor_yaml.cpp     # camera presets (sim/cameras.yaml)
+  src/random.cpp
+  src/ground_truth.cpp
+  src/scene_generator.cpp
 )
 add_library(scenecheck::sim ALIAS scenecheck_sim)
 target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)

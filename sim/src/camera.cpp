@@ -4,42 +4,108 @@
 #include <stdexcept>
 #include <utility>
 
-namespace scenecheck::sim {
+#include "scenecheck/sim/random.h"
 
+namespace scenecheck::sim {
 namespace {
-constexpr double kDegToRad = M_PI / 180.0;
+
+/// Planck's law up to the factors that cancel in a ratio at one wavelength:
+/// 1 / (exp(c2 / (lambda T)) - 1), c2 = h c / k_B.
+double PlanckShape(double wavelength_m, double kelvin) {
+  constexpr double kC2 = 1.438776877e-2;  // m K
+  return 1.0 / std::expm1(kC2 / (wavelength_m * kelvin));
+}
+
 }  // namespace
 
-SensorModel SensorPreset(const std::string& name) {
-  if (name == "xtion") {
-    return {name,
-            perception::CameraIntrinsics::FromFieldOfView(640, 480, 58.0 * kDegToRad,
-                                                          45.0 * kDegToRad, 0.8, 3.5),
-            30.0};
+Eigen::Vector3d ColourTemperatureRgb(double kelvin) {
+  if (!(kelvin >= 1000.0 && kelvin <= 40000.0)) {
+    throw std::invalid_argument("colour temperature " + std::to_string(kelvin) +
+                                " K: expected 1000-40000 K");
   }
-  if (name == "ideal") {
-    return {name,
-            perception::CameraIntrinsics::FromFieldOfView(640, 480, 58.0 * kDegToRad,
-                                                          45.0 * kDegToRad, 0.05, 10.0),
-            30.0};
+  const double wavelengths_m[3] = {610e-9, 550e-9, 465e-9};
+  Eigen::Vector3d rgb;
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] = PlanckShape(wavelengths_m[c], kelvin) / PlanckShape(wavelengths_m[c], 6500.0);
   }
-  throw std::invalid_argument("unknown camera preset '" + name + "' (expected xtion or ideal)");
+  const double luminance = 0.299 * rgb[0] + 0.587 * rgb[1] + 0.114 * rgb[2];
+  return rgb / luminance;
+}
+
+Light ToRendererLight(const LightDesc& d) {
+  Light light;
+  light.direction_W = d.direction_W;
+  light.intensity = d.intensity;
+  light.ambient = d.ambient;
+  light.colour_rgb = ColourTemperatureRgb(d.temperature_k);
+  return light;
 }
 
 perception::RgbdFrame CapturedFrame::Frame(const perception::CameraIntrinsics& K) const {
   return perception::RgbdFrame(images.bgr, images.depth, K, X_WC, stamp_s, index);
 }
 
+namespace {
+
+const SensorModel& Checked(const SensorModel& model) {
+  model.Validate();
+  return model;
+}
+
+/// Same objects in the same state, bit for bit.
+bool SameState(const std::vector<ObjectState>& a, const std::vector<ObjectState>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].id != b[i].id || a[i].held != b[i].held || a[i].X_WO.matrix() != b[i].X_WO.matrix()) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+RgbdSensor::RgbdSensor(const SensorModel& model)
+    : depth_(Checked(model).K, model.depth), colour_(model.colour) {}
+
+void RgbdSensor::Apply(CapturedFrame* f) {
+  if (f->sensed) throw std::logic_error("RgbdSensor: the frame was already sensed");
+  // The renderer wrote the exact depth into images.depth: keep it as truth and give the
+  // sensor's reading the other buffer (the two alternate, so nothing is reallocated).
+  cv::swap(f->images.depth, f->exact_depth);
+  if (f->images.depth.data == f->exact_depth.data) f->images.depth.release();
+  depth_.Apply(f->exact_depth, SeedFor(f->scene_seed, f->index, RandomPurpose::kDepthNoise),
+               &f->images.depth);
+  colour_.Apply(SeedFor(f->scene_seed, f->index, RandomPurpose::kColourNoise), &f->images.bgr);
+  CountValidPixels(f->images.instance, f->images.depth, &f->visibility);
+  f->sensed = true;
+}
+
 RgbdCamera::RgbdCamera(SensorModel model, std::unique_ptr<Renderer> renderer)
-    : model_(std::move(model)), renderer_(std::move(renderer)) {
+    : model_(std::move(model)),
+      renderer_(std::move(renderer)),
+      light_(ToRendererLight(LightDesc{})),
+      sensor_(model_) {
   if (!renderer_) throw std::invalid_argument("RgbdCamera: no renderer");
 }
 
 RgbdCamera::~RgbdCamera() = default;
 
 void RgbdCamera::Capture(const World& world, int index, CapturedFrame* out) {
+  Capture(world, world.X_WC(), index, out);
+}
+
+void RgbdCamera::Capture(const World& world, const Eigen::Isometry3d& X_WC, int index,
+                         CapturedFrame* out) {
+  Render(world, X_WC, index, out);
+  sensor_.Apply(out);
+}
+
+void RgbdCamera::Render(const World& world, const Eigen::Isometry3d& X_WC, int index,
+                        CapturedFrame* out) {
+  const std::vector<Visual> visuals = world.Visuals();
   items_.clear();
-  for (const Visual& v : world.Visuals()) {
+  for (const Visual& v : visuals) {
     auto it = mesh_ids_.find(v.mesh);
     if (it == mesh_ids_.end()) it = mesh_ids_.emplace(v.mesh, renderer_->AddMesh(*v.mesh)).first;
     RenderItem item;
@@ -50,22 +116,23 @@ void RgbdCamera::Capture(const World& world, int index, CapturedFrame* out) {
     item.instance = v.instance;
     items_.push_back(item);
   }
-  out->X_WC = world.X_WC();
+  out->X_WC = X_WC;
+  out->K = model_.K;
   out->index = index;
+  out->scene_seed = world.scene().seed;
   out->stamp_s = world.time_s();
-  renderer_->Render(items_, model_.K, out->X_WC, light_, &out->images);
-  // The sensor sees nothing outside its range: no reading there.
-  cv::Mat& depth = out->images.depth;
-  const float lo = static_cast<float>(model_.K.min_range_m());
-  const float hi = static_cast<float>(model_.K.max_range_m());
-  for (int r = 0; r < depth.rows; ++r) {
-    float* row = depth.ptr<float>(r);
-    for (int c = 0; c < depth.cols; ++c) {
-      if (row[c] < lo || row[c] > hi) row[c] = 0.0f;
-    }
-  }
+  renderer_->Render(items_, model_.K, X_WC, light_, &out->images);
+  out->sensed = false;
+
   out->objects = world.Objects();
-  out->facts = world.TrueFacts();
+  if (facts_world_ != &world || !SameState(out->objects, facts_objects_)) {
+    facts_ = world.TrueFacts();
+    facts_world_ = &world;
+    facts_objects_ = out->objects;
+  }
+  out->facts = facts_;
+  out->visibility =
+      ComputeVisibility(visuals, out->objects, model_.K, X_WC, out->images.instance, &rasterizer_);
 }
 
 }  // namespace scenecheck::sim

@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "sensor_yaml.h"
 #include "yaml_util.h"
 
 namespace scenecheck::sim {
@@ -117,8 +118,32 @@ void CheckFact(const std::string& file, const YAML::Node& at, const std::string&
   }
 }
 
+/// Applies the fields of a light mapping onto *light (the others keep their values).
+void ParseLight(const std::string& file, const YAML::Node& n, const std::vector<std::string>& keys,
+                LightDesc* light) {
+  yaml::OnlyKeys(file, n, keys, "'light'");
+  if (n["intensity"]) light->intensity = yaml::Number(file, n, "intensity");
+  if (n["ambient"]) light->ambient = yaml::Number(file, n, "ambient");
+  if (n["temperature_k"]) light->temperature_k = yaml::Number(file, n, "temperature_k");
+  if (n["direction"]) light->direction_W = Vec3(file, n, "direction");
+  if (!(light->intensity >= 0.0)) Fail(file, n["intensity"], "light 'intensity' must be >= 0");
+  if (!(light->ambient >= 0.0)) Fail(file, n["ambient"], "light 'ambient' must be >= 0");
+  if (!(light->temperature_k >= 1000.0 && light->temperature_k <= 40000.0)) {
+    Fail(file, n["temperature_k"], "light 'temperature_k' must be in [1000, 40000] K");
+  }
+  if (!(light->direction_W.norm() > 0.0)) {
+    Fail(file, n["direction"], "light 'direction' must be a non-zero vector");
+  }
+}
+
+/// The light as the scenario's steps have left it, for resolving `light` steps.
+struct LightState {
+  LightDesc scene;    // the scene's light (what `{light: s}` scales)
+  LightDesc current;  // after the steps so far
+};
+
 Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& catalog,
-               IdSet& ids) {
+               IdSet& ids, LightState& light) {
   Step s;
   s.line = yaml::Line(n);
   if (!n.IsMap()) Fail(file, n, "a step must be a mapping such as {observe: 10} or {pick: a}");
@@ -196,8 +221,18 @@ Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& cata
   } else if (n["light"]) {
     s.kind = Step::Kind::kLight;
     optional_observe({"light"});
-    s.light_scale = yaml::Number(file, n, "light");
-    if (!(s.light_scale >= 0.0)) Fail(file, n["light"], "'light' must be >= 0");
+    const YAML::Node l = n["light"];
+    if (l.IsMap()) {
+      s.light = light.current;
+      ParseLight(file, l, {"intensity", "ambient", "temperature_k"}, &s.light);
+    } else {
+      s.light_scale = yaml::Number(file, n, "light");
+      if (!(s.light_scale >= 0.0)) Fail(file, l, "'light' must be >= 0");
+      s.light = light.current;
+      s.light.intensity = light.scene.intensity * s.light_scale;
+      s.light.ambient = light.scene.ambient * s.light_scale;
+    }
+    light.current = s.light;
   } else {
     std::string key = n.begin() != n.end() ? n.begin()->first.Scalar() : "";
     Fail(file, n, "unknown step '" + key +
@@ -251,12 +286,22 @@ const char* ToString(Step::Kind kind) {
   return "?";
 }
 
+SensorModel SensorOf(const RobotDesc& robot) {
+  return robot.sensor ? *robot.sensor : SensorPreset(robot.camera);
+}
+
 SceneDescription ParseScene(const std::string& text, const std::string& file,
                             const Catalog& catalog) {
+  return ParseScene(text, file, catalog, SensorPresets::Load(SensorPresets::DefaultPath()));
+}
+
+SceneDescription ParseScene(const std::string& text, const std::string& file,
+                            const Catalog& catalog, const SensorPresets& presets) {
   const YAML::Node root = yaml::LoadText(text, file);
   if (!root.IsMap()) Fail(file, root, "a scene must be a YAML mapping");
   yaml::OnlyKeys(file, root,
-                 {"name", "seed", "support", "table", "robot", "objects", "steps", "expect"},
+                 {"name", "seed", "support", "table", "robot", "light", "objects", "steps",
+                  "expect"},
                  "the scene");
   SceneDescription scene;
   scene.path = file;
@@ -286,7 +331,9 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
 
   if (const YAML::Node r = root["robot"]) {
     yaml::OnlyKeys(file, r, {"camera", "mount", "base"}, "'robot'");
-    if (r["camera"]) scene.robot.camera = yaml::String(file, r, "camera");
+    if (const YAML::Node c = r["camera"]) {
+      scene.robot.sensor = ParseSceneCamera(file, c, presets, &scene.robot.camera);
+    }
     if (const YAML::Node m = r["mount"]) {
       yaml::OnlyKeys(file, m, {"xyz", "pitch_deg"}, "'mount'");
       if (m["xyz"]) scene.robot.mount_xyz_m = Vec3(file, m, "xyz");
@@ -298,6 +345,18 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
       if (b["yaw_deg"]) scene.robot.base_yaw_rad = yaml::Number(file, b, "yaw_deg") * kDegToRad;
     }
   }
+
+  if (!scene.robot.sensor) {
+    try {
+      scene.robot.sensor = presets.Get(scene.robot.camera);
+    } catch (const std::invalid_argument& e) {
+      Fail(file, root, e.what());
+    }
+  }
+  if (const YAML::Node l = root["light"]) {
+    ParseLight(file, l, {"intensity", "ambient", "temperature_k", "direction"}, &scene.light);
+  }
+  LightState light{scene.light, scene.light};
 
   IdSet ids(file, catalog);
   const YAML::Node objects = root["objects"];
@@ -313,7 +372,7 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
 
   if (const YAML::Node steps = root["steps"]) {
     if (!steps.IsSequence()) Fail(file, steps, "'steps' must be a list");
-    for (const auto& n : steps) scene.steps.push_back(ParseStep(file, n, catalog, ids));
+    for (const auto& n : steps) scene.steps.push_back(ParseStep(file, n, catalog, ids, light));
   }
 
   if (const YAML::Node expects = root["expect"]) {

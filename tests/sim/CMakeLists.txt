@@ -6,3 +6,7 @@ scenecheck_add_test(sim_render_tests
 scenecheck_add_test(sim_world_tests
   SOURCES scene_test.cpp world_test.cpp
   LIBS scenecheck::sim)
+# The sensor model (depth and colour noise, presets), visibility truth, the scene generator.
+scenecheck_add_test(sim_sensor_tests
+  SOURCES sensor_test.cpp ground_truth_test.cpp scene_generator_test.cpp
+  LIBS scenecheck::sim opencv_imgproc)

@@ -12,6 +12,7 @@
 
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/mesh.h"
+#include "scenecheck/sim/sensor.h"
 
 namespace scenecheck::sim {
 
@@ -27,11 +28,26 @@ struct TableDesc {
 /// The robot: a base on the ground carrying a camera on a mount.
 struct RobotDesc {
   std::string camera = "xtion";                       ///< sensor preset name
+  /// The preset with the scene's overrides (`camera: {preset: xtion, ...}`), resolved
+  /// when the scene was loaded; empty: the preset `camera` as the presets file gives it.
+  std::optional<SensorModel> sensor;
   Eigen::Vector3d mount_xyz_m{0.0, 0.0, 1.05};        ///< camera in the base frame
   double mount_pitch_rad = 20.0 * 3.14159265358979323846 / 180.0;  ///< tilted down
   Eigen::Vector2d base_xy_m{0.0, 0.0};
   double base_yaw_rad = 0.0;                          ///< +ccw; 0 looks along +x
 };
+
+/// The scene's light (YAML `light: {intensity, ambient, temperature_k, direction}`):
+/// a directional light plus ambient, Lambert shading.
+struct LightDesc {
+  Eigen::Vector3d direction_W{0.3, 0.2, 1.0};  ///< towards the light, need not be unit
+  double intensity = 0.8;                       ///< diffuse scale, >= 0
+  double ambient = 0.35;                        ///< ambient scale, >= 0
+  double temperature_k = 6500.0;                ///< colour temperature, 1000-40000 K
+};
+
+/// The sensor model a robot's camera has: its resolved overrides, else its preset.
+SensorModel SensorOf(const RobotDesc& robot);
 
 /// One object of the scene (or of an `add` step).
 struct ObjectDesc {
@@ -61,7 +77,11 @@ struct Step {
   double seconds = 0.0;           ///< wait
   double angle_rad = 0.0;         ///< turn (+ccw)
   double distance_m = 0.0;        ///< drive
-  double light_scale = 1.0;       ///< light
+  double light_scale = 1.0;       ///< light: `{light: 0.6}` (1 for the mapping form)
+  /// light: the light from this step on, resolved at load time. `{light: s}` scales the
+  /// scene's intensity and ambient by s; `{light: {intensity, ambient, temperature_k}}`
+  /// sets the fields it names and keeps the others as they were.
+  LightDesc light;
   std::optional<ObjectDesc> added;  ///< add
   int line = 0;
 };
@@ -83,6 +103,7 @@ struct SceneDescription {
   Support support = Support::kTable;
   std::optional<TableDesc> table;  ///< present when support is table
   RobotDesc robot;
+  LightDesc light;  ///< the light at the start
   std::vector<ObjectDesc> objects;
   std::vector<Step> steps;
   std::vector<Expectation> expects;
@@ -92,10 +113,14 @@ struct SceneDescription {
 
 /// Reads and checks a scene file. Throws std::runtime_error "<file>:<line>: <problem>"
 /// for malformed YAML, unknown keys' values, unknown types, unknown or duplicate ids.
+/// Camera presets come from SensorPresets::DefaultPath().
 SceneDescription LoadScene(const std::string& path, const Catalog& catalog);
 /// The same from text; `path` is only used in messages.
 SceneDescription ParseScene(const std::string& yaml_text, const std::string& path,
                             const Catalog& catalog);
+/// The same with the camera presets given.
+SceneDescription ParseScene(const std::string& yaml_text, const std::string& path,
+                            const Catalog& catalog, const SensorPresets& presets);
 
 /// Human-readable name of a step kind as written in scene files ("observe", "pick", ...).
 const char* ToString(Step::Kind kind);

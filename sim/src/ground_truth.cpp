@@ -1,0 +1,238 @@
+#include "scenecheck/sim/ground_truth.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <set>
+
+namespace scenecheck::sim {
+namespace {
+
+/// Near plane of the silhouette pass: the renderer's (OsMesaParams::near_m default).
+constexpr double kNearM = 0.05;
+
+struct Vertex2 {
+  double x, y;
+};
+
+void Grow(cv::Rect* box, int u, int v) {
+  if (box->width < 0) {
+    *box = cv::Rect(u, v, 1, 1);
+    return;
+  }
+  const int x0 = std::min(box->x, u), y0 = std::min(box->y, v);
+  const int x1 = std::max(box->x + box->width, u + 1), y1 = std::max(box->y + box->height, v + 1);
+  *box = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+}
+
+}  // namespace
+
+void SilhouetteRasterizer::Clear() {
+  if (dirty_.width > 0 && dirty_.height > 0) canvas_(dirty_).setTo(0);
+  dirty_ = cv::Rect();
+}
+
+int SilhouetteRasterizer::Rasterize(const TriangleMesh& mesh, const Eigen::Vector3d& scale,
+                                    const Eigen::Isometry3d& X_CO,
+                                    const perception::CameraIntrinsics& K, double near_m,
+                                    cv::Rect* bbox) {
+  const int W = K.width(), H = K.height();
+  if (canvas_.cols != 3 * W || canvas_.rows != 3 * H) {
+    canvas_ = cv::Mat::zeros(3 * H, 3 * W, CV_8UC1);
+    dirty_ = cv::Rect();
+  }
+  Clear();
+  pad_u_ = W;
+  pad_v_ = H;
+  const int cw = canvas_.cols, ch = canvas_.rows;
+
+  p_C_.resize(mesh.positions.size());
+  for (std::size_t i = 0; i < p_C_.size(); ++i) {
+    p_C_[i] = X_CO * mesh.positions[i].cast<double>().cwiseProduct(scale);
+  }
+  const double fx = K.fx(), fy = K.fy(), cx = K.cx() + pad_u_, cy = K.cy() + pad_v_;
+  auto project = [&](const Eigen::Vector3d& p) {
+    return Vertex2{fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+  };
+
+  int count = 0;
+  int min_i = cw, min_j = ch, max_i = -1, max_j = -1;
+  // Scan-converts one triangle: pixel centres with every edge function >= 0, ties only on
+  // top and left edges (orientation made positive first; y grows downwards).
+  auto fill = [&](Vertex2 a, Vertex2 b, Vertex2 c) {
+    double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    if (area == 0.0 || !std::isfinite(area)) return;
+    if (area < 0.0) std::swap(b, c);
+    const int i0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x}))));
+    const int i1 = std::min(cw - 1, static_cast<int>(std::floor(std::max({a.x, b.x, c.x}))));
+    const int j0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
+    const int j1 = std::min(ch - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
+    if (i0 > i1 || j0 > j1) return;
+    const std::array<Vertex2, 3> v{a, b, c};
+    std::array<double, 3> ex{}, ey{}, e0{};
+    std::array<bool, 3> tie{};
+    for (int k = 0; k < 3; ++k) {
+      const Vertex2& p = v[k];
+      const Vertex2& q = v[(k + 1) % 3];
+      const double dx = q.x - p.x, dy = q.y - p.y;
+      // E(x, y) = dx (y - p.y) - dy (x - p.x), evaluated at (i0, j0) and stepped.
+      ex[k] = -dy;
+      ey[k] = dx;
+      e0[k] = dx * (j0 - p.y) - dy * (i0 - p.x);
+      tie[k] = (dy == 0.0 && dx > 0.0) || dy < 0.0;  // top or left edge
+    }
+    for (int j = j0; j <= j1; ++j) {
+      std::uint8_t* row = canvas_.ptr<std::uint8_t>(j);
+      const double dj = j - j0;
+      for (int i = i0; i <= i1; ++i) {
+        const double di = i - i0;
+        bool inside = true;
+        for (int k = 0; k < 3 && inside; ++k) {
+          const double e = e0[k] + ex[k] * di + ey[k] * dj;
+          inside = e > 0.0 || (e == 0.0 && tie[k]);
+        }
+        if (!inside || row[i] != 0) continue;
+        row[i] = 1;
+        ++count;
+        min_i = std::min(min_i, i);
+        max_i = std::max(max_i, i);
+        min_j = std::min(min_j, j);
+        max_j = std::max(max_j, j);
+      }
+    }
+  };
+
+  for (const auto& t : mesh.triangles) {
+    // Clip the triangle at the near plane (Sutherland-Hodgman against z >= near).
+    std::array<Eigen::Vector3d, 4> poly;
+    int n = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = p_C_[t[k]];
+      const Eigen::Vector3d& q = p_C_[t[(k + 1) % 3]];
+      const bool pin = p.z() >= near_m, qin = q.z() >= near_m;
+      if (pin) poly[n++] = p;
+      if (pin != qin) poly[n++] = p + (near_m - p.z()) / (q.z() - p.z()) * (q - p);
+    }
+    if (n < 3) continue;
+    const Vertex2 a = project(poly[0]);
+    for (int k = 1; k + 1 < n; ++k) fill(a, project(poly[k]), project(poly[k + 1]));
+  }
+
+  if (count == 0) {
+    *bbox = cv::Rect(-1, -1, -1, -1);
+    return 0;
+  }
+  dirty_ = cv::Rect(min_i, min_j, max_i - min_i + 1, max_j - min_j + 1);
+  *bbox = cv::Rect(min_i - pad_u_, min_j - pad_v_, dirty_.width, dirty_.height);
+  return count;
+}
+
+std::vector<ObjectVisibility> ComputeVisibility(const std::vector<Visual>& visuals,
+                                                const std::vector<ObjectState>& objects,
+                                                const perception::CameraIntrinsics& K,
+                                                const Eigen::Isometry3d& X_WC,
+                                                const cv::Mat& instance,
+                                                SilhouetteRasterizer* rasterizer) {
+  std::vector<ObjectVisibility> out(objects.size());
+  std::uint16_t max_instance = 0;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    out[k].id = objects[k].id;
+    out[k].instance = objects[k].instance;
+    max_instance = std::max(max_instance, objects[k].instance);
+  }
+  std::vector<int> slot(static_cast<std::size_t>(max_instance) + 1, -1);
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    if (objects[k].instance > 0) slot[objects[k].instance] = static_cast<int>(k);
+  }
+
+  // Visible pixels, one pass over the instance image (bounding boxes per row run).
+  for (int v = 0; v < instance.rows; ++v) {
+    const auto* id = instance.ptr<std::uint16_t>(v);
+    for (int u = 0; u < instance.cols;) {
+      const std::uint16_t i = id[u];
+      int end = u + 1;
+      while (end < instance.cols && id[end] == i) ++end;
+      if (i != 0 && i <= max_instance && slot[i] >= 0) {
+        ObjectVisibility& o = out[static_cast<std::size_t>(slot[i])];
+        o.px_count_visib += end - u;
+        Grow(&o.bbox_visib, u, v);
+        Grow(&o.bbox_visib, end - 1, v);
+      }
+      u = end;
+    }
+  }
+
+  // Each object alone. Pixels the renderer gave it but scan conversion did not (a centre
+  // exactly on a silhouette edge, rounded differently) join its silhouette, so that a
+  // fully visible object has visib_fract 1 exactly.
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  for (const Visual& vis : visuals) {
+    if (vis.instance == 0 || vis.instance > max_instance || slot[vis.instance] < 0) continue;
+    ObjectVisibility& o = out[static_cast<std::size_t>(slot[vis.instance])];
+    o.px_count_all =
+        rasterizer->Rasterize(*vis.mesh, vis.scale, X_CW * vis.X_WO, K, kNearM, &o.bbox_obj);
+    if (o.px_count_visib > 0) {
+      const cv::Rect& b = o.bbox_visib;
+      for (int v = b.y; v < b.y + b.height; ++v) {
+        const auto* id = instance.ptr<std::uint16_t>(v);
+        for (int u = b.x; u < b.x + b.width; ++u) {
+          if (id[u] == vis.instance && !rasterizer->Covered(u, v)) {
+            ++o.px_count_all;
+            Grow(&o.bbox_obj, u, v);
+          }
+        }
+      }
+    }
+    o.visib_fract =
+        o.px_count_all > 0 ? static_cast<double>(o.px_count_visib) / o.px_count_all : 0.0;
+  }
+  return out;
+}
+
+void CountValidPixels(const cv::Mat& instance, const cv::Mat& depth,
+                      std::vector<ObjectVisibility>* visibility) {
+  std::uint16_t max_instance = 0;
+  for (const auto& o : *visibility) max_instance = std::max(max_instance, o.instance);
+  std::vector<int> count(static_cast<std::size_t>(max_instance) + 1, 0);
+  for (int v = 0; v < instance.rows; ++v) {
+    const auto* id = instance.ptr<std::uint16_t>(v);
+    const float* z = depth.ptr<float>(v);
+    for (int u = 0; u < instance.cols; ++u) {
+      if (id[u] != 0 && id[u] <= max_instance && z[u] > 0.0f) ++count[id[u]];
+    }
+  }
+  for (auto& o : *visibility) o.px_count_valid = o.instance > 0 ? count[o.instance] : 0;
+}
+
+Eigen::Vector3d WorldBoxSize(const ObjectState& object) {
+  return object.X_WO.linear().cwiseAbs() * object.size_m;
+}
+
+std::vector<std::string> TrueNearFacts(const std::vector<ObjectState>& objects,
+                                       const std::vector<std::string>& facts) {
+  const std::set<std::string> known(facts.begin(), facts.end());
+  std::vector<const ObjectState*> free;
+  for (const auto& o : objects) {
+    if (!o.held) free.push_back(&o);
+  }
+  std::sort(free.begin(), free.end(),
+            [](const ObjectState* a, const ObjectState* b) { return a->id < b->id; });
+  std::vector<std::string> near;
+  for (std::size_t i = 0; i < free.size(); ++i) {
+    const Eigen::Vector3d si = WorldBoxSize(*free[i]);
+    for (std::size_t k = i + 1; k < free.size(); ++k) {
+      const Eigen::Vector3d sk = WorldBoxSize(*free[k]);
+      const Eigen::Vector3d dist = (free[i]->p_W_center - free[k]->p_W_center).cwiseAbs();
+      if (((si + sk).array() < dist.array()).any()) continue;
+      const std::string& a = free[i]->id;
+      const std::string& b = free[k]->id;
+      if (known.count("on(" + a + "," + b + ")") || known.count("on(" + b + "," + a + ")")) {
+        continue;
+      }
+      near.push_back("near(" + a + "," + b + ")");
+    }
+  }
+  return near;
+}
+
+}  // namespace scenecheck::sim

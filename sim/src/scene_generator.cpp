@@ -1,0 +1,449 @@
+#include "scenecheck/sim/scene_generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "scenecheck/sim/random.h"
+
+namespace scenecheck::sim {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+constexpr int kLayoutAttempts = 60;    // whole layouts tried before giving up
+constexpr int kClusterAttempts = 300;  // positions tried per cluster within a layout
+
+/// One object of a cluster, relative to the cluster's centre.
+struct Member {
+  ObjectDesc desc;           // xyz filled at placement (bottom members), or `on`
+  Eigen::Vector2d offset_m;  // centre in the cluster, world axes
+  Eigen::Vector2d extent_m;  // world axis-aligned footprint (full sizes)
+};
+
+/// Objects placed together: a tower, a near pair or a single object.
+struct Cluster {
+  std::vector<Member> members;
+  Eigen::Vector2d half_extent_m = Eigen::Vector2d::Zero();  // around the centre
+};
+
+Eigen::Vector2d YawedExtent(const Eigen::Vector3d& size, double yaw) {
+  const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
+  return {c * size.x() + s * size.y(), s * size.x() + c * size.y()};
+}
+
+void Finish(Cluster* c) {
+  c->half_extent_m.setZero();
+  for (const Member& m : c->members) {
+    c->half_extent_m = c->half_extent_m.cwiseMax(m.offset_m.cwiseAbs() + 0.5 * m.extent_m);
+  }
+}
+
+/// Size of a type (the scene's size for parametric ones).
+Eigen::Vector3d SizeOf(const Catalog& catalog, const ObjectDesc& d) {
+  const CatalogEntry& e = catalog.Get(d.type);
+  return e.parametric() ? *d.size_m : *e.size_m;
+}
+
+int Parse(const std::string& spec, const std::string& key, const std::string& value) {
+  std::size_t used = 0;
+  int v = 0;
+  try {
+    v = std::stoi(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || value.empty()) {
+    throw std::invalid_argument("generator spec '" + spec + "': '" + key +
+                                "' must be an integer, got '" + value + "'");
+  }
+  return v;
+}
+
+}  // namespace
+
+int SceneGeneratorParams::Towers() const {
+  if (towers >= 0) return towers;
+  switch (kind) {
+    case Kind::kTowers:
+      return std::max(1, objects / 3);
+    case Kind::kMixed:
+      return objects >= tower_min ? std::max(1, objects / 5) : 0;
+    default:
+      return 0;
+  }
+}
+
+int SceneGeneratorParams::NearPairs() const {
+  if (near_pairs >= 0) return near_pairs;
+  switch (kind) {
+    case Kind::kNearPairs:
+      return std::max(1, objects / 4);
+    case Kind::kMixed:
+      return objects / 5;
+    default:
+      return 0;
+  }
+}
+
+void SceneGeneratorParams::Validate() const {
+  auto bad = [](const std::string& what) {
+    throw std::invalid_argument("scene generator: " + what);
+  };
+  if (objects < 1 || objects > 60) bad("'objects' must be in [1, 60]");
+  if (towers < -1 || near_pairs < -1) bad("'towers' and 'near' must be >= 0 (or -1: from kind)");
+  if (tower_min < 2 || tower_max < tower_min || tower_max > 6) {
+    bad("tower sizes need 2 <= tower_min <= tower_max <= 6");
+  }
+  if ((kind == Kind::kFree) && (Towers() > 0 || NearPairs() > 0)) {
+    bad("kind 'free' has no towers and no near pairs");
+  }
+  const int fixed = Towers() * tower_min + 2 * NearPairs();
+  if (fixed > objects) {
+    bad(std::to_string(objects) + " objects cannot make " + std::to_string(Towers()) +
+        " towers of >= " + std::to_string(tower_min) + " and " + std::to_string(NearPairs()) +
+        " near pairs");
+  }
+  if (unknown < 0 || unknown > objects - fixed) {
+    bad("'unknown' must be in [0, " + std::to_string(objects - fixed) + "] (the free objects)");
+  }
+  if (tower_types.empty() && Towers() > 0) bad("'tower_types' is empty");
+  if (!(edge_margin_m >= 0.0 && clearance_m >= 0.0 && tower_offset_max_m >= 0.0 &&
+        near_gap_min_m >= 0.0 && near_gap_max_m >= near_gap_min_m && max_free_footprint_m > 0.0)) {
+    bad("margins, gaps and offsets must be >= 0 (near_gap_max_m >= near_gap_min_m)");
+  }
+  if ((unknown_size_min_m.array() <= 0.0).any() ||
+      (unknown_size_max_m.array() < unknown_size_min_m.array()).any()) {
+    bad("unknown_size_min_m must be positive and <= unknown_size_max_m");
+  }
+  if (support == Support::kGround && (ground_size_m.array() <= 0.0).any()) {
+    bad("'ground_size_m' must be positive");
+  }
+  if (support == Support::kTable && (table.size_m.array() <= 0.0).any()) {
+    bad("the table's size must be positive");
+  }
+}
+
+const char* ToString(SceneGeneratorParams::Kind kind) {
+  switch (kind) {
+    case SceneGeneratorParams::Kind::kTowers:
+      return "towers";
+    case SceneGeneratorParams::Kind::kNearPairs:
+      return "near";
+    case SceneGeneratorParams::Kind::kFree:
+      return "free";
+    case SceneGeneratorParams::Kind::kMixed:
+      return "mixed";
+  }
+  return "?";
+}
+
+bool IsGeneratorSpec(const std::string& text) {
+  return text == "random" || text.rfind("random:", 0) == 0;
+}
+
+SceneGeneratorParams ParseGeneratorSpec(const std::string& spec) {
+  if (!IsGeneratorSpec(spec)) {
+    throw std::invalid_argument("generator spec '" + spec +
+                                "': expected 'random' or "
+                                "'random:key=value,...'");
+  }
+  SceneGeneratorParams p;
+  const std::string body = spec.size() > 7 ? spec.substr(7) : "";
+  std::stringstream ss(body);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw std::invalid_argument("generator spec '" + spec + "': expected key=value, got '" +
+                                  item + "'");
+    }
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    if (key == "kind") {
+      if (value == "towers")
+        p.kind = SceneGeneratorParams::Kind::kTowers;
+      else if (value == "near")
+        p.kind = SceneGeneratorParams::Kind::kNearPairs;
+      else if (value == "free")
+        p.kind = SceneGeneratorParams::Kind::kFree;
+      else if (value == "mixed")
+        p.kind = SceneGeneratorParams::Kind::kMixed;
+      else
+        throw std::invalid_argument("generator spec '" + spec +
+                                    "': 'kind' must be towers, "
+                                    "near, free or mixed, got '" +
+                                    value + "'");
+    } else if (key == "objects") {
+      p.objects = Parse(spec, key, value);
+    } else if (key == "towers") {
+      p.towers = Parse(spec, key, value);
+    } else if (key == "near") {
+      p.near_pairs = Parse(spec, key, value);
+    } else if (key == "unknown") {
+      p.unknown = Parse(spec, key, value);
+    } else if (key == "tower_min") {
+      p.tower_min = Parse(spec, key, value);
+    } else if (key == "tower_max") {
+      p.tower_max = Parse(spec, key, value);
+    } else if (key == "support") {
+      if (value == "table")
+        p.support = Support::kTable;
+      else if (value == "ground")
+        p.support = Support::kGround;
+      else
+        throw std::invalid_argument("generator spec '" + spec +
+                                    "': 'support' must be "
+                                    "table or ground, got '" +
+                                    value + "'");
+    } else if (key == "camera") {
+      if (value.empty())
+        throw std::invalid_argument("generator spec '" + spec + "': empty 'camera'");
+      p.camera = value;
+    } else {
+      throw std::invalid_argument("generator spec '" + spec + "': unknown key '" + key +
+                                  "' (expected kind, objects, towers, near, unknown, tower_min, "
+                                  "tower_max, support or camera)");
+    }
+  }
+  try {
+    p.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("generator spec '" + spec + "': " + e.what());
+  }
+  return p;
+}
+
+SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog& catalog,
+                               std::uint64_t seed, const std::string& name) {
+  params.Validate();
+  for (const auto& t : params.tower_types) {
+    if (!catalog.Has(t) || catalog.Get(t).parametric()) {
+      throw std::invalid_argument("scene generator: tower type '" + t +
+                                  "' is not a modelled type of " + catalog.path());
+    }
+  }
+  std::vector<std::string> free_types = params.free_types;
+  if (free_types.empty()) {
+    for (const auto& t : catalog.Types()) {
+      const CatalogEntry& e = catalog.Get(t);
+      if (!e.parametric() &&
+          std::max(e.size_m->x(), e.size_m->y()) <= params.max_free_footprint_m) {
+        free_types.push_back(t);
+      }
+    }
+  }
+  for (const auto& t : free_types) {
+    if (!catalog.Has(t) || catalog.Get(t).parametric()) {
+      throw std::invalid_argument("scene generator: free type '" + t +
+                                  "' is not a modelled type of " + catalog.path());
+    }
+  }
+  if (free_types.empty() && params.objects > 0) {
+    throw std::invalid_argument("scene generator: no free types (max_free_footprint_m too small?)");
+  }
+  const bool need_unknown = params.unknown > 0;
+  if (need_unknown && (!catalog.Has("unknown_box") || !catalog.Get("unknown_box").parametric())) {
+    throw std::invalid_argument("scene generator: 'unknown' needs the parametric type unknown_box");
+  }
+
+  SceneDescription scene;
+  scene.path = "generated:" + name;
+  scene.name = name;
+  scene.seed = seed;
+  scene.support = params.support;
+  if (params.support == Support::kTable) scene.table = params.table;
+  scene.robot.camera = params.camera;
+
+  Rng rng(SeedFor(seed, 0, RandomPurpose::kSceneLayout));
+  const int towers = params.Towers(), pairs = params.NearPairs();
+  // Tower heights, trimmed (tallest first) until every tower fits the object count.
+  std::vector<int> heights(static_cast<std::size_t>(towers));
+  for (int& h : heights) h = rng.UniformInt(params.tower_min, params.tower_max);
+  auto used = [&] {
+    int n = 2 * pairs;
+    for (int h : heights) n += h;
+    return n;
+  };
+  while (used() > params.objects) {
+    auto it = std::max_element(heights.begin(), heights.end());
+    --*it;  // Validate() guarantees that tower_min everywhere fits
+  }
+  const int singles = params.objects - used();
+
+  int next_id = 1;
+  const int digits = params.objects >= 10 ? 2 : 1;
+  auto new_id = [&] {
+    std::string n = std::to_string(next_id++);
+    return "o" +
+           std::string(static_cast<std::size_t>(std::max(0, digits - static_cast<int>(n.size()))),
+                       '0') +
+           n;
+  };
+  auto pick = [&](const std::vector<std::string>& types) {
+    return types[static_cast<std::size_t>(rng.UniformInt(0, static_cast<int>(types.size()) - 1))];
+  };
+  auto member = [&](ObjectDesc d) {
+    Member m;
+    m.extent_m = YawedExtent(SizeOf(catalog, d), d.yaw_rad);
+    m.offset_m.setZero();
+    m.desc = std::move(d);
+    return m;
+  };
+
+  // Types, sizes and yaws are drawn once; positions are retried.
+  std::vector<Cluster> clusters;
+  for (int h : heights) {
+    Cluster c;
+    const double yaw0 = rng.Uniform(-M_PI, M_PI);
+    // Every block's footprint over the tower, allowing for the offsets and relative yaws.
+    double extent = 0.0;
+    for (int k = 0; k < h; ++k) {
+      ObjectDesc d;
+      d.id = new_id();
+      d.type = pick(params.tower_types);
+      d.line = 0;
+      if (k == 0) {
+        d.yaw_rad = yaw0;
+      } else {
+        d.on = c.members.back().desc.id;
+        d.offset_m = Eigen::Vector2d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0)) *
+                     params.tower_offset_max_m;
+        d.yaw_rad = rng.Uniform(-1.0, 1.0) * params.tower_yaw_max_deg * kDegToRad;
+      }
+      const Eigen::Vector3d size = SizeOf(catalog, d);
+      extent =
+          std::max(extent, std::hypot(size.x(), size.y()) + 2.0 * k * params.tower_offset_max_m);
+      Member m;
+      m.desc = d;
+      m.offset_m.setZero();
+      c.members.push_back(m);
+    }
+    for (Member& m : c.members) m.extent_m = Eigen::Vector2d(extent, extent);
+    Finish(&c);
+    clusters.push_back(std::move(c));
+  }
+  for (int p = 0; p < pairs; ++p) {
+    ObjectDesc a, b;
+    a.id = new_id();
+    a.type = pick(free_types);
+    a.yaw_rad = rng.Uniform(-M_PI, M_PI);
+    b.id = new_id();
+    b.type = pick(free_types);
+    b.yaw_rad = rng.Uniform(-M_PI, M_PI);
+    Member ma = member(a), mb = member(b);
+    // b beside a along a world axis, a small gap between their boxes: eq. 9 holds since
+    // the centres are closer than the sum of the sizes along that axis, and nearly
+    // aligned across it.
+    const int axis = rng.UniformInt(0, 1), other = 1 - axis;
+    const double sign = rng.UniformInt(0, 1) ? 1.0 : -1.0;
+    const double gap = rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
+    Eigen::Vector2d rel = Eigen::Vector2d::Zero();
+    rel[axis] = sign * (0.5 * ma.extent_m[axis] + 0.5 * mb.extent_m[axis] + gap);
+    rel[other] = rng.Uniform(-0.25, 0.25) * std::min(ma.extent_m[other], mb.extent_m[other]);
+    ma.offset_m = -0.5 * rel;
+    mb.offset_m = 0.5 * rel;
+    Cluster c;
+    c.members = {ma, mb};
+    Finish(&c);
+    clusters.push_back(std::move(c));
+  }
+  for (int k = 0; k < singles; ++k) {
+    ObjectDesc d;
+    d.id = new_id();
+    if (k < params.unknown) {
+      d.type = "unknown_box";
+      Eigen::Vector3d size;
+      for (int i = 0; i < 3; ++i) {
+        size[i] = rng.Uniform(params.unknown_size_min_m[i], params.unknown_size_max_m[i]);
+      }
+      d.size_m = size;
+      d.colour = Rgb{static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
+                     static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
+                     static_cast<std::uint8_t>(rng.UniformInt(0, 255))};
+    } else {
+      d.type = pick(free_types);
+    }
+    d.yaw_rad = rng.Uniform(-M_PI, M_PI);
+    Cluster c;
+    c.members = {member(d)};
+    Finish(&c);
+    clusters.push_back(std::move(c));
+  }
+  // Largest first: they are the hardest to fit.
+  std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
+    return a.half_extent_m.prod() > b.half_extent_m.prod();
+  });
+
+  // The surface: table top or a ground area.
+  Eigen::Vector2d lo, hi;
+  double z = 0.0;
+  if (params.support == Support::kTable) {
+    const Eigen::Vector2d c = params.table.xyz_m.head<2>();
+    lo = c - 0.5 * params.table.size_m.head<2>();
+    hi = c + 0.5 * params.table.size_m.head<2>();
+    z = params.table.top_z();
+  } else {
+    lo = params.ground_center_xy_m - 0.5 * params.ground_size_m;
+    hi = params.ground_center_xy_m + 0.5 * params.ground_size_m;
+  }
+  lo.array() += params.edge_margin_m;
+  hi.array() -= params.edge_margin_m;
+
+  // Two objects of different clusters are clear of each other (no near, eq. 9) when
+  // their centres are further apart than the sum of their sizes (+ clearance) along x or y.
+  auto clear = [&](const Eigen::Vector2d& pa, const Member& a, const Eigen::Vector2d& pb,
+                   const Member& b) {
+    const Eigen::Vector2d d = (pa - pb).cwiseAbs();
+    const Eigen::Vector2d bound = a.extent_m + b.extent_m;
+    return d.x() > bound.x() + params.clearance_m || d.y() > bound.y() + params.clearance_m;
+  };
+  std::vector<Eigen::Vector2d> centres;
+  for (int attempt = 0; attempt < kLayoutAttempts && centres.size() < clusters.size(); ++attempt) {
+    centres.clear();
+    for (const Cluster& c : clusters) {
+      const Eigen::Vector2d clo = lo + c.half_extent_m, chi = hi - c.half_extent_m;
+      if ((clo.array() > chi.array()).any()) break;  // does not fit the surface at all
+      bool placed = false;
+      for (int t = 0; t < kClusterAttempts && !placed; ++t) {
+        const Eigen::Vector2d p(rng.Uniform(clo.x(), chi.x()), rng.Uniform(clo.y(), chi.y()));
+        placed = true;
+        for (std::size_t k = 0; k < centres.size() && placed; ++k) {
+          for (const Member& a : c.members) {
+            for (const Member& b : clusters[k].members) {
+              if (!clear(p + a.offset_m, a, centres[k] + b.offset_m, b)) placed = false;
+            }
+          }
+        }
+        if (placed) centres.push_back(p);
+      }
+      if (!placed) break;
+    }
+  }
+  if (centres.size() < clusters.size()) {
+    const Eigen::Vector2d size = hi - lo;
+    std::ostringstream msg;
+    msg << "scene generator: cannot place " << params.objects << " objects (" << towers
+        << " towers, " << pairs << " near pairs) clear of each other on a " << size.x() << " x "
+        << size.y() << " m surface; use fewer objects or a larger surface";
+    throw std::runtime_error(msg.str());
+  }
+
+  // Bottom members get their position; tower blocks above are placed `on` the one below.
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    for (Member& m : clusters[k].members) {
+      if (!m.desc.on) {
+        const Eigen::Vector2d p = centres[k] + m.offset_m;
+        m.desc.xyz_m = Eigen::Vector3d(p.x(), p.y(), z);
+      }
+    }
+  }
+  // Scene order: by id (towers bottom-up, so `on` names an earlier object).
+  for (const Cluster& c : clusters) {
+    for (const Member& m : c.members) scene.objects.push_back(m.desc);
+  }
+  std::sort(scene.objects.begin(), scene.objects.end(),
+            [](const ObjectDesc& a, const ObjectDesc& b) { return a.id < b.id; });
+  return scene;
+}
+
+}  // namespace scenecheck::sim

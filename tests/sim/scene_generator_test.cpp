@@ -1,0 +1,176 @@
+// Generated scenes: seeded, and each kind gives the relations it promises once the
+// physics has settled (checked with the oracle, not with the generator's own geometry).
+
+#include "scenecheck/sim/scene_generator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "scenecheck/sim/ground_truth.h"
+#include "scenecheck/sim/world.h"
+#include "test_catalog.h"
+
+namespace scenecheck::sim {
+namespace {
+
+using ::testing::HasSubstr;
+using Kind = SceneGeneratorParams::Kind;
+
+int CountPrefix(const std::vector<std::string>& facts, const std::string& prefix) {
+  return static_cast<int>(std::count_if(
+      facts.begin(), facts.end(), [&](const std::string& f) { return f.rfind(prefix, 0) == 0; }));
+}
+
+struct Settled {
+  std::vector<std::string> facts;
+  std::vector<std::string> near;
+  SceneDescription scene;
+};
+
+/// Free types that stay where they are put. (The catalog's pins topple and its balls
+/// roll a few centimetres when released on the table: the settled truth is then still
+/// true, but no longer the relations the layout was made for.)
+const std::vector<std::string> kRestingTypes{"red_block", "green_block", "blue_block",
+                                             "yellow_block", "black_box"};
+
+Settled GenerateAndSettle(SceneGeneratorParams p, std::uint64_t seed) {
+  p.free_types = kRestingTypes;
+  Settled s;
+  s.scene = GenerateScene(p, testing::ProjectCatalog(), seed, "gen");
+  World world(s.scene, testing::ProjectCatalog());
+  world.Settle();
+  s.facts = world.TrueFacts();
+  s.near = TrueNearFacts(world.Objects(), s.facts);
+  return s;
+}
+
+TEST(SceneGeneratorTest, SameSeedSameSceneOtherSeedOtherScene) {
+  const SceneGeneratorParams p;
+  const SceneDescription a = GenerateScene(p, testing::ProjectCatalog(), 5, "a");
+  const SceneDescription b = GenerateScene(p, testing::ProjectCatalog(), 5, "a");
+  const SceneDescription c = GenerateScene(p, testing::ProjectCatalog(), 6, "a");
+  ASSERT_EQ(a.objects.size(), 10u);
+  ASSERT_EQ(b.objects.size(), a.objects.size());
+  bool differs = false;
+  for (std::size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_EQ(a.objects[i].id, b.objects[i].id);
+    EXPECT_EQ(a.objects[i].type, b.objects[i].type);
+    EXPECT_EQ(a.objects[i].on, b.objects[i].on);
+    EXPECT_EQ(a.objects[i].xyz_m.has_value(), b.objects[i].xyz_m.has_value());
+    if (a.objects[i].xyz_m) {
+      EXPECT_EQ(*a.objects[i].xyz_m, *b.objects[i].xyz_m);
+    }
+    EXPECT_EQ(a.objects[i].yaw_rad, b.objects[i].yaw_rad);
+    if (i < c.objects.size() &&
+        (a.objects[i].type != c.objects[i].type || a.objects[i].yaw_rad != c.objects[i].yaw_rad)) {
+      differs = true;
+    }
+  }
+  EXPECT_TRUE(differs);
+  EXPECT_EQ(a.seed, 5u);
+}
+
+TEST(SceneGeneratorTest, TowersGiveOnRelations) {
+  SceneGeneratorParams p;
+  p.kind = Kind::kTowers;
+  p.objects = 7;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Settled s = GenerateAndSettle(p, seed);
+    int expected_on = 0;
+    for (const auto& o : s.scene.objects) expected_on += o.on ? 1 : 0;
+    EXPECT_GE(expected_on, p.Towers()) << seed;  // each tower has >= 2 blocks
+    EXPECT_EQ(CountPrefix(s.facts, "on("), expected_on) << seed;
+    for (const auto& o : s.scene.objects) {
+      const std::string fact = o.on ? "on(" + o.id + "," + *o.on + ")" : "on_table(" + o.id + ")";
+      EXPECT_THAT(s.facts, ::testing::Contains(fact)) << seed;
+    }
+  }
+}
+
+TEST(SceneGeneratorTest, NearPairsGiveNearAndNothingElse) {
+  SceneGeneratorParams p;
+  p.kind = Kind::kNearPairs;
+  p.objects = 6;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Settled s = GenerateAndSettle(p, seed);
+    EXPECT_EQ(CountPrefix(s.facts, "on("), 0) << seed;
+    EXPECT_EQ(static_cast<int>(s.near.size()), p.NearPairs()) << seed;
+    EXPECT_EQ(CountPrefix(s.facts, "on_table("), 6) << seed;
+  }
+}
+
+TEST(SceneGeneratorTest, FreeScenesHaveNoPairwiseRelation) {
+  SceneGeneratorParams p;
+  p.kind = Kind::kFree;
+  p.objects = 8;
+  p.unknown = 2;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const Settled s = GenerateAndSettle(p, seed);
+    EXPECT_EQ(CountPrefix(s.facts, "on("), 0) << seed;
+    EXPECT_TRUE(s.near.empty()) << seed << ": " << s.near.front();
+    EXPECT_EQ(CountPrefix(s.facts, "clear("), 8) << seed;
+    EXPECT_EQ(std::count_if(s.scene.objects.begin(), s.scene.objects.end(),
+                            [](const ObjectDesc& o) { return o.type == "unknown_box"; }),
+              2);
+  }
+}
+
+TEST(SceneGeneratorTest, GroundScenesRestOnTheGround) {
+  SceneGeneratorParams p;
+  p.support = Support::kGround;
+  p.objects = 6;
+  const Settled s = GenerateAndSettle(p, 3);
+  EXPECT_FALSE(s.scene.table.has_value());
+  EXPECT_EQ(CountPrefix(s.facts, "on_table("), 0);
+  EXPECT_GE(CountPrefix(s.facts, "on_ground("), 4);
+}
+
+TEST(SceneGeneratorTest, SpecParsesKeysAndNamesBadOnes) {
+  const SceneGeneratorParams d = ParseGeneratorSpec("random");
+  EXPECT_EQ(d.kind, Kind::kMixed);
+  EXPECT_EQ(d.objects, 10);
+  const SceneGeneratorParams p = ParseGeneratorSpec(
+      "random:kind=towers,objects=9,towers=2,near=1,support=ground,camera=ideal");
+  EXPECT_EQ(p.kind, Kind::kTowers);
+  EXPECT_EQ(p.objects, 9);
+  EXPECT_EQ(p.Towers(), 2);
+  EXPECT_EQ(p.NearPairs(), 1);
+  EXPECT_EQ(p.support, Support::kGround);
+  EXPECT_EQ(p.camera, "ideal");
+  EXPECT_TRUE(IsGeneratorSpec("random:objects=3"));
+  EXPECT_FALSE(IsGeneratorSpec("scenes/random.yaml"));
+  auto error = [](const std::string& spec) {
+    try {
+      ParseGeneratorSpec(spec);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(error("random:colour=red"), HasSubstr("unknown key 'colour'"));
+  EXPECT_THAT(error("random:objects=ten"), HasSubstr("'objects' must be an integer, got 'ten'"));
+  EXPECT_THAT(error("random:kind=stacks"), HasSubstr("'kind' must be towers, near, free or mixed"));
+  EXPECT_THAT(error("random:objects=3,towers=2"), HasSubstr("cannot make 2 towers"));
+  EXPECT_THAT(error("random:kind=free,towers=1"), HasSubstr("kind 'free'"));
+  EXPECT_THAT(error("random:objects"), HasSubstr("expected key=value"));
+}
+
+TEST(SceneGeneratorTest, CrowdedSurfaceIsAClearError) {
+  SceneGeneratorParams p;
+  p.kind = Kind::kFree;
+  p.objects = 30;
+  p.table.size_m = Eigen::Vector3d(0.5, 0.4, 0.72);
+  try {
+    GenerateScene(p, testing::ProjectCatalog(), 1, "crowded");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot place 30 objects"));
+  }
+}
+
+}  // namespace
+}  // namespace scenecheck::sim

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -17,6 +18,12 @@ namespace {
 // A part's lowest points may lie this far below the top of the part it rests on (noise
 // and the sampling of the seam).
 constexpr float kRestBelowM = 0.004f;
+// A footprint thinner than this fraction of its width, of a part whose top is not seen,
+// is only the part's front (CompleteDepth).
+constexpr double kThinFootprint = 0.6;
+// A part's top is its (kTopRank + 1)-th highest point: a spike or two of noise above the
+// top do not lift it (a higher rank would cut the narrow top of a ball's silhouette).
+constexpr std::size_t kTopRank = 2;
 // The up-facing points this close to a part's top are its top surface.
 constexpr float kTopPatchM = 0.006f;
 constexpr int kTopPatchMinPoints = 3;
@@ -26,14 +33,32 @@ constexpr float kFlatToleranceM = 0.005f;
 // The ray of the first pixel off a top face meets the face's plane this far at most
 // from the last pixel on it; farther means a grazing ray that says nothing.
 constexpr float kMaxEdgeStepM = 0.03f;
+// Pixels without a reading that the edge walk crosses (a sensor's gap at an edge).
+constexpr int kMaxUnknownPx = 2;
 
 // A part rests on another when the other has points within this of its xy extent.
 constexpr float kRestXyM = 0.02f;
+
+// Trimmed at each side of a footprint: the share of its points left outside, in the
+// search for the yaw and for the final sides (less: a top face's far edge has few
+// points).
+constexpr double kFootprintTrim = 0.01;
+constexpr double kFootprintSideTrim = 0.005;
+// At most about this many footprint points take part in the search for the yaw.
+constexpr std::size_t kFootprintSearchPoints = 400;
+
+/// A gravity-aligned rectangle in the xy plane of W.
+struct Footprint2 {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double yaw_rad = 0.0;
+  double size_x = 0.0, size_y = 0.0;
+};
 
 struct Part {
   const PointSet* members = nullptr;
   int id = -1;
   float min_z = 0, max_z = 0, mean_z = 0;
+  float top_z = 0;  // a robust highest point
   Eigen::Vector2f centroid = Eigen::Vector2f::Zero();
   Eigen::Vector2f xy_min = Eigen::Vector2f::Zero(), xy_max = Eigen::Vector2f::Zero();
   float plane_z = 0;
@@ -124,16 +149,18 @@ class Fitter {
       } else {
         continue;  // floating: neither on a plane nor on another part
       }
-      const float top = std::max(part.max_z, part.supports_z);
+      const float top = std::max(part.top_z, part.supports_z);
       if (!(top > bottom)) continue;
 
-      const cv::RotatedRect rect = cv::minAreaRect(part.footprint);
-      cv::Point2f corners[4];
-      rect.points(corners);
-      const Eigen::Vector2d e1(corners[1].x - corners[0].x, corners[1].y - corners[0].y);
-      const Eigen::Vector2d e2(corners[2].x - corners[1].x, corners[2].y - corners[1].y);
-      double yaw = std::atan2(e1.y(), e1.x());
-      double size_x = e1.norm(), size_y = e2.norm();
+      const Footprint2 rect = FitFootprint(part.footprint);
+      double yaw = rect.yaw_rad;
+      double size_x = rect.size_x, size_y = rect.size_y;
+      Eigen::Vector2d center = rect.center;
+      if (p_.complete_hidden_depth && !part.has_top_patch) {
+        const Eigen::Vector2d e1(std::cos(yaw), std::sin(yaw));
+        const Eigen::Vector2d e2(-e1.y(), e1.x());
+        CompleteDepth(e1, e2, &center, &size_x, &size_y);
+      }
       // Canonical yaw in (-pi/4, pi/4]: a quarter turn swaps the footprint's sides.
       while (yaw > 0.25 * M_PI) {
         yaw -= 0.5 * M_PI;
@@ -147,7 +174,7 @@ class Fitter {
       Detection det;
       det.source = Source::kSegmentation;
       det.similarity = 1.0;
-      det.box_W.center_W = Eigen::Vector3d(rect.center.x, rect.center.y, 0.5 * (top + bottom));
+      det.box_W.center_W = Eigen::Vector3d(center.x(), center.y(), 0.5 * (top + bottom));
       det.box_W.size_m = Eigen::Vector3d(size_x, size_y, top - bottom);
       det.box_W.yaw_rad = yaw;
       const double largest = det.box_W.size_m.maxCoeff();
@@ -189,15 +216,33 @@ class Fitter {
     part->plane_z = planes_[k].HeightAt(part->centroid.x(), part->centroid.y());
     part->on_plane = part->min_z - part->plane_z <= SupportGap(part->max_z - part->plane_z, p_);
 
-    std::vector<float> top;
+    // The top: the k-th highest point rather than the highest, which noise lifts, or
+    // the median of the top surface (the up-facing points near its k-th highest) where
+    // that is higher.
+    auto kth_highest = [](std::vector<float>* v) {
+      const std::size_t k = std::min<std::size_t>(v->size() - 1, kTopRank);
+      std::nth_element(v->begin(), v->begin() + k, v->end(), std::greater<float>());
+      return (*v)[k];
+    };
+    std::vector<float> z, up_z;
+    z.reserve(m.size());
     for (int i : m) {
-      const ObjectPoint& o = objects_.points[i];
-      if (o.up_facing && o.p_W.z() >= part->max_z - kTopPatchM) top.push_back(o.p_W.z());
+      z.push_back(objects_.points[i].p_W.z());
+      if (objects_.points[i].up_facing) up_z.push_back(objects_.points[i].p_W.z());
     }
-    if (static_cast<int>(top.size()) >= kTopPatchMinPoints) {
-      std::nth_element(top.begin(), top.begin() + top.size() / 2, top.end());
-      part->has_top_patch = true;
-      part->top_patch_z = top[top.size() / 2];
+    part->top_z = kth_highest(&z);
+    if (static_cast<int>(up_z.size()) >= kTopPatchMinPoints) {
+      const float highest = kth_highest(&up_z);
+      std::vector<float> top;
+      for (float h : up_z) {
+        if (std::abs(h - highest) <= kTopPatchM) top.push_back(h);
+      }
+      if (static_cast<int>(top.size()) >= kTopPatchMinPoints) {
+        std::nth_element(top.begin(), top.begin() + top.size() / 2, top.end());
+        part->has_top_patch = true;
+        part->top_patch_z = top[top.size() / 2];
+        part->top_z = std::max(part->top_z, part->top_patch_z);
+      }
     }
   }
 
@@ -249,6 +294,130 @@ class Fitter {
     }
   }
 
+  // The (k+1)-th smallest and largest values of *v (reordered). A small k, the usual
+  // case, takes one pass with two short sorted buffers instead of two selections.
+  static void KthExtremes(std::vector<double>* v, std::size_t k, double* lo, double* hi) {
+    constexpr std::size_t kBuffer = 8;
+    if (k >= kBuffer || v->size() <= 2 * kBuffer) {
+      const std::size_t kk = std::min(k, v->size() - 1);
+      std::nth_element(v->begin(), v->begin() + kk, v->end());
+      *lo = (*v)[kk];
+      std::nth_element(v->begin(), v->end() - 1 - kk, v->end());
+      *hi = *(v->end() - 1 - kk);
+      return;
+    }
+    const std::size_t m = k + 1;
+    double low[kBuffer], high[kBuffer];  // the m smallest ascending, the m largest descending
+    std::size_t n = 0;
+    for (double x : *v) {
+      if (n < m) {
+        std::size_t i = n, j = n;
+        for (; i > 0 && low[i - 1] > x; --i) low[i] = low[i - 1];
+        low[i] = x;
+        for (; j > 0 && high[j - 1] < x; --j) high[j] = high[j - 1];
+        high[j] = x;
+        ++n;
+        continue;
+      }
+      if (x < low[m - 1]) {
+        std::size_t i = m - 1;
+        for (; i > 0 && low[i - 1] > x; --i) low[i] = low[i - 1];
+        low[i] = x;
+      }
+      if (x > high[m - 1]) {
+        std::size_t j = m - 1;
+        for (; j > 0 && high[j - 1] < x; --j) high[j] = high[j - 1];
+        high[j] = x;
+      }
+    }
+    *lo = low[m - 1];
+    *hi = high[m - 1];
+  }
+
+  // Minimum-area rectangle of the footprint points with trimmed extents: the sides are
+  // the trim and 1 - trim quantiles along each axis, so that a few stray points (depth
+  // noise on an edge, a ragged silhouette) neither grow the rectangle nor turn it. The
+  // yaw is searched coarse to fine over a quarter turn.
+  static Footprint2 FitFootprint(const std::vector<cv::Point2f>& points) {
+    Footprint2 best;
+    if (points.empty()) return best;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const cv::Point2f& q : points) mean += Eigen::Vector2d(q.x, q.y);
+    mean /= static_cast<double>(points.size());
+    std::vector<Eigen::Vector2d> xy;
+    xy.reserve(points.size());
+    for (const cv::Point2f& q : points) xy.push_back(Eigen::Vector2d(q.x, q.y) - mean);
+    // The yaw search looks at a subsample of a large footprint; the sides use all.
+    std::vector<Eigen::Vector2d> sample;
+    const std::size_t step = std::max<std::size_t>(1, xy.size() / kFootprintSearchPoints);
+    for (std::size_t i = 0; i < xy.size(); i += step) sample.push_back(xy[i]);
+    std::vector<double> a, b;
+    auto fit = [&](const std::vector<Eigen::Vector2d>& pts, double yaw, double trim,
+                   Footprint2* out) {
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      a.resize(pts.size());
+      b.resize(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        a[i] = c * pts[i].x() + s * pts[i].y();
+        b[i] = -s * pts[i].x() + c * pts[i].y();
+      }
+      const std::size_t k = static_cast<std::size_t>(trim * pts.size());
+      double a0, a1, b0, b1;
+      KthExtremes(&a, k, &a0, &a1);
+      KthExtremes(&b, k, &b0, &b1);
+      out->yaw_rad = yaw;
+      out->size_x = a1 - a0;
+      out->size_y = b1 - b0;
+      out->center =
+          mean + 0.5 * (a0 + a1) * Eigen::Vector2d(c, s) + 0.5 * (b0 + b1) * Eigen::Vector2d(-s, c);
+      return out->size_x * out->size_y;
+    };
+    double best_area = std::numeric_limits<double>::infinity();
+    double best_yaw = 0.0;
+    for (const double step_rad : {3.0 * M_PI / 180.0, 0.5 * M_PI / 180.0, 0.1 * M_PI / 180.0}) {
+      const double from = best_area < std::numeric_limits<double>::infinity()
+                              ? best_yaw - 6.0 * step_rad
+                              : -0.25 * M_PI;
+      const double to = best_area < std::numeric_limits<double>::infinity()
+                            ? best_yaw + 6.0 * step_rad
+                            : 0.25 * M_PI;
+      const double start_yaw = best_yaw;
+      best_area = std::numeric_limits<double>::infinity();
+      best_yaw = start_yaw;
+      for (double yaw = from; yaw < to + 1e-12; yaw += step_rad) {
+        Footprint2 f;
+        const double area = fit(sample, yaw, kFootprintTrim, &f);
+        if (area < best_area) {
+          best_area = area;
+          best_yaw = yaw;
+        }
+      }
+    }
+    fit(xy, best_yaw, kFootprintSideTrim, &best);
+    return best;
+  }
+
+  // A part whose top is not seen (under another part, or too oblique for the sensor)
+  // shows only its faces towards the camera: a footprint much thinner than wide is
+  // then only the front of it. It is taken as deep as it is wide, the extra depth away
+  // from the camera along the thin side (exact for blocks, pins and balls).
+  void CompleteDepth(const Eigen::Vector2d& e1, const Eigen::Vector2d& e2, Eigen::Vector2d* center,
+                     double* size_1, double* size_2) const {
+    double* thin = *size_1 < *size_2 ? size_1 : size_2;
+    const double wide = std::max(*size_1, *size_2);
+    if (!(*thin < kThinFootprint * wide)) return;
+    Eigen::Vector2d axis = (thin == size_1 ? e1 : e2);
+    if (axis.norm() < 1e-9) {
+      // A footprint of one line: its normal.
+      const Eigen::Vector2d along = thin == size_1 ? e2 : e1;
+      axis = Eigen::Vector2d(-along.y(), along.x());
+    }
+    axis.normalize();
+    if (axis.dot(*center - t_.head<2>().cast<double>()) < 0.0) axis = -axis;
+    *center += 0.5 * (wide - *thin) * axis;
+    *thin = wide;
+  }
+
   Eigen::Vector3f Ray(int u, int v) const {
     const CameraIntrinsics& K = frame_.K();
     return R_ * Eigen::Vector3f(static_cast<float>((u - K.cx()) / K.fx()),
@@ -288,30 +457,57 @@ class Fitter {
           const int j = objects_.index_of_cell[grid_.Cell(rr, cc)];
           if (j >= 0 && s_.member[j] == part->id) continue;  // not an edge this way
         }
+        // Walk on; stop at the first pixel off the surface. Sensors give no reading on
+        // either side of an edge: the walk crosses a few pixels without one, and when a
+        // pixel off the surface follows them the edge lies somewhere in that gap.
         Eigen::Vector3f last = o.p_W;
-        int stop_u = -1, stop_v = -1;
-        for (int k = 1; k <= s; ++k) {
+        int stop_u = -1, stop_v = -1;  // the first pixel off the surface, if any
+        int gap_u = -1, gap_v = -1;    // the first pixel of the current gap, if any
+        int gap = 0;
+        for (int k = 1; k <= s + kMaxUnknownPx; ++k) {
           const int u = u0 + dir[1] * k, v = v0 + dir[0] * k;
           if (u < 0 || v < 0 || u >= K.width() || v >= K.height()) break;
-          stop_u = u;
-          stop_v = v;
-          if (k == s) break;  // the next strided cell: known not to be in the part
+          // The next strided cell, when it is an object point, is another part's.
+          if (k == s && objects_.index_of_cell[grid_.Cell(r + dir[0], c + dir[1])] >= 0) {
+            stop_u = u;
+            stop_v = v;
+            break;
+          }
           const float z = depth.at<float>(v, u);
-          if (!(z >= z_min && z <= z_max)) break;
+          if (!(z >= z_min && z <= z_max)) {
+            if (gap++ == 0) {
+              gap_u = u;
+              gap_v = v;
+            }
+            if (gap > kMaxUnknownPx) break;
+            continue;
+          }
+          if (k > s && gap == 0) break;  // past the next cell only across a gap
           const Eigen::Vector3f q = t_ + z * Ray(u, v);
           // The colour must continue too: where two blocks' top faces meet, only colour
           // tells where one ends.
           float hue, sat, val;
           BgrToHsv(frame_.rgb().at<cv::Vec3b>(v, u), &hue, &sat, &val);
-          if (!SameColour(hue, sat, val, o.hue_deg, o.sat, o.val, p_)) break;
+          bool continues = SameColour(hue, sat, val, o.hue_deg, o.sat, o.val, p_);
           // A pixel step is shorter than a strided one: the frame's rule is lenient here.
-          bool continues = objects_.connected(last, o.height_sigma_m, q, o.height_sigma_m,
-                                              /*adjacent=*/true, /*alike=*/o.up_facing);
+          continues = continues && objects_.connected(last, o.height_sigma_m, q, o.height_sigma_m,
+                                                      /*adjacent=*/true, /*alike=*/o.up_facing);
           if (o.up_facing) continues = continues && std::abs(q.z() - o.p_W.z()) <= kFlatToleranceM;
-          if (!continues) break;
+          // Still above the support: not the table beside the part's foot.
+          continues = continues && q.z() - part->plane_z > p_.min_height_above_plane_m;
+          if (!continues) {
+            stop_u = u;
+            stop_v = v;
+            break;
+          }
           last = q;
-          stop_u = -1;
+          gap = 0;
           include(u, v);
+        }
+        if (stop_u < 0 && gap > 0) {
+          // Only pixels without a reading beyond the surface: the edge is at the first.
+          stop_u = gap_u;
+          stop_v = gap_v;
         }
         if (o.up_facing && stop_u >= 0) {
           const Eigen::Vector3f ray = Ray(stop_u, stop_v);

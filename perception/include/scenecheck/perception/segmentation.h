@@ -57,6 +57,8 @@ struct SegmentParams {
   int surface_min_patch_points = 6;        ///< an up-facing patch that may end an object
   double surface_max_continuation = 0.75;  ///< cut unless this fraction of the part above
                                            ///< continues straight down past the patch
+  bool complete_hidden_depth = true;       ///< an object whose top is not seen and whose
+                                           ///< footprint is thin is as deep as it is wide
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -39,8 +39,8 @@ class Runner {
       : scene_(scene),
         opts_(opts),
         world_(scene, catalog),
-        camera_(sim::SensorPreset(scene.robot.camera), sim::MakeOsMesaRenderer()),
-        base_light_(camera_.light()) {
+        camera_(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer()) {
+    camera_.SetLight(scene.light);
     result_.scene = scene.name;
   }
 
@@ -138,8 +138,7 @@ class Runner {
         Observe(index, after);
         break;
       case K::kLight:
-        camera_.light().intensity = base_light_.intensity * step.light_scale;
-        camera_.light().ambient = base_light_.ambient * step.light_scale;
+        camera_.SetLight(step.light);  // resolved at load: {light: s} or {light: {...}}
         Observe(index, after);
         break;
       case K::kTurn: {
@@ -285,7 +284,6 @@ class Runner {
   const RunOptions& opts_;
   sim::World world_;
   sim::RgbdCamera camera_;
-  sim::Light base_light_;
   StackUnderTest stack_;
   Naming naming_{{}, {}};
   sim::CapturedFrame capture_;

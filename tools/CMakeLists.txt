@@ -17,12 +17,26 @@ target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
   PRIVATE nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
+# Synthetic datasets in the BOP layout (`scenecheck gen`): sim truth only, no kb.
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+add_library(scenecheck_gen
+  gen/src/dataset.cpp
+  gen/src/png.cpp         # zlib
+)
+add_library(scenecheck::gen ALIAS scenecheck_gen)
+target_include_directories(scenecheck_gen PUBLIC gen/include PRIVATE gen/src)
+target_link_libraries(scenecheck_gen
+  PUBLIC scenecheck::sim opencv_core
+  PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+
 add_executable(scenecheck
   scenecheck/main.cpp
+  scenecheck/cmd_gen.cpp
   scenecheck/cmd_run.cpp
   scenecheck/cmd_eval.cpp
 )
-target_link_libraries(scenecheck PRIVATE scenecheck::harness CLI11::CLI11)
+target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
 
 # Generates the catalog's meshes into a folder: `make_meshes meshes/`.
 add_executable(make_meshes make_meshes.cpp)

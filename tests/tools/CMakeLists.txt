@@ -12,3 +12,10 @@ scenecheck_add_test(tools_tests
   LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(tools_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(tools_tests scenecheck)
+
+# `scenecheck gen`: BOP output, shards, resume, bad input (runs the CLI); its PNG encoder.
+scenecheck_add_test(gen_tests
+  SOURCES gen_test.cpp png_test.cpp
+  LIBS scenecheck::gen nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+target_compile_definitions(gen_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
+add_dependencies(gen_tests scenecheck)

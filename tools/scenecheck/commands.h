@@ -24,5 +24,6 @@ using Runner = std::function<int()>;
 
 Runner AddRunCommand(CLI::App& app, const Globals& globals);
 Runner AddEvalCommand(CLI::App& app, const Globals& globals);
+Runner AddGenCommand(CLI::App& app, const Globals& globals);
 
 }  // namespace scenecheck::cli

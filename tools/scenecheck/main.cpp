@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   std::vector<Runner> runners;
   runners.push_back(AddRunCommand(app, globals));
   runners.push_back(AddEvalCommand(app, globals));
+  runners.push_back(AddGenCommand(app, globals));
 
   try {
     app.parse(argc, argv);

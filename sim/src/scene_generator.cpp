@@ -11,8 +11,7 @@ namespace scenecheck::sim {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
-constexpr int kLayoutAttempts = 60;    // whole layouts tried before giving up
-constexpr int kClusterAttempts = 300;  // positions tried per cluster within a layout
+constexpr int kLayoutAttempts = 40;  // whole layouts (types, yaws, positions) tried
 
 /// One object of a cluster, relative to the cluster's centre.
 struct Member {
@@ -270,7 +269,7 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
   }
   const int singles = params.objects - used();
 
-  int next_id = 1;
+  int next_id = 1;  // reset by each layout attempt
   const int digits = params.objects >= 10 ? 2 : 1;
   auto new_id = [&] {
     std::string n = std::to_string(next_id++);
@@ -289,90 +288,6 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
     m.desc = std::move(d);
     return m;
   };
-
-  // Types, sizes and yaws are drawn once; positions are retried.
-  std::vector<Cluster> clusters;
-  for (int h : heights) {
-    Cluster c;
-    const double yaw0 = rng.Uniform(-M_PI, M_PI);
-    // Every block's footprint over the tower, allowing for the offsets and relative yaws.
-    double extent = 0.0;
-    for (int k = 0; k < h; ++k) {
-      ObjectDesc d;
-      d.id = new_id();
-      d.type = pick(params.tower_types);
-      d.line = 0;
-      if (k == 0) {
-        d.yaw_rad = yaw0;
-      } else {
-        d.on = c.members.back().desc.id;
-        d.offset_m = Eigen::Vector2d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0)) *
-                     params.tower_offset_max_m;
-        d.yaw_rad = rng.Uniform(-1.0, 1.0) * params.tower_yaw_max_deg * kDegToRad;
-      }
-      const Eigen::Vector3d size = SizeOf(catalog, d);
-      extent =
-          std::max(extent, std::hypot(size.x(), size.y()) + 2.0 * k * params.tower_offset_max_m);
-      Member m;
-      m.desc = d;
-      m.offset_m.setZero();
-      c.members.push_back(m);
-    }
-    for (Member& m : c.members) m.extent_m = Eigen::Vector2d(extent, extent);
-    Finish(&c);
-    clusters.push_back(std::move(c));
-  }
-  for (int p = 0; p < pairs; ++p) {
-    ObjectDesc a, b;
-    a.id = new_id();
-    a.type = pick(free_types);
-    a.yaw_rad = rng.Uniform(-M_PI, M_PI);
-    b.id = new_id();
-    b.type = pick(free_types);
-    b.yaw_rad = rng.Uniform(-M_PI, M_PI);
-    Member ma = member(a), mb = member(b);
-    // b beside a along a world axis, a small gap between their boxes: eq. 9 holds since
-    // the centres are closer than the sum of the sizes along that axis, and nearly
-    // aligned across it.
-    const int axis = rng.UniformInt(0, 1), other = 1 - axis;
-    const double sign = rng.UniformInt(0, 1) ? 1.0 : -1.0;
-    const double gap = rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
-    Eigen::Vector2d rel = Eigen::Vector2d::Zero();
-    rel[axis] = sign * (0.5 * ma.extent_m[axis] + 0.5 * mb.extent_m[axis] + gap);
-    rel[other] = rng.Uniform(-0.25, 0.25) * std::min(ma.extent_m[other], mb.extent_m[other]);
-    ma.offset_m = -0.5 * rel;
-    mb.offset_m = 0.5 * rel;
-    Cluster c;
-    c.members = {ma, mb};
-    Finish(&c);
-    clusters.push_back(std::move(c));
-  }
-  for (int k = 0; k < singles; ++k) {
-    ObjectDesc d;
-    d.id = new_id();
-    if (k < params.unknown) {
-      d.type = "unknown_box";
-      Eigen::Vector3d size;
-      for (int i = 0; i < 3; ++i) {
-        size[i] = rng.Uniform(params.unknown_size_min_m[i], params.unknown_size_max_m[i]);
-      }
-      d.size_m = size;
-      d.colour = Rgb{static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
-                     static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
-                     static_cast<std::uint8_t>(rng.UniformInt(0, 255))};
-    } else {
-      d.type = pick(free_types);
-    }
-    d.yaw_rad = rng.Uniform(-M_PI, M_PI);
-    Cluster c;
-    c.members = {member(d)};
-    Finish(&c);
-    clusters.push_back(std::move(c));
-  }
-  // Largest first: they are the hardest to fit.
-  std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
-    return a.half_extent_m.prod() > b.half_extent_m.prod();
-  });
 
   // The surface: table top or a ground area.
   Eigen::Vector2d lo, hi;
@@ -397,27 +312,134 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
     const Eigen::Vector2d bound = a.extent_m + b.extent_m;
     return d.x() > bound.x() + params.clearance_m || d.y() > bound.y() + params.clearance_m;
   };
-  std::vector<Eigen::Vector2d> centres;
-  for (int attempt = 0; attempt < kLayoutAttempts && centres.size() < clusters.size(); ++attempt) {
+  // One layout: types, sizes and yaws drawn afresh (an unlucky draw of big objects may not
+  // fit at all), then each cluster, largest first, at a random free spot of a 1 cm grid
+  // (every spot is tried, so a cluster that fits is placed).
+  auto draw_clusters = [&] {
+    next_id = 1;
+    std::vector<Cluster> clusters;
+    for (int h : heights) {
+      Cluster c;
+      const double yaw0 = rng.Uniform(-M_PI, M_PI);
+      // Every block's footprint over the tower, allowing for the offsets and relative yaws.
+      double extent = 0.0;
+      for (int k = 0; k < h; ++k) {
+        ObjectDesc d;
+        d.id = new_id();
+        d.type = pick(params.tower_types);
+        d.line = 0;
+        if (k == 0) {
+          d.yaw_rad = yaw0;
+        } else {
+          d.on = c.members.back().desc.id;
+          d.offset_m = Eigen::Vector2d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0)) *
+                       params.tower_offset_max_m;
+          d.yaw_rad = rng.Uniform(-1.0, 1.0) * params.tower_yaw_max_deg * kDegToRad;
+        }
+        const Eigen::Vector3d size = SizeOf(catalog, d);
+        extent =
+            std::max(extent, std::hypot(size.x(), size.y()) + 2.0 * k * params.tower_offset_max_m);
+        Member m;
+        m.desc = d;
+        m.offset_m.setZero();
+        c.members.push_back(m);
+      }
+      for (Member& m : c.members) m.extent_m = Eigen::Vector2d(extent, extent);
+      Finish(&c);
+      clusters.push_back(std::move(c));
+    }
+    for (int p = 0; p < pairs; ++p) {
+      ObjectDesc a, b;
+      a.id = new_id();
+      a.type = pick(free_types);
+      a.yaw_rad = rng.Uniform(-M_PI, M_PI);
+      b.id = new_id();
+      b.type = pick(free_types);
+      b.yaw_rad = rng.Uniform(-M_PI, M_PI);
+      Member ma = member(a), mb = member(b);
+      // b beside a along a world axis, a small gap between their boxes: eq. 9 holds since
+      // the centres are closer than the sum of the sizes along that axis, and nearly
+      // aligned across it.
+      const int axis = rng.UniformInt(0, 1), other = 1 - axis;
+      const double sign = rng.UniformInt(0, 1) ? 1.0 : -1.0;
+      const double gap = rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
+      Eigen::Vector2d rel = Eigen::Vector2d::Zero();
+      rel[axis] = sign * (0.5 * ma.extent_m[axis] + 0.5 * mb.extent_m[axis] + gap);
+      rel[other] = rng.Uniform(-0.25, 0.25) * std::min(ma.extent_m[other], mb.extent_m[other]);
+      ma.offset_m = -0.5 * rel;
+      mb.offset_m = 0.5 * rel;
+      Cluster c;
+      c.members = {ma, mb};
+      Finish(&c);
+      clusters.push_back(std::move(c));
+    }
+    for (int k = 0; k < singles; ++k) {
+      ObjectDesc d;
+      d.id = new_id();
+      if (k < params.unknown) {
+        d.type = "unknown_box";
+        Eigen::Vector3d size;
+        for (int i = 0; i < 3; ++i) {
+          size[i] = rng.Uniform(params.unknown_size_min_m[i], params.unknown_size_max_m[i]);
+        }
+        d.size_m = size;
+        d.colour = Rgb{static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
+                       static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
+                       static_cast<std::uint8_t>(rng.UniformInt(0, 255))};
+      } else {
+        d.type = pick(free_types);
+      }
+      d.yaw_rad = rng.Uniform(-M_PI, M_PI);
+      Cluster c;
+      c.members = {member(d)};
+      Finish(&c);
+      clusters.push_back(std::move(c));
+    }
+    // Largest first: they are the hardest to fit.
+    std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
+      return a.half_extent_m.prod() > b.half_extent_m.prod();
+    });
+
+    return clusters;
+  };
+  constexpr double kGridM = 0.01;
+  std::vector<Cluster> clusters;
+  std::vector<Eigen::Vector2d> centres, free_spots;
+  for (int attempt = 0; attempt < kLayoutAttempts; ++attempt) {
+    clusters = draw_clusters();
     centres.clear();
     for (const Cluster& c : clusters) {
       const Eigen::Vector2d clo = lo + c.half_extent_m, chi = hi - c.half_extent_m;
       if ((clo.array() > chi.array()).any()) break;  // does not fit the surface at all
-      bool placed = false;
-      for (int t = 0; t < kClusterAttempts && !placed; ++t) {
-        const Eigen::Vector2d p(rng.Uniform(clo.x(), chi.x()), rng.Uniform(clo.y(), chi.y()));
-        placed = true;
-        for (std::size_t k = 0; k < centres.size() && placed; ++k) {
+      auto fits = [&](const Eigen::Vector2d& p) {
+        for (std::size_t k = 0; k < centres.size(); ++k) {
           for (const Member& a : c.members) {
             for (const Member& b : clusters[k].members) {
-              if (!clear(p + a.offset_m, a, centres[k] + b.offset_m, b)) placed = false;
+              if (!clear(p + a.offset_m, a, centres[k] + b.offset_m, b)) return false;
             }
           }
         }
-        if (placed) centres.push_back(p);
+        return true;
+      };
+      free_spots.clear();
+      const int nx = static_cast<int>((chi.x() - clo.x()) / kGridM) + 1;
+      const int ny = static_cast<int>((chi.y() - clo.y()) / kGridM) + 1;
+      for (int i = 0; i < nx; ++i) {
+        for (int j = 0; j < ny; ++j) {
+          const Eigen::Vector2d p = clo + kGridM * Eigen::Vector2d(i, j);
+          if (fits(p)) free_spots.push_back(p);
+        }
       }
-      if (!placed) break;
+      if (free_spots.empty()) break;
+      Eigen::Vector2d p = free_spots[static_cast<std::size_t>(
+          rng.UniformInt(0, static_cast<int>(free_spots.size()) - 1))];
+      // Off the grid when there is room, so that layouts do not line up.
+      const Eigen::Vector2d jitter(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5));
+      const Eigen::Vector2d q = (p + kGridM * jitter).cwiseMax(clo).cwiseMin(chi);
+      if (fits(q)) p = q;
+      centres.push_back(p);
     }
+    if (centres.size() == clusters.size()) break;
   }
   if (centres.size() < clusters.size()) {
     const Eigen::Vector2d size = hi - lo;

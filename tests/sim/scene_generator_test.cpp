@@ -31,14 +31,7 @@ struct Settled {
   SceneDescription scene;
 };
 
-/// Free types that stay where they are put. (The catalog's pins topple and its balls
-/// roll a few centimetres when released on the table: the settled truth is then still
-/// true, but no longer the relations the layout was made for.)
-const std::vector<std::string> kRestingTypes{"red_block", "green_block", "blue_block",
-                                             "yellow_block", "black_box"};
-
-Settled GenerateAndSettle(SceneGeneratorParams p, std::uint64_t seed) {
-  p.free_types = kRestingTypes;
+Settled GenerateAndSettle(const SceneGeneratorParams& p, std::uint64_t seed) {
   Settled s;
   s.scene = GenerateScene(p, testing::ProjectCatalog(), seed, "gen");
   World world(s.scene, testing::ProjectCatalog());
@@ -78,7 +71,7 @@ TEST(SceneGeneratorTest, TowersGiveOnRelations) {
   SceneGeneratorParams p;
   p.kind = Kind::kTowers;
   p.objects = 7;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const Settled s = GenerateAndSettle(p, seed);
     int expected_on = 0;
     for (const auto& o : s.scene.objects) expected_on += o.on ? 1 : 0;
@@ -95,7 +88,7 @@ TEST(SceneGeneratorTest, NearPairsGiveNearAndNothingElse) {
   SceneGeneratorParams p;
   p.kind = Kind::kNearPairs;
   p.objects = 6;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const Settled s = GenerateAndSettle(p, seed);
     EXPECT_EQ(CountPrefix(s.facts, "on("), 0) << seed;
     EXPECT_EQ(static_cast<int>(s.near.size()), p.NearPairs()) << seed;
@@ -108,7 +101,7 @@ TEST(SceneGeneratorTest, FreeScenesHaveNoPairwiseRelation) {
   p.kind = Kind::kFree;
   p.objects = 8;
   p.unknown = 2;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const Settled s = GenerateAndSettle(p, seed);
     EXPECT_EQ(CountPrefix(s.facts, "on("), 0) << seed;
     EXPECT_TRUE(s.near.empty()) << seed << ": " << s.near.front();

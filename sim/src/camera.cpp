@@ -1,6 +1,7 @@
 #include "scenecheck/sim/camera.h"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -50,6 +51,28 @@ namespace {
 const SensorModel& Checked(const SensorModel& model) {
   model.Validate();
   return model;
+}
+
+/// A 64-bit fingerprint of a mesh's content (positions, normals, colours, triangles).
+std::uint64_t Fingerprint(const TriangleMesh& m) {
+  std::uint64_t h = Mix64(m.positions.size() ^ (m.triangles.size() << 32));
+  auto add = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    std::size_t i = 0;
+    for (; i + 8 <= bytes; i += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p + i, 8);
+      h = Mix64(h ^ w);
+    }
+    std::uint64_t tail = 0;
+    std::memcpy(&tail, p + i, bytes - i);
+    h = Mix64(h ^ tail ^ (static_cast<std::uint64_t>(bytes) << 56));
+  };
+  add(m.positions.data(), m.positions.size() * sizeof(m.positions[0]));
+  add(m.normals.data(), m.normals.size() * sizeof(m.normals[0]));
+  add(m.colours.data(), m.colours.size() * sizeof(m.colours[0]));
+  add(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]));
+  return h;
 }
 
 /// Same objects in the same state, bit for bit.
@@ -106,8 +129,9 @@ void RgbdCamera::Render(const World& world, const Eigen::Isometry3d& X_WC, int i
   const std::vector<Visual> visuals = world.Visuals();
   items_.clear();
   for (const Visual& v : visuals) {
-    auto it = mesh_ids_.find(v.mesh);
-    if (it == mesh_ids_.end()) it = mesh_ids_.emplace(v.mesh, renderer_->AddMesh(*v.mesh)).first;
+    const std::uint64_t key = Fingerprint(*v.mesh);
+    auto it = mesh_ids_.find(key);
+    if (it == mesh_ids_.end()) it = mesh_ids_.emplace(key, renderer_->AddMesh(*v.mesh)).first;
     RenderItem item;
     item.mesh = it->second;
     item.X_WO = v.X_WO;

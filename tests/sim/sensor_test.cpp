@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
@@ -548,6 +549,26 @@ TEST_F(CameraTest, SameFrameIndexGivesIdenticalFramesAloneOrInASequence) {
   EXPECT_FALSE(SameBytes(frames[2].images.depth, frames[3].images.depth));
   EXPECT_FALSE(SameBytes(frames[2].images.bgr, frames[3].images.bgr));
   EXPECT_TRUE(SameBytes(frames[2].exact_depth, frames[3].exact_depth));
+}
+
+TEST_F(CameraTest, OneCameraRendersSuccessiveWorldsAsAFreshCameraWould) {
+  RgbdCamera reused(Model("ideal"), MakeOsMesaRenderer());
+  CapturedFrame first, second, fresh;
+  reused.Capture(world_, X_WC_, 0, &first);
+  const std::string other =
+      "name: other\nseed: 2\nobjects:\n  - {id: p, type: blue_pin, xyz: [1.2, 0.0, 0.72]}\n"
+      "  - {id: q, type: purple_ball, xyz: [1.3, 0.15, 0.72]}\n";
+  for (int round = 0; round < 2; ++round) {
+    // Worlds built and dropped in turn: their meshes may reuse each other's addresses.
+    auto w = std::make_unique<World>(ParseScene(other, "o.yaml", testing::ProjectCatalog()),
+                                     testing::ProjectCatalog());
+    reused.Capture(*w, X_WC_, 0, &second);
+    RgbdCamera camera(Model("ideal"), MakeOsMesaRenderer());
+    camera.Capture(*w, X_WC_, 0, &fresh);
+    EXPECT_TRUE(SameBytes(second.images.bgr, fresh.images.bgr)) << round;
+    EXPECT_TRUE(SameBytes(second.images.depth, fresh.images.depth)) << round;
+  }
+  EXPECT_FALSE(SameBytes(first.images.bgr, second.images.bgr));
 }
 
 TEST_F(CameraTest, ObjectSilhouettesLoseTheirReadings) {

@@ -14,6 +14,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -724,7 +725,8 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
   const Json cam_K = Json::array({K.fx(), 0.0, K.cx(), 0.0, K.fy(), K.cy(), 0.0, 0.0, 1.0});
 
   std::unique_ptr<sim::RgbdCamera> camera;
-  std::unique_ptr<SceneTruth> file_truth;  // a scene file's world: the same in every scene
+  std::unique_ptr<SceneTruth> file_truth;         // a scene file's world: the same in every scene
+  std::future<std::unique_ptr<SceneTruth>> next;  // a generated scene, settling ahead
   {
     Pipeline pipeline(o.workers, *src.sensor, o.png_level, &frames_done);
     for (std::size_t k = 0; k < owned.size(); ++k) {
@@ -740,7 +742,18 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
         camera = std::make_unique<sim::RgbdCamera>(*src.sensor, sim::MakeOsMesaRenderer());
       std::unique_ptr<SceneTruth> generated;
       if (!src.generator && !file_truth) file_truth = Settle(src, catalog, s);
-      if (src.generator) generated = Settle(src, catalog, s);
+      if (src.generator) {
+        // The next unfinished scene's physics runs beside this scene's frames; a scene's
+        // truth depends on its description alone, so where it is computed does not matter.
+        generated = next.valid() ? next.get() : Settle(src, catalog, s);
+        std::size_t j = k + 1;
+        while (j < owned.size() && states[j] == SceneState::kFinished) ++j;
+        if (j < owned.size()) {
+          next = std::async(std::launch::async, [&src, &catalog, s_next = owned[j]] {
+            return Settle(src, catalog, s_next);
+          });
+        }
+      }
       const SceneTruth& truth = src.generator ? *generated : *file_truth;
       camera->SetLight(truth.light);
 

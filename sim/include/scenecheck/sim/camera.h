@@ -4,10 +4,11 @@
 // every frame.
 
 #include <Eigen/Geometry>
-#include <map>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "scenecheck/perception/camera.h"
@@ -101,8 +102,11 @@ class RgbdCamera {
   Light light_;
   RgbdSensor sensor_;
   SilhouetteRasterizer rasterizer_;
-  std::map<const TriangleMesh*, int> mesh_ids_;  // meshes uploaded to the renderer
-  std::vector<RenderItem> items_;                // reused per frame
+  // Meshes uploaded to the renderer, by content: a World's mesh pointers mean nothing
+  // once it is gone (the next World may reuse the addresses), and the renderer cannot
+  // forget a mesh, so each distinct mesh is uploaded once for the camera's life.
+  std::unordered_map<std::uint64_t, int> mesh_ids_;
+  std::vector<RenderItem> items_;  // reused per frame
   // TrueFacts of the last capture and the object states it was computed for: a world
   // that has not moved has the same facts (and a contact query costs ~2 ms).
   const World* facts_world_ = nullptr;

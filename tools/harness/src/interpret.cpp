@@ -1,0 +1,223 @@
+#include "scenecheck/harness/interpret.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "scenecheck/kb/relations.h"
+#include "stack_under_test.h"
+
+namespace scenecheck::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open file");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path.string() + ": malformed JSON: " + e.what());
+  }
+}
+
+std::vector<double> Numbers(const json& j, const std::string& key, std::size_t n,
+                            const std::string& where) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != n) {
+    throw std::runtime_error(where + ": '" + key + "' must be a list of " + std::to_string(n) +
+                             " numbers");
+  }
+  std::vector<double> v;
+  for (const auto& x : j[key]) {
+    if (!x.is_number()) {
+      throw std::runtime_error(where + ": '" + key + "' must hold numbers");
+    }
+    v.push_back(x.get<double>());
+  }
+  return v;
+}
+
+std::string Numbered(const fs::path& dir, int id) {
+  std::ostringstream name;
+  name << std::setw(6) << std::setfill('0') << id;
+  for (const char* ext : {".png", ".jpg", ".tif"}) {
+    const fs::path p = dir / (name.str() + ext);
+    if (fs::exists(p)) return p.string();
+  }
+  return (dir / (name.str() + ".png")).string();
+}
+
+/// The true objects of a generated scene (scene_facts.json), for naming KB objects.
+std::vector<sim::ObjectState> TrueObjects(const json& facts, const std::string& where) {
+  std::vector<sim::ObjectState> out;
+  if (!facts.contains("scene") || !facts["scene"].contains("objects")) {
+    throw std::runtime_error(where + ": expected 'scene': {'objects': [...]}");
+  }
+  for (const auto& o : facts["scene"]["objects"]) {
+    sim::ObjectState s;
+    s.id = o.at("id").get<std::string>();
+    s.type = o.value("type", "");
+    const auto t = Numbers(o, "t_WO_m", 3, where);
+    const auto size = Numbers(o, "size_m", 3, where);
+    const auto R = Numbers(o, "R_WO", 9, where);
+    s.X_WO.linear() << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
+    s.X_WO.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
+    s.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+    s.p_W_center = s.X_WO * Eigen::Vector3d(0, 0, 0.5 * s.size_m.z());
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> FindSceneFolders(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a folder");
+  std::vector<std::string> found;
+  if (fs::exists(fs::path(dir) / "scene_camera.json")) return {dir};
+  for (const auto& a : fs::directory_iterator(dir)) {
+    if (!a.is_directory()) continue;
+    if (fs::exists(a.path() / "scene_camera.json")) {
+      found.push_back(a.path().string());
+      continue;
+    }
+    for (const auto& b : fs::directory_iterator(a.path())) {
+      if (b.is_directory() && fs::exists(b.path() / "scene_camera.json")) {
+        found.push_back(b.path().string());
+      }
+    }
+  }
+  if (found.empty()) {
+    throw std::runtime_error(dir + ": no scene folder (expected scene_camera.json with rgb/ "
+                                   "and depth/, here or one or two levels down)");
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOptions& options) {
+  const fs::path dir(scene_dir);
+  const fs::path camera_path = dir / "scene_camera.json";
+  const json cameras = ReadJson(camera_path);
+  if (!cameras.is_object() || cameras.empty()) {
+    throw std::runtime_error(camera_path.string() + ": expected {\"<frame id>\": {cam_K, ...}}");
+  }
+  std::vector<int> ids;
+  for (const auto& [key, value] : cameras.items()) {
+    try {
+      ids.push_back(std::stoi(key));
+    } catch (const std::exception&) {
+      throw std::runtime_error(camera_path.string() + ": frame key '" + key +
+                               "' is not an integer");
+    }
+  }
+  std::sort(ids.begin(), ids.end());
+
+  InterpretedScene scene;
+  scene.dir = scene_dir;
+  std::vector<sim::ObjectState> truth_objects;
+  json facts;
+  if (fs::exists(dir / "scene_facts.json")) {
+    facts = ReadJson(dir / "scene_facts.json");
+    truth_objects = TrueObjects(facts, (dir / "scene_facts.json").string());
+    scene.has_truth = true;
+  }
+
+  StackUnderTest::Options stack_options;
+  stack_options.recognition = options.recognition;
+  StackUnderTest stack(stack_options);
+  sim::CapturedFrame capture;  // carries the true objects for the record, when known
+  capture.objects = truth_objects;
+  for (const int id : ids) {
+    const std::string where = camera_path.string() + ": frame " + std::to_string(id);
+    const json& cam = cameras[std::to_string(id)];
+    const auto K = Numbers(cam, "cam_K", 9, where);
+    if (!cam.contains("cam_R_w2c") || !cam.contains("cam_t_w2c")) {
+      throw std::runtime_error(where + ": no camera pose (cam_R_w2c, cam_t_w2c): the KB needs "
+                                       "the camera in a z-up world frame");
+    }
+    const auto R = Numbers(cam, "cam_R_w2c", 9, where);
+    const auto t = Numbers(cam, "cam_t_w2c", 3, where);
+    const double depth_scale = cam.value("depth_scale", 1.0);
+
+    const std::string rgb_path = Numbered(dir / "rgb", id);
+    const std::string depth_path = Numbered(dir / "depth", id);
+    cv::Mat bgr = cv::imread(rgb_path, cv::IMREAD_COLOR);
+    if (bgr.empty()) throw std::runtime_error(rgb_path + ": cannot read a colour image");
+    cv::Mat raw = cv::imread(depth_path, cv::IMREAD_UNCHANGED);
+    if (raw.empty() || raw.type() != CV_16UC1) {
+      throw std::runtime_error(depth_path + ": expected a 16-bit single-channel depth PNG");
+    }
+    cv::Mat depth;
+    raw.convertTo(depth, CV_32FC1, depth_scale / 1000.0);
+
+    Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
+    X_CW.linear() << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
+    X_CW.translation() = Eigen::Vector3d(t[0], t[1], t[2]) / 1000.0;
+    const perception::CameraIntrinsics intrinsics(bgr.cols, bgr.rows, K[0], K[4], K[2], K[5],
+                                                  options.min_range_m, options.max_range_m);
+    const perception::RgbdFrame frame(bgr, depth, intrinsics, X_CW.inverse(), id / 30.0, id);
+    stack.Update(frame, kb::GripperState{});
+
+    std::vector<std::string> truth;
+    if (scene.has_truth) {
+      const json& f = facts["frames"].contains(std::to_string(id))
+                          ? facts["frames"][std::to_string(id)]
+                          : json::object();
+      truth = f.value("facts", facts.value("facts", std::vector<std::string>{}));
+    }
+    capture.index = id;
+    const Naming naming(stack.believed(), truth_objects);
+    FrameRecord rec = MakeFrameRecord(0, stack, naming, capture, std::move(truth), id / 30.0);
+    if (!scene.has_truth) {
+      rec.missing.clear();
+      rec.unexpected.clear();
+    }
+    if (options.on_frame) options.on_frame(scene_dir, rec);
+    scene.frames.push_back(std::move(rec));
+  }
+  std::vector<int> kb_ids;
+  for (const auto& b : stack.believed()) kb_ids.push_back(b.id);
+  const Naming naming(stack.believed(), truth_objects);
+  scene.pddl = kb::ToPddl(stack.relations(), kb_ids, naming.AsFunction(), "recorded");
+  return scene;
+}
+
+std::string ToJson(const std::vector<InterpretedScene>& scenes) {
+  json doc;
+  doc["scenes"] = json::array();
+  for (const auto& s : scenes) {
+    json frames = json::array();
+    for (const FrameRecord& f : s.frames) {
+      json objects = json::array();
+      for (const ObjectRecord& o : f.objects) {
+        objects.push_back({{"id", o.id},
+                           {"type", o.type ? json(*o.type) : json(nullptr)},
+                           {"colour", o.colour ? json(*o.colour) : json(nullptr)},
+                           {"confidence", o.confidence},
+                           {"xyz", {o.xyz_m.x(), o.xyz_m.y(), o.xyz_m.z()}},
+                           {"size", {o.size_m.x(), o.size_m.y(), o.size_m.z()}}});
+      }
+      json frame = {{"frame", f.frame}, {"believed", f.believed}, {"objects", objects}};
+      if (s.has_truth) {
+        frame["truth"] = f.truth;
+        frame["missing"] = f.missing;
+        frame["unexpected"] = f.unexpected;
+        frame["agreement"] = f.agreement;
+      }
+      frames.push_back(frame);
+    }
+    doc["scenes"].push_back({{"dir", s.dir}, {"frames", frames}, {"pddl", s.pddl}});
+  }
+  return doc.dump(1) + "\n";
+}
+
+}  // namespace scenecheck::harness

@@ -1,0 +1,81 @@
+// `scenecheck interpret DIR`: perception + KB on recorded RGB-D frames, no simulator.
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "scenecheck/harness/interpret.h"
+#include "scenecheck/harness/report.h"
+
+namespace scenecheck::cli {
+namespace {
+
+struct InterpretArgs {
+  std::string dir;
+  std::string json;
+  bool quiet = false;
+  bool no_recognition = false;
+  std::vector<double> range_m{0.8, 3.5};
+};
+
+int RunInterpret(const InterpretArgs& args) {
+  if (!args.json.empty()) harness::CheckWritable(args.json);
+  const std::vector<std::string> dirs = harness::FindSceneFolders(args.dir);
+  harness::InterpretOptions options;
+  options.min_range_m = args.range_m[0];
+  options.max_range_m = args.range_m[1];
+  options.recognition = !args.no_recognition;
+  options.on_frame = [&](const std::string&, const harness::FrameRecord& f) {
+    if (!args.quiet) harness::PrintFrame(std::cout, f);
+  };
+  std::vector<harness::InterpretedScene> scenes;
+  bool agrees = true;
+  for (const std::string& dir : dirs) {
+    std::cout << "scene folder " << dir << '\n';
+    scenes.push_back(harness::InterpretScene(dir, options));
+    const harness::InterpretedScene& s = scenes.back();
+    if (s.frames.empty()) continue;
+    const harness::FrameRecord& last = s.frames.back();
+    std::cout << "  believed:";
+    for (const auto& f : last.believed) std::cout << ' ' << f;
+    std::cout << '\n';
+    if (s.has_truth) {
+      double mean = 0.0;
+      for (const auto& f : s.frames) mean += f.agreement;
+      mean /= static_cast<double>(s.frames.size());
+      std::cout << "  truth:   ";
+      for (const auto& f : last.truth) std::cout << ' ' << f;
+      std::cout << "\n  agreement with the recorded truth: last frame " << std::fixed
+                << std::setprecision(1) << 100.0 * last.agreement << "%, mean " << 100.0 * mean
+                << "% over " << s.frames.size() << " frames\n";
+      agrees = agrees && last.missing.empty() && last.unexpected.empty();
+    }
+  }
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(scenes));
+  return agrees ? kExitOk : kExitCheckFailed;
+}
+
+}  // namespace
+
+Runner AddInterpretCommand(CLI::App& app, const Globals&) {
+  auto args = std::make_shared<InterpretArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "interpret", "run perception + KB on recorded RGB-D frames (BOP layout), no simulator");
+  cmd->add_option("dir", args->dir,
+                  "scene folder (scene_camera.json, rgb/, depth/) or a folder of them")
+      ->required();
+  cmd->add_option("--json", args->json, "write believed facts and objects per frame as JSON");
+  cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
+  cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
+  cmd->add_option("--range", args->range_m, "the sensor's valid depth range MIN MAX (m)")
+      ->expected(2);
+  return [args, cmd]() -> int {
+    if (!cmd->parsed()) return -1;
+    return RunInterpret(*args);
+  };
+}
+
+}  // namespace scenecheck::cli

@@ -163,4 +163,44 @@ TEST_F(CliTest, FailingExpectationExitsOne) {
   EXPECT_EQ(doc["expects"][0]["missing"][0], "on(a,b)");
 }
 
+TEST_F(CliTest, InterpretReadsRecordedFramesAndAgreesWithTheirTruth) {
+  // A recording made by `gen` (BOP layout + our true facts), read back with no simulator.
+  const auto p = Write("tower.yaml", R"yaml(name: rec
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: c, type: blue_block, xyz: [1.2, 0.0, 0.72]}
+  - {id: b, type: red_block, on: c}
+  - {id: f, type: yellow_block, xyz: [1.2, 0.25, 0.72]}
+)yaml");
+  const fs::path rec = dir_ / "rec";
+  ASSERT_EQ(Cli("gen " + p.string() + " --frames 6 --out " + rec.string()).status, 0);
+  const fs::path json = dir_ / "i.json";
+  const Outcome o = Cli("interpret " + rec.string() + " --json " + json.string());
+  EXPECT_THAT(o.out, HasSubstr("agreement with the recorded truth"));
+  const auto doc = nlohmann::json::parse(Slurp(json));
+  ASSERT_EQ(doc["scenes"].size(), 1u);
+  const auto& last = doc["scenes"][0]["frames"].back();
+  const auto believed = last["believed"].get<std::vector<std::string>>();
+  EXPECT_THAT(believed, ::testing::Contains("on(b,c)"));
+  EXPECT_THAT(believed, ::testing::Contains("on_table(f)"));
+  EXPECT_THAT(believed, ::testing::Contains("clear(b)"));
+  EXPECT_EQ(doc["scenes"][0]["frames"].size(), 6u);
+}
+
+TEST_F(CliTest, InterpretWithoutFramesIsBadInput) {
+  fs::create_directories(dir_ / "empty");
+  ExpectBadInput("interpret " + (dir_ / "empty").string(), "no scene folder");
+}
+
+TEST_F(CliTest, InterpretWithMissingDepthIsBadInput) {
+  const auto p = Write("one.yaml", kScene);
+  const fs::path rec = dir_ / "rec";
+  ASSERT_EQ(Cli("gen " + p.string() + " --frames 2 --out " + rec.string()).status, 0);
+  const auto scenes = fs::directory_iterator(rec / "train");
+  const fs::path scene = scenes->path();
+  fs::remove(scene / "depth" / "000001.png");
+  ExpectBadInput("interpret " + scene.string(), "000001.png: missing frame image");
+}
+
 }  // namespace

@@ -150,6 +150,9 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
 
     const std::string rgb_path = Numbered(dir / "rgb", id);
     const std::string depth_path = Numbered(dir / "depth", id);
+    for (const std::string& path : {rgb_path, depth_path}) {
+      if (!fs::is_regular_file(path)) throw std::runtime_error(path + ": missing frame image");
+    }
     cv::Mat bgr = cv::imread(rgb_path, cv::IMREAD_COLOR);
     if (bgr.empty()) throw std::runtime_error(rgb_path + ": cannot read a colour image");
     cv::Mat raw = cv::imread(depth_path, cv::IMREAD_UNCHANGED);

@@ -6,10 +6,12 @@ add_library(scenecheck_perception
   src/segmentation.cpp        # the only translation unit that includes PCL
   src/segmentation_split.cpp  # splitting touching objects (no PCL)
   src/segmentation_fit.cpp    # boxes, ROIs and support of the parts (no PCL)
+  src/recognition.cpp         # LINE-MOD + H-S model, training, persistence, matching
+  src/recognition_geometry.cpp  # canonical resampling, histograms, boxes of known size
 )
 add_library(scenecheck::perception ALIAS scenecheck_perception)
 target_include_directories(scenecheck_perception PUBLIC include PRIVATE src)
 target_link_libraries(scenecheck_perception
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc ${PCL_PART_LIBRARIES} ${LZ4_LIBRARY})
+  PRIVATE opencv_imgproc opencv_rgbd ${PCL_PART_LIBRARIES} ${LZ4_LIBRARY})
 target_include_directories(scenecheck_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIR})

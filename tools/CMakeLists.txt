@@ -9,6 +9,8 @@ add_library(scenecheck_harness
   harness/src/report.cpp
   harness/src/overlay.cpp
   harness/src/eval_stability.cpp
+  harness/src/training.cpp
+  harness/src/eval_recognition.cpp
   harness/src/eval_consistency.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
@@ -35,6 +37,7 @@ add_executable(scenecheck
   scenecheck/cmd_gen.cpp
   scenecheck/cmd_run.cpp
   scenecheck/cmd_eval.cpp
+  scenecheck/cmd_train.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
 

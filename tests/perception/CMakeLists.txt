@@ -1,3 +1,6 @@
 scenecheck_add_test(perception_tests
   SOURCES camera_test.cpp segmentation_test.cpp
   LIBS scenecheck::perception opencv_imgproc)
+scenecheck_add_test(perception_recognition_tests
+  SOURCES recognition_test.cpp
+  LIBS scenecheck::perception opencv_imgproc)

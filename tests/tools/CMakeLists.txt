@@ -19,3 +19,8 @@ scenecheck_add_test(gen_tests
   LIBS scenecheck::gen nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
 target_compile_definitions(gen_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(gen_tests scenecheck)
+
+# Recognition with rendered views and the template cache.
+scenecheck_add_test(tools_recognition_tests
+  SOURCES recognition_test.cpp
+  LIBS scenecheck::harness opencv_imgproc)

@@ -1,6 +1,7 @@
 // `scenecheck eval <experiment>`: the paper's experiments and the stability sweep, run
 // in simulation through the whole stack. Each experiment is a subcommand of `eval`.
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -98,6 +99,65 @@ int RunConsistency(const ConsistencyArgs& args, const Globals& globals) {
   return all ? kExitOk : kExitCheckFailed;
 }
 
+struct RecognitionArgs {
+  std::string json;
+  int trials = 10;
+  std::uint64_t seed = 1;
+  std::string light = "normal";
+  std::vector<std::string> types;
+};
+
+void PrintConfusion(const char* title, const harness::ConfusionMatrix& m) {
+  std::size_t w = 10;
+  for (const auto& c : m.classes) w = std::max(w, c.size() + 1);
+  std::cout << "\n" << title << " (rows: truth; columns: found)\n" << std::setw(w) << "";
+  for (const auto& c : m.classes) std::cout << std::setw(w) << c;
+  std::cout << std::setw(w) << "not_found" << std::setw(w) << "precision" << std::setw(w)
+            << "recall" << "\n";
+  for (std::size_t r = 0; r < m.classes.size(); ++r) {
+    if (m.trials[r] == 0) continue;  // found, never shown
+    std::cout << std::setw(w) << m.classes[r];
+    for (int n : m.counts[r]) std::cout << std::setw(w) << n;
+    std::cout << std::fixed << std::setprecision(1) << std::setw(w - 1) << 100.0 * m.Precision(r)
+              << '%' << std::setw(w - 1) << 100.0 * m.Recall(r) << "%\n";
+  }
+  std::cout << std::fixed << std::setprecision(1) << "overall precision " << 100.0 * m.Precision()
+            << "%, recall " << 100.0 * m.Recall() << "%\n";
+}
+
+int RunRecognition(const RecognitionArgs& args, const Globals& globals) {
+  if (!args.json.empty()) harness::CheckWritable(args.json);
+  const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
+  harness::RecognitionEvalOptions options;
+  options.trials = args.trials;
+  options.seed = args.seed;
+  options.light = args.light;
+  options.types = args.types;
+  options.on_trial = [](const harness::RecognitionTrial& t) {
+    std::cout << std::left << std::setw(13) << t.truth << " trial " << std::setw(3) << t.trial
+              << std::setw(7) << (t.on_ground ? "ground" : "table") << std::right << std::fixed
+              << std::setprecision(2) << " d " << t.xyz_m.head<2>().norm() << " m  LINE-MOD:";
+    for (const auto& f : t.linemod) std::cout << ' ' << f;
+    std::cout << "  LINE-MOD&HS:";
+    for (const auto& f : t.linemod_hs) std::cout << ' ' << f;
+    if (t.location_error_m >= 0.0) {
+      std::cout << "  location error " << std::setprecision(1) << 1000.0 * t.location_error_m
+                << " mm";
+    }
+    std::cout << "\n";
+  };
+  const harness::RecognitionReport report = harness::EvalRecognition(catalog, options);
+  std::cout << "\nrecognition, " << args.trials << " configurations per object, light "
+            << report.light << ", " << report.templates << " templates, " << std::fixed
+            << std::setprecision(1) << report.mean_detect_ms
+            << " ms per frame (segmentation + recognition)\n";
+  PrintConfusion("LINE-MOD (paper Table 1)", report.linemod);
+  PrintConfusion("LINE-MOD&HS (paper Table 2)", report.linemod_hs);
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  const bool goal = report.linemod_hs.Precision() >= 0.99 && report.linemod_hs.Recall() >= 0.99;
+  return goal ? kExitOk : kExitCheckFailed;
+}
+
 }  // namespace
 
 Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
@@ -125,7 +185,20 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
                  "criteria to run (unknown added removed manipulation out_of_view touching)")
       ->check(CLI::IsMember(harness::ConsistencyCriteria()));
 
+  auto recognition = std::make_shared<RecognitionArgs>();
+  CLI::App* rc = eval->add_subcommand(
+      "recognition", "the paper's Tables 1-2: LINE-MOD and LINE-MOD&HS confusion matrices");
+  rc->add_option("--json", recognition->json, "write the report as JSON to this file");
+  rc->add_option("--trials", recognition->trials, "configurations per object")
+      ->check(CLI::Range(1, 1000));
+  rc->add_option("--seed", recognition->seed, "seed of the configurations");
+  rc->add_option("--light", recognition->light, "illumination: normal, dim or warm")
+      ->check(CLI::IsMember(harness::RecognitionLights()));
+  rc->add_option("--types", recognition->types,
+                 "objects to show (default: the paper's seven, then the blocks)");
+
   return [=, &globals]() -> int {
+    if (rc->parsed()) return RunRecognition(*recognition, globals);
     if (st->parsed()) return RunStability(*stability, globals);
     if (co->parsed()) return RunConsistency(*consistency, globals);
     return -1;

@@ -18,12 +18,15 @@ inline constexpr int kExitBadInput = 2;
 /// Options every subcommand shares.
 struct Globals {
   std::string catalog_path;  ///< meshes/catalog.yaml
+  std::string cache_dir;     ///< template cache; empty: harness::DefaultCacheDir()
+  bool no_recognition = false;  ///< the stack runs segmentation alone
 };
 
 using Runner = std::function<int()>;
 
 Runner AddRunCommand(CLI::App& app, const Globals& globals);
 Runner AddEvalCommand(CLI::App& app, const Globals& globals);
+Runner AddTrainCommand(CLI::App& app, const Globals& globals);
 Runner AddGenCommand(CLI::App& app, const Globals& globals);
 
 }  // namespace scenecheck::cli

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "scenecheck/harness/training.h"
 #include "scenecheck/sim/catalog.h"
 
 namespace {
@@ -31,10 +32,16 @@ int main(int argc, char** argv) {
   Globals globals;
   globals.catalog_path = scenecheck::sim::Catalog::DefaultPath();
   app.add_option("--catalog", globals.catalog_path, "object catalog (meshes/catalog.yaml)");
+  app.add_option("--cache", globals.cache_dir,
+                 "LINE-MOD template cache folder (default $SCENECHECK_CACHE, "
+                 "$XDG_CACHE_HOME/scenecheck or ~/.cache/scenecheck)");
+  app.add_flag("--no-recognition", globals.no_recognition,
+               "run the stack with segmentation alone (no LINE-MOD + H-S)");
 
   std::vector<Runner> runners;
   runners.push_back(AddRunCommand(app, globals));
   runners.push_back(AddEvalCommand(app, globals));
+  runners.push_back(AddTrainCommand(app, globals));
   runners.push_back(AddGenCommand(app, globals));
 
   try {
@@ -49,6 +56,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+    scenecheck::harness::RecognitionConfig recognition;
+    recognition.enabled = !globals.no_recognition;
+    recognition.catalog_path = globals.catalog_path;
+    recognition.cache_dir = globals.cache_dir;
+    scenecheck::harness::ConfigureRecognition(recognition);
     for (const Runner& run : runners) {
       const int status = run();
       if (status >= 0) return status;

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "matching.h"
+#include "scenecheck/harness/training.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -36,16 +37,32 @@ void Compare(FrameRecord* rec) {
 
 }  // namespace
 
+StackUnderTest::StackUnderTest(const Options& options)
+    : recogniser_(options.recognition ? ProcessRecogniser() : nullptr) {}
+
 void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) {
   auto t0 = Clock::now();
   perception::SegmentResult seg = segmenter_.Run(frame);
   timing_.segment_ms = MsSince(t0);
 
+  // Recognition in the segments' regions; a segment that holds recognised objects and
+  // more is split, so that touching objects come out one by one.
+  t0 = Clock::now();
+  detections_.clear();
+  if (recogniser_) {
+    std::vector<perception::Detection> recognised = recogniser_->Detect(frame, seg);
+    detections_ = perception::SplitSegmentsByRecognition(frame, seg.objects, recognised);
+    detections_.insert(detections_.end(), recognised.begin(), recognised.end());
+  } else {
+    detections_ = std::move(seg.objects);
+  }
+  timing_.recognise_ms = MsSince(t0);
+
   t0 = Clock::now();
   kb::Observation obs;
   obs.frame = frame.index();
   obs.stamp_s = frame.stamp_s();
-  obs.detections = std::move(seg.objects);
+  obs.detections = detections_;
   obs.planes = std::move(seg.planes);
   obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
   obs.gripper = gripper;

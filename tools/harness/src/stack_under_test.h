@@ -4,12 +4,14 @@
 // sees the simulator's truth; the harness compares afterwards.
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
+#include "scenecheck/perception/recognition.h"
 #include "scenecheck/perception/rgbd_frame.h"
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
@@ -20,10 +22,18 @@ class StackUnderTest {
  public:
   struct Timing {
     double segment_ms = 0.0;
+    double recognise_ms = 0.0;
     double kb_ms = 0.0;
   };
 
-  StackUnderTest() = default;
+  struct Options {
+    /// LINE-MOD + H-S recognition (the process's recogniser, see ProcessRecogniser());
+    /// off: segmentation alone feeds the KB.
+    bool recognition = true;
+  };
+
+  StackUnderTest() : StackUnderTest(Options{}) {}
+  explicit StackUnderTest(const Options& options);
 
   /// Perceives one frame and updates the KB and the believed relations.
   void Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper);
@@ -32,9 +42,13 @@ class StackUnderTest {
   const kb::Relations& relations() const { return relations_; }
   const kb::WorldModel& model() const { return model_; }
   const Timing& last_timing() const { return timing_; }
+  /// Every detection of the last frame, as the KB received it.
+  const std::vector<perception::Detection>& last_detections() const { return detections_; }
 
  private:
   perception::Segmenter segmenter_;
+  std::shared_ptr<const perception::Recogniser> recogniser_;  // shared by the process
+  std::vector<perception::Detection> detections_;
   kb::WorldModel model_;
   kb::RelationParams relation_params_;
   std::vector<kb::ObjectBelief> believed_;

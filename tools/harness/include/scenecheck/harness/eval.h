@@ -8,6 +8,8 @@
 #include <tuple>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "scenecheck/sim/catalog.h"
 
 namespace scenecheck::harness {
@@ -91,5 +93,66 @@ const std::vector<std::string>& ConsistencyCriteria();
 ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
                                   const ConsistencyEvalOptions& options);
 std::string ToJson(const ConsistencyReport& report);
+
+}  // namespace scenecheck::harness
+
+namespace scenecheck::harness {
+
+// --- eval recognition ---------------------------------------------------------------------
+
+/// One trial of the paper's recognition protocol: one object alone, one frame.
+struct RecognitionTrial {
+  std::string truth;          ///< catalog type shown
+  int trial = 0;
+  bool on_ground = false;     ///< else on the table
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();  ///< bottom centre
+  double yaw_rad = 0.0;
+  std::vector<std::string> linemod;     ///< types LINE-MOD found (sorted)
+  std::vector<std::string> linemod_hs;  ///< types LINE-MOD&HS found (sorted)
+  /// Distance (m) from the true centre to the box of the LINE-MOD&HS detection of the
+  /// true type; negative when it was not found.
+  double location_error_m = -1.0;
+  int segments = 0;  ///< depth segments found (the regions recognition searched)
+  double detect_ms = 0.0;
+};
+
+/// A confusion matrix like the paper's Tables 1-2: rows truth, columns found + not found.
+struct ConfusionMatrix {
+  std::vector<std::string> classes;
+  std::vector<std::vector<int>> counts;  ///< classes.size() rows, classes.size() + 1 columns
+  std::vector<int> trials;               ///< per row
+  double Precision(std::size_t c) const;  ///< of column c; 1 when nothing was found there
+  double Recall(std::size_t c) const;     ///< of row c
+  double Precision() const;  ///< over all: correct finds / all finds
+  double Recall() const;     ///< over all: trials found / trials
+};
+
+struct RecognitionEvalOptions {
+  int trials = 10;             ///< configurations per object
+  std::uint64_t seed = 1;
+  std::string light = "normal";  ///< normal | dim (half the light) | warm (about 3500 K)
+  std::vector<std::string> types;  ///< rows; empty: the paper's seven, then the blocks
+  std::function<void(const RecognitionTrial&)> on_trial;
+};
+
+struct RecognitionReport {
+  int trials_per_object = 0;
+  std::string light;
+  int templates = 0;
+  std::vector<RecognitionTrial> trials;
+  ConfusionMatrix linemod;
+  ConfusionMatrix linemod_hs;
+  double mean_detect_ms = 0.0;
+};
+
+/// The light names EvalRecognition accepts.
+const std::vector<std::string>& RecognitionLights();
+
+/// The paper's recognition experiment (Tables 1-2) in simulation, Xtion noise on: each
+/// object alone on the table or the ground in `trials` seeded configurations, one frame
+/// each, through segmentation and the process's recogniser (ProcessRecogniser()).
+RecognitionReport EvalRecognition(const sim::Catalog& catalog,
+                                  const RecognitionEvalOptions& options);
+std::string ToJson(const RecognitionReport& report);
 
 }  // namespace scenecheck::harness

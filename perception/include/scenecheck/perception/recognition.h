@@ -1,0 +1,216 @@
+#pragma once
+// Recognition of modelled objects (paper: "3D Object Recognition"): LINE-MOD templates
+// (Hinterstoisser et al. 2012, OpenCV's cv::linemod: colour gradients on the silhouette +
+// depth normals inside it), each match verified by the Hue-Saturation histogram of its
+// template (V ignored). Both stages are reported as separate sources, as the KB weighs them.
+//
+// Scale comes from depth: templates are made, and frames matched, at one canonical depth.
+// Each region to search (around a depth segment) is resampled so that its surface lies at
+// canonical_depth_m, so one template per view covers the whole working range, and an
+// object of the wrong size (a striped box seen as a black box farther away) does not fit.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "scenecheck/perception/camera.h"
+#include "scenecheck/perception/detection.h"
+#include "scenecheck/perception/rgbd_frame.h"
+#include "scenecheck/perception/segmentation.h"
+
+namespace scenecheck::perception {
+
+/// The colours of an object in one view: a CV_8UC3 BGR image and a CV_8UC1 mask
+/// (non-zero on the object), of one size.
+struct ColourView {
+  cv::Mat bgr;
+  cv::Mat mask;
+};
+
+/// One training view of a modelled object: what one template is made of.
+struct TemplateView {
+  std::string type;    ///< catalog type (the class LINE-MOD reports)
+  std::string colour;  ///< colour name reported by LINE-MOD&HS
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< bounding box in O (x, y, z)
+  CameraIntrinsics K{640, 480, 577.3, 577.3, 319.5, 239.5, 0.05, 10.0};
+  cv::Mat bgr;    ///< CV_8UC3, K's size
+  cv::Mat depth;  ///< CV_32FC1 metres along the optical axis, 0 where nothing was hit
+  cv::Mat mask;   ///< CV_8UC1, non-zero on the object
+  /// Object frame O (centre of the bottom face, z up) in the camera's optical frame C.
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  /// Rotational symmetry of the shape about O's z (rad): turning the object by it leaves
+  /// its silhouette and depth unchanged. 2 pi: none; 0: any angle (a body of revolution).
+  double shape_symmetry_rad = 6.283185307179586;
+  /// The same view with the object turned by multiples of the shape's symmetry: one
+  /// template, other colours (a beach ball's gores). Each adds a histogram.
+  std::vector<ColourView> alternates;
+};
+
+/// What a trained model is made of. Saved with it; a change means retraining.
+struct TemplateParams {
+  /// LINE-MOD sampling step T per pyramid level (px). OpenCV's default is {5, 8}; 4 at the
+  /// fine level localises to +-2 px and lets search regions grow in steps of 32 px rather
+  /// than 160 (every level's width must divide by 16 and by its T).
+  std::vector<int> pyramid_T_px{4, 8};
+  // Colour-gradient modality (OpenCV's defaults): magnitudes of the Sobel gradient of the
+  // strongest channel after a 7x7 Gaussian.
+  float gradient_weak_threshold = 10.0f;    ///< matching: gradients weaker are ignored
+  float gradient_strong_threshold = 55.0f;  ///< training: features are this strong
+  int gradient_features = 63;               ///< per template at level 0 (<= 63)
+  // Depth-normal modality.
+  int normal_distance_threshold_mm = 4000;  ///< no normals beyond (OpenCV's 2000 is too near)
+  int normal_difference_threshold_mm = 50;  ///< neighbours farther in depth are not surface
+  int normal_features = 63;                 ///< per template at level 0 (<= 63)
+  int normal_extract_threshold = 2;         ///< px from a different normal bin
+  // Canonical scale.
+  double canonical_depth_m = 1.2;     ///< median depth of an object's surface when matched
+  double canonical_focal_px = 577.3;  ///< focal length at canonical scale (Xtion, VGA)
+  int template_margin_px = 16;        ///< canonical training crop around the mask
+  int background_grey = 128;          ///< colour behind the object in training images, so
+                                      ///< that every object's silhouette has contrast
+  // Hue-Saturation histogram (OpenCV HSV: H in [0, 180), S in [0, 256)).
+  int hue_bins = 30;
+  int saturation_bins = 16;
+  /// Pixels whose max - min channel is below this (grey levels) have no measurable hue
+  /// at the sensor's noise: they count in one achromatic bin (hue 0, saturation 0).
+  int achromatic_chroma = 16;
+  int histogram_erode_px = 2;  ///< histogram pixels lie this far inside the mask
+  /// The ring just outside a template's outline where a match must show an edge of the
+  /// object (see MatchParams::min_silhouette_fraction): canonical px from the mask.
+  int silhouette_inner_px = 2;
+  int silhouette_outer_px = 5;
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+  /// Every field as text, in a fixed order: equal text, equal model (for cache keys).
+  std::string Describe() const;
+};
+
+/// Matching and localisation. Not part of the model: may differ at every Detect.
+struct MatchParams {
+  double min_similarity = 0.80;             ///< LINE-MOD similarity threshold (paper: 80 %)
+  double min_histogram_correlation = 0.4;   ///< H-S histogram correlation (paper: 0.4)
+  /// Non-maximum suppression: of two matches whose image regions overlap by more than this
+  /// fraction of the smaller one, the less similar is dropped (per type).
+  double nms_overlap = 0.5;
+  /// Report at most one detection per source and object (the best type): the KB takes one
+  /// detection per source per object. False reports every type that matched (the paper's
+  /// confusion tables count them).
+  bool best_type_only = true;
+  // Search regions around segments.
+  double region_margin_fraction = 0.3;  ///< a segment's region grows by this of its size
+  int region_margin_px = 48;            ///< ... plus this (canonical px; >= 8 T at level 0,
+                                        ///< which LINE-MOD's refinement needs)
+  int max_region_px = 960;              ///< canonical regions larger than this are cut
+  /// A segment may be a part of an object at most this much larger (largest sides):
+  /// larger types are not searched in its region.
+  double max_part_ratio = 2.5;
+  double max_part_margin_m = 0.05;
+  double max_region_depth_spread = 0.25;  ///< segments whose canonical scales differ by
+                                          ///< less than this fraction share a region
+  // Localisation from the depth inside the template mask.
+  double surface_band_m = 0.03;       ///< depth beyond the template's own depth range
+  double min_height_above_plane_m = 0.01;  ///< nearer a support plane is the support
+  double min_surface_fraction = 0.5;  ///< mask pixels on the object's surface, at least
+  double min_inside_fraction = 0.8;   ///< surface points inside the fitted box, at least
+  /// Of the ring just outside the template's outline, at least this fraction must show
+  /// the object's edge: no reading, farther than the object, its support, or a colour the
+  /// object's own surface does not have. A template matched on a part of a larger object
+  /// (a block on a pin's body) has the object all around it and fails.
+  double min_silhouette_fraction = 0.75;
+  double same_colour_fraction = 0.1;  ///< a ring pixel whose bin holds at least this
+                                      ///< fraction of the surface's commonest bin has its colour
+  double box_inflate_m = 0.015;       ///< ... inflated by this
+  double extreme_fraction = 0.01;     ///< extents from these quantiles of the points
+  double yaw_search_rad = 0.14;       ///< yaw refined within this of the template's
+  double yaw_step_rad = 0.0175;
+  int min_points = 20;                ///< surface points of a match, at least
+  int max_points = 2500;              ///< points used for the box (subsampled)
+  bool parallel = true;               ///< regions in parallel (cv::parallel_for_)
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void Validate() const;
+};
+
+/// H-S histogram (V ignored) of the masked pixels of a BGR image: CV_32FC1,
+/// hue_bins x saturation_bins, counts spread over neighbouring bins (1/4, 1/2, 1/4 along
+/// hue, circularly since hue wraps at red, and along saturation). Empty mask: all zeros. Pixels of low chroma go to bin
+/// (0, 0) (see TemplateParams::achromatic_chroma). The histogram templates keep and that
+/// matching compares.
+cv::Mat HsHistogram(const cv::Mat& bgr, const cv::Mat& mask, const TemplateParams& params);
+
+/// Pearson correlation of two histograms (OpenCV's HISTCMP_CORREL), in [-1, 1].
+double HistogramCorrelation(const cv::Mat& a, const cv::Mat& b);
+
+/// LINE-MOD + H-S recogniser. Immutable after training or loading; Detect is const and
+/// may be called from several threads.
+class Recogniser {
+ public:
+  /// Builds templates from views. A view whose silhouette is too small for the feature
+  /// counts adds no template (skipped() counts them). `tag` is stored with the model
+  /// (the trainer's cache key). Throws std::invalid_argument for a malformed view or
+  /// params, and when no view gives a template.
+  static Recogniser Train(const std::vector<TemplateView>& views, const TemplateParams& params,
+                          std::string tag = "", MatchParams match = {});
+  /// Reads a model written by Save. Throws std::runtime_error naming the file when it is
+  /// missing, unreadable, of another format or inconsistent.
+  static Recogniser Load(const std::string& path, MatchParams match = {});
+  /// Writes the model (cv::FileStorage; ".gz" compresses), atomically (temp + rename).
+  /// Throws std::runtime_error naming the file when it cannot be written.
+  void Save(const std::string& path) const;
+
+  Recogniser(Recogniser&&) noexcept;
+  Recogniser& operator=(Recogniser&&) noexcept;
+  ~Recogniser();
+
+  /// Recognises objects in the regions around the frame's depth segments (runs
+  /// Segment(frame) first).
+  std::vector<Detection> Detect(const RgbdFrame& frame) const;
+  /// Recognises objects in the regions around the given segments (Segmenter::Run of the
+  /// same frame). Returns kLinemod detections (type, similarity, no colour) and, for those
+  /// whose histogram passes, kLinemodHs detections (type and colour). Each box_W is the
+  /// object's full extent: catalog size, yaw from the template's view refined on the
+  /// points, centre from the visible surface. Empty when nothing matches.
+  std::vector<Detection> Detect(const RgbdFrame& frame, const SegmentResult& segments) const;
+  /// As above with other matching parameters than the recogniser's own. Throws
+  /// std::invalid_argument when they are invalid.
+  std::vector<Detection> Detect(const RgbdFrame& frame, const SegmentResult& segments,
+                                const MatchParams& params) const;
+
+  int num_templates() const;
+  int skipped() const;  ///< training views that gave no template
+  std::vector<std::string> types() const;
+  int num_templates(const std::string& type) const;
+  const TemplateParams& template_params() const;
+  const MatchParams& params() const;
+  const std::string& tag() const;
+
+ private:
+  struct Impl;
+  explicit Recogniser(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Parameters of SplitSegmentsByRecognition.
+struct SplitByRecognitionParams {
+  double explained_fraction = 0.7;  ///< a recognition explains a segment when it holds at
+                                    ///< least this fraction of the segment's points
+  double inflate_m = 0.01;          ///< recognised boxes grow by this before carving
+  int min_remainder_points = 40;    ///< smaller remainders of a segment are dropped
+  double min_remainder_size_m = 0.02;  ///< ... and remainders whose largest side is smaller
+  int pixel_stride = 2;
+};
+
+/// "Recognition splits what segmentation cannot": a segment that holds recognised objects
+/// and more (touching objects that Euclidean clustering merged) loses the recognised
+/// objects' points; the rest is refitted (box in the segment's yaw, ROI). A segment that a
+/// recognition explains whole is kept as it is. Returns the new segment list.
+std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
+                                                  const std::vector<Detection>& segments,
+                                                  const std::vector<Detection>& recognised,
+                                                  const SplitByRecognitionParams& params = {});
+
+}  // namespace scenecheck::perception

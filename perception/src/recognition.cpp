@@ -1,0 +1,1106 @@
+// LINE-MOD + Hue-Saturation recognition (paper: "3D Object Recognition", Fig. 2): the
+// model (templates and their metadata), training, persistence and matching.
+
+#include "scenecheck/perception/recognition.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/rgbd/linemod.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "recognition_internal.h"
+
+namespace scenecheck::perception {
+namespace {
+
+namespace lm = cv::linemod;
+using internal::CanonicalImages;
+using internal::CanonicalMap;
+
+constexpr double kPi = 3.14159265358979323846;
+// Written into every model file; a file of another format is rebuilt, never misread.
+constexpr const char* kFormat = "scenecheck-linemod-hs-7";
+// A match that fails localisation is followed by at most this many more attempts of its
+// type in one region: the rest are the same failure at shifted positions.
+constexpr int kMaxFailuresPerType = 4;
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+// The smallest canonical size steps that every pyramid level allows: LINE-MOD's linear
+// memories need each level's size to be a multiple of its T, each level halves, and its
+// spreading reads rows with aligned 16-byte loads, so every level's width is a multiple of 16.
+cv::Size SizeGranularity(const std::vector<int>& T) {
+  int gw = 1, gh = 1;
+  for (std::size_t l = 0; l < T.size(); ++l) {
+    gw = std::lcm(gw, std::lcm(T[l], 16) << l);
+    gh = std::lcm(gh, T[l] << l);
+  }
+  return {gw, gh};
+}
+
+/// What a template knows beyond LINE-MOD's features.
+struct TemplateMeta {
+  std::string colour;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  cv::Rect bb;            // LINE-MOD's template box in the canonical training crop
+  cv::Point mask_offset;  // the mask's top-left relative to bb's top-left
+  std::vector<std::vector<cv::Point>> contours;  // the mask's outline, mask coordinates
+  cv::Mat mask;                                  // CV_8UC1, filled from the contours
+  cv::Mat hist_mask;                             // the mask eroded: where histograms are taken
+  std::vector<cv::Mat> hists;                    // H-S histograms (one per colour variant)
+  float dz_lo_m = 0.0f;  // depth extent of the mask's surface around its median
+  float dz_hi_m = 0.0f;
+  double bearing_O_rad = 0.0;  // direction camera -> object, in the object's frame
+  // Centre minus the median point of the visible surface, in the template's camera
+  // frame, the object on the optical axis: exact (from the render), and moved with the
+  // line of sight at a match, so a sphere matched at another elevation still fits.
+  Eigen::Vector3d centre_offset_C = Eigen::Vector3d::Zero();
+  std::vector<cv::Point> ring;  // just outside the outline, mask coordinates
+  double elevation_rad = 0.0;
+  bool symmetric = false;  // a body of revolution: yaw means nothing
+};
+
+cv::Mat FillContours(const std::vector<std::vector<cv::Point>>& contours, cv::Size size) {
+  cv::Mat mask = cv::Mat::zeros(size, CV_8UC1);
+  cv::drawContours(mask, contours, -1, cv::Scalar(255), cv::FILLED);
+  return mask;
+}
+
+cv::Mat ErodeMask(const cv::Mat& mask, int px) {
+  if (px <= 0) return mask.clone();
+  cv::Mat out;
+  cv::erode(mask, out, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * px + 1, 2 * px + 1}));
+  if (cv::countNonZero(out) == 0) return mask.clone();  // too thin to erode
+  return out;
+}
+
+cv::Mat CountBins(const cv::Mat& bins, const cv::Mat& mask, cv::Point at, const TemplateParams& p) {
+  cv::Mat hist = cv::Mat::zeros(p.hue_bins, p.saturation_bins, CV_32FC1);
+  float* h = hist.ptr<float>();
+  for (int r = 0; r < mask.rows; ++r) {
+    const int y = at.y + r;
+    if (y < 0 || y >= bins.rows) continue;
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(r);
+    const std::uint16_t* b = bins.ptr<std::uint16_t>(y);
+    for (int c = 0; c < mask.cols; ++c) {
+      const int x = at.x + c;
+      if (m[c] && x >= 0 && x < bins.cols) h[b[x]] += 1.0f;
+    }
+  }
+  return internal::SmoothHue(hist);
+}
+
+cv::Ptr<lm::Detector> MakeDetector(const TemplateParams& p) {
+  std::vector<cv::Ptr<lm::Modality>> modalities;
+  modalities.push_back(cv::makePtr<lm::ColorGradient>(p.gradient_weak_threshold,
+                                                      static_cast<std::size_t>(p.gradient_features),
+                                                      p.gradient_strong_threshold));
+  modalities.push_back(cv::makePtr<lm::DepthNormal>(
+      p.normal_distance_threshold_mm, p.normal_difference_threshold_mm,
+      static_cast<std::size_t>(p.normal_features), p.normal_extract_threshold));
+  return cv::makePtr<lm::Detector>(modalities, p.pyramid_T_px);
+}
+
+float Median(std::vector<float>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate) {
+  const Eigen::Vector3d d = p - box.center_W;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
+  return std::abs(u) <= 0.5 * box.size_m.x() + inflate &&
+         std::abs(v) <= 0.5 * box.size_m.y() + inflate &&
+         std::abs(d.z()) <= 0.5 * box.size_m.z() + inflate;
+}
+
+void ValidateView(const TemplateView& v, std::size_t i) {
+  const std::string where = "template view " + std::to_string(i) + " (" + v.type + ")";
+  Require(!v.type.empty(), where + ": type must not be empty");
+  Require(v.size_m.minCoeff() > 0.0, where + ": size_m must be positive");
+  const cv::Size size(v.K.width(), v.K.height());
+  Require(v.bgr.type() == CV_8UC3 && v.bgr.size() == size,
+          where + ": bgr must be CV_8UC3 of K's size");
+  Require(v.depth.type() == CV_32FC1 && v.depth.size() == size,
+          where + ": depth must be CV_32FC1 metres of K's size");
+  Require(v.mask.type() == CV_8UC1 && v.mask.size() == size,
+          where + ": mask must be CV_8UC1 of K's size");
+  Require(cv::countNonZero(v.mask) > 0, where + ": mask is empty");
+  for (const ColourView& a : v.alternates) {
+    Require(a.bgr.type() == CV_8UC3 && a.bgr.size() == size && a.mask.type() == CV_8UC1 &&
+                a.mask.size() == size,
+            where + ": an alternate needs a CV_8UC3 image and a CV_8UC1 mask of K's size");
+  }
+}
+
+}  // namespace
+
+// --- parameters ---------------------------------------------------------------------------
+
+void TemplateParams::Validate() const {
+  const std::string w = "TemplateParams.";
+  Require(!pyramid_T_px.empty() && pyramid_T_px.size() <= 4, w + "pyramid_T_px needs 1-4 levels");
+  for (int t : pyramid_T_px)
+    Require(t >= 1 && t <= 16, w + "pyramid_T_px values must be in [1, 16]");
+  Require(gradient_weak_threshold > 0.0f && gradient_strong_threshold >= gradient_weak_threshold,
+          w + "gradient thresholds need 0 < weak <= strong");
+  Require(gradient_features >= 2 && gradient_features <= 63,
+          w + "gradient_features must be in [2, 63] (8-bit similarity sums)");
+  Require(normal_features >= 2 && normal_features <= 63, w + "normal_features must be in [2, 63]");
+  Require(normal_distance_threshold_mm > 0 && normal_difference_threshold_mm > 0,
+          w + "normal distance thresholds must be positive");
+  Require(normal_extract_threshold >= 0, w + "normal_extract_threshold must be >= 0");
+  Require(canonical_depth_m > 0.0 && canonical_depth_m < 20.0,
+          w + "canonical_depth_m must be in (0, 20) m");
+  Require(canonical_focal_px > 0.0, w + "canonical_focal_px must be positive");
+  Require(template_margin_px >= 0, w + "template_margin_px must be >= 0");
+  Require(background_grey >= 0 && background_grey <= 255,
+          w + "background_grey must be in [0, 255]");
+  Require(hue_bins >= 1 && hue_bins <= 180, w + "hue_bins must be in [1, 180]");
+  Require(saturation_bins >= 1 && saturation_bins <= 256,
+          w + "saturation_bins must be in [1, 256]");
+  Require(achromatic_chroma >= 0 && achromatic_chroma <= 255,
+          w + "achromatic_chroma must be in [0, 255]");
+  Require(histogram_erode_px >= 0, w + "histogram_erode_px must be >= 0");
+  Require(silhouette_inner_px >= 0 && silhouette_outer_px > silhouette_inner_px &&
+              silhouette_outer_px <= 32,
+          w + "silhouette ring needs 0 <= inner < outer <= 32 px");
+}
+
+std::string TemplateParams::Describe() const {
+  std::ostringstream s;
+  s << "pyramid_T_px=";
+  for (int t : pyramid_T_px) s << t << ',';
+  s << ";gradient=" << Num(gradient_weak_threshold) << ',' << Num(gradient_strong_threshold) << ','
+    << gradient_features << ";normal=" << normal_distance_threshold_mm << ','
+    << normal_difference_threshold_mm << ',' << normal_features << ',' << normal_extract_threshold
+    << ";canonical=" << Num(canonical_depth_m) << ',' << Num(canonical_focal_px)
+    << ";margin=" << template_margin_px << ";background=" << background_grey << ";hs=" << hue_bins
+    << ',' << saturation_bins << ',' << achromatic_chroma << ',' << histogram_erode_px
+    << ";silhouette=" << silhouette_inner_px << ',' << silhouette_outer_px;
+  return s.str();
+}
+
+void MatchParams::Validate() const {
+  const std::string w = "MatchParams.";
+  Require(min_similarity > 0.0 && min_similarity <= 1.0, w + "min_similarity must be in (0, 1]");
+  Require(min_histogram_correlation >= -1.0 && min_histogram_correlation <= 1.0,
+          w + "min_histogram_correlation must be in [-1, 1]");
+  Require(nms_overlap > 0.0 && nms_overlap <= 1.0, w + "nms_overlap must be in (0, 1]");
+  Require(region_margin_fraction >= 0.0, w + "region_margin_fraction must be >= 0");
+  Require(region_margin_px >= 0, w + "region_margin_px must be >= 0");
+  Require(max_region_px >= 16, w + "max_region_px must be >= 16");
+  Require(max_region_depth_spread >= 0.0, w + "max_region_depth_spread must be >= 0");
+  Require(max_part_ratio >= 1.0 && max_part_margin_m >= 0.0,
+          w + "need max_part_ratio >= 1 and max_part_margin_m >= 0");
+  Require(surface_band_m >= 0.0, w + "surface_band_m must be >= 0");
+  Require(min_surface_fraction >= 0.0 && min_surface_fraction <= 1.0,
+          w + "min_surface_fraction must be in [0, 1]");
+  Require(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0,
+          w + "min_inside_fraction must be in [0, 1]");
+  Require(min_silhouette_fraction >= 0.0 && min_silhouette_fraction <= 1.0,
+          w + "min_silhouette_fraction must be in [0, 1]");
+  Require(same_colour_fraction >= 0.0 && same_colour_fraction <= 1.0,
+          w + "same_colour_fraction must be in [0, 1]");
+  Require(box_inflate_m >= 0.0, w + "box_inflate_m must be >= 0");
+  Require(extreme_fraction >= 0.0 && extreme_fraction < 0.5,
+          w + "extreme_fraction must be in [0, 0.5)");
+  Require(yaw_search_rad >= 0.0 && yaw_step_rad > 0.0,
+          w + "need yaw_search_rad >= 0, yaw_step_rad > 0");
+  Require(min_height_above_plane_m >= 0.0, w + "min_height_above_plane_m must be >= 0");
+  Require(min_points >= 3, w + "min_points must be >= 3");
+  Require(max_points >= min_points, w + "max_points must be >= min_points");
+}
+
+// --- the model ----------------------------------------------------------------------------
+
+struct RegionScratch {
+  CanonicalImages img;
+  std::vector<lm::Match> matches;
+  std::vector<float> depths;
+  std::vector<Eigen::Vector3f> p_W;
+  std::vector<Eigen::Vector3f> p_C;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<float> cx, cy, cz;
+  std::vector<std::uint16_t> bins;
+  std::vector<std::uint8_t> in_hist;
+  std::vector<cv::Point> pixels;
+  internal::BoxFitScratch fit;
+};
+
+struct Recogniser::Impl {
+  TemplateParams tparams;
+  MatchParams params;
+  std::string tag;
+  int skipped = 0;
+  cv::Ptr<lm::Detector> detector;
+  std::map<std::string, std::vector<TemplateMeta>> meta;  // by class (type), template id
+
+  // Scratch buffers of regions, reused between frames and shared between threads.
+  mutable std::mutex pool_mutex;
+  mutable std::vector<std::unique_ptr<RegionScratch>> pool;
+
+  std::unique_ptr<RegionScratch> Acquire() const {
+    std::lock_guard<std::mutex> lock(pool_mutex);
+    if (pool.empty()) return std::make_unique<RegionScratch>();
+    auto s = std::move(pool.back());
+    pool.pop_back();
+    return s;
+  }
+  void Release(std::unique_ptr<RegionScratch> s) const {
+    std::lock_guard<std::mutex> lock(pool_mutex);
+    pool.push_back(std::move(s));
+  }
+
+  void FinishMeta(TemplateMeta* m) const {
+    cv::Rect box;
+    for (const auto& c : m->contours) box |= cv::boundingRect(c);
+    const int pad = tparams.silhouette_outer_px;
+    cv::Mat padded = FillContours(m->contours, cv::Size(box.x + box.width, box.y + box.height));
+    m->mask = padded;
+    m->hist_mask = ErodeMask(m->mask, tparams.histogram_erode_px);
+    // The outline ring, at most a few hundred pixels of it.
+    cv::copyMakeBorder(padded, padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+    auto dilated = [&](int r) {
+      cv::Mat d;
+      if (r <= 0) return padded.clone();
+      cv::dilate(padded, d, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+      return d;
+    };
+    cv::Mat ring = dilated(tparams.silhouette_outer_px) & ~dilated(tparams.silhouette_inner_px);
+    std::vector<cv::Point> all;
+    cv::findNonZero(ring, all);
+    const std::size_t step = std::max<std::size_t>(1, all.size() / 400);
+    m->ring.clear();
+    for (std::size_t k = 0; k < all.size(); k += step)
+      m->ring.push_back(all[k] - cv::Point(pad, pad));
+  }
+};
+
+Recogniser::Recogniser(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Recogniser::Recogniser(Recogniser&&) noexcept = default;
+Recogniser& Recogniser::operator=(Recogniser&&) noexcept = default;
+Recogniser::~Recogniser() = default;
+
+int Recogniser::num_templates() const { return impl_->detector->numTemplates(); }
+int Recogniser::skipped() const { return impl_->skipped; }
+int Recogniser::num_templates(const std::string& type) const {
+  return impl_->detector->numTemplates(type);
+}
+std::vector<std::string> Recogniser::types() const {
+  std::vector<std::string> out;
+  for (const auto& [type, metas] : impl_->meta) {
+    if (!metas.empty()) out.push_back(type);
+  }
+  return out;
+}
+const TemplateParams& Recogniser::template_params() const { return impl_->tparams; }
+const MatchParams& Recogniser::params() const { return impl_->params; }
+const std::string& Recogniser::tag() const { return impl_->tag; }
+
+Recogniser Recogniser::Train(const std::vector<TemplateView>& views, const TemplateParams& tp,
+                             std::string tag, MatchParams match) {
+  tp.Validate();
+  match.Validate();
+  auto impl = std::make_unique<Impl>();
+  impl->tparams = tp;
+  impl->params = match;
+  impl->tag = std::move(tag);
+  impl->detector = MakeDetector(tp);
+  CanonicalImages img;
+  std::vector<float> depths;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const TemplateView& v = views[i];
+    ValidateView(v, i);
+    // The view at canonical scale: the same resampling that matching applies to a frame.
+    depths.clear();
+    for (int r = 0; r < v.mask.rows; ++r) {
+      const std::uint8_t* m = v.mask.ptr<std::uint8_t>(r);
+      const float* d = v.depth.ptr<float>(r);
+      for (int c = 0; c < v.mask.cols; ++c) {
+        if (m[c] && d[c] > 0.0f) depths.push_back(d[c]);
+      }
+    }
+    Require(!depths.empty(),
+            "template view " + std::to_string(i) + " (" + v.type + "): no depth inside the mask");
+    const double z_view = Median(depths);
+    CanonicalMap map;
+    map.scale = tp.canonical_focal_px * z_view / (v.K.fx() * tp.canonical_depth_m);
+    map.depth_shift_m = z_view - tp.canonical_depth_m;
+    const cv::Rect mb = cv::boundingRect(v.mask);
+    map.ox = mb.x - tp.template_margin_px / map.scale;
+    map.oy = mb.y - tp.template_margin_px / map.scale;
+    map.size =
+        cv::Size(static_cast<int>(std::ceil(mb.width * map.scale)) + 2 * tp.template_margin_px,
+                 static_cast<int>(std::ceil(mb.height * map.scale)) + 2 * tp.template_margin_px);
+    cv::Mat composite(v.bgr.size(), CV_8UC3, cv::Scalar::all(tp.background_grey));
+    v.bgr.copyTo(composite, v.mask);
+    cv::Mat depth = cv::Mat::zeros(v.depth.size(), CV_32FC1);
+    v.depth.copyTo(depth, v.mask);
+    internal::Resample(composite, depth, map, tp, &img);
+    cv::Mat mask_c;
+    cv::warpAffine(v.mask, mask_c, map.Affine(), map.size, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                   cv::Scalar(0));
+    cv::Rect bb;
+    const int id = impl->detector->addTemplate({img.bgr, img.depth_mm}, v.type, mask_c, &bb);
+    if (id < 0) {
+      ++impl->skipped;
+      continue;
+    }
+
+    TemplateMeta m;
+    m.colour = v.colour;
+    m.size_m = v.size_m;
+    m.bb = bb;
+    const cv::Rect mask_box = cv::boundingRect(mask_c);
+    m.mask_offset = mask_box.tl() - bb.tl();
+    cv::findContours(mask_c(mask_box).clone(), m.contours, cv::RETR_EXTERNAL,
+                     cv::CHAIN_APPROX_SIMPLE);
+    impl->FinishMeta(&m);
+    const cv::Mat hist_mask_c = ErodeMask(mask_c, tp.histogram_erode_px);
+    m.hists.push_back(CountBins(img.bins, hist_mask_c, {0, 0}, tp));
+    for (const ColourView& a : v.alternates) {
+      cv::Mat abgr, amask, hsv, bins;
+      cv::warpAffine(a.bgr, abgr, map.Affine(), map.size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      cv::warpAffine(a.mask, amask, map.Affine(), map.size, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                     cv::Scalar(0));
+      internal::HistogramBins(abgr, tp, &hsv, &bins);
+      cv::Mat h = CountBins(bins, ErodeMask(amask, tp.histogram_erode_px), {0, 0}, tp);
+      const bool known = std::any_of(m.hists.begin(), m.hists.end(), [&](const cv::Mat& k) {
+        return HistogramCorrelation(k, h) > 0.99;
+      });
+      if (!known) m.hists.push_back(h);
+    }
+    depths.clear();
+    for (int r = 0; r < mask_c.rows; ++r) {
+      const std::uint8_t* mk = mask_c.ptr<std::uint8_t>(r);
+      const float* d = img.depth_m.ptr<float>(r);
+      for (int c = 0; c < mask_c.cols; ++c) {
+        if (mk[c] && d[c] > 0.0f) depths.push_back(d[c]);
+      }
+    }
+    if (!depths.empty()) {
+      const float med = Median(depths);
+      const auto [lo, hi] = std::minmax_element(depths.begin(), depths.end());
+      m.dz_lo_m = *lo - med;
+      m.dz_hi_m = *hi - med;
+    }
+    const Eigen::Isometry3d X_OC = v.X_CO.inverse();
+    const Eigen::Vector3d cam_O = X_OC.translation();
+    m.bearing_O_rad = std::atan2(-cam_O.y(), -cam_O.x());
+    {
+      // Where the centre lies from the median of the visible surface, measured exactly, in
+      // a camera frame that has the object's centre on its optical axis.
+      std::vector<float> x, y, z;
+      for (int r = 0; r < v.mask.rows; ++r) {
+        const std::uint8_t* mk = v.mask.ptr<std::uint8_t>(r);
+        const float* d = v.depth.ptr<float>(r);
+        for (int c = 0; c < v.mask.cols; ++c) {
+          if (!mk[c] || !(d[c] > 0.0f)) continue;
+          const Eigen::Vector3d p_C = v.K.Backproject(c, r, d[c]);
+          x.push_back(static_cast<float>(p_C.x()));
+          y.push_back(static_cast<float>(p_C.y()));
+          z.push_back(static_cast<float>(p_C.z()));
+        }
+      }
+      const Eigen::Vector3d centre_C = v.X_CO * Eigen::Vector3d(0.0, 0.0, 0.5 * v.size_m.z());
+      const Eigen::Vector3d median_C(Median(x), Median(y), Median(z));
+      // Express it in the frame whose axis points at the centre.
+      const Eigen::Matrix3d R = internal::AxisToRay(centre_C.normalized());
+      m.centre_offset_C = R.transpose() * (centre_C - median_C);
+    }
+    m.elevation_rad = std::atan2(cam_O.z() - 0.5 * v.size_m.z(), cam_O.head<2>().norm());
+    m.symmetric = v.shape_symmetry_rad < 1e-6;
+    impl->meta[v.type].push_back(std::move(m));
+  }
+  Require(impl->detector->numTemplates() > 0, "Recogniser::Train: no view gave a template (" +
+                                                  std::to_string(views.size()) +
+                                                  " views, all too small for the feature counts)");
+  return Recogniser(std::move(impl));
+}
+
+// --- persistence --------------------------------------------------------------------------
+
+void Recogniser::Save(const std::string& path) const {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path temp = target.parent_path() /
+                        (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
+  try {
+    cv::FileStorage out(temp.string(), cv::FileStorage::WRITE);
+    if (!out.isOpened()) throw std::runtime_error("cannot open for writing");
+    const TemplateParams& p = impl_->tparams;
+    out << "format" << kFormat << "tag" << impl_->tag << "skipped" << impl_->skipped;
+    out << "template_params"
+        << "{"
+        << "pyramid_T_px" << p.pyramid_T_px << "gradient_weak_threshold"
+        << p.gradient_weak_threshold << "gradient_strong_threshold" << p.gradient_strong_threshold
+        << "gradient_features" << p.gradient_features << "normal_distance_threshold_mm"
+        << p.normal_distance_threshold_mm << "normal_difference_threshold_mm"
+        << p.normal_difference_threshold_mm << "normal_features" << p.normal_features
+        << "normal_extract_threshold" << p.normal_extract_threshold << "canonical_depth_m"
+        << p.canonical_depth_m << "canonical_focal_px" << p.canonical_focal_px
+        << "template_margin_px" << p.template_margin_px << "background_grey" << p.background_grey
+        << "hue_bins" << p.hue_bins << "saturation_bins" << p.saturation_bins << "achromatic_chroma"
+        << p.achromatic_chroma << "histogram_erode_px" << p.histogram_erode_px
+        << "silhouette_inner_px" << p.silhouette_inner_px << "silhouette_outer_px"
+        << p.silhouette_outer_px << "}";
+    out << "detector"
+        << "{";
+    impl_->detector->write(out);
+    out << "}";
+    out << "classes"
+        << "[";
+    for (const auto& [type, metas] : impl_->meta) {
+      out << "{";
+      impl_->detector->writeClass(type, out);
+      out << "}";
+    }
+    out << "]";
+    out << "meta"
+        << "[";
+    for (const auto& [type, metas] : impl_->meta) {
+      out << "{"
+          << "type" << type << "templates"
+          << "[";
+      for (const TemplateMeta& m : metas) {
+        out << "{"
+            << "colour" << m.colour << "size"
+            << std::vector<double>{m.size_m.x(), m.size_m.y(), m.size_m.z()} << "bb"
+            << std::vector<int>{m.bb.x, m.bb.y, m.bb.width, m.bb.height} << "mask_offset"
+            << std::vector<int>{m.mask_offset.x, m.mask_offset.y} << "contours"
+            << "[";
+        for (const auto& c : m.contours) {
+          std::vector<int> xy;
+          for (const cv::Point& q : c) {
+            xy.push_back(q.x);
+            xy.push_back(q.y);
+          }
+          out << xy;
+        }
+        out << "]"
+            << "hists"
+            << "[";
+        for (const cv::Mat& h : m.hists) {
+          std::vector<int> bins;
+          std::vector<float> counts;
+          const float* v = h.ptr<float>();
+          for (int k = 0; k < static_cast<int>(h.total()); ++k) {
+            if (v[k] != 0.0f) {
+              bins.push_back(k);
+              counts.push_back(v[k]);
+            }
+          }
+          out << "{"
+              << "bins" << bins << "counts" << counts << "}";
+        }
+        out << "]"
+            << "dz" << std::vector<float>{m.dz_lo_m, m.dz_hi_m} << "bearing" << m.bearing_O_rad
+            << "centre_offset"
+            << std::vector<double>{m.centre_offset_C.x(), m.centre_offset_C.y(),
+                                   m.centre_offset_C.z()}
+            << "elevation" << m.elevation_rad << "symmetric" << static_cast<int>(m.symmetric)
+            << "}";
+      }
+      out << "]"
+          << "}";
+    }
+    out << "]";
+    out.release();
+    fs::rename(temp, target);
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    fs::remove(temp, ignored);
+    throw std::runtime_error(path + ": cannot write the recognition model: " + e.what());
+  }
+}
+
+Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
+  match.Validate();
+  auto fail = [&](const std::string& what) { return std::runtime_error(path + ": " + what); };
+  if (!std::filesystem::exists(path)) throw fail("no such recognition model file");
+  auto impl = std::make_unique<Impl>();
+  impl->params = match;
+  try {
+    cv::FileStorage in(path, cv::FileStorage::READ);
+    if (!in.isOpened()) throw fail("cannot open the recognition model");
+    const std::string format = static_cast<std::string>(in["format"]);
+    if (format != kFormat) {
+      throw fail("format '" + format + "', expected '" + kFormat + "'");
+    }
+    impl->tag = static_cast<std::string>(in["tag"]);
+    impl->skipped = static_cast<int>(in["skipped"]);
+    const cv::FileNode p = in["template_params"];
+    if (p.empty()) throw fail("no template_params");
+    TemplateParams& tp = impl->tparams;
+    p["pyramid_T_px"] >> tp.pyramid_T_px;
+    tp.gradient_weak_threshold = static_cast<float>(p["gradient_weak_threshold"]);
+    tp.gradient_strong_threshold = static_cast<float>(p["gradient_strong_threshold"]);
+    tp.gradient_features = static_cast<int>(p["gradient_features"]);
+    tp.normal_distance_threshold_mm = static_cast<int>(p["normal_distance_threshold_mm"]);
+    tp.normal_difference_threshold_mm = static_cast<int>(p["normal_difference_threshold_mm"]);
+    tp.normal_features = static_cast<int>(p["normal_features"]);
+    tp.normal_extract_threshold = static_cast<int>(p["normal_extract_threshold"]);
+    tp.canonical_depth_m = static_cast<double>(p["canonical_depth_m"]);
+    tp.canonical_focal_px = static_cast<double>(p["canonical_focal_px"]);
+    tp.template_margin_px = static_cast<int>(p["template_margin_px"]);
+    tp.background_grey = static_cast<int>(p["background_grey"]);
+    tp.hue_bins = static_cast<int>(p["hue_bins"]);
+    tp.saturation_bins = static_cast<int>(p["saturation_bins"]);
+    tp.achromatic_chroma = static_cast<int>(p["achromatic_chroma"]);
+    tp.histogram_erode_px = static_cast<int>(p["histogram_erode_px"]);
+    tp.silhouette_inner_px = static_cast<int>(p["silhouette_inner_px"]);
+    tp.silhouette_outer_px = static_cast<int>(p["silhouette_outer_px"]);
+    try {
+      tp.Validate();
+    } catch (const std::invalid_argument& e) {
+      throw fail(e.what());
+    }
+    impl->detector = cv::makePtr<lm::Detector>();
+    impl->detector->read(in["detector"]);
+    if (impl->detector->getModalities().size() != 2 ||
+        impl->detector->pyramidLevels() != static_cast<int>(tp.pyramid_T_px.size())) {
+      throw fail("detector does not match its template_params");
+    }
+    for (const cv::FileNode& c : in["classes"]) impl->detector->readClass(c);
+    const int bins_total = internal::NumBins(tp);
+    for (const cv::FileNode& cls : in["meta"]) {
+      const std::string type = static_cast<std::string>(cls["type"]);
+      std::vector<TemplateMeta>& metas = impl->meta[type];
+      for (const cv::FileNode& t : cls["templates"]) {
+        TemplateMeta m;
+        m.colour = static_cast<std::string>(t["colour"]);
+        std::vector<double> size;
+        std::vector<int> bb, off;
+        t["size"] >> size;
+        t["bb"] >> bb;
+        t["mask_offset"] >> off;
+        if (size.size() != 3 || bb.size() != 4 || off.size() != 2) throw fail("malformed template");
+        m.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+        m.bb = cv::Rect(bb[0], bb[1], bb[2], bb[3]);
+        m.mask_offset = cv::Point(off[0], off[1]);
+        for (const cv::FileNode& c : t["contours"]) {
+          std::vector<int> xy;
+          c >> xy;
+          if (xy.size() < 2 || xy.size() % 2 != 0) throw fail("malformed contour");
+          std::vector<cv::Point> contour;
+          for (std::size_t k = 0; k + 1 < xy.size(); k += 2) {
+            if (xy[k] < 0 || xy[k + 1] < 0 || xy[k] > 4096 || xy[k + 1] > 4096) {
+              throw fail("contour point out of range");
+            }
+            contour.emplace_back(xy[k], xy[k + 1]);
+          }
+          m.contours.push_back(std::move(contour));
+        }
+        if (m.contours.empty()) throw fail("template without a mask");
+        for (const cv::FileNode& h : t["hists"]) {
+          std::vector<int> idx;
+          std::vector<float> counts;
+          h["bins"] >> idx;
+          h["counts"] >> counts;
+          if (idx.size() != counts.size()) throw fail("malformed histogram");
+          cv::Mat hist = cv::Mat::zeros(tp.hue_bins, tp.saturation_bins, CV_32FC1);
+          for (std::size_t k = 0; k < idx.size(); ++k) {
+            if (idx[k] < 0 || idx[k] >= bins_total) throw fail("histogram bin out of range");
+            hist.ptr<float>()[idx[k]] = counts[k];
+          }
+          m.hists.push_back(hist);
+        }
+        if (m.hists.empty()) throw fail("template without a histogram");
+        std::vector<float> dz;
+        t["dz"] >> dz;
+        if (dz.size() != 2) throw fail("malformed template depth range");
+        m.dz_lo_m = dz[0];
+        m.dz_hi_m = dz[1];
+        m.bearing_O_rad = static_cast<double>(t["bearing"]);
+        std::vector<double> offset;
+        t["centre_offset"] >> offset;
+        if (offset.size() != 3) throw fail("malformed template centre offset");
+        m.centre_offset_C = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+        m.elevation_rad = static_cast<double>(t["elevation"]);
+        m.symmetric = static_cast<int>(t["symmetric"]) != 0;
+        impl->FinishMeta(&m);
+        metas.push_back(std::move(m));
+      }
+      if (static_cast<int>(metas.size()) != impl->detector->numTemplates(type)) {
+        throw fail("class '" + type + "' has " + std::to_string(metas.size()) +
+                   " template records for " + std::to_string(impl->detector->numTemplates(type)) +
+                   " templates");
+      }
+    }
+    if (impl->detector->numTemplates() == 0) throw fail("no templates");
+    for (const std::string& id : impl->detector->classIds()) {
+      if (!impl->meta.count(id)) throw fail("class '" + id + "' has no template records");
+    }
+  } catch (const cv::Exception& e) {
+    throw fail(std::string("corrupt recognition model: ") + e.what());
+  }
+  return Recogniser(std::move(impl));
+}
+
+// --- matching -----------------------------------------------------------------------------
+
+namespace {
+
+/// A region of the frame matched at one canonical scale.
+struct Region {
+  CanonicalMap map;
+  cv::Rect src;  // source rectangle before sizing
+  double depth_m = 0.0;
+  int members = 0;
+  std::vector<int> segments;  // indices into SegmentResult::objects
+};
+
+/// One LINE-MOD match that passed localisation.
+struct Candidate {
+  std::string type;
+  std::string colour;
+  double similarity = 0.0;
+  double correlation = -1.0;
+  cv::Rect roi;
+  OrientedBox box;
+  std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};
+  int num_points = 0;
+};
+
+// Median depth of a segment's visible surface: the pixels of its ROI whose points lie in
+// its box. Falls back to the depth of the box centre.
+double SurfaceDepth(const RgbdFrame& frame, const Detection& seg, std::vector<float>* scratch,
+                    bool append = false) {
+  if (!append) scratch->clear();
+  const cv::Mat& depth = frame.depth();
+  const cv::Rect roi = seg.roi & cv::Rect(0, 0, depth.cols, depth.rows);
+  for (int v = roi.y; v < roi.y + roi.height; v += 2) {
+    const float* row = depth.ptr<float>(v);
+    for (int u = roi.x; u < roi.x + roi.width; u += 2) {
+      const float z = row[u];
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      if (InBox(seg.box_W, frame.X_WC() * frame.K().Backproject(u, v, z), 0.01)) {
+        scratch->push_back(z);
+      }
+    }
+  }
+  if (scratch->size() >= 10) return Median(*scratch);
+  return (frame.X_WC().inverse() * seg.box_W.center_W).z();
+}
+
+}  // namespace
+
+std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame) const {
+  Segmenter segmenter;
+  return Detect(frame, segmenter.Run(frame));
+}
+
+std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame,
+                                          const SegmentResult& segments) const {
+  return Detect(frame, segments, impl_->params);
+}
+
+std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentResult& segments,
+                                          const MatchParams& mp) const {
+  if (&mp != &impl_->params) mp.Validate();
+  const Impl& im = *impl_;
+  const TemplateParams& tp = im.tparams;
+  const cv::Rect image(0, 0, frame.K().width(), frame.K().height());
+  const cv::Size g = SizeGranularity(tp.pyramid_T_px);
+
+  // Regions: each segment's, grown by the margins; segments at about one scale whose
+  // regions meet share one.
+  std::vector<Region> regions;
+  {
+    std::vector<float> scratch;
+    for (std::size_t si = 0; si < segments.objects.size(); ++si) {
+      const Detection& seg = segments.objects[si];
+      const cv::Rect roi = seg.roi & image;
+      if (roi.area() <= 0) continue;
+      const double z = SurfaceDepth(frame, seg, &scratch);
+      if (!(z > 0.0)) continue;
+      const double scale = tp.canonical_focal_px * z / (frame.K().fx() * tp.canonical_depth_m);
+      const double grow =
+          mp.region_margin_fraction * std::max(roi.width, roi.height) + mp.region_margin_px / scale;
+      const int gi = static_cast<int>(std::ceil(grow));
+      const cv::Rect src(roi.x - gi, roi.y - gi, roi.width + 2 * gi, roi.height + 2 * gi);
+      Region r;
+      r.src = src;
+      r.depth_m = z;
+      r.map.scale = scale;
+      r.members = 1;
+      r.segments.push_back(static_cast<int>(si));
+      regions.push_back(r);
+    }
+    // Merge until no two regions meet at about one scale (the parts of one object that
+    // segmentation split, a stack's blocks).
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (std::size_t i = 0; i < regions.size() && !merged; ++i) {
+        for (std::size_t j = i + 1; j < regions.size() && !merged; ++j) {
+          Region& a = regions[i];
+          const Region& b = regions[j];
+          if (std::abs(a.map.scale / b.map.scale - 1.0) > mp.max_region_depth_spread ||
+              (a.src & b.src).area() <= 0) {
+            continue;
+          }
+          const int n = a.members + b.members;
+          a.src |= b.src;
+          a.depth_m = (a.depth_m * a.members + b.depth_m * b.members) / n;
+          a.map.scale = (a.map.scale * a.members + b.map.scale * b.members) / n;
+          a.members = n;
+          a.segments.insert(a.segments.end(), b.segments.begin(), b.segments.end());
+          regions.erase(regions.begin() + static_cast<std::ptrdiff_t>(j));
+          merged = true;
+        }
+      }
+    }
+    // A merged region's depth: the median over all its segments' surfaces (the mean of
+    // their medians would put a ball split into gores too far).
+    for (Region& r : regions) {
+      if (r.segments.size() < 2) continue;
+      scratch.clear();
+      for (int si : r.segments) SurfaceDepth(frame, segments.objects[si], &scratch, true);
+      if (scratch.size() < 10) continue;
+      const double z = Median(scratch);
+      r.map.scale = tp.canonical_focal_px * z / (frame.K().fx() * tp.canonical_depth_m);
+      r.depth_m = z;
+    }
+  }
+  // A region grows to fit the templates of every type that its segments may be a part
+  // of (a far pin's belly can be all that segmentation found of it) with the border that
+  // LINE-MOD's refinement reads around a template: it does not check bounds.
+  const int border = 2 * 8 * tp.pyramid_T_px[0] + tp.pyramid_T_px[0];
+  struct TypeExtent {
+    double size_m = 0.0;   // largest side
+    cv::Size template_px;  // largest template (+ border)
+  };
+  std::map<std::string, TypeExtent> extents;
+  for (const auto& [type, metas] : im.meta) {
+    TypeExtent& e = extents[type];
+    for (const TemplateMeta& m : metas) {
+      e.size_m = std::max(e.size_m, m.size_m.maxCoeff());
+      e.template_px.width = std::max(e.template_px.width, m.bb.width + border);
+      e.template_px.height = std::max(e.template_px.height, m.bb.height + border);
+    }
+  }
+  std::vector<std::vector<cv::String>> region_classes(regions.size());
+  for (std::size_t ri = 0; ri < regions.size(); ++ri) {
+    Region& r = regions[ri];
+    double seg_size = 0.0;
+    for (int si : r.segments)
+      seg_size = std::max(seg_size, segments.objects[si].box_W.size_m.maxCoeff());
+    cv::Size need(g.width, g.height);
+    for (const auto& [type, e] : extents) {
+      if (e.size_m > mp.max_part_ratio * seg_size + mp.max_part_margin_m) continue;
+      need.width = std::max(need.width, e.template_px.width);
+      need.height = std::max(need.height, e.template_px.height);
+      region_classes[ri].push_back(type);
+    }
+    CanonicalMap& m = r.map;
+    auto sized = [&](int src_px, int need_px, int g) {
+      const int want = std::max(need_px, static_cast<int>(std::ceil(src_px * m.scale)));
+      return std::clamp((want + g - 1) / g * g, g, std::max(g, mp.max_region_px / g * g));
+    };
+    m.size = cv::Size(sized(r.src.width, need.width, g.width),
+                      sized(r.src.height, need.height, g.height));
+    m.ox = r.src.x + 0.5 * r.src.width - 0.5 * m.size.width / m.scale;
+    m.oy = r.src.y + 0.5 * r.src.height - 0.5 * m.size.height / m.scale;
+    m.depth_shift_m = r.depth_m - tp.canonical_depth_m;
+  }
+
+  std::vector<std::vector<Candidate>> found(regions.size());
+  const Eigen::Isometry3f X_WC = frame.X_WC().cast<float>();
+  const Eigen::Vector3d camera_W = frame.X_WC().translation();
+  std::vector<Eigen::Vector3f> plane_n;
+  std::vector<float> plane_d;
+  for (const SupportPlane& p : segments.planes) {
+    plane_n.push_back(p.normal_W.cast<float>());
+    plane_d.push_back(static_cast<float>(p.d));
+  }
+  const float min_height = static_cast<float>(mp.min_height_above_plane_m);
+
+  auto process = [&](std::size_t ri) {
+    std::unique_ptr<RegionScratch> s = im.Acquire();
+    const CanonicalMap& map = regions[ri].map;
+    internal::Resample(frame.rgb(), frame.depth(), map, tp, &s->img);
+    // Only the types that may be there and whose templates fit (a region cut at
+    // max_region_px may be too small for some).
+    std::vector<cv::String> classes;
+    for (const cv::String& type : region_classes[ri]) {
+      const TypeExtent& e = extents.at(type);
+      if (e.template_px.width <= map.size.width && e.template_px.height <= map.size.height) {
+        classes.push_back(type);
+      }
+    }
+    s->matches.clear();
+    if (!classes.empty()) {
+      im.detector->match({s->img.bgr, s->img.depth_mm},
+                         static_cast<float>(100.0 * mp.min_similarity), s->matches, classes);
+    }
+    std::map<std::string, int> failures;
+    std::vector<Candidate>& out = found[ri];
+    std::vector<cv::Rect> accepted_c;  // canonical boxes of out, same order
+    const cv::Rect crop(0, 0, map.size.width, map.size.height);
+    for (const lm::Match& match : s->matches) {
+      const auto it = im.meta.find(match.class_id);
+      if (it == im.meta.end() || match.template_id < 0 ||
+          match.template_id >= static_cast<int>(it->second.size())) {
+        continue;
+      }
+      const TemplateMeta& meta = it->second[match.template_id];
+      const cv::Rect bb_c(match.x, match.y, meta.bb.width, meta.bb.height);
+      // LINE-MOD lets templates wrap around the right border: such matches are not real.
+      if ((bb_c & crop) != bb_c) continue;
+      bool suppressed = false;
+      for (std::size_t k = 0; k < out.size() && !suppressed; ++k) {
+        suppressed = out[k].type == match.class_id &&
+                     internal::OverlapOfSmaller(accepted_c[k], bb_c) > mp.nms_overlap;
+      }
+      if (suppressed) continue;
+      int& failed = failures[match.class_id];
+      if (failed >= kMaxFailuresPerType) continue;
+
+      // The template's mask at the match: its depth readings, points, histogram bins.
+      const cv::Point at(match.x + meta.mask_offset.x, match.y + meta.mask_offset.y);
+      const int n_mask_px = cv::countNonZero(meta.mask);
+      const int step =
+          std::max(1, static_cast<int>(std::ceil(std::sqrt(n_mask_px / (2.0 * mp.max_points)))));
+      s->depths.clear();
+      s->p_W.clear();
+      s->p_C.clear();
+      s->bins.clear();
+      s->in_hist.clear();
+      s->pixels.clear();
+      int n_mask = 0;
+      for (int r = 0; r < meta.mask.rows; r += step) {
+        const int y = at.y + r;
+        if (y < 0 || y >= map.size.height) continue;
+        const std::uint8_t* mk = meta.mask.ptr<std::uint8_t>(r);
+        const std::uint8_t* hm = meta.hist_mask.ptr<std::uint8_t>(r);
+        const float* dc = s->img.depth_m.ptr<float>(y);
+        const std::uint16_t* bn = s->img.bins.ptr<std::uint16_t>(y);
+        for (int c = 0; c < meta.mask.cols; c += step) {
+          const int x = at.x + c;
+          if (!mk[c] || x < 0 || x >= map.size.width) continue;
+          ++n_mask;
+          if (!(dc[x] > 0.0f)) continue;
+          const cv::Point2d q = map.ToSource(x, y);
+          const int u = static_cast<int>(std::lround(q.x)), v = static_cast<int>(std::lround(q.y));
+          if (u < 0 || v < 0 || u >= image.width || v >= image.height) continue;
+          const float z = frame.depth().at<float>(v, u);
+          if (!(z > 0.0f)) continue;
+          const Eigen::Vector3f p_C = frame.K().Backproject(u, v, z).cast<float>();
+          const Eigen::Vector3f p = X_WC * p_C;
+          // Points on a support surface belong to what the object stands on.
+          bool on_support = false;
+          for (std::size_t k = 0; k < plane_n.size() && !on_support; ++k) {
+            const float h = plane_n[k].dot(p) + plane_d[k];
+            on_support = h > -min_height && h < min_height;
+          }
+          if (on_support) continue;
+          s->depths.push_back(dc[x]);
+          s->p_W.push_back(p);
+          s->p_C.push_back(p_C);
+          s->bins.push_back(bn[x]);
+          s->in_hist.push_back(hm[c] != 0);
+          s->pixels.emplace_back(u, v);
+        }
+      }
+      auto reject = [&] { ++failed; };
+      if (static_cast<int>(s->depths.size()) < mp.min_points) {
+        reject();
+        continue;
+      }
+      std::vector<float> sorted = s->depths;
+      const float med = Median(sorted);
+      const float lo = med + meta.dz_lo_m - static_cast<float>(mp.surface_band_m);
+      const float hi = med + meta.dz_hi_m + static_cast<float>(mp.surface_band_m);
+      s->points.clear();
+      s->cx.clear();
+      s->cy.clear();
+      s->cz.clear();
+      cv::Mat hist = cv::Mat::zeros(tp.hue_bins, tp.saturation_bins, CV_32FC1);
+      float* h = hist.ptr<float>();
+      for (std::size_t k = 0; k < s->depths.size(); ++k) {
+        if (s->depths[k] >= lo && s->depths[k] <= hi && s->in_hist[k]) h[s->bins[k]] += 1.0f;
+      }
+      // The surface: in the object's depth range and of its colours (a neighbour of another
+      // colour at the same depth, under the template's edge, is not the object).
+      double hmax = 0.0;
+      cv::minMaxLoc(hist, nullptr, &hmax);
+      const float same = static_cast<float>(mp.same_colour_fraction * hmax);
+      double sum_rgb[3] = {0, 0, 0};
+      for (std::size_t k = 0; k < s->depths.size(); ++k) {
+        if (s->depths[k] < lo || s->depths[k] > hi || h[s->bins[k]] < same) continue;
+        s->points.push_back(s->p_W[k]);
+        s->cx.push_back(s->p_C[k].x());
+        s->cy.push_back(s->p_C[k].y());
+        s->cz.push_back(s->p_C[k].z());
+        const cv::Vec3b& px = frame.rgb().at<cv::Vec3b>(s->pixels[k]);
+        for (int ch = 0; ch < 3; ++ch) sum_rgb[ch] += px[2 - ch];
+      }
+      const int n_surface = static_cast<int>(s->points.size());
+      if (n_surface < mp.min_points || n_surface < mp.min_surface_fraction * n_mask) {
+        reject();
+        continue;
+      }
+      // The outline: just outside it lies something other than the object's surface.
+      {
+        int n_ring = 0, n_edge = 0;
+        for (const cv::Point& q : meta.ring) {
+          const int x = at.x + q.x, y = at.y + q.y;
+          if (x < 0 || y < 0 || x >= map.size.width || y >= map.size.height) continue;
+          const float d = s->img.depth_m.at<float>(y, x);
+          bool edge = !(d > 0.0f) || d > hi;
+          if (!edge && d < lo) continue;  // something in front hides the outline here
+          if (!edge) {
+            const cv::Point2d q_src = map.ToSource(x, y);
+            const int u = std::clamp(static_cast<int>(std::lround(q_src.x)), 0, image.width - 1);
+            const int v = std::clamp(static_cast<int>(std::lround(q_src.y)), 0, image.height - 1);
+            const float z = frame.depth().at<float>(v, u);
+            if (z > 0.0f) {
+              const Eigen::Vector3f p = X_WC * frame.K().Backproject(u, v, z).cast<float>();
+              for (std::size_t k = 0; k < plane_n.size() && !edge; ++k) {
+                const float hgt = plane_n[k].dot(p) + plane_d[k];
+                edge = hgt > -min_height && hgt < min_height;
+              }
+            }
+            edge = edge || h[s->img.bins.at<std::uint16_t>(y, x)] < same;
+          }
+          ++n_ring;
+          n_edge += edge;
+        }
+        if (n_ring > 0 && n_edge < mp.min_silhouette_fraction * n_ring) {
+          reject();
+          continue;
+        }
+      }
+      // The centre from the median surface point and the template's offset, turned with
+      // the line of sight.
+      const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
+      const Eigen::Vector3d centre_C =
+          median_C + internal::AxisToRay(median_C.normalized()) * meta.centre_offset_C;
+      const Eigen::Vector3d centre_W = frame.X_WC() * centre_C;
+      const double bearing_W = std::atan2(centre_W.y() - camera_W.y(), centre_W.x() - camera_W.x());
+      double inside = 0.0;
+      const OrientedBox box =
+          internal::FitKnownBox(s->points, centre_W, meta.size_m, bearing_W - meta.bearing_O_rad,
+                                meta.symmetric, mp, &s->fit, &inside);
+      if (inside < mp.min_inside_fraction) {
+        reject();
+        continue;
+      }
+      Candidate cand;
+      cand.type = match.class_id;
+      cand.colour = meta.colour;
+      cand.similarity = std::min(1.0, match.similarity / 100.0);
+      const cv::Mat smoothed = internal::SmoothHue(hist);
+      for (const cv::Mat& th : meta.hists) {
+        cand.correlation = std::max(cand.correlation, HistogramCorrelation(th, smoothed));
+      }
+      cand.roi = map.RectToSource(bb_c) & image;
+      cand.box = box;
+      for (int ch = 0; ch < 3; ++ch) {
+        cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / n_surface));
+      }
+      cand.num_points = n_surface;
+      out.push_back(std::move(cand));
+      accepted_c.push_back(bb_c);
+    }
+    im.Release(std::move(s));
+  };
+  if (mp.parallel && regions.size() > 1) {
+    cv::parallel_for_(cv::Range(0, static_cast<int>(regions.size())), [&](const cv::Range& r) {
+      for (int i = r.start; i < r.end; ++i) process(static_cast<std::size_t>(i));
+    });
+  } else {
+    for (std::size_t i = 0; i < regions.size(); ++i) process(i);
+  }
+
+  // Regions overlap: one object may be found in several. Best first, per type.
+  std::vector<Candidate> all;
+  for (auto& f : found) {
+    for (auto& c : f) all.push_back(std::move(c));
+  }
+  std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.similarity != b.similarity) return a.similarity > b.similarity;
+    return a.type < b.type;
+  });
+  std::vector<const Candidate*> kept;
+  for (const Candidate& c : all) {
+    const bool dup = std::any_of(kept.begin(), kept.end(), [&](const Candidate* k) {
+      return k->type == c.type && internal::OverlapOfSmaller(k->roi, c.roi) > mp.nms_overlap;
+    });
+    if (!dup) kept.push_back(&c);
+  }
+
+  std::vector<Detection> out;
+  auto emit = [&](Source source) {
+    std::vector<const Candidate*> order;
+    for (const Candidate* c : kept) {
+      if (source == Source::kLinemodHs && c->correlation < mp.min_histogram_correlation) continue;
+      order.push_back(c);
+    }
+    if (source == Source::kLinemod && mp.best_type_only) {
+      // Types of one shape match alike (a red and a blue pin): among equals LINE-MOD has
+      // no choice, and the one whose colours agree is the one to report.
+      std::stable_sort(order.begin(), order.end(), [](const Candidate* a, const Candidate* b) {
+        if (std::abs(a->similarity - b->similarity) > 0.005) return a->similarity > b->similarity;
+        return a->correlation > b->correlation;
+      });
+    }
+    std::vector<const Candidate*> chosen;
+    for (const Candidate* c : order) {
+      // A smaller object matched inside a better match (a block on a pin's head, a ball in
+      // a beach ball) is a part of that object.
+      const double volume = c->box.size_m.prod();
+      const bool part = std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
+        return k->similarity >= c->similarity && volume < 0.8 * k->box.size_m.prod() &&
+               InBox(k->box, c->box.center_W, 0.01);
+      });
+      if (part) continue;
+      if (mp.best_type_only && std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
+            return internal::OverlapOfSmaller(k->roi, c->roi) > mp.nms_overlap;
+          })) {
+        continue;
+      }
+      chosen.push_back(c);
+    }
+    for (const Candidate* c : chosen) {
+      Detection d;
+      d.source = source;
+      d.type = c->type;
+      if (source == Source::kLinemodHs) d.colour = c->colour;
+      d.similarity = c->similarity;
+      d.roi = c->roi;
+      d.box_W = c->box;
+      d.mean_rgb = c->mean_rgb;
+      d.num_points = c->num_points;
+      out.push_back(std::move(d));
+    }
+  };
+  emit(Source::kLinemod);
+  emit(Source::kLinemodHs);
+  return out;
+}
+
+}  // namespace scenecheck::perception

@@ -1,0 +1,326 @@
+// Geometry of recognition: canonical resampling, H-S histograms, the box of an object of
+// known size from its visible points, and the splitting of segments that recognition
+// explains in part.
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "recognition_internal.h"
+#include "scenecheck/perception/recognition.h"
+
+namespace scenecheck::perception {
+namespace internal {
+namespace {
+
+// The q-quantile of v (0 <= q <= 1); v is reordered. v must not be empty.
+float Quantile(std::vector<float>& v, double q) {
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+}  // namespace
+
+cv::Mat CanonicalMap::Affine() const {
+  cv::Mat m = (cv::Mat_<double>(2, 3) << scale, 0.0, -scale * ox, 0.0, scale, -scale * oy);
+  return m;
+}
+
+cv::Rect CanonicalMap::RectToSource(const cv::Rect& r) const {
+  const cv::Point2d a = ToSource(r.x, r.y);
+  const cv::Point2d b = ToSource(r.x + r.width, r.y + r.height);
+  const int x0 = static_cast<int>(std::floor(a.x)), y0 = static_cast<int>(std::floor(a.y));
+  const int x1 = static_cast<int>(std::ceil(b.x)), y1 = static_cast<int>(std::ceil(b.y));
+  return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+}
+
+void HistogramBins(const cv::Mat& bgr, const TemplateParams& p, cv::Mat* hsv, cv::Mat* bins) {
+  cv::cvtColor(bgr, *hsv, cv::COLOR_BGR2HSV);
+  bins->create(bgr.size(), CV_16UC1);
+  const int hue_div = (180 + p.hue_bins - 1) / p.hue_bins;
+  const int sat_div = (256 + p.saturation_bins - 1) / p.saturation_bins;
+  for (int r = 0; r < bgr.rows; ++r) {
+    const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(r);
+    const cv::Vec3b* h = hsv->ptr<cv::Vec3b>(r);
+    std::uint16_t* out = bins->ptr<std::uint16_t>(r);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const int hi = std::max({c[x][0], c[x][1], c[x][2]});
+      const int lo = std::min({c[x][0], c[x][1], c[x][2]});
+      if (hi - lo < p.achromatic_chroma) {
+        out[x] = 0;
+        continue;
+      }
+      const int hb = std::min(p.hue_bins - 1, h[x][0] / hue_div);
+      const int sb = std::min(p.saturation_bins - 1, h[x][1] / sat_div);
+      out[x] = static_cast<std::uint16_t>(hb * p.saturation_bins + sb);
+    }
+  }
+}
+
+void Resample(const cv::Mat& bgr, const cv::Mat& depth, const CanonicalMap& map,
+              const TemplateParams& params, CanonicalImages* out) {
+  const cv::Mat affine = map.Affine();
+  cv::warpAffine(bgr, out->bgr, affine, map.size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  // Nearest neighbour: interpolating across a silhouette would invent surfaces between
+  // an object and what lies behind it.
+  cv::warpAffine(depth, out->scratch, affine, map.size, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                 cv::Scalar(0));
+  out->depth_m.create(map.size, CV_32FC1);
+  out->depth_mm.create(map.size, CV_16UC1);
+  const float shift = static_cast<float>(map.depth_shift_m);
+  for (int r = 0; r < map.size.height; ++r) {
+    const float* src = out->scratch.ptr<float>(r);
+    float* dm = out->depth_m.ptr<float>(r);
+    std::uint16_t* mm = out->depth_mm.ptr<std::uint16_t>(r);
+    for (int x = 0; x < map.size.width; ++x) {
+      const float z = src[x];
+      if (!(z > 0.0f) || !std::isfinite(z)) {
+        dm[x] = 0.0f;
+        mm[x] = 0;
+        continue;
+      }
+      const float zc = z - shift;
+      dm[x] = zc > 0.0f ? zc : 0.0f;
+      mm[x] = static_cast<std::uint16_t>(std::clamp(zc * 1000.0f + 0.5f, 0.0f, 65535.0f));
+    }
+  }
+  HistogramBins(out->bgr, params, &out->hsv, &out->bins);
+}
+
+cv::Mat SmoothHue(const cv::Mat& hist) {
+  // Along hue, circularly; then along saturation, the edges replicated (mass is kept).
+  cv::Mat hue = cv::Mat::zeros(hist.size(), CV_32FC1);
+  const int n = hist.rows, m = hist.cols;
+  for (int h = 0; h < n; ++h) {
+    const float* prev = hist.ptr<float>((h + n - 1) % n);
+    const float* cur = hist.ptr<float>(h);
+    const float* next = hist.ptr<float>((h + 1) % n);
+    float* o = hue.ptr<float>(h);
+    for (int s = 0; s < m; ++s) o[s] = 0.25f * prev[s] + 0.5f * cur[s] + 0.25f * next[s];
+  }
+  cv::Mat out(hist.size(), CV_32FC1);
+  for (int h = 0; h < n; ++h) {
+    const float* in = hue.ptr<float>(h);
+    float* o = out.ptr<float>(h);
+    for (int s = 0; s < m; ++s) {
+      o[s] = 0.25f * in[std::max(0, s - 1)] + 0.5f * in[s] + 0.25f * in[std::min(m - 1, s + 1)];
+    }
+  }
+  return out;
+}
+
+double OverlapOfSmaller(const cv::Rect& a, const cv::Rect& b) {
+  const double smaller = std::min(a.area(), b.area());
+  if (smaller <= 0.0) return 0.0;
+  return (a & b).area() / smaller;
+}
+
+OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Vector3d& centre_W,
+                        const Eigen::Vector3d& size_m, double yaw0_rad, bool symmetric,
+                        const MatchParams& params, BoxFitScratch* s, double* inside_fraction) {
+  const std::size_t n = p_W.size();
+  s->a.resize(n);
+  s->b.resize(n);
+  const double q = params.extreme_fraction;
+  auto footprint = [&](double yaw) {
+    const float c = static_cast<float>(std::cos(yaw)), sn = static_cast<float>(std::sin(yaw));
+    for (std::size_t i = 0; i < n; ++i) {
+      s->a[i] = c * p_W[i].x() + sn * p_W[i].y();
+      s->b[i] = -sn * p_W[i].x() + c * p_W[i].y();
+    }
+    return static_cast<double>(Quantile(s->a, 1.0 - q) - Quantile(s->a, q)) *
+           (Quantile(s->b, 1.0 - q) - Quantile(s->b, q));
+  };
+
+  double yaw = symmetric ? 0.0 : yaw0_rad;
+  if (!symmetric && params.yaw_search_rad > 0.0 && n > 0) {
+    // The footprint of a box's visible points is smallest when the axes meet its edges.
+    double best_area = footprint(yaw);
+    const int steps = static_cast<int>(std::floor(params.yaw_search_rad / params.yaw_step_rad));
+    for (int k = -steps; k <= steps; ++k) {
+      if (k == 0) continue;
+      const double y = yaw0_rad + k * params.yaw_step_rad;
+      const double area = footprint(y);
+      if (area < best_area) {
+        best_area = area;
+        yaw = y;
+      }
+    }
+  }
+
+  OrientedBox box;
+  box.yaw_rad = yaw;
+  box.size_m = size_m;
+  box.center_W = centre_W;
+  if (inside_fraction) {
+    const Eigen::Vector2d ax(std::cos(yaw), std::sin(yaw));
+    const Eigen::Vector2d ay(-ax.y(), ax.x());
+    const double hx = 0.5 * size_m.x() + params.box_inflate_m;
+    const double hy = 0.5 * size_m.y() + params.box_inflate_m;
+    const double hz = 0.5 * size_m.z() + params.box_inflate_m;
+    std::size_t inside = 0;
+    for (const auto& p : p_W) {
+      const Eigen::Vector3d d = p.cast<double>() - box.center_W;
+      const double u = d.head<2>().dot(ax), v = d.head<2>().dot(ay);
+      inside += std::abs(u) <= hx && std::abs(v) <= hy && std::abs(d.z()) <= hz;
+    }
+    *inside_fraction = n > 0 ? static_cast<double>(inside) / static_cast<double>(n) : 0.0;
+  }
+  return box;
+}
+
+Eigen::Matrix3d AxisToRay(const Eigen::Vector3d& ray_C) {
+  return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), ray_C).toRotationMatrix();
+}
+
+}  // namespace internal
+
+cv::Mat HsHistogram(const cv::Mat& bgr, const cv::Mat& mask, const TemplateParams& params) {
+  if (bgr.type() != CV_8UC3 || mask.type() != CV_8UC1 || bgr.size() != mask.size()) {
+    throw std::invalid_argument("HsHistogram: need a CV_8UC3 image and a CV_8UC1 mask of one size");
+  }
+  params.Validate();
+  cv::Mat hsv, bins;
+  internal::HistogramBins(bgr, params, &hsv, &bins);
+  cv::Mat hist = cv::Mat::zeros(params.hue_bins, params.saturation_bins, CV_32FC1);
+  float* h = hist.ptr<float>();
+  for (int r = 0; r < bgr.rows; ++r) {
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(r);
+    const std::uint16_t* b = bins.ptr<std::uint16_t>(r);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (m[x]) h[b[x]] += 1.0f;
+    }
+  }
+  return internal::SmoothHue(hist);
+}
+
+double HistogramCorrelation(const cv::Mat& a, const cv::Mat& b) {
+  if (a.type() != CV_32FC1 || b.type() != CV_32FC1 || a.size() != b.size()) {
+    throw std::invalid_argument("HistogramCorrelation: need two CV_32FC1 histograms of one size");
+  }
+  return cv::compareHist(a, b, cv::HISTCMP_CORREL);
+}
+
+namespace {
+
+bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate) {
+  const Eigen::Vector3d d = p - box.center_W;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
+  return std::abs(u) <= 0.5 * box.size_m.x() + inflate &&
+         std::abs(v) <= 0.5 * box.size_m.y() + inflate &&
+         std::abs(d.z()) <= 0.5 * box.size_m.z() + inflate;
+}
+
+struct SegmentPoint {
+  Eigen::Vector3d p_W;
+  int u, v;
+};
+
+}  // namespace
+
+std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
+                                                  const std::vector<Detection>& segments,
+                                                  const std::vector<Detection>& recognised,
+                                                  const SplitByRecognitionParams& params) {
+  if (params.pixel_stride < 1) {
+    throw std::invalid_argument("SplitByRecognitionParams.pixel_stride must be >= 1");
+  }
+  // One box per recognised object: the detections of both sources of one match coincide.
+  std::vector<OrientedBox> objects;
+  for (const Detection& r : recognised) {
+    if (r.source == Source::kSegmentation) continue;
+    const bool known = std::any_of(objects.begin(), objects.end(), [&](const OrientedBox& b) {
+      return (b.center_W - r.box_W.center_W).norm() < 0.03;
+    });
+    if (!known) objects.push_back(r.box_W);
+  }
+  if (objects.empty()) return segments;
+
+  const cv::Mat& depth = frame.depth();
+  const cv::Rect image(0, 0, depth.cols, depth.rows);
+  std::vector<Detection> out;
+  std::vector<SegmentPoint> points;
+  std::vector<int> owner;
+  for (const Detection& seg : segments) {
+    points.clear();
+    const cv::Rect roi = seg.roi & image;
+    for (int v = roi.y; v < roi.y + roi.height; v += params.pixel_stride) {
+      const float* row = depth.ptr<float>(v);
+      for (int u = roi.x; u < roi.x + roi.width; u += params.pixel_stride) {
+        const float z = row[u];
+        if (!(z > 0.0f) || !std::isfinite(z)) continue;
+        const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
+        if (InBox(seg.box_W, p_W, 0.01)) points.push_back({p_W, u, v});
+      }
+    }
+    owner.assign(points.size(), -1);
+    std::vector<int> held(objects.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      for (std::size_t k = 0; k < objects.size(); ++k) {
+        if (InBox(objects[k], points[i].p_W, params.inflate_m)) {
+          owner[i] = static_cast<int>(k);
+          ++held[k];
+          break;
+        }
+      }
+    }
+    const int remainder = static_cast<int>(std::count(owner.begin(), owner.end(), -1));
+    const int holders = static_cast<int>(std::count_if(
+        held.begin(), held.end(), [&](int h) { return h >= params.min_remainder_points; }));
+    if (remainder == static_cast<int>(points.size())) {
+      out.push_back(seg);  // nothing recognised in it
+      continue;
+    }
+
+    // The rest of the segment, in its own yaw.
+    const double c = std::cos(seg.box_W.yaw_rad), s = std::sin(seg.box_W.yaw_rad);
+    std::vector<float> a, b, z;
+    int u0 = depth.cols, v0 = depth.rows, u1 = -1, v1 = -1;
+    double sum_rgb[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (owner[i] >= 0) continue;
+      const Eigen::Vector3d& p = points[i].p_W;
+      a.push_back(static_cast<float>(c * p.x() + s * p.y()));
+      b.push_back(static_cast<float>(-s * p.x() + c * p.y()));
+      z.push_back(static_cast<float>(p.z()));
+      u0 = std::min(u0, points[i].u);
+      v0 = std::min(v0, points[i].v);
+      u1 = std::max(u1, points[i].u);
+      v1 = std::max(v1, points[i].v);
+      const cv::Vec3b& px = frame.rgb().at<cv::Vec3b>(points[i].v, points[i].u);
+      for (int ch = 0; ch < 3; ++ch) sum_rgb[ch] += px[2 - ch];
+    }
+    double size_max = 0.0;
+    OrientedBox box;
+    if (remainder > 0) {
+      const float lo1 = internal::Quantile(a, 0.01), hi1 = internal::Quantile(a, 0.99);
+      const float lo2 = internal::Quantile(b, 0.01), hi2 = internal::Quantile(b, 0.99);
+      const float zlo = internal::Quantile(z, 0.0), zhi = internal::Quantile(z, 0.99);
+      const double bottom = zlo < seg.box_W.bottom_z() + 0.02 ? seg.box_W.bottom_z() : zlo;
+      box.yaw_rad = seg.box_W.yaw_rad;
+      box.size_m = Eigen::Vector3d(hi1 - lo1, hi2 - lo2, std::max(0.0, zhi - bottom));
+      const double m1 = 0.5 * (lo1 + hi1), m2 = 0.5 * (lo2 + hi2);
+      box.center_W = Eigen::Vector3d(c * m1 - s * m2, s * m1 + c * m2, 0.5 * (bottom + zhi));
+      size_max = box.size_m.maxCoeff();
+    }
+    if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m) {
+      Detection rest = seg;
+      rest.box_W = box;
+      rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
+      for (int ch = 0; ch < 3; ++ch) {
+        rest.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / remainder));
+      }
+      rest.num_points = remainder * params.pixel_stride * params.pixel_stride;
+      out.push_back(rest);
+    } else if (holders < 2) {
+      out.push_back(seg);  // one recognised object is all of it: the same object
+    }
+    // else: two or more recognised objects and nothing else: they replace the segment.
+  }
+  return out;
+}
+
+}  // namespace scenecheck::perception

@@ -1,0 +1,302 @@
+// Recognition without the simulator: templates from analytic ray-cast views of cubes and
+// a sphere, matched in ray-cast scenes whose geometry is the ground truth.
+
+#include "scenecheck/perception/recognition.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <set>
+#include <stdexcept>
+
+#include "test_scene.h"
+
+namespace scenecheck::perception {
+namespace {
+
+namespace rc = raycast;
+constexpr double kDeg = M_PI / 180.0;
+
+// A template view of one shape alone, camera on -x at `elevation_deg` looking at the
+// shape's centre from the canonical depth, the shape turned by yaw_deg.
+TemplateView View(const std::string& type, const std::string& colour, const rc::TestScene& shape,
+                  const Eigen::Vector3d& size_m, double elevation_deg, double yaw_deg,
+                  double symmetry_rad) {
+  const CameraIntrinsics K(160, 160, 577.3, 577.3, 79.5, 79.5, 0.05, 10.0);
+  const Eigen::Vector3d centre(0.0, 0.0, 0.5 * size_m.z());
+  const double e = elevation_deg * kDeg, d = 1.2;
+  const Eigen::Isometry3d X_WC =
+      rc::CameraPose(centre + d * Eigen::Vector3d(-std::cos(e), 0.0, std::sin(e)), e);
+  const RgbdFrame f = rc::Render(shape, K, X_WC);
+  TemplateView v;
+  v.type = type;
+  v.colour = colour;
+  v.size_m = size_m;
+  v.K = K;
+  v.bgr = f.rgb().clone();
+  v.depth = f.depth().clone();
+  cv::compare(f.depth(), 0.0, v.mask, cv::CMP_GT);
+  v.X_CO = X_WC.inverse() * Eigen::Isometry3d(Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()));
+  v.shape_symmetry_rad = symmetry_rad;
+  return v;
+}
+
+std::vector<TemplateView> CubeViews(const std::string& type, const std::string& colour,
+                                    const rc::Rgb& rgb) {
+  std::vector<TemplateView> views;
+  for (double elevation : {8.0, 16.0, 24.0, 32.0}) {
+    for (double azimuth = 0.0; azimuth < 90.0; azimuth += 15.0) {
+      rc::TestScene shape;
+      shape.floor = false;
+      shape.boxes.push_back(rc::Cube(0.0, 0.0, 0.0, rgb, -azimuth * kDeg));
+      views.push_back(View(type, colour, shape, Eigen::Vector3d::Constant(0.06), elevation,
+                           -azimuth, M_PI / 2.0));
+    }
+  }
+  return views;
+}
+
+std::vector<TemplateView> BallViews() {
+  std::vector<TemplateView> views;
+  for (double elevation : {8.0, 16.0, 24.0, 32.0}) {
+    rc::TestScene shape;
+    shape.floor = false;
+    rc::SphereShape ball;
+    ball.center_W = Eigen::Vector3d(0.0, 0.0, 0.05);
+    ball.radius_m = 0.05;
+    ball.colours = {{240, 120, 170}};
+    shape.spheres.push_back(ball);
+    views.push_back(View("pink_ball", "pink", shape, Eigen::Vector3d::Constant(0.1), elevation,
+                         0.0, 0.0));
+  }
+  return views;
+}
+
+class RecogniserTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::vector<TemplateView> views = CubeViews("red_cube", "red", rc::kRed);
+    for (auto& v : CubeViews("blue_cube", "blue", rc::kBlue)) views.push_back(std::move(v));
+    for (auto& v : BallViews()) views.push_back(std::move(v));
+    recogniser_ = std::make_unique<Recogniser>(Recogniser::Train(views, TemplateParams{}, "test"));
+  }
+  static void TearDownTestSuite() { recogniser_.reset(); }
+
+  // A scene on the floor seen by the robot's camera, with the sensor's depth noise.
+  static RgbdFrame Scene(const rc::TestScene& scene) {
+    rc::RenderOptions noise;
+    noise.depth_sigma_per_m2 = 1.425e-3;
+    noise.seed = 3;
+    return rc::Render(scene, rc::XtionIntrinsics(), rc::RobotCameraPose(), noise);
+  }
+
+  static std::set<std::string> Types(const std::vector<Detection>& found, Source source) {
+    std::set<std::string> out;
+    for (const Detection& d : found) {
+      if (d.source == source && d.type) out.insert(*d.type);
+    }
+    return out;
+  }
+
+  static std::unique_ptr<Recogniser> recogniser_;
+};
+
+std::unique_ptr<Recogniser> RecogniserTest::recogniser_;
+
+TEST(HsHistogramTest, GreyPixelsShareOneBinWhateverTheirValue) {
+  cv::Mat bgr(4, 4, CV_8UC3, cv::Scalar(40, 40, 40));
+  bgr(cv::Rect(0, 0, 4, 2)).setTo(cv::Scalar(200, 203, 198));  // near-white: chroma 5
+  const TemplateParams p;
+  const cv::Mat h = HsHistogram(bgr, cv::Mat(4, 4, CV_8UC1, cv::Scalar(255)), p);
+  // All 16 pixels are achromatic: bin (0, 0), spread a quarter to each neighbour along
+  // hue (circularly) and saturation (the edge replicated, so the mass stays).
+  EXPECT_FLOAT_EQ(h.at<float>(0, 0), 16.0f * 0.5f * 0.75f);
+  EXPECT_FLOAT_EQ(h.at<float>(1, 0), 16.0f * 0.25f * 0.75f);
+  EXPECT_FLOAT_EQ(h.at<float>(p.hue_bins - 1, 0), 16.0f * 0.25f * 0.75f);
+  EXPECT_FLOAT_EQ(h.at<float>(0, 1), 16.0f * 0.5f * 0.25f);
+  EXPECT_FLOAT_EQ(static_cast<float>(cv::sum(h)[0]), 16.0f);
+}
+
+TEST(HsHistogramTest, ValueDoesNotMatterButHueDoes) {
+  const TemplateParams p;
+  const cv::Mat mask(8, 8, CV_8UC1, cv::Scalar(255));
+  const cv::Mat red(8, 8, CV_8UC3, cv::Scalar(30, 30, 200));
+  const cv::Mat dim_red(8, 8, CV_8UC3, cv::Scalar(15, 15, 100));  // half the light
+  const cv::Mat blue(8, 8, CV_8UC3, cv::Scalar(200, 70, 30));
+  const cv::Mat pink(8, 8, CV_8UC3, cv::Scalar(170, 120, 240));
+  const cv::Mat purple(8, 8, CV_8UC3, cv::Scalar(170, 50, 130));
+  EXPECT_GT(HistogramCorrelation(HsHistogram(red, mask, p), HsHistogram(dim_red, mask, p)), 0.9);
+  EXPECT_LT(HistogramCorrelation(HsHistogram(red, mask, p), HsHistogram(blue, mask, p)), 0.1);
+  EXPECT_LT(HistogramCorrelation(HsHistogram(pink, mask, p), HsHistogram(purple, mask, p)), 0.4);
+}
+
+TEST(HsHistogramTest, RedOnBothEndsOfTheHueAxisCorrelates) {
+  const TemplateParams p;
+  const cv::Mat mask(8, 8, CV_8UC1, cv::Scalar(255));
+  const cv::Mat red_lo(8, 8, CV_8UC3, cv::Scalar(20, 30, 200));  // hue just above 0
+  const cv::Mat red_hi(8, 8, CV_8UC3, cv::Scalar(30, 20, 200));  // hue just below 180
+  EXPECT_GT(HistogramCorrelation(HsHistogram(red_lo, mask, p), HsHistogram(red_hi, mask, p)), 0.4);
+}
+
+TEST_F(RecogniserTest, CountsTemplatesPerType) {
+  EXPECT_EQ(recogniser_->num_templates("red_cube"), 24);
+  EXPECT_EQ(recogniser_->num_templates("blue_cube"), 24);
+  EXPECT_EQ(recogniser_->num_templates("pink_ball"), 4);
+  EXPECT_EQ(recogniser_->num_templates(), 52);
+  EXPECT_EQ(recogniser_->skipped(), 0);
+}
+
+TEST_F(RecogniserTest, FindsACubeAtItsPoseWithinTwoCentimetres) {
+  rc::TestScene scene;
+  scene.boxes.push_back(rc::Cube(1.6, 0.1, 0.0, rc::kRed, 20.0 * kDeg));
+  const std::vector<Detection> found = recogniser_->Detect(Scene(scene));
+  const Eigen::Vector3d truth(1.6, 0.1, 0.03);
+  bool hs = false;
+  for (const Detection& d : found) {
+    if (d.source != Source::kLinemodHs) continue;
+    ASSERT_TRUE(d.type.has_value());
+    EXPECT_EQ(*d.type, "red_cube");
+    EXPECT_EQ(d.colour.value_or(""), "red");
+    EXPECT_GE(d.similarity, 0.8);
+    EXPECT_LE(d.similarity, 1.0);
+    EXPECT_LT((d.box_W.center_W - truth).norm(), 0.02);
+    EXPECT_NEAR(d.box_W.size_m.x(), 0.06, 1e-9);
+    // A cube's yaw is known up to a quarter turn.
+    const double dyaw = std::remainder(d.box_W.yaw_rad - 20.0 * kDeg, M_PI / 2.0);
+    EXPECT_LT(std::abs(dyaw), 5.0 * kDeg);
+    hs = true;
+  }
+  EXPECT_TRUE(hs) << "no LINE-MOD&HS detection";
+}
+
+TEST_F(RecogniserTest, LinemodAloneConfusesColoursTheHistogramDoesNot) {
+  rc::TestScene scene;
+  scene.boxes.push_back(rc::Cube(1.4, -0.15, 0.0, rc::kRed, 5.0 * kDeg));
+  MatchParams all_types = recogniser_->params();
+  all_types.best_type_only = false;
+  const RgbdFrame frame = Scene(scene);
+  const std::vector<Detection> found = recogniser_->Detect(frame, Segment(frame), all_types);
+  // One shape, two colours: LINE-MOD cannot tell them apart; the histogram can.
+  EXPECT_EQ(Types(found, Source::kLinemod), (std::set<std::string>{"blue_cube", "red_cube"}));
+  EXPECT_EQ(Types(found, Source::kLinemodHs), (std::set<std::string>{"red_cube"}));
+}
+
+TEST_F(RecogniserTest, BestTypeOnlyGivesOneDetectionPerSourceAndObject) {
+  rc::TestScene scene;
+  scene.boxes.push_back(rc::Cube(1.4, -0.15, 0.0, rc::kBlue, 5.0 * kDeg));
+  scene.spheres.push_back({Eigen::Vector3d(1.5, 0.25, 0.05), 0.05, {{240, 120, 170}}});
+  const std::vector<Detection> found = recogniser_->Detect(Scene(scene));
+  int lm = 0, hs = 0;
+  for (const Detection& d : found) {
+    lm += d.source == Source::kLinemod;
+    hs += d.source == Source::kLinemodHs;
+  }
+  EXPECT_EQ(lm, 2);
+  EXPECT_EQ(hs, 2);
+  EXPECT_EQ(Types(found, Source::kLinemodHs), (std::set<std::string>{"blue_cube", "pink_ball"}));
+  // Of two equally similar shapes LINE-MOD reports the one whose colours agree.
+  EXPECT_EQ(Types(found, Source::kLinemod), (std::set<std::string>{"blue_cube", "pink_ball"}));
+}
+
+TEST_F(RecogniserTest, AnEmptyFloorGivesNothing) {
+  EXPECT_TRUE(recogniser_->Detect(Scene(rc::TestScene{})).empty());
+}
+
+TEST_F(RecogniserTest, SavedAndLoadedModelFindsTheSame) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "scenecheck_recognition_test.yml.gz").string();
+  recogniser_->Save(path);
+  const Recogniser loaded = Recogniser::Load(path);
+  EXPECT_EQ(loaded.tag(), "test");
+  EXPECT_EQ(loaded.num_templates(), recogniser_->num_templates());
+  EXPECT_EQ(loaded.template_params().Describe(), recogniser_->template_params().Describe());
+  rc::TestScene scene;
+  scene.boxes.push_back(rc::Cube(1.6, 0.1, 0.0, rc::kRed, 20.0 * kDeg));
+  const RgbdFrame frame = Scene(scene);
+  const auto a = recogniser_->Detect(frame);
+  const auto b = loaded.Detect(frame);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].type, b[i].type);
+    EXPECT_EQ(a[i].source, b[i].source);
+    EXPECT_DOUBLE_EQ(a[i].similarity, b[i].similarity);
+    EXPECT_LT((a[i].box_W.center_W - b[i].box_W.center_W).norm(), 1e-9);
+  }
+  std::filesystem::remove(path);
+}
+
+TEST_F(RecogniserTest, CorruptOrMissingFileThrowsNamingIt) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "scenecheck_recognition_corrupt.yml").string();
+  {
+    std::ofstream out(path);
+    out << "%YAML:1.0\nformat: \"scenecheck-linemod-hs-7\"\ntemplate_params: [1, 2\n";
+  }
+  try {
+    Recogniser::Load(path);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream out(path);
+    out << "%YAML:1.0\nformat: \"another-format\"\n";
+  }
+  EXPECT_THROW(Recogniser::Load(path), std::runtime_error);
+  std::filesystem::remove(path);
+  EXPECT_THROW(Recogniser::Load(path), std::runtime_error);
+}
+
+TEST(RecognitionParamsTest, BadParametersThrow) {
+  MatchParams m;
+  m.min_similarity = 1.5;
+  EXPECT_THROW(m.Validate(), std::invalid_argument);
+  m = MatchParams{};
+  m.min_histogram_correlation = 2.0;
+  EXPECT_THROW(m.Validate(), std::invalid_argument);
+  TemplateParams t;
+  t.gradient_features = 64;  // LINE-MOD sums 8-bit responses: at most 63 features
+  EXPECT_THROW(t.Validate(), std::invalid_argument);
+  t = TemplateParams{};
+  t.pyramid_T_px.clear();
+  EXPECT_THROW(t.Validate(), std::invalid_argument);
+  EXPECT_THROW(Recogniser::Train({}, TemplateParams{}), std::invalid_argument);
+  TemplateView empty;
+  empty.type = "x";
+  EXPECT_THROW(Recogniser::Train({empty}, TemplateParams{}), std::invalid_argument);
+}
+
+TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
+  rc::TestScene scene;
+  scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.0, rc::kRed));
+  scene.boxes.push_back(rc::Cube(1.5, 0.06, 0.0, rc::kRed));  // touching, same colour
+  const RgbdFrame frame = rc::Render(scene, rc::XtionIntrinsics(), rc::RobotCameraPose());
+  // One segment over both cubes, as Euclidean clustering gives it.
+  Detection merged;
+  merged.box_W.center_W = Eigen::Vector3d(1.5, 0.03, 0.03);
+  merged.box_W.size_m = Eigen::Vector3d(0.06, 0.12, 0.06);
+  merged.roi = cv::Rect(0, 0, 640, 480);
+  Detection cube;
+  cube.source = Source::kLinemodHs;
+  cube.type = "red_cube";
+  cube.box_W.center_W = Eigen::Vector3d(1.5, 0.0, 0.03);
+  cube.box_W.size_m = Eigen::Vector3d::Constant(0.06);
+  const std::vector<Detection> out = SplitSegmentsByRecognition(frame, {merged}, {cube});
+  ASSERT_EQ(out.size(), 1u);
+  const OrientedBox& rest = out[0].box_W;
+  EXPECT_NEAR(rest.center_W.y(), 0.06, 0.012);
+  EXPECT_LT(rest.size_m.y(), 0.07);
+  EXPECT_GT(rest.size_m.y(), 0.03);
+  // A segment the recognition explains whole stays.
+  Detection alone = merged;
+  alone.box_W = cube.box_W;
+  EXPECT_EQ(SplitSegmentsByRecognition(frame, {alone}, {cube}).size(), 1u);
+  EXPECT_EQ(SplitSegmentsByRecognition(frame, {alone}, {cube})[0].box_W.center_W,
+            alone.box_W.center_W);
+}
+
+}  // namespace
+}  // namespace scenecheck::perception

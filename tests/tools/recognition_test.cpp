@@ -1,0 +1,233 @@
+// Recognition trained from the catalog's meshes with the project's renderer, tried on
+// rendered scenes with the Xtion's noise, and the template cache that keeps the training.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unistd.h>
+#include <set>
+#include <string>
+
+#include "scenecheck/harness/scenario.h"
+#include "scenecheck/harness/training.h"
+#include "scenecheck/perception/recognition.h"
+#include "scenecheck/perception/segmentation.h"
+#include "scenecheck/sim/camera.h"
+#include "scenecheck/sim/renderer.h"
+#include "scenecheck/sim/scene.h"
+#include "scenecheck/sim/world.h"
+
+namespace scenecheck::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+const sim::Catalog& ProjectCatalog() {
+  static const sim::Catalog catalog =
+      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
+  return catalog;
+}
+
+// A folder of its own for each test process, removed at exit.
+class TempDir {
+ public:
+  TempDir() : path_(fs::temp_directory_path() / ("scenecheck_tools_recognition_" +
+                                                  std::to_string(::getpid()))) {
+    fs::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+const TempDir& Scratch() {
+  static const TempDir dir;
+  return dir;
+}
+
+// Few types, so that training takes a fraction of a second.
+TrainingParams SmallTraining() {
+  TrainingParams p;
+  p.types = {"blue_pin", "red_pin", "red_block"};
+  return p;
+}
+
+const perception::Recogniser& Pins() {
+  static const TrainedModel model =
+      LoadOrTrain(ProjectCatalog(), SmallTraining(), (Scratch().path() / "pins").string());
+  return *model.recogniser;
+}
+
+struct Shot {
+  sim::CapturedFrame capture;
+  perception::CameraIntrinsics K{640, 480, 577.3, 577.3, 319.5, 239.5, 0.8, 3.5};
+  Eigen::Vector3d centre_W = Eigen::Vector3d::Zero();
+  perception::RgbdFrame Frame() const { return capture.Frame(K); }
+};
+
+// One object on the table, seen by the robot's Xtion (with its noise) in a given light.
+Shot Capture(const std::string& type, const Eigen::Vector3d& xyz, double yaw_deg,
+             double light_scale = 1.0) {
+  std::ostringstream yaml;
+  yaml << "name: t\nseed: 11\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
+       << "objects:\n  - {id: o, type: " << type << ", xyz: [" << xyz.x() << ", " << xyz.y()
+       << ", " << xyz.z() << "], yaw_deg: " << yaw_deg << "}\n";
+  const sim::SceneDescription scene = sim::ParseScene(yaml.str(), "test", ProjectCatalog());
+  sim::World world(scene, ProjectCatalog());
+  world.Settle();
+  const sim::SensorModel sensor = sim::SensorPreset("xtion");
+  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+  camera.light().intensity *= light_scale;
+  camera.light().ambient *= light_scale;
+  Shot shot;
+  shot.K = sensor.K;
+  camera.Capture(world, 0, &shot.capture);
+  shot.centre_W = world.Object("o").p_W_center;
+  return shot;
+}
+
+std::set<std::string> Types(const std::vector<perception::Detection>& found,
+                            perception::Source source) {
+  std::set<std::string> out;
+  for (const auto& d : found) {
+    if (d.source == source && d.type) out.insert(*d.type);
+  }
+  return out;
+}
+
+TEST(ToolsRecognitionTest, SymmetryOfTheCatalogShapesIsFoundFromRenders) {
+  const auto renderer = sim::MakeOsMesaRenderer();
+  const TrainingParams p;
+  constexpr double kPi = 3.14159265358979323846;
+  EXPECT_EQ(ShapeSymmetry(ProjectCatalog().Get("red_pin"), p, renderer.get()), 0.0);
+  EXPECT_EQ(ShapeSymmetry(ProjectCatalog().Get("beach_ball"), p, renderer.get()), 0.0);
+  EXPECT_NEAR(ShapeSymmetry(ProjectCatalog().Get("red_block"), p, renderer.get()), kPi / 2, 1e-9);
+  EXPECT_NEAR(ShapeSymmetry(ProjectCatalog().Get("black_box"), p, renderer.get()), kPi, 1e-9);
+}
+
+TEST(ToolsRecognitionTest, RenderedRedPinIsFoundWhereItStands) {
+  const Shot shot = Capture("red_pin", {1.25, 0.12, 0.72}, 30.0);
+  const perception::RgbdFrame frame = shot.Frame();
+  const auto found = Pins().Detect(frame);
+  bool hs = false;
+  for (const auto& d : found) {
+    if (d.source != perception::Source::kLinemodHs) continue;
+    EXPECT_EQ(d.type.value_or(""), "red_pin");
+    EXPECT_EQ(d.colour.value_or(""), "red");
+    EXPECT_LT((d.box_W.center_W - shot.centre_W).norm(), 0.02)
+        << "found at " << d.box_W.center_W.transpose() << ", truth " << shot.centre_W.transpose();
+    hs = true;
+  }
+  EXPECT_TRUE(hs);
+}
+
+TEST(ToolsRecognitionTest, RedPinIsNotReportedBlueAfterTheHistogramCheck) {
+  const Shot shot = Capture("red_pin", {1.45, -0.15, 0.72}, 0.0);
+  const perception::RgbdFrame frame = shot.Frame();
+  perception::MatchParams all = Pins().params();
+  all.best_type_only = false;
+  const auto found = Pins().Detect(frame, perception::Segment(frame), all);
+  // LINE-MOD alone sees a pin of either colour; the histogram keeps the red one.
+  EXPECT_EQ(Types(found, perception::Source::kLinemod),
+            (std::set<std::string>{"blue_pin", "red_pin"}));
+  EXPECT_EQ(Types(found, perception::Source::kLinemodHs), (std::set<std::string>{"red_pin"}));
+}
+
+TEST(ToolsRecognitionTest, HistogramOfOneObjectUnderTwoLightLevelsStaysAboveThreshold) {
+  const perception::TemplateParams p;
+  auto histogram = [&](const Shot& s) {
+    cv::Mat mask;
+    cv::compare(s.capture.images.instance, 0, mask, cv::CMP_NE);
+    return perception::HsHistogram(s.capture.images.bgr, mask, p);
+  };
+  const cv::Mat bright = histogram(Capture("red_pin", {1.3, 0.0, 0.72}, 0.0, 1.0));
+  const cv::Mat dim = histogram(Capture("red_pin", {1.3, 0.0, 0.72}, 0.0, 0.45));
+  const cv::Mat blue = histogram(Capture("blue_pin", {1.3, 0.0, 0.72}, 0.0, 1.0));
+  const double threshold = perception::MatchParams{}.min_histogram_correlation;
+  EXPECT_GT(perception::HistogramCorrelation(bright, dim), threshold);
+  EXPECT_LT(perception::HistogramCorrelation(bright, blue), threshold);
+}
+
+TEST(ToolsRecognitionTest, CacheIsReusedWhenValidAndRebuiltWhenParamsChangeOrFileIsCorrupt) {
+  const std::string dir = (Scratch().path() / "cache").string();
+  TrainingParams p;
+  p.types = {"red_block"};
+  const TrainedModel first = LoadOrTrain(ProjectCatalog(), p, dir);
+  EXPECT_FALSE(first.from_cache);
+  ASSERT_FALSE(first.path.empty());
+  EXPECT_TRUE(fs::exists(first.path));
+  const TrainedModel second = LoadOrTrain(ProjectCatalog(), p, dir);
+  EXPECT_TRUE(second.from_cache);
+  EXPECT_EQ(second.path, first.path);
+  EXPECT_EQ(second.recogniser->num_templates(), first.recogniser->num_templates());
+
+  // A changed parameter is another key, another model.
+  TrainingParams q = p;
+  q.elevations_deg = {10.0, 30.0};
+  EXPECT_NE(CacheKey(ProjectCatalog(), q), CacheKey(ProjectCatalog(), p));
+  const TrainedModel other = LoadOrTrain(ProjectCatalog(), q, dir);
+  EXPECT_FALSE(other.from_cache);
+  EXPECT_EQ(other.recogniser->num_templates(), 2 * 6);  // 2 elevations x 6 azimuths (90 deg)
+
+  // A corrupt file is rebuilt, not crashed on.
+  { std::ofstream(first.path, std::ios::trunc) << "garbage"; }
+  std::string said;
+  const TrainedModel rebuilt =
+      LoadOrTrain(ProjectCatalog(), p, dir, false, {}, [&](const std::string& s) { said += s; });
+  EXPECT_FALSE(rebuilt.from_cache);
+  EXPECT_NE(said.find("unreadable"), std::string::npos) << said;
+  EXPECT_TRUE(LoadOrTrain(ProjectCatalog(), p, dir).from_cache);
+}
+
+TEST(ToolsRecognitionTest, ChangedMeshContentsChangeTheCacheKey) {
+  const fs::path dir = Scratch().path() / "catalog";
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(SCENECHECK_SOURCE_DIR) / "meshes" / "red_block.ply", dir / "red_block.ply",
+                fs::copy_options::overwrite_existing);
+  {
+    std::ofstream(dir / "catalog.yaml")
+        << "types:\n  red_block: {mesh: red_block.ply, colour: red, size: [0.06, 0.06, 0.06], "
+           "mass: 0.15}\n";
+  }
+  TrainingParams p;
+  p.types = {"red_block"};
+  const std::string before = CacheKey(sim::Catalog::Load((dir / "catalog.yaml").string()), p);
+  { std::ofstream(dir / "red_block.ply", std::ios::app) << "\n"; }
+  const std::string after = CacheKey(sim::Catalog::Load((dir / "catalog.yaml").string()), p);
+  EXPECT_NE(before, after);
+  EXPECT_EQ(after, CacheKey(sim::Catalog::Load((dir / "catalog.yaml").string()), p));
+}
+
+TEST(ToolsRecognitionTest, TouchingBlocksOfTwoColoursAreTwoTypedObjects) {
+  RecognitionConfig config;
+  config.cache_dir = (Scratch().path() / "stack").string();
+  config.training.types = {"red_block", "blue_block"};
+  ConfigureRecognition(config);
+  const sim::SceneDescription scene = sim::ParseScene(
+      "name: touching\nseed: 4\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
+      "objects:\n"
+      "  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"
+      "  - {id: b, type: blue_block, xyz: [1.2, 0.0605, 0.72]}\n"
+      "steps:\n  - observe: 5\n",
+      "test", ProjectCatalog());
+  const RunResult result = RunScenario(scene, ProjectCatalog());
+  ConfigureRecognition(RecognitionConfig{});
+  ASSERT_FALSE(result.frames.empty());
+  std::map<std::string, std::string> types;
+  for (const ObjectRecord& o : result.frames.back().objects) types[o.id] = o.type.value_or("");
+  EXPECT_EQ(types["a"], "red_block");
+  EXPECT_EQ(types["b"], "blue_block");
+  EXPECT_EQ(types.size(), 2u);
+}
+
+}  // namespace
+}  // namespace scenecheck::harness

@@ -24,3 +24,9 @@ add_dependencies(gen_tests scenecheck)
 scenecheck_add_test(tools_recognition_tests
   SOURCES recognition_test.cpp
   LIBS scenecheck::harness opencv_imgproc)
+# The same at full size: a killed process resumes, shards of generated scenes (label slow).
+scenecheck_add_test(gen_slow_tests
+  SOURCES gen_slow_test.cpp
+  LABELS slow)
+target_compile_definitions(gen_slow_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
+add_dependencies(gen_slow_tests scenecheck)

@@ -134,7 +134,7 @@ TEST_F(GenTest, BopFilesParseAndAgreeWithThePoses) {
   const Json camera = Json::parse(Slurp(out / "camera.json"));
   EXPECT_EQ(camera["width"], 320);
   EXPECT_EQ(camera["height"], 240);
-  EXPECT_DOUBLE_EQ(camera["depth_scale"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(camera["depth_scale"].get<double>(), 1.0);  // millimetres
   const Json models = Json::parse(Slurp(out / "models" / "models_info.json"));
   const Json info = Json::parse(Slurp(out / "scenecheck.json"));
   std::map<std::string, int> obj_id;

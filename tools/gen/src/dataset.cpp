@@ -447,10 +447,10 @@ class Pipeline {
   std::atomic<bool> failed_{false};  // error_ is set: workers skip the rest
 };
 
-/// BOP depth_scale: 0.1 mm per unit when the sensor's range fits 16 bits, else 1 mm.
-double DepthScale(const sim::SensorModel& s) {
-  return s.K.max_range_m() * 1000.0 / 0.1 <= 65535.0 ? 0.1 : 1.0;
-}
+/// BOP depth_scale (mm per unit): depth PNGs hold millimetres, as everywhere in the project
+/// (DESIGN.md); 16 bits reach 65.5 m. A millimetre is well below the sensor's
+/// quantisation step (2.9 mm at 1 m) and noise.
+double DepthScale(const sim::SensorModel&) { return 1.0; }
 
 /// Catalog types that have a fixed model, sorted: obj_id = position + 1.
 std::vector<std::string> ModelTypes(const sim::Catalog& catalog) {

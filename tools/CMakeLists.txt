@@ -12,6 +12,8 @@ add_library(scenecheck_harness
   harness/src/training.cpp
   harness/src/eval_recognition.cpp
   harness/src/eval_consistency.cpp
+  harness/src/eval_relations.cpp
+  harness/src/interpret.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
@@ -37,6 +39,7 @@ add_executable(scenecheck
   scenecheck/cmd_gen.cpp
   scenecheck/cmd_run.cpp
   scenecheck/cmd_eval.cpp
+  scenecheck/cmd_interpret.cpp
   scenecheck/cmd_train.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)

@@ -99,6 +99,46 @@ int RunConsistency(const ConsistencyArgs& args, const Globals& globals) {
   return all ? kExitOk : kExitCheckFailed;
 }
 
+struct RelationsArgs {
+  std::string json;
+  int scenes = 30;
+  std::uint64_t seed = 1;
+  int frames = 15;
+};
+
+int RunRelations(const RelationsArgs& args, const Globals& globals) {
+  if (!args.json.empty()) harness::CheckWritable(args.json);
+  const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
+  harness::RelationsEvalOptions options;
+  options.scenes = args.scenes;
+  options.seed = args.seed;
+  options.frames = args.frames;
+  options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
+                        const std::vector<std::string>& unexpected) {
+    std::cout << "scene " << std::setw(3) << i << " (" << kind << ")";
+    if (missing.empty() && unexpected.empty()) std::cout << "  all facts agree";
+    for (const auto& m : missing) std::cout << "  missing " << m;
+    for (const auto& u : unexpected) std::cout << "  unexpected " << u;
+    std::cout << "\n";
+  };
+  const harness::RelationsReport report = harness::EvalRelations(catalog, options);
+  std::cout << "\nspatial relations over " << report.scenes << " scenes (paper Table 3)\n"
+            << std::left << std::setw(11) << "predicate" << std::right << std::setw(6) << "tp"
+            << std::setw(6) << "fp" << std::setw(6) << "fn" << std::setw(11) << "precision"
+            << std::setw(9) << "recall" << std::setw(9) << "F" << "\n";
+  bool all = true;
+  for (const auto& [name, s] : report.predicates) {
+    std::cout << std::left << std::setw(11) << name << std::right << std::setw(6) << s.tp
+              << std::setw(6) << s.fp << std::setw(6) << s.fn << std::fixed
+              << std::setprecision(1) << std::setw(10) << 100.0 * s.precision() << '%'
+              << std::setw(8) << 100.0 * s.recall() << '%' << std::setw(8) << 100.0 * s.f1()
+              << "%\n";
+    all = all && s.f1() >= 0.99;
+  }
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  return all ? kExitOk : kExitCheckFailed;
+}
+
 struct RecognitionArgs {
   std::string json;
   int trials = 10;
@@ -185,6 +225,16 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
                  "criteria to run (unknown added removed manipulation out_of_view touching)")
       ->check(CLI::IsMember(harness::ConsistencyCriteria()));
 
+  auto relations = std::make_shared<RelationsArgs>();
+  CLI::App* re = eval->add_subcommand(
+      "relations", "the paper's Table 3: precision, recall and F of each spatial predicate");
+  re->add_option("--json", relations->json, "write the report as JSON to this file");
+  re->add_option("--scenes", relations->scenes, "generated scenes (thirds: on, near, none)")
+      ->check(CLI::Range(3, 100000));
+  re->add_option("--seed", relations->seed, "seed of the generated scenes");
+  re->add_option("--frames", relations->frames, "frames observed per scene")
+      ->check(CLI::Range(1, 1000));
+
   auto recognition = std::make_shared<RecognitionArgs>();
   CLI::App* rc = eval->add_subcommand(
       "recognition", "the paper's Tables 1-2: LINE-MOD and LINE-MOD&HS confusion matrices");
@@ -199,6 +249,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
 
   return [=, &globals]() -> int {
     if (rc->parsed()) return RunRecognition(*recognition, globals);
+    if (re->parsed()) return RunRelations(*relations, globals);
     if (st->parsed()) return RunStability(*stability, globals);
     if (co->parsed()) return RunConsistency(*consistency, globals);
     return -1;

@@ -26,7 +26,8 @@ using Runner = std::function<int()>;
 
 Runner AddRunCommand(CLI::App& app, const Globals& globals);
 Runner AddEvalCommand(CLI::App& app, const Globals& globals);
-Runner AddTrainCommand(CLI::App& app, const Globals& globals);
+Runner AddInterpretCommand(CLI::App& app, const Globals& globals);
 Runner AddGenCommand(CLI::App& app, const Globals& globals);
+Runner AddTrainCommand(CLI::App& app, const Globals& globals);
 
 }  // namespace scenecheck::cli

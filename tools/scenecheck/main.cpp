@@ -41,8 +41,9 @@ int main(int argc, char** argv) {
   std::vector<Runner> runners;
   runners.push_back(AddRunCommand(app, globals));
   runners.push_back(AddEvalCommand(app, globals));
-  runners.push_back(AddTrainCommand(app, globals));
+  runners.push_back(AddInterpretCommand(app, globals));
   runners.push_back(AddGenCommand(app, globals));
+  runners.push_back(AddTrainCommand(app, globals));
 
   try {
     app.parse(argc, argv);

@@ -98,6 +98,45 @@ std::string ToJson(const ConsistencyReport& report);
 
 namespace scenecheck::harness {
 
+// --- eval relations -----------------------------------------------------------------------
+
+/// Counts of one predicate over all scenes.
+struct PredicateScore {
+  int tp = 0, fp = 0, fn = 0;
+  double precision() const { return tp + fp > 0 ? static_cast<double>(tp) / (tp + fp) : 1.0; }
+  double recall() const { return tp + fn > 0 ? static_cast<double>(tp) / (tp + fn) : 1.0; }
+  double f1() const {
+    const double p = precision(), r = recall();
+    return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
+  }
+};
+
+struct RelationsEvalOptions {
+  int scenes = 30;       ///< split evenly: towers (on), near pairs, free objects
+  std::uint64_t seed = 1;
+  int frames = 15;       ///< frames observed per scene; facts compared at the last
+  int objects = 5;       ///< objects per scene
+  std::function<void(int, const std::string&, const std::vector<std::string>&,
+                     const std::vector<std::string>&)>
+      on_scene;  ///< (index, kind, missing, unexpected)
+};
+
+struct RelationsReport {
+  int scenes = 0;
+  /// Predicate name (on, stable, clear, on_table, on_ground, near) -> score.
+  std::vector<std::pair<std::string, PredicateScore>> predicates;
+};
+
+/// The paper's Table 3 protocol: generated scenes perceived through the whole stack,
+/// believed facts against true facts (contacts, forward-simulated stability, eq. 9 on
+/// true boxes for near).
+RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOptions& options);
+std::string ToJson(const RelationsReport& report);
+
+}  // namespace scenecheck::harness
+
+namespace scenecheck::harness {
+
 // --- eval recognition ---------------------------------------------------------------------
 
 /// One trial of the paper's recognition protocol: one object alone, one frame.

@@ -107,7 +107,8 @@ struct RunOptions {
 RunResult RunScenario(const sim::SceneDescription& scene, const sim::Catalog& catalog,
                       const RunOptions& options = {});
 
-/// The predicates that belief and truth are compared on (those the oracle reports).
+/// The predicates that belief and truth are compared on: on, on_table, on_ground, clear,
+/// stable, near, holding, handempty.
 bool IsComparedFact(const std::string& fact);
 
 }  // namespace scenecheck::harness

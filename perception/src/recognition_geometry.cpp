@@ -3,6 +3,7 @@
 // explains in part.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -253,7 +254,10 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
         const float z = row[u];
         if (!(z > 0.0f) || !std::isfinite(z)) continue;
         const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
-        if (InBox(seg.box_W, p_W, 0.01)) points.push_back({p_W, u, v});
+        // Points near the segment's bottom may be its support seen past its edges.
+        if (InBox(seg.box_W, p_W, 0.01) && p_W.z() > seg.box_W.bottom_z() + params.support_band_m) {
+          points.push_back({p_W, u, v});
+        }
       }
     }
     owner.assign(points.size(), -1);
@@ -306,7 +310,10 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
       box.center_W = Eigen::Vector3d(c * m1 - s * m2, s * m1 + c * m2, 0.5 * (bottom + zhi));
       size_max = box.size_m.maxCoeff();
     }
-    if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m) {
+    std::array<double, 3> sides{box.size_m.x(), box.size_m.y(), box.size_m.z()};
+    std::sort(sides.begin(), sides.end());
+    if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m &&
+        sides[1] >= 0.5 * params.min_remainder_size_m) {
       Detection rest = seg;
       rest.box_W = box;
       rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);

@@ -199,8 +199,11 @@ struct SplitByRecognitionParams {
   double explained_fraction = 0.7;  ///< a recognition explains a segment when it holds at
                                     ///< least this fraction of the segment's points
   double inflate_m = 0.01;          ///< recognised boxes grow by this before carving
-  int min_remainder_points = 40;    ///< smaller remainders of a segment are dropped
-  double min_remainder_size_m = 0.02;  ///< ... and remainders whose largest side is smaller
+  int min_remainder_points = 60;    ///< smaller remainders of a segment are dropped
+  double min_remainder_size_m = 0.03;  ///< ... and remainders whose largest side is smaller
+                                       ///< (or whose middle side is less than half this)
+  double support_band_m = 0.01;     ///< points this close above a segment's bottom are
+                                    ///< left out (its support, seen past its edges)
   int pixel_stride = 2;
 };
 

@@ -42,6 +42,11 @@ constexpr double kPlaneRemovalFactor = 2.5;
 // Cell of the raster that records which plane a point stands over.
 constexpr double kExtentCellM = 0.01;
 constexpr int kMaxExtentCells = 4 << 20;
+// Normals from neighbour differences over at least this baseline where the grid allows
+// (at most kNormalSteps cells, kNormalBaselineMaxM apart).
+constexpr float kNormalBaselineM = 0.015f;
+constexpr float kNormalBaselineMaxM = 0.03f;
+constexpr int kNormalSteps = 3;
 // A surface whose normal is within 20 deg of horizontal is a side face.
 constexpr float kVerticalNormalZ = 0.34f;
 
@@ -174,6 +179,7 @@ void BuildGrid(const RgbdFrame& frame, const SegmentParams& params, GridCloud* g
   grid->valid.assign(n, 0);
   grid->height_sigma_m.resize(n);
   grid->normal_z.assign(n, -1.0f);  // computed on first use
+  grid->normal_W.resize(n);
   grid->num_valid = 0;
 
   const Eigen::Matrix3f R = frame.X_WC().rotation().cast<float>();
@@ -214,22 +220,37 @@ float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell
   const int r = cell / grid->cols, c = cell % grid->cols;
   const Eigen::Vector3f& p0 = grid->p_W[cell];
   const float sigma0 = grid->height_sigma_m[cell];
+  // The difference to the neighbour on one side, extended up to kNormalSteps cells while
+  // the baseline is shorter than kNormalBaselineM: quantised, noisy depth gives sloppy
+  // slopes over a few millimetres.
+  auto step_diff = [&](int dr, int dc, Eigen::Vector3f* diff) {
+    bool found = false;
+    for (int k = 1; k <= kNormalSteps; ++k) {
+      const int rr = r + k * dr, cc = c + k * dc;
+      if (rr < 0 || cc < 0 || rr >= grid->rows || cc >= grid->cols) break;
+      const int j = grid->Cell(rr, cc);
+      if (!grid->valid[j]) break;
+      const Eigen::Vector3f d = grid->p_W[j] - p0;
+      const bool joined = k == 1 ? connected(p0, sigma0, grid->p_W[j], grid->height_sigma_m[j],
+                                             /*adjacent=*/true, /*alike=*/true)
+                                 : d.squaredNorm() <= kNormalBaselineMaxM * kNormalBaselineMaxM;
+      if (!joined) break;
+      *diff = d;
+      found = true;
+      if (d.squaredNorm() >= kNormalBaselineM * kNormalBaselineM) break;
+    }
+    return found;
+  };
   auto flattest = [&](int dr, int dc, Eigen::Vector3f* best) {
     float best_slope = std::numeric_limits<float>::infinity();
     for (int sign : {-1, 1}) {
-      const int rr = r + sign * dr, cc = c + sign * dc;
-      if (rr < 0 || cc < 0 || rr >= grid->rows || cc >= grid->cols) continue;
-      const int j = grid->Cell(rr, cc);
-      if (!grid->valid[j]) continue;
-      const Eigen::Vector3f diff = grid->p_W[j] - p0;
+      Eigen::Vector3f diff;
+      if (!step_diff(sign * dr, sign * dc, &diff)) continue;
       const float slope = std::abs(diff.z()) / (diff.head<2>().norm() + 1e-6f);
-      if (slope >= best_slope) continue;
-      if (!connected(p0, sigma0, grid->p_W[j], grid->height_sigma_m[j], /*adjacent=*/true,
-                     /*alike=*/true)) {
-        continue;
+      if (slope < best_slope) {
+        best_slope = slope;
+        *best = diff;
       }
-      best_slope = slope;
-      *best = diff;
     }
     return std::isfinite(best_slope);
   };
@@ -255,7 +276,10 @@ float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell
   if (flattest(0, 1, &du) && (rising_above(&dv) || flattest(1, 0, &dv))) {
     const Eigen::Vector3f n = du.cross(dv);
     const float len = n.norm();
-    if (len > 0.0f) cached = std::abs(n.z()) / len;
+    if (len > 0.0f) {
+      cached = std::abs(n.z()) / len;
+      grid->normal_W[cell] = n / len;
+    }
   }
   return cached;
 }
@@ -526,6 +550,10 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
       const float normal_z = NormalZ(connected, &ws.grid, cell);
       o.up_facing = normal_z >= up_normal_z;
       o.vertical = normal_z > 0.0f && normal_z <= kVerticalNormalZ;
+      if (o.vertical) {
+        const Eigen::Vector3f& n = ws.grid.normal_W[cell];
+        o.wall_yaw_rad = std::atan2(n.y(), n.x());
+      }
       const cv::Vec3b& bgr = rgb_row[c * s];
       o.bgr = {bgr[0], bgr[1], bgr[2]};
       internal::BgrToHsv(bgr, &o.hue_deg, &o.sat, &o.val);

@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <vector>
 
 #include "segmentation_internal.h"
@@ -15,12 +16,18 @@
 namespace scenecheck::perception::internal {
 namespace {
 
-// A part's lowest points may lie this far below the top of the part it rests on (noise
-// and the sampling of the seam).
-constexpr float kRestBelowM = 0.004f;
+// A part's lowest points may lie this far below the top of the part it rests on: noise,
+// the sampling of the seam, and a sensor's depth taken from a pixel or so away.
+constexpr float kRestBelowM = 0.01f;
+// A wall whose normal makes at most this cosine with the footprint's thin side faces
+// across it (a side face, DepthSeen).
+constexpr float kSideFaceMaxCos = 0.3f;
+// A seen top (or side face) spanning less than this fraction of the footprint's thin
+// side does not show how deep the part is (TopHidden, DepthSeen).
+constexpr double kTopCoverage = 0.7;
 // A footprint thinner than this fraction of its width, of a part whose top is not seen,
 // is only the part's front (CompleteDepth).
-constexpr double kThinFootprint = 0.6;
+constexpr double kThinFootprint = 0.7;
 // A part's top is its (kTopRank + 1)-th highest point: a spike or two of noise above the
 // top do not lift it (a higher rank would cut the narrow top of a ball's silhouette).
 constexpr std::size_t kTopRank = 2;
@@ -38,6 +45,8 @@ constexpr int kMaxUnknownPx = 2;
 
 // A part rests on another when the other has points within this of its xy extent.
 constexpr float kRestXyM = 0.02f;
+// Samples along the reach of a part whose top is not seen (FindRests).
+constexpr int kReachSteps = 4;
 
 // Trimmed at each side of a footprint: the share of its points left outside, in the
 // search for the yaw and for the final sides (less: a top face's far edge has few
@@ -46,6 +55,12 @@ constexpr double kFootprintTrim = 0.01;
 constexpr double kFootprintSideTrim = 0.005;
 // At most about this many footprint points take part in the search for the yaw.
 constexpr std::size_t kFootprintSearchPoints = 400;
+
+// Walls fix a footprint's yaw when at least this many vertical points' normals agree:
+// the mean of their directions times four (a quarter turn's symmetry) is at least this
+// long (1 when all agree, about 0 when spread round, as on a ball).
+constexpr int kWallMinPoints = 20;
+constexpr double kWallAgreement = 0.6;
 
 /// A gravity-aligned rectangle in the xy plane of W.
 struct Footprint2 {
@@ -65,6 +80,10 @@ struct Part {
   bool on_plane = false;
   bool has_top_patch = false;
   float top_patch_z = 0;
+  std::vector<Eigen::Vector2f> top_xy;  // the top surface's points
+  // Edge walks from the top surface away from the camera that ended at a reading off
+  // the surface (the far edge seen) or in pixels without one (too oblique to read).
+  int far_edge_seen = 0, far_edge_unread = 0;
   bool rests = false;
   bool bottom_hidden = false;
   float rest_z = -std::numeric_limits<float>::infinity();      // highest support under it
@@ -105,38 +124,6 @@ class Fitter {
     }
     for (Part& part : parts) Footprint(&part);
 
-    // Complete the footprint of a part under another with the upper part's footprint
-    // within the lower one's lateral extent and behind its front: the lower part's top
-    // is hidden under the upper one, and from the side a tower shows only its front.
-    // Highest first, so that a tower completes from the top down.
-    std::vector<int> order(parts.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-    std::sort(order.begin(), order.end(),
-              [&](int a, int b) { return parts[a].mean_z > parts[b].mean_z; });
-    const Eigen::Vector2f cam_xy = t_.head<2>();
-    for (int k : order) {
-      Part& low = parts[k];
-      if (low.on.empty() || low.footprint.empty()) continue;
-      Eigen::Vector2f d = low.centroid - cam_xy;
-      if (d.norm() < 1e-6f) continue;
-      d.normalize();
-      const Eigen::Vector2f l(-d.y(), d.x());
-      float l_min = std::numeric_limits<float>::infinity(), l_max = -l_min, near = l_min;
-      for (const cv::Point2f& q : low.footprint) {
-        const Eigen::Vector2f v = Eigen::Vector2f(q.x, q.y) - cam_xy;
-        l_min = std::min(l_min, l.dot(v));
-        l_max = std::max(l_max, l.dot(v));
-        near = std::min(near, d.dot(v));
-      }
-      for (int u : low.on) {
-        for (const cv::Point2f& q : parts[u].footprint) {
-          const Eigen::Vector2f v = Eigen::Vector2f(q.x, q.y) - cam_xy;
-          const float lv = l.dot(v);
-          if (lv >= l_min && lv <= l_max && d.dot(v) >= near) low.footprint.push_back(q);
-        }
-      }
-    }
-
     for (const Part& part : parts) {
       if (static_cast<int>(part.members->size()) < p_.min_part_points) continue;
       float bottom;
@@ -152,14 +139,20 @@ class Fitter {
       const float top = std::max(part.top_z, part.supports_z);
       if (!(top > bottom)) continue;
 
-      const Footprint2 rect = FitFootprint(part.footprint);
+      const Footprint2 rect = FitFootprint(part.footprint, WallYaw(part));
       double yaw = rect.yaw_rad;
       double size_x = rect.size_x, size_y = rect.size_y;
       Eigen::Vector2d center = rect.center;
-      if (p_.complete_hidden_depth && !part.has_top_patch) {
+      // Its top hidden (not seen, or under a part resting on it), a part shows only its
+      // faces towards the camera.
+      if (p_.complete_hidden_depth) {
         const Eigen::Vector2d e1(std::cos(yaw), std::sin(yaw));
         const Eigen::Vector2d e2(-e1.y(), e1.x());
-        CompleteDepth(e1, e2, &center, &size_x, &size_y);
+        const Eigen::Vector2d& thin_axis = size_x < size_y ? e1 : e2;
+        const double thin_m = std::min(size_x, size_y);
+        if (TopHidden(part, thin_axis, thin_m) && !DepthSeen(part, thin_axis, thin_m)) {
+          CompleteDepth(e1, e2, &center, &size_x, &size_y);
+        }
       }
       // Canonical yaw in (-pi/4, pi/4]: a quarter turn swaps the footprint's sides.
       while (yaw > 0.25 * M_PI) {
@@ -231,11 +224,16 @@ class Fitter {
       if (objects_.points[i].up_facing) up_z.push_back(objects_.points[i].p_W.z());
     }
     part->top_z = kth_highest(&z);
+    part->top_xy.clear();
     if (static_cast<int>(up_z.size()) >= kTopPatchMinPoints) {
       const float highest = kth_highest(&up_z);
       std::vector<float> top;
-      for (float h : up_z) {
-        if (std::abs(h - highest) <= kTopPatchM) top.push_back(h);
+      for (int i : m) {
+        const ObjectPoint& o = objects_.points[i];
+        if (o.up_facing && std::abs(o.p_W.z() - highest) <= kTopPatchM) {
+          top.push_back(o.p_W.z());
+          part->top_xy.push_back(o.p_W.head<2>());
+        }
       }
       if (static_cast<int>(top.size()) >= kTopPatchMinPoints) {
         std::nth_element(top.begin(), top.begin() + top.size() / 2, top.end());
@@ -274,20 +272,26 @@ class Fitter {
   // the seam, and may even be a cluster of its own.
   void FindRests(std::vector<Part>* parts) const {
     const int n = static_cast<int>(parts->size());
+    const Eigen::Vector2f cam_xy = t_.head<2>();
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
       if (up.on_plane) continue;
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
         if (l == u || !CanRestOn(up, low)) continue;
+        // When l's top is not seen, l may reach back from its visible front as far as it
+        // is wide (as CompleteDepth assumes).
+        const float reach = low.has_top_patch ? 0.0f : (low.xy_max - low.xy_min).maxCoeff();
         bool under = false;
         for (int j : *low.members) {
           const Eigen::Vector2f q = objects_.points[j].p_W.head<2>();
-          if ((q.array() >= up.xy_min.array() - kRestXyM).all() &&
-              (q.array() <= up.xy_max.array() + kRestXyM).all()) {
-            under = true;
-            break;
+          const Eigen::Vector2f back = (q - cam_xy).normalized();
+          for (int step = 0; step <= kReachSteps && !under; ++step) {
+            const Eigen::Vector2f x = q + (reach * step / kReachSteps) * back;
+            under = (x.array() >= up.xy_min.array() - kRestXyM).all() &&
+                    (x.array() <= up.xy_max.array() + kRestXyM).all();
           }
+          if (under) break;
         }
         if (under) Rest(u, l, parts);
       }
@@ -338,7 +342,8 @@ class Fitter {
   // the trim and 1 - trim quantiles along each axis, so that a few stray points (depth
   // noise on an edge, a ragged silhouette) neither grow the rectangle nor turn it. The
   // yaw is searched coarse to fine over a quarter turn.
-  static Footprint2 FitFootprint(const std::vector<cv::Point2f>& points) {
+  static Footprint2 FitFootprint(const std::vector<cv::Point2f>& points,
+                                 const std::optional<double>& wall_yaw) {
     Footprint2 best;
     if (points.empty()) return best;
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -372,15 +377,17 @@ class Fitter {
           mean + 0.5 * (a0 + a1) * Eigen::Vector2d(c, s) + 0.5 * (b0 + b1) * Eigen::Vector2d(-s, c);
       return out->size_x * out->size_y;
     };
+    // With walls in view the search stays near their direction: a footprint of walls
+    // only (an L of two faces, the top not seen) has a second, wrong minimum-area
+    // rectangle along the L's diagonal.
     double best_area = std::numeric_limits<double>::infinity();
-    double best_yaw = 0.0;
+    double best_yaw = wall_yaw.value_or(0.0);
+    bool first = true;
     for (const double step_rad : {3.0 * M_PI / 180.0, 0.5 * M_PI / 180.0, 0.1 * M_PI / 180.0}) {
-      const double from = best_area < std::numeric_limits<double>::infinity()
-                              ? best_yaw - 6.0 * step_rad
-                              : -0.25 * M_PI;
-      const double to = best_area < std::numeric_limits<double>::infinity()
-                            ? best_yaw + 6.0 * step_rad
-                            : 0.25 * M_PI;
+      const bool wide = first && !wall_yaw;
+      const double from = wide ? -0.25 * M_PI : best_yaw - 6.0 * step_rad;
+      const double to = wide ? 0.25 * M_PI : best_yaw + 6.0 * step_rad;
+      first = false;
       const double start_yaw = best_yaw;
       best_area = std::numeric_limits<double>::infinity();
       best_yaw = start_yaw;
@@ -397,7 +404,59 @@ class Fitter {
     return best;
   }
 
-  // A part whose top is not seen (under another part, or too oblique for the sensor)
+  // Whether the part's top is hidden, so that its footprint may be only its front: no
+  // top surface seen; a part resting on it; the top's far edge not read (too oblique
+  // for the sensor); or the seen top spanning less than kTopCoverage of the footprint's
+  // thin side (a ball's cap, a sliver of a top).
+  static bool TopHidden(const Part& part, const Eigen::Vector2d& thin_axis, double thin_m) {
+    if (!part.has_top_patch || !part.on.empty()) return true;
+    if (part.far_edge_unread > part.far_edge_seen) return true;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    const Eigen::Vector2f axis = thin_axis.cast<float>();
+    for (const Eigen::Vector2f& q : part.top_xy) {
+      lo = std::min(lo, axis.dot(q));
+      hi = std::max(hi, axis.dot(q));
+    }
+    return hi - lo < kTopCoverage * thin_m;
+  }
+
+  // Whether a side face shows how deep the part is: flat walls facing across the thin
+  // side (normals along the wide side) spanning kTopCoverage of the thin side.
+  bool DepthSeen(const Part& part, const Eigen::Vector2d& thin_axis, double thin_m) const {
+    // Only flat walls (a box's); the normals round a ball point every way.
+    if (!WallYaw(part)) return false;
+    const Eigen::Vector2f axis = thin_axis.cast<float>();
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    int n = 0;
+    for (int i : *part.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.vertical) continue;
+      const Eigen::Vector2f normal(std::cos(o.wall_yaw_rad), std::sin(o.wall_yaw_rad));
+      if (std::abs(normal.dot(axis)) > kSideFaceMaxCos) continue;
+      lo = std::min(lo, axis.dot(o.p_W.head<2>()));
+      hi = std::max(hi, axis.dot(o.p_W.head<2>()));
+      ++n;
+    }
+    return n >= kTopPatchMinPoints && hi - lo >= kTopCoverage * thin_m;
+  }
+
+  // The direction of the part's walls, modulo a quarter turn, when its vertical points'
+  // normals agree on one (boxes, blocks); none for round objects or too few walls.
+  std::optional<double> WallYaw(const Part& part) const {
+    double c = 0.0, s = 0.0;
+    int n = 0;
+    for (int i : *part.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.vertical) continue;
+      c += std::cos(4.0 * o.wall_yaw_rad);
+      s += std::sin(4.0 * o.wall_yaw_rad);
+      ++n;
+    }
+    if (n < kWallMinPoints || std::hypot(c, s) < kWallAgreement * n) return std::nullopt;
+    return 0.25 * std::atan2(s, c);
+  }
+
+  // A part whose top is hidden (under another part, or too oblique for the sensor)
   // shows only its faces towards the camera: a footprint much thinner than wide is
   // then only the front of it. It is taken as deep as it is wide, the extra depth away
   // from the camera along the thin side (exact for blocks, pins and balls).
@@ -504,10 +563,14 @@ class Fitter {
           gap = 0;
           include(u, v);
         }
-        if (stop_u < 0 && gap > 0) {
+        const bool unread = stop_u < 0 && gap > 0;
+        if (unread) {
           // Only pixels without a reading beyond the surface: the edge is at the first.
           stop_u = gap_u;
           stop_v = gap_v;
+        }
+        if (o.up_facing && dir[0] == -1 && stop_u >= 0) {
+          ++(unread ? part->far_edge_unread : part->far_edge_seen);
         }
         if (o.up_facing && stop_u >= 0) {
           const Eigen::Vector3f ray = Ray(stop_u, stop_v);

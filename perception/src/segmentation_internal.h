@@ -25,11 +25,12 @@ struct GridCloud {
   int rows = 0;
   int cols = 0;
   int stride = 1;
-  std::vector<Eigen::Vector3f> p_W;   ///< rows * cols; meaningful where valid
-  std::vector<std::uint8_t> valid;    ///< rows * cols
-  std::vector<float> height_sigma_m;  ///< rows * cols: sigma of the point's height noise
-  std::vector<float> normal_z;        ///< rows * cols: |n_W.z| of the local surface; 0 when
-                                      ///< it cannot be told, -1 until computed
+  std::vector<Eigen::Vector3f> p_W;       ///< rows * cols; meaningful where valid
+  std::vector<std::uint8_t> valid;        ///< rows * cols
+  std::vector<float> height_sigma_m;      ///< rows * cols: sigma of the point's height noise
+  std::vector<Eigen::Vector3f> normal_W;  ///< rows * cols: unit normal where normal_z > 0
+  std::vector<float> normal_z;            ///< rows * cols: |n_W.z| of the local surface; 0 when
+                                          ///< it cannot be told, -1 until computed
   int num_valid = 0;
 
   int Cell(int r, int c) const { return r * cols + c; }
@@ -122,6 +123,7 @@ struct ObjectPoint {
   std::array<std::uint8_t, 3> bgr{0, 0, 0};
   bool up_facing = false;  ///< on a surface whose normal is within the tilt of +z
   bool vertical = false;   ///< on a surface whose normal is within 20 deg of horizontal
+  float wall_yaw_rad = 0;  ///< where vertical: direction of the normal about +z
 };
 
 /// The object points of a frame, the grid cell -> point lookup and the frame's rule of

@@ -25,11 +25,17 @@ constexpr float kLayerGapM = 0.005f;
 constexpr float kCutToleranceM = 0.004f;
 // The rim of the part above a cut: its lowest points, this tall.
 constexpr float kRimHeightM = 0.015f;
-// A rim point "continues down" when a point of the piece lies this close in xy, up to
-// kBelowM below the cut.
-constexpr float kContinuationXyM = 0.008f;
-constexpr float kBelowM = 0.025f;
-constexpr int kContinuationWindow = 8;
+// A rim point continues down when the piece's point below it in its column lies within
+// this (xy) of where the surface above the rim, extended down, would be. The surface
+// above is sampled kAboveMinM..kAboveMaxM over the rim point, the one below down to
+// kBelowM under the cut, within kColumnRows strided rows.
+constexpr float kContinuationXyM = 0.01f;
+constexpr float kAboveMinM = 0.01f;
+constexpr float kAboveMaxM = 0.025f;
+constexpr float kBelowM = 0.015f;
+constexpr int kColumnRows = 8;
+// A wall rises at most this much sideways per metre up (about 20 deg from vertical).
+constexpr float kMaxWallSlope = 0.35f;
 // One side of a stacking boundary: at least this fraction of the region's points.
 constexpr double kStackedFraction = 0.9;
 // More regions than this in one cluster: too fragmented to reason about colour.
@@ -393,6 +399,15 @@ class Splitter {
     return std::abs(a.MeanVal() - b.MeanVal()) <= p_.grey_value_tolerance;
   }
 
+  void XyBounds(const PointSet& set, Eigen::Vector2f* lo, Eigen::Vector2f* hi) const {
+    *lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::infinity());
+    *hi = -*lo;
+    for (int i : set) {
+      *lo = lo->cwiseMin(objects_.points[i].p_W.head<2>());
+      *hi = hi->cwiseMax(objects_.points[i].p_W.head<2>());
+    }
+  }
+
   // Connected components (grid window, 3D distance) of a set.
   void Components(const PointSet& set, std::vector<PointSet>* out) {
     const int id = s_.Mark(set);
@@ -412,35 +427,57 @@ class Splitter {
     }
   }
 
-  // Fraction of the rim of the part above height h (its lowest points) that continues
-  // straight down past h within the piece marked `id`; -1 when there is no rim.
+  // Fraction of the rim of the part above height h (its lowest points) whose wall goes
+  // on down past h: the piece's point below a rim point in its image column lies where
+  // the wall just above the rim, extended down, would be. A stacked object's wall ends
+  // at h: below its rim are the lower object's top and front, off that line, or
+  // something else altogether. Only walls tell: where the surface above the rim slopes
+  // more than kMaxWallSlope (a ball, a pin), or too few rim points can tell, -1.
   double Continuation(const PointSet& piece, int id, float h) const {
-    int rim = 0, continued = 0;
+    int seen = 0, walls = 0, continued = 0;
     const float xy2 = kContinuationXyM * kContinuationXyM;
+    auto member_in_column = [&](int r, int c, float z_lo, float z_hi) -> const ObjectPoint* {
+      if (r < 0 || r >= grid_.rows) return nullptr;
+      const int j = objects_.index_of_cell[grid_.Cell(r, c)];
+      if (j < 0 || s_.member[j] != id) return nullptr;
+      const float z = objects_.points[j].p_W.z();
+      return z >= z_lo && z <= z_hi ? &objects_.points[j] : nullptr;
+    };
     for (int i : piece) {
       const ObjectPoint& o = objects_.points[i];
       const float z = o.p_W.z();
       if (z <= h + kCutToleranceM || z > h + kCutToleranceM + kRimHeightM) continue;
-      ++rim;
       const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
-      bool found = false;
-      for (int r = r0 - kContinuationWindow; r <= r0 + kContinuationWindow && !found; ++r) {
-        if (r < 0 || r >= grid_.rows) continue;
-        for (int c = c0 - kContinuationWindow; c <= c0 + kContinuationWindow; ++c) {
-          if (c < 0 || c >= grid_.cols) continue;
-          const int j = objects_.index_of_cell[grid_.Cell(r, c)];
-          if (j < 0 || s_.member[j] != id) continue;
-          const Eigen::Vector3f& q = objects_.points[j].p_W;
-          if (q.z() > h - kCutToleranceM || q.z() < h - kBelowM) continue;
-          if ((q.head<2>() - o.p_W.head<2>()).squaredNorm() <= xy2) {
-            found = true;
-            break;
-          }
-        }
+      const ObjectPoint* above = nullptr;
+      for (int r = r0 - 1; r >= r0 - kColumnRows && !above; --r) {
+        above = member_in_column(r, c0, z + kAboveMinM, z + kAboveMaxM);
       }
-      continued += found;
+      if (!above) continue;
+      ++seen;
+      const Eigen::Vector2f slope = (o.p_W.head<2>() - above->p_W.head<2>()) / (above->p_W.z() - z);
+      if (slope.squaredNorm() > kMaxWallSlope * kMaxWallSlope) continue;
+      // Below the rim: the piece's point, or (what makes the rim an edge) a reading of
+      // something else first. Pixels without a reading tell nothing.
+      const ObjectPoint* below = nullptr;
+      bool other = false;
+      for (int r = r0 + 1; r <= r0 + kColumnRows && r < grid_.rows && !below && !other; ++r) {
+        const int cell = grid_.Cell(r, c0);
+        if (!grid_.valid[cell]) continue;
+        const int j = objects_.index_of_cell[cell];
+        if (j < 0 || s_.member[j] != id) {
+          other = true;
+          break;
+        }
+        below = member_in_column(r, c0, h - kBelowM, h - kCutToleranceM);
+      }
+      if (!below && !other) continue;
+      ++walls;
+      if (!below) continue;
+      const Eigen::Vector2f predicted = o.p_W.head<2>() + slope * (z - below->p_W.z());
+      continued += (below->p_W.head<2>() - predicted).squaredNorm() <= xy2;
     }
-    return rim == 0 ? -1.0 : static_cast<double>(continued) / rim;
+    if (walls == 0 || 2 * walls < seen) return -1.0;
+    return static_cast<double>(continued) / walls;
   }
 
   void SplitAtSurfaces(PointSet piece, int depth, std::vector<PointSet>* parts) {
@@ -486,6 +523,30 @@ class Splitter {
       for (PointSet* side : {&lower, &upper}) {
         std::vector<PointSet> comps;
         Components(*side, &comps);
+        // Fragments (a side face seen edge-on, cut off from its object by the cut) join
+        // the largest piece of their side; pieces of similar size (two blocks on one
+        // box) stay apart.
+        std::size_t largest = 0;
+        for (std::size_t k = 1; k < comps.size(); ++k) {
+          if (comps[k].size() > comps[largest].size()) largest = k;
+        }
+        if (!comps.empty()) {
+          Eigen::Vector2f lo, hi;
+          XyBounds(comps[largest], &lo, &hi);
+          const float margin = static_cast<float>(p_.cluster_tolerance_m);
+          for (std::size_t k = 0; k < comps.size(); ++k) {
+            if (k == largest || comps[k].size() >= kFragmentFraction * comps[largest].size()) {
+              continue;
+            }
+            Eigen::Vector2f flo, fhi;
+            XyBounds(comps[k], &flo, &fhi);
+            const bool near = (flo.array() <= hi.array() + margin).all() &&
+                              (fhi.array() >= lo.array() - margin).all();
+            if (!near) continue;
+            comps[largest].insert(comps[largest].end(), comps[k].begin(), comps[k].end());
+            comps[k].clear();
+          }
+        }
         for (PointSet& comp : comps) {
           if (static_cast<int>(comp.size()) >= p_.min_part_points) {
             SplitAtSurfaces(std::move(comp), depth + 1, parts);

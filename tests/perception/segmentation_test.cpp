@@ -430,6 +430,68 @@ TEST(SegmentTest, ObjectsOnTheFloorStandOnTheFloor) {
   ExpectBoxNear(Nearest(result.objects, BoxCentre(cube)), cube, 0.01, 0.01);
 }
 
+// A structured-light sensor gives no reading on surfaces seen more obliquely than about
+// 80 deg: from the robot, the tops of blocks on the table are at that limit and those
+// of a tower above it. The boxes must still be right.
+TEST(SegmentTest, TowerWithUnreadTopsStillGivesAccurateBlocks) {
+  TestScene scene = TableScene();
+  const double yaw = 10.0 * M_PI / 180.0;
+  std::vector<BoxShape> blocks;
+  for (int k = 0; k < 3; ++k) {
+    blocks.push_back(Cube(1.2, 0.02, kTableTopZ + k * kCube,
+                          k == 0   ? kBlue
+                          : k == 1 ? kGreen
+                                   : kRed,
+                          yaw));
+    scene.boxes.push_back(blocks.back());
+  }
+  RenderOptions sensor;
+  sensor.max_incidence_deg = 80.0;
+  const std::vector<Detection> objects = ByHeight(Segment(RenderScene(scene, sensor)).objects);
+  ASSERT_EQ(objects.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    SCOPED_TRACE("block " + std::to_string(k));
+    ExpectBoxNear(objects[k], blocks[k], 0.01, 0.01);
+  }
+}
+
+TEST(SegmentTest, BoxWithUnreadTopKeepsItsYaw) {
+  // Only two walls are read: an L, whose minimum-area rectangle along the L's diagonal
+  // is as small as the right one; the walls' normals pick the right one.
+  TestScene scene = TableScene();
+  BoxShape box;
+  box.bottom_center_W = Eigen::Vector3d(1.4, 0.0, kTableTopZ);
+  box.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+  box.yaw_rad = 20.0 * M_PI / 180.0;
+  box.colours = {{235, 230, 215}, {40, 90, 170}};
+  box.stripe_m = 0.05;
+  scene.boxes.push_back(box);
+  RenderOptions sensor;
+  sensor.max_incidence_deg = 80.0;
+  const SegmentResult result = Segment(RenderScene(scene, sensor));
+  ASSERT_EQ(result.objects.size(), 1u);
+  const OrientedBox& got = result.objects[0].box_W;
+  EXPECT_LT(std::abs(std::remainder(got.yaw_rad - box.yaw_rad, 0.5 * M_PI)), 0.05);
+  ExpectBoxNear(result.objects[0], box, 0.015, 0.015);
+}
+
+TEST(SegmentTest, BallIsAsDeepAsItIsWide) {
+  // Only the ball's front half and cap are seen; its footprint is completed behind them.
+  TestScene scene = TableScene();
+  raycast::SphereShape ball;
+  ball.radius_m = 0.05;
+  ball.center_W = Eigen::Vector3d(1.25, 0.1, kTableTopZ + 0.05);
+  ball.colours = {{130, 50, 170}};
+  scene.spheres.push_back(ball);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 1u);
+  const OrientedBox& got = result.objects[0].box_W;
+  EXPECT_LT((got.center_W.head<2>() - ball.center_W.head<2>()).norm(), 0.012);
+  EXPECT_NEAR(got.size_m.x(), 0.1, 0.012);
+  EXPECT_NEAR(got.size_m.y(), 0.1, 0.012);
+  EXPECT_NEAR(got.top_z(), kTableTopZ + 0.1, 0.005);
+}
+
 TEST(SegmentTest, NoisyDepthStillGivesAccurateBoxes) {
   TestScene scene = TableScene();
   const std::vector<BoxShape> cubes = {Cube(1.20, -0.18, kTableTopZ, kRed),

@@ -59,10 +59,14 @@ struct TestScene {
   std::vector<SphereShape> spheres;
 };
 
-/// Render options: depth noise sigma = depth_sigma_per_m2 * depth^2, Gaussian, seeded.
+/// Render options: depth noise sigma = depth_sigma_per_m2 * depth^2, Gaussian, seeded;
+/// no depth reading where the ray meets the surface more obliquely than
+/// max_incidence_deg from its normal (structured-light sensors lose the pattern there:
+/// a table-height top seen from the robot is near that limit).
 struct RenderOptions {
   double depth_sigma_per_m2 = 0.0;
   unsigned seed = 1;
+  double max_incidence_deg = 90.0;
 };
 
 inline constexpr double kTableTopZ = 0.72;
@@ -229,10 +233,14 @@ inline RgbdFrame Render(const TestScene& scene, const CameraIntrinsics& K,
         detail::IntersectSphere(sphere, o_W, d_W, &hit);
       }
       if (!std::isfinite(hit.t)) continue;
+      const double cos_incidence = std::abs(hit.n_W.dot(d_W)) / d_W.norm();
+      const bool readable =
+          cos_incidence >= std::cos(options.max_incidence_deg * detail::kDegToRad);
       double z = hit.t;
       if (options.depth_sigma_per_m2 > 0.0) z += options.depth_sigma_per_m2 * z * z * unit(rng);
-      if (z < K.min_range_m() || z > K.max_range_m()) continue;
-      depth.at<float>(v, u) = static_cast<float>(z);
+      if (readable && z >= K.min_range_m() && z <= K.max_range_m()) {
+        depth.at<float>(v, u) = static_cast<float>(z);
+      }
       // Lambertian shading: scales all channels alike, so hue is kept.
       const double shade = 0.45 + 0.55 * std::max(0.0, hit.n_W.dot(light_W));
       cv::Vec3b& px = rgb.at<cv::Vec3b>(v, u);

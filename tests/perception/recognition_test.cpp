@@ -39,7 +39,8 @@ TemplateView View(const std::string& type, const std::string& colour, const rc::
   v.bgr = f.rgb().clone();
   v.depth = f.depth().clone();
   cv::compare(f.depth(), 0.0, v.mask, cv::CMP_GT);
-  v.X_CO = X_WC.inverse() * Eigen::Isometry3d(Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()));
+  v.X_CO = X_WC.inverse() *
+           Eigen::Isometry3d(Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()));
   v.shape_symmetry_rad = symmetry_rad;
   return v;
 }
@@ -69,8 +70,8 @@ std::vector<TemplateView> BallViews() {
     ball.radius_m = 0.05;
     ball.colours = {{240, 120, 170}};
     shape.spheres.push_back(ball);
-    views.push_back(View("pink_ball", "pink", shape, Eigen::Vector3d::Constant(0.1), elevation,
-                         0.0, 0.0));
+    views.push_back(
+        View("pink_ball", "pink", shape, Eigen::Vector3d::Constant(0.1), elevation, 0.0, 0.0));
   }
   return views;
 }

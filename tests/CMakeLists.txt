@@ -10,7 +10,12 @@ function(scenecheck_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
-  set(labels unit ${ARG_LABELS})
+  # One label per test (`unit`, or the one given, e.g. `slow`): gtest_discover_tests
+  # passes PROPERTIES on as a flat list, so a list-valued LABELS would not survive.
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}

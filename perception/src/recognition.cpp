@@ -213,6 +213,9 @@ void MatchParams::Validate() const {
   Require(region_margin_px >= 0, w + "region_margin_px must be >= 0");
   Require(max_region_px >= 16, w + "max_region_px must be >= 16");
   Require(max_region_depth_spread >= 0.0, w + "max_region_depth_spread must be >= 0");
+  for (double f : retry_scales) {
+    Require(f > 0.5 && f < 2.0, w + "retry_scales must be in (0.5, 2)");
+  }
   Require(max_part_ratio >= 1.0 && max_part_margin_m >= 0.0,
           w + "need max_part_ratio >= 1 and max_part_margin_m >= 0");
   Require(surface_band_m >= 0.0, w + "surface_band_m must be >= 0");
@@ -838,9 +841,8 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
   }
   const float min_height = static_cast<float>(mp.min_height_above_plane_m);
 
-  auto process = [&](std::size_t ri) {
-    std::unique_ptr<RegionScratch> s = im.Acquire();
-    const CanonicalMap& map = regions[ri].map;
+  // One region at one scale; appends what passed to found[ri].
+  auto match_at = [&](std::size_t ri, const CanonicalMap& map, RegionScratch* s) {
     internal::Resample(frame.rgb(), frame.depth(), map, tp, &s->img);
     // Only the types that may be there and whose templates fit (a region cut at
     // max_region_px may be too small for some).
@@ -1025,6 +1027,26 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       cand.num_points = n_surface;
       out.push_back(std::move(cand));
       accepted_c.push_back(bb_c);
+    }
+  };
+  auto process = [&](std::size_t ri) {
+    std::unique_ptr<RegionScratch> s = im.Acquire();
+    match_at(ri, regions[ri].map, s.get());
+    // Nothing at the scale the segment's depth gave (a segment of a part of its object):
+    // the neighbouring scales.
+    for (double factor : mp.retry_scales) {
+      if (!found[ri].empty()) break;
+      CanonicalMap map = regions[ri].map;
+      const double cx = map.ox + 0.5 * map.size.width / map.scale;
+      const double cy = map.oy + 0.5 * map.size.height / map.scale;
+      map.scale *= factor;
+      map.size = cv::Size((static_cast<int>(std::ceil(map.size.width * factor)) + g.width - 1) /
+                              g.width * g.width,
+                          (static_cast<int>(std::ceil(map.size.height * factor)) + g.height - 1) /
+                              g.height * g.height);
+      map.ox = cx - 0.5 * map.size.width / map.scale;
+      map.oy = cy - 0.5 * map.size.height / map.scale;
+      match_at(ri, map, s.get());
     }
     im.Release(std::move(s));
   };

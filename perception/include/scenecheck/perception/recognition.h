@@ -109,6 +109,9 @@ struct MatchParams {
   /// larger types are not searched in its region.
   double max_part_ratio = 2.5;
   double max_part_margin_m = 0.05;
+  /// A region where nothing matched is tried again at these multiples of its scale (a
+  /// segment's depth misjudges the object's when it is a part of it); empty: no retry.
+  std::vector<double> retry_scales{0.92, 1.08};
   double max_region_depth_spread = 0.25;  ///< segments whose canonical scales differ by
                                           ///< less than this fraction share a region
   // Localisation from the depth inside the template mask.

@@ -101,7 +101,8 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   if (args.timing) {
     std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
               << ", render " << result.timing.render_ms << ", segment "
-              << result.timing.segment_ms << ", kb " << result.timing.kb_ms << '\n';
+              << result.timing.segment_ms << ", recognise " << result.timing.recognise_ms
+              << ", kb " << result.timing.kb_ms << '\n';
   }
   if (!args.json.empty() || !args.out_dir.empty()) {
     const std::string json = harness::RunResultToJson(result);

@@ -70,6 +70,7 @@ class Runner {
       result_.timing.render_ms /= n;
       result_.timing.physics_ms /= n;
       result_.timing.segment_ms /= n;
+      result_.timing.recognise_ms /= n;
       result_.timing.kb_ms /= n;
     }
     return std::move(result_);
@@ -195,6 +196,7 @@ class Runner {
     arm_p_W_.reset();
     stack_.Update(frame, gripper);
     result_.timing.segment_ms += stack_.last_timing().segment_ms;
+    result_.timing.recognise_ms += stack_.last_timing().recognise_ms;
     result_.timing.kb_ms += stack_.last_timing().kb_ms;
     ++result_.timing.frames;
 

@@ -74,6 +74,7 @@ struct StageTiming {
   double render_ms = 0.0;
   double physics_ms = 0.0;
   double segment_ms = 0.0;
+  double recognise_ms = 0.0;
   double kb_ms = 0.0;
   int frames = 0;
 };

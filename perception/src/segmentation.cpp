@@ -39,6 +39,10 @@ constexpr double kMinPlaneSeparationM = 0.05;
 // Sample points this many inlier distances from an accepted plane leave the RANSAC
 // sample, so that the noisy fringe of a plane cannot become the next plane.
 constexpr double kPlaneRemovalFactor = 2.5;
+// A plane's support is made of connected pieces of at least plane_min_inliers / this.
+constexpr int kMinPieceDivisor = 4;
+// Every k-th support cell goes into the plane's convex hull.
+constexpr std::size_t kHullStep = 3;
 // Cell of the raster that records which plane a point stands over.
 constexpr double kExtentCellM = 0.01;
 constexpr int kMaxExtentCells = 4 << 20;
@@ -123,11 +127,14 @@ struct Segmenter::Workspace {
   GridCloud grid;
   std::vector<Eigen::Vector3f> col_ray_W;  // per strided column: (u - cx) / fx * R.col(0)
 
-  // RANSAC sample: flat points on every m-th strided row and column.
+  // RANSAC sample: every step-th grid cell that may lie on a horizontal plane.
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
   pcl::Indices remaining;
-  std::vector<int> flat;            // grid cells that may lie on a horizontal plane
-  std::vector<std::uint8_t> taken;  // per grid cell: within reach of a plane found
+  std::vector<int> flat;                 // grid cells that may lie on a horizontal plane
+  std::vector<std::uint8_t> taken;       // per grid cell: within reach of a plane found
+  std::vector<std::uint8_t> plane_mask;  // SupportCells' scratch
+  std::vector<int> plane_queue;
+  std::vector<int> plane_support;
   std::vector<PlaneF> planes;
 
   // Which plane a point stands over: a raster of the planes' hulls (grown by the margin)
@@ -310,26 +317,56 @@ void FindFlatCells(const GridCloud& grid, double max_tilt, std::vector<int>* fla
   }
 }
 
-// Least-squares plane through the flat grid points within `distance` of (n, d) that no
-// earlier plane has taken; false when too few points or the refit plane tilts more
-// than max_tilt from +z. Only flat points take part, so that the top rows of the
-// table's sides do not tilt the fit, and a tilted plane through a strip of the table
-// and an object's top cannot count the table's points as its own.
-bool RefinePlane(const GridCloud& grid, const std::vector<int>& flat,
-                 const std::vector<std::uint8_t>& taken, double distance, double max_tilt,
-                 PlaneF* plane, int* inliers) {
+// The support of a plane: the flat grid cells within `distance` of it that no earlier
+// plane has taken, in 4-connected pieces of at least min_piece cells. A plane is one
+// surface: a tilted plane through scattered object tops at about one height has no
+// large piece; the table, or the floor on either side of it, has.
+void SupportCells(const GridCloud& grid, const std::vector<int>& flat,
+                  const std::vector<std::uint8_t>& taken, const PlaneF& plane, double distance,
+                  int min_piece, std::vector<std::uint8_t>* mask, std::vector<int>* queue,
+                  std::vector<int>* cells) {
   const float dist = static_cast<float>(distance);
+  mask->assign(grid.p_W.size(), 0);
+  for (int i : flat) {
+    if (!taken[i] && std::abs(plane.SignedDistance(grid.p_W[i])) <= dist) (*mask)[i] = 1;
+  }
+  cells->clear();
+  for (int seed : flat) {
+    if ((*mask)[seed] != 1) continue;
+    queue->assign(1, seed);
+    (*mask)[seed] = 2;
+    for (std::size_t q = 0; q < queue->size(); ++q) {
+      const int cell = (*queue)[q];
+      const int r = cell / grid.cols, c = cell % grid.cols;
+      const int next[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
+      for (const auto& rc : next) {
+        if (rc[0] < 0 || rc[1] < 0 || rc[0] >= grid.rows || rc[1] >= grid.cols) continue;
+        const int j = grid.Cell(rc[0], rc[1]);
+        if ((*mask)[j] != 1) continue;
+        (*mask)[j] = 2;
+        queue->push_back(j);
+      }
+    }
+    if (static_cast<int>(queue->size()) >= min_piece) {
+      cells->insert(cells->end(), queue->begin(), queue->end());
+    }
+  }
+}
+
+// Least-squares plane through the given cells; false when too few or when it tilts more
+// than max_tilt from +z. The cells are flat ones only, so that the top rows of the
+// table's sides do not tilt the fit.
+bool FitPlane(const GridCloud& grid, const std::vector<int>& cells, double max_tilt,
+              PlaneF* plane) {
+  if (cells.size() < 3) return false;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   Eigen::Matrix3d sum_sq = Eigen::Matrix3d::Zero();
-  int count = 0;
-  for (int i : flat) {
-    if (taken[i] || std::abs(plane->SignedDistance(grid.p_W[i])) > dist) continue;
+  for (int i : cells) {
     const Eigen::Vector3d p = grid.p_W[i].cast<double>();
     sum += p;
     sum_sq += p * p.transpose();
-    ++count;
   }
-  if (count < 3) return false;
+  const double count = static_cast<double>(cells.size());
   const Eigen::Vector3d mean = sum / count;
   const Eigen::Matrix3d cov = sum_sq / count - mean * mean.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
@@ -338,20 +375,17 @@ bool RefinePlane(const GridCloud& grid, const std::vector<int>& flat,
   if (std::acos(std::min(1.0, normal.z())) > max_tilt) return false;
   plane->n_W = normal.cast<float>();
   plane->d = static_cast<float>(-normal.dot(mean));
-  int refit_inliers = 0;
-  for (int i : flat) {
-    refit_inliers += !taken[i] && std::abs(plane->SignedDistance(grid.p_W[i])) <= dist;
-  }
-  *inliers = refit_inliers;
   return true;
 }
 
 // Up to max_planes horizontal planes: PCL RANSAC (plane perpendicular to +z) on a
-// subsample of the flat points, a least-squares refit on all flat strided points, the
-// seen extent as the convex hull of the sample's inliers. Sorted highest first.
+// subsample of the flat points, a least-squares refit on the plane's support (its large
+// connected pieces), the seen extent as the convex hull of the support. Sorted highest
+// first.
 void FindPlanes(const GridCloud& grid, const SegmentParams& params,
                 pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
                 std::vector<int>* flat, std::vector<std::uint8_t>* taken,
+                std::vector<std::uint8_t>* mask, std::vector<int>* queue, std::vector<int>* support,
                 std::vector<PlaneF>* planes_f, std::vector<SupportPlane>* planes) {
   planes_f->clear();
   planes->clear();
@@ -394,23 +428,42 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
     plane.n_W = sign * coeff.head<3>() / norm;
     plane.d = sign * coeff[3] / norm;
 
-    int inliers = 0;
-    const bool refined = RefinePlane(grid, *flat, *taken, params.plane_distance_m,
-                                     params.plane_max_tilt_rad, &plane, &inliers);
-    // RANSAC found the largest horizontal plane left: if it is too small, so is the rest.
-    if (!refined || inliers < params.plane_min_inliers) break;
-
+    // The plane's support, a least-squares refit on it, and the support again.
     const float removal = static_cast<float>(kPlaneRemovalFactor * params.plane_distance_m);
-    const float inlier_dist = static_cast<float>(params.plane_distance_m);
-    hull_input.clear();
-    kept.clear();
-    for (int i : *remaining) {
-      const pcl::PointXYZ& q = (*sample)[i];
-      const float dist = std::abs(plane.SignedDistance(Eigen::Vector3f(q.x, q.y, q.z)));
-      if (dist <= inlier_dist) hull_input.emplace_back(q.x, q.y);
-      if (dist > removal) kept.push_back(i);
+    auto drop_sample_near = [&](const PlaneF& pl) {
+      kept.clear();
+      for (int i : *remaining) {
+        const pcl::PointXYZ& q = (*sample)[i];
+        if (std::abs(pl.SignedDistance(Eigen::Vector3f(q.x, q.y, q.z))) > removal) {
+          kept.push_back(i);
+        }
+      }
+      remaining->swap(kept);
+    };
+    const int min_piece = std::max(1, params.plane_min_inliers / kMinPieceDivisor);
+    SupportCells(grid, *flat, *taken, plane, params.plane_distance_m, min_piece, mask, queue,
+                 support);
+    if (static_cast<int>(support->size()) < params.plane_min_inliers ||
+        !FitPlane(grid, *support, params.plane_max_tilt_rad, &plane)) {
+      drop_sample_near(plane);
+      continue;
     }
-    remaining->swap(kept);
+    SupportCells(grid, *flat, *taken, plane, params.plane_distance_m, min_piece, mask, queue,
+                 support);
+    const int inliers = static_cast<int>(support->size());
+    drop_sample_near(plane);
+    if (inliers < params.plane_min_inliers) continue;
+    // The points near the plane are explained, whether or not it is kept below.
+    for (std::size_t i = 0; i < grid.p_W.size(); ++i) {
+      if (grid.valid[i] && std::abs(plane.SignedDistance(grid.p_W[i])) <= removal) {
+        (*taken)[i] = 1;
+      }
+    }
+    hull_input.clear();
+    for (std::size_t k = 0; k < support->size(); k += kHullStep) {
+      const Eigen::Vector3f& q = grid.p_W[(*support)[k]];
+      hull_input.emplace_back(q.x(), q.y());
+    }
 
     const double height = -plane.d / plane.n_W.z();
     bool duplicate = false;
@@ -419,15 +472,7 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
     }
     if (duplicate || hull_input.size() < 3) continue;
 
-    // A horizontal surface no larger than an object, above another plane, is an object's
-    // top (a big box on the floor), not a support: it stays object points.
     cv::convexHull(hull_input, hull, /*clockwise=*/false);
-    const cv::RotatedRect extent = cv::minAreaRect(hull);
-    const bool small = std::max(extent.size.width, extent.size.height) <= params.max_object_size_m;
-    bool above_another = false;
-    for (const SupportPlane& other : *planes) above_another |= other.height_m() < height;
-    if (small && above_another) continue;
-
     SupportPlane out;
     out.normal_W = plane.n_W.cast<double>();
     out.d = plane.d;
@@ -436,16 +481,23 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
     for (const cv::Point2f& h : hull) out.hull_W.emplace_back(h.x, h.y);
     planes->push_back(std::move(out));
     planes_f->push_back(plane);
-    for (std::size_t i = 0; i < grid.p_W.size(); ++i) {
-      if (grid.valid[i] && std::abs(plane.SignedDistance(grid.p_W[i])) <= removal) {
-        (*taken)[i] = 1;
-      }
-    }
   }
 
+  // A horizontal surface no larger than an object, above another plane, is an object's
+  // top (a big box on the floor), not a support: its points stay object points.
+  std::vector<int> order;
+  for (std::size_t i = 0; i < planes->size(); ++i) {
+    std::vector<cv::Point2f> corners;
+    for (const Eigen::Vector2d& v : (*planes)[i].hull_W) corners.emplace_back(v.x(), v.y());
+    const cv::RotatedRect extent = cv::minAreaRect(corners);
+    const bool small = std::max(extent.size.width, extent.size.height) <= params.max_object_size_m;
+    bool above_another = false;
+    for (const SupportPlane& other : *planes) {
+      above_another |= other.height_m() < (*planes)[i].height_m();
+    }
+    if (!(small && above_another)) order.push_back(static_cast<int>(i));
+  }
   // Highest first.
-  std::vector<int> order(planes->size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(),
             [&](int a, int b) { return (*planes)[a].height_m() > (*planes)[b].height_m(); });
   std::vector<SupportPlane> sorted;
@@ -474,7 +526,8 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   connected.pixel_angle_rad = static_cast<float>(p.pixel_stride / frame.K().fx());
   connected.camera_W = frame.X_WC().translation().cast<float>();
 
-  FindPlanes(ws.grid, p, ws.sample, &ws.remaining, &ws.flat, &ws.taken, &ws.planes, &result.planes);
+  FindPlanes(ws.grid, p, ws.sample, &ws.remaining, &ws.flat, &ws.taken, &ws.plane_mask,
+             &ws.plane_queue, &ws.plane_support, &ws.planes, &result.planes);
   if (result.planes.empty()) return result;
 
   // Which plane each xy cell stands over: the planes' hulls grown by the margin,

@@ -34,6 +34,20 @@ constexpr float kAboveMinM = 0.01f;
 constexpr float kAboveMaxM = 0.025f;
 constexpr float kBelowM = 0.015f;
 constexpr int kColumnRows = 8;
+// Wall seams (WallSeams): bands of this height below and above a candidate height, each
+// with at least kSeamMinPoints vertical points whose directions agree somewhat (mean
+// resultant of four times the direction at least kSeamAgreement), turning by at least
+// kSeamMinYawRad and by kSeamMinScore standard errors of the bands' mean directions.
+constexpr float kSeamBandM = 0.02f;
+constexpr float kSeamStepM = 0.002f;
+constexpr int kSeamMinPoints = 15;
+constexpr double kSeamAgreement = 0.3;
+constexpr double kSeamMinYawRad = 6.0 * M_PI / 180.0;
+constexpr double kSeamMinScore = 5.0;
+// Walls this close to a piece's foot or top take no part.
+constexpr float kSeamEdgeM = 0.012f;
+// ... and the whole parts below and above agreeing at least this much.
+constexpr double kSeamPartAgreement = 0.4;
 // A wall rises at most this much sideways per metre up (about 20 deg from vertical).
 constexpr float kMaxWallSlope = 0.35f;
 // One side of a stacking boundary: at least this fraction of the region's points.
@@ -44,6 +58,8 @@ constexpr int kMaxSurfaceDepth = 6;
 // Regions of one colour beside its main region, as a fraction of the main one, that are
 // still pieces of one object (cut off by occlusion or a grazing view) and not a pattern.
 constexpr double kFragmentFraction = 0.25;
+// A region no taller than this is a top face only.
+constexpr float kTopOnlyM = 0.012f;
 // A boundary this close to the lower of two regions' tops runs across their top faces.
 constexpr float kTopBoundaryM = 0.006f;
 
@@ -261,7 +277,10 @@ class Splitter {
         lo = std::min(lo, t);
         hi = std::max(hi, t);
       }
-      if (hi - lo < p_.side_split_min_width_m) return false;
+      // A region seen only as a top (the far block's, its face hidden behind the near
+      // one) may show little of its width at an oblique view: half is enough.
+      const bool top_only = r->max_z - r->min_z <= kTopOnlyM;
+      if (hi - lo < (top_only ? 0.5 : 1.0) * p_.side_split_min_width_m) return false;
     }
     return true;
   }
@@ -427,6 +446,82 @@ class Splitter {
     }
   }
 
+  // Heights where the piece's walls turn (one block on another of the same colour, set
+  // at another yaw): the mean wall direction, modulo a quarter turn, of the vertical
+  // points in a band below differs from that in a band above by at least
+  // kSeamMinYawRad, both bands agreeing within themselves. Highest first, at least
+  // min_split_part_height_m apart and from the piece's ends.
+  void WallSeams(const PointSet& piece, float bottom, float max_z,
+                 std::vector<float>* seams) const {
+    seams->clear();
+    struct Wall {
+      float z;
+      double c, s;  // cos and sin of four times the wall's direction
+    };
+    std::vector<Wall> walls;
+    for (int i : piece) {
+      const ObjectPoint& o = objects_.points[i];
+      // Near the foot and the top, normals mix in the support and the top face.
+      if (!o.vertical || o.p_W.z() < bottom + kSeamEdgeM || o.p_W.z() > max_z - kSeamEdgeM) {
+        continue;
+      }
+      walls.push_back({o.p_W.z(), std::cos(4.0 * o.wall_yaw_rad), std::sin(4.0 * o.wall_yaw_rad)});
+    }
+    if (static_cast<int>(walls.size()) < 2 * kSeamMinPoints) return;
+    std::sort(walls.begin(), walls.end(), [](const Wall& a, const Wall& b) { return a.z < b.z; });
+    // Prefix sums: the band [z0, z1) is walls[lower(z0) .. lower(z1)).
+    std::vector<double> sum_c(walls.size() + 1, 0.0), sum_s(walls.size() + 1, 0.0);
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+      sum_c[k + 1] = sum_c[k] + walls[k].c;
+      sum_s[k + 1] = sum_s[k] + walls[k].s;
+    }
+    auto index = [&](float z) {
+      return static_cast<std::size_t>(
+          std::lower_bound(walls.begin(), walls.end(), z,
+                           [](const Wall& w, float v) { return w.z < v; }) -
+          walls.begin());
+    };
+    // Mean direction (times four) of a band, if its walls agree, and the standard error
+    // of a quarter of it (the direction itself): circular spread over sqrt(n).
+    auto band = [&](float z0, float z1, double* angle, double* error,
+                    double agreement = kSeamAgreement) {
+      const std::size_t a = index(z0), b = index(z1);
+      const double n = static_cast<double>(b - a);
+      if (n < kSeamMinPoints) return false;
+      const double c = sum_c[b] - sum_c[a], s = sum_s[b] - sum_s[a];
+      const double resultant = std::hypot(c, s) / n;
+      if (resultant < agreement) return false;
+      *angle = std::atan2(s, c);
+      *error = 0.25 * std::sqrt(-2.0 * std::log(resultant)) / std::sqrt(n);
+      return true;
+    };
+    const float part = static_cast<float>(p_.min_split_part_height_m);
+    // The strongest turn, in standard errors, that is also large enough.
+    float best_h = 0.0f;
+    double best_score = 0.0;
+    for (float h = bottom + part; h <= max_z - part; h += kSeamStepM) {
+      double below, above, error_below, error_above;
+      if (!band(h - kSeamBandM, h, &below, &error_below) ||
+          !band(h, h + kSeamBandM, &above, &error_above)) {
+        continue;
+      }
+      const double turn = 0.25 * std::abs(std::remainder(above - below, 2.0 * M_PI));
+      const double score = turn / std::hypot(error_below, error_above);
+      // Both whole parts must be walled (a block each), not round (a pin's belly and
+      // base, whose visible normals spread the more the wider it is).
+      double part_angle, part_error;
+      if (turn >= kSeamMinYawRad && score > best_score &&
+          band(-std::numeric_limits<float>::infinity(), h, &part_angle, &part_error,
+               kSeamPartAgreement) &&
+          band(h, std::numeric_limits<float>::infinity(), &part_angle, &part_error,
+               kSeamPartAgreement)) {
+        best_score = score;
+        best_h = h;
+      }
+    }
+    if (best_score >= kSeamMinScore) seams->push_back(best_h);
+  }
+
   // Fraction of the rim of the part above height h (its lowest points) whose wall goes
   // on down past h: the piece's point below a rim point in its image column lies where
   // the wall just above the rim, extended down, would be. A stacked object's wall ends
@@ -510,10 +605,17 @@ class Splitter {
       begin = end;
     }
     std::sort(candidates.rbegin(), candidates.rend());
+    std::vector<float> seams;
+    WallSeams(piece, bottom, max_z, &seams);
 
     for (float h : candidates) {
       const double continuation = Continuation(piece, id, h);
       if (continuation < 0.0 || continuation >= p_.surface_max_continuation) continue;
+      seams.assign(1, h);
+      break;
+    }
+    if (!seams.empty()) {
+      const float h = seams.front();
       PointSet lower, upper;
       for (int i : piece) {
         const ObjectPoint& o = objects_.points[i];

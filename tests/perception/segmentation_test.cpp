@@ -209,6 +209,32 @@ TEST(SegmentTest, OffsetStackOfSameColourSplitsAtTheLowerTop) {
   }
 }
 
+TEST(SegmentTest, SameColourBlocksAtDifferentYawsSplitWhereTheWallsTurn) {
+  // One block on another of its colour, aligned but for the yaw: no colour boundary, no
+  // top seen between them; the walls' direction turns at the seam.
+  TestScene scene = TableScene();
+  const BoxShape lower = Cube(1.25, 0.0, kTableTopZ, kGreen, 0.1);
+  const BoxShape upper = Cube(1.25, 0.0, kTableTopZ + kCube, kGreen, 0.35);
+  scene.boxes.push_back(lower);
+  scene.boxes.push_back(upper);
+  const std::vector<Detection> objects = ByHeight(Segment(RenderScene(scene)).objects);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_NEAR(objects[0].box_W.top_z(), kTableTopZ + kCube, 0.005);
+  EXPECT_NEAR(objects[1].box_W.bottom_z(), kTableTopZ + kCube, 0.005);
+  ExpectBoxNear(objects[1], upper, 0.01, 0.01);
+  EXPECT_LT(std::abs(std::remainder(objects[1].box_W.yaw_rad - upper.yaw_rad, 0.5 * M_PI)), 0.05);
+}
+
+TEST(SegmentTest, AlignedSameColourTowerStaysOneDetection) {
+  // Nothing tells two aligned blocks of one colour from one 6 x 6 x 12 cm box.
+  TestScene scene = TableScene();
+  scene.boxes.push_back(Cube(1.25, 0.0, kTableTopZ, kRed));
+  scene.boxes.push_back(Cube(1.25, 0.0, kTableTopZ + kCube, kRed));
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_NEAR(result.objects[0].box_W.size_m.z(), 2 * kCube, 0.005);
+}
+
 TEST(SegmentTest, SmallBlockOnBigBoxIsCutAtTheBoxTop) {
   TestScene scene = TableScene();
   BoxShape big;

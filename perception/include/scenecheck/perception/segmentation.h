@@ -1,7 +1,11 @@
 #pragma once
-// Depth segmentation of unknown objects (paper: "depth-based segmentation"): support
-// planes by RANSAC, Euclidean clusters above them, size/support filtering, and the
-// splitting of touching objects that Euclidean clustering merges.
+// Depth segmentation of unknown objects (paper: "the 3D point cloud ... is segmented
+// using Euclidean clustering ... filtered considering both their sizes and whether they
+// lie on the ground"): horizontal support planes by RANSAC, the points above the highest
+// plane each stands over, Euclidean clusters of them, the splitting of touching objects
+// that clustering merges (stacked colours, two colours side by side, a wall that ends at
+// an up-facing surface), and one gravity-aligned box per object, filtered by size and
+// support (a plane under it, or another object it rests on).
 
 #include <Eigen/Core>
 #include <memory>
@@ -55,10 +59,11 @@ struct SegmentParams {
   double side_split_min_width_m = 0.03;    ///< ... when each region is at least this wide
   double up_facing_max_tilt_rad = 0.21;    ///< an up-facing surface's normal within this of +z
   int surface_min_patch_points = 6;        ///< an up-facing patch that may end an object
-  double surface_max_continuation = 0.75;  ///< cut unless this fraction of the part above
-                                           ///< continues straight down past the patch
-  bool complete_hidden_depth = true;       ///< an object whose top is not seen and whose
-                                           ///< footprint is thin is as deep as it is wide
+  double surface_max_continuation = 0.75;  ///< cut unless this fraction of the walls above
+                                           ///< the patch continue down past it
+  bool complete_hidden_depth = true;       ///< an object whose top is hidden (not seen, or
+                                           ///< under another) and whose footprint is thin
+                                           ///< is taken as deep as it is wide
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -59,6 +59,27 @@ TEST(PngEncoderTest, ImagesDecodeExactlyAtEveryLevel) {
   EXPECT_LT(packed.Encode(image).size(), image.total() * 3 * 3 / 4);
 }
 
+TEST(PngEncoderTest, SkewedHistogramsStayWithinDeflatesCodeLengths) {
+  // Byte k appears fib(k) times: an unrestricted Huffman tree would be 24 levels deep,
+  // deflate allows 15.
+  std::vector<std::uint8_t> bytes;
+  std::uint64_t a = 1, b = 1;
+  for (int k = 0; k < 25; ++k) {
+    bytes.insert(bytes.end(), a, static_cast<std::uint8_t>(10 * k));
+    const std::uint64_t c = a + b;
+    a = b;
+    b = c;
+  }
+  const cv::Mat image(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
+  PngEncoder png(1);
+  EXPECT_TRUE(Same(Decode(png.Encode(image)), image));
+  // One value only, and an image of a single pixel.
+  const cv::Mat flat(5, 7, CV_8UC1, cv::Scalar(42));
+  EXPECT_TRUE(Same(Decode(png.Encode(flat)), flat));
+  const cv::Mat dot(1, 1, CV_16UC1, cv::Scalar(60000));
+  EXPECT_TRUE(Same(Decode(png.Encode(dot)), dot));
+}
+
 TEST(PngEncoderTest, MasksDecodeExactly) {
   cv::Mat instance(240, 320, CV_16UC1, cv::Scalar(0));
   instance(cv::Rect(40, 30, 70, 50)).setTo(3);

@@ -90,8 +90,8 @@ BENCHMARK(BM_Gen)
     ->ArgNames({"png_level", "scene_frames", "random"})
     ->Args({0, 50, 0})
     ->Args({1, 50, 0})
-    ->Args({3, 50, 0})
     ->Args({1, 50, 1})
+    ->Args({1, 25, 1})
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
@@ -162,7 +162,7 @@ void BM_Png(benchmark::State& state) {
 }
 BENCHMARK(BM_Png)
     ->ArgNames({"image", "level"})  // image 0 rgb, 1 depth, 2 mask
-    ->ArgsProduct({{0, 1, 2}, {0, 1, 3}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 6}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

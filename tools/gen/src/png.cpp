@@ -62,10 +62,8 @@ PngEncoder::PngEncoder(int level) : level_(level) {
     throw std::invalid_argument("PNG compression level " + std::to_string(level) +
                                 ": expected 0 to 9");
   }
-  // Sensor images are noisy: long matches are rare, so run-length matching compresses
-  // nearly as well as the default strategy at a fraction of the time. Level 6 and up ask
-  // for size over speed.
-  image_ = std::make_unique<Stream>(level, level >= 6 ? Z_DEFAULT_STRATEGY : Z_RLE);
+  // zlib serves level 0 (stored) and 6-9 (size over speed); 1-5 use HuffmanIdat.
+  image_ = std::make_unique<Stream>(level, Z_DEFAULT_STRATEGY);
 }
 
 PngEncoder::~PngEncoder() = default;
@@ -121,6 +119,199 @@ void PngEncoder::End() {
   Chunk(&out_, "IEND", nullptr, 0);
 }
 
+namespace {
+
+/// Writes bits least significant first into a buffer sized beforehand (the hot loop of
+/// the Huffman coder: one shift and an occasional 4-byte store per symbol).
+class FastBits {
+ public:
+  explicit FastBits(std::uint8_t* out) : p_(out) {}
+  void Put(std::uint32_t code, int n) {
+    acc_ |= static_cast<std::uint64_t>(code) << fill_;
+    fill_ += n;
+    if (fill_ >= 32) {
+      for (int k = 0; k < 4; ++k) p_[k] = static_cast<std::uint8_t>(acc_ >> (8 * k));
+      p_ += 4;
+      acc_ >>= 32;
+      fill_ -= 32;
+    }
+  }
+  /// Flushes the last partial byte; returns the end of the data.
+  std::uint8_t* Finish() {
+    while (fill_ > 0) {
+      *p_++ = static_cast<std::uint8_t>(acc_);
+      acc_ >>= 8;
+      fill_ -= 8;
+    }
+    fill_ = 0;
+    return p_;
+  }
+
+ private:
+  std::uint8_t* p_;
+  std::uint64_t acc_ = 0;
+  int fill_ = 0;
+};
+
+/// Huffman code lengths (at most max_bits) for `freq`; symbols of frequency 0 get 0.
+/// Deterministic: ties break by symbol. When the tree is too deep the frequencies are
+/// halved (keeping every used symbol) and the code rebuilt: slightly suboptimal, simple.
+std::vector<int> CodeLengths(std::vector<std::uint64_t> freq, int max_bits) {
+  const int n = static_cast<int>(freq.size());
+  std::vector<int> used;
+  for (int i = 0; i < n; ++i) {
+    if (freq[static_cast<std::size_t>(i)] > 0) used.push_back(i);
+  }
+  // Inflate wants complete codes: give a lone symbol a partner.
+  for (int i = 0; used.size() < 2 && i < n; ++i) {
+    if (freq[static_cast<std::size_t>(i)] == 0) {
+      freq[static_cast<std::size_t>(i)] = 1;
+      used.push_back(i);
+      std::sort(used.begin(), used.end());
+    }
+  }
+  std::vector<int> lengths(static_cast<std::size_t>(n), 0);
+  for (;;) {
+    // Nodes: leaves first, then internal nodes; parent links give each leaf's depth.
+    struct Node {
+      std::uint64_t weight;
+      int order;  // tie-break
+    };
+    std::vector<Node> nodes;
+    std::vector<int> parent;
+    using Item = std::pair<std::uint64_t, int>;  // (weight, order) for a min-heap
+    std::vector<Item> heap;
+    for (int s : used) {
+      nodes.push_back({freq[static_cast<std::size_t>(s)], static_cast<int>(nodes.size())});
+      parent.push_back(-1);
+      heap.emplace_back(nodes.back().weight, nodes.back().order);
+    }
+    auto greater = [](const Item& a, const Item& b) { return a > b; };
+    std::make_heap(heap.begin(), heap.end(), greater);
+    while (heap.size() > 1) {
+      std::pop_heap(heap.begin(), heap.end(), greater);
+      const Item a = heap.back();
+      heap.pop_back();
+      std::pop_heap(heap.begin(), heap.end(), greater);
+      const Item b = heap.back();
+      heap.pop_back();
+      const int id = static_cast<int>(nodes.size());
+      nodes.push_back({a.first + b.first, id});
+      parent.push_back(-1);
+      parent[static_cast<std::size_t>(a.second)] = id;
+      parent[static_cast<std::size_t>(b.second)] = id;
+      heap.emplace_back(a.first + b.first, id);
+      std::push_heap(heap.begin(), heap.end(), greater);
+    }
+    int deepest = 0;
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      int depth = 0;
+      for (int x = static_cast<int>(k); parent[static_cast<std::size_t>(x)] >= 0;
+           x = parent[static_cast<std::size_t>(x)]) {
+        ++depth;
+      }
+      lengths[static_cast<std::size_t>(used[k])] = depth;
+      deepest = std::max(deepest, depth);
+    }
+    if (deepest <= max_bits) return lengths;
+    for (int s : used) {
+      auto& f = freq[static_cast<std::size_t>(s)];
+      f = (f + 1) / 2;
+    }
+  }
+}
+
+/// Canonical codes (RFC 1951, 3.2.2) for the lengths, bit-reversed for an LSB-first writer.
+std::vector<std::uint32_t> CanonicalCodes(const std::vector<int>& lengths) {
+  int bl_count[16] = {};
+  for (int l : lengths) ++bl_count[l];
+  bl_count[0] = 0;
+  std::uint32_t next[16] = {};
+  std::uint32_t code = 0;
+  for (int bits = 1; bits < 16; ++bits) {
+    code = (code + static_cast<std::uint32_t>(bl_count[bits - 1])) << 1;
+    next[bits] = code;
+  }
+  std::vector<std::uint32_t> codes(lengths.size(), 0);
+  for (std::size_t s = 0; s < lengths.size(); ++s) {
+    const int l = lengths[s];
+    if (l == 0) continue;
+    const std::uint32_t c = next[l]++;
+    std::uint32_t reversed = 0;
+    for (int i = 0; i < l; ++i) reversed |= ((c >> i) & 1u) << (l - 1 - i);
+    codes[s] = reversed;
+  }
+  return codes;
+}
+
+}  // namespace
+
+void PngEncoder::HuffmanIdat(const std::uint8_t* data, std::size_t n) {
+  // One dynamic-Huffman deflate block of literals only. Sensor images are noise on smooth
+  // surfaces: after the Up filter, string matches are rare and short, and the byte
+  // histogram carries nearly all the redundancy (404 KB against zlib's 395 KB on a noisy
+  // 640x480 frame) at a fraction of the time.
+  std::vector<std::uint64_t> freq(257, 0);
+  std::uint64_t counts[4][256] = {};  // four interleaved histograms: no store-to-load stalls
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    ++counts[0][data[i]];
+    ++counts[1][data[i + 1]];
+    ++counts[2][data[i + 2]];
+    ++counts[3][data[i + 3]];
+  }
+  for (; i < n; ++i) ++counts[0][data[i]];
+  for (int b = 0; b < 256; ++b) {
+    freq[static_cast<std::size_t>(b)] = counts[0][b] + counts[1][b] + counts[2][b] + counts[3][b];
+  }
+  freq[256] = 1;  // end of block
+  const std::vector<int> lit_len = CodeLengths(freq, 15);
+  const std::vector<std::uint32_t> lit_code = CanonicalCodes(lit_len);
+
+  // The code lengths themselves: 257 literal/length lengths and one distance length (a
+  // single distance code of one bit, as deflate requires one), each sent as a literal
+  // length symbol 0..15 of the code-length code.
+  std::vector<int> all(lit_len);
+  all.push_back(1);
+  std::vector<std::uint64_t> cl_freq(19, 0);
+  for (int l : all) ++cl_freq[static_cast<std::size_t>(l)];
+  const std::vector<int> cl_len = CodeLengths(cl_freq, 7);
+  const std::vector<std::uint32_t> cl_code = CanonicalCodes(cl_len);
+  static constexpr int kOrder[19] = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
+                                     11, 4,  12, 3, 13, 2, 14, 1, 15};
+  int hclen = 19;
+  while (hclen > 4 && cl_len[static_cast<std::size_t>(kOrder[hclen - 1])] == 0) --hclen;
+
+  // Room for the worst case: 15 bits per byte plus the header.
+  const std::size_t at = out_.size();
+  out_.resize(at + 2 + 64 + (n * 15) / 8 + 16 + 4);
+  std::uint8_t* p = out_.data() + at;
+  *p++ = 0x78;  // zlib: deflate, 32 KB window
+  *p++ = 0x01;
+  FastBits bits(p);
+  bits.Put(1, 1);  // final block
+  bits.Put(2, 2);  // dynamic Huffman codes
+  bits.Put(0, 5);  // HLIT: 257 literal/length codes
+  bits.Put(0, 5);  // HDIST: 1 distance code
+  bits.Put(static_cast<std::uint32_t>(hclen - 4), 4);
+  for (int k = 0; k < hclen; ++k) {
+    bits.Put(static_cast<std::uint32_t>(cl_len[static_cast<std::size_t>(kOrder[k])]), 3);
+  }
+  for (int l : all) {
+    bits.Put(cl_code[static_cast<std::size_t>(l)], cl_len[static_cast<std::size_t>(l)]);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint8_t b = data[k];
+    bits.Put(lit_code[b], lit_len[b]);
+  }
+  bits.Put(lit_code[256], lit_len[256]);
+  p = bits.Finish();
+  const auto adler =
+      static_cast<std::uint32_t>(adler32(adler32(0L, nullptr, 0), data, static_cast<uInt>(n)));
+  for (int k = 3; k >= 0; --k) *p++ = static_cast<std::uint8_t>(adler >> (8 * k));
+  out_.resize(static_cast<std::size_t>(p - out_.data()));
+}
+
 const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
   int bit_depth = 8, colour_type = kGrey;
   std::size_t bytes_per_pixel = 1;
@@ -140,13 +331,15 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
   }
   const int w = image.cols, h = image.rows;
   const std::size_t row_bytes = bytes_per_pixel * static_cast<std::size_t>(w);
-  Begin(w, h, bit_depth, colour_type, (row_bytes + 1) * static_cast<std::size_t>(h));
-  const bool up = level_ > 0;  // stored data gains nothing from filtering
+  const std::size_t raw_bytes = (row_bytes + 1) * static_cast<std::size_t>(h);
+
+  // The filtered image as PNG stores it: a filter byte per row, RGB order, 16-bit samples
+  // big-endian, Up filter (none when storing: stored data gains nothing from it).
+  const bool up = level_ > 0;
+  filtered_.resize(raw_bytes);
   row_.resize(row_bytes);
   prev_.assign(row_bytes, 0);
-  filtered_.resize(row_bytes + 1);
   for (int v = 0; v < h; ++v) {
-    // The row as PNG stores it: RGB order, 16-bit samples big-endian.
     const std::uint8_t* src = image.ptr<std::uint8_t>(v);
     std::uint8_t* raw = row_.data();
     if (image.type() == CV_8UC3) {
@@ -164,7 +357,7 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
     } else {
       std::memcpy(raw, src, row_bytes);
     }
-    std::uint8_t* f = filtered_.data();
+    std::uint8_t* f = filtered_.data() + static_cast<std::size_t>(v) * (row_bytes + 1);
     if (up) {
       f[0] = kFilterUp;
       for (std::size_t i = 0; i < row_bytes; ++i) {
@@ -175,8 +368,33 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
       f[0] = kFilterNone;
       std::memcpy(f + 1, raw, row_bytes);
     }
-    Row(f, row_bytes + 1);
   }
+
+  if (level_ >= 1 && level_ <= 5) {
+    // Fast levels: our literal-only Huffman block.
+    out_.clear();
+    out_.insert(out_.end(), kSignature, kSignature + 8);
+    std::uint8_t ihdr[13];
+    Patch32(ihdr, static_cast<std::uint32_t>(w));
+    Patch32(ihdr + 4, static_cast<std::uint32_t>(h));
+    ihdr[8] = static_cast<std::uint8_t>(bit_depth);
+    ihdr[9] = static_cast<std::uint8_t>(colour_type);
+    ihdr[10] = ihdr[11] = ihdr[12] = 0;
+    Chunk(&out_, "IHDR", ihdr, sizeof(ihdr));
+    const std::size_t idat_at = out_.size();
+    Put32(&out_, 0);
+    out_.insert(out_.end(), {'I', 'D', 'A', 'T'});
+    HuffmanIdat(filtered_.data(), raw_bytes);
+    const std::size_t data = out_.size() - idat_at - 8;
+    Patch32(out_.data() + idat_at, static_cast<std::uint32_t>(data));
+    Put32(&out_, static_cast<std::uint32_t>(
+                     crc32(0L, out_.data() + idat_at + 4, static_cast<uInt>(data + 4))));
+    Chunk(&out_, "IEND", nullptr, 0);
+    return out_;
+  }
+  // Stored (0) and the thorough levels (6-9): zlib.
+  Begin(w, h, bit_depth, colour_type, raw_bytes);
+  Row(filtered_.data(), raw_bytes);
   End();
   return out_;
 }

@@ -1,9 +1,11 @@
 #pragma once
 // PNG encoding for datasets, fast enough to keep up with the renderer. OpenCV's encoder
 // runs libpng's adaptive filter search on every row (12 ms for a 640x480 colour image
-// even uncompressed, 3 ms per mask); this one picks the filter per image kind (none when
-// storing, Up otherwise) and zlib's run-length strategy, and encodes instance masks
-// straight from the instance image. Output is ordinary PNG that any decoder reads.
+// even uncompressed, 3 ms per mask) and zlib's match search (another 10 ms on a noisy
+// frame, which has few matches to find). This one uses the Up filter and, at levels 1-5,
+// a literal-only Huffman block (same size within 3 %, several times faster); zlib for
+// level 0 (stored) and 6-9; and encodes instance masks straight from the instance image
+// as runs. Output is ordinary PNG that any decoder reads.
 
 #include <cstdint>
 #include <memory>
@@ -15,8 +17,9 @@ namespace scenecheck::gen {
 /// Encodes PNGs into a buffer it reuses. Not thread-safe: one per worker.
 class PngEncoder {
  public:
-  /// level: zlib level 0 (stored, largest and fastest) to 9. Throws std::invalid_argument
-  /// outside 0..9.
+  /// level: 0 stored (largest, fastest); 1-5 Huffman-coded (about 2.3x smaller); 6-9
+  /// zlib's full search (a few % smaller again, several times slower). Throws
+  /// std::invalid_argument outside 0..9.
   explicit PngEncoder(int level);
   ~PngEncoder();
   PngEncoder(const PngEncoder&) = delete;
@@ -41,6 +44,7 @@ class PngEncoder {
   void Begin(int width, int height, int bit_depth, int colour_type, std::size_t raw_bytes);
   void Row(const std::uint8_t* filtered, std::size_t bytes);
   void End();
+  void HuffmanIdat(const std::uint8_t* data, std::size_t n);  // appends the zlib stream
 
   int level_;
   std::unique_ptr<Stream> image_;

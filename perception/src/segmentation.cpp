@@ -278,7 +278,7 @@ float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell
     if (!near(r - 1, up) || near(r + 1, &below)) return false;
     return up->z() > 0.0f && up->z() * up->z() > up->head<2>().squaredNorm();  // over 45 deg
   };
-  Eigen::Vector3f du, dv;
+  Eigen::Vector3f du = Eigen::Vector3f::Zero(), dv = Eigen::Vector3f::Zero();
   cached = 0.0f;
   if (flattest(0, 1, &du) && (rising_above(&dv) || flattest(1, 0, &dv))) {
     const Eigen::Vector3f n = du.cross(dv);
@@ -318,19 +318,25 @@ void FindFlatCells(const GridCloud& grid, double max_tilt, std::vector<int>* fla
 }
 
 // The support of a plane: the flat grid cells within `distance` of it that no earlier
-// plane has taken, in 4-connected pieces of at least min_piece cells. A plane is one
+// plane has taken, in 4-connected pieces of at least min_piece cells; none when fewer
+// than min_cells are near the plane at all. A plane is one
 // surface: a tilted plane through scattered object tops at about one height has no
 // large piece; the table, or the floor on either side of it, has.
 void SupportCells(const GridCloud& grid, const std::vector<int>& flat,
                   const std::vector<std::uint8_t>& taken, const PlaneF& plane, double distance,
-                  int min_piece, std::vector<std::uint8_t>* mask, std::vector<int>* queue,
-                  std::vector<int>* cells) {
+                  int min_piece, int min_cells, std::vector<std::uint8_t>* mask,
+                  std::vector<int>* queue, std::vector<int>* cells) {
   const float dist = static_cast<float>(distance);
   mask->assign(grid.p_W.size(), 0);
+  int candidates = 0;
   for (int i : flat) {
-    if (!taken[i] && std::abs(plane.SignedDistance(grid.p_W[i])) <= dist) (*mask)[i] = 1;
+    if (!taken[i] && std::abs(plane.SignedDistance(grid.p_W[i])) <= dist) {
+      (*mask)[i] = 1;
+      ++candidates;
+    }
   }
   cells->clear();
+  if (candidates < min_cells) return;  // too few even before the pieces
   for (int seed : flat) {
     if ((*mask)[seed] != 1) continue;
     queue->assign(1, seed);
@@ -409,7 +415,11 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
   const int max_attempts = params.max_planes + 4;
   for (int attempt = 0;
        attempt < max_attempts && static_cast<int>(planes->size()) < params.max_planes; ++attempt) {
-    if (remaining->size() < 3) break;
+    // The sample stands for `step` flat cells a point: too few left for another plane.
+    if (remaining->size() < 3 ||
+        static_cast<int>(remaining->size() * step) < params.plane_min_inliers) {
+      break;
+    }
     // A fresh model per search: its generator starts from the same seed, so the result
     // depends on this frame only, not on the frames before it.
     auto model = std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(
@@ -441,15 +451,15 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
       remaining->swap(kept);
     };
     const int min_piece = std::max(1, params.plane_min_inliers / kMinPieceDivisor);
-    SupportCells(grid, *flat, *taken, plane, params.plane_distance_m, min_piece, mask, queue,
-                 support);
+    SupportCells(grid, *flat, *taken, plane, params.plane_distance_m, min_piece,
+                 params.plane_min_inliers, mask, queue, support);
     if (static_cast<int>(support->size()) < params.plane_min_inliers ||
         !FitPlane(grid, *support, params.plane_max_tilt_rad, &plane)) {
       drop_sample_near(plane);
       continue;
     }
-    SupportCells(grid, *flat, *taken, plane, params.plane_distance_m, min_piece, mask, queue,
-                 support);
+    SupportCells(grid, *flat, *taken, plane, params.plane_distance_m, min_piece,
+                 params.plane_min_inliers, mask, queue, support);
     const int inliers = static_cast<int>(support->size());
     drop_sample_near(plane);
     if (inliers < params.plane_min_inliers) continue;

@@ -226,7 +226,8 @@ struct SplitScratch {
 };
 
 /// Splits one Euclidean cluster into object parts: stacked colour regions (and, when
-/// enabled, two side-by-side colour regions), then cuts at up-facing surfaces.
+/// enabled, two side-by-side colour regions), then horizontal cuts at up-facing
+/// surfaces where the walls above end and where the walls turn.
 /// Appends the parts to *parts; a cluster that needs no split is appended whole.
 void SplitCluster(const PointSet& cluster, const GridCloud& grid, const ObjectCloud& objects,
                   const std::vector<PlaneF>& planes, const SegmentParams& params,

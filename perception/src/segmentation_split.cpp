@@ -2,9 +2,11 @@
 // segmentation "only fails in detecting objects when they touch each other"):
 //  1. colour regions (region growing on hue, grey pixels by value) are cut apart where
 //     one stands on the other across a roughly horizontal boundary; regions that meet
-//     side by side stay one object (stripes, gores), except a pair of exactly two;
-//  2. each piece is cut at an up-facing surface below its top when the part above does
-//     not continue straight down past it (an offset stack, a small block on a big one).
+//     side by side stay one object (stripes, gores), except a pair of exactly two
+//     colours (two touching blocks);
+//  2. each piece is cut at an up-facing surface below its top when the walls above it
+//     do not continue down past it (an offset stack, a small block on a big one), or
+//     where its walls turn (one block on another of the same colour at another yaw).
 
 #include <algorithm>
 #include <cmath>

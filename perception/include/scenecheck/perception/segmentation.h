@@ -33,7 +33,8 @@ struct SegmentParams {
                                             ///< (a ball's bottom curves out of view)
   bool split_by_colour = true;              ///< split stacked regions of different colour
   double colour_split_hue_deg = 25.0;       ///< hue difference that separates regions
-  bool split_at_surfaces = true;            ///< split at up-facing surfaces inside a cluster
+  bool split_at_surfaces = true;            ///< cut a cluster where its walls end at an
+                                            ///< up-facing surface or turn
 
   // Support planes.
   int plane_sample_points = 2500;        ///< RANSAC runs on about this many of the

@@ -152,7 +152,8 @@ TEST(FootprintRcc8, ToleranceDecidesWhatCountsAsTouching) {
 // --- eq. 6 and 8 ---------------------------------------------------------------------------
 
 TEST(OnRelation, CubeOffsetAQuarterOfItsSizeHasStabilityOneHalf) {
-  const RelationParams params;
+  RelationParams params;
+  params.stable_min_stability = 0.5;
   // 6 cm cubes, the top shifted 1.5 cm in x: (3 - 1.5) / 3 = 0.5 in x, 1 in y.
   const Relations r =
       ComputeRelations({Object(1, Box(0, 0, 0.03)), Object(2, Box(0.015, 0, 0.09))}, {}, params);
@@ -163,13 +164,30 @@ TEST(OnRelation, CubeOffsetAQuarterOfItsSizeHasStabilityOneHalf) {
   EXPECT_TRUE(r.on[0].stable);  // stable_min_stability 0.5
 }
 
+TEST(OnRelation, DefaultThresholdCallsStableWhatPhysicsKeeps) {
+  // A 2 cm offset keeps the centre of mass 1 cm inside the support: physically stable,
+  // stability 1/3; 2.8 cm leaves 2 mm: stability 1/15, below the default 0.1.
+  const RelationParams params;
+  Relations r =
+      ComputeRelations({Object(1, Box(0, 0, 0.03)), Object(2, Box(0.02, 0, 0.09))}, {}, params);
+  ASSERT_EQ(r.on.size(), 1u);
+  EXPECT_NEAR(r.on[0].stability, 1.0 / 3.0, kTol);
+  EXPECT_TRUE(r.on[0].stable);
+  r = ComputeRelations({Object(1, Box(0, 0, 0.03)), Object(2, Box(0.028, 0, 0.09))}, {}, params);
+  ASSERT_EQ(r.on.size(), 1u);
+  EXPECT_NEAR(r.on[0].stability, 1.0 / 15.0, kTol);
+  EXPECT_FALSE(r.on[0].stable);
+}
+
 TEST(OnRelation, StabilityIsTheProductOverBothAxes) {
   EXPECT_NEAR(OnStability(Box(0.015, 0.015, 0.09), Box(0, 0, 0.03)), 0.25, kTol);
   // 1 cm in x, 2 cm in y: (1 - 1/3) (1 - 2/3) = 2/9.
   EXPECT_NEAR(OnStability(Box(0.01, -0.02, 0.09), Box(0, 0, 0.03)), 2.0 / 9.0, kTol);
   EXPECT_NEAR(OnStability(Box(0, 0, 0.09), Box(0, 0, 0.03)), 1.0, kTol);
+  RelationParams strict;
+  strict.stable_min_stability = 0.5;
   const Relations r = ComputeRelations(
-      {Object(1, Box(0, 0, 0.03)), Object(2, Box(0.015, 0.015, 0.09))}, {}, RelationParams{});
+      {Object(1, Box(0, 0, 0.03)), Object(2, Box(0.015, 0.015, 0.09))}, {}, strict);
   ASSERT_EQ(r.on.size(), 1u);
   EXPECT_NEAR(r.on[0].stability, 0.25, kTol);
   EXPECT_FALSE(r.on[0].stable);

@@ -20,6 +20,11 @@ scenecheck_add_test(gen_tests
 target_compile_definitions(gen_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(gen_tests scenecheck)
 
+# The evaluations on small, physically decided cases (whole stack, a few seconds).
+scenecheck_add_test(eval_tests
+  SOURCES eval_test.cpp
+  LIBS scenecheck::harness)
+
 # Recognition with rendered views and the template cache.
 scenecheck_add_test(tools_recognition_tests
   SOURCES recognition_test.cpp

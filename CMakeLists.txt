@@ -26,6 +26,11 @@ endif()
 add_compile_options(-Wall -Wextra)
 if(SCENECHECK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Under -fsanitize=address Eigen stops assuming malloc is 16-byte aligned and pads its
+  # allocations itself, while Debian's PCL (built without it) frees the same objects with
+  # plain free(): ASan reports "free on address which was not malloc()-ed". glibc's and
+  # ASan's malloc are 16-byte aligned on x86-64, which is all SSE2 Eigen needs.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

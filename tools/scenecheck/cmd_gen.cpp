@@ -112,6 +112,11 @@ Runner AddGenCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--split", o.split, "split folder name")->capture_default_str();
   cmd->add_option("--workers", o.workers, "encoding and writing threads")->capture_default_str();
   cmd->footer(
+      "A scene file's objects are settled once and seen from views drawn around the table\n"
+      "(or the objects on the ground), one per frame; its steps and expectations are not\n"
+      "run. Output: DIR/camera.json, DIR/models/, DIR/<split>/<scene_id>/ with\n"
+      "scene_camera.json, scene_gt.json, scene_gt_info.json, rgb/, depth/ (uint16 mm),\n"
+      "mask_visib/ (BOP), and scene_facts.json (true facts with stability, visibility).\n"
       "A rerun with the same arguments skips finished scenes and frames, so a killed job\n"
       "resumes. Exit status: 0 done, 2 bad input (one line on stderr).");
   return [args, cmd, &globals]() -> int {

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <vector>
@@ -46,8 +47,9 @@ constexpr int kSeamMinPoints = 15;
 constexpr double kSeamAgreement = 0.3;
 constexpr double kSeamMinYawRad = 6.0 * M_PI / 180.0;
 constexpr double kSeamMinScore = 5.0;
-// Walls this close to a piece's foot or top take no part.
-constexpr float kSeamEdgeM = 0.012f;
+// Walls this close to a piece's foot or top take no part: their normals, taken over a
+// few centimetres, lean towards the support and the top face.
+constexpr float kSeamEdgeM = 0.025f;
 // ... and the whole parts below and above agreeing at least this much.
 constexpr double kSeamPartAgreement = 0.4;
 // A wall rises at most this much sideways per metre up (about 20 deg from vertical).
@@ -57,9 +59,13 @@ constexpr double kStackedFraction = 0.9;
 // More regions than this in one cluster: too fragmented to reason about colour.
 constexpr int kMaxRegions = 48;
 constexpr int kMaxSurfaceDepth = 6;
+// A piece's top is its (kTopRank + 1)-th highest point.
+constexpr std::size_t kTopRank = 2;
 // Regions of one colour beside its main region, as a fraction of the main one, that are
 // still pieces of one object (cut off by occlusion or a grazing view) and not a pattern.
 constexpr double kFragmentFraction = 0.25;
+// Each of two side-by-side regions split apart is at least this wide for its height.
+constexpr float kSideMinAspect = 0.5f;
 // A region no taller than this is a top face only.
 constexpr float kTopOnlyM = 0.012f;
 // A boundary this close to the lower of two regions' tops runs across their top faces.
@@ -283,6 +289,9 @@ class Splitter {
       // one) may show little of its width at an oblique view: half is enough.
       const bool top_only = r->max_z - r->min_z <= kTopOnlyM;
       if (hi - lo < (top_only ? 0.5 : 1.0) * p_.side_split_min_width_m) return false;
+      // A region much taller than wide is a stripe of a pattern (a striped box seen past
+      // something in front of it shows two stripes), not an object beside another.
+      if (!top_only && hi - lo < kSideMinAspect * (r->max_z - r->bottom_z)) return false;
     }
     return true;
   }
@@ -582,14 +591,19 @@ class Splitter {
       parts->push_back(std::move(piece));
       return;
     }
-    float min_z = std::numeric_limits<float>::infinity(), max_z = -min_z;
-    std::vector<float> up_z;
+    float min_z = std::numeric_limits<float>::infinity();
+    std::vector<float> up_z, all_z;
+    all_z.reserve(piece.size());
     for (int i : piece) {
       const ObjectPoint& o = objects_.points[i];
       min_z = std::min(min_z, o.p_W.z());
-      max_z = std::max(max_z, o.p_W.z());
+      all_z.push_back(o.p_W.z());
       if (o.up_facing) up_z.push_back(o.p_W.z());
     }
+    // The top: a spike or two of noise above it do not count (as in fitting).
+    const std::size_t rank = std::min<std::size_t>(all_z.size() - 1, kTopRank);
+    std::nth_element(all_z.begin(), all_z.begin() + rank, all_z.end(), std::greater<float>());
+    const float max_z = all_z[rank];
     const int id = s_.Mark(piece);
     const float bottom = Bottom(piece, min_z, [&](int j) { return s_.member[j] == id; });
     std::sort(up_z.begin(), up_z.end());

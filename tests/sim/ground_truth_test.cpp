@@ -19,15 +19,6 @@ namespace {
 
 using perception::CameraIntrinsics;
 
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {
-  const Eigen::Vector3d z = (target_W - eye_W).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear() << x, y, z;
-  X_WC.translation() = eye_W;
-  return X_WC;
-}
 
 SceneDescription Scene(const std::string& objects) {
   const std::string text =

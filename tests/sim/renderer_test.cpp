@@ -1,3 +1,4 @@
+#include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/renderer.h"
 
 #include <algorithm>
@@ -23,15 +24,6 @@ CameraIntrinsics Vga() { return CameraIntrinsics(640, 480, 525.0, 525.0, 319.5, 
 CameraIntrinsics Odd() { return CameraIntrinsics(317, 239, 400.0, 430.0, 120.3, 140.7, 0.1, 10.0); }
 
 // Camera at eye looking at target, world z up: optical x right, y down, z forward.
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {
-  const Eigen::Vector3d z = (target_W - eye_W).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear() << x, y, z;
-  X_WC.translation() = eye_W;
-  return X_WC;
-}
 
 // Depth (z_C, m) where the ray through pixel (u, v) enters the box of the given size
 // (bottom face at z = 0 of O, centred in x, y) at X_WO; nullopt when it misses.

@@ -123,15 +123,6 @@ Json Vector(const Eigen::Vector3d& v, double scale = 1.0) {
 
 Json Box(const cv::Rect& r) { return Json::array({r.x, r.y, r.width, r.height}); }
 
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {
-  const Eigen::Vector3d z = (target_W - eye_W).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
-  X_WC.linear() << x, y, z;
-  X_WC.translation() = eye_W;
-  return X_WC;
-}
 
 /// The input: a scene file, or the generator with its params.
 struct Source {
@@ -236,7 +227,7 @@ Eigen::Isometry3d ViewFor(const ViewParams& p, const SceneTruth& truth, std::uin
   const Eigen::Vector3d look =
       truth.target_W + Eigen::Vector3d(rng.Uniform(-1.0, 1.0) * p.target_jitter_m,
                                        rng.Uniform(-1.0, 1.0) * p.target_jitter_m, 0.0);
-  return LookAt(eye, look);
+  return sim::LookAt(eye, look);
 }
 
 /// Paths of one BOP scene.

@@ -114,4 +114,9 @@ class RgbdCamera {
   std::vector<std::string> facts_;
 };
 
+/// The optical frame C (x right, y down, z forward) of a camera at eye_W looking at
+/// target_W with no roll (image x stays horizontal). Undefined when looking straight
+/// up or down.
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W);
+
 }  // namespace scenecheck::sim

@@ -54,7 +54,7 @@ constexpr int kReachSteps = 4;
 constexpr double kFootprintTrim = 0.01;
 constexpr double kFootprintSideTrim = 0.005;
 // At most about this many footprint points take part in the search for the yaw.
-constexpr std::size_t kFootprintSearchPoints = 400;
+constexpr std::size_t kFootprintSearchPoints = 250;
 
 // Walls fix a footprint's yaw when at least this many vertical points' normals agree:
 // the mean of their directions times four (a quarter turn's symmetry) is at least this
@@ -383,7 +383,7 @@ class Fitter {
     double best_area = std::numeric_limits<double>::infinity();
     double best_yaw = wall_yaw.value_or(0.0);
     bool first = true;
-    for (const double step_rad : {3.0 * M_PI / 180.0, 0.5 * M_PI / 180.0, 0.1 * M_PI / 180.0}) {
+    for (const double step_rad : {3.0 * M_PI / 180.0, 0.5 * M_PI / 180.0}) {
       const bool wide = first && !wall_yaw;
       const double from = wide ? -0.25 * M_PI : best_yaw - 6.0 * step_rad;
       const double to = wide ? 0.25 * M_PI : best_yaw + 6.0 * step_rad;

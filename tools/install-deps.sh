@@ -9,7 +9,7 @@ packages=(
   g++ cmake ninja-build ccache pkg-config git
   # libraries
   libeigen3-dev libbullet-dev libosmesa6-dev libopencv-dev libopencv-contrib-dev
-  libpcl-dev libassimp-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  libpcl-dev libassimp-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

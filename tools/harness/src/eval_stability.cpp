@@ -72,7 +72,7 @@ StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOp
         const sim::SceneDescription scene =
             sim::ParseScene(SceneYaml(pair, axis, offset), "stability sweep", catalog);
         sim::World world(scene, catalog);
-        sim::RgbdCamera camera(sim::SensorPreset(scene.robot.camera), sim::MakeOsMesaRenderer());
+        sim::RgbdCamera camera(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer());
         StackUnderTest stack;
         sim::CapturedFrame capture;
         // The stack is observed as released, before the physics acts on it: the

@@ -130,9 +130,43 @@ std::optional<std::string> Heaviest(const std::map<std::string, double>& weights
 
 // Eq. 2 (seen case), eq. 5 and the weighted type / colour lists, for one object and its
 // detections in this frame. belief.confidence is c^{t-1} on entry (0 for a new object).
+// The model's extent for the box's axes: the larger footprint side where the box is
+// longer. model_m: (x, y, z) of the model.
+Eigen::Vector3d ModelExtentFor(const OrientedBox& box, const Eigen::Vector3d& model_m) {
+  const double lo = std::min(model_m.x(), model_m.y()), hi = std::max(model_m.x(), model_m.y());
+  return box.size_m.x() >= box.size_m.y() ? Eigen::Vector3d(hi, lo, model_m.z())
+                                          : Eigen::Vector3d(lo, hi, model_m.z());
+}
+
+// A segment shows the faces of an object towards the camera: along each footprint axis
+// where it is thinner than the model, the hidden rest lies away from the camera.
+OrientedBox CompleteToModel(OrientedBox box, const Eigen::Vector3d& model_m,
+                            const Eigen::Vector3d& camera_W, double min_deficit_m) {
+  const Eigen::Vector3d extent = ModelExtentFor(box, model_m);
+  const Eigen::Vector2d axes[2] = {{std::cos(box.yaw_rad), std::sin(box.yaw_rad)},
+                                   {-std::sin(box.yaw_rad), std::cos(box.yaw_rad)}};
+  const Eigen::Vector2d away = (box.center_W - camera_W).head<2>();
+  for (int k = 0; k < 2; ++k) {
+    const double deficit = extent[k] - box.size_m[k];
+    if (deficit <= min_deficit_m) continue;
+    const double side = axes[k].dot(away) >= 0.0 ? 1.0 : -1.0;
+    box.center_W.head<2>() += 0.5 * deficit * side * axes[k];
+    box.size_m[k] = extent[k];
+  }
+  return box;
+}
+
 void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
-          const WorldModelParams& params, int frame) {
+          const WorldModelParams& params, const View& view, int frame) {
   const double c_prev = belief.confidence;
+  const bool modelled = params.use_model_extent && belief.model_size_m && belief.type &&
+                        belief.model_type == belief.type;
+  auto box_of = [&](int j) {
+    const OrientedBox& b = detections[h.detection[j]].box_W;
+    if (!modelled || j != static_cast<int>(Source::kSegmentation)) return b;
+    return CompleteToModel(b, *belief.model_size_m, view.X_WC.translation(),
+                           params.complete_min_deficit_m);
+  };
   const double w_sum = h.total_weight;
 
   // Eq. 5. The paper divides by c^t; when c^{t-1} = 1 eq. 2 leaves c^t = 1 and the
@@ -156,7 +190,7 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
     double yaw = c_prev * prev.yaw_rad;
     for (int j = 0; j < perception::kNumSources; ++j) {
       if (h.detection[j] < 0) continue;
-      const OrientedBox b = AlignYaw(detections[h.detection[j]].box_W, ref_yaw);
+      const OrientedBox b = AlignYaw(box_of(j), ref_yaw);
       center += h.weight[j] * b.center_W;
       size += h.weight[j] * b.size_m;
       yaw += h.weight[j] * b.yaw_rad;
@@ -179,6 +213,15 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
   }
   belief.type = Heaviest(belief.type_weights);
   belief.colour = Heaviest(belief.colour_weights);
+  const int hs = static_cast<int>(Source::kLinemodHs);
+  if (h.detection[hs] >= 0 && detections[h.detection[hs]].type == belief.type) {
+    belief.model_size_m = detections[h.detection[hs]].box_W.size_m;
+    belief.model_type = belief.type;
+  }
+  if (params.use_model_extent && belief.model_size_m && belief.type &&
+      belief.model_type == belief.type) {
+    belief.box_W.size_m = ModelExtentFor(belief.box_W, *belief.model_size_m);
+  }
 
   // Eq. 2, seen: rises while c^{t-1} < 1, clamped at 1.
   if (c_prev < 1.0) belief.confidence = std::min(1.0, c_prev + w_sum);
@@ -232,6 +275,7 @@ void WorldModelParams::Validate() const {
   Require(occlusion_min_fraction > 0.0,
           "WorldModelParams.occlusion_min_fraction must be > 0, got 0");
   RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
+  RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
   relations.Validate();
 }
 
@@ -491,7 +535,7 @@ void WorldModel::Update(const Observation& obs) {
   }
 
   for (std::size_t o = 0; o < objects_.size(); ++o) {
-    if (hyp_of_object[o] >= 0) Fuse(objects_[o], hyps[hyp_of_object[o]], dets, params_, obs.frame);
+    if (hyp_of_object[o] >= 0) Fuse(objects_[o], hyps[hyp_of_object[o]], dets, params_, obs.view, obs.frame);
     // The gripper's kinematics place a held object; detections refine only its extent.
     if (objects_[o].held) objects_[o].box_W.center_W = gripper.p_W;
   }
@@ -530,7 +574,7 @@ void WorldModel::Update(const Observation& obs) {
     if (object_of_hyp[h] >= 0 || !(hyps[h].total_weight > 0.0)) continue;
     ObjectBelief fresh;
     fresh.id = next_id_++;
-    Fuse(fresh, hyps[h], dets, params_, obs.frame);
+    Fuse(fresh, hyps[h], dets, params_, obs.view, obs.frame);
     objects_.push_back(std::move(fresh));
   }
 }

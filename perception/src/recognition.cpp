@@ -319,6 +319,27 @@ std::vector<std::string> Recogniser::types() const {
   }
   return out;
 }
+std::vector<ModelShape> Recogniser::shapes() const {
+  std::vector<ModelShape> out;
+  for (const auto& [type, metas] : impl_->meta) {
+    if (metas.empty()) continue;
+    ModelShape shape{type, metas.front().size_m, metas.front().symmetric, cv::Mat()};
+    for (const TemplateMeta& m : metas) {
+      for (const cv::Mat& h : m.hists) {
+        if (shape.colours.empty()) {
+          shape.colours = h.clone();
+        } else {
+          shape.colours += h;
+        }
+      }
+    }
+    double top = 0.0;
+    if (!shape.colours.empty()) cv::minMaxLoc(shape.colours, nullptr, &top);
+    if (top > 0.0) shape.colours /= top;
+    out.push_back(std::move(shape));
+  }
+  return out;
+}
 const TemplateParams& Recogniser::template_params() const { return impl_->tparams; }
 const MatchParams& Recogniser::params() const { return impl_->params; }
 const std::string& Recogniser::tag() const { return impl_->tag; }

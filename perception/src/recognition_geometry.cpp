@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -326,6 +327,94 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
       out.push_back(seg);  // one recognised object is all of it: the same object
     }
     // else: two or more recognised objects and nothing else: they replace the segment.
+  }
+  return out;
+}
+
+namespace {
+
+// Sorted footprint sides (smaller, larger) of a size.
+Eigen::Vector2d SortedFootprint(const Eigen::Vector3d& size_m) {
+  return {std::min(size_m.x(), size_m.y()), std::max(size_m.x(), size_m.y())};
+}
+
+// The image region of a box: its 8 corners projected (those in front of the camera).
+cv::Rect ProjectBox(const OrientedBox& box, const RgbdFrame& frame) {
+  const Eigen::Isometry3d X_CW = frame.X_WC().inverse();
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  for (int k = 0; k < 8; ++k) {
+    const double a = (k & 1 ? 0.5 : -0.5) * box.size_m.x();
+    const double b = (k & 2 ? 0.5 : -0.5) * box.size_m.y();
+    const double h = (k & 4 ? 0.5 : -0.5) * box.size_m.z();
+    const Eigen::Vector3d p_W = box.center_W + Eigen::Vector3d(c * a - s * b, s * a + c * b, h);
+    const Eigen::Vector3d p_C = X_CW * p_W;
+    if (!(p_C.z() > 1e-3)) continue;
+    const Eigen::Vector2d px = frame.K().Project(p_C);
+    u0 = std::min(u0, px.x());
+    v0 = std::min(v0, px.y());
+    u1 = std::max(u1, px.x());
+    v1 = std::max(v1, px.y());
+  }
+  if (!(u1 >= u0)) return {};
+  const int x0 = static_cast<int>(std::floor(u0)), y0 = static_cast<int>(std::floor(v0));
+  return {x0, y0, static_cast<int>(std::ceil(u1)) - x0 + 1, static_cast<int>(std::ceil(v1)) - y0 + 1};
+}
+
+}  // namespace
+
+std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
+                                          const std::vector<Detection>& segments,
+                                          const std::vector<ModelShape>& models,
+                                          const StackedCopiesParams& params,
+                                          const TemplateParams& binning) {
+  if (!(params.height_tolerance_m >= 0.0) || !(params.footprint_tolerance_m >= 0.0) ||
+      params.max_copies < 2) {
+    throw std::invalid_argument(
+        "StackedCopiesParams: tolerances must be >= 0 and max_copies >= 2");
+  }
+  binning.Validate();
+  std::vector<Detection> out;
+  out.reserve(segments.size());
+  cv::Mat pixel(1, 1, CV_8UC3), hsv, bin;
+  for (const Detection& seg : segments) {
+    const OrientedBox& box = seg.box_W;
+    pixel.at<cv::Vec3b>(0, 0) = cv::Vec3b(seg.mean_rgb[2], seg.mean_rgb[1], seg.mean_rgb[0]);
+    internal::HistogramBins(pixel, binning, &hsv, &bin);
+    const int colour_bin = bin.at<std::uint16_t>(0, 0);
+    const Eigen::Vector2d fp = SortedFootprint(box.size_m);
+    const double h = box.size_m.z();
+    const double tol_h = params.height_tolerance_m, tol_f = params.footprint_tolerance_m;
+    bool one_object = false;
+    int copies = 0;
+    for (const ModelShape& m : models) {
+      const Eigen::Vector2d mf = SortedFootprint(m.size_m);
+      const double mh = m.size_m.z();
+      // Larger than the model: a footprint's diagonal is the measure that a misjudged
+      // yaw (a rectangle fitted to two faces of a turned cube) leaves about right.
+      if (!(mh > 0.0) || fp.norm() > mf.norm() + tol_f) continue;
+      if (std::abs(h - mh) <= tol_h && fp.y() >= mf.y() - tol_f) one_object = true;
+      if (m.revolution || m.colours.total() <= static_cast<std::size_t>(colour_bin) ||
+          m.colours.ptr<float>()[colour_bin] < params.min_colour_share) {
+        continue;
+      }
+      const int n = static_cast<int>(std::lround(h / mh));
+      if (n >= 2 && n <= params.max_copies && std::abs(h - n * mh) <= tol_h) copies = n;
+    }
+    if (seg.source != Source::kSegmentation || one_object || copies < 2) {
+      out.push_back(seg);
+      continue;
+    }
+    const double part_h = h / copies;
+    for (int k = 0; k < copies; ++k) {
+      Detection part = seg;
+      part.box_W.size_m.z() = part_h;
+      part.box_W.center_W.z() = box.bottom_z() + (k + 0.5) * part_h;
+      const cv::Rect roi = ProjectBox(part.box_W, frame) & seg.roi;
+      if (roi.area() > 0) part.roi = roi;
+      part.num_points = seg.num_points / copies;
+      out.push_back(std::move(part));
+    }
   }
   return out;
 }

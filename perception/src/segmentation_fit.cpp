@@ -48,6 +48,11 @@ constexpr float kRestXyM = 0.02f;
 // Samples along the reach of a part whose top is not seen (FindRests).
 constexpr int kReachSteps = 4;
 
+// A part is a support surface's unseen-extent edge, not an object, when at least this
+// share of its points lie on a support plane other than the one they stand over (a table
+// top past the hull seen of it, when objects hide the rest of the table).
+constexpr double kOnOtherPlaneFraction = 0.9;
+
 // Trimmed at each side of a footprint: the share of its points left outside, in the
 // search for the yaw and for the final sides (less: a top face's far edge has few
 // points).
@@ -126,6 +131,7 @@ class Fitter {
 
     for (const Part& part : parts) {
       if (static_cast<int>(part.members->size()) < p_.min_part_points) continue;
+      if (OnAnotherPlane(part)) continue;
       float bottom;
       if (part.on_plane) {
         bottom = part.plane_z;
@@ -184,6 +190,23 @@ class Fitter {
   }
 
  private:
+  // True when nearly all of the part's points lie within the RANSAC inlier distance of
+  // one support plane other than the plane they stand over: a flat sheet of that
+  // plane's surface outside its seen hull (see kOnOtherPlaneFraction).
+  bool OnAnotherPlane(const Part& part) const {
+    const float tol = static_cast<float>(p_.plane_distance_m);
+    const std::size_t n = part.members->size();
+    for (std::size_t k = 0; k < planes_.size(); ++k) {
+      std::size_t on = 0;
+      for (int i : *part.members) {
+        const ObjectPoint& o = objects_.points[i];
+        on += o.plane != static_cast<int>(k) && std::abs(planes_[k].SignedDistance(o.p_W)) <= tol;
+      }
+      if (static_cast<double>(on) >= kOnOtherPlaneFraction * static_cast<double>(n)) return true;
+    }
+    return false;
+  }
+
   void Summarise(Part* part) const {
     const PointSet& m = *part->members;
     part->min_z = std::numeric_limits<float>::infinity();

@@ -208,8 +208,18 @@ Eigen::Vector3d WorldBoxSize(const ObjectState& object) {
   return object.X_WO.linear().cwiseAbs() * object.size_m;
 }
 
-std::vector<std::string> TrueNearFacts(const std::vector<ObjectState>& objects,
-                                       const std::vector<std::string>& facts) {
+double NearMargin(const ObjectState& a, const ObjectState& b) {
+  const Eigen::Vector3d sum = WorldBoxSize(a) + WorldBoxSize(b);
+  const Eigen::Vector3d dist = (a.p_W_center - b.p_W_center).cwiseAbs();
+  return (sum - dist).minCoeff();
+}
+
+namespace {
+
+// "near(a,b)" (a < b) for the free pairs with neither on the other whose margin passes.
+template <typename Keep>
+std::vector<std::string> NearPairs(const std::vector<ObjectState>& objects,
+                                   const std::vector<std::string>& facts, Keep keep) {
   const std::set<std::string> known(facts.begin(), facts.end());
   std::vector<const ObjectState*> free;
   for (const auto& o : objects) {
@@ -219,11 +229,8 @@ std::vector<std::string> TrueNearFacts(const std::vector<ObjectState>& objects,
             [](const ObjectState* a, const ObjectState* b) { return a->id < b->id; });
   std::vector<std::string> near;
   for (std::size_t i = 0; i < free.size(); ++i) {
-    const Eigen::Vector3d si = WorldBoxSize(*free[i]);
     for (std::size_t k = i + 1; k < free.size(); ++k) {
-      const Eigen::Vector3d sk = WorldBoxSize(*free[k]);
-      const Eigen::Vector3d dist = (free[i]->p_W_center - free[k]->p_W_center).cwiseAbs();
-      if (((si + sk).array() < dist.array()).any()) continue;
+      if (!keep(NearMargin(*free[i], *free[k]))) continue;
       const std::string& a = free[i]->id;
       const std::string& b = free[k]->id;
       if (known.count("on(" + a + "," + b + ")") || known.count("on(" + b + "," + a + ")")) {
@@ -233,6 +240,18 @@ std::vector<std::string> TrueNearFacts(const std::vector<ObjectState>& objects,
     }
   }
   return near;
+}
+
+}  // namespace
+
+std::vector<std::string> TrueNearFacts(const std::vector<ObjectState>& objects,
+                                       const std::vector<std::string>& facts) {
+  return NearPairs(objects, facts, [](double margin) { return margin >= 0.0; });
+}
+
+std::vector<std::string> BoundaryNearPairs(const std::vector<ObjectState>& objects,
+                                           const std::vector<std::string>& facts, double band_m) {
+  return NearPairs(objects, facts, [band_m](double margin) { return std::abs(margin) < band_m; });
 }
 
 }  // namespace scenecheck::sim

@@ -342,6 +342,66 @@ TEST(WorldModelLocation, FusesSizeAndYawAcrossTheQuarterTurnWrap) {
   EXPECT_NEAR(fused.size_m.y(), 0.06, 1e-12);
 }
 
+// --- model extents (beyond the paper) -------------------------------------------------------
+
+TEST(WorldModelLocation, ARecognisedObjectTakesItsModelsExtent) {
+  WorldModel kb;
+  OrientedBox model = Box(1.5, 0.0, 0.05);
+  model.size_m = Eigen::Vector3d(0.20, 0.15, 0.10);  // what LINE-MOD&HS reports: catalog size
+  OrientedBox seen = model;
+  seen.size_m = Eigen::Vector3d(0.23, 0.17, 0.10);  // a segment grown by depth noise
+  kb.Update(Frame(0, {LinemodHs(model, 0.9, "black_box", "black"), Segment(seen)}));
+  kb.Update(Frame(1, {Segment(seen)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  const ObjectBelief& o = kb.objects()[0];
+  ASSERT_TRUE(o.model_size_m.has_value());
+  EXPECT_EQ(o.model_type, "black_box");
+  EXPECT_NEAR(o.box_W.size_m.x(), 0.20, kTol);
+  EXPECT_NEAR(o.box_W.size_m.y(), 0.15, kTol);
+  EXPECT_NEAR(o.box_W.size_m.z(), 0.10, kTol);
+
+  WorldModelParams off;
+  off.use_model_extent = false;
+  WorldModel plain(off);
+  plain.Update(Frame(0, {LinemodHs(model, 0.9, "black_box", "black"), Segment(seen)}));
+  // (0.27 * 0.20 + 0.25 * 0.23) / 0.52
+  EXPECT_NEAR(plain.objects()[0].box_W.size_m.x(), (0.27 * 0.20 + 0.25 * 0.23) / 0.52, kTol);
+}
+
+TEST(WorldModelLocation, ASegmentOfAModelledObjectIsCompletedAwayFromTheCamera) {
+  // The camera at the origin looks along +x at a 6 cm cube spanning x 1.47-1.53; with its
+  // top hidden a segment sees only the front face: x 1.47-1.49, centre 1.48.
+  const OrientedBox cube = Box(1.50, 0.0, 0.03);
+  OrientedBox front = cube;
+  front.center_W.x() = 1.48;
+  front.size_m.x() = 0.02;
+  WorldModel kb;
+  kb.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red")}));  // c = 0.3, x = 1.50
+  kb.Update(Frame(1, {Segment(front)}));
+  // Completed to x 1.47-1.53: the weighted mean of 1.50 and 1.50.
+  EXPECT_NEAR(kb.objects()[0].box_W.center_W.x(), 1.50, kTol);
+  EXPECT_NEAR(kb.objects()[0].box_W.size_m.x(), 0.06, kTol);
+
+  // Seen from the far side (camera at x = 3 looking back), the same face lies at the far
+  // side of the cube and the rest towards -x.
+  OrientedBox back = cube;
+  back.center_W.x() = 1.52;
+  back.size_m.x() = 0.02;
+  WorldModel other;
+  const View behind = TestView(CameraPose(Eigen::Vector3d(3.0, 0.0, 0.0), M_PI));
+  other.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red")}, behind));
+  other.Update(Frame(1, {Segment(back)}, behind));
+  EXPECT_NEAR(other.objects()[0].box_W.center_W.x(), 1.50, kTol);
+
+  // Without model extents the face pulls the centre: (0.3 * 1.50 + 0.25 * 1.48) / 0.55.
+  WorldModelParams off;
+  off.use_model_extent = false;
+  WorldModel plain(off);
+  plain.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red")}));
+  plain.Update(Frame(1, {Segment(front)}));
+  EXPECT_NEAR(plain.objects()[0].box_W.center_W.x(), (0.3 * 1.50 + 0.25 * 1.48) / 0.55, kTol);
+}
+
 // --- weighted type and colour lists ---------------------------------------------------------
 
 TEST(WorldModelTypes, HeaviestWeightedTypeAndColourWin) {

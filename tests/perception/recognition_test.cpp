@@ -299,5 +299,91 @@ TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
             alone.box_W.center_W);
 }
 
+// The colours a model shows, as Recogniser::shapes() gives them: the histogram of a
+// rendered view, scaled to a largest bin of 1.
+cv::Mat ModelColours(const rc::Rgb& colour) {
+  rc::TestScene scene;
+  scene.floor = false;
+  scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.0, colour));
+  const RgbdFrame f = rc::Render(scene, rc::XtionIntrinsics(), rc::RobotCameraPose());
+  cv::Mat mask = f.depth() > 0.0f;
+  cv::Mat hist = HsHistogram(f.rgb(), mask, TemplateParams{});
+  double top = 0.0;
+  cv::minMaxLoc(hist, nullptr, &top);
+  return hist / top;
+}
+
+std::vector<ModelShape> BlockAndBallModels() {
+  return {{"red_cube", Eigen::Vector3d::Constant(0.06), false, ModelColours(rc::kRed)},
+          {"red_ball", Eigen::Vector3d(0.1, 0.1, 0.1), true, ModelColours(rc::kRed)}};
+}
+
+class StackedCopiesTest : public ::testing::Test {
+ protected:
+  // Two red cubes stacked square on the floor, rendered, and the one segment that
+  // segmentation makes of them (SegmentTest.AlignedSameColourTowerStaysOneDetection).
+  void SetUp() override {
+    rc::TestScene scene;
+    scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.0, rc::kRed));
+    scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.06, rc::kRed));
+    frame_ = std::make_unique<RgbdFrame>(
+        rc::Render(scene, rc::XtionIntrinsics(), rc::RobotCameraPose()));
+    const SegmentResult seg = Segment(*frame_);
+    ASSERT_EQ(seg.objects.size(), 1u);
+    tower_ = seg.objects[0];
+    ASSERT_NEAR(tower_.box_W.size_m.z(), 0.12, 0.005);
+  }
+  std::unique_ptr<RgbdFrame> frame_;
+  Detection tower_;
+};
+
+TEST_F(StackedCopiesTest, TwoCopiesOfAModelBecomeTwoStackedSegments) {
+  const std::vector<Detection> out = SplitStackedCopies(*frame_, {tower_}, BlockAndBallModels());
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_NEAR(out[0].box_W.center_W.z(), 0.03, 0.005);
+  EXPECT_NEAR(out[1].box_W.center_W.z(), 0.09, 0.005);
+  for (const Detection& d : out) {
+    EXPECT_NEAR(d.box_W.size_m.z(), 0.06, 0.003);
+    EXPECT_NEAR(d.box_W.center_W.x(), tower_.box_W.center_W.x(), 1e-9);
+    EXPECT_EQ(d.source, Source::kSegmentation);
+    EXPECT_FALSE(d.type.has_value());
+    EXPECT_EQ(d.roi & tower_.roi, d.roi);  // within the segment's region
+  }
+  // Image rows grow downwards: the upper copy's region starts higher, the lower ends lower.
+  EXPECT_LT(out[1].roi.y, out[0].roi.y);
+  EXPECT_GT(out[0].roi.br().y, out[1].roi.br().y);
+}
+
+TEST_F(StackedCopiesTest, ASegmentOfAnotherColourStaysWhole) {
+  std::vector<ModelShape> models = BlockAndBallModels();
+  for (ModelShape& m : models) m.colours = ModelColours(rc::kBlue);
+  EXPECT_EQ(SplitStackedCopies(*frame_, {tower_}, models).size(), 1u);
+}
+
+TEST_F(StackedCopiesTest, AModelOfTheSegmentsOwnSizeKeepsItWhole) {
+  std::vector<ModelShape> models = BlockAndBallModels();
+  models.push_back({"tall_box", Eigen::Vector3d(0.06, 0.06, 0.12), false, ModelColours(rc::kRed)});
+  EXPECT_EQ(SplitStackedCopies(*frame_, {tower_}, models).size(), 1u);
+}
+
+TEST_F(StackedCopiesTest, OneCopyOrAWiderSegmentOrABodyOfRevolutionIsNotSplit) {
+  Detection one = tower_;
+  one.box_W.size_m.z() = 0.06;
+  Detection wide = tower_;
+  wide.box_W.size_m.x() = wide.box_W.size_m.y() = 0.14;
+  EXPECT_EQ(SplitStackedCopies(*frame_, {one, wide}, BlockAndBallModels()).size(), 2u);
+  std::vector<ModelShape> balls = BlockAndBallModels();
+  balls.erase(balls.begin());
+  balls[0].size_m = Eigen::Vector3d::Constant(0.06);  // a ball as large as a block
+  EXPECT_EQ(SplitStackedCopies(*frame_, {tower_}, balls).size(), 1u);
+}
+
+TEST(StackedCopiesParamsTest, BadParametersThrow) {
+  const RgbdFrame frame = rc::Render(rc::TestScene{}, rc::XtionIntrinsics(), rc::RobotCameraPose());
+  StackedCopiesParams p;
+  p.max_copies = 1;
+  EXPECT_THROW(SplitStackedCopies(frame, {}, {}, p), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace scenecheck::perception

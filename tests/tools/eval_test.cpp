@@ -34,7 +34,9 @@ TEST(EvalStabilityTest, CentredStaysAndFarPastTippingFalls) {
       EXPECT_TRUE(c.predicted_stable) << c.pair << ' ' << c.axis;
     }
     // Far past the tipping point nothing may be predicted stable.
-    if (!centred) EXPECT_FALSE(c.predicted_stable) << c.pair << ' ' << c.axis;
+    if (!centred) {
+      EXPECT_FALSE(c.predicted_stable) << c.pair << ' ' << c.axis;
+    }
   }
   EXPECT_EQ(report.outside_band(), 16);
 }

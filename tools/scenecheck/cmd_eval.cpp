@@ -104,6 +104,8 @@ struct RelationsArgs {
   int scenes = 30;
   std::uint64_t seed = 1;
   int frames = 15;
+  int only = -1;
+  std::string out_dir;
 };
 
 int RunRelations(const RelationsArgs& args, const Globals& globals) {
@@ -113,6 +115,8 @@ int RunRelations(const RelationsArgs& args, const Globals& globals) {
   options.scenes = args.scenes;
   options.seed = args.seed;
   options.frames = args.frames;
+  options.only = args.only;
+  options.out_dir = args.out_dir;
   options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
                         const std::vector<std::string>& unexpected) {
     std::cout << "scene " << std::setw(3) << i << " (" << kind << ")";
@@ -122,7 +126,16 @@ int RunRelations(const RelationsArgs& args, const Globals& globals) {
     std::cout << "\n";
   };
   const harness::RelationsReport report = harness::EvalRelations(catalog, options);
-  std::cout << "\nspatial relations over " << report.scenes << " scenes (paper Table 3)\n"
+  std::cout << "\nspatial relations over " << report.scenes << " scenes (paper Table 3)";
+  if (report.redrawn > 0) {
+    std::cout << "; " << report.redrawn << " drawn scenes replaced, an object under "
+              << static_cast<int>(100.0 * options.min_visible_fraction + 0.5) << "% visible";
+  }
+  if (report.boundary_near > 0) {
+    std::cout << "; " << report.boundary_near << " near facts within "
+              << options.near_band_m * 1000.0 << " mm of eq. 9's boundary left out";
+  }
+  std::cout << "\n"
             << std::left << std::setw(11) << "predicate" << std::right << std::setw(6) << "tp"
             << std::setw(6) << "fp" << std::setw(6) << "fn" << std::setw(11) << "precision"
             << std::setw(9) << "recall" << std::setw(9) << "F" << "\n";
@@ -234,6 +247,11 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   re->add_option("--seed", relations->seed, "seed of the generated scenes");
   re->add_option("--frames", relations->frames, "frames observed per scene")
       ->check(CLI::Range(1, 1000));
+  re->add_option("--only", relations->only,
+                 "run only scene N of the set (as numbered in the output), to reproduce it")
+      ->check(CLI::NonNegativeNumber);
+  re->add_option("--out", relations->out_dir,
+                 "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
 
   auto recognition = std::make_shared<RecognitionArgs>();
   CLI::App* rc = eval->add_subcommand(

@@ -38,7 +38,6 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   if (!args.json.empty()) {
     harness::CheckWritable(args.json);  // fail before running, not after
   }
-  if (!args.out_dir.empty()) harness::PrepareOutputDir(args.out_dir);
   std::cout << "scene " << scene.name << " (" << scene.path << "): " << scene.objects.size()
             << " objects, " << scene.steps.size() << " steps, camera " << scene.robot.camera
             << '\n';
@@ -64,12 +63,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
     kept.assign(1, f);
   };
-  if (!args.out_dir.empty()) {
-    options.on_capture = [&](const harness::FrameRecord& rec, const sim::CapturedFrame& cap,
-                             const perception::CameraIntrinsics& K) {
-      harness::WriteFrameImages(args.out_dir, rec, cap, K);
-    };
-  }
+  if (!args.out_dir.empty()) harness::RecordFramesTo(args.out_dir, &options);
   const harness::RunResult result = harness::RunScenario(scene, catalog, options);
   close_step();
 

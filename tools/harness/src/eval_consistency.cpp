@@ -213,11 +213,7 @@ ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
       std::string trial_dir;
       if (!options.out_dir.empty()) {
         trial_dir = options.out_dir + "/" + criterion + "_" + std::to_string(t);
-        PrepareOutputDir(trial_dir);
-        run.on_capture = [&](const FrameRecord& rec, const sim::CapturedFrame& cap,
-                             const perception::CameraIntrinsics& K) {
-          WriteFrameImages(trial_dir, rec, cap, K);
-        };
+        RecordFramesTo(trial_dir, &run);
       }
       const RunResult result = RunScenario(scene, catalog, run);
       if (!trial_dir.empty()) WriteFileAtomic(trial_dir + "/report.json", RunResultToJson(result));

@@ -100,4 +100,12 @@ void WriteFrameImages(const std::string& dir, const FrameRecord& record,
   WritePng(Numbered(dir, "overlay", record.frame), DrawOverlay(record, capture, K));
 }
 
+void RecordFramesTo(const std::string& dir, RunOptions* run) {
+  PrepareOutputDir(dir);
+  run->on_capture = [dir](const FrameRecord& rec, const sim::CapturedFrame& cap,
+                          const perception::CameraIntrinsics& K) {
+    WriteFrameImages(dir, rec, cap, K);
+  };
+}
+
 }  // namespace scenecheck::harness

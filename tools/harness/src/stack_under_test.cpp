@@ -38,7 +38,9 @@ void Compare(FrameRecord* rec) {
 }  // namespace
 
 StackUnderTest::StackUnderTest(const Options& options)
-    : recogniser_(options.recognition ? ProcessRecogniser() : nullptr) {}
+    : recogniser_(options.recognition ? ProcessRecogniser() : nullptr) {
+  if (recogniser_) shapes_ = recogniser_->shapes();
+}
 
 void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) {
   auto t0 = Clock::now();
@@ -50,6 +52,10 @@ void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::Grippe
   t0 = Clock::now();
   detections_.clear();
   if (recogniser_) {
+    // Stacked copies of one model (two green blocks) are one segment: the models' sizes
+    // split them first, so that each copy's region is searched on its own.
+    seg.objects = perception::SplitStackedCopies(frame, seg.objects, shapes_, {},
+                                                 recogniser_->template_params());
     std::vector<perception::Detection> recognised = recogniser_->Detect(frame, seg);
     detections_ = perception::SplitSegmentsByRecognition(frame, seg.objects, recognised);
     detections_.insert(detections_.end(), recognised.begin(), recognised.end());

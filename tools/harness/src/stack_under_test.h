@@ -48,6 +48,7 @@ class StackUnderTest {
  private:
   perception::Segmenter segmenter_;
   std::shared_ptr<const perception::Recogniser> recogniser_;  // shared by the process
+  std::vector<perception::ModelShape> shapes_;                 // the recogniser's models
   std::vector<perception::Detection> detections_;
   kb::WorldModel model_;
   kb::RelationParams relation_params_;

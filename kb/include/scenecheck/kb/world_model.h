@@ -44,6 +44,10 @@ struct WorldModelParams {
   /// hidden when at least this fraction of the samples with a depth reading is occluded
   double occlusion_min_fraction = 0.5;
   double plane_merge_m = 0.03;  ///< observed planes this close in height are one plane
+  /// A segment of a modelled object thinner than the model by more than this along a
+  /// footprint axis is completed to the model's extent away from the camera.
+  double complete_min_deficit_m = 0.01;
+  bool use_model_extent = true;  ///< false: boxes are the fused detections' extents only
   RelationParams relations;     ///< eq. 7 uses on() of the previous state
 
   void Validate() const;  ///< throws std::invalid_argument naming the first bad field
@@ -86,6 +90,12 @@ struct ObjectBelief {
   std::map<std::string, double> colour_weights;
   bool held = false;  ///< in the robot's gripper
   int last_seen_frame = -1;
+  /// The extent of the model of `type` (x, y, z), from its LINE-MOD&HS detections (which
+  /// carry the catalog size); none until one of the interpreted type arrived. Beyond the
+  /// paper: a modelled object's box takes the model's extent, and a segment of it, which
+  /// shows only the faces towards the camera, is completed away from the camera.
+  std::optional<Eigen::Vector3d> model_size_m;
+  std::optional<std::string> model_type;  ///< the type model_size_m belongs to
 };
 
 /// Eq. 3 (Fig. 5): expectation in [0, 1] that an object centred at p_W is detected from

@@ -148,6 +148,16 @@ cv::Mat HsHistogram(const cv::Mat& bgr, const cv::Mat& mask, const TemplateParam
 /// Pearson correlation of two histograms (OpenCV's HISTCMP_CORREL), in [-1, 1].
 double HistogramCorrelation(const cv::Mat& a, const cv::Mat& b);
 
+/// The shape of one modelled type, as the recogniser was trained on it.
+struct ModelShape {
+  std::string type;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< bounding box in O (x, y, z)
+  bool revolution = false;  ///< a body of revolution (pin, ball): no flat top to stack on
+  /// The H-S histogram of all its views together (HsHistogram layout), scaled so that its
+  /// largest bin is 1: the colours the model shows.
+  cv::Mat colours;
+};
+
 /// LINE-MOD + H-S recogniser. Immutable after training or loading; Detect is const and
 /// may be called from several threads.
 class Recogniser {
@@ -186,6 +196,8 @@ class Recogniser {
   int num_templates() const;
   int skipped() const;  ///< training views that gave no template
   std::vector<std::string> types() const;
+  /// One shape per type, in types() order.
+  std::vector<ModelShape> shapes() const;
   int num_templates(const std::string& type) const;
   const TemplateParams& template_params() const;
   const MatchParams& params() const;
@@ -218,5 +230,31 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
                                                   const std::vector<Detection>& recognised,
                                                   const SplitByRecognitionParams& params = {});
+
+/// Parameters of SplitStackedCopies.
+struct StackedCopiesParams {
+  double height_tolerance_m = 0.015;     ///< |height - n * model height| at most this
+  /// The footprint's diagonal at most the model's plus this (a segment's footprint grows
+  /// with the depth noise: 1.5-2.5 cm on a 6 cm block at 1.6 m).
+  double footprint_tolerance_m = 0.04;
+  /// The segment's mean colour falls in a bin of the model's histogram that holds at
+  /// least this fraction of its largest bin.
+  double min_colour_share = 0.2;
+  int max_copies = 4;                    ///< taller segments are left whole
+};
+
+/// Copies of one modelled box stacked square (two green blocks): colour does not split
+/// them, and when they are aligned neither do their walls. A segment whose height is
+/// n >= 2 times a flat-topped model's (within tolerance), whose footprint is no larger
+/// than that model's (diagonals), whose mean colour is one the model shows, and that no
+/// model explains as one object (height and footprint both) becomes n segments of equal
+/// height, one above the other; each ROI is its box projected into the frame, within the
+/// segment's. `binning` gives the histograms' bins (the recogniser's template_params()).
+/// Other detections pass unchanged.
+std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
+                                          const std::vector<Detection>& segments,
+                                          const std::vector<ModelShape>& models,
+                                          const StackedCopiesParams& params = {},
+                                          const TemplateParams& binning = {});
 
 }  // namespace scenecheck::perception

@@ -76,6 +76,17 @@ void CountValidPixels(const cv::Mat& instance, const cv::Mat& depth,
 std::vector<std::string> TrueNearFacts(const std::vector<ObjectState>& objects,
                                        const std::vector<std::string>& facts);
 
+/// Eq. 9's margin for two objects: the least over x, y and z of (sum of the two sizes -
+/// centre distance), world axis-aligned boxes. near needs it >= 0 (and no on).
+double NearMargin(const ObjectState& a, const ObjectState& b);
+
+/// The pairs, as "near(a,b)" with a < b, whose NearMargin lies within band_m of 0 and
+/// neither of which is on the other: eq. 9 decides them by less than band_m (a 3-block
+/// tower's top and bottom are exactly at the boundary), so that a perceiver's errors of
+/// a few mm flip them either way. Held objects take no part.
+std::vector<std::string> BoundaryNearPairs(const std::vector<ObjectState>& objects,
+                                           const std::vector<std::string>& facts, double band_m);
+
 /// Size (m) along the world axes of the box of an object at its pose.
 Eigen::Vector3d WorldBoxSize(const ObjectState& object);
 

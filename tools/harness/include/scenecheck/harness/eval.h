@@ -116,6 +116,20 @@ struct RelationsEvalOptions {
   std::uint64_t seed = 1;
   int frames = 15;       ///< frames observed per scene; facts compared at the last
   int objects = 5;       ///< objects per scene
+  int only = -1;         ///< >= 0: run only this scene of the set (the others are skipped)
+  /// The paper's scenes were set up in the robot's view. A drawn scene in which some
+  /// object shows less than this fraction of its silhouette at the last frame (BOP
+  /// visib_fract: hidden behind another object, or out of the image) is drawn again;
+  /// the report counts these redraws. 0 keeps every scene.
+  double min_visible_fraction = 0.3;
+  /// near facts that eq. 9 decides, on the true boxes, by less than this (the top and
+  /// bottom of a 3-block tower are exactly at its boundary) are left out of the scores,
+  /// believed or not, and counted apart: like the stability sweep's band around the
+  /// tipping point. 0 scores every fact.
+  double near_band_m = 0.005;
+  /// When set, each scene's frames (images, overlays) and report.json are written to
+  /// out_dir/<kind>_<index>/ (see `run --out`).
+  std::string out_dir;
   std::function<void(int, const std::string&, const std::vector<std::string>&,
                      const std::vector<std::string>&)>
       on_scene;  ///< (index, kind, missing, unexpected)
@@ -123,6 +137,8 @@ struct RelationsEvalOptions {
 
 struct RelationsReport {
   int scenes = 0;
+  int redrawn = 0;  ///< drawn scenes rejected by min_visible_fraction
+  int boundary_near = 0;  ///< near facts left out by near_band_m
   /// Predicate name (on, stable, clear, on_table, on_ground, near) -> score.
   std::vector<std::pair<std::string, PredicateScore>> predicates;
 };

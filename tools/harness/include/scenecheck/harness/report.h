@@ -43,4 +43,8 @@ void WriteFrameImages(const std::string& dir, const FrameRecord& record,
 /// cannot (a file in the way, no permission).
 void PrepareOutputDir(const std::string& dir);
 
+/// Prepares DIR (PrepareOutputDir) and sets run->on_capture to write every frame's
+/// images there (WriteFrameImages). The callback keeps its own copy of DIR.
+void RecordFramesTo(const std::string& dir, RunOptions* run);
+
 }  // namespace scenecheck::harness

@@ -227,6 +227,9 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
                                                   const std::vector<Detection>& recognised,
                                                   const SplitByRecognitionParams& params) {
+  if (!(params.slab_fraction >= 0.0 && params.slab_fraction < 1.0)) {
+    throw std::invalid_argument("SplitByRecognitionParams.slab_fraction must be in [0, 1)");
+  }
   if (params.pixel_stride < 1) {
     throw std::invalid_argument("SplitByRecognitionParams.pixel_stride must be >= 1");
   }
@@ -273,6 +276,24 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
       }
     }
     const int remainder = static_cast<int>(std::count(owner.begin(), owner.end(), -1));
+    // A recognised object resting on the segment (or under it) takes only a slab at its
+    // top (bottom): the segment is the object beneath (above), whose box segmentation
+    // has fitted, completed where its top is hidden, better than the rest's points do.
+    if (remainder < static_cast<int>(points.size())) {
+      const double h = seg.box_W.size_m.z();
+      double owned_lo = std::numeric_limits<double>::infinity(), owned_hi = -owned_lo;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (owner[i] < 0) continue;
+        owned_lo = std::min(owned_lo, points[i].p_W.z());
+        owned_hi = std::max(owned_hi, points[i].p_W.z());
+      }
+      const bool slab = owned_lo >= seg.box_W.top_z() - params.slab_fraction * h ||
+                        owned_hi <= seg.box_W.bottom_z() + params.slab_fraction * h;
+      if (slab && remainder >= (1.0 - params.slab_fraction) * static_cast<double>(points.size())) {
+        out.push_back(seg);
+        continue;
+      }
+    }
     const int holders = static_cast<int>(std::count_if(
         held.begin(), held.end(), [&](int h) { return h >= params.min_remainder_points; }));
     if (remainder == static_cast<int>(points.size())) {

@@ -299,6 +299,31 @@ TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
             alone.box_W.center_W);
 }
 
+TEST(SplitSegmentsTest, ABlockRecognisedOnASegmentLeavesTheSegmentWhole) {
+  rc::TestScene scene;
+  scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.0, rc::kBlue));
+  scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.06, rc::kRed));
+  const RgbdFrame frame = rc::Render(scene, rc::XtionIntrinsics(), rc::RobotCameraPose());
+  const SegmentResult seg = Segment(frame);
+  ASSERT_EQ(seg.objects.size(), 2u);
+  Detection top;
+  top.source = Source::kLinemodHs;
+  top.type = "red_cube";
+  top.box_W.center_W = Eigen::Vector3d(1.5, 0.0, 0.09);
+  top.box_W.size_m = Eigen::Vector3d::Constant(0.06);
+  // The recognised top, inflated, reaches into the lower block's top centimetre; the
+  // lower block's segment stays as segmentation fitted it.
+  const std::vector<Detection> out = SplitSegmentsByRecognition(frame, seg.objects, {top});
+  ASSERT_EQ(out.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(out[k].box_W.center_W, seg.objects[k].box_W.center_W) << k;
+    EXPECT_EQ(out[k].box_W.size_m, seg.objects[k].box_W.size_m) << k;
+  }
+  SplitByRecognitionParams bad;
+  bad.slab_fraction = 1.0;
+  EXPECT_THROW(SplitSegmentsByRecognition(frame, seg.objects, {top}, bad), std::invalid_argument);
+}
+
 // The colours a model shows, as Recogniser::shapes() gives them: the histogram of a
 // rendered view, scaled to a largest bin of 1.
 cv::Mat ModelColours(const rc::Rgb& colour) {

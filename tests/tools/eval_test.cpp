@@ -28,8 +28,10 @@ TEST(EvalStabilityTest, CentredStaysAndFarPastTippingFalls) {
     EXPECT_EQ(c.physics_stable, centred) << c.pair << ' ' << c.axis << ' ' << c.offset_m;
     EXPECT_TRUE(c.oracle_consistent) << c.pair << ' ' << c.axis << ' ' << c.offset_m;
     EXPECT_FALSE(c.in_band);
-    // A centred top on a wider bottom is perceived on it, and predicted stable.
-    if (centred && c.pair != "red_block/blue_block") {
+    // A centred top is perceived on its bottom, and predicted stable. On an equal block
+    // it hides the bottom's whole top face: segmentation sees only the front face (a box
+    // ~1 cm deep), which the KB completes away from the camera to the recognised model.
+    if (centred) {
       EXPECT_TRUE(c.perceived_on) << c.pair << ' ' << c.axis;
       EXPECT_TRUE(c.predicted_stable) << c.pair << ' ' << c.axis;
     }
@@ -39,20 +41,6 @@ TEST(EvalStabilityTest, CentredStaysAndFarPastTippingFalls) {
     }
   }
   EXPECT_EQ(report.outside_band(), 16);
-}
-
-// Known defect, kept visible: a block centred on an equal block hides the lower block's
-// whole top face, segmentation sees only its front face (a box ~1 cm deep), recognition
-// does not find it, and eq. 8 then reads the top as unsupported (stability 0).
-TEST(EvalStabilityTest, DISABLED_CentredBlockOnEqualBlockIsPredictedStable) {
-  StabilityEvalOptions options;
-  options.offsets_per_axis = 2;
-  const StabilityReport report = EvalStability(ProjectCatalog(), options);
-  for (const StabilityCase& c : report.cases) {
-    if (c.pair == "red_block/blue_block" && c.offset_m == 0.0) {
-      EXPECT_TRUE(c.predicted_stable) << c.axis;
-    }
-  }
 }
 
 TEST(EvalConsistencyTest, RemovedAndOutOfViewTrialsPass) {

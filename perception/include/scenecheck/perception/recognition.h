@@ -219,13 +219,18 @@ struct SplitByRecognitionParams {
                                        ///< (or whose middle side is less than half this)
   double support_band_m = 0.01;     ///< points this close above a segment's bottom are
                                     ///< left out (its support, seen past its edges)
+  /// Recognised objects that hold at most this fraction of a segment's points, all in a
+  /// slab of this fraction of its height at its top or bottom, rest on it (or it on
+  /// them): the segment is kept as it is.
+  double slab_fraction = 0.3;
   int pixel_stride = 2;
 };
 
 /// "Recognition splits what segmentation cannot": a segment that holds recognised objects
 /// and more (touching objects that Euclidean clustering merged) loses the recognised
 /// objects' points; the rest is refitted (box in the segment's yaw, ROI). A segment that a
-/// recognition explains whole is kept as it is. Returns the new segment list.
+/// recognition explains whole, or that one only touches at its top or bottom (a
+/// recognised block on it), is kept as it is. Returns the new segment list.
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
                                                   const std::vector<Detection>& recognised,

@@ -95,9 +95,14 @@ struct Match {
 };
 
 bool Overlaps(const OrientedBox& x, const OrientedBox& y, const WorldModelParams& p, Match* m) {
-  m->iou = Iou3d(x, y);
+  const double inter = IntersectionVolume(x, y);
+  const double vx = x.size_m.prod(), vy = y.size_m.prod();
+  const double uni = vx + vy - inter;
+  m->iou = uni > 0.0 ? inter / uni : 0.0;
   m->center_m = (x.center_W - y.center_W).norm();
-  return m->iou >= p.associate_min_iou || m->center_m <= p.associate_max_center_m;
+  const double smaller = std::min(vx, vy);
+  const bool nested = smaller > 0.0 && inter >= p.associate_min_inside * smaller;
+  return m->iou >= p.associate_min_iou || m->center_m <= p.associate_max_center_m || nested;
 }
 
 // Larger IoU first, then nearer centres, then lower indices: a total order, so the
@@ -276,6 +281,7 @@ void WorldModelParams::Validate() const {
           "WorldModelParams.occlusion_min_fraction must be > 0, got 0");
   RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
   RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
+  RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);
   relations.Validate();
 }
 

@@ -335,7 +335,8 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     std::array<double, 3> sides{box.size_m.x(), box.size_m.y(), box.size_m.z()};
     std::sort(sides.begin(), sides.end());
     if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m &&
-        sides[1] >= 0.5 * params.min_remainder_size_m) {
+        sides[1] >= 0.5 * params.min_remainder_size_m &&
+        sides[0] >= params.min_remainder_thickness_m) {
       Detection rest = seg;
       rest.box_W = box;
       rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);

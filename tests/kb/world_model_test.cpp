@@ -460,6 +460,24 @@ TEST(WorldModelAssociation, AtMostOneDetectionPerSourcePerObject) {
   EXPECT_NEAR(kb.objects()[1].box_W.center_W.x(), 1.03, kTol);
 }
 
+TEST(WorldModelAssociation, ARecognitionInsideALargeSegmentIsThatObject) {
+  // A block-sized match on a 30 x 20 x 15 cm segment: IoU 0.024 and centres 5.6 cm
+  // apart, below both other tests, but the block lies wholly inside the segment.
+  OrientedBox big = Box(1.5, 0.0, 0.075);
+  big.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+  const OrientedBox small = Box(1.5, 0.05, 0.10);
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(big), Linemod(small, 0.9, "blue_block")}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.25 + 0.2 * 0.9, kTol);
+
+  WorldModel apart;
+  OrientedBox poking = small;
+  poking.center_W.z() = 0.14;  // 2 cm of its 6 above the segment's top: 67 % inside
+  apart.Update(Frame(0, {Segment(big), Linemod(poking, 0.9, "blue_block")}));
+  EXPECT_EQ(apart.objects().size(), 2u);
+}
+
 TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
   WorldModel kb;
   kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));

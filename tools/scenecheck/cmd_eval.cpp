@@ -105,6 +105,7 @@ struct RelationsArgs {
   std::uint64_t seed = 1;
   int frames = 15;
   int only = -1;
+  double min_visible = harness::RelationsEvalOptions{}.min_visible_fraction;
   std::string out_dir;
 };
 
@@ -116,6 +117,7 @@ int RunRelations(const RelationsArgs& args, const Globals& globals) {
   options.seed = args.seed;
   options.frames = args.frames;
   options.only = args.only;
+  options.min_visible_fraction = args.min_visible;
   options.out_dir = args.out_dir;
   options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
                         const std::vector<std::string>& unexpected) {
@@ -250,6 +252,10 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   re->add_option("--only", relations->only,
                  "run only scene N of the set (as numbered in the output), to reproduce it")
       ->check(CLI::NonNegativeNumber);
+  re->add_option("--min-visible", relations->min_visible,
+                 "draw a scene again when an object shows less than this fraction of its "
+                 "silhouette (BOP visib_fract; 0 keeps every scene)")
+      ->check(CLI::Range(0.0, 1.0));
   re->add_option("--out", relations->out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
 

@@ -35,6 +35,9 @@ struct WorldModelParams {
   double occlusion_margin_m = 0.05;  ///< hidden when the depth image is nearer by more than this
   double associate_min_iou = 0.05;   ///< 3D IoU that makes a detection update an object
   double associate_max_center_m = 0.05;  ///< or centres at most this far apart
+  /// or the smaller box lies at least this fraction inside the larger (a recognition of a
+  /// small type on a large segment: one object, whatever their IoU)
+  double associate_min_inside = 0.7;
   double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
   double grasp_radius_m = 0.15;          ///< the object nearest the gripper within this is held
   /// Occlusion test (beyond the paper): the depth image is read at the box centre and at

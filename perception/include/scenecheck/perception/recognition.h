@@ -217,6 +217,9 @@ struct SplitByRecognitionParams {
   int min_remainder_points = 60;    ///< smaller remainders of a segment are dropped
   double min_remainder_size_m = 0.03;  ///< ... and remainders whose largest side is smaller
                                        ///< (or whose middle side is less than half this)
+  /// ... and remainders thinner than this: a skin of a recognised object's face left
+  /// outside its box by depth noise and a few mm of misfit, not an object of its own.
+  double min_remainder_thickness_m = 0.02;
   double support_band_m = 0.01;     ///< points this close above a segment's bottom are
                                     ///< left out (its support, seen past its edges)
   /// Recognised objects that hold at most this fraction of a segment's points, all in a

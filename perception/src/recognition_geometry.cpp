@@ -233,10 +233,12 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
   if (params.pixel_stride < 1) {
     throw std::invalid_argument("SplitByRecognitionParams.pixel_stride must be >= 1");
   }
-  // One box per recognised object: the detections of both sources of one match coincide.
+  // One box per recognised object, verified ones only: LINE-MOD alone finds block-shaped
+  // templates on any box of similar proportions (an unknown box two blocks tall becomes
+  // two blocks), which the H-S check rejects.
   std::vector<OrientedBox> objects;
   for (const Detection& r : recognised) {
-    if (r.source == Source::kSegmentation) continue;
+    if (r.source != Source::kLinemodHs) continue;
     const bool known = std::any_of(objects.begin(), objects.end(), [&](const OrientedBox& b) {
       return (b.center_W - r.box_W.center_W).norm() < 0.03;
     });

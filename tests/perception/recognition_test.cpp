@@ -291,6 +291,12 @@ TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
   EXPECT_NEAR(rest.center_W.y(), 0.06, 0.012);
   EXPECT_LT(rest.size_m.y(), 0.07);
   EXPECT_GT(rest.size_m.y(), 0.03);
+  // LINE-MOD alone, its colour unverified, carves nothing.
+  Detection unverified = cube;
+  unverified.source = Source::kLinemod;
+  const std::vector<Detection> kept = SplitSegmentsByRecognition(frame, {merged}, {unverified});
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].box_W.size_m, merged.box_W.size_m);
   // A segment the recognition explains whole stays.
   Detection alone = merged;
   alone.box_W = cube.box_W;

@@ -230,7 +230,7 @@ struct SplitByRecognitionParams {
 };
 
 /// "Recognition splits what segmentation cannot": a segment that holds recognised objects
-/// and more (touching objects that Euclidean clustering merged) loses the recognised
+/// (LINE-MOD&HS detections; LINE-MOD alone does not split) and more (touching objects that Euclidean clustering merged) loses the recognised
 /// objects' points; the rest is refitted (box in the segment's yaw, ROI). A segment that a
 /// recognition explains whole, or that one only touches at its top or bottom (a
 /// recognised block on it), is kept as it is. Returns the new segment list.

@@ -214,9 +214,11 @@ class Fitter {
     part->xy_min = Eigen::Vector2f::Constant(part->min_z);
     part->xy_max = Eigen::Vector2f::Constant(part->max_z);
     double sum_z = 0.0;
+    float lowest_sigma = 0.0f;
     std::vector<int> votes(planes_.size(), 0);
     for (int i : m) {
       const ObjectPoint& o = objects_.points[i];
+      if (o.p_W.z() < part->min_z) lowest_sigma = o.height_sigma_m;
       part->min_z = std::min(part->min_z, o.p_W.z());
       part->max_z = std::max(part->max_z, o.p_W.z());
       sum_z += o.p_W.z();
@@ -230,7 +232,8 @@ class Fitter {
     part->centroid /= static_cast<float>(m.size());
     const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     part->plane_z = planes_[k].HeightAt(part->centroid.x(), part->centroid.y());
-    part->on_plane = part->min_z - part->plane_z <= SupportGap(part->max_z - part->plane_z, p_);
+    part->on_plane =
+        part->min_z - part->plane_z <= SupportGap(part->max_z - part->plane_z, lowest_sigma, p_);
 
     // The top: the k-th highest point rather than the highest, which noise lifts, or
     // the median of the top surface (the up-facing points near its k-th highest) where

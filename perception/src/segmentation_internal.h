@@ -163,9 +163,14 @@ void ForEachNeighbour(const GridCloud& grid, const ObjectCloud& objects, int i, 
 
 /// How far above its support plane an object's lowest seen points may be: the gap, or
 /// a fraction of its height for round objects whose bottom curves out of view.
-inline float SupportGap(float height_above_plane_m, const SegmentParams& params) {
+/// lowest_sigma_m: height noise (sigma) at the set's lowest point. Points closer to the
+/// plane than noise_sigmas of it were never object points, so the gap grows by that cut
+/// (a ball 2.2 m away loses its lowest 2 cm to it, besides what curves out of view).
+inline float SupportGap(float height_above_plane_m, float lowest_sigma_m,
+                        const SegmentParams& params) {
   return static_cast<float>(
-      std::max(params.max_gap_to_support_m, params.support_gap_fraction * height_above_plane_m));
+      std::max(params.max_gap_to_support_m, params.support_gap_fraction * height_above_plane_m) +
+      params.noise_sigmas * lowest_sigma_m);
 }
 
 /// True when the lowest points of a set (within 1 cm of min_z) mostly have, just below

@@ -141,16 +141,22 @@ class Splitter {
   float Bottom(const std::vector<int>& members, float min_z, IsMember&& is_member) const {
     Eigen::Vector2f c = Eigen::Vector2f::Zero();
     float max_z = min_z;
+    float lowest = std::numeric_limits<float>::infinity(), lowest_sigma = 0.0f;
     std::vector<int> votes(planes_.size(), 0);
     for (int i : members) {
-      c += objects_.points[i].p_W.head<2>();
-      max_z = std::max(max_z, objects_.points[i].p_W.z());
-      ++votes[objects_.points[i].plane];
+      const ObjectPoint& o = objects_.points[i];
+      c += o.p_W.head<2>();
+      max_z = std::max(max_z, o.p_W.z());
+      if (o.p_W.z() < lowest) {
+        lowest = o.p_W.z();
+        lowest_sigma = o.height_sigma_m;
+      }
+      ++votes[o.plane];
     }
     c /= static_cast<float>(members.size());
     const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     const float plane_z = planes_[k].HeightAt(c.x(), c.y());
-    if (min_z - plane_z <= SupportGap(max_z - plane_z, p_)) return plane_z;
+    if (min_z - plane_z <= SupportGap(max_z - plane_z, lowest_sigma, p_)) return plane_z;
     return BottomHidden(members, min_z, grid_, objects_, is_member) ? plane_z : min_z;
   }
 

@@ -538,6 +538,30 @@ TEST(SegmentTest, NoisyDepthStillGivesAccurateBoxes) {
   }
 }
 
+TEST(SegmentTest, NoisyFarBallOnTheFloorStillStandsOnTheFloor) {
+  // 2.2 m away the height noise is about 7 mm: the points within 3 sigmas of the floor
+  // are not object points, and with the ball's underside curving out of view its lowest
+  // seen point is several cm up. The support test allows for the noise cut.
+  TestScene scene;
+  raycast::SphereShape ball;
+  ball.center_W = Eigen::Vector3d(2.2, 0.1, 0.2);
+  ball.radius_m = 0.2;
+  ball.colours = {kBlue, kGreen, kYellow, kRed};
+  scene.spheres.push_back(ball);
+  RenderOptions noisy;
+  noisy.depth_sigma_per_m2 = 1.425e-3;
+  noisy.max_incidence_deg = 80.0;
+  int found = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    noisy.seed = seed;
+    const SegmentResult result = Segment(RenderScene(scene, noisy));
+    if (result.objects.size() != 1u) continue;
+    ++found;
+    EXPECT_NEAR(result.objects[0].box_W.bottom_z(), 0.0, 0.01) << seed;
+  }
+  EXPECT_EQ(found, 5);
+}
+
 TEST(SegmentTest, SegmenterReusedOverFramesGivesTheSameResult) {
   TestScene scene = TableScene();
   scene.boxes.push_back(Cube(1.20, -0.1, kTableTopZ, kRed));

@@ -127,15 +127,6 @@ float Median(std::vector<float>& v) {
   return *mid;
 }
 
-bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate) {
-  const Eigen::Vector3d d = p - box.center_W;
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
-  return std::abs(u) <= 0.5 * box.size_m.x() + inflate &&
-         std::abs(v) <= 0.5 * box.size_m.y() + inflate &&
-         std::abs(d.z()) <= 0.5 * box.size_m.z() + inflate;
-}
-
 void ValidateView(const TemplateView& v, std::size_t i) {
   const std::string where = "template view " + std::to_string(i) + " (" + v.type + ")";
   Require(!v.type.empty(), where + ": type must not be empty");
@@ -721,7 +712,7 @@ double SurfaceDepth(const RgbdFrame& frame, const Detection& seg, std::vector<fl
     for (int u = roi.x; u < roi.x + roi.width; u += 2) {
       const float z = row[u];
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
-      if (InBox(seg.box_W, frame.X_WC() * frame.K().Backproject(u, v, z), 0.01)) {
+      if (internal::InBox(seg.box_W, frame.X_WC() * frame.K().Backproject(u, v, z), 0.01)) {
         scratch->push_back(z);
       }
     }
@@ -1118,7 +1109,7 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       const double volume = c->box.size_m.prod();
       const bool part = std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
         return k->similarity >= c->similarity && volume < 0.8 * k->box.size_m.prod() &&
-               InBox(k->box, c->box.center_W, 0.01);
+               internal::InBox(k->box, c->box.center_W, 0.01);
       });
       if (part) continue;
       if (mp.best_type_only && std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {

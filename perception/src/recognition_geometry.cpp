@@ -113,6 +113,15 @@ cv::Mat SmoothHue(const cv::Mat& hist) {
   return out;
 }
 
+bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate) {
+  const Eigen::Vector3d d = p - box.center_W;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
+  return std::abs(u) <= 0.5 * box.size_m.x() + inflate &&
+         std::abs(v) <= 0.5 * box.size_m.y() + inflate &&
+         std::abs(d.z()) <= 0.5 * box.size_m.z() + inflate;
+}
+
 double OverlapOfSmaller(const cv::Rect& a, const cv::Rect& b) {
   const double smaller = std::min(a.area(), b.area());
   if (smaller <= 0.0) return 0.0;
@@ -207,15 +216,6 @@ double HistogramCorrelation(const cv::Mat& a, const cv::Mat& b) {
 
 namespace {
 
-bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate) {
-  const Eigen::Vector3d d = p - box.center_W;
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
-  return std::abs(u) <= 0.5 * box.size_m.x() + inflate &&
-         std::abs(v) <= 0.5 * box.size_m.y() + inflate &&
-         std::abs(d.z()) <= 0.5 * box.size_m.z() + inflate;
-}
-
 struct SegmentPoint {
   Eigen::Vector3d p_W;
   int u, v;
@@ -261,7 +261,8 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
         if (!(z > 0.0f) || !std::isfinite(z)) continue;
         const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
         // Points near the segment's bottom may be its support seen past its edges.
-        if (InBox(seg.box_W, p_W, 0.01) && p_W.z() > seg.box_W.bottom_z() + params.support_band_m) {
+        if (internal::InBox(seg.box_W, p_W, 0.01) &&
+            p_W.z() > seg.box_W.bottom_z() + params.support_band_m) {
           points.push_back({p_W, u, v});
         }
       }
@@ -270,7 +271,7 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     std::vector<int> held(objects.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
       for (std::size_t k = 0; k < objects.size(); ++k) {
-        if (InBox(objects[k], points[i].p_W, params.inflate_m)) {
+        if (internal::InBox(objects[k], points[i].p_W, params.inflate_m)) {
           owner[i] = static_cast<int>(k);
           ++held[k];
           break;

@@ -19,37 +19,19 @@
 #include <thread>
 #include <vector>
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using scenecheck::testing::Files;
+using scenecheck::testing::Slurp;
 
-std::map<std::string, std::string> Files(const fs::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(root)) {
-    if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = Slurp(e.path());
-  }
-  return files;
-}
-
-class GenSlowTest : public ::testing::Test {
+// Runs append to stdout.txt and stderr.txt: a resumed run's output follows the first's.
+class GenSlowTest : public scenecheck::testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("scenecheck_gen_slow_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   std::string Command(const std::string& args) const {
     return std::string(SCENECHECK_CLI) + " gen " + args + " >>" + (dir_ / "stdout.txt").string() +
            " 2>>" + (dir_ / "stderr.txt").string();
@@ -59,8 +41,6 @@ class GenSlowTest : public ::testing::Test {
     const int raw = std::system(Command(args).c_str());
     return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   }
-
-  fs::path dir_;
 };
 
 void ExpectSameFiles(const fs::path& a, const fs::path& b) {

@@ -20,23 +20,17 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using Json = nlohmann::json;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
+using scenecheck::testing::Files;
+using scenecheck::testing::Outcome;
+using scenecheck::testing::Slurp;
 
 // Three objects well apart (nothing occludes anything from most views), a small image so
 // that the tests stay fast; the sensor model is the Xtion's.
@@ -52,55 +46,31 @@ objects:
   - {id: u, type: unknown_box, size: [0.05, 0.05, 0.08], colour: [200, 180, 40], xyz: [1.5, -0.18, 0.72]}
 )yaml";
 
-class GenTest : public ::testing::Test {
+class GenTest : public scenecheck::testing::CliFixture {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("scenecheck_gen_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    CliFixture::SetUp();
     scene_ = dir_ / "scene.yaml";
     std::ofstream(scene_) << kScene;
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
-  Outcome Cli(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd =
-        std::string(SCENECHECK_CLI) + " gen " + args + " >" + out.string() + " 2>" + err.string();
-    const int raw = std::system(cmd.c_str());
-    Outcome o;
-    o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    o.out = Slurp(out);
-    o.err = Slurp(err);
-    return o;
-  }
+  /// `scenecheck gen ARGS`.
+  Outcome GenCli(const std::string& args) const { return Cli("gen " + args); }
 
-  /// gen of the test scene into `out` (6 frames in 3 BOP scenes of 2).
   Outcome Gen(const fs::path& out, const std::string& extra = "") {
-    return Cli(scene_.string() + " --frames 6 --scene-frames 2 --out " + out.string() + " " +
+    return GenCli(scene_.string() + " --frames 6 --scene-frames 2 --out " + out.string() + " " +
                extra);
   }
 
-  /// Every file under root (relative path -> bytes).
-  static std::map<std::string, std::string> Files(const fs::path& root) {
-    std::map<std::string, std::string> files;
-    for (const auto& e : fs::recursive_directory_iterator(root)) {
-      if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = Slurp(e.path());
-    }
-    return files;
-  }
-
   void ExpectBadInput(const std::string& args, const std::string& what, const fs::path& out) {
-    const Outcome o = Cli(args);
+    const Outcome o = GenCli(args);
     EXPECT_EQ(o.status, 2) << o.err;
     EXPECT_THAT(o.err, HasSubstr(what));
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
     EXPECT_FALSE(fs::exists(out)) << out;
   }
 
-  fs::path dir_, scene_;
+  fs::path scene_;
 };
 
 /// Vertices (mm) of an ASCII PLY written by the project (x y z first on each line).
@@ -325,7 +295,7 @@ TEST_F(GenTest, BadInputIsOneLineExitTwoAndNoOutput) {
 TEST_F(GenTest, GeneratorWritesADifferentRandomSceneEachBopScene) {
   const fs::path out = dir_ / "ds";
   const Outcome o =
-      Cli("random:kind=towers,objects=3,towers=1,camera=ideal --frames 2 "
+      GenCli("random:kind=towers,objects=3,towers=1,camera=ideal --frames 2 "
           "--scene-frames 1 --out " +
           out.string());
   ASSERT_EQ(o.status, 0) << o.err;

@@ -83,6 +83,8 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(cluster_tolerance_m) && cluster_tolerance_m > 0.0, "cluster_tolerance_m",
           "> 0", cluster_tolerance_m);
   Require(min_cluster_points >= 1, "min_cluster_points", ">= 1", min_cluster_points);
+  Require(std::isfinite(min_cluster_area_m2) && min_cluster_area_m2 >= 0.0, "min_cluster_area_m2",
+          ">= 0", min_cluster_area_m2);
   Require(std::isfinite(min_object_size_m) && min_object_size_m >= 0.0, "min_object_size_m", ">= 0",
           min_object_size_m);
   Require(std::isfinite(max_object_size_m) && max_object_size_m > min_object_size_m,
@@ -651,8 +653,18 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
 
   ws.split.BeginFrame(objects.points.size());
   ws.parts.clear();
+  // A cluster must show enough surface, not enough points: a strided pixel at range r
+  // covers (stride r / f)^2 of a surface facing the camera, so the same block gives a
+  // quarter of the points at twice the range.
+  const double pixel_m_per_m2 =
+      (p.pixel_stride / frame.K().fx()) * (p.pixel_stride / frame.K().fy());
   for (const PointSet& cluster : ws.clusters) {
     if (static_cast<int>(cluster.size()) < p.min_cluster_points) continue;
+    double area_m2 = 0.0;
+    for (int i : cluster) {
+      area_m2 += (objects.points[i].p_W - connected.camera_W).squaredNorm() * pixel_m_per_m2;
+    }
+    if (area_m2 < p.min_cluster_area_m2) continue;
     internal::SplitCluster(cluster, ws.grid, objects, ws.planes, p, &ws.split, &ws.parts);
   }
   // Fitted together: a part may rest on a part of another cluster when what joins them

@@ -562,6 +562,27 @@ TEST(SegmentTest, NoisyFarBallOnTheFloorStillStandsOnTheFloor) {
   EXPECT_EQ(found, 5);
 }
 
+TEST(SegmentTest, ClustersAreKeptByTheSurfaceTheyShowWhateverTheRange) {
+  // A 6 cm block shows its front and top, about 40 cm^2, near or far, while its strided
+  // points fall with the square of the range. A threshold on surface keeps or drops it
+  // at 1.2 m and at 2.1 m alike.
+  for (const double x : {1.2, 2.1}) {
+    TestScene scene;
+    const BoxShape cube = Cube(x, -0.06, 0.0, kYellow, 0.3);
+    scene.boxes.push_back(cube);
+    const RgbdFrame frame = RenderScene(scene);
+    SegmentParams keep;
+    keep.min_cluster_points = 1;
+    keep.min_cluster_area_m2 = 2.0e-3;
+    const SegmentResult kept = Segment(frame, keep);
+    ASSERT_EQ(kept.objects.size(), 1u) << x;
+    ExpectBoxNear(kept.objects[0], cube, 0.02, 0.01);
+    SegmentParams drop = keep;
+    drop.min_cluster_area_m2 = 8.0e-3;
+    EXPECT_TRUE(Segment(frame, drop).objects.empty()) << x;
+  }
+}
+
 TEST(SegmentTest, SegmenterReusedOverFramesGivesTheSameResult) {
   TestScene scene = TableScene();
   scene.boxes.push_back(Cube(1.20, -0.1, kTableTopZ, kRed));

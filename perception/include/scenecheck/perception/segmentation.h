@@ -25,7 +25,12 @@ struct SegmentParams {
   int max_planes = 3;                       ///< horizontal planes sought (table, ground, ...)
   double min_height_above_plane_m = 0.008;  ///< object points start this far above a plane
   double cluster_tolerance_m = 0.015;       ///< Euclidean clustering distance
-  int min_cluster_points = 30;              ///< after striding
+  int min_cluster_points = 12;              ///< after striding, at least
+  double min_cluster_area_m2 = 1.0e-3;      ///< and at least this much surface seen (about
+                                            ///< 3 x 3 cm): a 6 cm block 2.1 m away gives
+                                            ///< 27 points at stride 2, a noise fragment
+                                            ///< 1.5 m away as many (a 6 cm block 2.1 m away
+                                            ///< gives 27 of them at stride 2)
   double min_object_size_m = 0.02;          ///< largest box side at least this
   double max_object_size_m = 0.8;           ///< largest box side at most this
   double max_gap_to_support_m = 0.03;       ///< a cluster's bottom must be this close to a plane

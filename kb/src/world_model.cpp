@@ -282,6 +282,7 @@ void WorldModelParams::Validate() const {
   RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
   RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
   RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);
+  RequireIn("duplicate_min_iou", duplicate_min_iou, 1e-6, 1.0);
   relations.Validate();
 }
 
@@ -583,6 +584,28 @@ void WorldModel::Update(const Observation& obs) {
     Fuse(fresh, hyps[h], dets, params_, obs.view, obs.frame);
     objects_.push_back(std::move(fresh));
   }
+
+  // Beyond the paper: solids do not interpenetrate. Two beliefs whose boxes mostly
+  // coincide are one object seen twice (a frame whose detections of it did not group);
+  // the more confident keeps it.
+  std::vector<bool> gone(objects_.size(), false);
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    for (std::size_t k = i + 1; k < objects_.size() && !gone[i]; ++k) {
+      if (gone[k] || objects_[i].held || objects_[k].held) continue;
+      if (Iou3d(objects_[i].box_W, objects_[k].box_W) < params_.duplicate_min_iou) continue;
+      const bool keep_i = objects_[i].confidence > objects_[k].confidence ||
+                          (objects_[i].confidence == objects_[k].confidence &&
+                           objects_[i].id < objects_[k].id);
+      gone[keep_i ? k : i] = true;
+    }
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < objects_.size(); ++i) {
+    if (gone[i]) continue;
+    if (w != i) objects_[w] = std::move(objects_[i]);  // never onto itself
+    ++w;
+  }
+  objects_.resize(w);
 }
 
 }  // namespace scenecheck::kb

@@ -478,6 +478,19 @@ TEST(WorldModelAssociation, ARecognitionInsideALargeSegmentIsThatObject) {
   EXPECT_EQ(apart.objects().size(), 2u);
 }
 
+TEST(WorldModelAssociation, TwoBeliefsInOnePlaceBecomeOne) {
+  // Two segments of one block in one frame (no grouping within a source) make two
+  // objects; they coincide in space, so the KB keeps one: the first, equally confident.
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03)), Segment(Box(1.005, 0.0, 0.03))}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_EQ(kb.objects()[0].id, 1);
+  // Side by side, touching, they stay two.
+  WorldModel pair;
+  pair.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03)), Segment(Box(1.0, 0.06, 0.03))}));
+  EXPECT_EQ(pair.objects().size(), 2u);
+}
+
 TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
   WorldModel kb;
   kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));

@@ -38,6 +38,9 @@ struct WorldModelParams {
   /// or the smaller box lies at least this fraction inside the larger (a recognition of a
   /// small type on a large segment: one object, whatever their IoU)
   double associate_min_inside = 0.7;
+  /// Two KB objects whose boxes have at least this 3D IoU are one object (solids do not
+  /// interpenetrate): the less confident is dropped. 1 keeps only exact duplicates apart.
+  double duplicate_min_iou = 0.6;
   double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
   double grasp_radius_m = 0.15;          ///< the object nearest the gripper within this is held
   /// Occlusion test (beyond the paper): the depth image is read at the box centre and at

@@ -111,6 +111,7 @@ void SceneGeneratorParams::Validate() const {
         near_gap_min_m >= 0.0 && near_gap_max_m >= near_gap_min_m && max_free_footprint_m > 0.0)) {
     bad("margins, gaps and offsets must be >= 0 (near_gap_max_m >= near_gap_min_m)");
   }
+  if (near_axis < -1 || near_axis > 1) bad("'near_axis' must be -1 (either), 0 (x) or 1 (y)");
   if ((unknown_size_min_m.array() <= 0.0).any() ||
       (unknown_size_max_m.array() < unknown_size_min_m.array()).any()) {
     bad("unknown_size_min_m must be positive and <= unknown_size_max_m");
@@ -360,7 +361,8 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
       // b beside a along a world axis, a small gap between their boxes: eq. 9 holds since
       // the centres are closer than the sum of the sizes along that axis, and nearly
       // aligned across it.
-      const int axis = rng.UniformInt(0, 1), other = 1 - axis;
+      const int drawn_axis = rng.UniformInt(0, 1);  // drawn always: one stream for all
+      const int axis = params.near_axis >= 0 ? params.near_axis : drawn_axis, other = 1 - axis;
       const double sign = rng.UniformInt(0, 1) ? 1.0 : -1.0;
       const double gap = rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
       Eigen::Vector2d rel = Eigen::Vector2d::Zero();

@@ -96,6 +96,31 @@ TEST(SceneGeneratorTest, NearPairsGiveNearAndNothingElse) {
   }
 }
 
+TEST(SceneGeneratorTest, NearAxisPutsAPairBesideEachOther) {
+  SceneGeneratorParams p;
+  p.kind = Kind::kNearPairs;
+  p.objects = 2;
+  p.near_gap_min_m = p.near_gap_max_m = 0.0;  // touching
+  int along_x = 0;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    for (const int axis : {-1, 1}) {
+      p.near_axis = axis;
+      const SceneDescription scene = GenerateScene(p, testing::ProjectCatalog(), seed, "pair");
+      ASSERT_EQ(scene.objects.size(), 2u);
+      ASSERT_TRUE(scene.objects[0].xyz_m && scene.objects[1].xyz_m);
+      const Eigen::Vector3d d = *scene.objects[0].xyz_m - *scene.objects[1].xyz_m;
+      if (axis == 1) {
+        EXPECT_GT(std::abs(d.y()), std::abs(d.x())) << seed;
+      } else {
+        along_x += std::abs(d.x()) > std::abs(d.y()) ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(along_x, 0);  // either axis: some pairs stand one behind the other
+  p.near_axis = 2;
+  EXPECT_THROW(p.Validate(), std::invalid_argument);
+}
+
 TEST(SceneGeneratorTest, FreeScenesHaveNoPairwiseRelation) {
   SceneGeneratorParams p;
   p.kind = Kind::kFree;

@@ -75,6 +75,9 @@ SceneDescription Layout(const sim::Catalog& catalog, std::uint64_t seed, const s
     p.near_pairs = 1;
     p.near_gap_min_m = 0.0;  // touching
     p.near_gap_max_m = 0.0;
+    // Beside each other as the robot sees them (the paper's case): one behind the other,
+    // the far one is mostly hidden, which is occlusion, not touching.
+    p.near_axis = 1;
   }
   SceneDescription scene = sim::GenerateScene(p, catalog, seed, name);
   scene.path = name;

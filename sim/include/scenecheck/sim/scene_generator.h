@@ -47,6 +47,10 @@ struct SceneGeneratorParams {
   double tower_yaw_max_deg = 12.0;    ///< each block's yaw relative to the one below
   double near_gap_min_m = 0.01;       ///< gap between the two boxes of a near pair
   double near_gap_max_m = 0.04;
+  /// The world axis along which a near pair's two objects stand side by side: 0 (x, one
+  /// behind the other for a robot looking along x), 1 (y, beside each other), -1 either,
+  /// drawn per pair.
+  int near_axis = -1;
   /// Clusters (towers, pairs, single objects) are kept this much beyond eq. 9's bound,
   /// so that no relation holds between them.
   double clearance_m = 0.02;

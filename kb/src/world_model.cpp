@@ -133,8 +133,6 @@ std::optional<std::string> Heaviest(const std::map<std::string, double>& weights
   return best;
 }
 
-// Eq. 2 (seen case), eq. 5 and the weighted type / colour lists, for one object and its
-// detections in this frame. belief.confidence is c^{t-1} on entry (0 for a new object).
 // The model's extent for the box's axes: the larger footprint side where the box is
 // longer. model_m: (x, y, z) of the model.
 Eigen::Vector3d ModelExtentFor(const OrientedBox& box, const Eigen::Vector3d& model_m) {
@@ -161,11 +159,18 @@ OrientedBox CompleteToModel(OrientedBox box, const Eigen::Vector3d& model_m,
   return box;
 }
 
+// Whether the belief's box takes the extent of its interpreted type's model.
+bool UsesModelExtent(const ObjectBelief& belief, const WorldModelParams& params) {
+  return params.use_model_extent && belief.model_size_m && belief.type &&
+         belief.model_type == belief.type;
+}
+
+// Eq. 2 (seen case), eq. 5 and the weighted type / colour lists, for one object and its
+// detections in this frame. belief.confidence is c^{t-1} on entry (0 for a new object).
 void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
           const WorldModelParams& params, const View& view, int frame) {
   const double c_prev = belief.confidence;
-  const bool modelled = params.use_model_extent && belief.model_size_m && belief.type &&
-                        belief.model_type == belief.type;
+  const bool modelled = UsesModelExtent(belief, params);
   auto box_of = [&](int j) {
     const OrientedBox& b = detections[h.detection[j]].box_W;
     if (!modelled || j != static_cast<int>(Source::kSegmentation)) return b;
@@ -223,8 +228,7 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
     belief.model_size_m = detections[h.detection[hs]].box_W.size_m;
     belief.model_type = belief.type;
   }
-  if (params.use_model_extent && belief.model_size_m && belief.type &&
-      belief.model_type == belief.type) {
+  if (UsesModelExtent(belief, params)) {
     belief.box_W.size_m = ModelExtentFor(belief.box_W, *belief.model_size_m);
   }
 
@@ -542,7 +546,9 @@ void WorldModel::Update(const Observation& obs) {
   }
 
   for (std::size_t o = 0; o < objects_.size(); ++o) {
-    if (hyp_of_object[o] >= 0) Fuse(objects_[o], hyps[hyp_of_object[o]], dets, params_, obs.view, obs.frame);
+    if (hyp_of_object[o] >= 0) {
+      Fuse(objects_[o], hyps[hyp_of_object[o]], dets, params_, obs.view, obs.frame);
+    }
     // The gripper's kinematics place a held object; detections refine only its extent.
     if (objects_[o].held) objects_[o].box_W.center_W = gripper.p_W;
   }

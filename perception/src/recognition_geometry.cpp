@@ -383,7 +383,8 @@ cv::Rect ProjectBox(const OrientedBox& box, const RgbdFrame& frame) {
   }
   if (!(u1 >= u0)) return {};
   const int x0 = static_cast<int>(std::floor(u0)), y0 = static_cast<int>(std::floor(v0));
-  return {x0, y0, static_cast<int>(std::ceil(u1)) - x0 + 1, static_cast<int>(std::ceil(v1)) - y0 + 1};
+  const int x1 = static_cast<int>(std::ceil(u1)), y1 = static_cast<int>(std::ceil(v1));
+  return {x0, y0, x1 - x0 + 1, y1 - y0 + 1};
 }
 
 }  // namespace

@@ -16,18 +16,18 @@
 namespace scenecheck::cli {
 namespace {
 
-struct StabilityArgs {
+// What an eval subcommand's options fill: the experiment's own options (the command line
+// binds to their fields, so their defaults are the one source of the defaults) and --json.
+template <typename Options>
+struct EvalArgs {
   std::string json;
-  int offsets = 13;
-  int frames = 6;
+  Options options;
 };
 
-int RunStability(const StabilityArgs& args, const Globals& globals) {
+int RunStability(const EvalArgs<harness::StabilityEvalOptions>& args, const Globals& globals) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
-  harness::StabilityEvalOptions options;
-  options.offsets_per_axis = args.offsets;
-  options.frames = args.frames;
+  harness::StabilityEvalOptions options = args.options;
   std::cout << "stability sweep: top offset from centred to 1.5 x the tipping point, "
             << "predicted (KB, eq. 8) vs physics (forward simulation)\n"
             << std::left << std::setw(24) << "pair" << std::setw(5) << "axis" << std::right
@@ -61,22 +61,11 @@ int RunStability(const StabilityArgs& args, const Globals& globals) {
   return out > 0 && out_agree >= 0.98 * out ? kExitOk : kExitCheckFailed;
 }
 
-struct ConsistencyArgs {
-  std::string json;
-  int trials = 10;
-  std::uint64_t seed = 1;
-  std::vector<std::string> criteria;
-  std::string out_dir;
-};
-
-int RunConsistency(const ConsistencyArgs& args, const Globals& globals) {
+int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args,
+                   const Globals& globals) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
-  harness::ConsistencyEvalOptions options;
-  options.trials = args.trials;
-  options.seed = args.seed;
-  options.criteria = args.criteria;
-  options.out_dir = args.out_dir;
+  harness::ConsistencyEvalOptions options = args.options;
   options.on_trial = [](const harness::ConsistencyTrial& t) {
     std::cout << std::left << std::setw(14) << t.criterion << " trial " << std::setw(3) << t.trial
               << (t.passed ? "passed" : "FAILED");
@@ -99,26 +88,10 @@ int RunConsistency(const ConsistencyArgs& args, const Globals& globals) {
   return all ? kExitOk : kExitCheckFailed;
 }
 
-struct RelationsArgs {
-  std::string json;
-  int scenes = 30;
-  std::uint64_t seed = 1;
-  int frames = 15;
-  int only = -1;
-  double min_visible = harness::RelationsEvalOptions{}.min_visible_fraction;
-  std::string out_dir;
-};
-
-int RunRelations(const RelationsArgs& args, const Globals& globals) {
+int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Globals& globals) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
-  harness::RelationsEvalOptions options;
-  options.scenes = args.scenes;
-  options.seed = args.seed;
-  options.frames = args.frames;
-  options.only = args.only;
-  options.min_visible_fraction = args.min_visible;
-  options.out_dir = args.out_dir;
+  harness::RelationsEvalOptions options = args.options;
   options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
                         const std::vector<std::string>& unexpected) {
     std::cout << "scene " << std::setw(3) << i << " (" << kind << ")";
@@ -154,14 +127,6 @@ int RunRelations(const RelationsArgs& args, const Globals& globals) {
   return all ? kExitOk : kExitCheckFailed;
 }
 
-struct RecognitionArgs {
-  std::string json;
-  int trials = 10;
-  std::uint64_t seed = 1;
-  std::string light = "normal";
-  std::vector<std::string> types;
-};
-
 void PrintConfusion(const char* title, const harness::ConfusionMatrix& m) {
   std::size_t w = 10;
   for (const auto& c : m.classes) w = std::max(w, c.size() + 1);
@@ -180,14 +145,11 @@ void PrintConfusion(const char* title, const harness::ConfusionMatrix& m) {
             << "%, recall " << 100.0 * m.Recall() << "%\n";
 }
 
-int RunRecognition(const RecognitionArgs& args, const Globals& globals) {
+int RunRecognition(const EvalArgs<harness::RecognitionEvalOptions>& args,
+                   const Globals& globals) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
-  harness::RecognitionEvalOptions options;
-  options.trials = args.trials;
-  options.seed = args.seed;
-  options.light = args.light;
-  options.types = args.types;
+  harness::RecognitionEvalOptions options = args.options;
   options.on_trial = [](const harness::RecognitionTrial& t) {
     std::cout << std::left << std::setw(13) << t.truth << " trial " << std::setw(3) << t.trial
               << std::setw(7) << (t.on_ground ? "ground" : "table") << std::right << std::fixed
@@ -202,7 +164,7 @@ int RunRecognition(const RecognitionArgs& args, const Globals& globals) {
     std::cout << "\n";
   };
   const harness::RecognitionReport report = harness::EvalRecognition(catalog, options);
-  std::cout << "\nrecognition, " << args.trials << " configurations per object, light "
+  std::cout << "\nrecognition, " << options.trials << " configurations per object, light "
             << report.light << ", " << report.templates << " templates, " << std::fixed
             << std::setprecision(1) << report.mean_detect_ms
             << " ms per frame (segmentation + recognition)\n";
@@ -219,56 +181,57 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* eval = app.add_subcommand("eval", "the paper's experiments and sweeps, in simulation");
   eval->require_subcommand(1);
 
-  auto stability = std::make_shared<StabilityArgs>();
+  auto stability = std::make_shared<EvalArgs<harness::StabilityEvalOptions>>();
   CLI::App* st = eval->add_subcommand(
       "stability", "injected offsets of a top object: predicted stable vs what the physics did");
   st->add_option("--json", stability->json, "write the report as JSON to this file");
-  st->add_option("--offsets", stability->offsets, "offsets per axis and pair")
+  st->add_option("--offsets", stability->options.offsets_per_axis, "offsets per axis and pair")
       ->check(CLI::Range(2, 200));
-  st->add_option("--frames", stability->frames, "frames observed per case")
+  st->add_option("--frames", stability->options.frames, "frames observed per case")
       ->check(CLI::Range(1, 100));
 
-  auto consistency = std::make_shared<ConsistencyArgs>();
+  auto consistency = std::make_shared<EvalArgs<harness::ConsistencyEvalOptions>>();
   CLI::App* co = eval->add_subcommand(
       "consistency", "the paper's Fig. 10: the KB under added, removed, carried, unseen objects");
   co->add_option("--json", consistency->json, "write the report as JSON to this file");
-  co->add_option("--trials", consistency->trials, "trials per criterion")->check(CLI::Range(1, 1000));
-  co->add_option("--seed", consistency->seed, "seed of the generated scenarios");
-  co->add_option("--out", consistency->out_dir,
+  co->add_option("--trials", consistency->options.trials, "trials per criterion")
+      ->check(CLI::Range(1, 1000));
+  co->add_option("--seed", consistency->options.seed, "seed of the generated scenarios");
+  co->add_option("--out", consistency->options.out_dir,
                  "write each trial's frames, overlays and report into DIR/<criterion>_<trial>/");
-  co->add_option("--criteria", consistency->criteria,
+  co->add_option("--criteria", consistency->options.criteria,
                  "criteria to run (unknown added removed manipulation out_of_view touching)")
       ->check(CLI::IsMember(harness::ConsistencyCriteria()));
 
-  auto relations = std::make_shared<RelationsArgs>();
+  auto relations = std::make_shared<EvalArgs<harness::RelationsEvalOptions>>();
   CLI::App* re = eval->add_subcommand(
       "relations", "the paper's Table 3: precision, recall and F of each spatial predicate");
   re->add_option("--json", relations->json, "write the report as JSON to this file");
-  re->add_option("--scenes", relations->scenes, "generated scenes (thirds: on, near, none)")
+  re->add_option("--scenes", relations->options.scenes, "generated scenes (thirds: on, near, none)")
       ->check(CLI::Range(3, 100000));
-  re->add_option("--seed", relations->seed, "seed of the generated scenes");
-  re->add_option("--frames", relations->frames, "frames observed per scene")
+  re->add_option("--seed", relations->options.seed, "seed of the generated scenes");
+  re->add_option("--frames", relations->options.frames, "frames observed per scene")
       ->check(CLI::Range(1, 1000));
-  re->add_option("--only", relations->only,
+  re->add_option("--only", relations->options.only,
                  "run only scene N of the set (as numbered in the output), to reproduce it")
       ->check(CLI::NonNegativeNumber);
-  re->add_option("--min-visible", relations->min_visible,
+  re->add_option("--min-visible", relations->options.min_visible_fraction,
                  "draw a scene again when an object shows less than this fraction of its "
                  "silhouette (BOP visib_fract; 0 keeps every scene)")
       ->check(CLI::Range(0.0, 1.0));
-  re->add_option("--out", relations->out_dir,
+  re->add_option("--out", relations->options.out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
 
-  auto recognition = std::make_shared<RecognitionArgs>();
+  auto recognition = std::make_shared<EvalArgs<harness::RecognitionEvalOptions>>();
   CLI::App* rc = eval->add_subcommand(
       "recognition", "the paper's Tables 1-2: LINE-MOD and LINE-MOD&HS confusion matrices");
   rc->add_option("--json", recognition->json, "write the report as JSON to this file");
-  rc->add_option("--trials", recognition->trials, "configurations per object")
+  rc->add_option("--trials", recognition->options.trials, "configurations per object")
       ->check(CLI::Range(1, 1000));
-  rc->add_option("--seed", recognition->seed, "seed of the configurations");
-  rc->add_option("--light", recognition->light, "illumination: normal, dim or warm")
+  rc->add_option("--seed", recognition->options.seed, "seed of the configurations");
+  rc->add_option("--light", recognition->options.light, "illumination: normal, dim or warm")
       ->check(CLI::IsMember(harness::RecognitionLights()));
-  rc->add_option("--types", recognition->types,
+  rc->add_option("--types", recognition->options.types,
                  "objects to show (default: the paper's seven, then the blocks)");
 
   return [=, &globals]() -> int {

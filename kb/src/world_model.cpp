@@ -105,6 +105,17 @@ bool Overlaps(const OrientedBox& x, const OrientedBox& y, const WorldModelParams
   return m->iou >= p.associate_min_iou || m->center_m <= p.associate_max_center_m || nested;
 }
 
+// Whether a segment's box could be (a view of) the object of a typed detection, whose
+// box is its model's extent: neither footprint side larger than the model's larger side,
+// nor its height than the model's, by more than the margin. (Segmentation completes a
+// footprint whose top it does not see to as deep as it is wide, so a box seen along its
+// long side has a square segment.)
+bool FitsModel(const OrientedBox& segment, const OrientedBox& model, double margin_m) {
+  const double model_side = std::max(model.size_m.x(), model.size_m.y());
+  return std::max(segment.size_m.x(), segment.size_m.y()) <= model_side + margin_m &&
+         segment.size_m.z() <= model.size_m.z() + margin_m;
+}
+
 // Larger IoU first, then nearer centres, then lower indices: a total order, so the
 // assignment does not depend on the sort algorithm.
 bool BetterMatch(const Match& x, const Match& y) {
@@ -159,6 +170,59 @@ OrientedBox CompleteToModel(OrientedBox box, const Eigen::Vector3d& model_m,
   return box;
 }
 
+// An axis whose direction makes at most this cosine with the line of sight runs across
+// it: an extent along it is seen, not completed (TurnToSegment).
+constexpr double kAcrossSightCos = 0.5;
+
+// A typed detection (its box the model's extent) that stands across its own segment: the
+// model's short side runs across the line of sight, and the segment is wider along it
+// than that side allows, and no wider than the long side. The template of the model's quarter-turned view matched (a
+// striped box's faces look alike, so the narrow face's template fits a part of the wide
+// one). Returns the model turned by a quarter turn and placed on the segment: along each
+// footprint axis it keeps the segment's side nearer the camera (the segment shows the
+// faces towards the camera, completed away from it), or the segment's middle on the axis
+// across the line of sight. Otherwise returns typed unchanged.
+OrientedBox TurnToSegment(const OrientedBox& typed, const OrientedBox& segment,
+                          const Eigen::Vector3d& camera_W, double margin_m) {
+  const Eigen::Vector3d& m = typed.size_m;
+  if (std::abs(m.x() - m.y()) <= margin_m) return typed;
+  // The segment must be roughly aligned with the detection (modulo a quarter turn) for
+  // its extents along the detection's axes to mean anything.
+  const double dyaw = std::remainder(segment.yaw_rad - typed.yaw_rad, kQuarterTurnRad);
+  if (std::abs(dyaw) > kQuarterTurnRad / 6.0) return typed;
+  const Eigen::Vector2d axes[2] = {{std::cos(typed.yaw_rad), std::sin(typed.yaw_rad)},
+                                   {-std::sin(typed.yaw_rad), std::cos(typed.yaw_rad)}};
+  double lo[2], hi[2];
+  for (int k = 0; k < 2; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+    for (const Eigen::Vector2d& c : segment.FootprintCorners()) {
+      lo[k] = std::min(lo[k], axes[k].dot(c));
+      hi[k] = std::max(hi[k], axes[k].dot(c));
+    }
+  }
+  // Only a width across the line of sight is seen; along it, the segment's depth may be
+  // its completion. So the test needs the model's short side across the line of sight.
+  const Eigen::Vector2d away = (segment.center_W - camera_W).head<2>().normalized();
+  const int s = m.x() < m.y() ? 0 : 1;  // the model's short axis
+  if (std::abs(axes[s].dot(away)) > kAcrossSightCos) return typed;
+  const double across = hi[s] - lo[s];
+  if (across <= m[s] + margin_m || across > m[1 - s] + margin_m) return typed;
+
+  OrientedBox turned = typed;
+  std::swap(turned.size_m.x(), turned.size_m.y());
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (int k = 0; k < 2; ++k) {
+    const double along = axes[k].dot(away), side = turned.size_m[k];
+    double c = 0.5 * (lo[k] + hi[k]);
+    if (along > kAcrossSightCos) c = lo[k] + 0.5 * side;
+    if (along < -kAcrossSightCos) c = hi[k] - 0.5 * side;
+    centre += c * axes[k];
+  }
+  turned.center_W.head<2>() = centre;
+  return turned;
+}
+
 // Whether the belief's box takes the extent of its interpreted type's model.
 bool UsesModelExtent(const ObjectBelief& belief, const WorldModelParams& params) {
   return params.use_model_extent && belief.model_size_m && belief.type &&
@@ -171,9 +235,15 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
           const WorldModelParams& params, const View& view, int frame) {
   const double c_prev = belief.confidence;
   const bool modelled = UsesModelExtent(belief, params);
+  const int seg = h.detection[static_cast<int>(Source::kSegmentation)];
   auto box_of = [&](int j) {
     const OrientedBox& b = detections[h.detection[j]].box_W;
-    if (!modelled || j != static_cast<int>(Source::kSegmentation)) return b;
+    if (j != static_cast<int>(Source::kSegmentation)) {
+      return seg >= 0 ? TurnToSegment(b, detections[seg].box_W, view.X_WC.translation(),
+                                      params.model_fit_margin_m)
+                      : b;
+    }
+    if (!modelled) return b;
     return CompleteToModel(b, *belief.model_size_m, view.X_WC.translation(),
                            params.complete_min_deficit_m);
   };
@@ -287,6 +357,7 @@ void WorldModelParams::Validate() const {
   RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
   RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);
   RequireIn("duplicate_min_iou", duplicate_min_iou, 1e-6, 1.0);
+  RequireAtLeast("model_fit_margin_m", model_fit_margin_m, 0.0);
   relations.Validate();
 }
 
@@ -473,6 +544,25 @@ void WorldModel::Update(const Observation& obs) {
     if (!(dets[i].similarity > 0.0)) continue;  // no similarity, no evidence
     group[i] = i;
     source_mask[i] = 1u << static_cast<int>(dets[i].source);
+  }
+  // LINE-MOD matches on a part of a larger object (see model_fit_margin_m) are dropped.
+  for (int i = 0; i < n_det; ++i) {
+    if (group[i] < 0 || dets[i].source != Source::kLinemod) continue;
+    bool verified = false, part_of_larger = false;
+    for (int k = 0; k < n_det; ++k) {
+      if (group[k] < 0) continue;
+      if (dets[k].source == Source::kLinemodHs && dets[k].type == dets[i].type &&
+          dets[k].box_W.center_W == dets[i].box_W.center_W) {
+        verified = true;
+      }
+      if (dets[k].source == Source::kSegmentation &&
+          !FitsModel(dets[k].box_W, dets[i].box_W, params_.model_fit_margin_m)) {
+        const double inter = IntersectionVolume(dets[i].box_W, dets[k].box_W);
+        part_of_larger = part_of_larger ||
+                         inter >= params_.associate_min_inside * dets[i].box_W.size_m.prod();
+      }
+    }
+    if (part_of_larger && !verified) group[i] = -1;
   }
   std::vector<Match> pairs;
   for (int i = 0; i < n_det; ++i) {

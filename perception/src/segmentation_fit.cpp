@@ -34,6 +34,10 @@ constexpr std::size_t kTopRank = 2;
 // The up-facing points this close to a part's top are its top surface.
 constexpr float kTopPatchM = 0.006f;
 constexpr int kTopPatchMinPoints = 3;
+// Up-facing points lower than this under the part's top are not its top surface: a
+// ledge, or noise at its foot, of a part whose top is hidden under the part on it (the
+// lower of two stacked blocks would otherwise offer its foot as the rest height).
+constexpr float kTopPatchBelowTopM = 0.02f;
 // Full-resolution edge walk: a pixel continues a top face when this close in height,
 // any surface when this close in 3D to the previous pixel's point.
 constexpr float kFlatToleranceM = 0.005f;
@@ -251,8 +255,10 @@ class Fitter {
     }
     part->top_z = kth_highest(&z);
     part->top_xy.clear();
-    if (static_cast<int>(up_z.size()) >= kTopPatchMinPoints) {
-      const float highest = kth_highest(&up_z);
+    const float highest =
+        static_cast<int>(up_z.size()) >= kTopPatchMinPoints ? kth_highest(&up_z)
+                                                     : -std::numeric_limits<float>::infinity();
+    if (highest >= part->top_z - kTopPatchBelowTopM) {
       std::vector<float> top;
       for (int i : m) {
         const ObjectPoint& o = objects_.points[i];

@@ -467,15 +467,76 @@ TEST(WorldModelAssociation, ARecognitionInsideALargeSegmentIsThatObject) {
   big.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
   const OrientedBox small = Box(1.5, 0.05, 0.10);
   WorldModel kb;
-  kb.Update(Frame(0, {Segment(big), Linemod(small, 0.9, "blue_block")}));
+  kb.Update(Frame(0, {Segment(big), LinemodHs(small, 0.9, "blue_block", "blue")}));
   ASSERT_EQ(kb.objects().size(), 1u);
-  EXPECT_NEAR(kb.objects()[0].confidence, 0.25 + 0.2 * 0.9, kTol);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.25 + 0.3 * 0.9, kTol);
 
   WorldModel apart;
   OrientedBox poking = small;
   poking.center_W.z() = 0.14;  // 2 cm of its 6 above the segment's top: 67 % inside
-  apart.Update(Frame(0, {Segment(big), Linemod(poking, 0.9, "blue_block")}));
+  apart.Update(Frame(0, {Segment(big), LinemodHs(poking, 0.9, "blue_block", "blue")}));
   EXPECT_EQ(apart.objects().size(), 2u);
+}
+
+TEST(WorldModelAssociation, AnUnverifiedMatchOnAPartOfALargerSegmentIsNoEvidence) {
+  // A block template matched by LINE-MOD alone on a 30 x 20 x 15 cm segment (a stripe of
+  // a box): neither the segment's type nor an object of its own.
+  OrientedBox big = Box(1.5, 0.0, 0.075);
+  big.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+  const OrientedBox small = Box(1.5, 0.05, 0.10);
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(big), Linemod(small, 0.9, "blue_block")}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_FALSE(kb.objects()[0].type.has_value());
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.25, kTol);
+  EXPECT_NEAR(kb.objects()[0].box_W.size_m.prod(), 0.30 * 0.20 * 0.15, 1e-9);
+
+  // On a segment of its own size (noise grows it by 2 cm) it is the segment's type.
+  WorldModel fits;
+  OrientedBox grown = Box(1.5, 0.05, 0.10);
+  grown.size_m = Eigen::Vector3d(0.08, 0.08, 0.07);
+  fits.Update(Frame(0, {Segment(grown), Linemod(small, 0.9, "blue_block")}));
+  ASSERT_EQ(fits.objects().size(), 1u);
+  EXPECT_EQ(fits.objects()[0].type, "blue_block");
+  EXPECT_NEAR(fits.objects()[0].confidence, 0.25 + 0.2 * 0.9, kTol);
+}
+
+TEST(WorldModelAssociation, AMatchStandingAcrossItsSegmentIsTurnedAQuarterTurn) {
+  // A 30 x 20 x 15 cm box 20 cm deep along the line of sight (+x), 30 cm wide across it,
+  // its front face at x = 1.39: the segment shows that face, completed to as deep as it
+  // is wide (30 x 30 cm); the match is the model turned the other way (30 cm along the
+  // line of sight), shifted to one end of the face.
+  OrientedBox segment = Box(1.54, 0.0, 0.075);
+  segment.size_m = Eigen::Vector3d(0.30, 0.30, 0.15);
+  OrientedBox across = Box(1.55, -0.05, 0.075);
+  across.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+  const double w_seg = 0.25, w_hs = 0.3 * 0.9;
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(segment), LinemodHs(across, 0.9, "striped_box", "striped")}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  // The match counts as the turned model with its front face on the segment's: centred
+  // at x = 1.39 + 0.10 and on the face's middle, y = 0.
+  const OrientedBox& first = kb.objects()[0].box_W;
+  EXPECT_NEAR(first.center_W.x(), (w_seg * 1.54 + w_hs * 1.49) / (w_seg + w_hs), 1e-6);
+  EXPECT_NEAR(first.center_W.y(), 0.0, 1e-6);
+  for (int f = 1; f < 8; ++f) {
+    kb.Update(Frame(f, {Segment(segment), LinemodHs(across, 0.9, "striped_box", "striped")}));
+  }
+  ASSERT_EQ(kb.objects().size(), 1u);
+  const OrientedBox& box = kb.objects()[0].box_W;
+  // Long side along world y, whatever quarter turn the KB keeps its yaw in.
+  const double along_y = std::abs(std::cos(box.yaw_rad)) > 0.7 ? box.size_m.y() : box.size_m.x();
+  EXPECT_NEAR(along_y, 0.30, 1e-6);
+  EXPECT_NEAR(box.center_W.y(), 0.0, 1e-6);
+
+  // A match that agrees with its segment is left as it is.
+  OrientedBox along = Box(1.49, 0.0, 0.075);
+  along.size_m = Eigen::Vector3d(0.20, 0.30, 0.15);
+  WorldModel agrees;
+  agrees.Update(Frame(0, {Segment(segment), LinemodHs(along, 0.9, "striped_box", "striped")}));
+  ASSERT_EQ(agrees.objects().size(), 1u);
+  EXPECT_NEAR(agrees.objects()[0].box_W.center_W.x(),
+              (w_seg * 1.54 + w_hs * 1.49) / (w_seg + w_hs), 1e-6);
 }
 
 TEST(WorldModelAssociation, TwoBeliefsInOnePlaceBecomeOne) {

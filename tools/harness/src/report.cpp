@@ -45,6 +45,17 @@ std::string RunResultToJson(const RunResult& r) {
                                {"yaw", t.yaw_rad},
                                {"held", t.held}});
     }
+    json detections = json::array();
+    for (const DetectionRecord& d : f.detections) {
+      detections.push_back({{"source", d.source},
+                            {"type", Optional(d.type)},
+                            {"colour", Optional(d.colour)},
+                            {"similarity", d.similarity},
+                            {"xyz", Vec(d.xyz_m)},
+                            {"size", Vec(d.size_m)},
+                            {"yaw", d.yaw_rad},
+                            {"points", d.points}});
+    }
     frames.push_back({{"step", f.step},
                       {"frame", f.frame},
                       {"t", f.t_s},
@@ -54,7 +65,8 @@ std::string RunResultToJson(const RunResult& r) {
                       {"unexpected", f.unexpected},
                       {"agreement", f.agreement},
                       {"objects", objects},
-                      {"truth_objects", truth_objects}});
+                      {"truth_objects", truth_objects},
+                      {"detections", detections}});
   }
   doc["frames"] = frames;
   json expects = json::array();

@@ -120,6 +120,18 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
     r.held = t.held;
     rec.truth_objects.push_back(std::move(r));
   }
+  for (const perception::Detection& d : stack.last_detections()) {
+    DetectionRecord r;
+    r.source = std::string(perception::ToString(d.source));
+    r.type = d.type;
+    r.colour = d.colour;
+    r.similarity = d.similarity;
+    r.xyz_m = d.box_W.center_W;
+    r.size_m = d.box_W.size_m;
+    r.yaw_rad = d.box_W.yaw_rad;
+    r.points = d.num_points;
+    rec.detections.push_back(std::move(r));
+  }
   Compare(&rec);
   return rec;
 }

@@ -38,6 +38,12 @@ struct WorldModelParams {
   /// or the smaller box lies at least this fraction inside the larger (a recognition of a
   /// small type on a large segment: one object, whatever their IoU)
   double associate_min_inside = 0.7;
+  /// Beyond the paper: a LINE-MOD detection without its H-S verification that lies inside
+  /// (associate_min_inside) a segment larger than its model by more than this (largest
+  /// footprint side, or height) is a template matched on a part of a larger object (a
+  /// block on a box's stripe, on a pin's body): no evidence of an object; it is dropped.
+  /// Segments grow by depth noise and by the completion of unseen depth.
+  double model_fit_margin_m = 0.04;
   /// Two KB objects whose boxes have at least this 3D IoU are one object (solids do not
   /// interpenetrate): the less confident is dropped. 1 keeps only exact duplicates apart.
   double duplicate_min_iou = 0.6;

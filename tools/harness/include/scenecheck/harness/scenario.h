@@ -38,6 +38,18 @@ struct TruthRecord {
   bool held = false;
 };
 
+/// One detection perception handed the KB in a frame (the input the KB fused).
+struct DetectionRecord {
+  std::string source;  ///< "segmentation", "linemod" or "linemod_hs"
+  std::optional<std::string> type;
+  std::optional<std::string> colour;
+  double similarity = 1.0;
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();  ///< box centre, world frame
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;
+  int points = 0;
+};
+
 /// What happened in one observed frame.
 struct FrameRecord {
   int step = 0;   ///< 1-based step index (0: the initial look before the first step)
@@ -47,6 +59,7 @@ struct FrameRecord {
   std::vector<std::string> truth;     ///< oracle facts
   std::vector<ObjectRecord> objects;
   std::vector<TruthRecord> truth_objects;
+  std::vector<DetectionRecord> detections;  ///< perception's output for the frame
   std::vector<std::string> missing;     ///< compared truth facts the KB lacks
   std::vector<std::string> unexpected;  ///< compared KB facts that are not true
   double agreement = 1.0;  ///< |believed ^ truth| / |believed u truth| over compared predicates

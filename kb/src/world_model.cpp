@@ -223,6 +223,15 @@ OrientedBox TurnToSegment(const OrientedBox& typed, const OrientedBox& segment,
   return turned;
 }
 
+// Whether p lies inside the box.
+bool InsideBox(const OrientedBox& box, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d d = p - box.center_W;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  return std::abs(c * d.x() + s * d.y()) <= 0.5 * box.size_m.x() &&
+         std::abs(-s * d.x() + c * d.y()) <= 0.5 * box.size_m.y() &&
+         std::abs(d.z()) <= 0.5 * box.size_m.z();
+}
+
 // Whether the belief's box takes the extent of its interpreted type's model.
 bool UsesModelExtent(const ObjectBelief& belief, const WorldModelParams& params) {
   return params.use_model_extent && belief.model_size_m && belief.type &&
@@ -683,15 +692,26 @@ void WorldModel::Update(const Observation& obs) {
 
   // Beyond the paper: solids do not interpenetrate. Two beliefs whose boxes mostly
   // coincide are one object seen twice (a frame whose detections of it did not group);
-  // the more confident keeps it.
+  // so are two whose one centre lies inside the other's box where that box is a
+  // modelled object's full extent (a block matched on a pin's body, a second reading of
+  // a box turned by a quarter turn). The more confident keeps it, then the larger.
+  const auto centre_inside = [&](const ObjectBelief& in, const ObjectBelief& of) {
+    return UsesModelExtent(of, params_) && InsideBox(of.box_W, in.box_W.center_W);
+  };
   std::vector<bool> gone(objects_.size(), false);
   for (std::size_t i = 0; i < objects_.size(); ++i) {
     for (std::size_t k = i + 1; k < objects_.size() && !gone[i]; ++k) {
       if (gone[k] || objects_[i].held || objects_[k].held) continue;
-      if (Iou3d(objects_[i].box_W, objects_[k].box_W) < params_.duplicate_min_iou) continue;
-      const bool keep_i = objects_[i].confidence > objects_[k].confidence ||
-                          (objects_[i].confidence == objects_[k].confidence &&
-                           objects_[i].id < objects_[k].id);
+      const ObjectBelief& a = objects_[i];
+      const ObjectBelief& b = objects_[k];
+      if (Iou3d(a.box_W, b.box_W) < params_.duplicate_min_iou && !centre_inside(a, b) &&
+          !centre_inside(b, a)) {
+        continue;
+      }
+      const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
+      const bool keep_i =
+          a.confidence != b.confidence ? a.confidence > b.confidence
+                                       : (va != vb ? va > vb : a.id < b.id);
       gone[keep_i ? k : i] = true;
     }
   }

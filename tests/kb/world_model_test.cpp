@@ -552,6 +552,31 @@ TEST(WorldModelAssociation, TwoBeliefsInOnePlaceBecomeOne) {
   EXPECT_EQ(pair.objects().size(), 2u);
 }
 
+TEST(WorldModelAssociation, ABeliefCentredInsideAModelledObjectIsPartOfIt) {
+  // A 9 x 9 x 30 cm pin, recognised (its box its model's extent), and a block matched on
+  // its body, 4 cm off its axis: the boxes overlap by 0.09 IoU, but the block's centre
+  // lies inside the pin. One solid: the pin, larger and as confident, stays.
+  OrientedBox pin = Box(1.5, 0.0, 0.15);
+  pin.size_m = Eigen::Vector3d(0.09, 0.09, 0.30);
+  const OrientedBox body = Box(1.5, 0.04, 0.12);
+  WorldModel kb;
+  for (int f = 0; f < 4; ++f) {
+    kb.Update(Frame(f, {LinemodHs(pin, 0.9, "blue_pin", "blue")}));
+  }
+  kb.Update(Frame(4, {LinemodHs(pin, 0.9, "blue_pin", "blue"),
+                      LinemodHs(body, 0.95, "blue_block", "blue")}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_EQ(kb.objects()[0].type, "blue_pin");
+
+  // Beside the pin, touching it, the block is an object of its own.
+  WorldModel beside;
+  for (int f = 0; f < 4; ++f) {
+    beside.Update(Frame(f, {LinemodHs(pin, 0.9, "blue_pin", "blue"),
+                            LinemodHs(Box(1.5, 0.075, 0.03), 0.95, "blue_block", "blue")}));
+  }
+  EXPECT_EQ(beside.objects().size(), 2u);
+}
+
 TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
   WorldModel kb;
   kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));

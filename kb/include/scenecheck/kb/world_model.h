@@ -46,6 +46,8 @@ struct WorldModelParams {
   double model_fit_margin_m = 0.04;
   /// Two KB objects whose boxes have at least this 3D IoU are one object (solids do not
   /// interpenetrate): the less confident is dropped. 1 keeps only exact duplicates apart.
+  /// So are two of which one's centre lies inside the other's box, where that box is its
+  /// model's extent (see ObjectBelief::model_size_m).
   double duplicate_min_iou = 0.6;
   double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
   double grasp_radius_m = 0.15;          ///< the object nearest the gripper within this is held

@@ -6,6 +6,7 @@ add_library(scenecheck_perception
   src/segmentation.cpp        # the only translation unit that includes PCL
   src/segmentation_split.cpp  # splitting touching objects (no PCL)
   src/segmentation_fit.cpp    # boxes, ROIs and support of the parts (no PCL)
+  src/segmentation_merge.cpp  # parts of one object split by an occluder (no PCL)
   src/recognition.cpp         # LINE-MOD + H-S model, training, persistence, matching
   src/recognition_geometry.cpp  # canonical resampling, histograms, boxes of known size
 )

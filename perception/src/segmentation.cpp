@@ -123,6 +123,15 @@ void SegmentParams::Validate() const {
           surface_min_patch_points);
   Require(surface_max_continuation >= 0.0 && surface_max_continuation <= 1.0,
           "surface_max_continuation", "in [0, 1]", surface_max_continuation);
+  Require(std::isfinite(occluded_merge_height_m) && occluded_merge_height_m >= 0.0,
+          "occluded_merge_height_m", ">= 0", occluded_merge_height_m);
+  Require(std::isfinite(occluded_merge_yaw_rad) && occluded_merge_yaw_rad >= 0.0,
+          "occluded_merge_yaw_rad", ">= 0", occluded_merge_yaw_rad);
+  Require(std::isfinite(occluded_merge_max_gap_m) && occluded_merge_max_gap_m >= 0.0,
+          "occluded_merge_max_gap_m", ">= 0", occluded_merge_max_gap_m);
+  Require(occluded_merge_colour >= 0, "occluded_merge_colour", ">= 0", occluded_merge_colour);
+  Require(std::isfinite(occluded_merge_hidden_m) && occluded_merge_hidden_m >= 0.0,
+          "occluded_merge_hidden_m", ">= 0", occluded_merge_hidden_m);
 }
 
 struct Segmenter::Workspace {
@@ -670,6 +679,7 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   // Fitted together: a part may rest on a part of another cluster when what joins them
   // is hidden (an upper block overhanging towards the camera).
   internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
+  internal::MergeOccludedParts(frame, p, &result.objects);
   return result;
 }
 

@@ -245,4 +245,11 @@ void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const O
               const std::vector<PlaneF>& planes, const RgbdFrame& frame,
               const SegmentParams& params, SplitScratch* scratch, std::vector<Detection>* out);
 
+/// Joins detections that are two parts of one object split in the image by something
+/// nearer (segmentation_merge.cpp): same support and top, aligned footprints and one
+/// colour (SegmentParams::occluded_merge_*), and the space between them hidden from the
+/// camera in the frame's depth. The joined box spans both, in the first one's yaw.
+void MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
+                        std::vector<Detection>* objects);
+
 }  // namespace scenecheck::perception::internal

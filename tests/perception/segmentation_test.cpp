@@ -385,6 +385,46 @@ TEST(SegmentTest, BoxPartlyHiddenBehindABlockStandsOnTheTable) {
   ExpectBoxNear(Nearest(result.objects, BoxCentre(block)), block, 0.01, 0.01);
 }
 
+TEST(SegmentTest, BoxSplitInTheImageByANearerPostIsOneDetection) {
+  // A 24 x 12 x 10 cm box with a 4 x 4 x 30 cm post 25 cm in front of its middle: the
+  // post hides a band of it, so the box shows a piece on either side, two clusters.
+  TestScene scene = TableScene();
+  BoxShape box;
+  box.bottom_center_W = Eigen::Vector3d(1.45, 0.0, kTableTopZ);
+  box.size_m = Eigen::Vector3d(0.12, 0.24, 0.10);
+  box.colours = {kBlue};
+  BoxShape post;
+  post.bottom_center_W = Eigen::Vector3d(1.20, 0.0, kTableTopZ);
+  post.size_m = Eigen::Vector3d(0.04, 0.04, 0.30);
+  post.colours = {kYellow};
+  scene.boxes.push_back(box);
+  scene.boxes.push_back(post);
+  const RgbdFrame frame = RenderScene(scene);
+
+  SegmentParams apart;
+  apart.merge_occluded_parts = false;
+  const SegmentResult split = Segment(frame, apart);
+  ASSERT_EQ(split.objects.size(), 3u);  // the post and two pieces of the box
+
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 2u);
+  const Detection& d = Nearest(result.objects, BoxCentre(box));
+  EXPECT_NEAR(SortedFootprint(d.box_W.size_m).y(), 0.24, 0.015);
+  EXPECT_NEAR(d.box_W.center_W.y(), 0.0, 0.01);
+  EXPECT_NEAR(d.box_W.top_z(), kTableTopZ + 0.10, 0.005);
+  ExpectBoxNear(Nearest(result.objects, BoxCentre(post)), post, 0.015, 0.015);
+}
+
+TEST(SegmentTest, BlocksOfOneColourWithTheGapBetweenThemInViewStayTwo) {
+  // Equal blocks of one colour 8 cm apart: alike in every way the merge looks at, but
+  // the table is seen between them.
+  TestScene scene = TableScene();
+  scene.boxes.push_back(Cube(1.30, 0.07, kTableTopZ, kRed));
+  scene.boxes.push_back(Cube(1.30, -0.07, kTableTopZ, kRed));
+  const SegmentResult result = Segment(RenderScene(scene));
+  EXPECT_EQ(result.objects.size(), 2u);
+}
+
 TEST(SegmentTest, TouchingCubesOfOneColourStayOneDetection) {
   // Nothing in depth or colour separates two aligned touching blocks of one colour from
   // one 12 x 6 x 6 cm box: one detection covering both.

@@ -70,6 +70,18 @@ struct SegmentParams {
   bool complete_hidden_depth = true;       ///< an object whose top is hidden (not seen, or
                                            ///< under another) and whose footprint is thin
                                            ///< is taken as deep as it is wide
+  /// Two parts of one object split in the image by something nearer (a box behind a
+  /// pin) are joined: bottoms and tops within occluded_merge_height_m, footprints aligned
+  /// within occluded_merge_yaw_rad (modulo a quarter turn) and at most
+  /// occluded_merge_max_gap_m apart, mean colours within occluded_merge_colour per
+  /// channel, and the space between them hidden: the depth image nearer than it by
+  /// occluded_merge_hidden_m wherever it was read.
+  bool merge_occluded_parts = true;
+  double occluded_merge_height_m = 0.015;
+  double occluded_merge_yaw_rad = 0.17;
+  double occluded_merge_max_gap_m = 0.12;
+  int occluded_merge_colour = 30;
+  double occluded_merge_hidden_m = 0.03;
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -104,7 +104,8 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   std::cout << "\nspatial relations over " << report.scenes << " scenes (paper Table 3)";
   if (report.redrawn > 0) {
     std::cout << "; " << report.redrawn << " drawn scenes replaced, an object under "
-              << static_cast<int>(100.0 * options.min_visible_fraction + 0.5) << "% visible";
+              << static_cast<int>(100.0 * options.min_visible_fraction + 0.5)
+              << "% visible in depth";
   }
   if (report.boundary_near > 0) {
     std::cout << "; " << report.boundary_near << " near facts within "
@@ -217,7 +218,8 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->check(CLI::NonNegativeNumber);
   re->add_option("--min-visible", relations->options.min_visible_fraction,
                  "draw a scene again when an object shows less than this fraction of its "
-                 "silhouette (BOP visib_fract; 0 keeps every scene)")
+                 "silhouette with a depth reading (BOP px_count_valid / px_count_all; 0 "
+                 "keeps every scene)")
       ->check(CLI::Range(0.0, 1.0));
   re->add_option("--out", relations->options.out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");

@@ -43,7 +43,13 @@ std::string RunResultToJson(const RunResult& r) {
                                {"xyz", Vec(t.xyz_m)},
                                {"size", Vec(t.size_m)},
                                {"yaw", t.yaw_rad},
-                               {"held", t.held}});
+                               {"held", t.held},
+                               {"visible", t.visible_fraction >= 0.0
+                                               ? json(t.visible_fraction)
+                                               : json(nullptr)},
+                               {"visible_depth", t.depth_fraction >= 0.0
+                                                     ? json(t.depth_fraction)
+                                                     : json(nullptr)}});
     }
     json detections = json::array();
     for (const DetectionRecord& d : f.detections) {

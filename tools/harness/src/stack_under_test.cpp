@@ -118,6 +118,13 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
     r.size_m = t.size_m;
     r.yaw_rad = std::atan2(t.X_WO.linear()(1, 0), t.X_WO.linear()(0, 0));
     r.held = t.held;
+    for (const sim::ObjectVisibility& v : capture.visibility) {
+      if (v.id != t.id) continue;
+      r.visible_fraction = v.visib_fract;
+      r.depth_fraction = v.px_count_all > 0 ? static_cast<double>(v.px_count_valid) /
+                                                  static_cast<double>(v.px_count_all)
+                                            : 0.0;
+    }
     rec.truth_objects.push_back(std::move(r));
   }
   for (const perception::Detection& d : stack.last_detections()) {

@@ -118,9 +118,13 @@ struct RelationsEvalOptions {
   int objects = 5;       ///< objects per scene
   int only = -1;         ///< >= 0: run only this scene of the set (the others are skipped)
   /// The paper's scenes were set up in the robot's view. A drawn scene in which some
-  /// object shows less than this fraction of its silhouette at the last frame (BOP
-  /// visib_fract: hidden behind another object, or out of the image) is drawn again;
-  /// the report counts these redraws. 0 keeps every scene.
+  /// object shows the RGB-D sensor less than this fraction of its silhouette at the last
+  /// frame is drawn again; the report counts these redraws. 0 keeps every scene. The
+  /// fraction counts silhouette pixels where the object is the visible surface and the
+  /// depth image has a reading (BOP px_count_valid / px_count_all): hidden behind another
+  /// object, out of the image, or in the projector's shadow beside a nearer object (a
+  /// structured-light sensor reads no depth there), an object cannot be placed in 3D by
+  /// any RGB-D stack, whatever the colour image shows.
   double min_visible_fraction = 0.3;
   /// near facts that eq. 9 decides, on the true boxes, by less than this (the top and
   /// bottom of a 3-block tower are exactly at its boundary) are left out of the scores,

@@ -36,6 +36,11 @@ struct TruthRecord {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   bool held = false;
+  /// Share of its silhouette the camera sees (BOP visib_fract), and the share with a
+  /// depth reading there (a structured-light sensor reads none in its projector's shadow
+  /// beside a nearer object); negative when not known.
+  double visible_fraction = -1.0;
+  double depth_fraction = -1.0;
 };
 
 /// One detection perception handed the KB in a frame (the input the KB fused).

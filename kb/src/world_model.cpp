@@ -176,12 +176,13 @@ constexpr double kAcrossSightCos = 0.5;
 
 // A typed detection (its box the model's extent) that stands across its own segment: the
 // model's short side runs across the line of sight, and the segment is wider along it
-// than that side allows, and no wider than the long side. The template of the model's quarter-turned view matched (a
-// striped box's faces look alike, so the narrow face's template fits a part of the wide
-// one). Returns the model turned by a quarter turn and placed on the segment: along each
-// footprint axis it keeps the segment's side nearer the camera (the segment shows the
-// faces towards the camera, completed away from it), or the segment's middle on the axis
-// across the line of sight. Otherwise returns typed unchanged.
+// than that side allows, and no wider than the long side. The template of the model's
+// quarter-turned view matched (a striped box's faces look alike, so the narrow face's
+// template fits a part of the wide one). Returns the model turned by a quarter turn and
+// placed on the segment: along each footprint axis it keeps the segment's side nearer
+// the camera (the segment shows the faces towards the camera, completed away from it),
+// or the segment's middle on the axis across the line of sight. Otherwise returns typed
+// unchanged.
 OrientedBox TurnToSegment(const OrientedBox& typed, const OrientedBox& segment,
                           const Eigen::Vector3d& camera_W, double margin_m) {
   const Eigen::Vector3d& m = typed.size_m;
@@ -560,6 +561,7 @@ void WorldModel::Update(const Observation& obs) {
     bool verified = false, part_of_larger = false;
     for (int k = 0; k < n_det; ++k) {
       if (group[k] < 0) continue;
+      // The recogniser reports a verified match under both sources, with one box.
       if (dets[k].source == Source::kLinemodHs && dets[k].type == dets[i].type &&
           dets[k].box_W.center_W == dets[i].box_W.center_W) {
         verified = true;
@@ -567,8 +569,8 @@ void WorldModel::Update(const Observation& obs) {
       if (dets[k].source == Source::kSegmentation &&
           !FitsModel(dets[k].box_W, dets[i].box_W, params_.model_fit_margin_m)) {
         const double inter = IntersectionVolume(dets[i].box_W, dets[k].box_W);
-        part_of_larger = part_of_larger ||
-                         inter >= params_.associate_min_inside * dets[i].box_W.size_m.prod();
+        part_of_larger =
+            part_of_larger || inter >= params_.associate_min_inside * dets[i].box_W.size_m.prod();
       }
     }
     if (part_of_larger && !verified) group[i] = -1;
@@ -709,9 +711,8 @@ void WorldModel::Update(const Observation& obs) {
         continue;
       }
       const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
-      const bool keep_i =
-          a.confidence != b.confidence ? a.confidence > b.confidence
-                                       : (va != vb ? va > vb : a.id < b.id);
+      const bool keep_i = a.confidence != b.confidence ? a.confidence > b.confidence
+                                                       : (va != vb ? va > vb : a.id < b.id);
       gone[keep_i ? k : i] = true;
     }
   }

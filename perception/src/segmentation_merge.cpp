@@ -91,10 +91,10 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
   Detection out = a;
   const double bottom = std::min(A.bottom_z(), B.bottom_z());
   const double top = std::max(A.top_z(), B.top_z());
-  out.box_W.size_m = Eigen::Vector3d(joined[0].hi - joined[0].lo, joined[1].hi - joined[1].lo,
-                                     top - bottom);
-  const Eigen::Vector2d centre = 0.5 * (joined[0].lo + joined[0].hi) * axes[0] +
-                                 0.5 * (joined[1].lo + joined[1].hi) * axes[1];
+  out.box_W.size_m =
+      Eigen::Vector3d(joined[0].hi - joined[0].lo, joined[1].hi - joined[1].lo, top - bottom);
+  const Eigen::Vector2d centre =
+      0.5 * (joined[0].lo + joined[0].hi) * axes[0] + 0.5 * (joined[1].lo + joined[1].hi) * axes[1];
   out.box_W.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
 
   // The space between them in the image: does something nearer hide it?

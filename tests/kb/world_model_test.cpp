@@ -535,8 +535,8 @@ TEST(WorldModelAssociation, AMatchStandingAcrossItsSegmentIsTurnedAQuarterTurn) 
   WorldModel agrees;
   agrees.Update(Frame(0, {Segment(segment), LinemodHs(along, 0.9, "striped_box", "striped")}));
   ASSERT_EQ(agrees.objects().size(), 1u);
-  EXPECT_NEAR(agrees.objects()[0].box_W.center_W.x(),
-              (w_seg * 1.54 + w_hs * 1.49) / (w_seg + w_hs), 1e-6);
+  EXPECT_NEAR(agrees.objects()[0].box_W.center_W.x(), (w_seg * 1.54 + w_hs * 1.49) / (w_seg + w_hs),
+              1e-6);
 }
 
 TEST(WorldModelAssociation, TwoBeliefsInOnePlaceBecomeOne) {
@@ -563,8 +563,8 @@ TEST(WorldModelAssociation, ABeliefCentredInsideAModelledObjectIsPartOfIt) {
   for (int f = 0; f < 4; ++f) {
     kb.Update(Frame(f, {LinemodHs(pin, 0.9, "blue_pin", "blue")}));
   }
-  kb.Update(Frame(4, {LinemodHs(pin, 0.9, "blue_pin", "blue"),
-                      LinemodHs(body, 0.95, "blue_block", "blue")}));
+  kb.Update(Frame(
+      4, {LinemodHs(pin, 0.9, "blue_pin", "blue"), LinemodHs(body, 0.95, "blue_block", "blue")}));
   ASSERT_EQ(kb.objects().size(), 1u);
   EXPECT_EQ(kb.objects()[0].type, "blue_pin");
 

@@ -38,18 +38,15 @@ std::string RunResultToJson(const RunResult& r) {
     }
     json truth_objects = json::array();
     for (const TruthRecord& t : f.truth_objects) {
-      truth_objects.push_back({{"id", t.id},
-                               {"type", t.type},
-                               {"xyz", Vec(t.xyz_m)},
-                               {"size", Vec(t.size_m)},
-                               {"yaw", t.yaw_rad},
-                               {"held", t.held},
-                               {"visible", t.visible_fraction >= 0.0
-                                               ? json(t.visible_fraction)
-                                               : json(nullptr)},
-                               {"visible_depth", t.depth_fraction >= 0.0
-                                                     ? json(t.depth_fraction)
-                                                     : json(nullptr)}});
+      truth_objects.push_back(
+          {{"id", t.id},
+           {"type", t.type},
+           {"xyz", Vec(t.xyz_m)},
+           {"size", Vec(t.size_m)},
+           {"yaw", t.yaw_rad},
+           {"held", t.held},
+           {"visible", t.visible_fraction >= 0.0 ? json(t.visible_fraction) : json(nullptr)},
+           {"visible_depth", t.depth_fraction >= 0.0 ? json(t.depth_fraction) : json(nullptr)}});
     }
     json detections = json::array();
     for (const DetectionRecord& d : f.detections) {

@@ -42,7 +42,9 @@ struct WorldModelParams {
   /// (associate_min_inside) a segment larger than its model by more than this (largest
   /// footprint side, or height) is a template matched on a part of a larger object (a
   /// block on a box's stripe, on a pin's body): no evidence of an object; it is dropped.
-  /// Segments grow by depth noise and by the completion of unseen depth.
+  /// Segments grow by depth noise and by the completion of unseen depth. The same margin
+  /// tells a match that stands across its segment (see TurnToSegment in world_model.cpp:
+  /// the template of a box's quarter-turned view) from one that fits it.
   double model_fit_margin_m = 0.04;
   /// Two KB objects whose boxes have at least this 3D IoU are one object (solids do not
   /// interpenetrate): the less confident is dropped. 1 keeps only exact duplicates apart.

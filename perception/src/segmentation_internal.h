@@ -181,10 +181,7 @@ template <typename IsMember>
 bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
                   const ObjectCloud& objects, IsMember&& is_member) {
   constexpr float kLowBandM = 0.01f;
-  // Rows searched below a lowest point for the first reading that is not the set's own:
-  // the sensor reads nothing along a depth edge (a band of 10-20 px under a far object's
-  // silhouette where a nearer one hides its foot), and unread rows are no evidence.
-  constexpr int kSearchRows = 12;
+  constexpr int kSearchRows = 4;
   // Farther than this behind the set's lowest points is background seen past its bottom.
   constexpr float kFartherM = 0.01f;
   const Eigen::Vector3f& camera_W = objects.connected.camera_W;

@@ -255,9 +255,9 @@ class Fitter {
     }
     part->top_z = kth_highest(&z);
     part->top_xy.clear();
-    const float highest =
-        static_cast<int>(up_z.size()) >= kTopPatchMinPoints ? kth_highest(&up_z)
-                                                     : -std::numeric_limits<float>::infinity();
+    const float highest = static_cast<int>(up_z.size()) >= kTopPatchMinPoints
+                              ? kth_highest(&up_z)
+                              : -std::numeric_limits<float>::infinity();
     if (highest >= part->top_z - kTopPatchBelowTopM) {
       std::vector<float> top;
       for (int i : m) {

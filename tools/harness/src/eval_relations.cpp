@@ -81,10 +81,7 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
                            const perception::CameraIntrinsics& K) {
         least_visible = 1.0;
         for (const sim::ObjectVisibility& v : cap.visibility) {
-          const double with_depth = v.px_count_all > 0 ? static_cast<double>(v.px_count_valid) /
-                                                             static_cast<double>(v.px_count_all)
-                                                       : 0.0;
-          least_visible = std::min(least_visible, with_depth);
+          least_visible = std::min(least_visible, v.valid_fract());
         }
         boundary = sim::BoundaryNearPairs(cap.objects, cap.facts, options.near_band_m);
         if (record) record(rec, cap, K);

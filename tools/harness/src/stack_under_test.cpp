@@ -121,9 +121,7 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
     for (const sim::ObjectVisibility& v : capture.visibility) {
       if (v.id != t.id) continue;
       r.visible_fraction = v.visib_fract;
-      r.depth_fraction = v.px_count_all > 0 ? static_cast<double>(v.px_count_valid) /
-                                                  static_cast<double>(v.px_count_all)
-                                            : 0.0;
+      r.depth_fraction = v.valid_fract();
     }
     rec.truth_objects.push_back(std::move(r));
   }

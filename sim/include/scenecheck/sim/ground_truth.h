@@ -25,6 +25,11 @@ struct ObjectVisibility {
   int px_count_visib = 0;    ///< pixels where it is the visible surface (instance image)
   int px_count_valid = 0;    ///< of those, pixels with a depth reading
   double visib_fract = 0.0;  ///< px_count_visib / px_count_all; 0 when not in view
+  /// px_count_valid / px_count_all: the share an RGB-D sensor places in 3D (none in its
+  /// projector's shadow beside a nearer object); 0 when not in view.
+  double valid_fract() const {
+    return px_count_all > 0 ? static_cast<double>(px_count_valid) / px_count_all : 0.0;
+  }
   /// x, y, width, height in pixels; (-1, -1, -1, -1) when empty. bbox_obj may leave the
   /// image.
   cv::Rect bbox_obj{-1, -1, -1, -1};

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -109,6 +110,25 @@ TEST_F(CliTest, PassingSceneExitsZeroAndWritesDesignKeys) {
   for (const char* key : {"id", "type", "colour", "confidence", "xyz", "size"}) {
     EXPECT_TRUE(f["objects"][0].contains(key)) << key;
   }
+  // Both blocks stand in full view: wholly visible, most of it read in depth (the sensor
+  // model reads no depth along the silhouette's edge).
+  ASSERT_EQ(f["truth_objects"].size(), 2u);
+  for (const auto& t : f["truth_objects"]) {
+    EXPECT_NEAR(t["visible"].get<double>(), 1.0, 1e-9) << t["id"];
+    EXPECT_GT(t["visible_depth"].get<double>(), 0.8) << t["id"];
+    EXPECT_LE(t["visible_depth"].get<double>(), t["visible"].get<double>()) << t["id"];
+  }
+  // What perception handed the KB: a segment and a verified match at each block.
+  int segments = 0, verified = 0;
+  for (const auto& d : f["detections"]) {
+    const double y = d["xyz"][1].get<double>();
+    const bool at_a_block = std::abs(std::abs(y) - 0.1) < 0.02;
+    segments += d["source"] == "segmentation" && at_a_block;
+    verified += d["source"] == "linemod_hs" && at_a_block &&
+                d["type"] == (y < 0.0 ? "red_block" : "blue_block");
+  }
+  EXPECT_EQ(segments, 2);
+  EXPECT_EQ(verified, 2);
   EXPECT_EQ(doc["expects"][0]["index"], 0);
   EXPECT_EQ(doc["expects"][0]["ok"], true);
   EXPECT_TRUE(doc["failures"].is_array());

@@ -224,15 +224,6 @@ OrientedBox TurnToSegment(const OrientedBox& typed, const OrientedBox& segment,
   return turned;
 }
 
-// Whether p lies inside the box.
-bool InsideBox(const OrientedBox& box, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d d = p - box.center_W;
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  return std::abs(c * d.x() + s * d.y()) <= 0.5 * box.size_m.x() &&
-         std::abs(-s * d.x() + c * d.y()) <= 0.5 * box.size_m.y() &&
-         std::abs(d.z()) <= 0.5 * box.size_m.z();
-}
-
 // Whether the belief's box takes the extent of its interpreted type's model.
 bool UsesModelExtent(const ObjectBelief& belief, const WorldModelParams& params) {
   return params.use_model_extent && belief.model_size_m && belief.type &&
@@ -698,7 +689,7 @@ void WorldModel::Update(const Observation& obs) {
   // modelled object's full extent (a block matched on a pin's body, a second reading of
   // a box turned by a quarter turn). The more confident keeps it, then the larger.
   const auto centre_inside = [&](const ObjectBelief& in, const ObjectBelief& of) {
-    return UsesModelExtent(of, params_) && InsideBox(of.box_W, in.box_W.center_W);
+    return UsesModelExtent(of, params_) && of.box_W.Contains(in.box_W.center_W);
   };
   std::vector<bool> gone(objects_.size(), false);
   for (std::size_t i = 0; i < objects_.size(); ++i) {

@@ -712,7 +712,7 @@ double SurfaceDepth(const RgbdFrame& frame, const Detection& seg, std::vector<fl
     for (int u = roi.x; u < roi.x + roi.width; u += 2) {
       const float z = row[u];
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
-      if (internal::InBox(seg.box_W, frame.X_WC() * frame.K().Backproject(u, v, z), 0.01)) {
+      if (seg.box_W.Contains(frame.X_WC() * frame.K().Backproject(u, v, z), 0.01)) {
         scratch->push_back(z);
       }
     }
@@ -1109,7 +1109,7 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       const double volume = c->box.size_m.prod();
       const bool part = std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
         return k->similarity >= c->similarity && volume < 0.8 * k->box.size_m.prod() &&
-               internal::InBox(k->box, c->box.center_W, 0.01);
+               k->box.Contains(c->box.center_W, 0.01);
       });
       if (part) continue;
       if (mp.best_type_only && std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {

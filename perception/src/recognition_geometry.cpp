@@ -113,15 +113,6 @@ cv::Mat SmoothHue(const cv::Mat& hist) {
   return out;
 }
 
-bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate) {
-  const Eigen::Vector3d d = p - box.center_W;
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  const double u = c * d.x() + s * d.y(), v = -s * d.x() + c * d.y();
-  return std::abs(u) <= 0.5 * box.size_m.x() + inflate &&
-         std::abs(v) <= 0.5 * box.size_m.y() + inflate &&
-         std::abs(d.z()) <= 0.5 * box.size_m.z() + inflate;
-}
-
 double OverlapOfSmaller(const cv::Rect& a, const cv::Rect& b) {
   const double smaller = std::min(a.area(), b.area());
   if (smaller <= 0.0) return 0.0;
@@ -261,7 +252,7 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
         if (!(z > 0.0f) || !std::isfinite(z)) continue;
         const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
         // Points near the segment's bottom may be its support seen past its edges.
-        if (internal::InBox(seg.box_W, p_W, 0.01) &&
+        if (seg.box_W.Contains(p_W, 0.01) &&
             p_W.z() > seg.box_W.bottom_z() + params.support_band_m) {
           points.push_back({p_W, u, v});
         }
@@ -271,7 +262,7 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     std::vector<int> held(objects.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
       for (std::size_t k = 0; k < objects.size(); ++k) {
-        if (internal::InBox(objects[k], points[i].p_W, params.inflate_m)) {
+        if (objects[k].Contains(points[i].p_W, params.inflate_m)) {
           owner[i] = static_cast<int>(k);
           ++held[k];
           break;
@@ -366,13 +357,8 @@ Eigen::Vector2d SortedFootprint(const Eigen::Vector3d& size_m) {
 // The image region of a box: its 8 corners projected (those in front of the camera).
 cv::Rect ProjectBox(const OrientedBox& box, const RgbdFrame& frame) {
   const Eigen::Isometry3d X_CW = frame.X_WC().inverse();
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
   double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
-  for (int k = 0; k < 8; ++k) {
-    const double a = (k & 1 ? 0.5 : -0.5) * box.size_m.x();
-    const double b = (k & 2 ? 0.5 : -0.5) * box.size_m.y();
-    const double h = (k & 4 ? 0.5 : -0.5) * box.size_m.z();
-    const Eigen::Vector3d p_W = box.center_W + Eigen::Vector3d(c * a - s * b, s * a + c * b, h);
+  for (const Eigen::Vector3d& p_W : box.Corners()) {
     const Eigen::Vector3d p_C = X_CW * p_W;
     if (!(p_C.z() > 1e-3)) continue;
     const Eigen::Vector2d px = frame.K().Project(p_C);

@@ -77,7 +77,4 @@ Eigen::Matrix3d AxisToRay(const Eigen::Vector3d& ray_C);
 /// Overlap of two rectangles: intersection area / smaller area, in [0, 1].
 double OverlapOfSmaller(const cv::Rect& a, const cv::Rect& b);
 
-/// True when p lies in the box grown by `inflate` on every side.
-bool InBox(const OrientedBox& box, const Eigen::Vector3d& p, double inflate);
-
 }  // namespace scenecheck::perception::internal

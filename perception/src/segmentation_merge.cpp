@@ -76,14 +76,8 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
   // The nearest the parts come to the camera: their boxes' nearest corners.
   double near_z = std::numeric_limits<double>::infinity();
   for (const OrientedBox* box : {&A, &B}) {
-    const Eigen::Vector2d e1(std::cos(box->yaw_rad), std::sin(box->yaw_rad));
-    const Eigen::Vector2d e2(-e1.y(), e1.x());
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector2d xy = box->center_W.head<2>() +
-                                 ((corner & 1) ? 0.5 : -0.5) * box->size_m.x() * e1 +
-                                 ((corner & 2) ? 0.5 : -0.5) * box->size_m.y() * e2;
-      const double z = (corner & 4) ? box->top_z() : box->bottom_z();
-      near_z = std::min(near_z, (X_CW * Eigen::Vector3d(xy.x(), xy.y(), z)).z());
+    for (const Eigen::Vector3d& corner : box->Corners()) {
+      near_z = std::min(near_z, (X_CW * corner).z());
     }
   }
   if (gap_px * near_z / frame.K().fx() > p.occluded_merge_max_gap_m) return std::nullopt;

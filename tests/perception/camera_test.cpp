@@ -1,5 +1,5 @@
-// Tests of perception/src/camera.cpp and rgbd_frame.cpp: validation on construction,
-// field-of-view intrinsics, projection and back-projection.
+// Tests of perception/src/camera.cpp, rgbd_frame.cpp and detection.cpp: validation on
+// construction, field-of-view intrinsics, projection and back-projection, box geometry.
 
 #include "scenecheck/perception/camera.h"
 
@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "scenecheck/perception/detection.h"
 #include "scenecheck/perception/rgbd_frame.h"
 
 namespace scenecheck::perception {
@@ -112,6 +113,23 @@ TEST(RgbdFrameTest, CopiesSharePixelsAndCloneDoesNot) {
   EXPECT_DOUBLE_EQ(clone.stamp_s(), 2.5);
   EXPECT_EQ(clone.index(), 7);
   EXPECT_DOUBLE_EQ(clone.K().fx(), K.fx());
+}
+
+TEST(OrientedBoxTest, CornersAndContainsOfATurnedBox) {
+  // 0.4 x 0.2 x 0.1 m, turned a quarter turn: its long side along world y.
+  OrientedBox box;
+  box.center_W = Eigen::Vector3d(1.0, 2.0, 0.05);
+  box.size_m = Eigen::Vector3d(0.4, 0.2, 0.1);
+  box.yaw_rad = 0.5 * M_PI;
+  const auto corners = box.Corners();
+  // Corner 0 is (-x, -y, bottom) in the box frame: box x is world y, box y is world -x.
+  EXPECT_NEAR((corners[0] - Eigen::Vector3d(1.1, 1.8, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((corners[7] - Eigen::Vector3d(0.9, 2.2, 0.1)).norm(), 0.0, 1e-12);
+  for (const Eigen::Vector3d& c : corners) EXPECT_TRUE(box.Contains(c, 1e-9));
+  EXPECT_TRUE(box.Contains(Eigen::Vector3d(1.0, 2.19, 0.05)));
+  EXPECT_FALSE(box.Contains(Eigen::Vector3d(1.19, 2.0, 0.05)));  // 19 cm along its short side
+  EXPECT_TRUE(box.Contains(Eigen::Vector3d(1.12, 2.0, 0.05), 0.03));
+  EXPECT_FALSE(box.Contains(Eigen::Vector3d(1.0, 2.0, 0.11), 0.005));
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ struct OrientedBox {
   double top_z() const { return center_W.z() + 0.5 * size_m.z(); }
   /// The four footprint corners (x, y in W), counter-clockwise.
   std::array<Eigen::Vector2d, 4> FootprintCorners() const;
+  /// The eight corners in W: bit 0 of the index picks +x, bit 1 +y, bit 2 the top.
+  std::array<Eigen::Vector3d, 8> Corners() const;
+  /// Whether p_W lies in the box grown by `inflate_m` on every side.
+  bool Contains(const Eigen::Vector3d& p_W, double inflate_m = 0.0) const;
 };
 
 /// The sources of the paper's KB (s_j in eq. 2). Their weights live in kb::WorldModelParams.

@@ -214,6 +214,7 @@ void MatchParams::Validate() const {
           w + "min_surface_fraction must be in [0, 1]");
   Require(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0,
           w + "min_inside_fraction must be in [0, 1]");
+  Require(max_height_excess_m >= 0.0, w + "max_height_excess_m must be >= 0");
   Require(min_silhouette_fraction >= 0.0 && min_silhouette_fraction <= 1.0,
           w + "min_silhouette_fraction must be in [0, 1]");
   Require(same_colour_fraction >= 0.0 && same_colour_fraction <= 1.0,
@@ -238,6 +239,7 @@ struct RegionScratch {
   std::vector<Eigen::Vector3f> p_C;
   std::vector<Eigen::Vector3f> points;
   std::vector<float> cx, cy, cz;
+  std::vector<float> heights;
   std::vector<std::uint16_t> bins;
   std::vector<std::uint8_t> in_hist;
   std::vector<cv::Point> pixels;
@@ -684,6 +686,7 @@ struct Region {
   CanonicalMap map;
   cv::Rect src;  // source rectangle before sizing
   double depth_m = 0.0;
+  double scale_lo = 0.0, scale_hi = 0.0;  // the members' own scales
   int members = 0;
   std::vector<int> segments;  // indices into SegmentResult::objects
 };
@@ -761,22 +764,29 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       r.src = src;
       r.depth_m = z;
       r.map.scale = scale;
+      r.scale_lo = r.scale_hi = scale;
       r.members = 1;
       r.segments.push_back(static_cast<int>(si));
       regions.push_back(r);
     }
     // Merge until no two regions meet at about one scale (the parts of one object that
-    // segmentation split, a stack's blocks).
+    // segmentation split, a stack's blocks). Every member's scale must be near every
+    // other's, not only near the region's mean: a chain of neighbours from near to far
+    // would otherwise share one scale that fits none of them (a near pin matched at the
+    // scale of the blocks behind it).
     for (bool merged = true; merged;) {
       merged = false;
       for (std::size_t i = 0; i < regions.size() && !merged; ++i) {
         for (std::size_t j = i + 1; j < regions.size() && !merged; ++j) {
           Region& a = regions[i];
           const Region& b = regions[j];
-          if (std::abs(a.map.scale / b.map.scale - 1.0) > mp.max_region_depth_spread ||
-              (a.src & b.src).area() <= 0) {
+          const double lo = std::min(a.scale_lo, b.scale_lo);
+          const double hi = std::max(a.scale_hi, b.scale_hi);
+          if (hi / lo - 1.0 > mp.max_region_depth_spread || (a.src & b.src).area() <= 0) {
             continue;
           }
+          a.scale_lo = lo;
+          a.scale_hi = hi;
           const int n = a.members + b.members;
           a.src |= b.src;
           a.depth_m = (a.depth_m * a.members + b.depth_m * b.members) / n;
@@ -1020,6 +1030,12 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
           internal::FitKnownBox(s->points, centre_W, meta.size_m, bearing_W - meta.bearing_O_rad,
                                 meta.symmetric, mp, &s->fit, &inside);
       if (inside < mp.min_inside_fraction) {
+        reject();
+        continue;
+      }
+      // Seen from above, the model must fit under the highest point seen of it.
+      if (internal::HeightExcess(s->points, box, segments.planes, min_height, &s->heights) >
+          mp.max_height_excess_m) {
         reject();
         continue;
       }

@@ -173,6 +173,39 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
   return box;
 }
 
+double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& box,
+                    const std::vector<SupportPlane>& planes, float min_height_m,
+                    std::vector<float>* heights) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  constexpr std::size_t kTopRank = 2;
+  if (p_W.size() <= kTopRank) return kNone;
+  heights->resize(p_W.size());
+  for (std::size_t i = 0; i < p_W.size(); ++i) (*heights)[i] = p_W[i].z();
+  const float low = Quantile(*heights, 0.01);
+  std::nth_element(heights->begin(), heights->end() - 1 - kTopRank, heights->end());
+  const float top = *(heights->end() - 1 - kTopRank);
+  const Eigen::Vector2d c = box.center_W.head<2>();
+  double support = kNone;
+  for (const SupportPlane& plane : planes) {
+    if (plane.hull_W.size() < 3 || std::abs(plane.normal_W.z()) < 1e-6) continue;
+    // Inside a convex polygon: on one side of every edge (either orientation).
+    bool left = false, right = false;
+    for (std::size_t k = 0; k < plane.hull_W.size(); ++k) {
+      const Eigen::Vector2d& a = plane.hull_W[k];
+      const Eigen::Vector2d& b = plane.hull_W[(k + 1) % plane.hull_W.size()];
+      const double cross = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+      left = left || cross > 0.0;
+      right = right || cross < 0.0;
+    }
+    if (left && right) continue;
+    const double z =
+        -(plane.normal_W.x() * c.x() + plane.normal_W.y() * c.y() + plane.d) / plane.normal_W.z();
+    if (z <= low + min_height_m) support = std::max(support, z);
+  }
+  if (support == kNone) return kNone;
+  return box.size_m.z() - (static_cast<double>(top) - support);
+}
+
 Eigen::Matrix3d AxisToRay(const Eigen::Vector3d& ray_C) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), ray_C).toRotationMatrix();
 }

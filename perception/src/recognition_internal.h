@@ -9,6 +9,7 @@
 
 #include "scenecheck/perception/detection.h"
 #include "scenecheck/perception/recognition.h"
+#include "scenecheck/perception/segmentation.h"
 
 namespace scenecheck::perception::internal {
 
@@ -69,6 +70,15 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
                         const Eigen::Vector3d& size_m, double yaw0_rad, bool symmetric,
                         const MatchParams& params, BoxFitScratch* scratch,
                         double* inside_fraction);
+
+/// How much taller the box is than the room between the support plane under it and the
+/// highest of the points (its third highest, past a spike or two of noise): the highest
+/// plane whose seen hull holds the box's centre and that lies under the points' lowest
+/// percentile by at most min_height_m. Negative when there is room to spare; minus
+/// infinity when no plane is under the box or there are no points. heights: scratch.
+double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& box,
+                    const std::vector<SupportPlane>& planes, float min_height_m,
+                    std::vector<float>* heights);
 
 /// The rotation that turns the optical axis (0, 0, 1) onto the unit vector ray_C by the
 /// smallest angle: a template seen on the axis, moved to where the object is in the image.

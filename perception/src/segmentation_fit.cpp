@@ -128,8 +128,18 @@ class Fitter {
     FindRests(&parts);
     for (Part& part : parts) {
       if (part.on_plane || part.rests) continue;
-      part.bottom_hidden = BottomHidden(*part.members, part.min_z, grid_, objects_,
-                                        [&](int j) { return s_.member[j] == part.id; });
+      int hider_plane = -1;
+      part.bottom_hidden = BottomHidden(
+          *part.members, part.min_z, grid_, objects_,
+          [&](int j) { return s_.member[j] == part.id; }, &hider_plane);
+      // What hides the bottom stands on a plane; a part above that plane stands on it too
+      // (or on what stands on it, which cannot be seen). The plane under the part's own
+      // points may be a lower one where the seen hull of the near one ends short of it:
+      // a far table top the sensor reads only in patches at grazing angles.
+      if (part.bottom_hidden && hider_plane >= 0) {
+        const float z = planes_[hider_plane].HeightAt(part.centroid.x(), part.centroid.y());
+        if (z > part.plane_z && z < part.min_z) part.plane_z = z;
+      }
     }
     for (Part& part : parts) Footprint(&part);
 

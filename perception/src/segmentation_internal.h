@@ -177,9 +177,13 @@ inline float SupportGap(float height_above_plane_m, float lowest_sigma_m,
 /// them in the image, another surface that is not farther from the camera (or the
 /// image's lower edge): the set's bottom is hidden behind something in front of it or
 /// touching it, not seen. is_member(object point index) tells the set's own points.
+/// hider_plane, when given: the plane that most of the hiding object points stand over,
+/// or -1 when no object point hides the bottom.
 template <typename IsMember>
 bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
-                  const ObjectCloud& objects, IsMember&& is_member) {
+                  const ObjectCloud& objects, IsMember&& is_member, int* hider_plane = nullptr) {
+  constexpr int kMaxPlanes = 16;  // SegmentParams::max_planes at most
+  std::array<int, kMaxPlanes> hider_votes{};
   constexpr float kLowBandM = 0.01f;
   constexpr int kSearchRows = 4;
   // Farther than this behind the set's lowest points is background seen past its bottom.
@@ -201,9 +205,18 @@ bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
       if (!grid.valid[cell]) continue;
       const int j = objects.index_of_cell[cell];
       if (j >= 0 && is_member(j)) continue;
-      hidden += (grid.p_W[cell] - camera_W).norm() <= range + kFartherM;
+      const bool nearer = (grid.p_W[cell] - camera_W).norm() <= range + kFartherM;
+      hidden += nearer;
+      if (nearer && j >= 0 && objects.points[j].plane >= 0 &&
+          objects.points[j].plane < kMaxPlanes) {
+        ++hider_votes[objects.points[j].plane];
+      }
       break;
     }
+  }
+  if (hider_plane) {
+    const auto best = std::max_element(hider_votes.begin(), hider_votes.end());
+    *hider_plane = *best > 0 ? static_cast<int>(best - hider_votes.begin()) : -1;
   }
   return low > 0 && 2 * hidden >= low;
 }

@@ -112,13 +112,19 @@ struct MatchParams {
   /// A region where nothing matched is tried again at these multiples of its scale (a
   /// segment's depth misjudges the object's when it is a part of it); empty: no retry.
   std::vector<double> retry_scales{0.92, 1.08};
-  double max_region_depth_spread = 0.25;  ///< segments whose canonical scales differ by
-                                          ///< less than this fraction share a region
+  double max_region_depth_spread = 0.25;  ///< segments whose canonical scales all differ
+                                          ///< by less than this fraction share a region
   // Localisation from the depth inside the template mask.
   double surface_band_m = 0.03;       ///< depth beyond the template's own depth range
   double min_height_above_plane_m = 0.01;  ///< nearer a support plane is the support
   double min_surface_fraction = 0.5;  ///< mask pixels on the object's surface, at least
   double min_inside_fraction = 0.8;   ///< surface points inside the fitted box, at least
+  /// A match whose model is taller, by more than this, than the room between the support
+  /// plane under it and the highest point seen of it is not that object: a camera above
+  /// the objects sees their tops, and nearer objects hide only lower parts. (A black box
+  /// matched by the striped box's template of the same outline, whose low-saturation
+  /// colours the H-S histogram does not tell apart.)
+  double max_height_excess_m = 0.03;
   /// Of the ring just outside the template's outline, at least this fraction must show
   /// the object's edge: no reading, farther than the object, its support, or a colour the
   /// object's own surface does not have. A template matched on a part of a larger object

@@ -49,6 +49,10 @@ constexpr int kMaxUnknownPx = 2;
 
 // A part rests on another when the other has points within this of its xy extent.
 constexpr float kRestXyM = 0.02f;
+// A part's lowest points: within this of its lowest. A foot over another part's extent
+// lies within kOverExtentM of it (BehindNotOn).
+constexpr float kLowBandM = 0.01f;
+constexpr float kOverExtentM = 0.01f;
 // Samples along the reach of a part whose top is not seen (FindRests).
 constexpr int kReachSteps = 4;
 
@@ -321,9 +325,11 @@ class Fitter {
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
         if (l == u || !CanRestOn(up, low)) continue;
-        // When l's top is not seen, l may reach back from its visible front as far as it
-        // is wide (as CompleteDepth assumes).
-        const float reach = low.has_top_patch ? 0.0f : (low.xy_max - low.xy_min).maxCoeff();
+        // When l's top is not seen, or only a sliver of it at its front edge (a top at a
+        // grazing angle that the sensor does not read), l may reach back from its
+        // visible front as far as it is wide (as CompleteDepth assumes).
+        const bool top_seen = TopSeenDeep(low, cam_xy);
+        const float reach = top_seen ? 0.0f : (low.xy_max - low.xy_min).maxCoeff();
         bool under = false;
         for (int j : *low.members) {
           const Eigen::Vector2f q = objects_.points[j].p_W.head<2>();
@@ -335,9 +341,52 @@ class Fitter {
           }
           if (under) break;
         }
+        if (under && top_seen && BehindNotOn(up, low)) under = false;
         if (under) Rest(u, l, parts);
       }
     }
+  }
+
+  // Whether the part's top surface is seen reaching back from its front: along the line
+  // of sight over kTopCoverage of the depth that a part as deep as a thin footprint is
+  // (kThinFootprint of its width across the line of sight), not only as a sliver along
+  // its front edge. A box's top at a grazing angle may go unread but for that sliver.
+  bool TopSeenDeep(const Part& part, const Eigen::Vector2f& cam_xy) const {
+    if (!part.has_top_patch) return false;
+    const Eigen::Vector2f mid = 0.5f * (part.xy_min + part.xy_max);
+    const Eigen::Vector2f along = (mid - cam_xy).normalized();
+    const Eigen::Vector2f across(-along.y(), along.x());
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (const Eigen::Vector2f& q : part.top_xy) {
+      lo = std::min(lo, along.dot(q));
+      hi = std::max(hi, along.dot(q));
+    }
+    float across_lo = std::numeric_limits<float>::infinity(), across_hi = -across_lo;
+    for (int i : *part.members) {
+      const float d = across.dot(objects_.points[i].p_W.head<2>());
+      across_lo = std::min(across_lo, d);
+      across_hi = std::max(across_hi, d);
+    }
+    return hi - lo >= kTopCoverage * kThinFootprint * (across_hi - across_lo);
+  }
+
+  // Whether u, whose lowest points are level with l's seen top, stands behind l rather
+  // than on it: none of u's lowest points lies over l's extent (a part resting on
+  // another touches its top, and some of its foot is seen there, however it overhangs),
+  // and what lies just under them in the image is nearer (l hides u's foot). A pin
+  // behind a box shows only its upper half, whose lowest points are at the box's top.
+  bool BehindNotOn(const Part& up, const Part& low) const {
+    for (int i : *up.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (o.p_W.z() > up.min_z + kLowBandM) continue;
+      const Eigen::Vector2f q = o.p_W.head<2>();
+      if ((q.array() >= low.xy_min.array() - kOverExtentM).all() &&
+          (q.array() <= low.xy_max.array() + kOverExtentM).all()) {
+        return false;
+      }
+    }
+    return BottomHidden(*up.members, up.min_z, grid_, objects_,
+                        [&](int j) { return s_.member[j] == up.id; });
   }
 
   // The (k+1)-th smallest and largest values of *v (reordered). A small k, the usual

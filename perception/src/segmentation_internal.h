@@ -185,7 +185,7 @@ bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
   constexpr int kMaxPlanes = 16;  // SegmentParams::max_planes at most
   std::array<int, kMaxPlanes> hider_votes{};
   constexpr float kLowBandM = 0.01f;
-  constexpr int kSearchRows = 4;
+  constexpr int kSearchRows = 12;
   // Farther than this behind the set's lowest points is background seen past its bottom.
   constexpr float kFartherM = 0.01f;
   const Eigen::Vector3f& camera_W = objects.connected.camera_W;

@@ -215,6 +215,8 @@ void MatchParams::Validate() const {
   Require(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0,
           w + "min_inside_fraction must be in [0, 1]");
   Require(max_height_excess_m >= 0.0, w + "max_height_excess_m must be >= 0");
+  Require(max_region_scale_error > 0.0, w + "max_region_scale_error must be > 0");
+  Require(part_similarity_margin >= 0.0, w + "part_similarity_margin must be >= 0");
   Require(min_silhouette_fraction >= 0.0 && min_silhouette_fraction <= 1.0,
           w + "min_silhouette_fraction must be in [0, 1]");
   Require(same_colour_fraction >= 0.0 && same_colour_fraction <= 1.0,
@@ -686,9 +688,11 @@ struct Region {
   CanonicalMap map;
   cv::Rect src;  // source rectangle before sizing
   double depth_m = 0.0;
-  double scale_lo = 0.0, scale_hi = 0.0;  // the members' own scales
   int members = 0;
   std::vector<int> segments;  // indices into SegmentResult::objects
+  // Matched again at its own scale (see max_region_scale_error): only for the types its
+  // segment could be whole, not a part of.
+  bool rematch = false;
 };
 
 /// One LINE-MOD match that passed localisation.
@@ -747,6 +751,7 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
   // Regions: each segment's, grown by the margins; segments at about one scale whose
   // regions meet share one.
   std::vector<Region> regions;
+  std::vector<Region> singles;  // each segment's own region, before merging
   {
     std::vector<float> scratch;
     for (std::size_t si = 0; si < segments.objects.size(); ++si) {
@@ -764,29 +769,23 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       r.src = src;
       r.depth_m = z;
       r.map.scale = scale;
-      r.scale_lo = r.scale_hi = scale;
       r.members = 1;
       r.segments.push_back(static_cast<int>(si));
       regions.push_back(r);
     }
     // Merge until no two regions meet at about one scale (the parts of one object that
-    // segmentation split, a stack's blocks). Every member's scale must be near every
-    // other's, not only near the region's mean: a chain of neighbours from near to far
-    // would otherwise share one scale that fits none of them (a near pin matched at the
-    // scale of the blocks behind it).
+    // segmentation split, a stack's blocks).
+    singles = regions;
     for (bool merged = true; merged;) {
       merged = false;
       for (std::size_t i = 0; i < regions.size() && !merged; ++i) {
         for (std::size_t j = i + 1; j < regions.size() && !merged; ++j) {
           Region& a = regions[i];
           const Region& b = regions[j];
-          const double lo = std::min(a.scale_lo, b.scale_lo);
-          const double hi = std::max(a.scale_hi, b.scale_hi);
-          if (hi / lo - 1.0 > mp.max_region_depth_spread || (a.src & b.src).area() <= 0) {
+          if (std::abs(a.map.scale / b.map.scale - 1.0) > mp.max_region_depth_spread ||
+              (a.src & b.src).area() <= 0) {
             continue;
           }
-          a.scale_lo = lo;
-          a.scale_hi = hi;
           const int n = a.members + b.members;
           a.src |= b.src;
           a.depth_m = (a.depth_m * a.members + b.depth_m * b.members) / n;
@@ -828,14 +827,15 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     }
   }
   std::vector<std::vector<cv::String>> region_classes(regions.size());
-  for (std::size_t ri = 0; ri < regions.size(); ++ri) {
+  auto size_region = [&](std::size_t ri) {
     Region& r = regions[ri];
     double seg_size = 0.0;
     for (int si : r.segments)
       seg_size = std::max(seg_size, segments.objects[si].box_W.size_m.maxCoeff());
     cv::Size need(g.width, g.height);
     for (const auto& [type, e] : extents) {
-      if (e.size_m > mp.max_part_ratio * seg_size + mp.max_part_margin_m) continue;
+      const double ratio = r.rematch ? 1.0 : mp.max_part_ratio;
+      if (e.size_m > ratio * seg_size + mp.max_part_margin_m) continue;
       need.width = std::max(need.width, e.template_px.width);
       need.height = std::max(need.height, e.template_px.height);
       region_classes[ri].push_back(type);
@@ -850,7 +850,8 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     m.ox = r.src.x + 0.5 * r.src.width - 0.5 * m.size.width / m.scale;
     m.oy = r.src.y + 0.5 * r.src.height - 0.5 * m.size.height / m.scale;
     m.depth_shift_m = r.depth_m - tp.canonical_depth_m;
-  }
+  };
+  for (std::size_t ri = 0; ri < regions.size(); ++ri) size_region(ri);
 
   std::vector<std::vector<Candidate>> found(regions.size());
   const Eigen::Isometry3f X_WC = frame.X_WC().cast<float>();
@@ -1063,7 +1064,7 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     // Nothing at the scale the segment's depth gave (a segment of a part of its object):
     // the neighbouring scales.
     for (double factor : mp.retry_scales) {
-      if (!found[ri].empty()) break;
+      if (!found[ri].empty() || regions[ri].rematch) break;
       CanonicalMap map = regions[ri].map;
       const double cx = map.ox + 0.5 * map.size.width / map.scale;
       const double cy = map.oy + 0.5 * map.size.height / map.scale;
@@ -1078,12 +1079,89 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     }
     im.Release(std::move(s));
   };
-  if (mp.parallel && regions.size() > 1) {
-    cv::parallel_for_(cv::Range(0, static_cast<int>(regions.size())), [&](const cv::Range& r) {
-      for (int i = r.start; i < r.end; ++i) process(static_cast<std::size_t>(i));
-    });
-  } else {
-    for (std::size_t i = 0; i < regions.size(); ++i) process(i);
+  auto process_all = [&](std::size_t first) {
+    const std::size_t n = regions.size() - first;
+    if (mp.parallel && n > 1) {
+      cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) process(first + static_cast<std::size_t>(i));
+      });
+    } else {
+      for (std::size_t i = first; i < regions.size(); ++i) process(i);
+    }
+  };
+  process_all(0);
+  // A segment far from its merged region's scale (a near pin merged with the box and
+  // blocks behind it) where only a shorter model matched (a block template on the pin's
+  // body passes where the pin's does not: LINE-MOD's templates fit poorly at a scale even
+  // 15 % off), none as tall as the segment, is matched again in a region of its own, at
+  // its own scale and for the types it could be whole.
+  // A candidate of a shorter model than the segment, inside it: a part of its object,
+  // unless such candidates stacked fill the segment's height (two blocks of one colour
+  // that segmentation did not split).
+  auto PartOf = [&](const Candidate& c, const OrientedBox& seg) {
+    return c.box.size_m.z() < seg.size_m.z() - mp.max_height_excess_m &&
+           seg.Contains(c.box.center_W, mp.max_part_margin_m);
+  };
+  // Whether only parts matched on the segment in the region: some candidates are parts
+  // of it, none is as tall as it over its centre, and the parts leave its height unfilled.
+  std::vector<std::pair<double, double>> spans;
+  auto OnlyParts = [&](const std::vector<std::vector<Candidate>>& by_region,
+                       const OrientedBox& seg) {
+    spans.clear();
+    for (const std::vector<Candidate>& cands : by_region) {
+      for (const Candidate& c : cands) {
+        if (PartOf(c, seg)) {
+          spans.emplace_back(c.box.bottom_z(), c.box.top_z());
+        } else if (c.box.Contains(seg.center_W, mp.max_part_margin_m)) {
+          return false;
+        }
+      }
+    }
+    if (spans.empty()) return false;
+    std::sort(spans.begin(), spans.end());
+    double filled = 0.0, end = -std::numeric_limits<double>::infinity();
+    for (const auto& [lo, hi] : spans) {
+      filled += std::max(0.0, hi - std::max(lo, end));
+      end = std::max(end, hi);
+    }
+    return filled < seg.size_m.z() - mp.max_height_excess_m;
+  };
+  std::vector<int> drop_parts;  // segments
+  const std::size_t merged_regions = regions.size();
+  for (std::size_t ri = 0; ri < merged_regions; ++ri) {
+    for (int si : regions[ri].segments) {
+      if (!OnlyParts(found, segments.objects[si].box_W)) continue;
+      const auto single = std::find_if(singles.begin(), singles.end(),
+                                       [&](const Region& r) { return r.segments.front() == si; });
+      if (regions[ri].segments.size() >= 2 && single != singles.end() &&
+          std::abs(single->map.scale / regions[ri].map.scale - 1.0) > mp.max_region_scale_error) {
+        regions.push_back(*single);
+        regions.back().rematch = true;
+      } else {
+        drop_parts.push_back(si);
+      }
+    }
+  }
+  if (regions.size() > merged_regions) {
+    region_classes.resize(regions.size());
+    found.resize(regions.size());
+    for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) size_region(ri);
+    process_all(merged_regions);
+    for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) {
+      const int si = regions[ri].segments.front();
+      if (OnlyParts(found, segments.objects[si].box_W)) drop_parts.push_back(si);
+    }
+  }
+  // Nothing but parts matched on a segment, at its own scale (a pin whose lower half a
+  // box hides: block templates pass on its body): they are not objects; the segment
+  // stands for its object alone.
+  for (int si : drop_parts) {
+    const OrientedBox& seg = segments.objects[si].box_W;
+    for (std::vector<Candidate>& cands : found) {
+      cands.erase(std::remove_if(cands.begin(), cands.end(),
+                                 [&](const Candidate& c) { return PartOf(c, seg); }),
+                  cands.end());
+    }
   }
 
   // Regions overlap: one object may be found in several. Best first, per type.
@@ -1118,16 +1196,23 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
         return a->correlation > b->correlation;
       });
     }
-    std::vector<const Candidate*> chosen;
+    // A smaller object matched inside a larger match about as good (a block on a pin's
+    // head or body, a ball in a beach ball) is a part of that object: the larger template
+    // explains more of the image for the same similarity.
+    auto part_of = [&](const Candidate* c, const Candidate* k) {
+      return k != c && k->similarity >= c->similarity - mp.part_similarity_margin &&
+             c->box.size_m.prod() < 0.8 * k->box.size_m.prod() &&
+             k->box.Contains(c->box.center_W, 0.01);
+    };
+    std::vector<const Candidate*> whole;
     for (const Candidate* c : order) {
-      // A smaller object matched inside a better match (a block on a pin's head, a ball in
-      // a beach ball) is a part of that object.
-      const double volume = c->box.size_m.prod();
-      const bool part = std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
-        return k->similarity >= c->similarity && volume < 0.8 * k->box.size_m.prod() &&
-               k->box.Contains(c->box.center_W, 0.01);
-      });
-      if (part) continue;
+      if (std::none_of(order.begin(), order.end(),
+                       [&](const Candidate* k) { return part_of(c, k); })) {
+        whole.push_back(c);
+      }
+    }
+    std::vector<const Candidate*> chosen;
+    for (const Candidate* c : whole) {
       if (mp.best_type_only && std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
             return internal::OverlapOfSmaller(k->roi, c->roi) > mp.nms_overlap;
           })) {

@@ -2,11 +2,13 @@
 // known (a centred block stays, a block 1.5 x past its tipping point falls), so these
 // tests check both the harness's bookkeeping and the stack's predictions.
 
-#include <string>
+#include "scenecheck/harness/eval.h"
 
 #include <gtest/gtest.h>
 
-#include "scenecheck/harness/eval.h"
+#include <cstdint>
+#include <string>
+
 #include "scenecheck/sim/catalog.h"
 
 namespace scenecheck::harness {
@@ -85,6 +87,36 @@ TEST(EvalRelationsTest, ScoresCountEveryFactOnce) {
   }
   EXPECT_TRUE(has_on);
   EXPECT_TRUE(has_clear);
+}
+
+// Generated scenes (seed, index of the 30-scene set) in which the KB once disagreed with
+// the physical truth at the last frame. Each must now agree on every predicate.
+TEST(EvalRelationsTest, OnceFailingScenesAgreeWithTruth) {
+  struct Case {
+    std::uint64_t seed;
+    int scene;
+    const char* what;
+  };
+  const Case cases[] = {
+      {4, 17, "a black box typed as the taller striped box: near its neighbours"},
+      {4, 27, "a near pin matched at the scale of the objects behind it: a floating block"},
+      {5, 16, "a near pin beside a farther box: matched at the box's scale"},
+      {4, 21, "a block behind a box, the far table read in patches: its foot on the floor"},
+      {2, 20, "a pin behind a box, its foot level with the box's top: taken to rest on it"},
+      {4, 16, "a pin just behind a box's corner: read as blocks on its body"},
+  };
+  for (const Case& c : cases) {
+    RelationsEvalOptions options;
+    options.seed = c.seed;
+    options.only = c.scene;
+    const RelationsReport report = EvalRelations(ProjectCatalog(), options);
+    for (const auto& [name, s] : report.predicates) {
+      EXPECT_EQ(s.fp, 0) << "seed " << c.seed << " scene " << c.scene << " (" << c.what
+                         << "): false " << name;
+      EXPECT_EQ(s.fn, 0) << "seed " << c.seed << " scene " << c.scene << " (" << c.what
+                         << "): missed " << name;
+    }
+  }
 }
 
 }  // namespace

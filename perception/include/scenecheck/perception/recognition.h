@@ -100,6 +100,9 @@ struct MatchParams {
   /// detection per source per object. False reports every type that matched (the paper's
   /// confusion tables count them).
   bool best_type_only = true;
+  /// A smaller match inside a larger one whose similarity is at most this much lower is
+  /// a part of the larger object (a block template on a pin's body), whichever is higher.
+  double part_similarity_margin = 0.03;
   // Search regions around segments.
   double region_margin_fraction = 0.3;  ///< a segment's region grows by this of its size
   int region_margin_px = 48;            ///< ... plus this (canonical px; >= 8 T at level 0,
@@ -112,8 +115,16 @@ struct MatchParams {
   /// A region where nothing matched is tried again at these multiples of its scale (a
   /// segment's depth misjudges the object's when it is a part of it); empty: no retry.
   std::vector<double> retry_scales{0.92, 1.08};
-  double max_region_depth_spread = 0.25;  ///< segments whose canonical scales all differ
-                                          ///< by less than this fraction share a region
+  double max_region_depth_spread = 0.25;  ///< segments whose canonical scales differ by
+                                          ///< less than this fraction share a region
+  /// A segment whose own scale differs from its merged region's by more than this, on
+  /// which only models shorter than it matched there, is matched again in a region of its
+  /// own at its own scale: LINE-MOD's templates tolerate little more (retry_scales), and
+  /// a pin matched at the scale of a box 25 cm behind it, 15 % off, fails its silhouette
+  /// check while a block template on its body passes. When nothing matches at its own
+  /// scale either, those shorter matches are dropped as parts of it. (Matching every
+  /// segment at its own scale costs twice the time: the merged regions share a canvas.)
+  double max_region_scale_error = 0.10;
   // Localisation from the depth inside the template mask.
   double surface_band_m = 0.03;       ///< depth beyond the template's own depth range
   double min_height_above_plane_m = 0.01;  ///< nearer a support plane is the support

@@ -1,7 +1,8 @@
-# A red pin near the robot, with a black box and three blocks farther back. Recognition
-# matches each object at the scale its own depth gives: the pin's image region meets the
-# box's, and the box's the blocks', but the pin is not matched at the scale of the blocks
-# behind it (it would be taken for a block on its own body, floating).
+# A red pin near the robot, with a black box and three blocks farther back. The pin's
+# image region meets the box's, and the box's the blocks': they are matched together, at
+# a scale that fits the farther objects. There only a block template fits on the pin's
+# body; the pin's segment is then matched again at its own scale, where the pin is found
+# (taken for that block, it would float above the table).
 name: pin_before_blocks
 seed: 3
 support: table

@@ -1090,27 +1090,22 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     }
   };
   process_all(0);
-  // A segment far from its merged region's scale (a near pin merged with the box and
-  // blocks behind it) where only a shorter model matched (a block template on the pin's
-  // body passes where the pin's does not: LINE-MOD's templates fit poorly at a scale even
-  // 15 % off), none as tall as the segment, is matched again in a region of its own, at
-  // its own scale and for the types it could be whole.
-  // A candidate of a shorter model than the segment, inside it: a part of its object,
-  // unless such candidates stacked fill the segment's height (two blocks of one colour
-  // that segmentation did not split).
-  auto PartOf = [&](const Candidate& c, const OrientedBox& seg) {
+
+  // A candidate of a shorter model than the segment, inside it: a part of its object.
+  auto part_of_segment = [&](const Candidate& c, const OrientedBox& seg) {
     return c.box.size_m.z() < seg.size_m.z() - mp.max_height_excess_m &&
            seg.Contains(c.box.center_W, mp.max_part_margin_m);
   };
-  // Whether only parts matched on the segment in the region: some candidates are parts
-  // of it, none is as tall as it over its centre, and the parts leave its height unfilled.
+  // Whether only parts matched on the segment, in any region: some candidates are parts
+  // of it, none is as tall as it over its centre, and the parts stacked leave its height
+  // unfilled (two blocks of one colour that segmentation did not split fill it).
   std::vector<std::pair<double, double>> spans;
-  auto OnlyParts = [&](const std::vector<std::vector<Candidate>>& by_region,
-                       const OrientedBox& seg) {
+  auto only_parts = [&](const std::vector<std::vector<Candidate>>& by_region,
+                        const OrientedBox& seg) {
     spans.clear();
     for (const std::vector<Candidate>& cands : by_region) {
       for (const Candidate& c : cands) {
-        if (PartOf(c, seg)) {
+        if (part_of_segment(c, seg)) {
           spans.emplace_back(c.box.bottom_z(), c.box.top_z());
         } else if (c.box.Contains(seg.center_W, mp.max_part_margin_m)) {
           return false;
@@ -1126,11 +1121,16 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     }
     return filled < seg.size_m.z() - mp.max_height_excess_m;
   };
+  // A segment far from its merged region's scale (a near pin merged with the box and
+  // blocks behind it) on which only parts matched (a block template on the pin's body
+  // passes where the pin's does not: LINE-MOD's templates fit poorly at a scale even 15 %
+  // off) is matched again in a region of its own, at its own scale and for the types it
+  // could be whole. Where only parts matched at its own scale, they are dropped.
   std::vector<int> drop_parts;  // segments
   const std::size_t merged_regions = regions.size();
   for (std::size_t ri = 0; ri < merged_regions; ++ri) {
     for (int si : regions[ri].segments) {
-      if (!OnlyParts(found, segments.objects[si].box_W)) continue;
+      if (!only_parts(found, segments.objects[si].box_W)) continue;
       const auto single = std::find_if(singles.begin(), singles.end(),
                                        [&](const Region& r) { return r.segments.front() == si; });
       if (regions[ri].segments.size() >= 2 && single != singles.end() &&
@@ -1149,7 +1149,7 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     process_all(merged_regions);
     for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) {
       const int si = regions[ri].segments.front();
-      if (OnlyParts(found, segments.objects[si].box_W)) drop_parts.push_back(si);
+      if (only_parts(found, segments.objects[si].box_W)) drop_parts.push_back(si);
     }
   }
   // Nothing but parts matched on a segment, at its own scale (a pin whose lower half a
@@ -1159,7 +1159,7 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     const OrientedBox& seg = segments.objects[si].box_W;
     for (std::vector<Candidate>& cands : found) {
       cands.erase(std::remove_if(cands.begin(), cands.end(),
-                                 [&](const Candidate& c) { return PartOf(c, seg); }),
+                                 [&](const Candidate& c) { return part_of_segment(c, seg); }),
                   cands.end());
     }
   }

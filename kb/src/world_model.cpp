@@ -253,7 +253,9 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
   // Eq. 5. The paper divides by c^t; when c^{t-1} = 1 eq. 2 leaves c^t = 1 and the
   // result would not be a weighted mean (it would drift away from every input). Dividing
   // by c^{t-1} + sum_j w_j f_ij c_ij, the sum of the weights, keeps it a weighted mean and
-  // equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way.
+  // equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way;
+  // a segment whose footprint depth was guessed weighs less in the footprint
+  // (completed_footprint_weight), in full in z and height.
   if (w_sum > 0.0) {
     double ref_yaw = belief.box_W.yaw_rad;
     if (!(c_prev > 0.0)) {
@@ -266,21 +268,34 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
       }
     }
     const OrientedBox prev = AlignYaw(belief.box_W, ref_yaw);
-    Eigen::Vector3d center = c_prev * prev.center_W;
-    Eigen::Vector3d size = c_prev * prev.size_m;
+    // Per component: footprint (centre x, y, sides x, y, yaw) and height (centre z, side z).
+    const Eigen::Vector3d w_prev = Eigen::Vector3d::Constant(c_prev);
+    Eigen::Vector3d center = w_prev.cwiseProduct(prev.center_W);
+    Eigen::Vector3d size = w_prev.cwiseProduct(prev.size_m);
     double yaw = c_prev * prev.yaw_rad;
+    Eigen::Vector3d denom = w_prev;
     for (int j = 0; j < perception::kNumSources; ++j) {
       if (h.detection[j] < 0) continue;
       const OrientedBox b = AlignYaw(box_of(j), ref_yaw);
-      center += h.weight[j] * b.center_W;
-      size += h.weight[j] * b.size_m;
-      yaw += h.weight[j] * b.yaw_rad;
+      // A guessed footprint counts in full only while no seen one has been fused.
+      const bool guessed =
+          detections[h.detection[j]].depth_completed && belief.footprint_seen && c_prev > 0.0;
+      const double w_xy = guessed ? params.completed_footprint_weight * h.weight[j] : h.weight[j];
+      const Eigen::Vector3d w(w_xy, w_xy, h.weight[j]);
+      center += w.cwiseProduct(b.center_W);
+      size += w.cwiseProduct(b.size_m);
+      yaw += w_xy * b.yaw_rad;
+      denom += w;
     }
-    const double denom = c_prev + w_sum;
+    for (int j = 0; j < perception::kNumSources; ++j) {
+      if (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed) {
+        belief.footprint_seen = true;
+      }
+    }
     OrientedBox fused;
-    fused.center_W = center / denom;
-    fused.size_m = size / denom;
-    fused.yaw_rad = yaw / denom;
+    fused.center_W = center.cwiseQuotient(denom);
+    fused.size_m = size.cwiseQuotient(denom);
+    fused.yaw_rad = yaw / denom.x();
     belief.box_W = NormalizeYaw(fused);
   }
 
@@ -356,6 +371,7 @@ void WorldModelParams::Validate() const {
           "WorldModelParams.occlusion_min_fraction must be > 0, got 0");
   RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
   RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
+  RequireIn("completed_footprint_weight", completed_footprint_weight, 0.0, 1.0);
   RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);
   RequireIn("duplicate_min_iou", duplicate_min_iou, 1e-6, 1.0);
   RequireAtLeast("model_fit_margin_m", model_fit_margin_m, 0.0);

@@ -169,13 +169,14 @@ class Fitter {
       Eigen::Vector2d center = rect.center;
       // Its top hidden (not seen, or under a part resting on it), a part shows only its
       // faces towards the camera.
+      bool completed = false;
       if (p_.complete_hidden_depth) {
         const Eigen::Vector2d e1(std::cos(yaw), std::sin(yaw));
         const Eigen::Vector2d e2(-e1.y(), e1.x());
         const Eigen::Vector2d& thin_axis = size_x < size_y ? e1 : e2;
         const double thin_m = std::min(size_x, size_y);
         if (TopHidden(part, thin_axis, thin_m) && !DepthSeen(part, thin_axis, thin_m)) {
-          CompleteDepth(e1, e2, &center, &size_x, &size_y);
+          completed = CompleteDepth(e1, e2, &center, &size_x, &size_y);
         }
       }
       // Canonical yaw in (-pi/4, pi/4]: a quarter turn swaps the footprint's sides.
@@ -203,6 +204,7 @@ class Fitter {
         det.mean_rgb[2 - ch] = static_cast<std::uint8_t>(std::lround(part.sum_bgr[ch] / n));
       }
       det.num_points = static_cast<int>(part.members->size());
+      det.depth_completed = completed;
       out->push_back(std::move(det));
     }
   }
@@ -550,12 +552,13 @@ class Fitter {
   // A part whose top is hidden (under another part, or too oblique for the sensor)
   // shows only its faces towards the camera: a footprint much thinner than wide is
   // then only the front of it. It is taken as deep as it is wide, the extra depth away
-  // from the camera along the thin side (exact for blocks, pins and balls).
-  void CompleteDepth(const Eigen::Vector2d& e1, const Eigen::Vector2d& e2, Eigen::Vector2d* center,
+  // from the camera along the thin side (exact for blocks, pins and balls). Returns
+  // whether it completed the footprint.
+  bool CompleteDepth(const Eigen::Vector2d& e1, const Eigen::Vector2d& e2, Eigen::Vector2d* center,
                      double* size_1, double* size_2) const {
     double* thin = *size_1 < *size_2 ? size_1 : size_2;
     const double wide = std::max(*size_1, *size_2);
-    if (!(*thin < kThinFootprint * wide)) return;
+    if (!(*thin < kThinFootprint * wide)) return false;
     Eigen::Vector2d axis = (thin == size_1 ? e1 : e2);
     if (axis.norm() < 1e-9) {
       // A footprint of one line: its normal.
@@ -566,6 +569,7 @@ class Fitter {
     if (axis.dot(*center - t_.head<2>().cast<double>()) < 0.0) axis = -axis;
     *center += 0.5 * (wide - *thin) * axis;
     *thin = wide;
+    return true;
   }
 
   Eigen::Vector3f Ray(int u, int v) const {

@@ -344,6 +344,53 @@ TEST(WorldModelLocation, FusesSizeAndYawAcrossTheQuarterTurnWrap) {
 
 // --- model extents (beyond the paper) -------------------------------------------------------
 
+// A far box whose top is read in some frames: seen, its footprint is 0.20 x 0.15 at yaw
+// 0.35; unseen, segmentation takes it as deep as it is wide, a 0.235 square at another
+// yaw. The guesses barely move the shape that was seen; the height counts in full.
+OrientedBox FarBox(bool guessed) {
+  OrientedBox b = Box(1.48, 0.12, 0.05);
+  b.size_m = guessed ? Eigen::Vector3d(0.235, 0.235, 0.11) : Eigen::Vector3d(0.20, 0.15, 0.10);
+  b.yaw_rad = guessed ? -0.52 : 0.35;
+  return b;
+}
+
+Detection FarSegment(bool guessed) {
+  Detection d = Segment(FarBox(guessed));
+  d.depth_completed = guessed;
+  return d;
+}
+
+TEST(WorldModelLocation, AGuessedFootprintDepthBarelyMovesASeenOne) {
+  for (const double weight : {0.1, 1.0}) {
+    WorldModelParams params;
+    params.completed_footprint_weight = weight;
+    WorldModel kb(params);
+    for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {FarSegment(false)}));
+    for (int f = 4; f < 8; ++f) kb.Update(Frame(f, {FarSegment(true)}));
+    ASSERT_EQ(kb.objects().size(), 1u);
+    const OrientedBox& b = kb.objects()[0].box_W;
+    const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
+    // The height follows the last frames in either case (0.10 -> 0.11).
+    EXPECT_GT(b.size_m.z(), 0.104) << weight;
+    if (weight < 1.0) {
+      EXPECT_LT(yaw_error, 0.15) << b.yaw_rad;
+      EXPECT_LT(std::abs(b.size_m.head<2>().maxCoeff() - 0.20), 0.015) << b.size_m.transpose();
+      EXPECT_LT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
+    } else {
+      EXPECT_GT(yaw_error, 0.3) << b.yaw_rad;  // a plain mean: the guess pulls it round
+    }
+  }
+}
+
+TEST(WorldModelLocation, GuessedFootprintsAloneAreFusedInFull) {
+  WorldModel kb;
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {FarSegment(true)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  const OrientedBox& b = kb.objects()[0].box_W;
+  EXPECT_NEAR(b.size_m.x(), 0.235, 1e-9);
+  EXPECT_NEAR(b.size_m.y(), 0.235, 1e-9);
+}
+
 TEST(WorldModelLocation, ARecognisedObjectTakesItsModelsExtent) {
   WorldModel kb;
   OrientedBox model = Box(1.5, 0.0, 0.05);

@@ -63,6 +63,12 @@ struct WorldModelParams {
   /// A segment of a modelled object thinner than the model by more than this along a
   /// footprint axis is completed to the model's extent away from the camera.
   double complete_min_deficit_m = 0.01;
+  /// A segment whose footprint depth segmentation guessed (Detection::depth_completed)
+  /// weighs this fraction of its weight in the fused footprint (eq. 5: centre x, y, sides
+  /// and yaw; its height counts in full) of an object whose footprint was seen before, in
+  /// [0, 1]: a far box whose top is read in some frames and not in others keeps the
+  /// shape it showed. Guesses alone are fused in full.
+  double completed_footprint_weight = 0.1;
   bool use_model_extent = true;  ///< false: boxes are the fused detections' extents only
   RelationParams relations;     ///< eq. 7 uses on() of the previous state
 
@@ -112,6 +118,9 @@ struct ObjectBelief {
   /// shows only the faces towards the camera, is completed away from the camera.
   std::optional<Eigen::Vector3d> model_size_m;
   std::optional<std::string> model_type;  ///< the type model_size_m belongs to
+  /// A detection whose footprint was seen whole (not Detection::depth_completed) has been
+  /// fused into box_W: later guessed footprints weigh completed_footprint_weight.
+  bool footprint_seen = false;
 };
 
 /// Eq. 3 (Fig. 5): expectation in [0, 1] that an object centred at p_W is detected from

@@ -14,8 +14,8 @@ struct RelationParams {
   /// eq. 8: stable(i,k) when stability >= this. Chosen from `scenecheck eval stability`:
   /// for a top whose centre of mass is at its centre, eq. 8 (larger overhang per axis)
   /// falls to 0 exactly at the tipping point, so physics says "stable" for every value
-  /// above 0; the sweep's best agreement is at 0.05-0.10 (100 % of the 86 cases outside
-  /// the 5 mm band, against 79 % at 0.5). 0.1 keeps a margin for box errors of a few mm.
+  /// above 0; the sweep's best agreement is at 0.05-0.10 (85 of the 86 cases outside the
+  /// 5 mm band, against 84 % at 0.5). 0.1 keeps a margin for box errors of a few mm.
   double stable_min_stability = 0.1;
   /// The world frame puts the ground at ground_height_m, so it supports objects even in
   /// frames where segmentation did not report it (the camera looking at a table top).

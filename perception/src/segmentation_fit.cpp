@@ -49,9 +49,7 @@ constexpr int kMaxUnknownPx = 2;
 
 // A part rests on another when the other has points within this of its xy extent.
 constexpr float kRestXyM = 0.02f;
-// A part's lowest points: within this of its lowest. A foot over another part's extent
-// lies within kOverExtentM of it (BehindNotOn).
-constexpr float kLowBandM = 0.01f;
+// A foot (kLowBandM) over another part's extent lies within this of it (BehindNotOn).
 constexpr float kOverExtentM = 0.01f;
 // Samples along the reach of a part whose top is not seen (FindRests).
 constexpr int kReachSteps = 4;

@@ -173,7 +173,10 @@ inline float SupportGap(float height_above_plane_m, float lowest_sigma_m,
       params.noise_sigmas * lowest_sigma_m);
 }
 
-/// True when the lowest points of a set (within 1 cm of min_z) mostly have, just below
+/// A set's lowest points: those within this of its lowest (its foot).
+inline constexpr float kLowBandM = 0.01f;
+
+/// True when the lowest points of a set (within kLowBandM of min_z) mostly have, just below
 /// them in the image, another surface that is not farther from the camera (or the
 /// image's lower edge): the set's bottom is hidden behind something in front of it or
 /// touching it, not seen. is_member(object point index) tells the set's own points.
@@ -184,7 +187,6 @@ bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
                   const ObjectCloud& objects, IsMember&& is_member, int* hider_plane = nullptr) {
   constexpr int kMaxPlanes = 16;  // SegmentParams::max_planes at most
   std::array<int, kMaxPlanes> hider_votes{};
-  constexpr float kLowBandM = 0.01f;
   constexpr int kSearchRows = 12;
   // Farther than this behind the set's lowest points is background seen past its bottom.
   constexpr float kFartherM = 0.01f;

@@ -257,11 +257,22 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
   // a segment whose footprint depth was guessed weighs less in the footprint
   // (completed_footprint_weight), in full in z and height.
   if (w_sum > 0.0) {
+    // The first seen footprint of a belief that so far has only guessed ones: the fused
+    // guesses weigh as a guess does against it (the order in which they came is no
+    // evidence), and its yaw is the reference.
+    bool first_seen = false;
+    if (c_prev > 0.0 && !belief.footprint_seen) {
+      for (int j = 0; j < perception::kNumSources; ++j) {
+        if (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed) first_seen = true;
+      }
+    }
     double ref_yaw = belief.box_W.yaw_rad;
-    if (!(c_prev > 0.0)) {
+    if (!(c_prev > 0.0) || first_seen) {
       double heaviest = -1.0;
       for (int j = 0; j < perception::kNumSources; ++j) {
-        if (h.detection[j] >= 0 && h.weight[j] > heaviest) {
+        if (h.detection[j] < 0) continue;
+        if (first_seen && detections[h.detection[j]].depth_completed) continue;
+        if (h.weight[j] > heaviest) {
           heaviest = h.weight[j];
           ref_yaw = detections[h.detection[j]].box_W.yaw_rad;
         }
@@ -269,10 +280,11 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
     }
     const OrientedBox prev = AlignYaw(belief.box_W, ref_yaw);
     // Per component: footprint (centre x, y, sides x, y, yaw) and height (centre z, side z).
-    const Eigen::Vector3d w_prev = Eigen::Vector3d::Constant(c_prev);
+    const double w_prev_xy = first_seen ? params.completed_footprint_weight * c_prev : c_prev;
+    const Eigen::Vector3d w_prev(w_prev_xy, w_prev_xy, c_prev);
     Eigen::Vector3d center = w_prev.cwiseProduct(prev.center_W);
     Eigen::Vector3d size = w_prev.cwiseProduct(prev.size_m);
-    double yaw = c_prev * prev.yaw_rad;
+    double yaw = w_prev_xy * prev.yaw_rad;
     Eigen::Vector3d denom = w_prev;
     for (int j = 0; j < perception::kNumSources; ++j) {
       if (h.detection[j] < 0) continue;

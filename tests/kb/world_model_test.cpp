@@ -391,6 +391,29 @@ TEST(WorldModelLocation, GuessedFootprintsAloneAreFusedInFull) {
   EXPECT_NEAR(b.size_m.y(), 0.235, 1e-9);
 }
 
+// The order is no evidence: guesses fused before the first seen footprint weigh against
+// it as later guesses do (scene 261 of the 300-scene draw read the far box's top only from
+// its third frame on).
+TEST(WorldModelLocation, AFirstSeenFootprintOutweighsTheGuessesBeforeIt) {
+  for (const double weight : {0.1, 1.0}) {
+    WorldModelParams params;
+    params.completed_footprint_weight = weight;
+    WorldModel kb(params);
+    for (int f = 0; f < 2; ++f) kb.Update(Frame(f, {FarSegment(true)}));
+    for (int f = 2; f < 10; ++f) kb.Update(Frame(f, {FarSegment(f % 2 == 1)}));
+    ASSERT_EQ(kb.objects().size(), 1u);
+    const OrientedBox& b = kb.objects()[0].box_W;
+    const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
+    if (weight < 1.0) {
+      EXPECT_LT(yaw_error, 0.15) << b.yaw_rad;
+      EXPECT_LT(std::abs(b.size_m.head<2>().maxCoeff() - 0.20), 0.015) << b.size_m.transpose();
+      EXPECT_LT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
+    } else {
+      EXPECT_GT(yaw_error, 0.3) << b.yaw_rad;  // a plain mean: the guesses pull it round
+    }
+  }
+}
+
 TEST(WorldModelLocation, ARecognisedObjectTakesItsModelsExtent) {
   WorldModel kb;
   OrientedBox model = Box(1.5, 0.0, 0.05);

@@ -67,7 +67,8 @@ struct WorldModelParams {
   /// weighs this fraction of its weight in the fused footprint (eq. 5: centre x, y, sides
   /// and yaw; its height counts in full) of an object whose footprint was seen before, in
   /// [0, 1]: a far box whose top is read in some frames and not in others keeps the
-  /// shape it showed. Guesses alone are fused in full.
+  /// shape it showed. Guesses alone are fused in full; when the first seen footprint
+  /// comes, the guesses fused until then weigh this fraction against it.
   double completed_footprint_weight = 0.1;
   bool use_model_extent = true;  ///< false: boxes are the fused detections' extents only
   RelationParams relations;     ///< eq. 7 uses on() of the previous state

@@ -89,13 +89,15 @@ TEST(EvalRelationsTest, ScoresCountEveryFactOnce) {
   EXPECT_TRUE(has_clear);
 }
 
-// Generated scenes (seed, index of the 30-scene set) in which the KB once disagreed with
-// the physical truth at the last frame. Each must now agree on every predicate.
+// Generated scenes (seed, index of the 30-scene set unless said) in which the KB once
+// disagreed with the physical truth at the last frame. Each must now agree on every
+// predicate.
 TEST(EvalRelationsTest, OnceFailingScenesAgreeWithTruth) {
   struct Case {
     std::uint64_t seed;
     int scene;
     const char* what;
+    int scenes = 30;
   };
   const Case cases[] = {
       {4, 17, "a black box typed as the taller striped box: near its neighbours"},
@@ -104,10 +106,15 @@ TEST(EvalRelationsTest, OnceFailingScenesAgreeWithTruth) {
       {4, 21, "a block behind a box, the far table read in patches: its foot on the floor"},
       {2, 20, "a pin behind a box, its foot level with the box's top: taken to rest on it"},
       {4, 16, "a pin just behind a box's corner: read as blocks on its body"},
+      {1, 261,
+       "a far box read without its top in its first frames: the guess outweighed "
+       "what was seen",
+       300},
   };
   for (const Case& c : cases) {
     RelationsEvalOptions options;
     options.seed = c.seed;
+    options.scenes = c.scenes;
     options.only = c.scene;
     const RelationsReport report = EvalRelations(ProjectCatalog(), options);
     for (const auto& [name, s] : report.predicates) {

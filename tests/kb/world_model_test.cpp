@@ -3,10 +3,11 @@
 
 #include "scenecheck/kb/world_model.h"
 
-#include <cmath>
-#include <stdexcept>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <initializer_list>
+#include <stdexcept>
 
 namespace scenecheck::kb {
 namespace {
@@ -360,33 +361,43 @@ Detection FarSegment(bool guessed) {
   return d;
 }
 
+// The far box fused at completed_footprint_weight `weight` from frames whose footprint
+// was guessed (true) or seen (false), in that order.
+OrientedBox FuseFarBox(double weight, std::initializer_list<bool> guessed) {
+  WorldModelParams params;
+  params.completed_footprint_weight = weight;
+  WorldModel kb(params);
+  int f = 0;
+  for (const bool g : guessed) kb.Update(Frame(f++, {FarSegment(g)}));
+  EXPECT_EQ(kb.objects().size(), 1u);
+  return kb.objects().empty() ? OrientedBox{} : kb.objects()[0].box_W;
+}
+
+// At a weight under 1 the fused footprint keeps the seen shape; at 1 (a plain mean) the
+// guesses pull its yaw round.
+void ExpectSeenShape(const OrientedBox& b, double weight) {
+  const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
+  if (weight < 1.0) {
+    EXPECT_LT(yaw_error, 0.15) << b.yaw_rad;
+    EXPECT_LT(std::abs(b.size_m.head<2>().maxCoeff() - 0.20), 0.015) << b.size_m.transpose();
+    EXPECT_LT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
+  } else {
+    EXPECT_GT(yaw_error, 0.3) << b.yaw_rad;
+  }
+}
+
 TEST(WorldModelLocation, AGuessedFootprintDepthBarelyMovesASeenOne) {
   for (const double weight : {0.1, 1.0}) {
-    WorldModelParams params;
-    params.completed_footprint_weight = weight;
-    WorldModel kb(params);
-    for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {FarSegment(false)}));
-    for (int f = 4; f < 8; ++f) kb.Update(Frame(f, {FarSegment(true)}));
-    ASSERT_EQ(kb.objects().size(), 1u);
-    const OrientedBox& b = kb.objects()[0].box_W;
-    const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
+    const OrientedBox b = FuseFarBox(weight, {false, false, false, false, true, true, true, true});
     // The height follows the last frames in either case (0.10 -> 0.11).
     EXPECT_GT(b.size_m.z(), 0.104) << weight;
-    if (weight < 1.0) {
-      EXPECT_LT(yaw_error, 0.15) << b.yaw_rad;
-      EXPECT_LT(std::abs(b.size_m.head<2>().maxCoeff() - 0.20), 0.015) << b.size_m.transpose();
-      EXPECT_LT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
-    } else {
-      EXPECT_GT(yaw_error, 0.3) << b.yaw_rad;  // a plain mean: the guess pulls it round
-    }
+    ExpectSeenShape(b, weight);
   }
 }
 
 TEST(WorldModelLocation, GuessedFootprintsAloneAreFusedInFull) {
-  WorldModel kb;
-  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {FarSegment(true)}));
-  ASSERT_EQ(kb.objects().size(), 1u);
-  const OrientedBox& b = kb.objects()[0].box_W;
+  const OrientedBox b =
+      FuseFarBox(WorldModelParams{}.completed_footprint_weight, {true, true, true, true});
   EXPECT_NEAR(b.size_m.x(), 0.235, 1e-9);
   EXPECT_NEAR(b.size_m.y(), 0.235, 1e-9);
 }
@@ -396,21 +407,9 @@ TEST(WorldModelLocation, GuessedFootprintsAloneAreFusedInFull) {
 // its third frame on).
 TEST(WorldModelLocation, AFirstSeenFootprintOutweighsTheGuessesBeforeIt) {
   for (const double weight : {0.1, 1.0}) {
-    WorldModelParams params;
-    params.completed_footprint_weight = weight;
-    WorldModel kb(params);
-    for (int f = 0; f < 2; ++f) kb.Update(Frame(f, {FarSegment(true)}));
-    for (int f = 2; f < 10; ++f) kb.Update(Frame(f, {FarSegment(f % 2 == 1)}));
-    ASSERT_EQ(kb.objects().size(), 1u);
-    const OrientedBox& b = kb.objects()[0].box_W;
-    const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
-    if (weight < 1.0) {
-      EXPECT_LT(yaw_error, 0.15) << b.yaw_rad;
-      EXPECT_LT(std::abs(b.size_m.head<2>().maxCoeff() - 0.20), 0.015) << b.size_m.transpose();
-      EXPECT_LT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
-    } else {
-      EXPECT_GT(yaw_error, 0.3) << b.yaw_rad;  // a plain mean: the guesses pull it round
-    }
+    ExpectSeenShape(
+        FuseFarBox(weight, {true, true, false, true, false, true, false, true, false, true}),
+        weight);
   }
 }
 

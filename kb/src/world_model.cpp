@@ -260,12 +260,11 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
     // The first seen footprint of a belief that so far has only guessed ones: the fused
     // guesses weigh as a guess does against it (the order in which they came is no
     // evidence), and its yaw is the reference.
-    bool first_seen = false;
-    if (c_prev > 0.0 && !belief.footprint_seen) {
-      for (int j = 0; j < perception::kNumSources; ++j) {
-        if (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed) first_seen = true;
-      }
+    bool seen = false;  // a footprint among this frame's detections was seen, not guessed
+    for (int j = 0; j < perception::kNumSources; ++j) {
+      seen = seen || (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed);
     }
+    const bool first_seen = seen && c_prev > 0.0 && !belief.footprint_seen;
     double ref_yaw = belief.box_W.yaw_rad;
     if (!(c_prev > 0.0) || first_seen) {
       double heaviest = -1.0;
@@ -299,11 +298,7 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
       yaw += w_xy * b.yaw_rad;
       denom += w;
     }
-    for (int j = 0; j < perception::kNumSources; ++j) {
-      if (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed) {
-        belief.footprint_seen = true;
-      }
-    }
+    belief.footprint_seen = belief.footprint_seen || seen;
     OrientedBox fused;
     fused.center_W = center.cwiseQuotient(denom);
     fused.size_m = size.cwiseQuotient(denom);

@@ -25,11 +25,6 @@ void RequireAtLeastZero(const char* name, double v) {
   }
 }
 
-// z of a (possibly slightly tilted) support plane under the point (x, y).
-double PlaneHeightAt(const SupportPlane& plane, double x, double y) {
-  return -(plane.normal_W.x() * x + plane.normal_W.y() * y + plane.d) / plane.normal_W.z();
-}
-
 // PDDL names: a letter, then letters, digits, '-' or '_'.
 bool IsPddlName(const std::string& s) {
   if (s.empty() || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
@@ -163,7 +158,7 @@ Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
     double best_gap = std::numeric_limits<double>::infinity();
     bool ground = false;
     for (const SupportPlane& plane : planes) {
-      const double h = PlaneHeightAt(plane, x, y);
+      const double h = plane.HeightAt(x, y);
       const double gap = std::abs(o.box_W.bottom_z() - h);
       if (gap <= params.support_max_gap_m && gap < best_gap) {
         best_gap = gap;

@@ -198,8 +198,7 @@ double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& 
       right = right || cross < 0.0;
     }
     if (left && right) continue;
-    const double z =
-        -(plane.normal_W.x() * c.x() + plane.normal_W.y() * c.y() + plane.d) / plane.normal_W.z();
+    const double z = plane.HeightAt(c.x(), c.y());
     if (z <= low + min_height_m) support = std::max(support, z);
   }
   if (support == kNone) return kNone;

@@ -95,6 +95,10 @@ struct SupportPlane {
   /// The seen extent: convex hull (x, y in W, counter-clockwise) of the inliers.
   std::vector<Eigen::Vector2d> hull_W;
   double height_m() const { return -d / normal_W.z(); }  ///< z of the plane at x = y = 0
+  /// z of the (possibly slightly tilted) plane under the point (x, y).
+  double HeightAt(double x, double y) const {
+    return -(normal_W.x() * x + normal_W.y() * y + d) / normal_W.z();
+  }
 };
 
 /// Result of one segmentation: the planes, then one Detection per object (source

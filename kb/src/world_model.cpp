@@ -257,14 +257,15 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
   // a segment whose footprint depth was guessed weighs less in the footprint
   // (completed_footprint_weight), in full in z and height.
   if (w_sum > 0.0) {
-    // The first seen footprint of a belief that so far has only guessed ones: the fused
-    // guesses weigh as a guess does against it (the order in which they came is no
-    // evidence), and its yaw is the reference.
+    // Once a footprint is seen, guessed ones weigh completed_footprint_weight, whether
+    // they come before it (the fused guesses, against the first seen one), with it or
+    // after it: the order is no evidence. The first seen one's yaw is the reference.
     bool seen = false;  // a footprint among this frame's detections was seen, not guessed
     for (int j = 0; j < perception::kNumSources; ++j) {
       seen = seen || (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed);
     }
-    const bool first_seen = seen && c_prev > 0.0 && !belief.footprint_seen;
+    const bool first_seen = seen && !belief.footprint_seen;
+    belief.footprint_seen = belief.footprint_seen || seen;
     double ref_yaw = belief.box_W.yaw_rad;
     if (!(c_prev > 0.0) || first_seen) {
       double heaviest = -1.0;
@@ -288,9 +289,7 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
     for (int j = 0; j < perception::kNumSources; ++j) {
       if (h.detection[j] < 0) continue;
       const OrientedBox b = AlignYaw(box_of(j), ref_yaw);
-      // A guessed footprint counts in full only while no seen one has been fused.
-      const bool guessed =
-          detections[h.detection[j]].depth_completed && belief.footprint_seen && c_prev > 0.0;
+      const bool guessed = detections[h.detection[j]].depth_completed && belief.footprint_seen;
       const double w_xy = guessed ? params.completed_footprint_weight * h.weight[j] : h.weight[j];
       const Eigen::Vector3d w(w_xy, w_xy, h.weight[j]);
       center += w.cwiseProduct(b.center_W);
@@ -298,7 +297,6 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
       yaw += w_xy * b.yaw_rad;
       denom += w;
     }
-    belief.footprint_seen = belief.footprint_seen || seen;
     OrientedBox fused;
     fused.center_W = center.cwiseQuotient(denom);
     fused.size_m = size.cwiseQuotient(denom);
@@ -491,7 +489,7 @@ void WorldModel::Update(const Observation& obs) {
   // mean of normal and height) or starts a new one.
   for (const SupportPlane& observed : obs.planes) {
     const Eigen::Vector3d n = observed.normal_W.normalized();
-    const double height_m = -observed.d / observed.normal_W.z();
+    const double height_m = observed.height_m();
     int nearest = -1;
     double nearest_dh = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < planes_.size(); ++k) {

@@ -413,6 +413,25 @@ TEST(WorldModelLocation, AFirstSeenFootprintOutweighsTheGuessesBeforeIt) {
   }
 }
 
+// A guess in the frame of the first seen footprint weighs as any other guess.
+TEST(WorldModelLocation, AGuessBesideTheFirstSeenFootprintWeighsAsAGuess) {
+  for (const double weight : {0.1, 1.0}) {
+    WorldModelParams params;
+    params.completed_footprint_weight = weight;
+    params.use_model_extent = false;
+    WorldModel kb(params);
+    kb.Update(Frame(0, {LinemodHs(FarBox(false), 0.9, "black_box", "black"), FarSegment(true)}));
+    ASSERT_EQ(kb.objects().size(), 1u);
+    const OrientedBox& b = kb.objects()[0].box_W;
+    const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
+    if (weight < 1.0) {
+      EXPECT_LT(yaw_error, 0.1) << b.yaw_rad;
+    } else {
+      EXPECT_GT(yaw_error, 0.2) << b.yaw_rad;  // a plain mean
+    }
+  }
+}
+
 TEST(WorldModelLocation, ARecognisedObjectTakesItsModelsExtent) {
   WorldModel kb;
   OrientedBox model = Box(1.5, 0.0, 0.05);

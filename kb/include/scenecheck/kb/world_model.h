@@ -65,10 +65,11 @@ struct WorldModelParams {
   double complete_min_deficit_m = 0.01;
   /// A segment whose footprint depth segmentation guessed (Detection::depth_completed)
   /// weighs this fraction of its weight in the fused footprint (eq. 5: centre x, y, sides
-  /// and yaw; its height counts in full) of an object whose footprint was seen before, in
+  /// and yaw; its height counts in full) of an object whose footprint has been seen, in
   /// [0, 1]: a far box whose top is read in some frames and not in others keeps the
   /// shape it showed. Guesses alone are fused in full; when the first seen footprint
-  /// comes, the guesses fused until then weigh this fraction against it.
+  /// comes, the guesses fused until then weigh this fraction against it, and so do those
+  /// of its own frame.
   double completed_footprint_weight = 0.1;
   bool use_model_extent = true;  ///< false: boxes are the fused detections' extents only
   RelationParams relations;     ///< eq. 7 uses on() of the previous state
@@ -120,7 +121,7 @@ struct ObjectBelief {
   std::optional<Eigen::Vector3d> model_size_m;
   std::optional<std::string> model_type;  ///< the type model_size_m belongs to
   /// A detection whose footprint was seen whole (not Detection::depth_completed) has been
-  /// fused into box_W: later guessed footprints weigh completed_footprint_weight.
+  /// fused into box_W: guessed footprints weigh completed_footprint_weight.
   bool footprint_seen = false;
 };
 

@@ -26,4 +26,5 @@ expect:
   - {after: 1, holds: ["on_table(a)", "on_table(b)", "on_table(c)", "clear(a)", "clear(b)", "clear(c)", "handempty"]}
   - {after: 3, holds: ["on(b,c)", "on_table(c)", "clear(b)", "handempty"], absent: ["on_table(b)", "clear(c)"]}
   - {after: 4, holds: ["holding(a)", "clear(b)", "on_table(c)", "on(b,c)"], absent: ["handempty"]}
+  - {after: 5, failed: [StackFailure]}
   - {at: end, holds: ["on(b,c)", "on_table(c)", "clear(b)", "on_table(a)", "clear(a)", "handempty"], absent: ["on(a,b)", "holding(a)"]}

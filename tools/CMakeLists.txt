@@ -14,6 +14,7 @@ add_library(scenecheck_harness
   harness/src/eval_consistency.cpp
   harness/src/eval_relations.cpp
   harness/src/interpret.cpp
+  harness/src/scoring.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)

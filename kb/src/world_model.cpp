@@ -477,6 +477,15 @@ std::vector<ObjectBelief> WorldModel::Believed() const {
   return out;
 }
 
+void WorldModel::Displace(int id, const Eigen::Vector3d& delta_W) {
+  for (ObjectBelief& o : objects_) {
+    if (o.id != id) continue;
+    o.box_W.center_W += delta_W;
+    return;
+  }
+  throw std::out_of_range("WorldModel::Displace: no object kb" + std::to_string(id));
+}
+
 void WorldModel::Update(const Observation& obs) {
   ValidateObservation(obs);
   const std::vector<Detection>& dets = obs.detections;

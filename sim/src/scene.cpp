@@ -1,7 +1,9 @@
 #include "scenecheck/sim/scene.h"
 
 #include <cmath>
+#include <iomanip>
 #include <regex>
+#include <sstream>
 #include <set>
 #include <stdexcept>
 
@@ -307,9 +309,7 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   scene.path = file;
   scene.name = yaml::String(file, root, "name");
   if (root["seed"]) {
-    const int seed = yaml::Integer(file, root, "seed");
-    if (seed < 0) Fail(file, root["seed"], "'seed' must be >= 0");
-    scene.seed = static_cast<std::uint64_t>(seed);
+    scene.seed = yaml::Unsigned64(file, root, "seed");
   }
   const std::string support = root["support"] ? yaml::String(file, root, "support") : "table";
   if (support == "table") {
@@ -378,7 +378,7 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   if (const YAML::Node expects = root["expect"]) {
     if (!expects.IsSequence()) Fail(file, expects, "'expect' must be a list");
     for (const auto& n : expects) {
-      yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent"}, "an expectation");
+      yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent", "failed"}, "an expectation");
       Expectation e;
       e.line = yaml::Line(n);
       if (n["after"] && n["at"]) Fail(file, n, "give 'after: N' or 'at: end', not both");
@@ -397,7 +397,20 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
       }
       e.holds = FactList(file, n, "holds", ids);
       e.absent = FactList(file, n, "absent", ids);
-      if (e.holds.empty() && e.absent.empty()) Fail(file, n, "an expectation needs 'holds' or 'absent'");
+      if (const YAML::Node failed = n["failed"]) {
+        if (!failed.IsSequence()) Fail(file, failed, "'failed' must be a list of failure kinds");
+        static const std::set<std::string> kinds{"GraspFailure", "StackFailure", "PlaceFailure"};
+        for (const auto& k : failed) {
+          const std::string kind = k.IsScalar() ? k.as<std::string>() : std::string();
+          if (kinds.count(kind) == 0) {
+            Fail(file, k, "a failure kind must be GraspFailure, StackFailure or PlaceFailure");
+          }
+          e.failed.push_back(kind);
+        }
+      }
+      if (e.holds.empty() && e.absent.empty() && e.failed.empty()) {
+        Fail(file, n, "an expectation needs 'holds', 'absent' or 'failed'");
+      }
       scene.expects.push_back(std::move(e));
     }
   }
@@ -406,6 +419,115 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
 
 SceneDescription LoadScene(const std::string& path, const Catalog& catalog) {
   return ParseScene(yaml::ReadFile(path), path, catalog);
+}
+
+}  // namespace scenecheck::sim
+
+namespace scenecheck::sim {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+template <typename V>
+std::string List(const V& v) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + Num(v[i]);
+  return out + "]";
+}
+
+std::string ObjectYaml(const ObjectDesc& o) {
+  std::string s = "{id: " + o.id + ", type: " + o.type;
+  if (o.size_m) s += ", size: " + List(*o.size_m);
+  if (o.colour) {
+    const Rgb& c = *o.colour;
+    s += ", colour: [" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " +
+         std::to_string(c[2]) + "]";
+  }
+  if (o.xyz_m) s += ", xyz: " + List(*o.xyz_m);
+  if (o.on) s += ", on: " + *o.on + ", offset: " + List(o.offset_m);
+  if (o.yaw_rad != 0.0) s += ", yaw_deg: " + Num(o.yaw_rad * kRadToDeg);
+  return s + "}";
+}
+
+std::string LightYaml(const LightDesc& l, bool direction) {
+  std::string s = "{intensity: " + Num(l.intensity) + ", ambient: " + Num(l.ambient) +
+                  ", temperature_k: " + Num(l.temperature_k);
+  if (direction) s += ", direction: " + List(l.direction_W);
+  return s + "}";
+}
+
+std::string StepYaml(const Step& st) {
+  using K = Step::Kind;
+  const std::string observe = st.frames > 0 ? ", observe: " + std::to_string(st.frames) : "";
+  switch (st.kind) {
+    case K::kObserve: return "{observe: " + std::to_string(st.frames) + "}";
+    case K::kPick: return "{pick: " + st.object + observe + "}";
+    case K::kUnstack: return "{unstack: " + st.object + observe + "}";
+    case K::kStack:
+      return "{stack: " + st.object + ", onto: " + st.onto + ", offset: " + List(st.offset_m) +
+             observe + "}";
+    case K::kPlace: return "{place: " + st.object + ", xyz: " + List(st.xyz_m) + observe + "}";
+    case K::kPutDown: return "{put_down: " + st.object + observe + "}";
+    case K::kDrop: return "{drop: " + st.object + observe + "}";
+    case K::kWait: return "{wait: " + Num(st.seconds) + "}";
+    case K::kTurn: return "{turn_deg: " + Num(st.angle_rad * kRadToDeg) + "}";
+    case K::kDrive: return "{drive: " + Num(st.distance_m) + "}";
+    case K::kRemove: return "{remove: " + st.object + observe + "}";
+    case K::kAdd: return "{add: " + ObjectYaml(*st.added) + observe + "}";
+    case K::kMove: return "{move: " + st.object + ", xyz: " + List(st.xyz_m) + observe + "}";
+    case K::kLight: return "{light: " + LightYaml(st.light, false) + observe + "}";
+  }
+  return "{}";
+}
+
+std::string FactsYaml(const std::vector<std::string>& facts) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < facts.size(); ++i) s += (i ? ", \"" : "\"") + facts[i] + "\"";
+  return s + "]";
+}
+
+}  // namespace
+
+std::string SceneToYaml(const SceneDescription& scene) {
+  std::ostringstream y;
+  y << "name: " << scene.name << "\nseed: " << scene.seed << "\n";
+  if (scene.support == Support::kTable && scene.table) {
+    y << "support: table\ntable: {size: " << List(scene.table->size_m)
+      << ", xyz: " << List(scene.table->xyz_m) << "}\n";
+  } else {
+    y << "support: ground\n";
+  }
+  const RobotDesc& r = scene.robot;
+  y << "robot:\n  camera: " << r.camera << "\n  mount: {xyz: " << List(r.mount_xyz_m)
+    << ", pitch_deg: " << Num(r.mount_pitch_rad * kRadToDeg) << "}\n  base: {xy: "
+    << List(r.base_xy_m) << ", yaw_deg: " << Num(r.base_yaw_rad * kRadToDeg) << "}\n";
+  y << "light: " << LightYaml(scene.light, true) << "\nobjects:\n";
+  for (const ObjectDesc& o : scene.objects) y << "  - " << ObjectYaml(o) << "\n";
+  if (!scene.steps.empty()) {
+    y << "steps:\n";
+    for (const Step& st : scene.steps) y << "  - " << StepYaml(st) << "\n";
+  }
+  if (!scene.expects.empty()) {
+    y << "expect:\n";
+    for (const Expectation& e : scene.expects) {
+      y << "  - {" << (e.at_end ? std::string("at: end") : "after: " + std::to_string(e.after_step));
+      if (!e.holds.empty()) y << ", holds: " << FactsYaml(e.holds);
+      if (!e.absent.empty()) y << ", absent: " << FactsYaml(e.absent);
+      if (!e.failed.empty()) {
+        y << ", failed: [";
+        for (std::size_t i = 0; i < e.failed.size(); ++i) y << (i ? ", " : "") << e.failed[i];
+        y << "]";
+      }
+      y << "}\n";
+    }
+  }
+  return y.str();
 }
 
 }  // namespace scenecheck::sim

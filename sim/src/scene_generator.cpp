@@ -108,8 +108,10 @@ void SceneGeneratorParams::Validate() const {
   }
   if (tower_types.empty() && Towers() > 0) bad("'tower_types' is empty");
   if (!(edge_margin_m >= 0.0 && clearance_m >= 0.0 && tower_offset_max_m >= 0.0 &&
-        near_gap_min_m >= 0.0 && near_gap_max_m >= near_gap_min_m && max_free_footprint_m > 0.0)) {
-    bad("margins, gaps and offsets must be >= 0 (near_gap_max_m >= near_gap_min_m)");
+        near_gap_min_m >= 0.0 && near_gap_max_m >= near_gap_min_m && near_margin_min_m >= 0.0 &&
+        near_margin_max_m >= near_margin_min_m && max_free_footprint_m > 0.0)) {
+    bad("margins, gaps and offsets must be >= 0 (near_gap_max_m >= near_gap_min_m, "
+        "near_margin_max_m >= near_margin_min_m)");
   }
   if (near_axis < -1 || near_axis > 1) bad("'near_axis' must be -1 (either), 0 (x) or 1 (y)");
   if ((unknown_size_min_m.array() <= 0.0).any() ||
@@ -364,9 +366,16 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
       const int drawn_axis = rng.UniformInt(0, 1);  // drawn always: one stream for all
       const int axis = params.near_axis >= 0 ? params.near_axis : drawn_axis, other = 1 - axis;
       const double sign = rng.UniformInt(0, 1) ? 1.0 : -1.0;
-      const double gap = rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
+      const double touching = 0.5 * (ma.extent_m[axis] + mb.extent_m[axis]);
+      double distance = touching + rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
+      const bool far_side = rng.UniformInt(0, 1) == 1;
+      const double margin = rng.Uniform(params.near_margin_min_m, params.near_margin_max_m);
+      if (params.near_margin_max_m > 0.0) {  // straddle eq. 9's bound
+        const double bound = ma.extent_m[axis] + mb.extent_m[axis];
+        distance = far_side ? bound + margin : std::max(touching + 0.005, bound - margin);
+      }
       Eigen::Vector2d rel = Eigen::Vector2d::Zero();
-      rel[axis] = sign * (0.5 * ma.extent_m[axis] + 0.5 * mb.extent_m[axis] + gap);
+      rel[axis] = sign * distance;
       rel[other] = rng.Uniform(-0.25, 0.25) * std::min(ma.extent_m[other], mb.extent_m[other]);
       ma.offset_m = -0.5 * rel;
       mb.offset_m = 0.5 * rel;

@@ -118,6 +118,36 @@ double SignedDistance(const Polygon& poly, const Eigen::Vector2d& p) {
   return is_inside ? inside : -outside;
 }
 
+/// A rectangle in the xy plane: centre, axes (columns) and half sizes along them.
+struct Rect {
+  Eigen::Vector2d c;
+  Eigen::Matrix2d axes;
+  Eigen::Vector2d half;
+};
+
+/// The footprint of a box of `size` whose bottom-centre frame is X_WO (yaw only).
+Rect RectOf(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& size) {
+  const double yaw = YawOf(X_WO);
+  return {X_WO.translation().head<2>(), Eigen::Rotation2Dd(yaw).toRotationMatrix(),
+          0.5 * size.head<2>()};
+}
+
+/// Separating-axis test of two rectangles; touching edges do not overlap.
+bool Overlap(const Rect& a, const Rect& b) {
+  const Eigen::Vector2d d = b.c - a.c;
+  for (const Rect* r : {&a, &b}) {
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector2d n = r->axes.col(k);
+      const double ra = a.half.x() * std::abs(n.dot(a.axes.col(0))) +
+                        a.half.y() * std::abs(n.dot(a.axes.col(1)));
+      const double rb = b.half.x() * std::abs(n.dot(b.axes.col(0))) +
+                        b.half.y() * std::abs(n.dot(b.axes.col(1)));
+      if (std::abs(n.dot(d)) >= ra + rb - 1e-9) return false;
+    }
+  }
+  return true;
+}
+
 enum class BodyKind { kObject, kTable, kGround };
 
 /// One rigid body and everything Bullet needs for it. Owns its shape and motion state.
@@ -182,6 +212,8 @@ struct World::Impl {
   double base_yaw;
   Body* held = nullptr;
   Eigen::Isometry3d held_from_pose = Eigen::Isometry3d::Identity();  // where it was picked
+  Eigen::Isometry3d X_WG_grasp = Eigen::Isometry3d::Identity();  // the gripper where it closed
+  Eigen::Isometry3d X_GO = Eigen::Isometry3d::Identity();  // the held object in the gripper
 
   Impl(const SceneDescription& s, const Catalog& c, WorldParams p)
       : scene(s), catalog(&c), params(p) {
@@ -364,12 +396,43 @@ struct World::Impl {
 
   void CarryHeld() {
     if (held == nullptr) return;
-    // The held object's bounding-box centre sits at the grasp point, upright.
-    const Eigen::Vector3d center_O(0, 0, 0.5 * held->size_m.z());
-    const Eigen::Isometry3d X_WO =
-        PoseXyzYaw(GripperW() - Eigen::AngleAxisd(base_yaw, Eigen::Vector3d::UnitZ()) * center_O,
-                   base_yaw);
+    // The gripper carries at its place on the base, turned with the base; the object
+    // keeps the pose it had relative to the gripper when the gripper closed.
+    const Eigen::Isometry3d X_WO = PoseXyzYaw(GripperW(), base_yaw) * X_GO;
     held->body->setWorldTransform(ToBt(X_WO * Eigen::Translation3d(held->com_O)));
+  }
+
+  /// The gripper closes on b with its grasp frame at X_WG.
+  void Grasp(Body& b, const Eigen::Isometry3d& X_WG) {
+    held_from_pose = b.X_WO();
+    X_WG_grasp = X_WG;
+    X_GO = X_WG.inverse() * held_from_pose;
+    world->removeRigidBody(b.body.get());
+    b.in_world = false;
+    held = &b;
+    CarryHeld();
+  }
+
+  /// The highest top of a body in the world (the table, an object; the ground at 0)
+  /// whose footprint meets the footprint of a box of `size` at X_WO.
+  double HighestTopUnder(const Eigen::Isometry3d& X_WO, const Eigen::Vector3d& size) const {
+    const Rect mine = RectOf(X_WO, size);
+    double top = 0.0;  // the ground
+    for (const auto& b : bodies) {
+      if (b->kind == BodyKind::kGround || !b->in_world || b.get() == held) continue;
+      const Eigen::Isometry3d X = b->X_WO();
+      if (X.linear()(2, 2) > 0.99) {  // upright: its box's own footprint
+        if (Overlap(mine, RectOf(X, b->size_m))) top = std::max(top, X.translation().z() + b->size_m.z());
+        continue;
+      }
+      btVector3 lo, hi;  // tipped over: its world bounding box
+      b->body->getAabb(lo, hi);
+      const Rect aabb{Eigen::Vector2d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y())),
+                      Eigen::Matrix2d::Identity(),
+                      Eigen::Vector2d(0.5 * (hi.x() - lo.x()), 0.5 * (hi.y() - lo.y()))};
+      if (Overlap(mine, aabb)) top = std::max(top, static_cast<double>(hi.z()));
+    }
+    return top;
   }
 
   void Step() {
@@ -548,12 +611,66 @@ void World::Pick(const std::string& id) {
     throw std::runtime_error("cannot pick '" + id + "': '" + (*it->second.begin())->id +
                              "' is on it");
   }
-  impl_->held_from_pose = b.X_WO();
-  impl_->world->removeRigidBody(b.body.get());
-  b.in_world = false;
-  impl_->held = &b;
-  impl_->CarryHeld();
+  const Eigen::Isometry3d X_WO = b.X_WO();
+  impl_->Grasp(b, PoseXyzYaw(X_WO * Eigen::Vector3d(0, 0, 0.5 * b.size_m.z()), YawOf(X_WO)));
 }
+
+GraspOutcome World::GraspAt(const Eigen::Vector3d& p_W, double yaw_rad) {
+  if (impl_->held != nullptr) {
+    throw std::runtime_error("cannot grasp: the gripper already holds '" + impl_->held->id + "'");
+  }
+  const double margin = impl_->params.grasp_margin_m;
+  Body* best = nullptr;
+  double best_top = -std::numeric_limits<double>::infinity();
+  for (auto& b : impl_->bodies) {
+    if (b->kind != BodyKind::kObject || !b->in_world) continue;
+    const Eigen::Isometry3d X_WO = b->X_WO();
+    const Eigen::Vector3d q = X_WO.inverse() * p_W;
+    if (std::abs(q.x()) > 0.5 * b->size_m.x() - margin ||
+        std::abs(q.y()) > 0.5 * b->size_m.y() - margin || q.z() < 0.0 || q.z() > b->size_m.z()) {
+      continue;
+    }
+    const double top = (X_WO * Eigen::Vector3d(0, 0, b->size_m.z())).z();
+    if (top > best_top) {
+      best_top = top;
+      best = b.get();
+    }
+  }
+  GraspOutcome out;
+  if (best == nullptr) {
+    out.reason = "the gripper closed on nothing";
+    return out;
+  }
+  const auto contacts = impl_->Contacts();
+  if (auto it = contacts.on.find(best); it != contacts.on.end() && !it->second.empty()) {
+    out.reason = "the gripper met '" + (*it->second.begin())->id + "', which is on '" +
+                 best->id + "'";
+    return out;
+  }
+  impl_->Grasp(*best, PoseXyzYaw(p_W, yaw_rad));
+  out.grasped = best->id;
+  return out;
+}
+
+Eigen::Vector3d World::ReleaseHeldAt(const Eigen::Vector3d& p_W, double yaw_rad) {
+  if (impl_->held == nullptr) throw std::runtime_error("cannot release: the gripper is empty");
+  Body& b = *impl_->held;
+  Eigen::Isometry3d X_WG = PoseXyzYaw(p_W, yaw_rad);
+  Eigen::Isometry3d X_WO = X_WG * impl_->X_GO;
+  // Guarded descent: the object comes down from above and stops on the first top it meets.
+  const double rest = impl_->HighestTopUnder(X_WO, b.size_m) + impl_->params.place_clearance_m;
+  const double lift = std::max(0.0, rest - X_WO.translation().z());
+  X_WG.translation().z() += lift;
+  X_WO.translation().z() += lift;
+  impl_->held = nullptr;
+  impl_->SetPose(b, X_WO);
+  impl_->world->addRigidBody(b.body.get());
+  b.in_world = true;
+  return X_WG.translation();
+}
+
+Eigen::Vector3d World::grasp_p_W() const { return impl_->X_WG_grasp.translation(); }
+double World::grasp_yaw_rad() const { return YawOf(impl_->X_WG_grasp); }
 
 namespace {
 Body& TakeHeld(Body* held, const char* action) {

@@ -59,6 +59,25 @@ int Integer(const std::string& file, const YAML::Node& map, const std::string& k
   }
 }
 
+std::uint64_t Unsigned64(const std::string& file, const YAML::Node& map, const std::string& key) {
+  const YAML::Node n = map[key];
+  const std::string expected = "'" + key + "' must be a whole number from 0 to 18446744073709551615";
+  if (!n.IsScalar()) Fail(file, n.IsDefined() ? n : map, expected);
+  const std::string& text = n.Scalar();
+  if (text.empty() || text.size() > 20 ||
+      text.find_first_not_of("0123456789") != std::string::npos) {
+    Fail(file, n, expected + ", got '" + text + "'");
+  }
+  try {
+    std::size_t used = 0;
+    const unsigned long long v = std::stoull(text, &used, 10);
+    if (used != text.size()) Fail(file, n, expected + ", got '" + text + "'");
+    return static_cast<std::uint64_t>(v);
+  } catch (const std::out_of_range&) {
+    Fail(file, n, expected + ", got '" + text + "'");
+  }
+}
+
 std::string String(const std::string& file, const YAML::Node& map, const std::string& key) {
   const YAML::Node n = map[key];
   if (!n.IsScalar()) Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be a string");

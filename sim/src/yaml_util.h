@@ -2,6 +2,7 @@
 // Small helpers for reading YAML with errors that name the file, the line and the key.
 // Private to sim/.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ YAML::Node LoadText(const std::string& text, const std::string& path);
 double Number(const std::string& file, const YAML::Node& map, const std::string& key);
 std::string String(const std::string& file, const YAML::Node& map, const std::string& key);
 int Integer(const std::string& file, const YAML::Node& map, const std::string& key);
+/// A whole number from 0 to 2^64 - 1 (seeds), written in decimal digits.
+std::uint64_t Unsigned64(const std::string& file, const YAML::Node& map, const std::string& key);
 /// A list of exactly n numbers.
 Eigen::VectorXd Numbers(const std::string& file, const YAML::Node& map, const std::string& key,
                         int n);

@@ -84,15 +84,41 @@ TEST(SceneGeneratorTest, TowersGiveOnRelations) {
   }
 }
 
-TEST(SceneGeneratorTest, NearPairsGiveNearAndNothingElse) {
+TEST(SceneGeneratorTest, NearPairsStraddleEq9sBoundAndNothingElseHolds) {
   SceneGeneratorParams p;
   p.kind = Kind::kNearPairs;
   p.objects = 6;
+  int near = 0, not_near = 0;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const Settled s = GenerateAndSettle(p, seed);
     EXPECT_EQ(CountPrefix(s.facts, "on("), 0) << seed;
-    EXPECT_EQ(static_cast<int>(s.near.size()), p.NearPairs()) << seed;
     EXPECT_EQ(CountPrefix(s.facts, "on_table("), 6) << seed;
+    EXPECT_LE(static_cast<int>(s.near.size()), p.NearPairs()) << seed;
+    // The pairs come first (o1-o2, ...); each stands 1-4 cm inside or outside eq. 9's bound, as
+    // the settled world has it (objects move a little as they settle).
+    World world(s.scene, testing::ProjectCatalog());
+    world.Settle();
+    const std::vector<ObjectState> objects = world.Objects();
+    ASSERT_GE(objects.size(), 2u * p.NearPairs());
+    for (std::size_t k = 0; k < 2u * p.NearPairs(); k += 2) {
+      const double margin = NearMargin(objects[k], objects[k + 1]);
+      EXPECT_GE(std::abs(margin), 0.009) << seed << ' ' << objects[k].id;
+      EXPECT_LE(std::abs(margin), 0.041) << seed << ' ' << objects[k].id;
+      (margin >= 0.0 ? near : not_near) += 1;
+    }
+  }
+  EXPECT_GT(near, 0);  // both sides of the bound are drawn
+  EXPECT_GT(not_near, 0);
+}
+
+TEST(SceneGeneratorTest, NearPairsWithoutMarginAreAllNear) {
+  SceneGeneratorParams p;
+  p.kind = Kind::kNearPairs;
+  p.objects = 6;
+  p.near_margin_max_m = p.near_margin_min_m = 0.0;  // gaps of 1-4 cm between the boxes
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Settled s = GenerateAndSettle(p, seed);
+    EXPECT_EQ(static_cast<int>(s.near.size()), p.NearPairs()) << seed;
   }
 }
 
@@ -100,6 +126,7 @@ TEST(SceneGeneratorTest, NearAxisPutsAPairBesideEachOther) {
   SceneGeneratorParams p;
   p.kind = Kind::kNearPairs;
   p.objects = 2;
+  p.near_margin_max_m = p.near_margin_min_m = 0.0;
   p.near_gap_min_m = p.near_gap_max_m = 0.0;  // touching
   int along_x = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {

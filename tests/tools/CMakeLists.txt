@@ -5,6 +5,13 @@ foreach(scene ${scene_files})
   add_test(NAME scenario.${name} COMMAND scenecheck run --quiet ${scene})
   set_tests_properties(scenario.${name} PROPERTIES LABELS "scenario")
 endforeach()
+# Scenes the stack once got wrong, kept as they were drawn: label `regressions`.
+file(GLOB regression_files CONFIGURE_DEPENDS ${SCENECHECK_SOURCE_DIR}/scenes/regressions/*.yaml)
+foreach(scene ${regression_files})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME regression.${name} COMMAND scenecheck run --quiet ${scene})
+  set_tests_properties(regression.${name} PROPERTIES LABELS "regressions")
+endforeach()
 
 # The command line's contract (exit codes, one-line errors, JSON keys) and the module rules.
 scenecheck_add_test(tools_tests
@@ -24,6 +31,8 @@ add_dependencies(gen_tests scenecheck)
 scenecheck_add_test(eval_tests
   SOURCES eval_test.cpp
   LIBS scenecheck::harness)
+target_compile_definitions(eval_tests PRIVATE
+  SCENECHECK_REGRESSIONS="${SCENECHECK_SOURCE_DIR}/scenes/regressions")
 
 # Recognition with rendered views and the template cache.
 scenecheck_add_test(tools_recognition_tests

@@ -4,12 +4,19 @@
 
 #include "scenecheck/harness/eval.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <filesystem>
 #include <string>
+#include <vector>
 
+#include "scenecheck/harness/scenario.h"
 #include "scenecheck/sim/catalog.h"
+#include "scenecheck/sim/ground_truth.h"
+#include "scenecheck/sim/scene.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -71,58 +78,58 @@ TEST(EvalRelationsTest, ScoresCountEveryFactOnce) {
   RelationsEvalOptions options;
   options.scenes = 3;  // one of each kind
   options.frames = 10;
+  options.settle_frames = 8;  // frames 9 and 10 of each scene are scored
   const RelationsReport report = EvalRelations(ProjectCatalog(), options);
   EXPECT_EQ(report.scenes, 3);
+  EXPECT_EQ(report.accepted.frames, 3 * 2);
+  EXPECT_EQ(report.accepted.objects.truth, 3 * 2 * 5);  // every object of every scored frame
+  EXPECT_EQ(report.first_draw.scenes, 3);
   bool has_on = false, has_clear = false;
-  for (const auto& [name, s] : report.predicates) {
+  for (const auto& [name, s] : report.predicates()) {
     EXPECT_GE(s.precision(), 0.0);
     EXPECT_LE(s.recall(), 1.0);
     has_on = has_on || name == "on";
     has_clear = has_clear || name == "clear";
     if (name == "clear") {
       // Every object of the three scenes (5 each) that nothing stands on is clear in
-      // truth: at least the free scene's five.
-      EXPECT_GE(s.tp + s.fn, 5);
+      // truth: at least the free scene's five, in each of the two scored frames.
+      EXPECT_GE(s.tp + s.fn, 2 * 5);
     }
   }
   EXPECT_TRUE(has_on);
   EXPECT_TRUE(has_clear);
 }
 
-// Generated scenes (seed, index of the 30-scene set unless said) in which the KB once
-// disagreed with the physical truth at the last frame. Each must now agree on every
-// predicate.
+// Generated scenes in which the KB once disagreed with the physical truth at the last
+// frame, kept as scene files (scenes/regressions/, each says what went wrong). Each must
+// now agree on every compared fact at the last frame (eq. 9's 5 mm boundary band left
+// out, as the relations protocol does).
 TEST(EvalRelationsTest, OnceFailingScenesAgreeWithTruth) {
-  struct Case {
-    std::uint64_t seed;
-    int scene;
-    const char* what;
-    int scenes = 30;
-  };
-  const Case cases[] = {
-      {4, 17, "a black box typed as the taller striped box: near its neighbours"},
-      {4, 27, "a near pin matched at the scale of the objects behind it: a floating block"},
-      {5, 16, "a near pin beside a farther box: matched at the box's scale"},
-      {4, 21, "a block behind a box, the far table read in patches: its foot on the floor"},
-      {2, 20, "a pin behind a box, its foot level with the box's top: taken to rest on it"},
-      {4, 16, "a pin just behind a box's corner: read as blocks on its body"},
-      {1, 261,
-       "a far box read without its top in its first frames: the guess outweighed "
-       "what was seen",
-       300},
-  };
-  for (const Case& c : cases) {
-    RelationsEvalOptions options;
-    options.seed = c.seed;
-    options.scenes = c.scenes;
-    options.only = c.scene;
-    const RelationsReport report = EvalRelations(ProjectCatalog(), options);
-    for (const auto& [name, s] : report.predicates) {
-      EXPECT_EQ(s.fp, 0) << "seed " << c.seed << " scene " << c.scene << " (" << c.what
-                         << "): false " << name;
-      EXPECT_EQ(s.fn, 0) << "seed " << c.seed << " scene " << c.scene << " (" << c.what
-                         << "): missed " << name;
-    }
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(SCENECHECK_REGRESSIONS)) {
+    if (e.path().extension() == ".yaml") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 7u);
+  for (const auto& file : files) {
+    const sim::SceneDescription scene = sim::LoadScene(file.string(), ProjectCatalog());
+    std::vector<std::string> boundary;
+    RunOptions run;
+    run.on_capture = [&](const FrameRecord&, const sim::CapturedFrame& cap,
+                         const perception::CameraIntrinsics&) {
+      boundary = sim::BoundaryNearPairs(cap.objects, cap.facts, 0.005);
+    };
+    const RunResult result = RunScenario(scene, ProjectCatalog(), run);
+    const FrameRecord& last = result.frames.back();
+    auto outside_band = [&](const std::vector<std::string>& facts) {
+      std::vector<std::string> out;
+      for (const auto& f : facts) {
+        if (std::find(boundary.begin(), boundary.end(), f) == boundary.end()) out.push_back(f);
+      }
+      return out;
+    };
+    EXPECT_THAT(outside_band(last.missing), ::testing::IsEmpty()) << file.filename();
+    EXPECT_THAT(outside_band(last.unexpected), ::testing::IsEmpty()) << file.filename();
   }
 }
 

@@ -101,29 +101,50 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
     std::cout << "\n";
   };
   const harness::RelationsReport report = harness::EvalRelations(catalog, options);
-  std::cout << "\nspatial relations over " << report.scenes << " scenes (paper Table 3)";
-  if (report.redrawn > 0) {
-    std::cout << "; " << report.redrawn << " drawn scenes replaced, an object under "
-              << static_cast<int>(100.0 * options.min_visible_fraction + 0.5)
-              << "% visible in depth";
-  }
-  if (report.boundary_near > 0) {
-    std::cout << "; " << report.boundary_near << " near facts within "
-              << options.near_band_m * 1000.0 << " mm of eq. 9's boundary left out";
-  }
-  std::cout << "\n"
-            << std::left << std::setw(11) << "predicate" << std::right << std::setw(6) << "tp"
+  std::cout << "\nprotocol: " << report.scenes << " scenes, seed " << options.seed
+            << "; frames " << options.settle_frames + 1 << "-" << options.frames
+            << " of each scored (the KB settles for " << options.settle_frames
+            << "); a draw is replaced when an object is under "
+            << 100.0 * options.min_visible_fraction << "% visible in colour ("
+            << report.redrawn_colour << " replaced) or under " << options.min_depth_points
+            << " depth readings (" << report.redrawn_depth << " replaced); " << report.boundary_near
+            << " near frame-facts within " << options.near_band_m * 1000.0
+            << " mm of eq. 9's bound scored apart\n";
+  auto f_of = [](const std::vector<std::pair<std::string, harness::PredicateScore>>& t,
+                 const std::string& name) {
+    for (const auto& [n, s] : t) {
+      if (n == name) return 100.0 * s.f1();
+    }
+    return 100.0;
+  };
+  std::cout << "spatial relations (paper Table 3), frame-facts of the scored frames\n"
+            << std::left << std::setw(11) << "predicate" << std::right << std::setw(7) << "tp"
             << std::setw(6) << "fp" << std::setw(6) << "fn" << std::setw(11) << "precision"
-            << std::setw(9) << "recall" << std::setw(9) << "F" << "\n";
+            << std::setw(9) << "recall" << std::setw(8) << "F" << std::setw(12) << "F +band"
+            << std::setw(14) << "F 1st draw" << std::setw(16) << "F 1st +band" << "\n";
   bool all = true;
-  for (const auto& [name, s] : report.predicates) {
-    std::cout << std::left << std::setw(11) << name << std::right << std::setw(6) << s.tp
+  for (const auto& [name, s] : report.accepted.predicates) {
+    std::cout << std::left << std::setw(11) << name << std::right << std::setw(7) << s.tp
               << std::setw(6) << s.fp << std::setw(6) << s.fn << std::fixed
               << std::setprecision(1) << std::setw(10) << 100.0 * s.precision() << '%'
-              << std::setw(8) << 100.0 * s.recall() << '%' << std::setw(8) << 100.0 * s.f1()
-              << "%\n";
+              << std::setw(8) << 100.0 * s.recall() << '%' << std::setw(7) << 100.0 * s.f1()
+              << '%' << std::setw(11) << f_of(report.accepted.with_boundary, name) << '%'
+              << std::setw(13) << f_of(report.first_draw.predicates, name) << '%'
+              << std::setw(15) << f_of(report.first_draw.with_boundary, name) << "%\n";
     all = all && s.f1() >= 0.99;
   }
+  auto objects = [](const char* what, const harness::RelationsTable& t) {
+    const harness::ObjectTally& o = t.objects;
+    std::cout << std::left << std::setw(12) << what << std::right << o.truth << " true, "
+              << o.matched << " believed, " << o.missing << " missing, " << o.ghosts
+              << " ghosts, " << o.duplicates << " duplicates; type right " << std::setprecision(1)
+              << 100.0 * o.typed_accuracy() << "%, colour right "
+              << (o.matched > 0 ? 100.0 * o.colour_right / o.matched : 100.0)
+              << "%; identity switches " << t.identity_switches << "\n";
+  };
+  std::cout << "objects over the scored frames (object-frames)\n";
+  objects("kept draws", report.accepted);
+  objects("first draws", report.first_draw);
   if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
   return all ? kExitOk : kExitCheckFailed;
 }
@@ -216,11 +237,17 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   re->add_option("--only", relations->options.only,
                  "run only scene N of the set (as numbered in the output), to reproduce it")
       ->check(CLI::NonNegativeNumber);
+  re->add_option("--settle-frames", relations->options.settle_frames,
+                 "frames the KB is given before every later frame is scored")
+      ->check(CLI::Range(0, 999));
   re->add_option("--min-visible", relations->options.min_visible_fraction,
-                 "draw a scene again when an object shows less than this fraction of its "
-                 "silhouette with a depth reading (BOP px_count_valid / px_count_all; 0 "
-                 "keeps every scene)")
+                 "draw a scene again when an object shows less than this share of its "
+                 "silhouette in colour (BOP visib_fract; 0 with --min-depth-points 0 keeps "
+                 "every draw)")
       ->check(CLI::Range(0.0, 1.0));
+  re->add_option("--min-depth-points", relations->options.min_depth_points,
+                 "... or fewer than this many pixels with a depth reading (BOP px_count_valid)")
+      ->check(CLI::Range(0, 1000000));
   re->add_option("--out", relations->options.out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
 

@@ -78,6 +78,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
               << "): " << (e.ok ? "ok" : "FAILED");
     for (const auto& m : e.missing) std::cout << "  missing " << m;
     for (const auto& u : e.unexpected) std::cout << "  unexpected " << u;
+    for (const auto& k : e.not_failed) std::cout << "  no " << k;
     std::cout << '\n';
     held += e.ok ? 1 : 0;
   }
@@ -86,7 +87,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
     for (std::size_t i = 0; i < f.context.size(); ++i) {
       std::cout << (i ? " ^ " : "") << f.context[i];
     }
-    std::cout << '\n';
+    std::cout << "  (" << f.detail << (f.expected ? "; expected" : "; NOT EXPECTED") << ")\n";
   }
   std::cout << "result: " << (result.ok ? "PASS" : "FAIL") << ", " << held << " of "
             << result.expects.size() << " expects hold, mean agreement with truth "

@@ -27,15 +27,85 @@ std::string PredicateOf(const std::string& fact) { return fact.substr(0, fact.fi
 
 }  // namespace
 
+namespace {
+
+/// Scores accumulated over scenes.
+struct Tally {
+  std::map<std::string, PredicateScore> scores, with_boundary;
+  RelationsTable table;
+};
+
+/// Adds one frame's believed and true facts (of the scored predicates) to `scores`,
+/// leaving out `boundary`; returns the facts missed and believed wrongly.
+std::pair<std::vector<std::string>, std::vector<std::string>> AddFrame(
+    const FrameRecord& frame, const std::vector<std::string>& boundary,
+    std::map<std::string, PredicateScore>* scores) {
+  std::set<std::string> believed, truth;
+  for (const auto& f : frame.believed) {
+    if (std::count(kPredicates.begin(), kPredicates.end(), PredicateOf(f))) believed.insert(f);
+  }
+  for (const auto& f : frame.truth) {
+    if (std::count(kPredicates.begin(), kPredicates.end(), PredicateOf(f))) truth.insert(f);
+  }
+  for (const std::string& f : boundary) {
+    believed.erase(f);
+    truth.erase(f);
+  }
+  std::vector<std::string> missing, unexpected;
+  std::set_difference(truth.begin(), truth.end(), believed.begin(), believed.end(),
+                      std::back_inserter(missing));
+  std::set_difference(believed.begin(), believed.end(), truth.begin(), truth.end(),
+                      std::back_inserter(unexpected));
+  for (const auto& f : believed) {
+    auto& s = (*scores)[PredicateOf(f)];
+    truth.count(f) ? ++s.tp : ++s.fp;
+  }
+  for (const auto& f : missing) ++(*scores)[PredicateOf(f)].fn;
+  return {missing, unexpected};
+}
+
+std::vector<std::pair<std::string, PredicateScore>> Table(
+    std::map<std::string, PredicateScore>& scores) {
+  std::vector<std::pair<std::string, PredicateScore>> out;
+  for (const std::string& p : kPredicates) {
+    // on_table / on_ground: report the one(s) the scenes have.
+    if ((p == "on_table" || p == "on_ground") && scores.count(p) == 0) continue;
+    out.emplace_back(p, scores[p]);
+  }
+  return out;
+}
+
+}  // namespace
+
 RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOptions& options) {
   using Kind = sim::SceneGeneratorParams::Kind;
   const Kind kinds[] = {Kind::kTowers, Kind::kNearPairs, Kind::kFree};
-  std::map<std::string, PredicateScore> scores;
-  RelationsReport report;
   if (options.only >= options.scenes) {
     throw std::invalid_argument("relations: --only " + std::to_string(options.only) +
                                 " is not below --scenes " + std::to_string(options.scenes));
   }
+  if (options.settle_frames < 0 || options.settle_frames >= options.frames) {
+    throw std::invalid_argument("relations: --settle-frames must be from 0 to --frames - 1");
+  }
+  const std::map<std::string, TypeTruth> types = TypeTruths(catalog);
+  RelationsReport report;
+  Tally accepted, first;
+  // Scores one run: every frame after the settling frames.
+  auto score = [&](const RunResult& result, const std::vector<std::vector<std::string>>& boundary,
+                   Tally* t, std::set<std::string>* missing, std::set<std::string>* unexpected) {
+    ++t->table.scenes;
+    const auto from = static_cast<std::size_t>(options.settle_frames);
+    for (std::size_t f = from; f < result.frames.size(); ++f) {
+      const FrameRecord& frame = result.frames[f];
+      auto [m, u] = AddFrame(frame, boundary[f], &t->scores);
+      AddFrame(frame, {}, &t->with_boundary);
+      if (missing) missing->insert(m.begin(), m.end());
+      if (unexpected) unexpected->insert(u.begin(), u.end());
+      t->table.objects.Add(ScoreObjects(frame, types));
+      ++t->table.frames;
+    }
+    t->table.identity_switches += IdentitySwitches(result.frames, from);
+  };
   for (int i = 0; i < options.scenes; ++i) {
     if (options.only >= 0 && i != options.only) continue;
     // Scenes come in thirds: the first with towers, then near pairs, then free objects.
@@ -52,10 +122,11 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
             : options.out_dir + "/" + sim::ToString(kind) + "_" + std::to_string(i);
     const std::string name = std::string("relations_") + sim::ToString(kind) + "_" +
                              std::to_string(i);
-    // A draw whose objects do not fit on the table, or that hides an object from the
-    // camera, is drawn again from the next stream.
+    // A draw whose objects do not fit on the table, or that all but hides an object
+    // from the camera, is drawn again from the next stream.
     RunResult result;
-    std::vector<std::string> boundary;  // near facts eq. 9 decides by less than the band
+    std::vector<std::vector<std::string>> boundary;  // per frame: near facts in the band
+    bool first_scored = false;
     for (int attempt = 0;; ++attempt) {
       if (attempt > 50) {
         throw std::runtime_error("relations: no scene of kind " + std::string(sim::ToString(kind)) +
@@ -75,70 +146,97 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
       scene.steps.push_back(observe);
       RunOptions run;
       if (!scene_dir.empty()) RecordFramesTo(scene_dir, &run);
-      double least_visible = 1.0;
+      bool hidden_colour = false, hidden_depth = false;
+      boundary.clear();
       auto record = std::move(run.on_capture);
       run.on_capture = [&](const FrameRecord& rec, const sim::CapturedFrame& cap,
                            const perception::CameraIntrinsics& K) {
-        least_visible = 1.0;
+        hidden_colour = hidden_depth = false;
         for (const sim::ObjectVisibility& v : cap.visibility) {
-          least_visible = std::min(least_visible, v.valid_fract());
+          hidden_colour = hidden_colour || v.visib_fract < options.min_visible_fraction;
+          hidden_depth = hidden_depth || v.px_count_valid < options.min_depth_points;
         }
-        boundary = sim::BoundaryNearPairs(cap.objects, cap.facts, options.near_band_m);
+        boundary.push_back(sim::BoundaryNearPairs(cap.objects, cap.facts, options.near_band_m));
         if (record) record(rec, cap, K);
       };
       result = RunScenario(scene, catalog, run);
-      if (least_visible >= options.min_visible_fraction) break;
-      ++report.redrawn;
+      if (!scene_dir.empty()) WriteFileAtomic(scene_dir + "/scene.yaml", sim::SceneToYaml(scene));
+      if (!first_scored) {
+        score(result, boundary, &first, nullptr, nullptr);
+        first_scored = true;
+      }
+      if (!hidden_colour && !hidden_depth) break;
+      ++(hidden_colour ? report.redrawn_colour : report.redrawn_depth);
     }
     if (!scene_dir.empty()) WriteFileAtomic(scene_dir + "/report.json", RunResultToJson(result));
-    const FrameRecord& last = result.frames.back();
-    std::set<std::string> believed, truth;
-    for (const auto& f : last.believed) {
-      if (std::count(kPredicates.begin(), kPredicates.end(), PredicateOf(f))) believed.insert(f);
+    std::set<std::string> missing, unexpected;
+    score(result, boundary, &accepted, &missing, &unexpected);
+    for (std::size_t f = static_cast<std::size_t>(options.settle_frames); f < boundary.size(); ++f) {
+      for (const std::string& fact : boundary[f]) {
+        const FrameRecord& frame = result.frames[f];
+        const bool in = std::count(frame.believed.begin(), frame.believed.end(), fact) ||
+                        std::count(frame.truth.begin(), frame.truth.end(), fact);
+        report.boundary_near += in ? 1 : 0;
+      }
     }
-    for (const auto& f : last.truth) {
-      if (std::count(kPredicates.begin(), kPredicates.end(), PredicateOf(f))) truth.insert(f);
+    if (options.on_scene) {
+      options.on_scene(i, sim::ToString(kind), {missing.begin(), missing.end()},
+                       {unexpected.begin(), unexpected.end()});
     }
-    for (const std::string& f : boundary) {
-      report.boundary_near += believed.count(f) + truth.count(f) > 0 ? 1 : 0;
-      believed.erase(f);
-      truth.erase(f);
-    }
-    std::vector<std::string> missing, unexpected;
-    std::set_difference(truth.begin(), truth.end(), believed.begin(), believed.end(),
-                        std::back_inserter(missing));
-    std::set_difference(believed.begin(), believed.end(), truth.begin(), truth.end(),
-                        std::back_inserter(unexpected));
-    for (const auto& f : believed) {
-      auto& s = scores[PredicateOf(f)];
-      truth.count(f) ? ++s.tp : ++s.fp;
-    }
-    for (const auto& f : missing) ++scores[PredicateOf(f)].fn;
-    if (options.on_scene) options.on_scene(i, sim::ToString(kind), missing, unexpected);
     ++report.scenes;
   }
-  for (const std::string& p : kPredicates) {
-    // on_table / on_ground: report the one(s) the scenes have.
-    if ((p == "on_table" || p == "on_ground") && scores.count(p) == 0) continue;
-    report.predicates.emplace_back(p, scores[p]);
+  for (Tally* t : {&accepted, &first}) {
+    t->table.predicates = Table(t->scores);
+    t->table.with_boundary = Table(t->with_boundary);
   }
+  report.accepted = accepted.table;
+  report.first_draw = first.table;
   return report;
 }
+
+namespace {
+
+nlohmann::json ScoresJson(const std::vector<std::pair<std::string, PredicateScore>>& scores) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, s] : scores) {
+    out[name] = {{"tp", s.tp},
+                 {"fp", s.fp},
+                 {"fn", s.fn},
+                 {"precision", s.precision()},
+                 {"recall", s.recall()},
+                 {"f1", s.f1()}};
+  }
+  return out;
+}
+
+nlohmann::json TableJson(const RelationsTable& t) {
+  const ObjectTally& o = t.objects;
+  return {{"scenes", t.scenes},
+          {"frames", t.frames},
+          {"predicates", ScoresJson(t.predicates)},
+          {"predicates_with_boundary", ScoresJson(t.with_boundary)},
+          {"objects",
+           {{"truth", o.truth},
+            {"matched", o.matched},
+            {"missing", o.missing},
+            {"ghosts", o.ghosts},
+            {"duplicates", o.duplicates},
+            {"type_right", o.type_right},
+            {"colour_right", o.colour_right},
+            {"typed_accuracy", o.typed_accuracy()}}},
+          {"identity_switches", t.identity_switches}};
+}
+
+}  // namespace
 
 std::string ToJson(const RelationsReport& report) {
   nlohmann::json doc;
   doc["scenes"] = report.scenes;
-  doc["redrawn"] = report.redrawn;
+  doc["redrawn"] = {{"colour", report.redrawn_colour}, {"depth", report.redrawn_depth}};
   doc["boundary_near"] = report.boundary_near;
-  doc["predicates"] = nlohmann::json::object();
-  for (const auto& [name, s] : report.predicates) {
-    doc["predicates"][name] = {{"tp", s.tp},
-                               {"fp", s.fp},
-                               {"fn", s.fn},
-                               {"precision", s.precision()},
-                               {"recall", s.recall()},
-                               {"f1", s.f1()}};
-  }
+  doc["predicates"] = ScoresJson(report.accepted.predicates);
+  doc["accepted"] = TableJson(report.accepted);
+  doc["first_draw"] = TableJson(report.first_draw);
   return doc.dump(1) + "\n";
 }
 

@@ -79,12 +79,17 @@ std::string RunResultToJson(const RunResult& r) {
                        {"after", e.after_step},
                        {"ok", e.ok},
                        {"missing", e.missing},
-                       {"unexpected", e.unexpected}});
+                       {"unexpected", e.unexpected},
+                       {"not_failed", e.not_failed}});
   }
   doc["expects"] = expects;
   json failures = json::array();
   for (const FailureRecord& f : r.failures) {
-    failures.push_back({{"step", f.step}, {"kind", f.kind}, {"context", f.context}});
+    failures.push_back({{"step", f.step},
+                        {"kind", f.kind},
+                        {"detail", f.detail},
+                        {"expected", f.expected},
+                        {"context", f.context}});
   }
   doc["failures"] = failures;
   doc["pddl"] = r.pddl;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -52,6 +53,7 @@ class Runner {
       const sim::Step& step = scene_.steps[i];
       if (opts_.on_step) opts_.on_step(index, step);
       try {
+        ShiftBeliefs(index);
         Execute(index, step);
       } catch (const std::runtime_error& e) {
         throw std::runtime_error(scene_.path + ":" + std::to_string(step.line) + ": step " +
@@ -63,8 +65,11 @@ class Runner {
     std::vector<int> ids;
     for (const auto& b : stack_.believed()) ids.push_back(b.id);
     result_.pddl = kb::ToPddl(stack_.relations(), ids, naming_.AsFunction(), scene_.name);
+    MatchFailures();
     result_.ok = std::all_of(result_.expects.begin(), result_.expects.end(),
-                             [](const ExpectRecord& e) { return e.ok; });
+                             [](const ExpectRecord& e) { return e.ok; }) &&
+                 std::all_of(result_.failures.begin(), result_.failures.end(),
+                             [](const FailureRecord& f) { return f.expected; });
     if (result_.timing.frames > 0) {
       const double n = result_.timing.frames;
       result_.timing.render_ms /= n;
@@ -95,33 +100,17 @@ class Runner {
         break;
       case K::kPick:
       case K::kUnstack:
-        arm_p_W_ = world_.Object(step.object).p_W_center;  // the gripper closes here
-        world_.Pick(step.object);
+        Grasp(index, step);
         Observe(index, after);
         break;
-      case K::kStack: {
-        PendingStack p;
-        p.step = index;
-        p.object = step.object;
-        p.onto = step.onto;
-        p.context = last_believed_;
-        world_.StackHeld(step.onto, step.offset_m);
-        arm_p_W_ = world_.Object(step.object).p_W_center;  // ... and opens here
-        p.release_t = world_.time_s();
-        pending_stack_ = p;
+      case K::kStack:
+        Stack(index, step);
         Observe(index, after);
         break;
-      }
       case K::kPlace:
-        ReleaseHeld([&] { world_.PlaceHeld(step.xyz_m); });
-        Observe(index, after);
-        break;
       case K::kPutDown:
-        ReleaseHeld([&] { world_.PutDownHeld(); });
-        Observe(index, after);
-        break;
       case K::kDrop:
-        ReleaseHeld([&] { world_.DropHeld(); });
+        Release(index, step);
         Observe(index, after);
         break;
       case K::kRemove:
@@ -167,11 +156,151 @@ class Runner {
     }
   }
 
-  /// Carries out a release and notes where the gripper opened (the object's centre).
-  void ReleaseHeld(const std::function<void()>& release) {
-    const std::optional<std::string> held = world_.held();
-    release();
-    if (held) arm_p_W_ = world_.Object(*held).p_W_center;
+  // --- The robot acts on its belief ----------------------------------------------------
+  //
+  // The scene names objects by id, as an operator pointing at them would: the harness
+  // maps an id to the KB object its naming gives it once, and keeps that KB object while
+  // the KB keeps it (then points again). From there on only the KB's pose is used: the
+  // gripper goes where the KB believes the object is, closes on what is physically
+  // there (sim::World::GraspAt), and tells the KB its own pose. A grasp that misses, or
+  // a stack that falls, is a failed action with the KB's state before it (eq. 1).
+
+  /// The KB object the operator points at for scene id `id`, or nothing.
+  const kb::ObjectBelief* Pointed(const std::string& id) {
+    const std::vector<kb::ObjectBelief>& believed = stack_.believed();
+    if (auto it = pointed_.find(id); it != pointed_.end()) {
+      for (const auto& b : believed) {
+        if (b.id == it->second) return &b;
+      }
+      pointed_.erase(it);  // the KB dropped it (or merged it into another): point again
+    }
+    for (const auto& b : believed) {
+      if (naming_(b.id) == id) {
+        pointed_[id] = b.id;
+        return &b;
+      }
+    }
+    return nullptr;
+  }
+
+  /// The KB's belief of what the gripper holds, if any.
+  const kb::ObjectBelief* HeldBelief() const {
+    for (const auto& b : stack_.believed()) {
+      if (b.held) return &b;
+    }
+    return nullptr;
+  }
+
+  void Fail(int index, const std::string& kind, const std::string& detail) {
+    FailureRecord f;
+    f.step = index;
+    f.kind = kind;
+    f.detail = detail;
+    f.context = last_believed_;
+    result_.failures.push_back(std::move(f));
+    robot_failed_ = true;
+  }
+
+  void Grasp(int index, const sim::Step& step) {
+    // What the scene asks must be possible in the world it describes (else bad input);
+    // whether the robot manages it is the experiment.
+    if (world_.held() && !robot_failed_) {
+      throw std::runtime_error("cannot pick '" + step.object + "': the gripper already holds '" +
+                               *world_.held() + "'");
+    }
+    for (const std::string& f : world_.TrueFacts()) {
+      if (f.rfind("on(", 0) == 0 && f.substr(f.find(',') + 1) == step.object + ")") {
+        throw std::runtime_error("cannot pick '" + step.object + "': '" +
+                                 f.substr(3, f.find(',') - 3) + "' is on it");
+      }
+    }
+    if (world_.held()) {
+      Fail(index, "GraspFailure", "the gripper still holds '" + *world_.held() + "'");
+      return;
+    }
+    const kb::ObjectBelief* b = Pointed(step.object);
+    if (b == nullptr) {
+      Fail(index, "GraspFailure", "the KB believes in no object '" + step.object + "' to point at");
+      return;
+    }
+    const Eigen::Vector3d p = b->box_W.center_W;
+    const sim::GraspOutcome g = world_.GraspAt(p, b->box_W.yaw_rad);
+    arm_p_W_ = p;  // the gripper closed here, by its own kinematics
+    if (!g.grasped) {
+      Fail(index, "GraspFailure", g.reason + " where the KB believes '" + step.object + "' is");
+    } else if (*g.grasped != step.object) {
+      Fail(index, "GraspFailure",
+           "the gripper took '" + *g.grasped + "' where the KB believes '" + step.object + "' is");
+    }
+  }
+
+  /// True when the hand holds something to put somewhere; when an earlier failure of
+  /// the robot emptied it, the action fails; when the scene never filled it, bad input.
+  bool HandFull(int index, const sim::Step& step, const char* kind) {
+    if (world_.held()) {
+      if (step.kind != sim::Step::Kind::kDrop && *world_.held() != step.object && !robot_failed_) {
+        throw std::runtime_error("the gripper holds '" + *world_.held() + "', not '" +
+                                 step.object + "'");
+      }
+      return true;
+    }
+    if (!robot_failed_) throw std::runtime_error("the gripper is empty");
+    Fail(index, kind, "the gripper is empty");
+    return false;
+  }
+
+  void Stack(int index, const sim::Step& step) {
+    if (!HandFull(index, step, "StackFailure")) return;
+    const kb::ObjectBelief* onto = Pointed(step.onto);
+    if (onto == nullptr) {
+      Fail(index, "StackFailure", "the KB believes in no object '" + step.onto + "' to stack onto");
+      return;
+    }
+    // The gripper holds the object's believed centre: it goes to the believed top of the
+    // target (+ the offset, in its believed frame), turned to its believed yaw.
+    const kb::ObjectBelief* held = HeldBelief();
+    const double half_height = held ? 0.5 * held->box_W.size_m.z() : 0.0;
+    const kb::OrientedBox& box = onto->box_W;
+    const Eigen::Vector2d off = Eigen::Rotation2Dd(box.yaw_rad) * step.offset_m;
+    const Eigen::Vector3d p(box.center_W.x() + off.x(), box.center_W.y() + off.y(),
+                            box.center_W.z() + 0.5 * box.size_m.z() + half_height);
+    PendingStack pending;
+    pending.step = index;
+    pending.object = *world_.held();
+    pending.onto = step.onto;
+    pending.context = last_believed_;
+    arm_p_W_ = world_.ReleaseHeldAt(p, box.yaw_rad);
+    pending.release_t = world_.time_s();
+    pending_stack_ = pending;
+  }
+
+  void Release(int index, const sim::Step& step) {
+    using K = sim::Step::Kind;
+    if (!HandFull(index, step, "PlaceFailure")) return;
+    if (step.kind == K::kDrop) {  // the gripper opens where it is
+      world_.DropHeld();
+      arm_p_W_ = world_.gripper_p_W();
+      return;
+    }
+    if (step.kind == K::kPutDown) {  // back to where it closed
+      arm_p_W_ = world_.ReleaseHeldAt(world_.grasp_p_W(), world_.grasp_yaw_rad());
+      return;
+    }
+    const kb::ObjectBelief* held = HeldBelief();
+    const double half_height = held ? 0.5 * held->box_W.size_m.z() : 0.0;
+    arm_p_W_ = world_.ReleaseHeldAt(step.xyz_m + Eigen::Vector3d(0, 0, half_height),
+                                    world_.grasp_yaw_rad());
+  }
+
+  void ShiftBeliefs(int index) {
+    for (const BeliefShift& s : opts_.belief_shifts) {
+      if (s.before_step != index) continue;
+      const kb::ObjectBelief* b = Pointed(s.object);
+      if (b == nullptr) {
+        throw std::runtime_error("belief shift: the KB believes in no object '" + s.object + "'");
+      }
+      stack_.Displace(b->id, s.delta_m);
+    }
   }
 
   void Observe(int step, int frames) {
@@ -275,8 +404,31 @@ class Runner {
     if (!pending_stack_ || world_.time_s() - pending_stack_->release_t < kStackCheckDelayS) return;
     const std::string on = "on(" + pending_stack_->object + "," + pending_stack_->onto + ")";
     if (std::find(rec.truth.begin(), rec.truth.end(), on) == rec.truth.end()) {
-      result_.failures.push_back({pending_stack_->step, "StackFailure", pending_stack_->context});
+      FailureRecord f;
+      f.step = pending_stack_->step;
+      f.kind = "StackFailure";
+      f.detail = "'" + pending_stack_->object + "' is not on '" + pending_stack_->onto + "' " +
+                 std::to_string(kStackCheckDelayS).substr(0, 3) + " s after release";
+      f.context = pending_stack_->context;
+      result_.failures.push_back(std::move(f));
+      robot_failed_ = true;
       pending_stack_.reset();
+    }
+  }
+
+  /// Marks the failed actions that the scene's `failed` expectations name (a stack is
+  /// judged some frames after its step, so this waits for the end of the run).
+  void MatchFailures() {
+    for (ExpectRecord& r : result_.expects) {
+      const sim::Expectation& e = scene_.expects[static_cast<std::size_t>(r.index)];
+      for (const std::string& kind : e.failed) {
+        bool found = false;
+        for (FailureRecord& f : result_.failures) {
+          if (f.kind == kind && (e.at_end || f.step == e.after_step)) found = f.expected = true;
+        }
+        if (!found) r.not_failed.push_back(kind);
+      }
+      r.ok = r.ok && r.not_failed.empty();
     }
   }
 
@@ -318,6 +470,8 @@ class Runner {
   std::vector<std::string> last_believed_;
   std::optional<PendingStack> pending_stack_;
   std::optional<Eigen::Vector3d> arm_p_W_;  // gripper position of the last arm action
+  std::map<std::string, int> pointed_;     // scene id -> KB id the operator pointed at
+  bool robot_failed_ = false;              // an action of the robot has failed
   // The last true stability verdicts and what they were judged on.
   std::vector<std::pair<std::string, std::string>> stability_on_;
   std::vector<std::pair<std::string, Eigen::Vector3d>> stability_poses_;

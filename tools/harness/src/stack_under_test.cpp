@@ -78,6 +78,12 @@ void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::Grippe
   timing_.kb_ms = MsSince(t0);
 }
 
+void StackUnderTest::Displace(int kb_id, const Eigen::Vector3d& delta_W) {
+  model_.Displace(kb_id, delta_W);
+  believed_ = model_.Believed();
+  relations_ = kb::ComputeRelations(believed_, model_.planes(), relation_params_);
+}
+
 Naming::Naming(const std::vector<kb::ObjectBelief>& believed,
                const std::vector<sim::ObjectState>& truth) {
   for (const auto& [kb_id, index] : MatchByPosition(believed, truth)) {
@@ -102,6 +108,7 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
   for (const auto& b : stack.believed()) {
     ObjectRecord o;
     o.id = naming(b.id);
+    o.kb_id = b.id;
     o.type = b.type;
     o.colour = b.colour;
     o.confidence = b.confidence;

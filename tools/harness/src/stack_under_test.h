@@ -37,6 +37,9 @@ class StackUnderTest {
 
   /// Perceives one frame and updates the KB and the believed relations.
   void Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper);
+  /// Moves the KB's belief of object kb_id (an injected belief error) and recomputes
+  /// the relations.
+  void Displace(int kb_id, const Eigen::Vector3d& delta_W);
 
   const std::vector<kb::ObjectBelief>& believed() const { return believed_; }
   const kb::Relations& relations() const { return relations_; }

@@ -155,6 +155,10 @@ class WorldModel {
   /// Support planes seen so far (fused by height), highest first.
   const std::vector<SupportPlane>& planes() const { return planes_; }
   const WorldModelParams& params() const { return params_; }
+  /// Moves the belief of object `id` by delta_W, as a wrong estimate would have placed
+  /// it (the harness injects belief errors this way). Throws std::out_of_range for an id
+  /// the KB does not keep.
+  void Displace(int id, const Eigen::Vector3d& delta_W);
 
  private:
   WorldModelParams params_;

@@ -92,6 +92,10 @@ struct Expectation {
   bool at_end = false;
   std::vector<std::string> holds;
   std::vector<std::string> absent;
+  /// Kinds of failed action (GraspFailure, StackFailure, PlaceFailure) the robot must
+  /// have met: at step `after_step`, or anywhere for `at: end`. A run in which an action
+  /// fails that no expectation names fails.
+  std::vector<std::string> failed;
   int line = 0;
 };
 
@@ -121,6 +125,11 @@ SceneDescription ParseScene(const std::string& yaml_text, const std::string& pat
 /// The same with the camera presets given.
 SceneDescription ParseScene(const std::string& yaml_text, const std::string& path,
                             const Catalog& catalog, const SensorPresets& presets);
+
+/// The scene as a scene file that ParseScene reads back to the same description (the
+/// camera as its preset name: overrides of a preset are not written). Numbers keep 10
+/// significant digits. Used to keep generated scenes as files.
+std::string SceneToYaml(const SceneDescription& scene);
 
 /// Human-readable name of a step kind as written in scene files ("observe", "pick", ...).
 const char* ToString(Step::Kind kind);

@@ -43,9 +43,18 @@ struct SceneGeneratorParams {
   /// whose footprint is at most max_free_footprint_m on its longer side.
   std::vector<std::string> free_types;
   double max_free_footprint_m = 0.32;
-  double tower_offset_max_m = 0.006;  ///< each block's offset on the one below, per axis
+  /// Each block's offset on the one below, per axis: up to 40 % of a block's half size,
+  /// so eq. 8's stability is tested away from 1 (every tower drawn stays up).
+  double tower_offset_max_m = 0.012;
   double tower_yaw_max_deg = 12.0;    ///< each block's yaw relative to the one below
-  double near_gap_min_m = 0.01;       ///< gap between the two boxes of a near pair
+  /// A near pair straddles eq. 9's bound: its centres stand, along the pair's axis, the
+  /// bound (the sum of the two sizes there) minus or plus (one or the other, evenly
+  /// drawn) a margin from near_margin_min_m to near_margin_max_m, so about half the pairs
+  /// are near and the others just not. near_margin_max_m = 0: every pair is near, the gap
+  /// between its boxes drawn from near_gap_min_m to near_gap_max_m (0 and 0: touching).
+  double near_margin_min_m = 0.01;
+  double near_margin_max_m = 0.04;
+  double near_gap_min_m = 0.01;
   double near_gap_max_m = 0.04;
   /// The world axis along which a near pair's two objects stand side by side: 0 (x, one
   /// behind the other for a robot looking along x), 1 (y, beside each other), -1 either,

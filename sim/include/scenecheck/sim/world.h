@@ -33,6 +33,10 @@ struct WorldParams {
   double settle_spin_rps = 0.02;         ///< ... and this angular speed
   double place_clearance_m = 0.0005;     ///< objects are released this far above their support
   Eigen::Vector3d gripper_in_base_m{0.25, -0.35, 0.85};  ///< where a held object is carried
+  /// The parallel-jaw gripper closes on an object when its grasp point lies inside the
+  /// object's true footprint by at least this much on each side (a finger that lands on
+  /// the edge slips off) and within the object's height.
+  double grasp_margin_m = 0.005;
   double contact_distance_m = 0.004;     ///< oracle: contact points closer than this touch
   double contact_min_normal_z = 0.7;     ///< oracle: a normal this vertical means "rests on"
 
@@ -80,6 +84,12 @@ struct StabilityTruth {
   bool agree() const { return stable == analytic_stable; }
 };
 
+/// What a grasp closed on.
+struct GraspOutcome {
+  std::optional<std::string> grasped;  ///< the object now held, if any
+  std::string reason;                  ///< why nothing was grasped (empty when grasped)
+};
+
 /// A simulated world built from a scene description. Not copyable.
 class World {
  public:
@@ -121,6 +131,22 @@ class World {
 
   // Manipulation (the robot) and the external agent. Throw std::runtime_error when the
   // action is impossible (picking an object under another, stacking with an empty hand).
+
+  /// The gripper, turned to yaw_rad about z, closes at p_W: a point the robot chose from
+  /// its belief. It grasps the highest object whose true box holds p_W (inside its
+  /// footprint by grasp_margin_m, within its height); that object then keeps its pose
+  /// relative to the gripper while carried. Nothing is grasped when no object is there,
+  /// or when the one there carries another (its fingers meet the one on top).
+  GraspOutcome GraspAt(const Eigen::Vector3d& p_W, double yaw_rad);
+  /// Brings the held object, by the gripper at p_W turned to yaw_rad, down guarded: the
+  /// descent stops where the object's box first meets the top of a body under its
+  /// footprint (or at p_W), then the gripper opens. Returns where the gripper opened.
+  Eigen::Vector3d ReleaseHeldAt(const Eigen::Vector3d& p_W, double yaw_rad);
+  /// Where the gripper closed in the last grasp, and its yaw there.
+  Eigen::Vector3d grasp_p_W() const;
+  double grasp_yaw_rad() const;
+
+  /// Grasps `id` exactly at its true centre (an external agent's hand, or a test).
   void Pick(const std::string& id);
   /// Puts the held object centred on `onto` (+ offset in onto's frame) and releases it.
   void StackHeld(const std::string& onto, const Eigen::Vector2d& offset_m);

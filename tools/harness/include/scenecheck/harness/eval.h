@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "scenecheck/harness/scoring.h"
 #include "scenecheck/sim/catalog.h"
 
 namespace scenecheck::harness {
@@ -114,37 +115,56 @@ struct PredicateScore {
 struct RelationsEvalOptions {
   int scenes = 30;       ///< split evenly: towers (on), near pairs, free objects
   std::uint64_t seed = 1;
-  int frames = 15;       ///< frames observed per scene; facts compared at the last
+  int frames = 15;       ///< frames observed per scene
+  /// Frames the KB is given to settle: every frame after these is scored (frames 11-15
+  /// of 15 by default), so a fact that flickers counts in each frame it is wrong.
+  int settle_frames = 10;
   int objects = 5;       ///< objects per scene
   int only = -1;         ///< >= 0: run only this scene of the set (the others are skipped)
-  /// The paper's scenes were set up in the robot's view. A drawn scene in which some
-  /// object shows the RGB-D sensor less than this fraction of its silhouette at the last
-  /// frame is drawn again; the report counts these redraws. 0 keeps every scene. The
-  /// fraction counts silhouette pixels where the object is the visible surface and the
-  /// depth image has a reading (BOP px_count_valid / px_count_all): hidden behind another
-  /// object, out of the image, or in the projector's shadow beside a nearer object (a
-  /// structured-light sensor reads no depth there), an object cannot be placed in 3D by
-  /// any RGB-D stack, whatever the colour image shows.
-  double min_visible_fraction = 0.3;
+  /// A drawn scene is drawn again only when an object is all but hidden at the last
+  /// frame: under this share of its silhouette visible in colour (BOP visib_fract) ...
+  double min_visible_fraction = 0.01;
+  /// ... or under this many pixels with a depth reading (BOP px_count_valid). 0 and 0
+  /// keep every draw. The first draw of each scene is scored as well, in a second table
+  /// (nothing redrawn), so what the redraws leave out is always in the report.
+  int min_depth_points = 50;
   /// near facts that eq. 9 decides, on the true boxes, by less than this (the top and
-  /// bottom of a 3-block tower are exactly at its boundary) are left out of the scores,
-  /// believed or not, and counted apart: like the stability sweep's band around the
-  /// tipping point. 0 scores every fact.
+  /// bottom of a 3-block tower are exactly at its boundary) are scored apart: each table
+  /// has its F with them left out and with them in.
   double near_band_m = 0.005;
-  /// When set, each scene's frames (images, overlays) and report.json are written to
-  /// out_dir/<kind>_<index>/ (see `run --out`).
+  /// When set, each scene's frames (images, overlays), scene.yaml and report.json are
+  /// written to out_dir/<kind>_<index>/ (see `run --out`).
   std::string out_dir;
   std::function<void(int, const std::string&, const std::vector<std::string>&,
                      const std::vector<std::string>&)>
-      on_scene;  ///< (index, kind, missing, unexpected)
+      on_scene;  ///< (index, kind, missing, unexpected) over the scored frames
+};
+
+/// The scores of one set of scenes.
+struct RelationsTable {
+  int scenes = 0;
+  int frames = 0;  ///< scored frames
+  /// Predicate name (on, stable, clear, on_table, on_ground, near) -> score, facts within
+  /// the near band left out.
+  std::vector<std::pair<std::string, PredicateScore>> predicates;
+  /// The same with every fact scored.
+  std::vector<std::pair<std::string, PredicateScore>> with_boundary;
+  ObjectTally objects;        ///< summed over the scored frames
+  int identity_switches = 0;  ///< over the scored frames of every scene
 };
 
 struct RelationsReport {
   int scenes = 0;
-  int redrawn = 0;  ///< drawn scenes rejected by min_visible_fraction
-  int boundary_near = 0;  ///< near facts left out by near_band_m
-  /// Predicate name (on, stable, clear, on_table, on_ground, near) -> score.
-  std::vector<std::pair<std::string, PredicateScore>> predicates;
+  int redrawn_colour = 0;  ///< draws replaced: an object under min_visible_fraction in colour
+  int redrawn_depth = 0;   ///< ... or under min_depth_points depth readings
+  int redrawn() const { return redrawn_colour + redrawn_depth; }
+  int boundary_near = 0;   ///< scored frame-facts inside the near band (accepted draws)
+  RelationsTable accepted;   ///< the draws the protocol keeps
+  RelationsTable first_draw; ///< each scene's first draw, nothing redrawn
+  /// accepted.predicates (the headline table, and what the goal is judged on).
+  const std::vector<std::pair<std::string, PredicateScore>>& predicates() const {
+    return accepted.predicates;
+  }
 };
 
 /// The paper's Table 3 protocol: generated scenes perceived through the whole stack,

@@ -20,6 +20,7 @@ namespace scenecheck::harness {
 /// One KB object as reported: named after the true object it matched, else "kb<id>".
 struct ObjectRecord {
   std::string id;
+  int kb_id = 0;  ///< the KB's own id
   double yaw_rad = 0.0;
   std::optional<std::string> type;
   std::optional<std::string> colour;
@@ -78,13 +79,28 @@ struct ExpectRecord {
   bool ok = false;
   std::vector<std::string> missing;     ///< `holds` facts not believed
   std::vector<std::string> unexpected;  ///< `absent` facts believed
+  std::vector<std::string> not_failed;  ///< `failed` kinds that no action failed with
 };
 
 /// A failed action and the KB's symbolic state just before it (paper eq. 1).
 struct FailureRecord {
   int step = 0;
-  std::string kind;  ///< e.g. "StackFailure"
+  /// GraspFailure (the gripper closed on nothing, was blocked, took another object, or
+  /// the KB believed in no object to point at), StackFailure (the stacked object is not
+  /// on its target 0.3 s after release), PlaceFailure (nothing to place or no target).
+  std::string kind;
+  std::string detail;  ///< what happened, in words
   std::vector<std::string> context;
+  bool expected = false;  ///< an expectation of the scene names it
+};
+
+/// An error injected into the KB's belief before a step: the object the scene names
+/// `object` (pointed at as for an action) is believed `delta_m` away from where the KB
+/// had it. The robot then acts on the wrong belief.
+struct BeliefShift {
+  int before_step = 1;  ///< 1-based
+  std::string object;
+  Eigen::Vector3d delta_m = Eigen::Vector3d::Zero();
 };
 
 /// Mean wall time per frame of each stage (ms).
@@ -99,6 +115,7 @@ struct StageTiming {
 
 struct RunResult {
   std::string scene;
+  /// Every expectation holds and every failed action was expected by the scene.
   bool ok = false;
   std::vector<FrameRecord> frames;
   std::vector<ExpectRecord> expects;
@@ -119,6 +136,8 @@ struct RunOptions {
       on_capture;
   /// Called when a step begins (1-based index).
   std::function<void(int, const sim::Step&)> on_step;
+  /// Belief errors to inject (tests of acting on belief).
+  std::vector<BeliefShift> belief_shifts;
 };
 
 /// Runs a scene. Throws std::runtime_error "<scene>:<line>: ..." when a step cannot be

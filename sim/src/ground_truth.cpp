@@ -205,6 +205,7 @@ void CountValidPixels(const cv::Mat& instance, const cv::Mat& depth,
 }
 
 Eigen::Vector3d WorldBoxSize(const ObjectState& object) {
+  if (object.extent_W) return *object.extent_W;
   return object.X_WO.linear().cwiseAbs() * object.size_m;
 }
 

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
+#include "scenecheck/sim/mesh.h"
 #include "scenecheck/sim/random.h"
 
 namespace scenecheck::sim {
@@ -42,6 +46,36 @@ void Finish(Cluster* c) {
 Eigen::Vector3d SizeOf(const Catalog& catalog, const ObjectDesc& d) {
   const CatalogEntry& e = catalog.Get(d.type);
   return e.parametric() ? *d.size_m : *e.size_m;
+}
+
+/// The xy points of a catalog mesh, loaded once per process.
+const std::vector<Eigen::Vector2d>& MeshFootprintPoints(const std::string& path) {
+  static std::mutex mutex;
+  static std::map<std::string, std::vector<Eigen::Vector2d>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(path);
+  if (it == cache.end()) {
+    std::vector<Eigen::Vector2d> points;
+    for (const auto& p : LoadMesh(path).positions) points.emplace_back(p.x(), p.y());
+    it = cache.emplace(path, std::move(points)).first;
+  }
+  return it->second;
+}
+
+/// An object's own extent along the world x and y axes at its yaw (a ball's is its
+/// diameter at any yaw), as the oracle measures eq. 9 (ObjectState::extent_W).
+Eigen::Vector2d ShapeExtent(const Catalog& catalog, const ObjectDesc& d) {
+  const CatalogEntry& e = catalog.Get(d.type);
+  if (e.parametric()) return YawedExtent(*d.size_m, d.yaw_rad);  // a box
+  const Eigen::Rotation2Dd R(d.yaw_rad);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const Eigen::Vector2d& p : MeshFootprintPoints(e.mesh_path)) {
+    const Eigen::Vector2d q = R * p;
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  return hi - lo;
 }
 
 int Parse(const std::string& spec, const std::string& key, const std::string& value) {
@@ -286,7 +320,7 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
   };
   auto member = [&](ObjectDesc d) {
     Member m;
-    m.extent_m = YawedExtent(SizeOf(catalog, d), d.yaw_rad);
+    m.extent_m = ShapeExtent(catalog, d);
     m.offset_m.setZero();
     m.desc = std::move(d);
     return m;

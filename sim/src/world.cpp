@@ -531,6 +531,17 @@ ObjectState StateOf(const Body& b, bool held) {
   s.X_WO = b.X_WO();
   s.size_m = b.size_m;
   s.p_W_center = s.X_WO * Eigen::Vector3d(0, 0, 0.5 * b.size_m.z());
+  if (b.mesh != nullptr && !b.mesh->positions.empty()) {
+    const Eigen::Matrix3d R = s.X_WO.linear();
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (const auto& p : b.mesh->positions) {
+      const Eigen::Vector3d q = R * p.cast<double>().cwiseProduct(b.scale);
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    s.extent_W = hi - lo;
+  }
   s.colour = b.colour;
   s.instance = b.instance;
   s.held = held;

@@ -151,6 +151,54 @@ TEST(SceneTest, MissingFileIsAnError) {
   }
 }
 
+TEST(SceneTest, WrittenSceneReadsBackTheSame) {
+  const SceneDescription a = ParseScene(
+      WithLine(kGood, "  - {at: end, holds: [\"on_table(n)\"]}",
+               "  - {at: end, holds: [\"on_table(n)\"]}\n  - {after: 2, failed: [GraspFailure]}"),
+      "demo.yaml", ProjectCatalog());
+  const std::string text = SceneToYaml(a);
+  const SceneDescription b = ParseScene(text, "written.yaml", ProjectCatalog());
+  EXPECT_EQ(SceneToYaml(b), text);  // a fixed point
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t i = 0; i < a.objects.size(); ++i) {
+    EXPECT_EQ(a.objects[i].id, b.objects[i].id);
+    EXPECT_EQ(a.objects[i].on, b.objects[i].on);
+    EXPECT_NEAR(a.objects[i].yaw_rad, b.objects[i].yaw_rad, 1e-9);
+    if (a.objects[i].xyz_m) EXPECT_TRUE(a.objects[i].xyz_m->isApprox(*b.objects[i].xyz_m, 1e-9));
+  }
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (std::size_t i = 0; i < a.steps.size(); ++i) EXPECT_EQ(a.steps[i].kind, b.steps[i].kind);
+  EXPECT_NEAR(b.steps[7].light.intensity, a.steps[7].light.intensity, 1e-9);  // light: 0.6
+  EXPECT_NEAR(b.robot.base_yaw_rad, a.robot.base_yaw_rad, 1e-9);
+  ASSERT_EQ(b.expects.size(), 3u);
+  EXPECT_EQ(b.expects[2].failed, std::vector<std::string>{"GraspFailure"});
+}
+
+TEST(SceneTest, SeedTakesTheWhole64BitRangeAndNothingElse) {
+  EXPECT_EQ(ParseScene(WithLine(kGood, "seed: 7", "seed: 18446744073709551615"), "s.yaml",
+                       ProjectCatalog())
+                .seed,
+            18446744073709551615ull);
+  for (const char* bad : {"seed: -1", "seed: 18446744073709551616", "seed: 1.5", "seed: x"}) {
+    try {
+      ParseScene(WithLine(kGood, "seed: 7", bad), "s.yaml", ProjectCatalog());
+      ADD_FAILURE() << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("s.yaml:2: 'seed' must be a whole number")) << bad;
+    }
+  }
+}
+
+TEST(SceneTest, AFailedExpectationNamesKnownKinds) {
+  try {
+    ParseScene(WithLine(kGood, "  - {at: end, holds: [\"on_table(n)\"]}", "  - {at: end, failed: [Oops]}"),
+               "f.yaml", ProjectCatalog());
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("GraspFailure, StackFailure or PlaceFailure"));
+  }
+}
+
 TEST(SceneTest, EveryProjectSceneLoads) {
   int scenes = 0;
   for (const auto& entry :

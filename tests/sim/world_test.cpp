@@ -122,6 +122,69 @@ TEST(WorldTest, StackFarOffCentreFalls) {
   EXPECT_LT(world.Object("f").X_WO.translation().z(), 0.85);
 }
 
+TEST(WorldTest, GraspAtClosesOnWhatIsThereAndKeepsTheGraspOffset) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  const Eigen::Vector3d centre = world.Object("f").p_W_center;
+  // 1 cm off the centre of a 6 cm block: inside its footprint by 2 cm, so it is grasped.
+  const GraspOutcome g = world.GraspAt(centre + Eigen::Vector3d(0.01, 0.0, 0.0), 0.0);
+  ASSERT_EQ(g.grasped, "f") << g.reason;
+  EXPECT_EQ(world.held(), "f");
+  EXPECT_NEAR((world.grasp_p_W() - centre).x(), 0.01, 1e-9);
+  // Carried with that offset: the object's centre is 1 cm from the gripper's point.
+  EXPECT_NEAR((world.Object("f").p_W_center - world.gripper_p_W()).norm(), 0.01, 1e-6);
+  // Released with the gripper over a free spot at the believed height: the object lands
+  // 1 cm off the gripper's point, where the physics then keeps it.
+  const Eigen::Vector3d q(1.0, -0.2, 0.72 + 0.03);
+  const Eigen::Vector3d opened = world.ReleaseHeldAt(q, 0.0);
+  EXPECT_NEAR(opened.z(), q.z(), 0.001);
+  ASSERT_TRUE(world.Settle());
+  EXPECT_NEAR(world.Object("f").p_W_center.x(), q.x() - 0.01, 0.002);
+  EXPECT_NEAR(world.Object("f").p_W_center.y(), q.y(), 0.002);
+  EXPECT_THAT(world.TrueFacts(), Contains("on_table(f)"));
+}
+
+TEST(WorldTest, GraspAtMissesBesideAnObjectAndUnderAnother) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  // 3 cm off a 6 cm block's centre: the finger lands on its edge.
+  const GraspOutcome miss =
+      world.GraspAt(world.Object("f").p_W_center + Eigen::Vector3d(0.03, 0.0, 0.0), 0.0);
+  EXPECT_FALSE(miss.grasped);
+  EXPECT_THAT(miss.reason, HasSubstr("closed on nothing"));
+  // The middle of a tower: the fingers meet the block on top.
+  const GraspOutcome blocked = world.GraspAt(world.Object("b").p_W_center, 0.0);
+  EXPECT_FALSE(blocked.grasped);
+  EXPECT_THAT(blocked.reason, HasSubstr("'a', which is on 'b'"));
+  EXPECT_FALSE(world.held());
+}
+
+TEST(WorldTest, ReleaseComesDownGuardedOntoWhatIsBelow) {
+  World world(Scene(kTower), ProjectCatalog());
+  world.Settle();
+  world.Pick("f");
+  // The gripper is sent 4 cm too low over the tower (a belief of the tower 4 cm short):
+  // the descent stops on a's top instead of pushing f into it.
+  const Eigen::Vector3d a_top = world.Object("a").p_W_center + Eigen::Vector3d(0, 0, 0.03);
+  const Eigen::Vector3d opened = world.ReleaseHeldAt(a_top + Eigen::Vector3d(0, 0, 0.03 - 0.04), 0.0);
+  EXPECT_NEAR(opened.z(), a_top.z() + 0.03, 0.001);
+  ASSERT_TRUE(world.Settle());
+  EXPECT_THAT(world.TrueFacts(), Contains("on(f,a)"));
+}
+
+TEST(WorldTest, AnObjectsWorldExtentIsItsShapesNotItsBoxs) {
+  World world(Scene("  - {id: p, type: pink_ball, xyz: [1.2, 0.0, 0.72], yaw_deg: 45}\n"
+                    "  - {id: a, type: red_block, xyz: [1.0, 0.2, 0.72], yaw_deg: 45}\n"),
+              ProjectCatalog());
+  const ObjectState ball = world.Object("p");
+  ASSERT_TRUE(ball.extent_W.has_value());
+  // A ball's box turned 45 degrees spans sqrt(2) of its diameter; the ball does not.
+  EXPECT_NEAR(ball.extent_W->x(), ball.size_m.x(), 0.003);
+  EXPECT_NEAR(ball.extent_W->y(), ball.size_m.y(), 0.003);
+  const ObjectState block = world.Object("a");
+  EXPECT_NEAR(block.extent_W->x(), 0.06 * std::sqrt(2.0), 0.001);  // a block is its box
+}
+
 TEST(WorldTest, RemovingTheBaseBringsTheTowerDown) {
   World world(Scene(kTower), ProjectCatalog());
   world.Settle();

@@ -47,10 +47,13 @@ int RunStability(const EvalArgs<harness::StabilityEvalOptions>& args, const Glob
   };
   const harness::StabilityReport report = harness::EvalStability(catalog, options);
   const int out = report.outside_band(), out_agree = report.outside_band_agree();
-  std::cout << std::setprecision(1) << "agreement: " << report.agree() << " of "
-            << report.cases.size() << " cases; outside the +-5 mm band " << out_agree << " of "
-            << out << " (" << (out > 0 ? 100.0 * out_agree / out : 0.0)
-            << "%), threshold stable >= " << std::setprecision(2) << report.threshold << "\n";
+  const double all_pct =
+      report.cases.empty() ? 0.0 : 100.0 * report.agree() / static_cast<double>(report.cases.size());
+  std::cout << std::setprecision(1) << "agreement over all cases: " << report.agree() << " of "
+            << report.cases.size() << " (" << all_pct << "%); outside the +-"
+            << 1000.0 * options.band_m << " mm band " << out_agree << " of " << out << " ("
+            << (out > 0 ? 100.0 * out_agree / out : 0.0) << "%), threshold stable >= "
+            << std::setprecision(2) << report.threshold << "\n";
   std::cout << "agreement outside the band by threshold:";
   for (const auto& [t, a] : report.threshold_sweep) {
     std::cout << ' ' << std::setprecision(2) << t << ':' << std::setprecision(0) << 100.0 * a
@@ -68,13 +71,25 @@ int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args,
   harness::ConsistencyEvalOptions options = args.options;
   options.on_trial = [](const harness::ConsistencyTrial& t) {
     std::cout << std::left << std::setw(14) << t.criterion << " trial " << std::setw(3) << t.trial
-              << (t.passed ? "passed" : "FAILED");
+              << (t.passed ? "passed" : "FAILED") << std::right << std::fixed
+              << std::setprecision(0) << "  agreement " << 100.0 * t.agreement << '%';
+    if (!t.expectations_held) std::cout << "  (expectations failed)";
+    const harness::ObjectTally& o = t.objects;
+    if (o.ghosts > 0) std::cout << "  ghosts " << o.ghosts;
+    if (o.duplicates > 0) std::cout << "  duplicates " << o.duplicates;
+    if (o.missing > 0) std::cout << "  missing objects " << o.missing;
+    if (o.type_right < o.matched) std::cout << "  wrong types " << o.matched - o.type_right;
     for (const auto& m : t.missing) std::cout << "  missing " << m;
     for (const auto& u : t.unexpected) std::cout << "  unexpected " << u;
+    for (const auto& f : t.failures) std::cout << "  [" << f << "]";
     std::cout << "\n";
   };
   const harness::ConsistencyReport report = harness::EvalConsistency(catalog, options);
-  std::cout << "\nconsistency of the world model (paper Fig. 10)\n"
+  std::cout << "\nprotocol: seed " << options.seed << ", " << options.trials
+            << " trials per criterion; a trial passes when its expectations hold, no action "
+               "fails unexpectedly, and at each check frame (the last of each step an "
+               "expectation follows) belief equals truth: facts, objects, types\n";
+  std::cout << "consistency of the world model (paper Fig. 10)\n"
             << std::left << std::setw(14) << "criterion" << std::right << std::setw(8) << "trials"
             << std::setw(8) << "passed" << std::setw(9) << "success" << "\n";
   bool all = true;
@@ -84,6 +99,9 @@ int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args,
               << 100.0 * passed / n << "%\n";
     all = all && passed == n;
   }
+  const std::vector<int> h = report.AgreementHistogram();
+  std::cout << "trials by least fact agreement at a check frame: 100% " << h[0] << ", 90-99% "
+            << h[1] << ", 75-89% " << h[2] << ", under 75% " << h[3] << "\n";
   if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
   return all ? kExitOk : kExitCheckFailed;
 }

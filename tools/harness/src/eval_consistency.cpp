@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -12,6 +13,7 @@
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
+#include "scenecheck/harness/scoring.h"
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
 
@@ -205,10 +207,20 @@ std::vector<std::tuple<std::string, int, int>> ConsistencyReport::Summary() cons
   return out;
 }
 
+std::vector<int> ConsistencyReport::AgreementHistogram() const {
+  std::vector<int> bins(4, 0);
+  for (const ConsistencyTrial& t : trials) {
+    const double a = t.agreement;
+    ++bins[a >= 1.0 ? 0 : a >= 0.9 ? 1 : a >= 0.75 ? 2 : 3];
+  }
+  return bins;
+}
+
 ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
                                   const ConsistencyEvalOptions& options) {
   const std::vector<std::string>& criteria =
       options.criteria.empty() ? ConsistencyCriteria() : options.criteria;
+  const std::map<std::string, TypeTruth> types = TypeTruths(catalog);
   ConsistencyReport report;
   for (const std::string& criterion : criteria) {
     for (int t = 0; t < options.trials; ++t) {
@@ -220,15 +232,40 @@ ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
         RecordFramesTo(trial_dir, &run);
       }
       const RunResult result = RunScenario(scene, catalog, run);
-      if (!trial_dir.empty()) WriteFileAtomic(trial_dir + "/report.json", RunResultToJson(result));
+      if (!trial_dir.empty()) {
+        WriteFileAtomic(trial_dir + "/scene.yaml", sim::SceneToYaml(scene));
+        WriteFileAtomic(trial_dir + "/report.json", RunResultToJson(result));
+      }
       ConsistencyTrial trial;
       trial.criterion = criterion;
       trial.trial = t;
-      trial.passed = result.ok;
+      trial.expectations_held = result.ok;
       for (const ExpectRecord& e : result.expects) {
         trial.missing.insert(trial.missing.end(), e.missing.begin(), e.missing.end());
         trial.unexpected.insert(trial.unexpected.end(), e.unexpected.begin(), e.unexpected.end());
       }
+      for (const FailureRecord& f : result.failures) {
+        trial.failures.push_back(f.kind + " at step " + std::to_string(f.step) + ": " + f.detail);
+      }
+      // The check frames: the last frame of each step an expectation follows.
+      trial.belief_equals_truth = true;
+      for (const ExpectRecord& e : result.expects) {
+        const FrameRecord* check = nullptr;
+        for (const FrameRecord& f : result.frames) {
+          if (f.step == e.after_step) check = &f;
+        }
+        if (check == nullptr) continue;
+        trial.agreement = std::min(trial.agreement, check->agreement);
+        trial.objects.Add(ScoreObjects(*check, types));
+        if (!BeliefEqualsTruth(*check, types)) trial.belief_equals_truth = false;
+        for (const auto& m : check->missing) trial.missing.push_back(m);
+        for (const auto& u : check->unexpected) trial.unexpected.push_back(u);
+      }
+      for (auto* v : {&trial.missing, &trial.unexpected}) {
+        std::sort(v->begin(), v->end());
+        v->erase(std::unique(v->begin(), v->end()), v->end());
+      }
+      trial.passed = trial.expectations_held && trial.belief_equals_truth;
       if (options.on_trial) options.on_trial(trial);
       report.trials.push_back(std::move(trial));
     }
@@ -247,10 +284,22 @@ std::string ToJson(const ConsistencyReport& report) {
     trials.push_back({{"criterion", t.criterion},
                       {"trial", t.trial},
                       {"passed", t.passed},
+                      {"expectations_held", t.expectations_held},
+                      {"belief_equals_truth", t.belief_equals_truth},
+                      {"agreement", t.agreement},
+                      {"objects",
+                       {{"truth", t.objects.truth},
+                        {"matched", t.objects.matched},
+                        {"ghosts", t.objects.ghosts},
+                        {"duplicates", t.objects.duplicates},
+                        {"type_right", t.objects.type_right}}},
                       {"missing", t.missing},
-                      {"unexpected", t.unexpected}});
+                      {"unexpected", t.unexpected},
+                      {"failures", t.failures}});
   }
   doc["details"] = trials;
+  const std::vector<int> h = report.AgreementHistogram();
+  doc["agreement_histogram"] = {{"100", h[0]}, {"90-100", h[1]}, {"75-90", h[2]}, {"under_75", h[3]}};
   return doc.dump(1) + "\n";
 }
 

@@ -12,6 +12,7 @@
 #include "scenecheck/kb/world_model.h"
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
+#include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/world.h"
 
@@ -333,7 +334,9 @@ class Runner {
     naming_ = Naming(stack_.believed(), capture_.objects);
     std::vector<std::string> truth = capture_.facts;
     AddTrueStability(&truth);
-    AddTrueNear(capture_.objects, &truth);
+    // near has no physical definition: eq. 9 itself is the truth, on the true shapes.
+    for (std::string& f : sim::TrueNearFacts(capture_.objects, truth)) truth.push_back(std::move(f));
+    std::sort(truth.begin(), truth.end());
     FrameRecord rec =
         MakeFrameRecord(step, stack_, naming_, capture_, std::move(truth), world_.time_s());
     last_believed_ = rec.believed;
@@ -342,30 +345,6 @@ class Runner {
     if (opts_.on_capture) opts_.on_capture(rec, capture_, camera_.model().K);
     result_.frames.push_back(std::move(rec));
     ++frame_index_;
-  }
-
-  /// Adds near(a,b) by the paper's eq. 9 applied to the true boxes: centre distance
-  /// within the sum of the sizes in each world axis, and no on either way. (Near has no
-  /// physical definition; the rule itself is the truth, applied to true geometry.)
-  static void AddTrueNear(const std::vector<sim::ObjectState>& objects,
-                          std::vector<std::string>* truth) {
-    std::vector<Eigen::Vector3d> extent;  // world-axis extent of each (yawed) box
-    for (const auto& o : objects) extent.push_back(o.X_WO.linear().cwiseAbs() * o.size_m);
-    const std::set<std::string> facts(truth->begin(), truth->end());
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      for (std::size_t k = i + 1; k < objects.size(); ++k) {
-        if (objects[i].held || objects[k].held) continue;
-        const Eigen::Vector3d d = (objects[i].p_W_center - objects[k].p_W_center).cwiseAbs();
-        if (((extent[i] + extent[k]) - d).minCoeff() < 0.0) continue;
-        const std::string& a = std::min(objects[i].id, objects[k].id);
-        const std::string& b = std::max(objects[i].id, objects[k].id);
-        if (facts.count("on(" + a + "," + b + ")") || facts.count("on(" + b + "," + a + ")")) {
-          continue;
-        }
-        truth->push_back("near(" + a + "," + b + ")");
-      }
-    }
-    std::sort(truth->begin(), truth->end());
   }
 
   /// Adds stable(a,b) for each true on(a,b) that the oracle judges stable by forward

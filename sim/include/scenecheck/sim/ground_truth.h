@@ -92,7 +92,8 @@ double NearMargin(const ObjectState& a, const ObjectState& b);
 std::vector<std::string> BoundaryNearPairs(const std::vector<ObjectState>& objects,
                                            const std::vector<std::string>& facts, double band_m);
 
-/// Size (m) along the world axes of the box of an object at its pose.
+/// Size (m) along the world axes of an object at its pose: its own extent (extent_W)
+/// when known, else its box's.
 Eigen::Vector3d WorldBoxSize(const ObjectState& object);
 
 }  // namespace scenecheck::sim

@@ -50,6 +50,9 @@ struct ObjectState {
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< O: bottom-centre frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();        ///< bounding box in O
   Eigen::Vector3d p_W_center = Eigen::Vector3d::Zero();    ///< centre of the bounding box
+  /// The object's own extent along the world axes (its mesh at its pose): a ball's is its
+  /// diameter whatever its yaw, where its box's grows by up to sqrt(2). None: not known.
+  std::optional<Eigen::Vector3d> extent_W;
   std::optional<Rgb> colour;    ///< colour override (parametric types), else the mesh's
   std::uint16_t instance = 0;   ///< id in instance images (1-based, stable per object)
   bool held = false;

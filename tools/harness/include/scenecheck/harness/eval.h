@@ -64,9 +64,18 @@ namespace scenecheck::harness {
 struct ConsistencyTrial {
   std::string criterion;
   int trial = 0;
+  /// Every expectation held, no action failed unexpectedly, and at every check frame
+  /// (the last frame of each step an expectation follows) belief equals truth: the
+  /// compared facts agree and every true object is believed once, rightly typed, with
+  /// no ghost or duplicate.
   bool passed = false;
-  std::vector<std::string> missing;     ///< expected facts the KB lacked
-  std::vector<std::string> unexpected;  ///< facts the KB held that it must not
+  bool expectations_held = false;
+  bool belief_equals_truth = false;
+  double agreement = 1.0;  ///< least fact agreement over the check frames
+  ObjectTally objects;     ///< summed over the check frames
+  std::vector<std::string> missing;     ///< expected facts the KB lacked, then true facts
+  std::vector<std::string> unexpected;  ///< facts the KB held that it must not, or untrue
+  std::vector<std::string> failures;    ///< failed actions ("GraspFailure at step 2: ...")
 };
 
 struct ConsistencyEvalOptions {
@@ -84,6 +93,8 @@ struct ConsistencyReport {
   std::vector<ConsistencyTrial> trials;
   /// criterion -> (trials, passed), in ConsistencyCriteria() order.
   std::vector<std::tuple<std::string, int, int>> Summary() const;
+  /// Trials by their least check-frame agreement: 100 %, [90, 100), [75, 90), under 75 %.
+  std::vector<int> AgreementHistogram() const;
 };
 
 /// unknown, added, removed, manipulation, out_of_view, touching.

@@ -67,6 +67,21 @@ TEST(EvalConsistencyTest, RemovedAndOutOfViewTrialsPass) {
   EXPECT_EQ(std::get<1>(summary[0]), 1);
 }
 
+// Every criterion's scenario can be built and run (each trial is a generated scene).
+TEST(EvalConsistencyTest, EveryCriterionRunsAndScoresItsCheckFrames) {
+  ConsistencyEvalOptions options;
+  options.trials = 1;
+  options.criteria = {"touching", "manipulation", "unknown"};
+  const ConsistencyReport report = EvalConsistency(ProjectCatalog(), options);
+  ASSERT_EQ(report.trials.size(), 3u);
+  for (const ConsistencyTrial& t : report.trials) {
+    EXPECT_GT(t.objects.truth, 0) << t.criterion;  // check frames were scored
+    EXPECT_EQ(t.passed, t.expectations_held && t.belief_equals_truth) << t.criterion;
+  }
+  const std::vector<int> h = report.AgreementHistogram();
+  EXPECT_EQ(h[0] + h[1] + h[2] + h[3], 3);
+}
+
 TEST(EvalConsistencyTest, UnknownCriterionIsAnError) {
   ConsistencyEvalOptions options;
   options.trials = 1;

@@ -75,7 +75,7 @@ SceneDescription Layout(const sim::Catalog& catalog, std::uint64_t seed, const s
   p.edge_margin_m = 0.12;
   if (kind == sim::SceneGeneratorParams::Kind::kNearPairs) {
     p.near_pairs = 1;
-    p.near_margin_max_m = 0.0;  // near, and touching
+    p.near_margin_min_m = p.near_margin_max_m = 0.0;  // near, and touching
     p.near_gap_min_m = 0.0;
     p.near_gap_max_m = 0.0;
     // Beside each other as the robot sees them (the paper's case): one behind the other,

@@ -147,6 +147,41 @@ TEST_F(CliTest, FailingExpectationExitsOne) {
   EXPECT_EQ(doc["expects"][0]["missing"][0], "on(a,b)");
 }
 
+TEST_F(CliTest, AStackThatFallsIsAFailedActionThatTheSceneMustExpect) {
+  // b stacked 4.5 cm off a's centre: its centre of mass lies past a's edge and it falls.
+  const std::string falls = Replace(kScene, "  - observe: 6\n",
+                                    "  - observe: 6\n  - {pick: b, observe: 2}\n"
+                                    "  - {stack: b, onto: a, offset: [0.045, 0.0]}\n"
+                                    "  - {wait: 1.0}\n");
+  const auto p = Write("falls.yaml", falls);
+  const fs::path json = dir_ / "f.json";
+  Outcome o = Cli("run --quiet " + p.string() + " --json " + json.string());
+  EXPECT_EQ(o.status, 1) << o.err;  // a failure nobody expected
+  EXPECT_THAT(o.out, HasSubstr("failure at step 3: StackFailure <= "));
+  EXPECT_THAT(o.out, HasSubstr("NOT EXPECTED"));
+  auto doc = nlohmann::json::parse(Slurp(json));
+  ASSERT_EQ(doc["failures"].size(), 1u);
+  EXPECT_EQ(doc["failures"][0]["kind"], "StackFailure");
+  EXPECT_EQ(doc["failures"][0]["expected"], false);
+  EXPECT_THAT(doc["failures"][0]["detail"].get<std::string>(), HasSubstr("'b' is not on 'a'"));
+  EXPECT_THAT(doc["failures"][0]["context"], ::testing::Contains("holding(b)"));
+
+  const auto q = Write("falls_expected.yaml",
+                       falls + "  - {after: 3, failed: [StackFailure]}\n");
+  o = Cli("run --quiet " + q.string() + " --json " + json.string());
+  EXPECT_EQ(o.status, 0) << o.out;
+  doc = nlohmann::json::parse(Slurp(json));
+  EXPECT_EQ(doc["failures"][0]["expected"], true);
+  EXPECT_TRUE(doc["expects"][1]["not_failed"].empty());
+}
+
+TEST_F(CliTest, ProtocolOptionsOutOfRangeAreBadInput) {
+  ExpectBadInput("eval relations --settle-frames 15 --frames 15", "--settle-frames must be");
+  ExpectBadInput("eval relations --min-visible 1.5", "--min-visible");
+  const Outcome o = Cli("eval relations --no-such-protocol-option 1");
+  EXPECT_EQ(o.status, 2) << o.err;
+}
+
 TEST_F(CliTest, InterpretReadsRecordedFramesAndAgreesWithTheirTruth) {
   // A recording made by `gen` (BOP layout + our true facts), read back with no simulator.
   const auto p = Write("tower.yaml", R"yaml(name: rec

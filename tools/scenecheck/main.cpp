@@ -52,8 +52,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBadInput;
+    // One line, as every other bad input: what was wrong, and where to look.
+    return BadInput(std::string(e.what()) + " (see 'scenecheck --help')");
   }
 
   try {

@@ -29,6 +29,7 @@ std::string RunResultToJson(const RunResult& r) {
     json objects = json::array();
     for (const ObjectRecord& o : f.objects) {
       objects.push_back({{"id", o.id},
+                         {"kb_id", o.kb_id},
                          {"type", Optional(o.type)},
                          {"colour", Optional(o.colour)},
                          {"confidence", o.confidence},

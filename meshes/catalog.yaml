@@ -17,3 +17,4 @@ types:
   black_box:    {mesh: black_box.ply, colour: black, size: [0.20, 0.15, 0.10], mass: 0.1, friction: 0.5}
   striped_box:  {mesh: striped_box.ply, colour: striped, size: [0.30, 0.20, 0.15], mass: 0.2, friction: 0.5}
   unknown_box:  {mesh: unit_box.ply, colour: null, size: null, density: 300, friction: 0.6}
+  unknown_cylinder: {mesh: unit_cylinder.ply, colour: null, size: null, density: 300, friction: 0.6}

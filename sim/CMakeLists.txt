@@ -13,6 +13,7 @@ add_library(scenecheck_sim
   src/random.cpp
   src/ground_truth.cpp
   src/scene_generator.cpp
+  src/scene_grammar.cpp
 )
 add_library(scenecheck::sim ALIAS scenecheck_sim)
 target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)

@@ -110,6 +110,8 @@ std::vector<std::pair<std::string, TriangleMesh>> Catalog() {
                       sim::MakeStripedBox({0.30, 0.20, 0.15}, 0.05, {235, 230, 215}, {40, 90, 170}));
   // unknown_box objects scale this to their size and override its colour.
   meshes.emplace_back("unit_box", sim::MakeBox({1.0, 1.0, 1.0}, {255, 255, 255}));
+  // unknown_cylinder objects likewise (upright; size [diameter, diameter, height]).
+  meshes.emplace_back("unit_cylinder", sim::MakeCylinder(1.0, 1.0, {255, 255, 255}));
   return meshes;
 }
 

@@ -378,7 +378,8 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   if (const YAML::Node expects = root["expect"]) {
     if (!expects.IsSequence()) Fail(file, expects, "'expect' must be a list");
     for (const auto& n : expects) {
-      yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent", "failed"}, "an expectation");
+      yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent", "failed", "agrees"},
+                     "an expectation");
       Expectation e;
       e.line = yaml::Line(n);
       if (n["after"] && n["at"]) Fail(file, n, "give 'after: N' or 'at: end', not both");
@@ -408,8 +409,22 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
           e.failed.push_back(kind);
         }
       }
-      if (e.holds.empty() && e.absent.empty() && e.failed.empty()) {
-        Fail(file, n, "an expectation needs 'holds', 'absent' or 'failed'");
+      if (const YAML::Node agrees = n["agrees"]) {
+        static const std::set<std::string> predicates{"on",      "on_table",  "on_ground", "clear",
+                                                      "stable",  "near",      "holding",
+                                                      "handempty"};
+        if (!agrees.IsSequence()) Fail(file, agrees, "'agrees' must be a list of predicates");
+        for (const auto& k : agrees) {
+          const std::string p = k.IsScalar() ? k.as<std::string>() : std::string();
+          if (predicates.count(p) == 0) {
+            Fail(file, k, "'agrees' takes on, on_table, on_ground, clear, stable, near, holding "
+                          "or handempty, got '" + p + "'");
+          }
+          e.agrees.push_back(p);
+        }
+      }
+      if (e.holds.empty() && e.absent.empty() && e.failed.empty() && e.agrees.empty()) {
+        Fail(file, n, "an expectation needs 'holds', 'absent', 'failed' or 'agrees'");
       }
       scene.expects.push_back(std::move(e));
     }
@@ -519,9 +534,12 @@ std::string SceneToYaml(const SceneDescription& scene) {
       y << "  - {" << (e.at_end ? std::string("at: end") : "after: " + std::to_string(e.after_step));
       if (!e.holds.empty()) y << ", holds: " << FactsYaml(e.holds);
       if (!e.absent.empty()) y << ", absent: " << FactsYaml(e.absent);
-      if (!e.failed.empty()) {
-        y << ", failed: [";
-        for (std::size_t i = 0; i < e.failed.size(); ++i) y << (i ? ", " : "") << e.failed[i];
+      for (const auto& [key, list] : {std::pair<const char*, const std::vector<std::string>*>{
+                                            "failed", &e.failed},
+                                        {"agrees", &e.agrees}}) {
+        if (list->empty()) continue;
+        y << ", " << key << ": [";
+        for (std::size_t i = 0; i < list->size(); ++i) y << (i ? ", " : "") << (*list)[i];
         y << "]";
       }
       y << "}\n";

@@ -119,7 +119,8 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
     std::cout << "\n";
   };
   const harness::RelationsReport report = harness::EvalRelations(catalog, options);
-  std::cout << "\nprotocol: " << report.scenes << " scenes, seed " << options.seed
+  std::cout << "\nprotocol: " << report.scenes << " scenes (" << options.mix << " mix), seed "
+            << options.seed
             << "; frames " << options.settle_frames + 1 << "-" << options.frames
             << " of each scored (the KB settles for " << options.settle_frames
             << "); a draw is replaced when an object is under "
@@ -255,6 +256,10 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   re->add_option("--only", relations->options.only,
                  "run only scene N of the set (as numbered in the output), to reproduce it")
       ->check(CLI::NonNegativeNumber);
+  re->add_option("--mix", relations->options.mix,
+                 "paper (towers, near pairs, free objects) or broad (the scene grammar: bridges, "
+                 "pyramids, plates, mixed known/unknown, unknown solids, free objects)")
+      ->check(CLI::IsMember({"paper", "broad"}));
   re->add_option("--settle-frames", relations->options.settle_frames,
                  "frames the KB is given before every later frame is scored")
       ->check(CLI::Range(0, 999));

@@ -16,6 +16,7 @@
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
+#include "scenecheck/sim/scene_grammar.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -84,6 +85,9 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
     throw std::invalid_argument("relations: --only " + std::to_string(options.only) +
                                 " is not below --scenes " + std::to_string(options.scenes));
   }
+  if (options.mix != "paper" && options.mix != "broad") {
+    throw std::invalid_argument("relations: --mix must be paper or broad, got '" + options.mix + "'");
+  }
   if (options.settle_frames < 0 || options.settle_frames >= options.frames) {
     throw std::invalid_argument("relations: --settle-frames must be from 0 to --frames - 1");
   }
@@ -109,18 +113,26 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
   for (int i = 0; i < options.scenes; ++i) {
     if (options.only >= 0 && i != options.only) continue;
     // Scenes come in thirds: the first with towers, then near pairs, then free objects.
+    // paper: thirds with towers, near pairs, free objects. broad: the grammar's motifs in
+    // turn as each scene's first motif, up to two more drawn from all.
+    const bool broad = options.mix == "broad";
     const Kind kind = kinds[std::min(2, 3 * i / std::max(1, options.scenes))];
+    const std::string kind_name =
+        broad ? sim::GrammarMotifs()[static_cast<std::size_t>(i) % sim::GrammarMotifs().size()]
+              : sim::ToString(kind);
     sim::SceneGeneratorParams params;
     params.kind = kind;
     params.objects = options.objects;
     params.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
     params.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
     params.edge_margin_m = 0.08;
+    sim::SceneGrammarParams grammar;
+    grammar.first_motif = kind_name;
     const std::string scene_dir =
         options.out_dir.empty()
             ? std::string()
-            : options.out_dir + "/" + sim::ToString(kind) + "_" + std::to_string(i);
-    const std::string name = std::string("relations_") + sim::ToString(kind) + "_" +
+            : options.out_dir + "/" + kind_name + "_" + std::to_string(i);
+    const std::string name = std::string("relations_") + kind_name + "_" +
                              std::to_string(i);
     // A draw whose objects do not fit on the table, or that all but hides an object
     // from the camera, is drawn again from the next stream.
@@ -129,14 +141,15 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
     bool first_scored = false;
     for (int attempt = 0;; ++attempt) {
       if (attempt > 50) {
-        throw std::runtime_error("relations: no scene of kind " + std::string(sim::ToString(kind)) +
+        throw std::runtime_error("relations: no scene of kind " + kind_name +
                                  " in view after 50 draws (scene " + std::to_string(i) + ")");
       }
       sim::SceneDescription scene;
       try {
         const std::uint64_t seed = sim::SeedFor(options.seed + 0x1000003ULL * attempt, i,
                                                 sim::RandomPurpose::kSceneLayout);
-        scene = sim::GenerateScene(params, catalog, seed, name);
+        scene = broad ? sim::GenerateGrammarScene(grammar, catalog, seed, name)
+                      : sim::GenerateScene(params, catalog, seed, name);
       } catch (const std::runtime_error&) {
         continue;
       }
@@ -180,7 +193,7 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
       }
     }
     if (options.on_scene) {
-      options.on_scene(i, sim::ToString(kind), {missing.begin(), missing.end()},
+      options.on_scene(i, kind_name, {missing.begin(), missing.end()},
                        {unexpected.begin(), unexpected.end()});
     }
     ++report.scenes;

@@ -340,6 +340,8 @@ class Runner {
     FrameRecord rec =
         MakeFrameRecord(step, stack_, naming_, capture_, std::move(truth), world_.time_s());
     last_believed_ = rec.believed;
+    last_missing_ = rec.missing;
+    last_unexpected_ = rec.unexpected;
     CheckPendingStack(rec);
     if (opts_.on_frame) opts_.on_frame(rec);
     if (opts_.on_capture) opts_.on_capture(rec, capture_, camera_.model().K);
@@ -426,6 +428,19 @@ class Runner {
       for (const auto& f : e.absent) {
         if (believed.count(f) > 0) r.unexpected.push_back(f);
       }
+      // agrees: belief equals truth on these predicates (facts of objects the KB alone
+      // believes in included, which no scene id can name).
+      const std::set<std::string> agrees(e.agrees.begin(), e.agrees.end());
+      for (const auto& f : last_missing_) {
+        if (agrees.count(PredicateOf(f)) > 0) r.missing.push_back(f);
+      }
+      for (const auto& f : last_unexpected_) {
+        if (agrees.count(PredicateOf(f)) > 0) r.unexpected.push_back(f);
+      }
+      for (auto* v : {&r.missing, &r.unexpected}) {
+        std::sort(v->begin(), v->end());
+        v->erase(std::unique(v->begin(), v->end()), v->end());
+      }
       r.ok = r.missing.empty() && r.unexpected.empty();
       result_.expects.push_back(std::move(r));
     }
@@ -447,6 +462,7 @@ class Runner {
   sim::CapturedFrame capture_;
   int frame_index_ = 0;
   std::vector<std::string> last_believed_;
+  std::vector<std::string> last_missing_, last_unexpected_;  // of the last frame, vs truth
   std::optional<PendingStack> pending_stack_;
   std::optional<Eigen::Vector3d> arm_p_W_;  // gripper position of the last arm action
   std::map<std::string, int> pointed_;     // scene id -> KB id the operator pointed at

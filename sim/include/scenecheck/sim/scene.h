@@ -96,6 +96,9 @@ struct Expectation {
   /// have met: at step `after_step`, or anywhere for `at: end`. A run in which an action
   /// fails that no expectation names fails.
   std::vector<std::string> failed;
+  /// Predicates on which belief must equal the truth at that point, every fact of them,
+  /// those of objects the KB alone believes in too (a ghost's facts have no scene id).
+  std::vector<std::string> agrees;
   int line = 0;
 };
 

@@ -124,13 +124,17 @@ struct PredicateScore {
 };
 
 struct RelationsEvalOptions {
-  int scenes = 30;       ///< split evenly: towers (on), near pairs, free objects
+  /// paper: thirds of towers (on), near pairs, free objects (sim::GenerateScene). broad:
+  /// the scene grammar (sim/scene_grammar.h), scene i starting with motif i mod 6
+  /// (bridge, pyramid, plate, mixed, unknown, free) and up to two more drawn.
+  std::string mix = "paper";
+  int scenes = 30;
   std::uint64_t seed = 1;
   int frames = 15;       ///< frames observed per scene
   /// Frames the KB is given to settle: every frame after these is scored (frames 11-15
   /// of 15 by default), so a fact that flickers counts in each frame it is wrong.
   int settle_frames = 10;
-  int objects = 5;       ///< objects per scene
+  int objects = 5;       ///< objects per scene (paper mix)
   int only = -1;         ///< >= 0: run only this scene of the set (the others are skipped)
   /// A drawn scene is drawn again only when an object is all but hidden at the last
   /// frame: under this share of its silhouette visible in colour (BOP visib_fract) ...

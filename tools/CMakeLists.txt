@@ -15,6 +15,7 @@ add_library(scenecheck_harness
   harness/src/eval_relations.cpp
   harness/src/interpret.cpp
   harness/src/scoring.cpp
+  harness/src/hunt.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
@@ -42,6 +43,7 @@ add_executable(scenecheck
   scenecheck/cmd_eval.cpp
   scenecheck/cmd_interpret.cpp
   scenecheck/cmd_train.cpp
+  scenecheck/cmd_hunt.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
 

@@ -29,5 +29,6 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals);
 Runner AddInterpretCommand(CLI::App& app, const Globals& globals);
 Runner AddGenCommand(CLI::App& app, const Globals& globals);
 Runner AddTrainCommand(CLI::App& app, const Globals& globals);
+Runner AddHuntCommand(CLI::App& app, const Globals& globals);
 
 }  // namespace scenecheck::cli

@@ -1,0 +1,76 @@
+#pragma once
+// The hunt: draw scenes from a grammar, run the whole stack on each, and keep the scenes
+// whose final belief departs from the truth, each shrunk to the smallest scene that
+// still fails the same way.
+//
+// The rule: a scene ends with `observe: settle_frames + 5`; it fails when a compared fact
+// is wrong at its last frame, settle_frames + 5 frames after its last action. Each wrong
+// fact has a signature: missing or unexpected, the predicate, and the kinds of its
+// objects (catalog type; unknown objects by shape and size class, "_thin" under 3.5 cm
+// tall, "_small" under 6 cm; "ghost" for a KB object at no true object; "_on2" for an
+// object resting on two others), e.g. missing-on-red_block-unknown_box_thin.
+// A new signature is shrunk: drop an object (with what rests on it), drop a step, snap
+// positions to 1 cm and yaws to 15 degrees, move the camera to a plain pose, the light to
+// the default, as long as the same signature still fails, until no single simplification
+// keeps it. Every candidate is run as the scene file it would be written as.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "scenecheck/harness/scenario.h"
+#include "scenecheck/sim/catalog.h"
+#include "scenecheck/sim/scene.h"
+
+namespace scenecheck::harness {
+
+struct HuntOptions {
+  double budget_s = 60.0;      ///< stop drawing new scenes after this wall time
+  /// >= 0: draw exactly this many scenes instead, whatever the time (the same seed and
+  /// count give the same findings on any machine).
+  int max_scenes = -1;
+  std::uint64_t seed = 1;
+  std::string grammar = "broad";  ///< broad (sim/scene_grammar.h) or paper (sim::GenerateScene)
+  int settle_frames = 10;
+  bool shrink = true;
+  std::string out_dir;         ///< DIR/<signature>/scene.yaml, overlay.png; DIR/summary.json
+  /// Called after each scene with (scenes so far, signatures so far).
+  std::function<void(int, int)> on_progress;
+};
+
+/// One failure kind the hunt found.
+struct HuntFinding {
+  std::string signature;
+  int times_seen = 0;          ///< scenes in which it appeared
+  double first_found_s = 0.0;  ///< wall time into the hunt
+  int first_scene = 0;         ///< index of the drawn scene it first appeared in
+  std::vector<std::string> facts;  ///< the wrong facts of that signature in the shrunk scene
+  sim::SceneDescription shrunk;
+  int shrink_runs = 0;         ///< scenes run while shrinking
+  std::string scene_yaml;      ///< the shrunk scene as written
+};
+
+struct HuntReport {
+  int scenes = 0;
+  double elapsed_s = 0.0;
+  std::vector<HuntFinding> findings;  ///< in the order first found
+};
+
+/// A wrong fact's signature in a run's frame (see above).
+std::string FailureSignature(const std::string& fact, bool missing, const FrameRecord& frame,
+                             const sim::SceneDescription& scene);
+
+/// The signatures of the wrong facts of a run's last frame, each with its facts.
+std::vector<std::pair<std::string, std::vector<std::string>>> Failures(
+    const RunResult& result, const sim::SceneDescription& scene);
+
+/// Shrinks `scene` while `signature` still fails in it; counts the runs in *runs.
+sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::string& signature,
+                             const sim::Catalog& catalog, int* runs);
+
+/// Runs the hunt. Throws std::invalid_argument for bad options.
+HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options);
+std::string ToJson(const HuntReport& report);
+
+}  // namespace scenecheck::harness

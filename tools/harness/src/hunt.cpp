@@ -1,0 +1,349 @@
+#include "scenecheck/harness/hunt.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "scenecheck/harness/report.h"
+#include "scenecheck/sim/ground_truth.h"
+#include "scenecheck/sim/random.h"
+#include "scenecheck/sim/scene_generator.h"
+#include "scenecheck/sim/scene_grammar.h"
+
+namespace scenecheck::harness {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr double kThinM = 0.035;   ///< an unknown object under this tall is a plate or board
+constexpr double kSmallM = 0.06;   ///< ... one whose largest side is under this is small
+constexpr double kNearBandM = 0.005;  ///< near facts eq. 9 decides by less are not failures
+constexpr double kSnapXyM = 0.01;
+constexpr double kSnapYawRad = 15.0 * 3.14159265358979323846 / 180.0;
+
+std::string PredicateOf(const std::string& fact) { return fact.substr(0, fact.find('(')); }
+
+std::vector<std::string> ArgsOf(const std::string& fact) {
+  std::vector<std::string> args;
+  const auto open = fact.find('('), close = fact.rfind(')');
+  if (open == std::string::npos || close == std::string::npos) return args;
+  std::string inner = fact.substr(open + 1, close - open - 1);
+  std::size_t start = 0;
+  for (std::size_t i = 0; i <= inner.size(); ++i) {
+    if (i == inner.size() || inner[i] == ',') {
+      args.push_back(inner.substr(start, i - start));
+      start = i + 1;
+    }
+  }
+  return args;
+}
+
+/// The kind of object `id` for a signature.
+std::string KindOf(const std::string& id, const FrameRecord& frame) {
+  for (const TruthRecord& t : frame.truth_objects) {
+    if (t.id != id) continue;
+    std::string kind = t.type;
+    if (t.type.rfind("unknown_", 0) == 0) {
+      if (t.size_m.z() < kThinM) kind += "_thin";
+      else if (t.size_m.maxCoeff() < kSmallM) kind += "_small";
+    }
+    int supports = 0;
+    for (const auto& f : frame.truth) {
+      if (PredicateOf(f) == "on" && ArgsOf(f).front() == id) ++supports;
+    }
+    if (supports >= 2) kind += "_on" + std::to_string(supports);
+    return kind;
+  }
+  return "ghost";
+}
+
+/// The scene as it would be read back from the file it is written as.
+sim::SceneDescription AsWritten(const sim::SceneDescription& scene, const sim::Catalog& catalog) {
+  return sim::ParseScene(sim::SceneToYaml(scene), scene.name + ".yaml", catalog);
+}
+
+struct Outcome {
+  RunResult result;
+  std::vector<std::string> boundary;  ///< near facts in eq. 9's band at the last frame
+  cv::Mat overlay;                    ///< of the last frame, when asked for
+};
+
+Outcome RunOnce(const sim::SceneDescription& scene, const sim::Catalog& catalog, bool overlay) {
+  Outcome o;
+  RunOptions run;
+  run.on_capture = [&](const FrameRecord& rec, const sim::CapturedFrame& cap,
+                       const perception::CameraIntrinsics& K) {
+    o.boundary = sim::BoundaryNearPairs(cap.objects, cap.facts, kNearBandM);
+    if (overlay) o.overlay = DrawOverlay(rec, cap, K);
+  };
+  o.result = RunScenario(scene, catalog, run);
+  return o;
+}
+
+std::vector<std::pair<std::string, std::vector<std::string>>> FailuresOf(
+    const Outcome& o, const sim::SceneDescription& scene) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  if (o.result.frames.empty()) return out;
+  const FrameRecord& last = o.result.frames.back();
+  std::map<std::string, std::vector<std::string>> by_signature;
+  for (const bool missing : {true, false}) {
+    for (const std::string& f : missing ? last.missing : last.unexpected) {
+      if (std::count(o.boundary.begin(), o.boundary.end(), f)) continue;
+      by_signature[FailureSignature(f, missing, last, scene)].push_back(f);
+    }
+  }
+  return {by_signature.begin(), by_signature.end()};
+}
+
+bool FailsWith(const sim::SceneDescription& scene, const std::string& signature,
+               const sim::Catalog& catalog, int* runs) {
+  ++*runs;
+  sim::SceneDescription written;
+  try {
+    written = AsWritten(scene, catalog);
+  } catch (const std::runtime_error&) {
+    return false;  // a simplification that is no valid scene
+  }
+  Outcome o;
+  try {
+    o = RunOnce(written, catalog, false);
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+  for (const auto& [sig, facts] : FailuresOf(o, written)) {
+    if (sig == signature) return true;
+  }
+  return false;
+}
+
+/// The scene without object `id` and whatever is placed on it, and without the steps
+/// that name any of them.
+sim::SceneDescription Without(const sim::SceneDescription& scene, const std::string& id) {
+  std::set<std::string> gone{id};
+  for (bool more = true; more;) {
+    more = false;
+    for (const auto& o : scene.objects) {
+      if (o.on && gone.count(*o.on) && !gone.count(o.id)) more = gone.insert(o.id).second;
+    }
+  }
+  sim::SceneDescription s = scene;
+  s.objects.erase(std::remove_if(s.objects.begin(), s.objects.end(),
+                                 [&](const sim::ObjectDesc& o) { return gone.count(o.id) > 0; }),
+                  s.objects.end());
+  std::vector<sim::Step> steps;
+  for (const auto& st : scene.steps) {
+    if (gone.count(st.object) || gone.count(st.onto)) continue;
+    steps.push_back(st);
+  }
+  s.steps = steps;
+  s.expects.clear();
+  return s;
+}
+
+double Snap(double v, double step) { return std::round(v / step) * step; }
+
+}  // namespace
+
+std::string FailureSignature(const std::string& fact, bool missing, const FrameRecord& frame,
+                             const sim::SceneDescription&) {
+  std::string sig = std::string(missing ? "missing" : "unexpected") + "-" + PredicateOf(fact);
+  for (const std::string& a : ArgsOf(fact)) sig += "-" + KindOf(a, frame);
+  return sig;
+}
+
+std::vector<std::pair<std::string, std::vector<std::string>>> Failures(
+    const RunResult& result, const sim::SceneDescription& scene) {
+  Outcome o;
+  o.result = result;
+  return FailuresOf(o, scene);
+}
+
+sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::string& signature,
+                             const sim::Catalog& catalog, int* runs) {
+  sim::SceneDescription current = scene;
+  current.expects.clear();
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<sim::SceneDescription> candidates;
+    for (auto it = current.objects.rbegin(); it != current.objects.rend(); ++it) {
+      if (current.objects.size() > 1) candidates.push_back(Without(current, it->id));
+    }
+    for (std::size_t i = 0; i + 1 < current.steps.size(); ++i) {  // the last look stays
+      sim::SceneDescription s = current;
+      s.steps.erase(s.steps.begin() + static_cast<std::ptrdiff_t>(i));
+      candidates.push_back(s);
+    }
+    {  // round positions and yaws
+      sim::SceneDescription s = current;
+      bool differs = false;
+      for (auto& o : s.objects) {
+        const double yaw = Snap(o.yaw_rad, kSnapYawRad);
+        differs = differs || std::abs(yaw - o.yaw_rad) > 1e-9;
+        o.yaw_rad = yaw;
+        if (o.xyz_m) {
+          const Eigen::Vector3d p(Snap(o.xyz_m->x(), kSnapXyM), Snap(o.xyz_m->y(), kSnapXyM),
+                                  o.xyz_m->z());
+          differs = differs || (p - *o.xyz_m).norm() > 1e-9;
+          o.xyz_m = p;
+        }
+      }
+      if (differs) candidates.push_back(s);
+    }
+    const sim::RobotDesc plain;
+    if (current.robot.mount_xyz_m != plain.mount_xyz_m ||
+        current.robot.mount_pitch_rad != plain.mount_pitch_rad ||
+        current.robot.base_xy_m != plain.base_xy_m || current.robot.base_yaw_rad != 0.0) {
+      sim::SceneDescription s = current;
+      s.robot.mount_xyz_m = plain.mount_xyz_m;
+      s.robot.mount_pitch_rad = plain.mount_pitch_rad;
+      s.robot.base_xy_m = plain.base_xy_m;
+      s.robot.base_yaw_rad = 0.0;
+      candidates.push_back(s);
+    }
+    const sim::LightDesc plain_light;
+    if (current.light.intensity != plain_light.intensity ||
+        current.light.ambient != plain_light.ambient ||
+        current.light.temperature_k != plain_light.temperature_k) {
+      sim::SceneDescription s = current;
+      s.light = plain_light;
+      candidates.push_back(s);
+    }
+    if (current.seed != 1) {
+      sim::SceneDescription s = current;
+      s.seed = 1;
+      candidates.push_back(s);
+    }
+    for (const auto& c : candidates) {
+      if (FailsWith(c, signature, catalog, runs)) {
+        current = AsWritten(c, catalog);
+        changed = true;
+        break;
+      }
+    }
+  }
+  return current;
+}
+
+HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
+  if (!(options.budget_s > 0.0)) throw std::invalid_argument("hunt: --budget must be > 0 seconds");
+  if (options.grammar != "broad" && options.grammar != "paper") {
+    throw std::invalid_argument("hunt: --grammar must be broad or paper, got '" + options.grammar +
+                                "'");
+  }
+  if (options.settle_frames < 1) throw std::invalid_argument("hunt: settle frames must be >= 1");
+  if (!options.out_dir.empty()) {
+    std::filesystem::create_directories(options.out_dir);
+    CheckWritable(options.out_dir + "/summary.json");
+  }
+  const auto start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  HuntReport report;
+  std::map<std::string, std::size_t> index;  // signature -> findings[i]
+  for (int k = 0;; ++k) {
+    // A count of scenes makes the hunt reproducible; else the budget ends it.
+    if (options.max_scenes >= 0 ? k >= options.max_scenes : elapsed() >= options.budget_s) break;
+    const std::uint64_t seed = sim::SeedFor(options.seed, k, sim::RandomPurpose::kSceneLayout);
+    const std::string name = "hunt_" + std::to_string(k);
+    sim::SceneDescription scene;
+    try {
+      if (options.grammar == "broad") {
+        scene = sim::GenerateGrammarScene(sim::SceneGrammarParams{}, catalog, seed, name);
+      } else {
+        using Kind = sim::SceneGeneratorParams::Kind;
+        sim::SceneGeneratorParams p;
+        p.kind = std::array<Kind, 3>{Kind::kTowers, Kind::kNearPairs, Kind::kFree}[k % 3];
+        p.objects = 5;
+        p.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
+        p.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
+        p.edge_margin_m = 0.08;
+        scene = sim::GenerateScene(p, catalog, seed, name);
+      }
+    } catch (const std::runtime_error&) {
+      continue;  // a draw that does not fit
+    }
+    sim::Step look;
+    look.kind = sim::Step::Kind::kObserve;
+    look.frames = options.settle_frames + 5;
+    scene.steps.push_back(look);
+    scene = AsWritten(scene, catalog);
+    ++report.scenes;
+    const Outcome o = RunOnce(scene, catalog, false);
+    for (const auto& [sig, facts] : FailuresOf(o, scene)) {
+      if (auto it = index.find(sig); it != index.end()) {
+        ++report.findings[it->second].times_seen;
+        continue;
+      }
+      HuntFinding f;
+      f.signature = sig;
+      f.times_seen = 1;
+      f.first_found_s = elapsed();
+      f.first_scene = k;
+      f.shrunk = options.shrink ? Shrink(scene, sig, catalog, &f.shrink_runs) : scene;
+      f.shrunk.name = sig;
+      // What fails in the shrunk scene: its expectation.
+      const Outcome final_run = RunOnce(f.shrunk, catalog, !options.out_dir.empty());
+      bool nameable = true;
+      sim::Expectation e;
+      e.at_end = true;
+      e.after_step = static_cast<int>(f.shrunk.steps.size());
+      for (const auto& [s2, facts2] : FailuresOf(final_run, f.shrunk)) {
+        if (s2 != sig) continue;
+        f.facts = facts2;
+        for (const std::string& fact : facts2) {
+          for (const std::string& a : ArgsOf(fact)) nameable = nameable && f.shrunk.FindObject(a);
+          (sig.rfind("missing", 0) == 0 ? e.holds : e.absent).push_back(fact);
+        }
+      }
+      if (!nameable) {
+        e.holds.clear();
+        e.absent.clear();
+        e.agrees = {PredicateOf(f.facts.empty() ? sig : f.facts.front())};
+      }
+      f.shrunk.expects = {e};
+      f.scene_yaml = "# Found by `scenecheck hunt --seed " + std::to_string(options.seed) +
+                     "` (scene " + std::to_string(k) + "), shrunk: " + sig + "\n" +
+                     sim::SceneToYaml(f.shrunk);
+      if (!options.out_dir.empty()) {
+        const std::string dir = options.out_dir + "/" + sig;
+        std::filesystem::create_directories(dir);
+        WriteFileAtomic(dir + "/scene.yaml", f.scene_yaml);
+        if (!final_run.overlay.empty()) cv::imwrite(dir + "/overlay.png", final_run.overlay);
+      }
+      index[sig] = report.findings.size();
+      report.findings.push_back(std::move(f));
+    }
+    if (options.on_progress) options.on_progress(report.scenes, static_cast<int>(report.findings.size()));
+  }
+  report.elapsed_s = elapsed();
+  if (!options.out_dir.empty()) WriteFileAtomic(options.out_dir + "/summary.json", ToJson(report));
+  return report;
+}
+
+std::string ToJson(const HuntReport& report) {
+  nlohmann::json doc;
+  doc["scenes"] = report.scenes;
+  doc["elapsed_s"] = report.elapsed_s;
+  nlohmann::json findings = nlohmann::json::array();
+  for (const HuntFinding& f : report.findings) {
+    findings.push_back({{"signature", f.signature},
+                        {"times_seen", f.times_seen},
+                        {"first_found_s", f.first_found_s},
+                        {"first_scene", f.first_scene},
+                        {"objects", f.shrunk.objects.size()},
+                        {"steps", f.shrunk.steps.size()},
+                        {"shrink_runs", f.shrink_runs},
+                        {"facts", f.facts},
+                        {"scene", f.scene_yaml}});
+  }
+  doc["findings"] = findings;
+  return doc.dump(1) + "\n";
+}
+
+}  // namespace scenecheck::harness

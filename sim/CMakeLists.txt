@@ -14,6 +14,7 @@ add_library(scenecheck_sim
   src/ground_truth.cpp
   src/scene_generator.cpp
   src/scene_grammar.cpp
+  src/sensor_faults.cpp
 )
 add_library(scenecheck::sim ALIAS scenecheck_sim)
 target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)

@@ -16,6 +16,8 @@ add_library(scenecheck_harness
   harness/src/interpret.cpp
   harness/src/scoring.cpp
   harness/src/hunt.cpp
+  harness/src/stack_params.cpp
+  harness/src/mutants.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
@@ -44,6 +46,7 @@ add_executable(scenecheck
   scenecheck/cmd_interpret.cpp
   scenecheck/cmd_train.cpp
   scenecheck/cmd_hunt.cpp
+  scenecheck/cmd_params.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
 

@@ -353,8 +353,7 @@ void WorldModelParams::Validate() const {
         "source_weight[" + std::string(perception::ToString(static_cast<Source>(j))) + "]";
     RequireIn(name.c_str(), source_weight[j], 0.0, 1.0);
   }
-  RequireIn("unseen_decay", unseen_decay, 0.0, 1.0);
-  Require(unseen_decay > 0.0, "WorldModelParams.unseen_decay must be > 0, got 0");
+  RequireIn("unseen_decay", unseen_decay, 0.0, 1.0);  // 0: an unseen object is never forgotten
   RequireAtLeast("def_dist_m", def_dist_m, 0.0);
   Require(std::isfinite(max_dist_m) && max_dist_m > def_dist_m,
           "WorldModelParams.max_dist_m must be > def_dist_m (" + Num(def_dist_m) + "), got " +

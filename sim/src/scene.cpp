@@ -145,7 +145,7 @@ struct LightState {
 };
 
 Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& catalog,
-               IdSet& ids, LightState& light) {
+               IdSet& ids, LightState& light, bool scene_has_table) {
   Step s;
   s.line = yaml::Line(n);
   if (!n.IsMap()) Fail(file, n, "a step must be a mapping such as {observe: 10} or {pick: a}");
@@ -235,11 +235,71 @@ Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& cata
       s.light.ambient = light.scene.ambient * s.light_scale;
     }
     light.current = s.light;
+  } else if (n["push"]) {
+    s.kind = Step::Kind::kPush;
+    optional_observe({"push", "impulse", "at_height"});
+    object("push");
+    s.impulse_Ns = Vec3(file, n, "impulse");
+    if (n["at_height"]) {
+      s.at_height_m = yaml::Number(file, n, "at_height");
+      if (!(s.at_height_m >= 0.0)) Fail(file, n["at_height"], "'at_height' must be >= 0 m");
+    }
+  } else if (n["bump"]) {
+    s.kind = Step::Kind::kBump;
+    optional_observe({"bump", "duration"});
+    if (!scene_has_table) Fail(file, n, "'bump' jolts the table, and this scene has none");
+    s.velocity_mps = Vec3(file, n, "bump");
+    if (n["duration"]) s.duration_s = yaml::Number(file, n, "duration");
+    if (!(s.duration_s > 0.0 && s.duration_s <= 1.0)) {
+      Fail(file, n["duration"], "'duration' must be in (0, 1] s");
+    }
+    if (s.velocity_mps.norm() > 5.0) Fail(file, n["bump"], "a bump faster than 5 m/s");
+  } else if (n["slip"]) {
+    s.kind = Step::Kind::kSlip;
+    optional_observe({"slip"});
+    object("slip");
+  } else if (n["drop_frames"]) {
+    s.kind = Step::Kind::kDropFrames;
+    yaml::OnlyKeys(file, n, {"drop_frames"}, "a step");
+    s.dropped_frames = yaml::Integer(file, n, "drop_frames");
+    if (s.dropped_frames < 1) Fail(file, n["drop_frames"], "'drop_frames' must be >= 1 frames");
+  } else if (n["depth_holes"]) {
+    s.kind = Step::Kind::kDepthHoles;
+    optional_observe({"depth_holes"});
+    s.hole_fraction = yaml::Number(file, n, "depth_holes");
+    if (!(s.hole_fraction > 0.0 && s.hole_fraction <= 1.0)) {
+      Fail(file, n["depth_holes"], "'depth_holes' must be a share of the image in (0, 1]");
+    }
+  } else if (n["camera_error"]) {
+    s.kind = Step::Kind::kCameraError;
+    optional_observe({"camera_error"});
+    const YAML::Node c = n["camera_error"];
+    if (!c.IsMap()) Fail(file, c, "'camera_error' must be a mapping {roll_deg, pitch_deg, yaw_deg}");
+    yaml::OnlyKeys(file, c, {"roll_deg", "pitch_deg", "yaw_deg"}, "'camera_error'");
+    const char* keys[3] = {"roll_deg", "pitch_deg", "yaw_deg"};
+    for (int k = 0; k < 3; ++k) {
+      if (!c[keys[k]]) continue;
+      const double deg = yaml::Number(file, c, keys[k]);
+      if (std::abs(deg) > 45.0) Fail(file, c[keys[k]], "a camera error beyond 45 degrees");
+      s.camera_error_rad[k] = deg * kDegToRad;
+    }
+  } else if (n["odometry_drift"]) {
+    s.kind = Step::Kind::kOdometryDrift;
+    optional_observe({"odometry_drift"});
+    const YAML::Node d = n["odometry_drift"];
+    if (!d.IsMap()) Fail(file, d, "'odometry_drift' must be a mapping {xy: [dx, dy], yaw_deg}");
+    yaml::OnlyKeys(file, d, {"xy", "yaw_deg"}, "'odometry_drift'");
+    if (d["xy"]) s.drift_xy_m = Vec2(file, d, "xy");
+    if (d["yaw_deg"]) s.drift_yaw_rad = yaml::Number(file, d, "yaw_deg") * kDegToRad;
+    if (s.drift_xy_m.norm() > 1.0 || std::abs(s.drift_yaw_rad) > 45.0 * kDegToRad) {
+      Fail(file, d, "an odometry drift beyond 1 m or 45 degrees");
+    }
   } else {
     std::string key = n.begin() != n.end() ? n.begin()->first.Scalar() : "";
     Fail(file, n, "unknown step '" + key +
                       "' (expected observe, pick, unstack, stack, place, put_down, drop, wait, "
-                      "turn_deg, drive, remove, add, move or light)");
+                      "turn_deg, drive, remove, add, move, light, push, bump, slip, "
+                      "drop_frames, depth_holes, camera_error or odometry_drift)");
   }
   if (s.frames < 0) Fail(file, n["observe"], "'observe' must be >= 0 frames");
   return s;
@@ -284,6 +344,13 @@ const char* ToString(Step::Kind kind) {
     case Step::Kind::kAdd: return "add";
     case Step::Kind::kMove: return "move";
     case Step::Kind::kLight: return "light";
+    case Step::Kind::kPush: return "push";
+    case Step::Kind::kBump: return "bump";
+    case Step::Kind::kSlip: return "slip";
+    case Step::Kind::kDropFrames: return "drop_frames";
+    case Step::Kind::kDepthHoles: return "depth_holes";
+    case Step::Kind::kCameraError: return "camera_error";
+    case Step::Kind::kOdometryDrift: return "odometry_drift";
   }
   return "?";
 }
@@ -303,7 +370,7 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   if (!root.IsMap()) Fail(file, root, "a scene must be a YAML mapping");
   yaml::OnlyKeys(file, root,
                  {"name", "seed", "support", "table", "robot", "light", "objects", "steps",
-                  "expect"},
+                  "expect", "stack"},
                  "the scene");
   SceneDescription scene;
   scene.path = file;
@@ -372,7 +439,15 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
 
   if (const YAML::Node steps = root["steps"]) {
     if (!steps.IsSequence()) Fail(file, steps, "'steps' must be a list");
-    for (const auto& n : steps) scene.steps.push_back(ParseStep(file, n, catalog, ids, light));
+    for (const auto& n : steps) scene.steps.push_back(ParseStep(file, n, catalog, ids, light, scene.table.has_value()));
+  }
+
+  if (const YAML::Node stack = root["stack"]) {
+    if (!stack.IsMap()) Fail(file, stack, "'stack' must be a mapping of parameter: value");
+    for (const auto& kv : stack) {
+      if (!kv.second.IsScalar()) Fail(file, kv.second, "a stack parameter's value must be a number");
+      scene.stack.push_back({kv.first.Scalar(), kv.second.Scalar(), yaml::Line(kv.first)});
+    }
   }
 
   if (const YAML::Node expects = root["expect"]) {
@@ -497,6 +572,22 @@ std::string StepYaml(const Step& st) {
     case K::kAdd: return "{add: " + ObjectYaml(*st.added) + observe + "}";
     case K::kMove: return "{move: " + st.object + ", xyz: " + List(st.xyz_m) + observe + "}";
     case K::kLight: return "{light: " + LightYaml(st.light, false) + observe + "}";
+    case K::kPush:
+      return "{push: " + st.object + ", impulse: " + List(st.impulse_Ns) +
+             (st.at_height_m >= 0.0 ? ", at_height: " + Num(st.at_height_m) : "") + observe + "}";
+    case K::kBump:
+      return "{bump: " + List(st.velocity_mps) + ", duration: " + Num(st.duration_s) + observe +
+             "}";
+    case K::kSlip: return "{slip: " + st.object + observe + "}";
+    case K::kDropFrames: return "{drop_frames: " + std::to_string(st.dropped_frames) + "}";
+    case K::kDepthHoles: return "{depth_holes: " + Num(st.hole_fraction) + observe + "}";
+    case K::kCameraError:
+      return "{camera_error: {roll_deg: " + Num(st.camera_error_rad[0] * kRadToDeg) +
+             ", pitch_deg: " + Num(st.camera_error_rad[1] * kRadToDeg) +
+             ", yaw_deg: " + Num(st.camera_error_rad[2] * kRadToDeg) + "}" + observe + "}";
+    case K::kOdometryDrift:
+      return "{odometry_drift: {xy: " + List(st.drift_xy_m) +
+             ", yaw_deg: " + Num(st.drift_yaw_rad * kRadToDeg) + "}" + observe + "}";
   }
   return "{}";
 }
@@ -527,6 +618,10 @@ std::string SceneToYaml(const SceneDescription& scene) {
   if (!scene.steps.empty()) {
     y << "steps:\n";
     for (const Step& st : scene.steps) y << "  - " << StepYaml(st) << "\n";
+  }
+  if (!scene.stack.empty()) {
+    y << "stack:\n";
+    for (const StackSetting& st : scene.stack) y << "  " << st.name << ": " << st.value << "\n";
   }
   if (!scene.expects.empty()) {
     y << "expect:\n";

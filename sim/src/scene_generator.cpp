@@ -204,10 +204,16 @@ SceneGeneratorParams ParseGeneratorSpec(const std::string& spec) {
         p.kind = SceneGeneratorParams::Kind::kFree;
       else if (value == "mixed")
         p.kind = SceneGeneratorParams::Kind::kMixed;
+      else if (value == "broad" || value == "bridge" || value == "pyramid" ||
+               value == "plate" || value == "unknown")
+        p.grammar = value;
+      else if (value == "grammar_mixed" || value == "grammar_free")
+        p.grammar = value.substr(8);
       else
         throw std::invalid_argument("generator spec '" + spec +
-                                    "': 'kind' must be towers, "
-                                    "near, free or mixed, got '" +
+                                    "': 'kind' must be towers, near, free, mixed, or of the "
+                                    "scene grammar broad, bridge, pyramid, plate, unknown, "
+                                    "grammar_mixed, grammar_free; got '" +
                                     value + "'");
     } else if (key == "objects") {
       p.objects = Parse(spec, key, value);

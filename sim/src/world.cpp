@@ -215,6 +215,16 @@ struct World::Impl {
   Eigen::Isometry3d X_WG_grasp = Eigen::Isometry3d::Identity();  // the gripper where it closed
   Eigen::Isometry3d X_GO = Eigen::Isometry3d::Identity();  // the held object in the gripper
 
+  /// A jolt of the table under way (World::Bump): a kinematic body on a there-and-back path.
+  struct Jolt {
+    Body* table = nullptr;
+    Eigen::Isometry3d X_W0 = Eigen::Isometry3d::Identity();  // where it stands
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    double duration_s = 0.0;
+    double t_s = 0.0;  // since the jolt began
+  };
+  std::optional<Jolt> jolt;
+
   Impl(const SceneDescription& s, const Catalog& c, WorldParams p)
       : scene(s), catalog(&c), params(p) {
     params.Validate();
@@ -436,9 +446,33 @@ struct World::Impl {
   }
 
   void Step() {
+    if (jolt) MoveTable();
     world->stepSimulation(params.step_s, 1, params.step_s);
     ++steps;
     CarryHeld();
+    if (jolt && jolt->t_s >= 2.0 * jolt->duration_s) EndJolt();
+  }
+
+  /// Puts the jolting table where its path has it at the end of this step; Bullet
+  /// takes its velocity from the motion state's change (a kinematic body).
+  void MoveTable() {
+    Jolt& j = *jolt;
+    j.t_s += params.step_s;
+    const double out = std::min(j.t_s, j.duration_s);
+    const double back = std::clamp(j.t_s - j.duration_s, 0.0, j.duration_s);
+    Eigen::Isometry3d X = j.X_W0;
+    X.translation() += j.velocity * (out - back);
+    j.table->motion->setWorldTransform(ToBt(X));
+  }
+
+  void EndJolt() {
+    Body& t = *jolt->table;
+    t.motion->setWorldTransform(ToBt(jolt->X_W0));
+    t.body->setWorldTransform(ToBt(jolt->X_W0));
+    t.body->setLinearVelocity(btVector3(0, 0, 0));
+    t.body->setCollisionFlags(t.body->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
+    t.body->setActivationState(ACTIVE_TAG);
+    jolt.reset();
   }
 
   bool AtRest() const {
@@ -762,6 +796,49 @@ void World::Move(const std::string& id, const Eigen::Vector3d& xyz_m) {
     if (o->in_world) o->body->activate(true);
   }
 }
+
+void World::Push(const std::string& id, const Eigen::Vector3d& impulse_Ns, double height_m) {
+  Body& b = impl_->Get(id);
+  if (&b == impl_->held || !b.in_world) {
+    throw std::runtime_error("cannot push '" + id + "': it is held");
+  }
+  // The point of application relative to the centre of mass, in world axes.
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  if (height_m >= 0.0) {
+    const Eigen::Isometry3d X_WO = b.X_WO();
+    const Eigen::Vector3d p_W = X_WO * Eigen::Vector3d(b.com_O.x(), b.com_O.y(), height_m);
+    r = p_W - FromBt(b.body->getCenterOfMassPosition());
+  }
+  b.body->activate(true);
+  b.body->applyImpulse(ToBt(impulse_Ns), ToBt(r));
+  for (auto& o : impl_->bodies) {
+    if (o->in_world) o->body->activate(true);  // what rests on it must feel it
+  }
+}
+
+void World::Bump(const Eigen::Vector3d& velocity_mps, double duration_s) {
+  if (impl_->jolt) throw std::runtime_error("cannot bump the table: it is still jolting");
+  if (!(duration_s > 0.0)) throw std::runtime_error("a bump lasts more than 0 s");
+  Body* table = nullptr;
+  for (auto& b : impl_->bodies) {
+    if (b->kind == BodyKind::kTable) table = b.get();
+  }
+  if (table == nullptr) throw std::runtime_error("cannot bump the table: the scene has none");
+  Impl::Jolt j;
+  j.table = table;
+  j.X_W0 = FromBt(table->body->getWorldTransform());
+  j.velocity = velocity_mps;
+  j.duration_s = duration_s;
+  table->body->setCollisionFlags(table->body->getCollisionFlags() |
+                                 btCollisionObject::CF_KINEMATIC_OBJECT);
+  table->body->setActivationState(DISABLE_DEACTIVATION);
+  impl_->jolt = j;
+  for (auto& o : impl_->bodies) {
+    if (o->in_world) o->body->activate(true);
+  }
+}
+
+bool World::bumping() const { return impl_->jolt.has_value(); }
 
 StabilityTruth World::Stability(const std::string& top, const std::string& bottom,
                                 const StabilityParams& sp) const {

@@ -4,7 +4,7 @@ scenecheck_add_test(sim_render_tests
   LIBS scenecheck::sim opencv_imgproc yaml-cpp)
 # Scenes, catalog, Bullet world and the ground-truth oracle.
 scenecheck_add_test(sim_world_tests
-  SOURCES scene_test.cpp world_test.cpp
+  SOURCES scene_test.cpp world_test.cpp perturbation_test.cpp
   LIBS scenecheck::sim)
 # The sensor model (depth and colour noise, presets), visibility truth, the scene generator.
 scenecheck_add_test(sim_sensor_tests

@@ -188,6 +188,10 @@ TEST(SceneGeneratorTest, SpecParsesKeysAndNamesBadOnes) {
   EXPECT_EQ(p.camera, "ideal");
   EXPECT_TRUE(IsGeneratorSpec("random:objects=3"));
   EXPECT_FALSE(IsGeneratorSpec("scenes/random.yaml"));
+  EXPECT_TRUE(ParseGeneratorSpec("random").grammar.empty());
+  EXPECT_EQ(ParseGeneratorSpec("random:kind=bridge").grammar, "bridge");
+  EXPECT_EQ(ParseGeneratorSpec("random:kind=broad").grammar, "broad");
+  EXPECT_EQ(ParseGeneratorSpec("random:kind=grammar_free").grammar, "free");
   auto error = [](const std::string& spec) {
     try {
       ParseGeneratorSpec(spec);

@@ -164,7 +164,9 @@ TEST(SceneTest, WrittenSceneReadsBackTheSame) {
     EXPECT_EQ(a.objects[i].id, b.objects[i].id);
     EXPECT_EQ(a.objects[i].on, b.objects[i].on);
     EXPECT_NEAR(a.objects[i].yaw_rad, b.objects[i].yaw_rad, 1e-9);
-    if (a.objects[i].xyz_m) EXPECT_TRUE(a.objects[i].xyz_m->isApprox(*b.objects[i].xyz_m, 1e-9));
+    if (a.objects[i].xyz_m) {
+      EXPECT_TRUE(a.objects[i].xyz_m->isApprox(*b.objects[i].xyz_m, 1e-9));
+    }
   }
   ASSERT_EQ(a.steps.size(), b.steps.size());
   for (std::size_t i = 0; i < a.steps.size(); ++i) EXPECT_EQ(a.steps[i].kind, b.steps[i].kind);
@@ -208,6 +210,90 @@ TEST(SceneTest, EveryProjectSceneLoads) {
     ++scenes;
   }
   EXPECT_GE(scenes, 2);
+}
+
+
+constexpr char kFaults[] = R"(name: faults
+seed: 4
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}
+  - {id: b, type: blue_block, on: a}
+steps:
+  - {push: b, impulse: [0.0, 0.05, 0.0], at_height: 0.05, observe: 20}
+  - {bump: [0.8, 0.0, 0.0], duration: 0.04, observe: 20}
+  - {pick: a}
+  - {slip: a, observe: 5}
+  - {drop_frames: 7}
+  - {depth_holes: 0.25, observe: 3}
+  - {camera_error: {roll_deg: 0.0, pitch_deg: 3.0, yaw_deg: -1.0}, observe: 4}
+  - {odometry_drift: {xy: [0.02, -0.01], yaw_deg: 1.5}, observe: 2}
+stack:
+  rel.on_max_gap_m: 0.03
+  kb.unseen_decay: 0.9
+)";
+
+TEST(SceneTest, FailureInjectionStepsAndTheStackSectionReadBackTheSame) {
+  const SceneDescription a = ParseScene(kFaults, "faults.yaml", ProjectCatalog());
+  ASSERT_EQ(a.steps.size(), 8u);
+  using K = Step::Kind;
+  EXPECT_EQ(a.steps[0].kind, K::kPush);
+  EXPECT_TRUE(a.steps[0].impulse_Ns.isApprox(Eigen::Vector3d(0.0, 0.05, 0.0)));
+  EXPECT_DOUBLE_EQ(a.steps[0].at_height_m, 0.05);
+  EXPECT_EQ(a.steps[1].kind, K::kBump);
+  EXPECT_DOUBLE_EQ(a.steps[1].duration_s, 0.04);
+  EXPECT_EQ(a.steps[3].kind, K::kSlip);
+  EXPECT_EQ(a.steps[4].dropped_frames, 7);
+  EXPECT_DOUBLE_EQ(a.steps[5].hole_fraction, 0.25);
+  EXPECT_NEAR(a.steps[6].camera_error_rad[1], 3.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(a.steps[7].drift_yaw_rad, 1.5 * M_PI / 180.0, 1e-12);
+  ASSERT_EQ(a.stack.size(), 2u);
+  EXPECT_EQ(a.stack[0].name, "rel.on_max_gap_m");
+  EXPECT_EQ(a.stack[0].value, "0.03");
+  const std::string text = SceneToYaml(a);
+  const SceneDescription b = ParseScene(text, "written.yaml", ProjectCatalog());
+  EXPECT_EQ(SceneToYaml(b), text);
+  ASSERT_EQ(b.steps.size(), a.steps.size());
+  for (std::size_t i = 0; i < a.steps.size(); ++i) {
+    EXPECT_EQ(b.steps[i].kind, a.steps[i].kind) << i;
+    EXPECT_EQ(b.steps[i].frames, a.steps[i].frames) << i;
+  }
+  EXPECT_TRUE(b.steps[6].camera_error_rad.isApprox(a.steps[6].camera_error_rad, 1e-9));
+  EXPECT_TRUE(b.steps[7].drift_xy_m.isApprox(a.steps[7].drift_xy_m, 1e-9));
+  ASSERT_EQ(b.stack.size(), 2u);
+  EXPECT_EQ(b.stack[1].name, "kb.unseen_decay");
+}
+
+TEST(SceneTest, FailureInjectionStepsCheckTheirValues) {
+  const std::string good(kFaults);
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"{depth_holes: 0.25, observe: 3}", "{depth_holes: 0, observe: 3}"},
+      {"{depth_holes: 0.25, observe: 3}", "{depth_holes: 1.5}"},
+      {"{drop_frames: 7}", "{drop_frames: 0}"},
+      {"duration: 0.04,", "duration: -1,"},
+      {"pitch_deg: 3.0", "pitch_deg: 90"},
+      {"yaw_deg: 1.5}", "yaw_deg: 1.5, z: 1}"},
+      {"{push: b,", "{push: q,"},
+      {"at_height: 0.05", "at_height: -0.05"},
+  };
+  for (const auto& [from, to] : bad) {
+    try {
+      ParseScene(WithLine(good, from, to), "f.yaml", ProjectCatalog());
+      ADD_FAILURE() << to;
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("f.yaml:")) << to;
+    }
+  }
+  // A bump jolts the table: a scene on the ground has none.
+  std::string ground = WithLine(good, "support: table", "support: ground");
+  ground = WithLine(ground, "table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n", "");
+  try {
+    ParseScene(ground, "g.yaml", ProjectCatalog());
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'bump' jolts the table"));
+  }
 }
 
 }  // namespace

@@ -222,4 +222,57 @@ TEST_F(CliTest, InterpretWithMissingDepthIsBadInput) {
   ExpectBadInput("interpret " + scene.string(), "000001.png: missing frame image");
 }
 
+
+TEST_F(CliTest, SetChangesTheStackAndTheSceneStackSectionToo) {
+  const auto p = Write("s.yaml", kScene);
+  // on_table(a) needs a's bottom within support_max_gap_m of the table: 0.1 mm is
+  // less than the depth noise, so the fact is lost and the expectation fails.
+  Outcome o = Cli("run --quiet " + p.string() + " --set rel.support_max_gap_m=0.0001");
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("missing on_table(a)"));
+  const auto q = Write("q.yaml", std::string(kScene) + "stack:\n  rel.support_max_gap_m: 0.0001\n");
+  o = Cli("run --quiet " + q.string());
+  EXPECT_EQ(o.status, 1) << o.err;
+  // --set wins over the scene's section.
+  o = Cli("run --quiet " + q.string() + " --set rel.support_max_gap_m=0.025");
+  EXPECT_EQ(o.status, 0) << o.out << o.err;
+}
+
+TEST_F(CliTest, BadSettingsAreBadInputEverywhere) {
+  const auto p = Write("s.yaml", kScene);
+  ExpectBadInput("run " + p.string() + " --set rel.no_such_thing=1", "unknown parameter");
+  ExpectBadInput("run " + p.string() + " --set nogroup.x=1", "unknown group 'nogroup'");
+  ExpectBadInput("run " + p.string() + " --set rel.on_max_gap_m=-1", "out of range");
+  ExpectBadInput("run " + p.string() + " --set rel.on_max_gap_m", "expected group.name=value");
+  ExpectBadInput("eval relations --set seg.min_cluster_points=2.5", "expected an integer");
+  ExpectBadInput("eval stability --set kb.nope=1", "unknown parameter");
+  ExpectBadInput("hunt --out " + (dir_ / "h").string() + " --set match.nope=1",
+                 "unknown parameter");
+  ExpectBadInput("interpret " + dir_.string() + " --set kb.unseen_decay=2", "out of range");
+  const auto q = Write("q.yaml", std::string(kScene) + "stack:\n  rel.nope: 1\n");
+  ExpectBadInput("run " + q.string(), "q.yaml:12: stack: --set rel.nope=1: unknown parameter");
+}
+
+TEST_F(CliTest, ParamsListsEveryNameWithItsDefault) {
+  Outcome o = Cli("params");
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, ::testing::ContainsRegex("rel.on_max_gap_m +0.025\n"));
+  EXPECT_THAT(o.out, ::testing::ContainsRegex("seg.split_by_colour +true\n"));
+  o = Cli("params kb.");
+  EXPECT_EQ(o.status, 0);
+  EXPECT_THAT(o.out, HasSubstr("kb.unseen_decay"));
+  EXPECT_THAT(o.out, ::testing::Not(HasSubstr("rel.")));
+  o = Cli("params zzz");
+  EXPECT_EQ(o.status, 2);
+}
+
+TEST_F(CliTest, HuntAndMutantsRefuseBadOptions) {
+  const std::string out = " --out " + (dir_ / "h").string();
+  ExpectBadInput("hunt --budget 0" + out, "--budget");
+  ExpectBadInput("hunt --grammar baroque" + out, "--grammar");
+  ExpectBadInput("hunt --budget 5", "--out");
+  ExpectBadInput("eval mutants --budget-each 0", "--budget-each");
+  ExpectBadInput("eval mutants --only no-such-mutant", "unknown mutant 'no-such-mutant'");
+}
+
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "scenecheck/harness/eval.h"
+#include "scenecheck/harness/mutants.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/sim/catalog.h"
 
@@ -216,6 +217,31 @@ int RunRecognition(const EvalArgs<harness::RecognitionEvalOptions>& args,
   return goal ? kExitOk : kExitCheckFailed;
 }
 
+int RunMutants(const EvalArgs<harness::MutantsOptions>& args, const Globals& globals) {
+  if (!args.json.empty()) harness::CheckWritable(args.json);
+  const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
+  harness::MutantsOptions options = args.options;
+  std::cout << "mutants: each breaks one rule with a --set; killed when a drawn scene ("
+            << options.grammar << " grammar, seed " << options.seed
+            << ") fails with it and passes without it\n";
+  std::cout << std::left << std::setw(24) << "mutant" << std::setw(38) << "set" << std::right
+            << std::setw(8) << "killed" << std::setw(8) << "scenes" << std::setw(9) << "s"
+            << "  signature\n";
+  const harness::MutantsReport report =
+      harness::EvalMutants(catalog, options, [](const harness::MutantResult& r) {
+        std::cout << std::left << std::setw(24) << r.mutant.name << std::setw(38) << r.mutant.set
+                  << std::right << std::setw(8) << (r.killed ? "yes" : "no") << std::setw(8)
+                  << r.scenes << std::setw(9) << std::fixed << std::setprecision(0) << r.seconds
+                  << "  " << r.signature << std::endl;
+      });
+  int killed = 0;
+  for (const auto& r : report.mutants) killed += r.killed ? 1 : 0;
+  std::cout << "mutation score " << killed << " of " << report.mutants.size() << " ("
+            << std::fixed << std::setprecision(1) << 100.0 * report.score() << "%)\n";
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  return report.score() >= 0.9 ? kExitOk : kExitCheckFailed;
+}
+
 }  // namespace
 
 Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
@@ -226,6 +252,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* st = eval->add_subcommand(
       "stability", "injected offsets of a top object: predicted stable vs what the physics did");
   st->add_option("--json", stability->json, "write the report as JSON to this file");
+  AddSetOption(st, &stability->options.settings);
   st->add_option("--offsets", stability->options.offsets_per_axis, "offsets per axis and pair")
       ->check(CLI::Range(2, 200));
   st->add_option("--frames", stability->options.frames, "frames observed per case")
@@ -235,6 +262,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* co = eval->add_subcommand(
       "consistency", "the paper's Fig. 10: the KB under added, removed, carried, unseen objects");
   co->add_option("--json", consistency->json, "write the report as JSON to this file");
+  AddSetOption(co, &consistency->options.settings);
   co->add_option("--trials", consistency->options.trials, "trials per criterion")
       ->check(CLI::Range(1, 1000));
   co->add_option("--seed", consistency->options.seed, "seed of the generated scenarios");
@@ -248,6 +276,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* re = eval->add_subcommand(
       "relations", "the paper's Table 3: precision, recall and F of each spatial predicate");
   re->add_option("--json", relations->json, "write the report as JSON to this file");
+  AddSetOption(re, &relations->options.settings);
   re->add_option("--scenes", relations->options.scenes, "generated scenes (thirds: on, near, none)")
       ->check(CLI::Range(3, 100000));
   re->add_option("--seed", relations->options.seed, "seed of the generated scenes");
@@ -278,6 +307,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* rc = eval->add_subcommand(
       "recognition", "the paper's Tables 1-2: LINE-MOD and LINE-MOD&HS confusion matrices");
   rc->add_option("--json", recognition->json, "write the report as JSON to this file");
+  AddSetOption(rc, &recognition->options.settings);
   rc->add_option("--trials", recognition->options.trials, "configurations per object")
       ->check(CLI::Range(1, 1000));
   rc->add_option("--seed", recognition->options.seed, "seed of the configurations");
@@ -286,7 +316,23 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   rc->add_option("--types", recognition->options.types,
                  "objects to show (default: the paper's seven, then the blocks)");
 
+  auto mutants = std::make_shared<EvalArgs<harness::MutantsOptions>>();
+  CLI::App* mu = eval->add_subcommand(
+      "mutants", "mutation score: does the hunt find each of a fixed list of broken stacks?");
+  mu->add_option("--json", mutants->json, "write the score and each mutant as JSON to this file");
+  mu->add_option("--budget-each", mutants->options.budget_each_s, "seconds of hunting per mutant")
+      ->check(CLI::PositiveNumber);
+  mu->add_option("--scenes-each", mutants->options.scenes_each,
+                 "try exactly this many drawn scenes per mutant instead (reproducible)")
+      ->check(CLI::NonNegativeNumber);
+  mu->add_option("--seed", mutants->options.seed, "seed of the drawn scenes");
+  mu->add_option("--grammar", mutants->options.grammar, "broad or paper")
+      ->check(CLI::IsMember({"broad", "paper"}));
+  mu->add_option("--only", mutants->options.only, "run only these mutants (by name)");
+  mu->add_option("--out", mutants->options.out_dir, "write each killing scene to DIR/<mutant>/scene.yaml");
+
   return [=, &globals]() -> int {
+    if (mu->parsed()) return RunMutants(*mutants, globals);
     if (rc->parsed()) return RunRecognition(*recognition, globals);
     if (re->parsed()) return RunRelations(*relations, globals);
     if (st->parsed()) return RunStability(*stability, globals);

@@ -19,6 +19,7 @@ struct InterpretArgs {
   bool quiet = false;
   bool no_recognition = false;
   std::vector<double> range_m{0.8, 3.5};
+  std::vector<std::string> settings;
 };
 
 int RunInterpret(const InterpretArgs& args) {
@@ -28,6 +29,7 @@ int RunInterpret(const InterpretArgs& args) {
   options.min_range_m = args.range_m[0];
   options.max_range_m = args.range_m[1];
   options.recognition = !args.no_recognition;
+  options.settings = args.settings;
   options.on_frame = [&](const std::string&, const harness::FrameRecord& f) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
   };
@@ -72,6 +74,7 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
   cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
   cmd->add_option("--range", args->range_m, "the sensor's valid depth range MIN MAX (m)")
       ->expected(2);
+  AddSetOption(cmd, &args->settings);
   return [args, cmd]() -> int {
     if (!cmd->parsed()) return -1;
     return RunInterpret(*args);

@@ -30,6 +30,7 @@ struct RunArgs {
   bool quiet = false;
   bool timing = false;
   int initial_frames = 0;
+  std::vector<std::string> settings;
 };
 
 int Run(const RunArgs& args, const std::string& catalog_path) {
@@ -44,6 +45,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
 
   harness::RunOptions options;
   options.initial_frames = args.initial_frames;
+  options.settings = args.settings;
   std::vector<harness::FrameRecord> kept;  // the last frame of the running step
   auto close_step = [&] {
     if (kept.empty()) return;
@@ -122,6 +124,7 @@ Runner AddRunCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--initial-frames", args->initial_frames,
                   "frames observed before the first step")
       ->check(CLI::NonNegativeNumber);
+  AddSetOption(cmd, &args->settings);
   return [args, cmd, &globals]() -> int {
     if (!cmd->parsed()) return -1;
     return Run(*args, globals.catalog_path);

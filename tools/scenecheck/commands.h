@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -30,5 +31,10 @@ Runner AddInterpretCommand(CLI::App& app, const Globals& globals);
 Runner AddGenCommand(CLI::App& app, const Globals& globals);
 Runner AddTrainCommand(CLI::App& app, const Globals& globals);
 Runner AddHuntCommand(CLI::App& app, const Globals& globals);
+Runner AddParamsCommand(CLI::App& app, const Globals& globals);
+
+/// Adds `--set group.name=value` (repeatable) to a subcommand that runs the stack; each
+/// assignment is checked while parsing (harness::SetParam), so a bad one is a parse error.
+void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings);
 
 }  // namespace scenecheck::cli

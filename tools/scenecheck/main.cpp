@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   runners.push_back(AddGenCommand(app, globals));
   runners.push_back(AddTrainCommand(app, globals));
   runners.push_back(AddHuntCommand(app, globals));
+  runners.push_back(AddParamsCommand(app, globals));
 
   try {
     app.parse(argc, argv);

@@ -31,6 +31,7 @@
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/scene_generator.h"
+#include "scenecheck/sim/scene_grammar.h"
 #include "scenecheck/sim/world.h"
 
 namespace scenecheck::gen {
@@ -138,9 +139,23 @@ struct Source {
 /// The description of BOP scene `scene_id`.
 sim::SceneDescription SceneFor(const Source& src, const sim::Catalog& catalog, int scene_id) {
   if (!src.generator) return src.file_scene;
-  return sim::GenerateScene(src.params, catalog,
-                            sim::SeedFor(src.seed, scene_id, sim::RandomPurpose::kSceneLayout),
-                            "random_" + Id6(scene_id));
+  const std::uint64_t seed = sim::SeedFor(src.seed, scene_id, sim::RandomPurpose::kSceneLayout);
+  if (src.params.grammar.empty()) {
+    return sim::GenerateScene(src.params, catalog, seed, "random_" + Id6(scene_id));
+  }
+  sim::SceneGrammarParams g;
+  if (src.params.grammar != "broad") g.first_motif = src.params.grammar;
+  g.camera = src.params.camera;
+  // A draw whose motifs do not fit apart is drawn again, from the next seed of the chain.
+  std::uint64_t s = seed;
+  for (int attempt = 0; attempt < 100; ++attempt, s = sim::Mix64(s)) {
+    try {
+      return sim::GenerateGrammarScene(g, catalog, s, "random_" + Id6(scene_id));
+    } catch (const std::runtime_error&) {
+    }
+  }
+  throw std::runtime_error("generator spec: no scene of kind '" + src.params.grammar +
+                           "' fits in 100 draws");
 }
 
 /// The light of BOP scene `scene_id`: the file's, or drawn for a generated scene.

@@ -226,6 +226,7 @@ ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
     for (int t = 0; t < options.trials; ++t) {
       const SceneDescription scene = Trial(catalog, criterion, t, options.seed);
       RunOptions run;
+      run.settings = options.settings;
       std::string trial_dir;
       if (!options.out_dir.empty()) {
         trial_dir = options.out_dir + "/" + criterion + "_" + std::to_string(t);

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenecheck/harness/eval.h"
+#include "scenecheck/harness/stack_params.h"
 #include "scenecheck/harness/training.h"
 #include "scenecheck/perception/recognition.h"
 #include "scenecheck/perception/segmentation.h"
@@ -170,7 +171,10 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
   }
   const std::shared_ptr<const perception::Recogniser> recogniser = ProcessRecogniser();
   if (!recogniser) throw std::invalid_argument("eval recognition: recognition is disabled");
-  perception::MatchParams match = recogniser->params();
+  StackConfig config;
+  config.match = recogniser->params();
+  for (const std::string& setting : options.settings) SetParam(&config, setting);
+  perception::MatchParams match = config.match;
   match.best_type_only = false;  // the tables count every type found
 
   RecognitionReport report;
@@ -178,7 +182,7 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
   report.light = options.light;
   report.templates = recogniser->num_templates();
   const sim::SensorModel sensor = sim::SensorPreset("xtion");
-  perception::Segmenter segmenter;
+  perception::Segmenter segmenter(config.seg);
   double total_ms = 0.0;
 
   // The robot's camera, which the objects do not move.

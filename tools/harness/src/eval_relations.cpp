@@ -158,6 +158,7 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
       observe.frames = options.frames;
       scene.steps.push_back(observe);
       RunOptions run;
+      run.settings = options.settings;
       if (!scene_dir.empty()) RecordFramesTo(scene_dir, &run);
       bool hidden_colour = false, hidden_depth = false;
       boundary.clear();

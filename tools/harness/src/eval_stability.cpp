@@ -62,7 +62,9 @@ int StabilityReport::outside_band_agree() const {
 
 StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOptions& options) {
   StabilityReport report;
-  report.threshold = kb::RelationParams{}.stable_min_stability;
+  StackConfig config;
+  for (const std::string& setting : options.settings) SetParam(&config, setting);
+  report.threshold = config.rel.stable_min_stability;
   for (const PairSpec& pair : Pairs()) {
     for (const char axis : {'x', 'y'}) {
       const double tipping = axis == 'x' ? pair.bottom_half_x_m : pair.bottom_half_y_m;
@@ -73,7 +75,7 @@ StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOp
             sim::ParseScene(SceneYaml(pair, axis, offset), "stability sweep", catalog);
         sim::World world(scene, catalog);
         sim::RgbdCamera camera(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer());
-        StackUnderTest stack;
+        StackUnderTest stack(StackUnderTest::Options{true, config});
         sim::CapturedFrame capture;
         // The stack is observed as released, before the physics acts on it: the
         // prediction must come before the outcome.

@@ -75,9 +75,11 @@ struct Outcome {
   cv::Mat overlay;                    ///< of the last frame, when asked for
 };
 
-Outcome RunOnce(const sim::SceneDescription& scene, const sim::Catalog& catalog, bool overlay) {
+Outcome RunOnce(const sim::SceneDescription& scene, const sim::Catalog& catalog, bool overlay,
+                const std::vector<std::string>& settings) {
   Outcome o;
   RunOptions run;
+  run.settings = settings;
   run.on_capture = [&](const FrameRecord& rec, const sim::CapturedFrame& cap,
                        const perception::CameraIntrinsics& K) {
     o.boundary = sim::BoundaryNearPairs(cap.objects, cap.facts, kNearBandM);
@@ -100,27 +102,6 @@ std::vector<std::pair<std::string, std::vector<std::string>>> FailuresOf(
     }
   }
   return {by_signature.begin(), by_signature.end()};
-}
-
-bool FailsWith(const sim::SceneDescription& scene, const std::string& signature,
-               const sim::Catalog& catalog, int* runs) {
-  ++*runs;
-  sim::SceneDescription written;
-  try {
-    written = AsWritten(scene, catalog);
-  } catch (const std::runtime_error&) {
-    return false;  // a simplification that is no valid scene
-  }
-  Outcome o;
-  try {
-    o = RunOnce(written, catalog, false);
-  } catch (const std::runtime_error&) {
-    return false;
-  }
-  for (const auto& [sig, facts] : FailuresOf(o, written)) {
-    if (sig == signature) return true;
-  }
-  return false;
 }
 
 /// The scene without object `id` and whatever is placed on it, and without the steps
@@ -149,6 +130,65 @@ sim::SceneDescription Without(const sim::SceneDescription& scene, const std::str
 
 double Snap(double v, double step) { return std::round(v / step) * step; }
 
+/// Half the drawn scenes get one or two events before their last look, each observed
+/// for 5 frames: the robot turns, picks an object up and puts it back, an object is
+/// taken away or pushed, the sensor loses frames or depth. A draw whose event the
+/// world does not allow (picking what carries another) fails to run and is skipped.
+void AddEvents(sim::SceneDescription* scene, std::uint64_t seed) {
+  sim::Rng rng(seed);
+  if (scene->objects.empty() || rng.Uniform() < 0.5) return;
+  std::vector<std::string> free;  // objects nothing is placed on by `on:`
+  for (const auto& o : scene->objects) {
+    bool carries = false;
+    for (const auto& p : scene->objects) carries = carries || (p.on && *p.on == o.id);
+    if (!carries) free.push_back(o.id);
+  }
+  using K = sim::Step::Kind;
+  const int events = rng.UniformInt(1, 2);
+  for (int e = 0; e < events && !free.empty(); ++e) {
+    sim::Step st;
+    st.frames = 5;
+    const std::string id = free[static_cast<std::size_t>(rng.UniformInt(0, static_cast<int>(free.size()) - 1))];
+    switch (rng.UniformInt(0, 5)) {
+      case 0:
+        st.kind = K::kTurn;
+        st.frames = 0;
+        st.angle_rad = (rng.Uniform() < 0.5 ? -1.0 : 1.0) * rng.Uniform(10.0, 25.0) * M_PI / 180.0;
+        break;
+      case 1: {
+        st.kind = K::kPick;
+        st.object = id;
+        scene->steps.push_back(st);
+        st.kind = K::kPutDown;
+        break;
+      }
+      case 2:
+        st.kind = K::kRemove;
+        st.object = id;
+        free.erase(std::find(free.begin(), free.end(), id));
+        break;
+      case 3: {
+        st.kind = K::kPush;
+        st.object = id;
+        const double a = rng.Uniform(0.0, 2.0 * M_PI);
+        const double j = rng.Uniform(0.01, 0.06);
+        st.impulse_Ns = Eigen::Vector3d(j * std::cos(a), j * std::sin(a), 0.0);
+        break;
+      }
+      case 4:
+        st.kind = K::kDropFrames;
+        st.frames = 0;
+        st.dropped_frames = rng.UniformInt(3, 10);
+        break;
+      default:
+        st.kind = K::kDepthHoles;
+        st.hole_fraction = Snap(rng.Uniform(0.1, 0.4), 0.05);
+        break;
+    }
+    scene->steps.push_back(st);
+  }
+}
+
 }  // namespace
 
 std::string FailureSignature(const std::string& fact, bool missing, const FrameRecord& frame,
@@ -166,7 +206,47 @@ std::vector<std::pair<std::string, std::vector<std::string>>> Failures(
 }
 
 sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::string& signature,
-                             const sim::Catalog& catalog, int* runs) {
+                             const sim::Catalog& catalog, const std::vector<std::string>& settings,
+                             int* runs) {
+  return ShrinkWhile(
+      scene, [&](const sim::SceneDescription& c) { return FailsWith(c, signature, catalog, settings, runs); },
+      catalog);
+}
+
+bool FailsWith(const sim::SceneDescription& scene, const std::string& signature,
+               const sim::Catalog& catalog, const std::vector<std::string>& settings, int* runs) {
+  ++*runs;
+  sim::SceneDescription written;
+  try {
+    written = AsWritten(scene, catalog);
+  } catch (const std::runtime_error&) {
+    return false;  // a simplification that is no valid scene
+  }
+  Outcome o;
+  try {
+    o = RunOnce(written, catalog, false, settings);
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+  for (const auto& [sig, facts] : FailuresOf(o, written)) {
+    if (sig == signature) return true;
+  }
+  return false;
+}
+
+std::vector<std::pair<std::string, std::vector<std::string>>> RunFailures(
+    const sim::SceneDescription& scene, const sim::Catalog& catalog,
+    const std::vector<std::string>& settings) {
+  try {
+    return FailuresOf(RunOnce(scene, catalog, false, settings), scene);
+  } catch (const std::runtime_error&) {
+    return {};  // a scene the world does not allow fails nothing
+  }
+}
+
+sim::SceneDescription ShrinkWhile(const sim::SceneDescription& scene,
+                                  const std::function<bool(const sim::SceneDescription&)>& fails,
+                                  const sim::Catalog& catalog) {
   sim::SceneDescription current = scene;
   current.expects.clear();
   for (bool changed = true; changed;) {
@@ -221,7 +301,7 @@ sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::stri
       candidates.push_back(s);
     }
     for (const auto& c : candidates) {
-      if (FailsWith(c, signature, catalog, runs)) {
+      if (fails(c)) {
         current = AsWritten(c, catalog);
         changed = true;
         break;
@@ -231,6 +311,56 @@ sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::stri
   return current;
 }
 
+std::optional<sim::SceneDescription> HuntScene(const sim::Catalog& catalog,
+                                               const std::string& grammar, std::uint64_t seed0,
+                                               int k, int settle_frames) {
+  const std::uint64_t seed = sim::SeedFor(seed0, k, sim::RandomPurpose::kSceneLayout);
+  const std::string name = "hunt_" + std::to_string(k);
+  sim::SceneDescription scene;
+  try {
+    if (grammar == "broad") {
+      scene = sim::GenerateGrammarScene(sim::SceneGrammarParams{}, catalog, seed, name);
+    } else {
+      using Kind = sim::SceneGeneratorParams::Kind;
+      sim::SceneGeneratorParams p;
+      p.kind = std::array<Kind, 3>{Kind::kTowers, Kind::kNearPairs, Kind::kFree}[k % 3];
+      p.objects = 5;
+      p.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
+      p.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
+      p.edge_margin_m = 0.08;
+      scene = sim::GenerateScene(p, catalog, seed, name);
+    }
+  } catch (const std::runtime_error&) {
+    return std::nullopt;
+  }
+  AddEvents(&scene, sim::SeedFor(seed0, k, sim::RandomPurpose::kHuntEvents));
+  sim::Step look;
+  look.kind = sim::Step::Kind::kObserve;
+  look.frames = settle_frames + 5;
+  scene.steps.push_back(look);
+  return AsWritten(scene, catalog);
+}
+
+sim::Expectation FailingExpectation(const sim::SceneDescription& scene,
+                                    const std::string& signature,
+                                    const std::vector<std::string>& facts) {
+  bool nameable = true;
+  sim::Expectation e;
+  e.at_end = true;
+  e.after_step = static_cast<int>(scene.steps.size());
+  for (const std::string& fact : facts) {
+    for (const std::string& a : ArgsOf(fact)) nameable = nameable && scene.FindObject(a);
+    (signature.rfind("missing", 0) == 0 ? e.holds : e.absent).push_back(fact);
+  }
+  if (!nameable) {  // a ghost's facts have no scene id: the predicate must agree instead
+    e.holds.clear();
+    e.absent.clear();
+    const std::string rest = signature.substr(signature.find('-') + 1);  // "on-red_block-..."
+    e.agrees = {facts.empty() ? rest.substr(0, rest.find('-')) : PredicateOf(facts.front())};
+  }
+  return e;
+}
+
 HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   if (!(options.budget_s > 0.0)) throw std::invalid_argument("hunt: --budget must be > 0 seconds");
   if (options.grammar != "broad" && options.grammar != "paper") {
@@ -238,6 +368,10 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
                                 "'");
   }
   if (options.settle_frames < 1) throw std::invalid_argument("hunt: settle frames must be >= 1");
+  {
+    StackConfig check;  // bad settings are bad input before anything runs
+    for (const std::string& s : options.settings) SetParam(&check, s);
+  }
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
     CheckWritable(options.out_dir + "/summary.json");
@@ -249,32 +383,17 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   for (int k = 0;; ++k) {
     // A count of scenes makes the hunt reproducible; else the budget ends it.
     if (options.max_scenes >= 0 ? k >= options.max_scenes : elapsed() >= options.budget_s) break;
-    const std::uint64_t seed = sim::SeedFor(options.seed, k, sim::RandomPurpose::kSceneLayout);
-    const std::string name = "hunt_" + std::to_string(k);
-    sim::SceneDescription scene;
+    std::optional<sim::SceneDescription> drawn =
+        HuntScene(catalog, options.grammar, options.seed, k, options.settle_frames);
+    if (!drawn) continue;  // a draw that does not fit
+    const sim::SceneDescription scene = std::move(*drawn);
+    Outcome o;
     try {
-      if (options.grammar == "broad") {
-        scene = sim::GenerateGrammarScene(sim::SceneGrammarParams{}, catalog, seed, name);
-      } else {
-        using Kind = sim::SceneGeneratorParams::Kind;
-        sim::SceneGeneratorParams p;
-        p.kind = std::array<Kind, 3>{Kind::kTowers, Kind::kNearPairs, Kind::kFree}[k % 3];
-        p.objects = 5;
-        p.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
-        p.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
-        p.edge_margin_m = 0.08;
-        scene = sim::GenerateScene(p, catalog, seed, name);
-      }
+      o = RunOnce(scene, catalog, false, options.settings);
     } catch (const std::runtime_error&) {
-      continue;  // a draw that does not fit
+      continue;  // an event the world does not allow (see AddEvents)
     }
-    sim::Step look;
-    look.kind = sim::Step::Kind::kObserve;
-    look.frames = options.settle_frames + 5;
-    scene.steps.push_back(look);
-    scene = AsWritten(scene, catalog);
     ++report.scenes;
-    const Outcome o = RunOnce(scene, catalog, false);
     for (const auto& [sig, facts] : FailuresOf(o, scene)) {
       if (auto it = index.find(sig); it != index.end()) {
         ++report.findings[it->second].times_seen;
@@ -285,28 +404,19 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       f.times_seen = 1;
       f.first_found_s = elapsed();
       f.first_scene = k;
-      f.shrunk = options.shrink ? Shrink(scene, sig, catalog, &f.shrink_runs) : scene;
+      f.shrunk =
+          options.shrink ? Shrink(scene, sig, catalog, options.settings, &f.shrink_runs) : scene;
       f.shrunk.name = sig;
+      for (const std::string& a : options.settings) {  // the scene carries what it ran with
+        const auto eq = a.find('=');
+        f.shrunk.stack.push_back({a.substr(0, eq), a.substr(eq + 1), 0});
+      }
       // What fails in the shrunk scene: its expectation.
-      const Outcome final_run = RunOnce(f.shrunk, catalog, !options.out_dir.empty());
-      bool nameable = true;
-      sim::Expectation e;
-      e.at_end = true;
-      e.after_step = static_cast<int>(f.shrunk.steps.size());
+      const Outcome final_run = RunOnce(f.shrunk, catalog, !options.out_dir.empty(), {});
       for (const auto& [s2, facts2] : FailuresOf(final_run, f.shrunk)) {
-        if (s2 != sig) continue;
-        f.facts = facts2;
-        for (const std::string& fact : facts2) {
-          for (const std::string& a : ArgsOf(fact)) nameable = nameable && f.shrunk.FindObject(a);
-          (sig.rfind("missing", 0) == 0 ? e.holds : e.absent).push_back(fact);
-        }
+        if (s2 == sig) f.facts = facts2;
       }
-      if (!nameable) {
-        e.holds.clear();
-        e.absent.clear();
-        e.agrees = {PredicateOf(f.facts.empty() ? sig : f.facts.front())};
-      }
-      f.shrunk.expects = {e};
+      f.shrunk.expects = {FailingExpectation(f.shrunk, sig, f.facts)};
       f.scene_yaml = "# Found by `scenecheck hunt --seed " + std::to_string(options.seed) +
                      "` (scene " + std::to_string(k) + "), shrunk: " + sig + "\n" +
                      sim::SceneToYaml(f.shrunk);

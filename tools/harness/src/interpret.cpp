@@ -133,6 +133,7 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
 
   StackUnderTest::Options stack_options;
   stack_options.recognition = options.recognition;
+  for (const std::string& setting : options.settings) SetParam(&stack_options.config, setting);
   StackUnderTest stack(stack_options);
   sim::CapturedFrame capture;  // carries the true objects for the record, when known
   capture.objects = truth_objects;

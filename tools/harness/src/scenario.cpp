@@ -13,7 +13,9 @@
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/ground_truth.h"
+#include "scenecheck/sim/random.h"
 #include "scenecheck/sim/renderer.h"
+#include "scenecheck/sim/sensor_faults.h"
 #include "scenecheck/sim/world.h"
 
 namespace scenecheck::harness {
@@ -41,7 +43,8 @@ class Runner {
       : scene_(scene),
         opts_(opts),
         world_(scene, catalog),
-        camera_(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer()) {
+        camera_(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer()),
+        stack_(StackUnderTest::Options{true, ConfigFor(scene, opts.settings)}) {
     camera_.SetLight(scene.light);
     result_.scene = scene.name;
   }
@@ -88,10 +91,12 @@ class Runner {
   void Execute(int index, const sim::Step& step) {
     using K = sim::Step::Kind;
     const int after = step.frames > 0 ? step.frames : kFramesAfterAction;
-    if (step.kind != K::kObserve && step.kind != K::kWait && step.kind != K::kTurn &&
-        step.kind != K::kDrive) {
-      pending_stack_.reset();  // a new action: the last stack is judged no further
-    }
+    const bool robot_action = step.kind == K::kPick || step.kind == K::kUnstack ||
+                              step.kind == K::kStack || step.kind == K::kPlace ||
+                              step.kind == K::kPutDown || step.kind == K::kDrop ||
+                              step.kind == K::kRemove || step.kind == K::kAdd ||
+                              step.kind == K::kMove || step.kind == K::kLight;
+    if (robot_action) pending_stack_.reset();  // a new action: the last stack is judged no further
     switch (step.kind) {
       case K::kObserve:
         Observe(index, step.frames);
@@ -142,6 +147,50 @@ class Runner {
         }
         break;
       }
+      case K::kPush:
+        world_.Push(step.object, step.impulse_Ns, step.at_height_m);
+        Observe(index, after);
+        break;
+      case K::kBump:
+        world_.Bump(step.velocity_mps, step.duration_s);
+        Observe(index, after);
+        break;
+      case K::kSlip:
+        // The gripper lets go while carrying: the object falls from where it is carried.
+        // The gripper senses that it closed on nothing (the KB is told), and whatever the
+        // scene asks of the lost object next is a failed action, not bad input.
+        if (!world_.held() || *world_.held() != step.object) {
+          throw std::runtime_error("cannot slip '" + step.object + "': the gripper " +
+                                   (world_.held() ? "holds '" + *world_.held() + "'"
+                                                  : std::string("is empty")));
+        }
+        world_.DropHeld();
+        robot_failed_ = true;
+        Observe(index, after);
+        break;
+      case K::kDropFrames:
+        // The driver loses frames: time passes, nothing reaches the stack.
+        for (int k = 0; k < step.dropped_frames; ++k) {
+          world_.Advance(FramePeriod());
+          ++frame_index_;
+        }
+        break;
+      case K::kDepthHoles:
+        hole_fraction_ = step.hole_fraction;
+        Observe(index, after);
+        hole_fraction_ = 0.0;
+        break;
+      case K::kCameraError:
+        camera_error_ = sim::CameraError(step.camera_error_rad[0], step.camera_error_rad[1],
+                                         step.camera_error_rad[2]);
+        Observe(index, after);
+        break;
+      case K::kOdometryDrift:
+        believed_from_true_ =
+            sim::OdometryDrift(world_.X_WB(), step.drift_xy_m, step.drift_yaw_rad) *
+            believed_from_true_;
+        Observe(index, after);
+        break;
       case K::kDrive: {
         const double per_frame = kDriveSpeedMps * FramePeriod();
         const int n = std::max(1, static_cast<int>(std::ceil(std::abs(step.distance_m) / per_frame)));
@@ -224,8 +273,8 @@ class Runner {
       Fail(index, "GraspFailure", "the KB believes in no object '" + step.object + "' to point at");
       return;
     }
-    const Eigen::Vector3d p = b->box_W.center_W;
-    const sim::GraspOutcome g = world_.GraspAt(p, b->box_W.yaw_rad);
+    const Eigen::Vector3d p = ToTrue(b->box_W.center_W);
+    const sim::GraspOutcome g = world_.GraspAt(p, ToTrueYaw(b->box_W.yaw_rad));
     arm_p_W_ = p;  // the gripper closed here, by its own kinematics
     if (!g.grasped) {
       Fail(index, "GraspFailure", g.reason + " where the KB believes '" + step.object + "' is");
@@ -270,7 +319,7 @@ class Runner {
     pending.object = *world_.held();
     pending.onto = step.onto;
     pending.context = last_believed_;
-    arm_p_W_ = world_.ReleaseHeldAt(p, box.yaw_rad);
+    arm_p_W_ = world_.ReleaseHeldAt(ToTrue(p), ToTrueYaw(box.yaw_rad));
     pending.release_t = world_.time_s();
     pending_stack_ = pending;
   }
@@ -289,7 +338,7 @@ class Runner {
     }
     const kb::ObjectBelief* held = HeldBelief();
     const double half_height = held ? 0.5 * held->box_W.size_m.z() : 0.0;
-    arm_p_W_ = world_.ReleaseHeldAt(step.xyz_m + Eigen::Vector3d(0, 0, half_height),
+    arm_p_W_ = world_.ReleaseHeldAt(ToTrue(step.xyz_m + Eigen::Vector3d(0, 0, half_height)),
                                     world_.grasp_yaw_rad());
   }
 
@@ -304,6 +353,33 @@ class Runner {
     }
   }
 
+  // The robot's world frame is the true one until an odometry drift: then what it sees
+  // at a true point p it places at believed_from_true_ * p, and where it sends its arm
+  // in its own frame the arm truly goes to the inverse.
+  Eigen::Vector3d ToTrue(const Eigen::Vector3d& p_believed) const {
+    return believed_from_true_.inverse() * p_believed;
+  }
+  double ToTrueYaw(double yaw_believed) const {
+    const Eigen::Matrix3d R = believed_from_true_.linear();
+    return yaw_believed - std::atan2(R(1, 0), R(0, 0));
+  }
+
+  /// The sensor faults of the running step, on the frame the stack is about to get.
+  perception::RgbdFrame SensedFrame() {
+    if (hole_fraction_ > 0.0) {
+      sim::DropDepthInBlobs(&capture_.images.depth, hole_fraction_,
+                            sim::SeedFor(scene_.seed, frame_index_, sim::RandomPurpose::kDepthHoles));
+    }
+    const perception::RgbdFrame exact = capture_.Frame(camera_.model().K);
+    if (camera_error_.isApprox(Eigen::Isometry3d::Identity()) &&
+        believed_from_true_.isApprox(Eigen::Isometry3d::Identity())) {
+      return exact;
+    }
+    return perception::RgbdFrame(exact.rgb(), exact.depth(), exact.K(),
+                                 believed_from_true_ * exact.X_WC() * camera_error_,
+                                 exact.stamp_s(), exact.index());
+  }
+
   void Observe(int step, int frames) {
     for (int k = 0; k < frames; ++k) ObserveOne(step);
   }
@@ -316,13 +392,14 @@ class Runner {
     t0 = Clock::now();
     camera_.Capture(world_, frame_index_, &capture_);
     result_.timing.render_ms += MsSince(t0);
-    const perception::RgbdFrame frame = capture_.Frame(camera_.model().K);
+    const perception::RgbdFrame frame = SensedFrame();
+    if (opts_.on_sensed) opts_.on_sensed(frame);
 
     kb::GripperState gripper;
     gripper.holding = world_.held().has_value();
     // The arm's own kinematics: where the gripper closed or opened in the last action,
     // then where it carries its load.
-    gripper.p_W = arm_p_W_.value_or(world_.gripper_p_W());
+    gripper.p_W = believed_from_true_ * arm_p_W_.value_or(world_.gripper_p_W());
     arm_p_W_.reset();
     stack_.Update(frame, gripper);
     result_.timing.segment_ms += stack_.last_timing().segment_ms;
@@ -331,7 +408,7 @@ class Runner {
     ++result_.timing.frames;
 
     // Name KB objects after the true objects they match (the harness alone sees both).
-    naming_ = Naming(stack_.believed(), capture_.objects);
+    naming_ = Naming(stack_.believed(), InBelievedFrame(capture_.objects));
     std::vector<std::string> truth = capture_.facts;
     AddTrueStability(&truth);
     // near has no physical definition: eq. 9 itself is the truth, on the true shapes.
@@ -347,6 +424,17 @@ class Runner {
     if (opts_.on_capture) opts_.on_capture(rec, capture_, camera_.model().K);
     result_.frames.push_back(std::move(rec));
     ++frame_index_;
+  }
+
+  /// The true objects where the robot's frame has them (after an odometry drift), to
+  /// name its beliefs by.
+  std::vector<sim::ObjectState> InBelievedFrame(std::vector<sim::ObjectState> objects) const {
+    if (believed_from_true_.isApprox(Eigen::Isometry3d::Identity())) return objects;
+    for (sim::ObjectState& o : objects) {
+      o.X_WO = believed_from_true_ * o.X_WO;
+      o.p_W_center = believed_from_true_ * o.p_W_center;
+    }
+    return objects;
   }
 
   /// Adds stable(a,b) for each true on(a,b) that the oracle judges stable by forward
@@ -465,6 +553,9 @@ class Runner {
   std::vector<std::string> last_missing_, last_unexpected_;  // of the last frame, vs truth
   std::optional<PendingStack> pending_stack_;
   std::optional<Eigen::Vector3d> arm_p_W_;  // gripper position of the last arm action
+  double hole_fraction_ = 0.0;               // depth_holes of the running step
+  Eigen::Isometry3d camera_error_ = Eigen::Isometry3d::Identity();        // camera_error
+  Eigen::Isometry3d believed_from_true_ = Eigen::Isometry3d::Identity();  // odometry_drift
   std::map<std::string, int> pointed_;     // scene id -> KB id the operator pointed at
   bool robot_failed_ = false;              // an action of the robot has failed
   // The last true stability verdicts and what they were judged on.
@@ -480,6 +571,19 @@ bool IsComparedFact(const std::string& fact) {
   static const std::set<std::string> compared{"on",      "on_table",  "on_ground", "clear",
                                               "holding", "handempty", "stable",    "near"};
   return compared.count(PredicateOf(fact)) > 0;
+}
+
+StackConfig ConfigFor(const sim::SceneDescription& scene, const std::vector<std::string>& settings) {
+  StackConfig config;
+  for (const sim::StackSetting& s : scene.stack) {
+    try {
+      SetParam(&config, s.name, s.value);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(scene.path + ":" + std::to_string(s.line) + ": stack: " + e.what());
+    }
+  }
+  for (const std::string& s : settings) SetParam(&config, s);
+  return config;
 }
 
 RunResult RunScenario(const sim::SceneDescription& scene, const sim::Catalog& catalog,

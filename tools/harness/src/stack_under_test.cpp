@@ -35,10 +35,23 @@ void Compare(FrameRecord* rec) {
   rec->agreement = both.empty() ? 1.0 : common / static_cast<double>(both.size());
 }
 
+/// The KB's parameters with the relations' own: eq. 7 keeps on() by the same thresholds
+/// the predicates use, so `rel.*` settings reach both.
+kb::WorldModelParams KbParams(const StackConfig& config) {
+  kb::WorldModelParams p = config.kb;
+  p.relations = config.rel;
+  return p;
+}
+
 }  // namespace
 
 StackUnderTest::StackUnderTest(const Options& options)
-    : recogniser_(options.recognition ? ProcessRecogniser() : nullptr) {
+    : segmenter_(options.config.seg),
+      recogniser_(options.recognition ? ProcessRecogniser() : nullptr),
+      match_params_(options.config.match),
+      model_(KbParams(options.config)),
+      relation_params_(options.config.rel) {
+  relation_params_.Validate();
   if (recogniser_) shapes_ = recogniser_->shapes();
 }
 
@@ -56,7 +69,7 @@ void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::Grippe
     // split them first, so that each copy's region is searched on its own.
     seg.objects = perception::SplitStackedCopies(frame, seg.objects, shapes_, {},
                                                  recogniser_->template_params());
-    std::vector<perception::Detection> recognised = recogniser_->Detect(frame, seg);
+    std::vector<perception::Detection> recognised = recogniser_->Detect(frame, seg, match_params_);
     detections_ = perception::SplitSegmentsByRecognition(frame, seg.objects, recognised);
     detections_.insert(detections_.end(), recognised.begin(), recognised.end());
   } else {

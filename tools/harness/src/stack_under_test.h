@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "scenecheck/harness/scenario.h"
+#include "scenecheck/harness/stack_params.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
 #include "scenecheck/perception/recognition.h"
@@ -30,6 +31,8 @@ class StackUnderTest {
     /// LINE-MOD + H-S recognition (the process's recogniser, see ProcessRecogniser());
     /// off: segmentation alone feeds the KB.
     bool recognition = true;
+    /// Every stage's parameters (`--set`, a scene's `stack:` section).
+    StackConfig config;
   };
 
   StackUnderTest() : StackUnderTest(Options{}) {}
@@ -53,6 +56,7 @@ class StackUnderTest {
   std::shared_ptr<const perception::Recogniser> recogniser_;  // shared by the process
   std::vector<perception::ModelShape> shapes_;                 // the recogniser's models
   std::vector<perception::Detection> detections_;
+  perception::MatchParams match_params_;
   kb::WorldModel model_;
   kb::RelationParams relation_params_;
   std::vector<kb::ObjectBelief> believed_;

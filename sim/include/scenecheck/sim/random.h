@@ -18,6 +18,8 @@ enum class RandomPurpose : std::uint64_t {
   kCameraView = 3,   ///< per frame: the viewpoint `scenecheck gen` draws
   kSceneLayout = 4,  ///< per generated scene: objects, towers, pairs
   kLight = 5,        ///< per generated scene: illumination
+  kDepthHoles = 6,   ///< per frame: where a depth_holes fault drops the readings
+  kHuntEvents = 7,   ///< per hunted scene: the steps drawn before its last look
 };
 
 /// SplitMix64's output function: a bijective 64-bit mix with full avalanche.

@@ -67,6 +67,10 @@ struct Step {
   enum class Kind {
     kObserve, kPick, kStack, kPlace, kPutDown, kUnstack, kDrop, kWait,
     kTurn, kDrive, kRemove, kAdd, kMove, kLight,
+    // Failure injection: physical perturbations ...
+    kPush, kBump, kSlip,
+    // ... and sensor faults (what reaches the stack; the world is not changed).
+    kDropFrames, kDepthHoles, kCameraError, kOdometryDrift,
   };
   Kind kind = Kind::kObserve;
   int frames = 0;                 ///< observe
@@ -83,6 +87,29 @@ struct Step {
   /// sets the fields it names and keeps the others as they were.
   LightDesc light;
   std::optional<ObjectDesc> added;  ///< add
+  /// push: `{push: a, impulse: [x, y, z], at_height: h}`: N s in world axes, applied at h m
+  /// above a's bottom on the vertical through its centre of mass (< 0: at that centre).
+  Eigen::Vector3d impulse_Ns{0.0, 0.0, 0.0};
+  double at_height_m = -1.0;
+  /// bump: `{bump: [vx, vy, vz], duration: s}`: the table moves at this velocity for
+  /// `duration` (default 0.05 s) and back (sim::World::Bump).
+  Eigen::Vector3d velocity_mps{0.0, 0.0, 0.0};
+  double duration_s = 0.05;
+  /// drop_frames: `{drop_frames: n}`: n frame periods pass and no frame reaches the stack.
+  int dropped_frames = 0;
+  /// depth_holes: `{depth_holes: f}`: in every frame the step observes, blobs of missing
+  /// depth (reading 0) cover this share of the image, 0 < f <= 1.
+  double hole_fraction = 0.0;
+  /// camera_error: `{camera_error: {roll_deg, pitch_deg, yaw_deg}}`: from this step on the
+  /// stack is told a camera pose turned by these angles about the camera's own axes
+  /// (roll about the optical axis z, pitch about x right, yaw about y down); zeros end it.
+  Eigen::Vector3d camera_error_rad{0.0, 0.0, 0.0};
+  /// odometry_drift: `{odometry_drift: {xy: [dx, dy], yaw_deg: d}}`: from this step on the
+  /// robot believes its base is this much further (in its own frame, added to any earlier
+  /// drift): the camera pose it tells the stack, the gripper pose it reports and where it
+  /// sends the gripper all carry the error.
+  Eigen::Vector2d drift_xy_m{0.0, 0.0};
+  double drift_yaw_rad = 0.0;
   int line = 0;
 };
 
@@ -102,6 +129,15 @@ struct Expectation {
   int line = 0;
 };
 
+/// One entry of a scene's `stack:` section: a parameter of the stack under test by
+/// name (group.name, see harness/stack_params.h) and its value as written; the harness
+/// checks both.
+struct StackSetting {
+  std::string name;
+  std::string value;
+  int line = 0;
+};
+
 /// A whole scene file.
 struct SceneDescription {
   std::string path;  ///< file it came from (for messages)
@@ -114,6 +150,7 @@ struct SceneDescription {
   std::vector<ObjectDesc> objects;
   std::vector<Step> steps;
   std::vector<Expectation> expects;
+  std::vector<StackSetting> stack;  ///< `stack:` section, in file order
 
   const ObjectDesc* FindObject(const std::string& id) const;
 };

@@ -68,6 +68,11 @@ struct SceneGeneratorParams {
 
   std::string camera = "xtion";  ///< sensor preset of the scene's robot
 
+  /// Scenes of the grammar (sim/scene_grammar.h) instead: "broad" (its every motif) or a
+  /// motif that each scene starts with (bridge, pyramid, plate, unknown; the grammar's
+  /// own mixed and free: kind=grammar_mixed, kind=grammar_free). Empty: the kinds above.
+  std::string grammar;
+
   /// Number of towers and near pairs after applying `kind`.
   int Towers() const;
   int NearPairs() const;

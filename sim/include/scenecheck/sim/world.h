@@ -164,6 +164,20 @@ class World {
   /// Teleports an object (bottom centre to xyz, keeping yaw), at rest.
   void Move(const std::string& id, const Eigen::Vector3d& xyz_m);
 
+  // Perturbations (failure injection). The physics decides what follows.
+
+  /// An impulse (N s, world axes) on an object, applied on the vertical through its
+  /// centre of mass at `height_m` above its bottom face (< 0: at the centre of mass).
+  /// Throws std::runtime_error for a held object.
+  void Push(const std::string& id, const Eigen::Vector3d& impulse_Ns, double height_m = -1.0);
+  /// The table jolts: it moves at `velocity_mps` for `duration_s`, then back at the
+  /// opposite velocity for as long, and stands where it stood (a kinematic body for the
+  /// 2 x duration_s; what rests on it is carried by friction, or slides, or topples).
+  /// Throws std::runtime_error when the scene has no table, or a jolt is still going.
+  void Bump(const Eigen::Vector3d& velocity_mps, double duration_s);
+  /// True while a jolt of Bump() is under way.
+  bool bumping() const;
+
   /// Stability of on(top, bottom) (see StabilityTruth). This world is not changed.
   /// Throws std::out_of_range for unknown ids.
   StabilityTruth Stability(const std::string& top, const std::string& bottom,

@@ -33,6 +33,8 @@ struct StabilityCase {
 };
 
 struct StabilityEvalOptions {
+  /// Stack parameters, "group.name=value" (harness/stack_params.h).
+  std::vector<std::string> settings;
   int frames = 6;                 ///< frames observed before the physics is let go
   double band_m = 0.005;          ///< cases this close to the tipping point are reported apart
   int offsets_per_axis = 13;      ///< from centred to 1.5 x the tipping offset
@@ -79,6 +81,8 @@ struct ConsistencyTrial {
 };
 
 struct ConsistencyEvalOptions {
+  /// Stack parameters, "group.name=value" (harness/stack_params.h).
+  std::vector<std::string> settings;
   int trials = 10;
   std::uint64_t seed = 1;
   /// Criteria to run; empty: all of ConsistencyCriteria().
@@ -124,6 +128,8 @@ struct PredicateScore {
 };
 
 struct RelationsEvalOptions {
+  /// Stack parameters, "group.name=value" (harness/stack_params.h).
+  std::vector<std::string> settings;
   /// paper: thirds of towers (on), near pairs, free objects (sim::GenerateScene). broad:
   /// the scene grammar (sim/scene_grammar.h), scene i starting with motif i mod 6
   /// (bridge, pyramid, plate, mixed, unknown, free) and up to two more drawn.
@@ -222,6 +228,8 @@ struct ConfusionMatrix {
 };
 
 struct RecognitionEvalOptions {
+  /// Stack parameters, "group.name=value" (harness/stack_params.h).
+  std::vector<std::string> settings;
   int trials = 10;             ///< configurations per object
   std::uint64_t seed = 1;
   std::string light = "normal";  ///< normal | dim (half the light) | warm (about 3500 K)

@@ -3,6 +3,8 @@
 // whose final belief departs from the truth, each shrunk to the smallest scene that
 // still fails the same way.
 //
+// Half the drawn scenes get one or two events before the last look (a turn of the robot,
+// a pick and put-down, a removal, a push, lost frames, a burst of depth holes).
 // The rule: a scene ends with `observe: settle_frames + 5`; it fails when a compared fact
 // is wrong at its last frame, settle_frames + 5 frames after its last action. Each wrong
 // fact has a signature: missing or unexpected, the predicate, and the kinds of its
@@ -16,6 +18,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +37,8 @@ struct HuntOptions {
   std::string grammar = "broad";  ///< broad (sim/scene_grammar.h) or paper (sim::GenerateScene)
   int settle_frames = 10;
   bool shrink = true;
+  /// Stack parameters, "group.name=value" (harness/stack_params.h), for every run.
+  std::vector<std::string> settings;
   std::string out_dir;         ///< DIR/<signature>/scene.yaml, overlay.png; DIR/summary.json
   /// Called after each scene with (scenes so far, signatures so far).
   std::function<void(int, int)> on_progress;
@@ -67,7 +72,38 @@ std::vector<std::pair<std::string, std::vector<std::string>>> Failures(
 
 /// Shrinks `scene` while `signature` still fails in it; counts the runs in *runs.
 sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::string& signature,
-                             const sim::Catalog& catalog, int* runs);
+                             const sim::Catalog& catalog, const std::vector<std::string>& settings,
+                             int* runs);
+
+/// True when `scene`, run as the file it would be written as with these settings, has a
+/// wrong fact of `signature` at its last frame (false for a scene that is not valid).
+bool FailsWith(const sim::SceneDescription& scene, const std::string& signature,
+               const sim::Catalog& catalog, const std::vector<std::string>& settings, int* runs);
+
+/// The signatures of the wrong facts at the last frame of a run of `scene`.
+std::vector<std::pair<std::string, std::vector<std::string>>> RunFailures(
+    const sim::SceneDescription& scene, const sim::Catalog& catalog,
+    const std::vector<std::string>& settings);
+
+/// The simplifications of Shrink (objects, steps, rounded poses, plain camera and light,
+/// seed 1), each taken while `fails` holds for it, until none is. The same scene and
+/// predicate give the same result.
+sim::SceneDescription ShrinkWhile(const sim::SceneDescription& scene,
+                                  const std::function<bool(const sim::SceneDescription&)>& fails,
+                                  const sim::Catalog& catalog);
+
+/// The scene the hunt draws as its k-th (grammar broad or paper; seed as HuntOptions),
+/// ending with its look of settle_frames + 5 frames; nothing when the draw does not fit.
+std::optional<sim::SceneDescription> HuntScene(const sim::Catalog& catalog,
+                                               const std::string& grammar, std::uint64_t seed,
+                                               int k, int settle_frames);
+
+/// The expectation that fails where `facts` (of `signature`) are wrong at the end of
+/// `scene`: they hold (missing) or are absent (unexpected); when one names an object the
+/// scene does not have (a ghost), belief must agree with the truth on its predicate.
+sim::Expectation FailingExpectation(const sim::SceneDescription& scene,
+                                    const std::string& signature,
+                                    const std::vector<std::string>& facts);
 
 /// Runs the hunt. Throws std::invalid_argument for bad options.
 HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options);

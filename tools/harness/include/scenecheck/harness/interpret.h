@@ -22,6 +22,8 @@ struct InterpretOptions {
   double min_range_m = 0.8;  ///< the sensor's valid depth range (Xtion by default)
   double max_range_m = 3.5;
   bool recognition = true;
+  /// Stack parameters, "group.name=value" (harness/stack_params.h).
+  std::vector<std::string> settings;
   std::function<void(const std::string& scene_dir, const FrameRecord&)> on_frame;
 };
 

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "scenecheck/harness/stack_params.h"
 #include "scenecheck/perception/camera.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/catalog.h"
@@ -130,6 +131,8 @@ struct RunOptions {
   int initial_frames = 0;
   /// Called after each frame (for a live trace); may be empty.
   std::function<void(const FrameRecord&)> on_frame;
+  /// Called with each frame as the stack receives it (after the scene's sensor faults).
+  std::function<void(const perception::RgbdFrame&)> on_sensed;
   /// Called after each frame with its images (for `run --out`); may be empty.
   std::function<void(const FrameRecord&, const sim::CapturedFrame&,
                      const perception::CameraIntrinsics&)>
@@ -138,7 +141,15 @@ struct RunOptions {
   std::function<void(int, const sim::Step&)> on_step;
   /// Belief errors to inject (tests of acting on belief).
   std::vector<BeliefShift> belief_shifts;
+  /// Stack parameters, "group.name=value" (see stack_params.h), applied after the
+  /// scene's own `stack:` section, so they win over it.
+  std::vector<std::string> settings;
 };
+
+/// The stack's parameters for a scene: defaults, then the scene's `stack:` section, then
+/// `settings`. Throws std::runtime_error "<scene>:<line>: ..." for a bad scene entry and
+/// std::invalid_argument for a bad setting.
+StackConfig ConfigFor(const sim::SceneDescription& scene, const std::vector<std::string>& settings);
 
 /// Runs a scene. Throws std::runtime_error "<scene>:<line>: ..." when a step cannot be
 /// carried out (bad input); the caller maps that to exit status 2.

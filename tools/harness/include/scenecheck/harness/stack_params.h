@@ -1,0 +1,40 @@
+#pragma once
+// Every named parameter of the stack under test, settable by name: `--set group.name=value`
+// on the command line and a scene's `stack:` section. Groups: seg (segmentation,
+// perception::SegmentParams), match (recognition's matching and localisation,
+// perception::MatchParams), kb (the world model, kb::WorldModelParams) and rel (the
+// spatial predicates, kb::RelationParams). The template parameters are part of the trained
+// model (its cache key) and are not settable per run.
+
+#include <string>
+#include <vector>
+
+#include "scenecheck/kb/relation_params.h"
+#include "scenecheck/kb/world_model.h"
+#include "scenecheck/perception/recognition.h"
+#include "scenecheck/perception/segmentation.h"
+
+namespace scenecheck::harness {
+
+/// The parameters of every stage of the stack.
+struct StackConfig {
+  perception::SegmentParams seg;
+  perception::MatchParams match;
+  kb::WorldModelParams kb;
+  kb::RelationParams rel;
+};
+
+/// Applies "group.name=value". The value must be a number of the field's kind (an
+/// integer for integer fields, true/false or 1/0 for switches) that leaves the group's own
+/// checks (its Validate()) satisfied. Throws std::invalid_argument naming the assignment
+/// and what was expected: an unknown group or name, a malformed or out-of-range value.
+void SetParam(StackConfig* config, const std::string& assignment);
+/// The same for "name" and "value" given apart.
+void SetParam(StackConfig* config, const std::string& name, const std::string& value);
+
+/// Every settable name ("seg.pixel_stride", ...), in group order.
+std::vector<std::string> ParamNames();
+/// The value of a named parameter as text; throws std::invalid_argument for an unknown name.
+std::string ParamValue(const StackConfig& config, const std::string& name);
+
+}  // namespace scenecheck::harness

@@ -1,0 +1,211 @@
+#include "scenecheck/harness/mutants.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "scenecheck/harness/hunt.h"
+#include "scenecheck/harness/report.h"
+#include "scenecheck/harness/scenario.h"
+#include "scenecheck/harness/stack_params.h"
+
+namespace scenecheck::harness {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using FailureList = std::vector<std::pair<std::string, std::vector<std::string>>>;
+
+/// The facts of the first signature of `mutated` that are wrong with the mutant and
+/// right without it (`plain`), with that signature; nothing when there is none.
+std::optional<std::pair<std::string, std::vector<std::string>>> Killing(const FailureList& mutated,
+                                                                       const FailureList& plain) {
+  std::set<std::string> wrong_plain;
+  for (const auto& [sig, facts] : plain) wrong_plain.insert(facts.begin(), facts.end());
+  for (const auto& [sig, facts] : mutated) {
+    std::vector<std::string> only;
+    for (const std::string& f : facts) {
+      if (!wrong_plain.count(f)) only.push_back(f);
+    }
+    if (!only.empty()) return std::make_pair(sig, only);
+  }
+  return std::nullopt;
+}
+
+bool Passes(const sim::SceneDescription& scene, const sim::Catalog& catalog,
+            const std::vector<std::string>& settings) {
+  try {
+    RunOptions run;
+    run.settings = settings;
+    return RunScenario(scene, catalog, run).ok;
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+const std::vector<Mutant>& Mutants() {
+  static const std::vector<Mutant> mutants{
+      {"eq6-gap-x4", "rel.on_max_gap_m=0.1", "eq. 6: on() tolerates 4 x the vertical gap"},
+      {"eq6-overlap-5cm", "rel.on_min_overlap_m=0.05",
+       "eq. 6: on() needs footprints to overlap 5 cm deep instead of 5 mm"},
+      {"eq8-threshold-0.9", "rel.stable_min_stability=0.9",
+       "eq. 8: stable() needs stability 0.9"},
+      {"eq2-decay-off", "kb.unseen_decay=0",
+       "eq. 2: an expected but unseen object keeps its confidence"},
+      {"eq3-coefficient-1", "kb.def_dist_m=3.49",
+       "eq. 3: full expectation at every distance in the sensor's range"},
+      {"occlusion-off", "kb.occlusion_margin_m=10",
+       "occlusion-aware expectation off: hidden objects are expected to be seen"},
+      {"hs-threshold-0", "match.min_histogram_correlation=0",
+       "H-S verification accepts any histogram correlation >= 0"},
+      {"linemod-threshold-0.5", "match.min_similarity=0.5",
+       "LINE-MOD similarity threshold 50 % instead of the paper's 80 %"},
+      {"report-all", "kb.report_min_confidence=0",
+       "eq. 4: objects are believed at any confidence"},
+      {"support-gap-2mm", "rel.support_max_gap_m=0.002",
+       "on_table / on_ground need the bottom within 2 mm of the plane"},
+      {"cluster-x4", "seg.cluster_tolerance_m=0.06",
+       "segmentation clusters points 6 cm apart into one object"},
+      {"no-colour-split", "seg.split_by_colour=false",
+       "segmentation keeps stacked regions of different colour as one object"},
+      {"duplicates-kept", "kb.duplicate_min_iou=1",
+       "the KB keeps overlapping duplicate objects apart"},
+  };
+  return mutants;
+}
+
+double MutantsReport::score() const {
+  if (mutants.empty()) return 0.0;
+  int killed = 0;
+  for (const auto& m : mutants) killed += m.killed ? 1 : 0;
+  return static_cast<double>(killed) / static_cast<double>(mutants.size());
+}
+
+MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& options,
+                          const std::function<void(const MutantResult&)>& on_mutant) {
+  if (!(options.budget_each_s > 0.0)) {
+    throw std::invalid_argument("eval mutants: --budget-each must be > 0 seconds");
+  }
+  if (options.grammar != "broad" && options.grammar != "paper") {
+    throw std::invalid_argument("eval mutants: --grammar must be broad or paper, got '" +
+                                options.grammar + "'");
+  }
+  std::vector<Mutant> chosen;
+  for (const std::string& name : options.only) {
+    bool known = false;
+    for (const Mutant& m : Mutants()) known = known || m.name == name;
+    if (!known) throw std::invalid_argument("eval mutants: unknown mutant '" + name + "'");
+  }
+  for (const Mutant& m : Mutants()) {
+    if (options.only.empty() ||
+        std::find(options.only.begin(), options.only.end(), m.name) != options.only.end()) {
+      StackConfig check;  // each mutant is a valid setting of the stack
+      SetParam(&check, m.set);
+      chosen.push_back(m);
+    }
+  }
+  if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+
+  // The unmutated stack's failures per drawn scene, shared by every mutant.
+  std::map<int, FailureList> plain;
+  auto scene_k = [&](int k) {
+    return HuntScene(catalog, options.grammar, options.seed, k, options.settle_frames);
+  };
+
+  MutantsReport report;
+  for (const Mutant& m : chosen) {
+    MutantResult r;
+    r.mutant = m;
+    const auto start = Clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+    const std::vector<std::string> mutant{m.set};
+    for (int k = 0; !r.killed; ++k) {
+      if (options.scenes_each >= 0 ? k >= options.scenes_each
+                                   : elapsed() >= options.budget_each_s) {
+        break;
+      }
+      const std::optional<sim::SceneDescription> scene = scene_k(k);
+      if (!scene) continue;
+      ++r.scenes;
+      const FailureList mutated = RunFailures(*scene, catalog, mutant);
+      if (!mutated.empty()) {
+        if (!plain.count(k)) plain[k] = RunFailures(*scene, catalog, std::vector<std::string>{});
+        if (const auto kill = Killing(mutated, plain[k])) {
+          // Shrink while the mutant still fails that way and the plain stack does not.
+          const std::string sig = kill->first;
+          int runs = 0;
+          sim::SceneDescription small = ShrinkWhile(
+              *scene,
+              [&](const sim::SceneDescription& c) {
+                if (runs >= options.max_shrink_runs) return false;
+                return FailsWith(c, sig, catalog, mutant, &runs) &&
+                       !FailsWith(c, sig, catalog, {}, &runs);
+              },
+              catalog);
+          std::vector<std::string> facts;
+          const FailureList mutated_small = RunFailures(small, catalog, mutant);
+          const FailureList plain_small = RunFailures(small, catalog, std::vector<std::string>{});
+          if (const auto k2 = Killing(mutated_small, plain_small)) {
+            small.name = m.name;
+            small.expects = {FailingExpectation(small, k2->first, k2->second)};
+            // The harness's own check: the written scene fails with the mutant and
+            // passes without it.
+            const sim::SceneDescription written =
+                sim::ParseScene(sim::SceneToYaml(small), m.name + ".yaml", catalog);
+            if (!Passes(written, catalog, mutant) && Passes(written, catalog, {})) {
+              r.killed = true;
+              r.signature = k2->first;
+              r.facts = k2->second;
+              r.scene_yaml = "# Kills mutant " + m.name + " (`--set " + m.set +
+                             "`): `scenecheck run` fails with that setting and passes "
+                             "without it.\n" +
+                             sim::SceneToYaml(small);
+            }
+          }
+        }
+      }
+      if (options.on_progress) options.on_progress(r.scenes);
+    }
+    r.seconds = elapsed();
+    if (r.killed && !options.out_dir.empty()) {
+      const std::string dir = options.out_dir + "/" + m.name;
+      std::filesystem::create_directories(dir);
+      r.scene_path = dir + "/scene.yaml";
+      WriteFileAtomic(r.scene_path, r.scene_yaml);
+    }
+    if (on_mutant) on_mutant(r);
+    report.mutants.push_back(std::move(r));
+  }
+  return report;
+}
+
+std::string ToJson(const MutantsReport& report) {
+  nlohmann::json doc;
+  doc["score"] = report.score();
+  doc["mutants"] = nlohmann::json::array();
+  for (const MutantResult& r : report.mutants) {
+    nlohmann::json m;
+    m["name"] = r.mutant.name;
+    m["set"] = r.mutant.set;
+    m["rule"] = r.mutant.rule;
+    m["killed"] = r.killed;
+    if (!r.killed) m["scene"] = nullptr;
+    else if (!r.scene_path.empty()) m["scene"] = r.scene_path;
+    else m["scene"] = r.scene_yaml;
+    m["signature"] = r.signature;
+    m["facts"] = r.facts;
+    m["scenes"] = r.scenes;
+    m["seconds"] = r.seconds;
+    doc["mutants"].push_back(std::move(m));
+  }
+  return doc.dump(2) + "\n";
+}
+
+}  // namespace scenecheck::harness

@@ -1,0 +1,54 @@
+// `scenecheck params`: every parameter of the stack that `--set` and a scene's `stack:`
+// section can change, with its default; and the `--set` option itself.
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "scenecheck/harness/stack_params.h"
+
+namespace scenecheck::cli {
+
+void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings) {
+  cmd->add_option("--set", *settings,
+                  "set a parameter of the stack, group.name=value (repeatable; the names and "
+                  "defaults: scenecheck params)")
+      ->check(CLI::Validator(
+          [](std::string& assignment) -> std::string {
+            harness::StackConfig check;
+            try {
+              harness::SetParam(&check, assignment);
+            } catch (const std::invalid_argument& e) {
+              return e.what();
+            }
+            return {};
+          },
+          "GROUP.NAME=VALUE"))
+      ->allow_extra_args(false);
+}
+
+Runner AddParamsCommand(CLI::App& app, const Globals&) {
+  auto prefix = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "params", "list the stack's parameters (for --set and a scene's stack: section)");
+  cmd->add_option("prefix", *prefix, "only names that start with this (seg, match, kb, rel, ...)");
+  return [prefix, cmd]() -> int {
+    if (!cmd->parsed()) return -1;
+    const harness::StackConfig defaults;
+    int shown = 0;
+    for (const std::string& name : harness::ParamNames()) {
+      if (name.rfind(*prefix, 0) != 0) continue;
+      std::cout << std::left << std::setw(40) << name << harness::ParamValue(defaults, name)
+                << '\n';
+      ++shown;
+    }
+    if (shown == 0) throw std::invalid_argument("params: no parameter starts with '" + *prefix + "'");
+    return kExitOk;
+  };
+}
+
+}  // namespace scenecheck::cli

@@ -17,15 +17,8 @@ namespace {
 using ::testing::Contains;
 using ::testing::Not;
 using testing::ProjectCatalog;
+using testing::TableScene;
 
-SceneDescription OnTable(const std::string& objects) {
-  return ParseScene(R"(name: t
-support: table
-table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
-objects:
-)" + objects,
-                    "inline.yaml", ProjectCatalog());
-}
 
 constexpr char kTower[] = R"(  - {id: c, type: blue_block, xyz: [1.2, 0.0, 0.72]}
   - {id: b, type: green_block, on: c}
@@ -33,12 +26,12 @@ constexpr char kTower[] = R"(  - {id: c, type: blue_block, xyz: [1.2, 0.0, 0.72]
 )";
 
 TEST(PerturbationTest, APushAtTheCentreOfMassGivesTheMomentumItCarries) {
-  World world(OnTable("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"), ProjectCatalog());
+  World world(TableScene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"), ProjectCatalog());
   ASSERT_TRUE(world.Settle());
   const Eigen::Vector3d x0 = world.Object("a").p_W_center;
   // J = m dv: twice the impulse on a copy goes twice as far in a short time (10 ms, in
   // which friction takes at most mu g t = 0.06 m/s of the speed).
-  World twice(OnTable("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"), ProjectCatalog());
+  World twice(TableScene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"), ProjectCatalog());
   ASSERT_TRUE(twice.Settle());
   world.Push("a", Eigen::Vector3d(0.0, 0.05, 0.0));
   twice.Push("a", Eigen::Vector3d(0.0, 0.10, 0.0));
@@ -53,7 +46,7 @@ TEST(PerturbationTest, APushAtTheCentreOfMassGivesTheMomentumItCarries) {
 
 TEST(PerturbationTest, APushTopplesATowerAndAFeatherDoesNot) {
   for (const double impulse : {0.002, 0.15}) {
-    World world(OnTable(kTower), ProjectCatalog());
+    World world(TableScene(kTower), ProjectCatalog());
     ASSERT_TRUE(world.Settle());
     ASSERT_THAT(world.TrueFacts(), Contains("on(a,b)"));
     // Sideways on the middle block, near its top: it is knocked out from under the top one.
@@ -72,7 +65,7 @@ TEST(PerturbationTest, APushTopplesATowerAndAFeatherDoesNot) {
 }
 
 TEST(PerturbationTest, AJoltOfTheTableDragsWhatRestsOnItAlongAndTheTableStaysPut) {
-  World world(OnTable("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"), ProjectCatalog());
+  World world(TableScene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n"), ProjectCatalog());
   ASSERT_TRUE(world.Settle());
   const Eigen::Vector3d p0 = world.Object("a").p_W_center;
   const double v = 1.5, d = 0.05;

@@ -18,15 +18,8 @@ using ::testing::Contains;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::ProjectCatalog;
+using testing::TableScene;
 
-SceneDescription Scene(const std::string& objects) {
-  return ParseScene(R"(name: t
-support: table
-table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
-objects:
-)" + objects,
-                    "inline.yaml", ProjectCatalog());
-}
 
 constexpr char kTower[] = R"(  - {id: c, type: blue_block, xyz: [1.2, 0.0, 0.72], yaw_deg: 10}
   - {id: b, type: green_block, on: c}
@@ -35,7 +28,7 @@ constexpr char kTower[] = R"(  - {id: c, type: blue_block, xyz: [1.2, 0.0, 0.72]
 )";
 
 TEST(WorldTest, SettledBlockRestsOnTheTableTop) {
-  World world(Scene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72], yaw_deg: 30}\n"),
+  World world(TableScene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72], yaw_deg: 30}\n"),
               ProjectCatalog());
   ASSERT_TRUE(world.Settle());
   const ObjectState a = world.Object("a");
@@ -48,7 +41,7 @@ TEST(WorldTest, SettledBlockRestsOnTheTableTop) {
 }
 
 TEST(WorldTest, OracleReportsTowerFactsFromContacts) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   ASSERT_TRUE(world.Settle());
   const auto facts = world.TrueFacts();
   EXPECT_THAT(facts, Contains("on(a,b)"));
@@ -84,7 +77,7 @@ objects:
 }
 
 TEST(WorldTest, PickingAnObjectUnderAnotherIsRefused) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   try {
     world.Pick("b");
@@ -96,7 +89,7 @@ TEST(WorldTest, PickingAnObjectUnderAnotherIsRefused) {
 }
 
 TEST(WorldTest, PickAndStackMovesTheObjectAndTheFacts) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   world.Pick("f");
   EXPECT_EQ(world.held(), "f");
@@ -112,7 +105,7 @@ TEST(WorldTest, PickAndStackMovesTheObjectAndTheFacts) {
 }
 
 TEST(WorldTest, StackFarOffCentreFalls) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   world.Pick("f");
   // 4.5 cm off a 6 cm block: the centre of mass is 1.5 cm beyond the support edge.
@@ -123,7 +116,7 @@ TEST(WorldTest, StackFarOffCentreFalls) {
 }
 
 TEST(WorldTest, GraspAtClosesOnWhatIsThereAndKeepsTheGraspOffset) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   const Eigen::Vector3d centre = world.Object("f").p_W_center;
   // 1 cm off the centre of a 6 cm block: inside its footprint by 2 cm, so it is grasped.
@@ -145,7 +138,7 @@ TEST(WorldTest, GraspAtClosesOnWhatIsThereAndKeepsTheGraspOffset) {
 }
 
 TEST(WorldTest, GraspAtMissesBesideAnObjectAndUnderAnother) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   // 3 cm off a 6 cm block's centre: the finger lands on its edge.
   const GraspOutcome miss =
@@ -160,7 +153,7 @@ TEST(WorldTest, GraspAtMissesBesideAnObjectAndUnderAnother) {
 }
 
 TEST(WorldTest, ReleaseComesDownGuardedOntoWhatIsBelow) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   world.Pick("f");
   // The gripper is sent 4 cm too low over the tower (a belief of the tower 4 cm short):
@@ -173,7 +166,7 @@ TEST(WorldTest, ReleaseComesDownGuardedOntoWhatIsBelow) {
 }
 
 TEST(WorldTest, AnObjectsWorldExtentIsItsShapesNotItsBoxs) {
-  World world(Scene("  - {id: p, type: pink_ball, xyz: [1.2, 0.0, 0.72], yaw_deg: 45}\n"
+  World world(TableScene("  - {id: p, type: pink_ball, xyz: [1.2, 0.0, 0.72], yaw_deg: 45}\n"
                     "  - {id: a, type: red_block, xyz: [1.0, 0.2, 0.72], yaw_deg: 45}\n"),
               ProjectCatalog());
   const ObjectState ball = world.Object("p");
@@ -186,7 +179,7 @@ TEST(WorldTest, AnObjectsWorldExtentIsItsShapesNotItsBoxs) {
 }
 
 TEST(WorldTest, RemovingTheBaseBringsTheTowerDown) {
-  World world(Scene(kTower), ProjectCatalog());
+  World world(TableScene(kTower), ProjectCatalog());
   world.Settle();
   world.Remove("c");
   EXPECT_FALSE(world.Has("c"));
@@ -205,8 +198,8 @@ TEST(WorldTest, RemovingTheBaseBringsTheTowerDown) {
 }
 
 TEST(WorldTest, SameSceneGivesBitIdenticalPoses) {
-  World w1(Scene(kTower), ProjectCatalog());
-  World w2(Scene(kTower), ProjectCatalog());
+  World w1(TableScene(kTower), ProjectCatalog());
+  World w2(TableScene(kTower), ProjectCatalog());
   w1.Advance(1.5);
   w2.Advance(1.5);
   const auto o1 = w1.Objects();
@@ -218,7 +211,7 @@ TEST(WorldTest, SameSceneGivesBitIdenticalPoses) {
 }
 
 TEST(WorldTest, CameraLooksAlongBaseXPitchedDown) {
-  SceneDescription scene = Scene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n");
+  SceneDescription scene = TableScene("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n");
   World world(scene, ProjectCatalog());
   const Eigen::Isometry3d X_WC = world.X_WC();
   EXPECT_NEAR(X_WC.translation().z(), 1.05, 1e-12);

@@ -12,17 +12,12 @@
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/scene.h"
+#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
 
 using ::testing::HasSubstr;
-
-const sim::Catalog& ProjectCatalog() {
-  static const sim::Catalog catalog =
-      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
-  return catalog;
-}
 
 // Look, pick a, place it at (1.10, -0.20) on the table.
 sim::SceneDescription PickAndPlace(const std::string& expect_extra = "") {

@@ -17,15 +17,10 @@
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/scene.h"
+#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
-
-const sim::Catalog& ProjectCatalog() {
-  static const sim::Catalog catalog =
-      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
-  return catalog;
-}
 
 TEST(EvalStabilityTest, CentredStaysAndFarPastTippingFalls) {
   StabilityEvalOptions options;

@@ -15,6 +15,7 @@
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/sensor_faults.h"
+#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -22,12 +23,6 @@ namespace {
 using ::testing::Contains;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-const sim::Catalog& ProjectCatalog() {
-  static const sim::Catalog catalog =
-      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
-  return catalog;
-}
 
 sim::SceneDescription Scene(const std::string& steps, const std::string& expect = "") {
   return sim::ParseScene(R"yaml(name: faults

@@ -16,6 +16,7 @@
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/scene.h"
+#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -23,12 +24,6 @@ namespace {
 using ::testing::Contains;
 using ::testing::HasSubstr;
 using ::testing::Pair;
-
-const sim::Catalog& ProjectCatalog() {
-  static const sim::Catalog catalog =
-      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
-  return catalog;
-}
 
 const std::vector<std::string> kPlanted{"rel.on_min_overlap_m=0.2"};
 constexpr char kSignature[] = "missing-on-red_block-blue_block";

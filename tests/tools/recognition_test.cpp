@@ -20,17 +20,12 @@
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/world.h"
+#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
 
 namespace fs = std::filesystem;
-
-const sim::Catalog& ProjectCatalog() {
-  static const sim::Catalog catalog =
-      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
-  return catalog;
-}
 
 // A folder of its own for each test process, removed at exit.
 class TempDir {

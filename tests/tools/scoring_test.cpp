@@ -2,6 +2,7 @@
 // colours, and identity switches over time, on hand-made frames whose answer is known.
 
 #include "scenecheck/harness/scoring.h"
+#include "project_catalog.h"
 
 #include <gtest/gtest.h>
 
@@ -9,12 +10,6 @@
 
 namespace scenecheck::harness {
 namespace {
-
-const sim::Catalog& ProjectCatalog() {
-  static const sim::Catalog catalog =
-      sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml");
-  return catalog;
-}
 
 TruthRecord True(const std::string& id, const std::string& type, Eigen::Vector3d xyz) {
   TruthRecord t;

@@ -404,8 +404,18 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       f.times_seen = 1;
       f.first_found_s = elapsed();
       f.first_scene = k;
-      f.shrunk =
-          options.shrink ? Shrink(scene, sig, catalog, options.settings, &f.shrink_runs) : scene;
+      // The budget covers shrinking too: past it, a finding keeps the simplifications
+      // taken so far (a count of scenes has no deadline: the same findings every run).
+      const bool timed = options.max_scenes < 0;
+      f.shrunk = !options.shrink ? scene
+                                 : ShrinkWhile(
+                                       scene,
+                                       [&](const sim::SceneDescription& c) {
+                                         if (timed && elapsed() >= options.budget_s) return false;
+                                         return FailsWith(c, sig, catalog, options.settings,
+                                                          &f.shrink_runs);
+                                       },
+                                       catalog);
       f.shrunk.name = sig;
       for (const std::string& a : options.settings) {  // the scene carries what it ran with
         const auto eq = a.find('=');

@@ -1,6 +1,7 @@
 #include "scenecheck/harness/mutants.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -153,7 +154,10 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
           const FailureList mutated_small = RunFailures(small, catalog, mutant);
           const FailureList plain_small = RunFailures(small, catalog, std::vector<std::string>{});
           if (const auto k2 = Killing(mutated_small, plain_small)) {
-            small.name = m.name;
+            small.name = m.name;  // a PDDL name too: letters, digits, - and _
+            std::replace_if(small.name.begin(), small.name.end(),
+                            [](char c) { return !std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_'; },
+                            '_');
             small.expects = {FailingExpectation(small, k2->first, k2->second)};
             // The harness's own check: the written scene fails with the mutant and
             // passes without it.

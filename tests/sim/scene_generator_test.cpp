@@ -202,7 +202,7 @@ TEST(SceneGeneratorTest, SpecParsesKeysAndNamesBadOnes) {
   };
   EXPECT_THAT(error("random:colour=red"), HasSubstr("unknown key 'colour'"));
   EXPECT_THAT(error("random:objects=ten"), HasSubstr("'objects' must be an integer, got 'ten'"));
-  EXPECT_THAT(error("random:kind=stacks"), HasSubstr("'kind' must be towers, near, free or mixed"));
+  EXPECT_THAT(error("random:kind=stacks"), HasSubstr("'kind' must be towers, near, free, mixed, or of the scene grammar broad, bridge"));
   EXPECT_THAT(error("random:objects=3,towers=2"), HasSubstr("cannot make 2 towers"));
   EXPECT_THAT(error("random:kind=free,towers=1"), HasSubstr("kind 'free'"));
   EXPECT_THAT(error("random:objects"), HasSubstr("expected key=value"));

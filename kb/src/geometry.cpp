@@ -1,10 +1,12 @@
 #include "scenecheck/kb/geometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace scenecheck::kb {
 namespace {
@@ -41,16 +43,64 @@ double InsideDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
   return Cross(ab, p - a) / len;
 }
 
-// Smallest inside distance of p over the edges of a CCW polygon (negative outside).
+}  // namespace
+
 double DepthInside(const Eigen::Vector2d& p, const ConvexPolygon& poly) {
   double depth = std::numeric_limits<double>::infinity();
+  const double orientation = SignedArea(poly) < 0.0 ? -1.0 : 1.0;
   for (int i = 0; i < poly.size; ++i) {
-    depth = std::min(depth, InsideDistance(p, poly[i], poly[(i + 1) % poly.size]));
+    depth = std::min(depth, orientation * InsideDistance(p, poly[i], poly[(i + 1) % poly.size]));
   }
   return depth;
 }
 
-}  // namespace
+ConvexPolygon ConvexHullOf(const std::vector<ConvexPolygon>& parts) {
+  std::vector<Eigen::Vector2d> points;
+  for (const ConvexPolygon& part : parts) {
+    for (int i = 0; i < part.size; ++i) points.push_back(part[i]);
+  }
+  const int n = static_cast<int>(points.size());
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
+  });
+  // Andrew's monotone chain: lower hull left to right, upper hull right to left.
+  std::vector<Eigen::Vector2d> hull(2 * points.size() + 1);
+  int h = 0;
+  auto turns_left = [&](const Eigen::Vector2d& p) {
+    return Cross(hull[h - 1] - hull[h - 2], p - hull[h - 2]) > kLengthEpsilon * kLengthEpsilon;
+  };
+  for (int i = 0; i < n; ++i) {
+    while (h >= 2 && !turns_left(points[i])) --h;
+    hull[h++] = points[i];
+  }
+  const int lower = h + 1;
+  for (int i = n - 2; i >= 0; --i) {
+    while (h >= lower && !turns_left(points[i])) --h;
+    hull[h++] = points[i];
+  }
+  ConvexPolygon out;
+  const int size = n <= 1 ? n : h - 1;  // the last point repeats the first
+  for (int i = 0; i < size; ++i) out.Add(hull[i]);
+  return out;
+}
+
+Eigen::Vector2d Centroid(const ConvexPolygon& polygon) {
+  if (polygon.empty()) throw std::invalid_argument("Centroid: empty polygon");
+  const double area = SignedArea(polygon);
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int i = 0; i < polygon.size; ++i) mean += polygon[i];
+  mean /= polygon.size;
+  if (std::abs(area) < kLengthEpsilon * kLengthEpsilon) return mean;
+  // Triangles fanned from the mean (inside a convex polygon): well conditioned anywhere.
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int i = 0; i < polygon.size; ++i) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[(i + 1) % polygon.size];
+    const double w = Cross(a - mean, b - mean);
+    sum += w * (mean + a + b) / 3.0;
+  }
+  return sum / (2.0 * area);
+}
 
 void ConvexPolygon::Add(const Eigen::Vector2d& p_W) {
   if (size >= kMaxVertices) {

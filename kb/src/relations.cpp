@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -38,6 +39,7 @@ bool IsPddlName(const std::string& s) {
 void RelationParams::Validate() const {
   RequireAtLeastZero("on_max_gap_m", on_max_gap_m);
   RequireAtLeastZero("on_min_overlap_m", on_min_overlap_m);
+  RequireAtLeastZero("on_support_tie_m", on_support_tie_m);
   RequireAtLeastZero("support_max_gap_m", support_max_gap_m);
   if (!std::isfinite(ground_height_m)) {
     throw std::invalid_argument("RelationParams.ground_height_m must be finite, got " +
@@ -94,8 +96,10 @@ double OnStability(const OrientedBox& top_W, const OrientedBox& bottom_W) {
   return stability;
 }
 
-Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
-                           const std::vector<SupportPlane>& planes, const RelationParams& params) {
+namespace {
+
+void ValidateInputs(const std::vector<ObjectBelief>& objects,
+                    const std::vector<SupportPlane>& planes, const RelationParams& params) {
   params.Validate();
   for (std::size_t p = 0; p < planes.size(); ++p) {
     if (!(planes[p].normal_W.allFinite() && std::isfinite(planes[p].d) &&
@@ -104,55 +108,167 @@ Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
                                   " needs a finite upward normal and finite d");
     }
   }
-  {
-    std::unordered_set<int> ids;
-    for (const ObjectBelief& o : objects) {
-      if (!ids.insert(o.id).second) {
-        throw std::invalid_argument("ComputeRelations: object id " + std::to_string(o.id) +
-                                    " appears twice");
-      }
+  std::unordered_set<int> ids;
+  for (const ObjectBelief& o : objects) {
+    if (!ids.insert(o.id).second) {
+      throw std::invalid_argument("ComputeRelations: object id " + std::to_string(o.id) +
+                                  " appears twice");
     }
   }
+}
 
-  Relations r;
+// Eq. 6 pairwise: the objects k that i rests on. Of the objects whose top meets i's bottom
+// within on_max_gap_m over overlapping footprints, a rigid bottom face touches only the
+// highest: those whose top is within on_support_tie_m of the highest such top.
+std::vector<std::vector<int>> FindSupports(const std::vector<ObjectBelief>& objects,
+                                           const RelationParams& params) {
   const std::size_t n = objects.size();
-  std::vector<char> supported(n, 0);  // on(i, *)
-  std::vector<char> covered(n, 0);    // on(*, i)
-
-  // Eq. 6: each free object is on at most one other, the one with the smallest gap
-  // (ties: the lower id). Held objects take part only as holding(x).
+  std::vector<std::vector<int>> supports(n);
   for (std::size_t i = 0; i < n; ++i) {
-    if (objects[i].held) {
-      r.held.push_back(objects[i].id);
-      continue;
-    }
-    int best = -1;
-    double best_gap = std::numeric_limits<double>::infinity();
+    if (objects[i].held) continue;
+    double highest = -std::numeric_limits<double>::infinity();
+    std::vector<int>& under = supports[i];
     for (std::size_t k = 0; k < n; ++k) {
       if (k == i || objects[k].held) continue;
-      const std::optional<double> gap = OnGap(objects[i].box_W, objects[k].box_W, params);
-      if (!gap) continue;
-      if (*gap < best_gap || (*gap == best_gap && objects[k].id < objects[best].id)) {
-        best = static_cast<int>(k);
-        best_gap = *gap;
-      }
+      if (!OnGap(objects[i].box_W, objects[k].box_W, params)) continue;
+      under.push_back(static_cast<int>(k));
+      highest = std::max(highest, objects[k].box_W.top_z());
     }
-    if (best < 0) continue;
-    OnRelation on;
-    on.top = objects[i].id;
-    on.bottom = objects[best].id;
-    on.stability = OnStability(objects[i].box_W, objects[best].box_W);
-    on.stable = on.stability >= params.stable_min_stability;
-    r.on.push_back(on);
-    supported[i] = 1;
-    covered[best] = 1;
+    under.erase(std::remove_if(under.begin(), under.end(),
+                               [&](int k) {
+                                 return objects[k].box_W.top_z() < highest - params.on_support_tie_m;
+                               }),
+                under.end());
   }
+  return supports;
+}
 
-  // on_table / on_ground: nothing under the object, its bottom near a support plane (the
-  // nearest one when several are near).
-  for (std::size_t i = 0; i < n; ++i) {
+// What an object weighs on and where: weights are volumes (one density for every object,
+// since the KB knows no masses), points in the xy-plane of W.
+struct Load {
+  double weight = 0.0;
+  Eigen::Vector2d point_W = Eigen::Vector2d::Zero();
+};
+
+// Eq. 8 generalised to a support region and a load: in the top's own frame, along each
+// axis, the distance from the centre of pressure p to the nearer end of the support
+// region's extent, over the top's half size; the product over x and y; 0 when p lies
+// outside the region. For one support and no load this is OnStability exactly.
+double RegionStability(const OrientedBox& top_W, const ConvexPolygon& region,
+                       const Eigen::Vector2d& p_W) {
+  if (region.size < 3 || !(Area(region) > 0.0)) return 0.0;
+  if (DepthInside(p_W, region) < -1e-9) return 0.0;
+  const Eigen::Vector2d c = top_W.center_W.head<2>();
+  const Eigen::Vector2d axis_x(std::cos(top_W.yaw_rad), std::sin(top_W.yaw_rad));
+  const Eigen::Vector2d axis_y(-axis_x.y(), axis_x.x());
+  double stability = 1.0;
+  for (int dim = 0; dim < 2; ++dim) {
+    const double half = 0.5 * top_W.size_m[dim];
+    if (!(half > 0.0)) continue;
+    const Eigen::Vector2d& axis = dim == 0 ? axis_x : axis_y;
+    const double t = (p_W - c).dot(axis);
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -std::numeric_limits<double>::infinity();
+    for (int v = 0; v < region.size; ++v) {
+      const double s = (region[v] - c).dot(axis);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+    stability *= std::clamp(std::min(hi - t, t - lo), 0.0, half) / half;
+  }
+  return stability;
+}
+
+// Shares of a load among the contact regions it rests on (centroids c): all of it on one;
+// by the lever rule on two (the point projected onto the segment between the centroids);
+// in inverse proportion to the distance from the point on three or more.
+std::vector<double> LoadShares(const std::vector<Eigen::Vector2d>& c, const Eigen::Vector2d& p) {
+  std::vector<double> share(c.size(), 0.0);
+  if (c.size() == 1) {
+    share[0] = 1.0;
+  } else if (c.size() == 2) {
+    const Eigen::Vector2d d = c[1] - c[0];
+    const double len2 = d.squaredNorm();
+    const double s = len2 > 0.0 ? std::clamp((p - c[0]).dot(d) / len2, 0.0, 1.0) : 0.5;
+    share[0] = 1.0 - s;
+    share[1] = s;
+  } else {
+    double total = 0.0;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      share[k] = 1.0 / std::max((c[k] - p).norm(), 1e-6);
+      total += share[k];
+    }
+    for (double& w : share) w /= total;
+  }
+  return share;
+}
+
+// The on relations with their stability. Objects are taken from the highest centre down
+// (an on relation always points down), each with its own weight at its centre plus what
+// rests on it; its centre of pressure must lie over the convex hull of its contact
+// regions, and its weight passes to its supports at their contact regions.
+std::vector<OnRelation> OnRelations(const std::vector<ObjectBelief>& objects,
+                                    const std::vector<std::vector<int>>& supports,
+                                    const RelationParams& params) {
+  const std::size_t n = objects.size();
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return objects[a].box_W.center_W.z() > objects[b].box_W.center_W.z();
+  });
+  std::vector<Load> carried(n);
+  std::vector<OnRelation> on;
+  for (std::size_t i : order) {
+    if (supports[i].empty()) continue;
+    const OrientedBox& box = objects[i].box_W;
+    const double own = std::max(box.size_m.prod(), 0.0);
+    Load total;
+    total.weight = own + carried[i].weight;
+    total.point_W = total.weight > 0.0
+                        ? ((own * box.center_W.head<2>() +
+                            carried[i].weight * carried[i].point_W) / total.weight).eval()
+                        : box.center_W.head<2>();
+    std::vector<ConvexPolygon> contacts;
+    std::vector<Eigen::Vector2d> centroids;
+    for (int k : supports[i]) {
+      contacts.push_back(IntersectConvex(Footprint(box), Footprint(objects[k].box_W)));
+      centroids.push_back(contacts.back().empty() ? objects[k].box_W.center_W.head<2>().eval()
+                                                  : Centroid(contacts.back()));
+    }
+    const ConvexPolygon region = ConvexHullOf(contacts);
+    const double stability = RegionStability(box, region, total.point_W);
+    const std::vector<double> share = LoadShares(centroids, total.point_W);
+    for (std::size_t s = 0; s < supports[i].size(); ++s) {
+      const int k = supports[i][s];
+      OnRelation rel;
+      rel.top = objects[i].id;
+      rel.bottom = objects[k].id;
+      rel.stability = stability;
+      rel.pairwise_stability = OnStability(box, objects[k].box_W);
+      rel.stable = stability >= params.stable_min_stability;
+      on.push_back(rel);
+      // One support carries the load where it acts; several carry it at their contacts.
+      const Eigen::Vector2d at = supports[i].size() == 1 ? total.point_W : centroids[s];
+      Load& into = carried[k];
+      const double w = share[s] * total.weight;
+      if (into.weight + w > 0.0) {
+        into.point_W = (into.weight * into.point_W + w * at) / (into.weight + w);
+      }
+      into.weight += w;
+    }
+  }
+  return on;
+}
+
+// on_table / on_ground: nothing under the object, its bottom near a support plane (the
+// nearest one when several are near).
+void PlaneSupports(const std::vector<ObjectBelief>& objects,
+                   const std::vector<std::vector<int>>& supports,
+                   const std::vector<SupportPlane>& planes, const RelationParams& params,
+                   Relations* r) {
+  for (std::size_t i = 0; i < objects.size(); ++i) {
     const ObjectBelief& o = objects[i];
-    if (o.held || supported[i]) continue;
+    if (o.held || !supports[i].empty()) continue;
     const double x = o.box_W.center_W.x();
     const double y = o.box_W.center_W.y();
     double best_gap = std::numeric_limits<double>::infinity();
@@ -173,20 +289,18 @@ Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
       }
     }
     if (!std::isfinite(best_gap)) continue;
-    (ground ? r.on_ground : r.on_table).push_back(o.id);
+    (ground ? r->on_ground : r->on_table).push_back(o.id);
   }
+}
 
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!objects[i].held && !covered[i]) r.clear.push_back(objects[i].id);
+// Eq. 9, literally: centre distance along each world axis at most the sum of the two
+// sizes (world-axis-aligned extents for yawed boxes), and no on either way.
+void NearPairs(const std::vector<ObjectBelief>& objects, Relations* r) {
+  std::set<std::pair<int, int>> on_pairs;
+  for (const OnRelation& on : r->on) {
+    on_pairs.emplace(std::min(on.top, on.bottom), std::max(on.top, on.bottom));
   }
-
-  // Eq. 9, literally: centre distance along each world axis at most the sum of the two
-  // sizes (world-axis-aligned extents for yawed boxes), and no on either way.
-  auto on_between = [&r](int a, int b) {
-    return std::any_of(r.on.begin(), r.on.end(), [&](const OnRelation& on) {
-      return (on.top == a && on.bottom == b) || (on.top == b && on.bottom == a);
-    });
-  };
+  const std::size_t n = objects.size();
   for (std::size_t i = 0; i < n; ++i) {
     if (objects[i].held) continue;
     const Eigen::Vector3d ext_i = WorldAlignedExtent(objects[i].box_W);
@@ -198,10 +312,30 @@ Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
       if (!((dist.array() <= (ext_i + ext_k).array()).all())) continue;
       const int a = std::min(objects[i].id, objects[k].id);
       const int b = std::max(objects[i].id, objects[k].id);
-      if (on_between(a, b)) continue;
-      r.near.emplace_back(a, b);
+      if (on_pairs.count({a, b}) == 0) r->near.emplace_back(a, b);
     }
   }
+}
+
+}  // namespace
+
+Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
+                           const std::vector<SupportPlane>& planes, const RelationParams& params) {
+  ValidateInputs(objects, planes, params);
+  Relations r;
+  const std::vector<std::vector<int>> supports = FindSupports(objects, params);
+  r.on = OnRelations(objects, supports, params);
+  PlaneSupports(objects, supports, planes, params, &r);
+  std::unordered_set<int> covered;
+  for (const OnRelation& on : r.on) covered.insert(on.bottom);
+  for (const ObjectBelief& o : objects) {
+    if (o.held) {
+      r.held.push_back(o.id);
+    } else if (covered.count(o.id) == 0) {
+      r.clear.push_back(o.id);
+    }
+  }
+  NearPairs(objects, &r);
 
   std::sort(r.on.begin(), r.on.end(), [](const OnRelation& a, const OnRelation& b) {
     return a.top != b.top ? a.top < b.top : a.bottom < b.bottom;
@@ -279,7 +413,17 @@ std::string ToPddl(const Relations& relations, const std::vector<int>& object_id
   for (int id : relations.held) atoms.insert("(holding " + named(id) + ")");
   if (relations.held.empty()) atoms.insert("(handempty)");
 
+  // The BLOCKS domain puts a block on one other; a bridge is on two. Both atoms are
+  // written (they are true), and a comment says that unstack removes only one of them.
+  std::map<int, std::vector<int>> bottoms;
+  for (const OnRelation& on : relations.on) bottoms[on.top].push_back(on.bottom);
   std::ostringstream out;
+  for (const auto& [top, under] : bottoms) {
+    if (under.size() < 2) continue;
+    out << "; " << named(top) << " rests on";
+    for (int b : under) out << " " << named(b);
+    out << ": one (on " << named(top) << " _) per support; BLOCKS' unstack removes only one\n";
+  }
   out << "(define (problem " << problem_name << ")\n";
   out << "  (:domain BLOCKS)\n";
   out << "  (:objects";

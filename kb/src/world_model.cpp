@@ -102,7 +102,12 @@ bool Overlaps(const OrientedBox& x, const OrientedBox& y, const WorldModelParams
   m->center_m = (x.center_W - y.center_W).norm();
   const double smaller = std::min(vx, vy);
   const bool nested = smaller > 0.0 && inter >= p.associate_min_inside * smaller;
-  return m->iou >= p.associate_min_iou || m->center_m <= p.associate_max_center_m || nested;
+  // Near centres join only boxes side by side in one layer: of two boxes one above the
+  // other (a block on a thin plate, centres 4 cm apart) neither is a view of the other.
+  const double overlap_z = std::min(x.top_z(), y.top_z()) - std::max(x.bottom_z(), y.bottom_z());
+  const bool one_layer = overlap_z >= 0.5 * std::min(x.size_m.z(), y.size_m.z());
+  return m->iou >= p.associate_min_iou || (m->center_m <= p.associate_max_center_m && one_layer) ||
+         nested;
 }
 
 // Whether a segment's box could be (a view of) the object of a typed detection, whose
@@ -378,6 +383,7 @@ void WorldModelParams::Validate() const {
   RequireIn("completed_footprint_weight", completed_footprint_weight, 0.0, 1.0);
   RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);
   RequireIn("duplicate_min_iou", duplicate_min_iou, 1e-6, 1.0);
+  RequireIn("duplicate_min_shared", duplicate_min_shared, 1e-6, 1.0);
   RequireAtLeast("model_fit_margin_m", model_fit_margin_m, 0.0);
   relations.Validate();
 }
@@ -586,11 +592,16 @@ void WorldModel::Update(const Observation& obs) {
           dets[k].box_W.center_W == dets[i].box_W.center_W) {
         verified = true;
       }
+      // Two solids share no volume: a match whose model shares volume with a segment
+      // (as association measures it, by IoU or nesting) is a view of that segment's
+      // object, and cannot be it when the model cannot fill the segment.
       if (dets[k].source == Source::kSegmentation &&
           !FitsModel(dets[k].box_W, dets[i].box_W, params_.model_fit_margin_m)) {
         const double inter = IntersectionVolume(dets[i].box_W, dets[k].box_W);
-        part_of_larger =
-            part_of_larger || inter >= params_.associate_min_inside * dets[i].box_W.size_m.prod();
+        const double uni = dets[i].box_W.size_m.prod() + dets[k].box_W.size_m.prod() - inter;
+        part_of_larger = part_of_larger ||
+                         inter >= params_.associate_min_inside * dets[i].box_W.size_m.prod() ||
+                         (uni > 0.0 && inter / uni >= params_.associate_min_iou);
       }
     }
     if (part_of_larger && !verified) group[i] = -1;
@@ -716,9 +727,14 @@ void WorldModel::Update(const Observation& obs) {
   // coincide are one object seen twice (a frame whose detections of it did not group);
   // so are two whose one centre lies inside the other's box where that box is a
   // modelled object's full extent (a block matched on a pin's body, a second reading of
-  // a box turned by a quarter turn). The more confident keeps it, then the larger.
+  // a box turned by a quarter turn), or that shares duplicate_min_shared of its volume
+  // with it (a segment's box grown down into a block under a hidden overhang). The more
+  // confident keeps it, then the larger.
   const auto centre_inside = [&](const ObjectBelief& in, const ObjectBelief& of) {
-    return UsesModelExtent(of, params_) && of.box_W.Contains(in.box_W.center_W);
+    if (!UsesModelExtent(of, params_)) return false;
+    return of.box_W.Contains(in.box_W.center_W) ||
+           IntersectionVolume(in.box_W, of.box_W) >=
+               params_.duplicate_min_shared * in.box_W.size_m.prod();
   };
   std::vector<bool> gone(objects_.size(), false);
   for (std::size_t i = 0; i < objects_.size(); ++i) {

@@ -246,6 +246,18 @@ struct SegmentPoint {
 
 }  // namespace
 
+namespace {
+
+// Distance (m) from p_W to a gravity-aligned box; 0 inside.
+double DistanceOutside(const OrientedBox& box, const Eigen::Vector3d& p_W) {
+  const Eigen::Vector3d d = p_W - box.center_W;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const Eigen::Vector3d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  return (local.cwiseAbs() - 0.5 * box.size_m).cwiseMax(0.0).norm();
+}
+
+}  // namespace
+
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
                                                   const std::vector<Detection>& recognised,
@@ -360,9 +372,19 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     }
     std::array<double, 3> sides{box.size_m.x(), box.size_m.y(), box.size_m.z()};
     std::sort(sides.begin(), sides.end());
+    // A skin of a recognised object's face lies along that face: within the thickness of
+    // its box. A thin plate under a recognised block reaches far beyond it.
+    int beyond_skin = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (owner[i] >= 0) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const OrientedBox& o : objects) nearest = std::min(nearest, DistanceOutside(o, points[i].p_W));
+      if (nearest > params.min_remainder_thickness_m) ++beyond_skin;
+    }
+    const bool skin = sides[0] < params.min_remainder_thickness_m &&
+                      2 * beyond_skin < std::max(remainder, 1);
     if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m &&
-        sides[1] >= 0.5 * params.min_remainder_size_m &&
-        sides[0] >= params.min_remainder_thickness_m) {
+        sides[1] >= 0.5 * params.min_remainder_size_m && !skin) {
       Detection rest = seg;
       rest.box_W = box;
       rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);

@@ -244,6 +244,96 @@ TEST(OnRelation, PicksTheSupportWithTheSmallestGap) {
   EXPECT_EQ(r.on[0].bottom, 2);
 }
 
+TEST(OnRelation, ABridgeRestsOnBothSupports) {
+  // A 16 x 6 x 4 cm board across two 6 cm cubes whose centres are 10 cm apart: its
+  // centre is 2 cm short of either contact, so eq. 8 of either pair alone is 0; the hull
+  // of both contacts spans the board's whole length: 1.
+  const Relations r = ComputeRelations({Object(1, Box(-0.05, 0, 0.03)), Object(2, Box(0.05, 0, 0.03)),
+                                        Object(3, Box({0, 0, 0.08}, {0.16, 0.06, 0.04}))},
+                                       {}, RelationParams{});
+  ASSERT_EQ(r.on.size(), 2u);
+  for (const OnRelation& on : r.on) {
+    EXPECT_EQ(on.top, 3);
+    EXPECT_NEAR(on.stability, 1.0, 1e-9);
+    EXPECT_DOUBLE_EQ(on.pairwise_stability, 0.0);
+    EXPECT_TRUE(on.stable);
+  }
+  EXPECT_EQ(r.on[0].bottom, 1);
+  EXPECT_EQ(r.on[1].bottom, 2);
+  EXPECT_EQ(r.clear, std::vector<int>({3}));
+  // 1 and 2 are 10 cm apart (at most 12: near); 3 is on both.
+  EXPECT_EQ(r.near, (std::vector<std::pair<int, int>>{{1, 2}}));
+  EXPECT_EQ(ToFacts(r, Letter),
+            std::vector<std::string>({"clear(c)", "handempty", "near(a,b)", "on(c,a)", "on(c,b)",
+                                      "on_ground(a)", "on_ground(b)", "stable(c,a)",
+                                      "stable(c,b)"}));
+}
+
+TEST(OnRelation, ABridgeWithItsCentreOutsideBothSupportsIsUnstable) {
+  // Two 6 cm cubes side by side (contacts over x in [-0.06, 0.06]) under a 30 cm plank
+  // centred at x = 0.08: over both, its centre 2 cm past the hull of the contacts. Centred
+  // at x = 0.05 it is 1 cm inside: (0.01 / 0.15) along x.
+  auto plank_on_two = [](double x) {
+    return ComputeRelations({Object(1, Box(-0.03, 0, 0.03)), Object(2, Box(0.03, 0, 0.03)),
+                             Object(3, Box({x, 0, 0.07}, {0.30, 0.06, 0.02}))},
+                            {}, RelationParams{});
+  };
+  Relations r = plank_on_two(0.08);
+  ASSERT_EQ(r.on.size(), 2u);
+  for (const OnRelation& on : r.on) {
+    EXPECT_DOUBLE_EQ(on.stability, 0.0);
+    EXPECT_FALSE(on.stable);
+  }
+  r = plank_on_two(0.05);
+  ASSERT_EQ(r.on.size(), 2u);
+  EXPECT_NEAR(r.on[0].stability, 0.01 / 0.15, 1e-9);
+}
+
+TEST(OnRelation, WhatAnObjectCarriesMovesItsCentreOfPressure) {
+  // 6 cm cubes. B 2.8 cm off A alone: stability 1/15, unstable. With C on it 1.8 cm back
+  // towards A, B and C weigh at x = 0.019, 1.1 cm inside A's edge: (0.011 / 0.03).
+  const OrientedBox a = Box(0, 0, 0.03);
+  const OrientedBox b = Box(0.028, 0, 0.09);
+  const OrientedBox c = Box(0.010, 0, 0.15);
+  const RelationParams params;
+  Relations r = ComputeRelations({Object(1, a), Object(2, b)}, {}, params);
+  ASSERT_EQ(r.on.size(), 1u);
+  EXPECT_FALSE(r.on[0].stable);
+  r = ComputeRelations({Object(1, a), Object(2, b), Object(3, c)}, {}, params);
+  ASSERT_EQ(r.on.size(), 2u);
+  EXPECT_EQ(r.on[0].top, 2);
+  EXPECT_NEAR(r.on[0].stability, 0.011 / 0.03, 1e-9);
+  EXPECT_NEAR(r.on[0].pairwise_stability, 1.0 / 15.0, 1e-9);
+  EXPECT_TRUE(r.on[0].stable);
+  EXPECT_EQ(r.on[1].top, 3);
+  EXPECT_NEAR(r.on[1].stability, 0.012 / 0.03, 1e-9);  // C over B, nothing above it
+  EXPECT_TRUE(r.on[1].stable);
+  // The other way: B 2 cm off (stable alone), C 2.5 cm further out: together at
+  // x = 0.0325, past A's edge.
+  r = ComputeRelations({Object(1, a), Object(2, Box(0.02, 0, 0.09)), Object(3, Box(0.045, 0, 0.15))},
+                       {}, params);
+  ASSERT_EQ(r.on.size(), 2u);
+  EXPECT_NEAR(r.on[0].pairwise_stability, 1.0 / 3.0, 1e-9);
+  EXPECT_DOUBLE_EQ(r.on[0].stability, 0.0);
+  EXPECT_FALSE(r.on[0].stable);
+}
+
+TEST(OnRelation, ALowerSupportWithinTheTieToleranceCountsToo) {
+  // The plank of PicksTheSupportWithTheSmallestGap over a cube whose top is 5 mm below the
+  // tall box's (within on_support_tie_m = 8 mm): on both.
+  const OrientedBox plank = Box({0, 0, 0.08}, {0.20, 0.06, 0.02});
+  const OrientedBox lower = Box({-0.07, 0, 0.0325}, {0.06, 0.06, 0.065});
+  const OrientedBox tall = Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07});
+  RelationParams params;
+  EXPECT_EQ(ComputeRelations({Object(1, lower), Object(2, tall), Object(3, plank)}, {}, params)
+                .on.size(),
+            2u);
+  params.on_support_tie_m = 0.004;
+  EXPECT_EQ(ComputeRelations({Object(1, lower), Object(2, tall), Object(3, plank)}, {}, params)
+                .on.size(),
+            1u);
+}
+
 // --- unary predicates ----------------------------------------------------------------------
 
 TEST(SupportRelations, OnTableOnGroundAndClear) {

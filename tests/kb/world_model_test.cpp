@@ -665,6 +665,63 @@ TEST(WorldModelAssociation, ABeliefCentredInsideAModelledObjectIsPartOfIt) {
   EXPECT_EQ(beside.objects().size(), 2u);
 }
 
+TEST(WorldModelAssociation, ABlockOnAThinPlateIsNotThePlate) {
+  // A 16 x 16 x 2 cm plate segment and a recognised block on it, the block's box 4 mm
+  // low: centres 3.6 cm apart (within associate_max_center_m), IoU 0.03. One lies on the
+  // other: two objects.
+  OrientedBox plate = Box(1.2, 0.0, 0.01);
+  plate.size_m = Eigen::Vector3d(0.16, 0.16, 0.02);
+  const OrientedBox block = Box(1.2, 0.0, 0.046);
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(plate), LinemodHs(block, 0.9, "red_block", "red")}));
+  EXPECT_EQ(kb.objects().size(), 2u);
+  // A 2 cm piece beside the block in one layer, centres 4 cm apart, no shared volume:
+  // still joined by the centres (a sliver of the block read apart).
+  WorldModel beside;
+  beside.Update(Frame(0, {Segment(Box(1.2, 0.04, 0.03, 0.02)),
+                          LinemodHs(Box(1.2, 0.0, 0.03), 0.9, "red_block", "red")}));
+  EXPECT_EQ(beside.objects().size(), 1u);
+}
+
+TEST(WorldModelAssociation, AnUnverifiedMatchSharingVolumeWithABoardIsNoEvidence) {
+  // A 6 x 13 x 3 cm board segment and a block template matched on its top by LINE-MOD
+  // alone, half of the block inside the board (IoU 0.29, 45 % of the block inside): the
+  // board keeps its shape and stays untyped.
+  OrientedBox board = Box(1.25, 0.0, 0.030);
+  board.size_m = Eigen::Vector3d(0.055, 0.12, 0.034);
+  const OrientedBox block = Box(1.25, -0.035, 0.029);
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(board), Linemod(block, 0.8, "yellow_block")}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_FALSE(kb.objects()[0].type.has_value());
+  EXPECT_NEAR(kb.objects()[0].box_W.size_m.y(), 0.12, 1e-9);
+}
+
+TEST(WorldModelAssociation, ABeliefSharingAQuarterOfItsVolumeWithAModelledObjectIsPartOfIt) {
+  // A recognised block, and in one frame a second segment beside it (no group takes two
+  // segments) that reaches 2.1 cm into it: 36 % of its volume, its centre outside the
+  // block. One solid: the block stays, alone.
+  const OrientedBox block = Box(1.148, 0.0, 0.03);
+  OrientedBox grown = Box(1.184, 0.0, 0.032);
+  grown.size_m = Eigen::Vector3d(0.054, 0.054, 0.064);
+  auto run = [&](const OrientedBox& extra) {
+    WorldModel kb;
+    for (int f = 0; f < 4; ++f) {
+      kb.Update(Frame(f, {Segment(block), LinemodHs(block, 0.9, "blue_block", "blue")}));
+    }
+    kb.Update(
+        Frame(4, {Segment(block), LinemodHs(block, 0.9, "blue_block", "blue"), Segment(extra)}));
+    return kb.objects();
+  };
+  const std::vector<ObjectBelief> one = run(grown);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].type, "blue_block");
+  // Reaching 5 mm into it (9 % of its volume), it is an object of its own.
+  OrientedBox touching = grown;
+  touching.center_W.x() = 1.148 + 0.03 + 0.027 - 0.005;
+  EXPECT_EQ(run(touching).size(), 2u);
+}
+
 TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
   WorldModel kb;
   kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));

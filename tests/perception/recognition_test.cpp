@@ -330,6 +330,52 @@ TEST(SplitSegmentsTest, ABlockRecognisedOnASegmentLeavesTheSegmentWhole) {
   EXPECT_THROW(SplitSegmentsByRecognition(frame, seg.objects, {top}, bad), std::invalid_argument);
 }
 
+TEST(SplitSegmentsTest, AThinPlateUnderARecognisedBlockIsAnObjectASkinIsNot) {
+  // A red block on a red 16 x 16 x 1.5 cm plate on the floor, one segment over both. The
+  // plate left after carving the block is 1.5 cm thick (thinner than a skin may be), but
+  // reaches 5 cm beyond the block: an object. Carving a box 1 cm smaller than
+  // the block (its misfit) leaves skins of its faces, within 2 cm of it: not an object.
+  rc::TestScene scene;
+  rc::BoxShape plate;
+  plate.bottom_center_W = Eigen::Vector3d(1.2, 0.0, 0.0);
+  plate.size_m = Eigen::Vector3d(0.16, 0.16, 0.015);
+  plate.colours = {rc::kRed};
+  scene.boxes.push_back(plate);
+  scene.boxes.push_back(rc::Cube(1.2, 0.0, 0.015, rc::kRed));
+  const RgbdFrame frame = rc::Render(scene, rc::XtionIntrinsics(),
+                                     rc::CameraPose(Eigen::Vector3d(0.3, 0.0, 0.8), 35.0 * M_PI / 180.0));
+  Detection merged;
+  merged.box_W.center_W = Eigen::Vector3d(1.2, 0.0, 0.0375);
+  merged.box_W.size_m = Eigen::Vector3d(0.16, 0.16, 0.075);
+  merged.roi = cv::Rect(0, 0, 640, 480);
+  Detection block;
+  block.source = Source::kLinemodHs;
+  block.type = "red_cube";
+  block.box_W.center_W = Eigen::Vector3d(1.2, 0.0, 0.045);
+  block.box_W.size_m = Eigen::Vector3d::Constant(0.06);
+  const std::vector<Detection> out = SplitSegmentsByRecognition(frame, {merged}, {block});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_GT(out[0].box_W.size_m.x(), 0.12);
+  EXPECT_GT(out[0].box_W.size_m.y(), 0.12);
+  EXPECT_LE(out[0].box_W.top_z(), 0.02);
+
+  // The block alone on the floor, recognised 1.8 cm too far from the camera: its front
+  // face, 8 mm outside the inflated carve, is a skin along it, and the segment stays whole.
+  rc::TestScene alone;
+  alone.boxes.push_back(rc::Cube(1.2, 0.0, 0.0, rc::kRed));
+  const RgbdFrame frame2 = rc::Render(alone, rc::XtionIntrinsics(),
+                                      rc::CameraPose(Eigen::Vector3d(0.3, 0.0, 0.8), 35.0 * M_PI / 180.0));
+  Detection seg;
+  seg.box_W.center_W = Eigen::Vector3d(1.2, 0.0, 0.03);
+  seg.box_W.size_m = Eigen::Vector3d(0.08, 0.08, 0.06);
+  seg.roi = cv::Rect(0, 0, 640, 480);
+  Detection misfit = block;
+  misfit.box_W.center_W = Eigen::Vector3d(1.218, 0.0, 0.03);
+  const std::vector<Detection> kept = SplitSegmentsByRecognition(frame2, {seg}, {misfit});
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].box_W.size_m, seg.box_W.size_m);
+}
+
 // The colours a model shows, as Recogniser::shapes() gives them: the histogram of a
 // rendered view, scaled to a largest bin of 1.
 cv::Mat ModelColours(const rc::Rgb& colour) {

@@ -109,6 +109,7 @@ const std::vector<Field<kb::WorldModelParams>>& KbFields() {
       {"associate_min_inside", &kb::WorldModelParams::associate_min_inside},
       {"model_fit_margin_m", &kb::WorldModelParams::model_fit_margin_m},
       {"duplicate_min_iou", &kb::WorldModelParams::duplicate_min_iou},
+      {"duplicate_min_shared", &kb::WorldModelParams::duplicate_min_shared},
       {"report_min_confidence", &kb::WorldModelParams::report_min_confidence},
       {"grasp_radius_m", &kb::WorldModelParams::grasp_radius_m},
       {"occlusion_sample_fraction", &kb::WorldModelParams::occlusion_sample_fraction},
@@ -127,6 +128,7 @@ const std::vector<Field<kb::RelationParams>>& RelFields() {
   static const std::vector<Field<kb::RelationParams>> fields{
       {"on_max_gap_m", &kb::RelationParams::on_max_gap_m},
       {"on_min_overlap_m", &kb::RelationParams::on_min_overlap_m},
+      {"on_support_tie_m", &kb::RelationParams::on_support_tie_m},
       {"support_max_gap_m", &kb::RelationParams::support_max_gap_m},
       {"ground_height_m", &kb::RelationParams::ground_height_m},
       {"ground_tolerance_m", &kb::RelationParams::ground_tolerance_m},

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string_view>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -14,9 +15,10 @@ namespace scenecheck::kb {
 
 /// A convex polygon in the xy-plane of W, counter-clockwise, of fixed capacity so that
 /// the per-frame geometry never touches the heap. The intersection of two n- and
-/// m-gons has at most n + m vertices: two footprints give at most 8.
+/// m-gons has at most n + m vertices: two footprints give at most 8; the hull of the
+/// contact regions of an object on up to four supports at most 32.
 struct ConvexPolygon {
-  static constexpr int kMaxVertices = 16;
+  static constexpr int kMaxVertices = 32;
   std::array<Eigen::Vector2d, kMaxVertices> vertices;
   int size = 0;
 
@@ -42,6 +44,20 @@ double Area(const ConvexPolygon& polygon);
 /// for a convex polygon is attained perpendicular to one of its edges. 0 when degenerate.
 /// Used as the depth by which two footprints' interiors overlap.
 double MinWidth(const ConvexPolygon& polygon);
+
+/// Convex hull, counter-clockwise, of the vertices of `parts` (monotone chain; collinear
+/// points dropped). Empty when `parts` has no vertex. Throws std::length_error when the
+/// hull would exceed kMaxVertices.
+ConvexPolygon ConvexHullOf(const std::vector<ConvexPolygon>& parts);
+
+/// Area centroid of a convex polygon; the mean of its vertices when it has no area
+/// (a segment or a point). Requires a non-empty polygon.
+Eigen::Vector2d Centroid(const ConvexPolygon& polygon);
+
+/// Signed distance (m) from p to the boundary of a convex polygon of at least 3 vertices:
+/// positive inside, negative outside (the least over its edges' lines, so outside it is
+/// a lower bound of the distance's magnitude, exact near an edge).
+double DepthInside(const Eigen::Vector2d& p, const ConvexPolygon& polygon);
 
 /// Smallest distance (m) between two convex polygons; 0 when they intersect or touch.
 double Distance(const ConvexPolygon& a, const ConvexPolygon& b);

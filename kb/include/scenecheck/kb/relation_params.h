@@ -8,6 +8,10 @@ namespace scenecheck::kb {
 struct RelationParams {
   double on_max_gap_m = 0.025;        ///< eq. 6 UP: |bottom(i) - top(k)| at most this
   double on_min_overlap_m = 0.005;    ///< footprints must overlap this deep (not DC/EC)
+  /// Of the objects an object's bottom meets, it rests on those whose top is within this
+  /// of the highest one: a flat bottom cannot touch a top lower than that (box tops are
+  /// measured to a few mm).
+  double on_support_tie_m = 0.008;
   double support_max_gap_m = 0.025;   ///< on_table / on_ground: bottom within this of a plane
   double ground_height_m = 0.0;       ///< a plane at this height is the ground
   double ground_tolerance_m = 0.05;   ///< ... within this

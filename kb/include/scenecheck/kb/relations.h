@@ -15,11 +15,17 @@
 namespace scenecheck::kb {
 
 /// Relation between two KB objects, by ObjectBelief::id.
+/// An object resting on several has one OnRelation per support, all with the same
+/// stability (the object's, on all its supports).
 struct OnRelation {
   int top = 0;
   int bottom = 0;
-  double stability = 1.0;  ///< eq. 8, in [0, 1]
-  bool stable = true;
+  /// Eq. 8 generalised, in [0, 1]: the centre of pressure of the top and all it carries
+  /// over the convex hull of its contact regions with all its supports (see relations.cpp).
+  /// Equal to pairwise_stability for a top on one support that carries nothing.
+  double stability = 1.0;
+  double pairwise_stability = 1.0;  ///< eq. 8 of this pair alone (OnStability)
+  bool stable = true;               ///< stability >= RelationParams::stable_min_stability
 };
 
 /// The symbolic state of a set of objects.
@@ -42,7 +48,9 @@ std::optional<double> OnGap(const OrientedBox& top_W, const OrientedBox& bottom_
 /// footprint that the bottom's footprint does not support (definition in relations.cpp).
 double OnStability(const OrientedBox& top_W, const OrientedBox& bottom_W);
 
-/// Computes eq. 6, 8, 9 and the unary predicates. Objects that are held take part only
+/// Computes eq. 6, 8, 9 and the unary predicates. on is pairwise: an object rests on every
+/// object its bottom meets (eq. 6) whose top is within on_support_tie_m of the highest
+/// of them, so a bridge is on both its supports. Objects that are held take part only
 /// as holding(x). planes: the support surfaces (from segmentation), highest first.
 Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
                            const std::vector<SupportPlane>& planes, const RelationParams& params);

@@ -38,8 +38,9 @@ struct WorldModelParams {
   /// or the smaller box lies at least this fraction inside the larger (a recognition of a
   /// small type on a large segment: one object, whatever their IoU)
   double associate_min_inside = 0.7;
-  /// Beyond the paper: a LINE-MOD detection without its H-S verification that lies inside
-  /// (associate_min_inside) a segment larger than its model by more than this (largest
+  /// Beyond the paper: a LINE-MOD detection without its H-S verification that shares
+  /// volume (associate_min_iou, or associate_min_inside of it) with a segment larger than
+  /// its model by more than this (largest
   /// footprint side, or height) is a template matched on a part of a larger object (a
   /// block on a box's stripe, on a pin's body): no evidence of an object; it is dropped.
   /// Segments grow by depth noise and by the completion of unseen depth. The same margin
@@ -51,6 +52,9 @@ struct WorldModelParams {
   /// So are two of which one's centre lies inside the other's box, where that box is its
   /// model's extent (see ObjectBelief::model_size_m).
   double duplicate_min_iou = 0.6;
+  /// ... and so is a belief that shares at least this fraction of its volume with a
+  /// modelled object's full extent (box errors of a few mm share far less).
+  double duplicate_min_shared = 0.25;
   double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
   double grasp_radius_m = 0.15;          ///< the object nearest the gripper within this is held
   /// Occlusion test (beyond the paper): the depth image is read at the box centre and at

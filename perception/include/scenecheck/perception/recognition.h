@@ -234,8 +234,10 @@ struct SplitByRecognitionParams {
   int min_remainder_points = 60;    ///< smaller remainders of a segment are dropped
   double min_remainder_size_m = 0.03;  ///< ... and remainders whose largest side is smaller
                                        ///< (or whose middle side is less than half this)
-  /// ... and remainders thinner than this: a skin of a recognised object's face left
-  /// outside its box by depth noise and a few mm of misfit, not an object of its own.
+  /// ... and remainders thinner than this whose points lie mostly within this of a
+  /// recognised box: a skin of a recognised object's face left outside its box by depth
+  /// noise and a few mm of misfit, not an object of its own. (A thin plate under a
+  /// recognised block reaches beyond it, and is one.)
   double min_remainder_thickness_m = 0.02;
   double support_band_m = 0.01;     ///< points this close above a segment's bottom are
                                     ///< left out (its support, seen past its edges)

@@ -363,7 +363,8 @@ void WorldModelParams::Validate() const {
   Require(std::isfinite(max_dist_m) && max_dist_m > def_dist_m,
           "WorldModelParams.max_dist_m must be > def_dist_m (" + Num(def_dist_m) + "), got " +
               Num(max_dist_m));
-  RequireAtLeast("fov_margin_px", fov_margin_px, 0.0);
+  Require(std::isfinite(fov_margin_px),
+          "WorldModelParams.fov_margin_px must be finite, got " + Num(fov_margin_px));
   RequireAtLeast("occlusion_margin_m", occlusion_margin_m, 0.0);
   RequireIn("associate_min_iou", associate_min_iou, 0.0, 1.0);
   Require(associate_min_iou > 0.0, "WorldModelParams.associate_min_iou must be > 0, got 0");
@@ -728,8 +729,10 @@ void WorldModel::Update(const Observation& obs) {
   // so are two whose one centre lies inside the other's box where that box is a
   // modelled object's full extent (a block matched on a pin's body, a second reading of
   // a box turned by a quarter turn), or that shares duplicate_min_shared of its volume
-  // with it (a segment's box grown down into a block under a hidden overhang). The more
-  // confident keeps it, then the larger.
+  // with it (a segment's box grown down into a block under a hidden overhang); and so are
+  // two of which one lies associate_min_inside inside the other (a piece of a plate's
+  // front read apart for a few frames, that eq. 7 would otherwise keep under the plate).
+  // The more confident keeps it, then the larger.
   const auto centre_inside = [&](const ObjectBelief& in, const ObjectBelief& of) {
     if (!UsesModelExtent(of, params_)) return false;
     return of.box_W.Contains(in.box_W.center_W) ||
@@ -742,11 +745,13 @@ void WorldModel::Update(const Observation& obs) {
       if (gone[k] || objects_[i].held || objects_[k].held) continue;
       const ObjectBelief& a = objects_[i];
       const ObjectBelief& b = objects_[k];
-      if (Iou3d(a.box_W, b.box_W) < params_.duplicate_min_iou && !centre_inside(a, b) &&
-          !centre_inside(b, a)) {
+      const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
+      const bool nested = IntersectionVolume(a.box_W, b.box_W) >=
+                          params_.associate_min_inside * std::min(va, vb);
+      if (Iou3d(a.box_W, b.box_W) < params_.duplicate_min_iou && !nested &&
+          !centre_inside(a, b) && !centre_inside(b, a)) {
         continue;
       }
-      const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
       const bool keep_i = a.confidence != b.confidence ? a.confidence > b.confidence
                                                        : (va != vb ? va > vb : a.id < b.id);
       gone[keep_i ? k : i] = true;

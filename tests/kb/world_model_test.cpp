@@ -722,6 +722,28 @@ TEST(WorldModelAssociation, ABeliefSharingAQuarterOfItsVolumeWithAModelledObject
   EXPECT_EQ(run(touching).size(), 2u);
 }
 
+TEST(WorldModelAssociation, APieceInsideAnUntypedObjectIsPartOfIt) {
+  // A 17 x 13 x 2.6 cm plate seen for a few frames, then in one frame a second segment of
+  // a piece of its front (4 x 4 x 1.8 cm, wholly inside its box): one solid, the plate.
+  // (Under the plate, eq. 7 would keep the piece as the bottom of on(plate, piece).)
+  OrientedBox plate = Box(1.19, -0.14, 0.013);
+  plate.size_m = Eigen::Vector3d(0.175, 0.132, 0.026);
+  OrientedBox piece = Box(1.125, -0.115, 0.009, 0.043);
+  piece.size_m.z() = 0.018;
+  WorldModel kb;
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(plate)}));
+  kb.Update(Frame(4, {Segment(plate), Segment(piece)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].box_W.size_m.x(), 0.175, 1e-9);
+  // Beside the plate, the same piece is an object of its own.
+  WorldModel beside;
+  OrientedBox apart = piece;
+  apart.center_W.x() = 1.19 - 0.0875 - 0.03;
+  for (int f = 0; f < 4; ++f) beside.Update(Frame(f, {Segment(plate)}));
+  beside.Update(Frame(4, {Segment(plate), Segment(apart)}));
+  EXPECT_EQ(beside.objects().size(), 2u);
+}
+
 TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
   WorldModel kb;
   kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));

@@ -144,12 +144,15 @@ TEST(StackParamsTest, EveryNamedParameterReadsBackWhatWasSetAndBadOnesAreRefused
     StackConfig c;
     EXPECT_THROW(SetParam(&c, bad), std::invalid_argument) << bad;
   }
-  // Each mutant of the mutation score is a valid setting and changes its parameter.
+  // Each mutant of the mutation score is a valid setting and changes its parameters.
   for (const Mutant& m : Mutants()) {
-    StackConfig c;
-    SetParam(&c, m.set);
-    const std::string name = m.set.substr(0, m.set.find('='));
-    EXPECT_NE(ParamValue(c, name), ParamValue(defaults, name)) << m.name;
+    ASSERT_FALSE(m.Settings().empty()) << m.name;
+    for (const std::string& a : m.Settings()) {
+      StackConfig c;
+      SetParam(&c, a);
+      const std::string name = a.substr(0, a.find('='));
+      EXPECT_NE(ParamValue(c, name), ParamValue(defaults, name)) << m.name << ' ' << a;
+    }
   }
   EXPECT_GE(Mutants().size(), 10u);
 }

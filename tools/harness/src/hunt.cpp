@@ -134,7 +134,38 @@ double Snap(double v, double step) { return std::round(v / step) * step; }
 /// for 5 frames: the robot turns, picks an object up and puts it back, an object is
 /// taken away or pushed, the sensor loses frames or depth. A draw whose event the
 /// world does not allow (picking what carries another) fails to run and is skipped.
-void AddEvents(sim::SceneDescription* scene, std::uint64_t seed) {
+// An upright board between the camera and an object standing at `target`, tall enough
+// to hide it from the camera: the object was seen, and is hidden from then on.
+sim::Step Occluder(const sim::SceneDescription& scene, const sim::ObjectDesc& target,
+                   const sim::Catalog& catalog) {
+  const Eigen::Vector3d p = *target.xyz_m;
+  const sim::RobotDesc& robot = scene.robot;
+  const Eigen::Vector2d cam =
+      robot.base_xy_m + Eigen::Rotation2Dd(robot.base_yaw_rad) * robot.mount_xyz_m.head<2>();
+  const Eigen::Vector2d to_cam = cam - p.head<2>();
+  const double range = std::max(to_cam.norm(), 0.3);
+  const Eigen::Vector2d d = to_cam / std::max(to_cam.norm(), 1e-9);
+  const Eigen::Vector3d size = target.size_m ? *target.size_m
+                                              : catalog.Get(target.type).size_m.value_or(Eigen::Vector3d::Constant(0.06));
+  const double reach = 0.5 * size.head<2>().norm() + 0.06;  // the board's distance in front
+  // The line of sight to the object's top passes this high at the board.
+  const double cam_h = robot.mount_xyz_m.z() - p.z();
+  const double h = size.z() + (cam_h - size.z()) * reach / range + 0.03;
+  sim::ObjectDesc board;
+  board.id = "occluder";
+  board.type = "unknown_box";
+  board.size_m = Eigen::Vector3d(0.03, size.head<2>().norm() + 0.08, Snap(h, 0.01));
+  board.colour = sim::Rgb{150, 150, 160};
+  board.xyz_m = Eigen::Vector3d(p.x() + reach * d.x(), p.y() + reach * d.y(), p.z());
+  board.yaw_rad = std::atan2(d.y(), d.x());
+  sim::Step st;
+  st.kind = sim::Step::Kind::kAdd;
+  st.added = board;
+  st.frames = 5;
+  return st;
+}
+
+void AddEvents(sim::SceneDescription* scene, std::uint64_t seed, const sim::Catalog& catalog) {
   sim::Rng rng(seed);
   if (scene->objects.empty() || rng.Uniform() < 0.5) return;
   std::vector<std::string> free;  // objects nothing is placed on by `on:`
@@ -149,7 +180,7 @@ void AddEvents(sim::SceneDescription* scene, std::uint64_t seed) {
     sim::Step st;
     st.frames = 5;
     const std::string id = free[static_cast<std::size_t>(rng.UniformInt(0, static_cast<int>(free.size()) - 1))];
-    switch (rng.UniformInt(0, 5)) {
+    switch (rng.UniformInt(0, 6)) {
       case 0:
         st.kind = K::kTurn;
         st.frames = 0;
@@ -173,6 +204,12 @@ void AddEvents(sim::SceneDescription* scene, std::uint64_t seed) {
         const double a = rng.Uniform(0.0, 2.0 * M_PI);
         const double j = rng.Uniform(0.01, 0.06);
         st.impulse_Ns = Eigen::Vector3d(j * std::cos(a), j * std::sin(a), 0.0);
+        break;
+      }
+      case 6: {  // hidden from then on, behind a board put in front of it
+        const sim::ObjectDesc* target = scene->FindObject(id);
+        if (target == nullptr || !target->xyz_m || scene->FindObject("occluder")) continue;
+        st = Occluder(*scene, *target, catalog);
         break;
       }
       case 4:
@@ -333,7 +370,7 @@ std::optional<sim::SceneDescription> HuntScene(const sim::Catalog& catalog,
   } catch (const std::runtime_error&) {
     return std::nullopt;
   }
-  AddEvents(&scene, sim::SeedFor(seed0, k, sim::RandomPurpose::kHuntEvents));
+  AddEvents(&scene, sim::SeedFor(seed0, k, sim::RandomPurpose::kHuntEvents), catalog);
   sim::Step look;
   look.kind = sim::Step::Kind::kObserve;
   look.frames = settle_frames + 5;

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -51,6 +52,13 @@ bool Passes(const sim::SceneDescription& scene, const sim::Catalog& catalog,
 
 }  // namespace
 
+std::vector<std::string> Mutant::Settings() const {
+  std::vector<std::string> out;
+  std::istringstream in(set);
+  for (std::string a; in >> a;) out.push_back(a);
+  return out;
+}
+
 const std::vector<Mutant>& Mutants() {
   static const std::vector<Mutant> mutants{
       {"eq6-gap-x4", "rel.on_max_gap_m=0.1", "eq. 6: on() tolerates 4 x the vertical gap"},
@@ -60,8 +68,9 @@ const std::vector<Mutant>& Mutants() {
        "eq. 8: stable() needs stability 0.9"},
       {"eq2-decay-off", "kb.unseen_decay=0",
        "eq. 2: an expected but unseen object keeps its confidence"},
-      {"eq3-coefficient-1", "kb.def_dist_m=3.49",
-       "eq. 3: full expectation at every distance in the sensor's range"},
+      {"eq3-coefficient-1", "kb.def_dist_m=3.49 kb.fov_margin_px=-100000",
+       "eq. 3: f = 1 everywhere in front of the camera: at every distance in the sensor's "
+       "range and outside the image"},
       {"occlusion-off", "kb.occlusion_margin_m=10",
        "occlusion-aware expectation off: hidden objects are expected to be seen"},
       {"hs-threshold-0", "match.min_histogram_correlation=0",
@@ -108,7 +117,7 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
     if (options.only.empty() ||
         std::find(options.only.begin(), options.only.end(), m.name) != options.only.end()) {
       StackConfig check;  // each mutant is a valid setting of the stack
-      SetParam(&check, m.set);
+      for (const std::string& a : m.Settings()) SetParam(&check, a);
       chosen.push_back(m);
     }
   }
@@ -126,7 +135,7 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
     r.mutant = m;
     const auto start = Clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-    const std::vector<std::string> mutant{m.set};
+    const std::vector<std::string> mutant = m.Settings();
     for (int k = 0; !r.killed; ++k) {
       if (options.scenes_each >= 0 ? k >= options.scenes_each
                                    : elapsed() >= options.budget_each_s) {
@@ -167,7 +176,9 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
               r.killed = true;
               r.signature = k2->first;
               r.facts = k2->second;
-              r.scene_yaml = "# Kills mutant " + m.name + " (`--set " + m.set +
+              std::string flags;
+              for (const std::string& a : mutant) flags += (flags.empty() ? "--set " : " --set ") + a;
+              r.scene_yaml = "# Kills mutant " + m.name + " (`" + flags +
                              "`): `scenecheck run` fails with that setting and passes "
                              "without it.\n" +
                              sim::SceneToYaml(small);

@@ -31,7 +31,9 @@ struct WorldModelParams {
   double unseen_decay = 0.1;         ///< eq. 2: confidence lost per frame when expected but unseen
   double def_dist_m = 2.5;           ///< eq. 3: full expectation up to this camera distance
   double max_dist_m = 3.5;           ///< eq. 3: no expectation beyond this distance
-  double fov_margin_px = 10.0;       ///< a centre this close to the image border is not expected
+  /// A centre this close to the image border is not expected; negative: a centre up to
+  /// that far outside the image still is (a view wider than the image).
+  double fov_margin_px = 10.0;
   double occlusion_margin_m = 0.05;  ///< hidden when the depth image is nearer by more than this
   double associate_min_iou = 0.05;   ///< 3D IoU that makes a detection update an object
   double associate_max_center_m = 0.05;  ///< or centres at most this far apart

@@ -18,8 +18,11 @@ namespace scenecheck::harness {
 
 struct Mutant {
   std::string name;  ///< e.g. eq6-gap-x4
-  std::string set;   ///< the one `--set` that makes it, e.g. rel.on_max_gap_m=0.1
+  /// The `--set` that makes it, e.g. rel.on_max_gap_m=0.1; a rule held by two
+  /// parameters takes two assignments separated by a space.
+  std::string set;
   std::string rule;  ///< what of the paper it breaks
+  std::vector<std::string> Settings() const;  ///< set, split at spaces
 };
 
 /// The fixed list of mutants, in the order they are run.

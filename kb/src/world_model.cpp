@@ -235,6 +235,88 @@ bool UsesModelExtent(const ObjectBelief& belief, const WorldModelParams& params)
          belief.model_type == belief.type;
 }
 
+// Eq. 5 for the box: belief.box_W from its previous value (weight c_prev) and the
+// detections of h, box_of(j) giving the box of source j as it is to be fused. The paper
+// divides by c^t; when c^{t-1} = 1 eq. 2 leaves c^t = 1 and the
+// result would not be a weighted mean (it would drift away from every input). Dividing
+// by c^{t-1} + sum_j w_j f_ij c_ij, the sum of the weights, keeps it a weighted mean and
+// equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way;
+// a segment whose footprint depth was guessed weighs less in the footprint
+// (completed_footprint_weight), in full in z and height.
+template <typename BoxOf>
+void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
+             const std::vector<Detection>& detections, const WorldModelParams& params,
+             const BoxOf& box_of) {
+  // Once a footprint is seen, guessed ones weigh completed_footprint_weight, whether
+  // they come before it (the fused guesses, against the first seen one), with it or
+  // after it: the order is no evidence. The first seen one's yaw is the reference.
+  bool seen = false;  // a footprint among this frame's detections was seen, not guessed
+  for (int j = 0; j < perception::kNumSources; ++j) {
+    seen = seen || (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed);
+  }
+  const bool first_seen = seen && !belief.footprint_seen;
+  belief.footprint_seen = belief.footprint_seen || seen;
+  double ref_yaw = belief.box_W.yaw_rad;
+  if (!(c_prev > 0.0) || first_seen) {
+    double heaviest = -1.0;
+    for (int j = 0; j < perception::kNumSources; ++j) {
+      if (h.detection[j] < 0) continue;
+      if (first_seen && detections[h.detection[j]].depth_completed) continue;
+      if (h.weight[j] > heaviest) {
+        heaviest = h.weight[j];
+        ref_yaw = detections[h.detection[j]].box_W.yaw_rad;
+      }
+    }
+  }
+  const OrientedBox prev = AlignYaw(belief.box_W, ref_yaw);
+  // Per component: footprint (centre x, y, sides x, y, yaw) and height (centre z, side z).
+  const double w_prev_xy = first_seen ? params.completed_footprint_weight * c_prev : c_prev;
+  const Eigen::Vector3d w_prev(w_prev_xy, w_prev_xy, c_prev);
+  Eigen::Vector3d center = w_prev.cwiseProduct(prev.center_W);
+  Eigen::Vector3d size = w_prev.cwiseProduct(prev.size_m);
+  double yaw = w_prev_xy * prev.yaw_rad;
+  Eigen::Vector3d denom = w_prev;
+  for (int j = 0; j < perception::kNumSources; ++j) {
+    if (h.detection[j] < 0) continue;
+    const OrientedBox b = AlignYaw(box_of(j), ref_yaw);
+    const bool guessed = detections[h.detection[j]].depth_completed && belief.footprint_seen;
+    const double w_xy = guessed ? params.completed_footprint_weight * h.weight[j] : h.weight[j];
+    const Eigen::Vector3d w(w_xy, w_xy, h.weight[j]);
+    center += w.cwiseProduct(b.center_W);
+    size += w.cwiseProduct(b.size_m);
+    yaw += w_xy * b.yaw_rad;
+    denom += w;
+  }
+  OrientedBox fused;
+  fused.center_W = center.cwiseQuotient(denom);
+  fused.size_m = size.cwiseQuotient(denom);
+  fused.yaw_rad = yaw / denom.x();
+  belief.box_W = NormalizeYaw(fused);
+}
+
+// The weighted type and colour lists, and the model extent a verified type brings.
+void FuseTypes(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
+               const WorldModelParams& params) {
+  // Weighted lists: each recognition adds w_j * c_ij to its type and colour.
+  for (int j = 0; j < perception::kNumSources; ++j) {
+    if (h.detection[j] < 0) continue;
+    const Detection& d = detections[h.detection[j]];
+    const double w = params.source_weight[j] * d.similarity;
+    if (d.type) belief.type_weights[*d.type] += w;
+    if (d.colour) belief.colour_weights[*d.colour] += w;
+  }
+  belief.type = Heaviest(belief.type_weights);
+  belief.colour = Heaviest(belief.colour_weights);
+  const int hs = static_cast<int>(Source::kLinemodHs);
+  if (h.detection[hs] >= 0 && detections[h.detection[hs]].type == belief.type) {
+    belief.model_size_m = detections[h.detection[hs]].box_W.size_m;
+    belief.model_type = belief.type;
+  }
+  if (UsesModelExtent(belief, params)) {
+    belief.box_W.size_m = ModelExtentFor(belief.box_W, *belief.model_size_m);
+  }
+}
+
 // Eq. 2 (seen case), eq. 5 and the weighted type / colour lists, for one object and its
 // detections in this frame. belief.confidence is c^{t-1} on entry (0 for a new object).
 void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
@@ -255,78 +337,8 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
   };
   const double w_sum = h.total_weight;
 
-  // Eq. 5. The paper divides by c^t; when c^{t-1} = 1 eq. 2 leaves c^t = 1 and the
-  // result would not be a weighted mean (it would drift away from every input). Dividing
-  // by c^{t-1} + sum_j w_j f_ij c_ij, the sum of the weights, keeps it a weighted mean and
-  // equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way;
-  // a segment whose footprint depth was guessed weighs less in the footprint
-  // (completed_footprint_weight), in full in z and height.
-  if (w_sum > 0.0) {
-    // Once a footprint is seen, guessed ones weigh completed_footprint_weight, whether
-    // they come before it (the fused guesses, against the first seen one), with it or
-    // after it: the order is no evidence. The first seen one's yaw is the reference.
-    bool seen = false;  // a footprint among this frame's detections was seen, not guessed
-    for (int j = 0; j < perception::kNumSources; ++j) {
-      seen = seen || (h.detection[j] >= 0 && !detections[h.detection[j]].depth_completed);
-    }
-    const bool first_seen = seen && !belief.footprint_seen;
-    belief.footprint_seen = belief.footprint_seen || seen;
-    double ref_yaw = belief.box_W.yaw_rad;
-    if (!(c_prev > 0.0) || first_seen) {
-      double heaviest = -1.0;
-      for (int j = 0; j < perception::kNumSources; ++j) {
-        if (h.detection[j] < 0) continue;
-        if (first_seen && detections[h.detection[j]].depth_completed) continue;
-        if (h.weight[j] > heaviest) {
-          heaviest = h.weight[j];
-          ref_yaw = detections[h.detection[j]].box_W.yaw_rad;
-        }
-      }
-    }
-    const OrientedBox prev = AlignYaw(belief.box_W, ref_yaw);
-    // Per component: footprint (centre x, y, sides x, y, yaw) and height (centre z, side z).
-    const double w_prev_xy = first_seen ? params.completed_footprint_weight * c_prev : c_prev;
-    const Eigen::Vector3d w_prev(w_prev_xy, w_prev_xy, c_prev);
-    Eigen::Vector3d center = w_prev.cwiseProduct(prev.center_W);
-    Eigen::Vector3d size = w_prev.cwiseProduct(prev.size_m);
-    double yaw = w_prev_xy * prev.yaw_rad;
-    Eigen::Vector3d denom = w_prev;
-    for (int j = 0; j < perception::kNumSources; ++j) {
-      if (h.detection[j] < 0) continue;
-      const OrientedBox b = AlignYaw(box_of(j), ref_yaw);
-      const bool guessed = detections[h.detection[j]].depth_completed && belief.footprint_seen;
-      const double w_xy = guessed ? params.completed_footprint_weight * h.weight[j] : h.weight[j];
-      const Eigen::Vector3d w(w_xy, w_xy, h.weight[j]);
-      center += w.cwiseProduct(b.center_W);
-      size += w.cwiseProduct(b.size_m);
-      yaw += w_xy * b.yaw_rad;
-      denom += w;
-    }
-    OrientedBox fused;
-    fused.center_W = center.cwiseQuotient(denom);
-    fused.size_m = size.cwiseQuotient(denom);
-    fused.yaw_rad = yaw / denom.x();
-    belief.box_W = NormalizeYaw(fused);
-  }
-
-  // Weighted lists: each recognition adds w_j * c_ij to its type and colour.
-  for (int j = 0; j < perception::kNumSources; ++j) {
-    if (h.detection[j] < 0) continue;
-    const Detection& d = detections[h.detection[j]];
-    const double w = params.source_weight[j] * d.similarity;
-    if (d.type) belief.type_weights[*d.type] += w;
-    if (d.colour) belief.colour_weights[*d.colour] += w;
-  }
-  belief.type = Heaviest(belief.type_weights);
-  belief.colour = Heaviest(belief.colour_weights);
-  const int hs = static_cast<int>(Source::kLinemodHs);
-  if (h.detection[hs] >= 0 && detections[h.detection[hs]].type == belief.type) {
-    belief.model_size_m = detections[h.detection[hs]].box_W.size_m;
-    belief.model_type = belief.type;
-  }
-  if (UsesModelExtent(belief, params)) {
-    belief.box_W.size_m = ModelExtentFor(belief.box_W, *belief.model_size_m);
-  }
+  if (w_sum > 0.0) FuseBox(belief, c_prev, h, detections, params, box_of);
+  FuseTypes(belief, h, detections, params);
 
   // Eq. 2, seen: rises while c^{t-1} < 1, clamped at 1.
   if (c_prev < 1.0) belief.confidence = std::min(1.0, c_prev + w_sum);
@@ -492,17 +504,216 @@ void WorldModel::Displace(int id, const Eigen::Vector3d& delta_W) {
   throw std::out_of_range("WorldModel::Displace: no object kb" + std::to_string(id));
 }
 
-void WorldModel::Update(const Observation& obs) {
-  ValidateObservation(obs);
-  const std::vector<Detection>& dets = obs.detections;
+namespace {
 
-  // Eq. 7 reads the on relations of the state before this frame.
-  const std::vector<OnRelation> previous_on =
-      ComputeRelations(objects_, planes_, params_.relations).on;
+// Within one frame: the group of each detection (the index of its group's first
+// detection), -1 for a detection that is no evidence.
+std::vector<int> GroupDetections(const std::vector<Detection>& dets,
+                                 const WorldModelParams& params) {
+  // Within the frame, detections of different sources that overlap are one object: merge
+  // greedily by overlap, never two detections of one source in one group.
+  const int n_det = static_cast<int>(dets.size());
+  std::vector<int> group(n_det, -1);
+  std::vector<unsigned> source_mask(n_det, 0u);
+  for (int i = 0; i < n_det; ++i) {
+    if (!(dets[i].similarity > 0.0)) continue;  // no similarity, no evidence
+    group[i] = i;
+    source_mask[i] = 1u << static_cast<int>(dets[i].source);
+  }
+  // LINE-MOD matches on a part of a larger object (see model_fit_margin_m) are dropped.
+  for (int i = 0; i < n_det; ++i) {
+    if (group[i] < 0 || dets[i].source != Source::kLinemod) continue;
+    bool verified = false, part_of_larger = false;
+    for (int k = 0; k < n_det; ++k) {
+      if (group[k] < 0) continue;
+      // The recogniser reports a verified match under both sources, with one box.
+      if (dets[k].source == Source::kLinemodHs && dets[k].type == dets[i].type &&
+          dets[k].box_W.center_W == dets[i].box_W.center_W) {
+        verified = true;
+      }
+      // Two solids share no volume: a match whose model shares volume with a segment
+      // (as association measures it, by IoU or nesting) is a view of that segment's
+      // object, and cannot be it when the model cannot fill the segment.
+      if (dets[k].source == Source::kSegmentation &&
+          !FitsModel(dets[k].box_W, dets[i].box_W, params.model_fit_margin_m)) {
+        const double inter = IntersectionVolume(dets[i].box_W, dets[k].box_W);
+        const double uni = dets[i].box_W.size_m.prod() + dets[k].box_W.size_m.prod() - inter;
+        part_of_larger = part_of_larger ||
+                         inter >= params.associate_min_inside * dets[i].box_W.size_m.prod() ||
+                         (uni > 0.0 && inter / uni >= params.associate_min_iou);
+      }
+    }
+    if (part_of_larger && !verified) group[i] = -1;
+  }
+  std::vector<Match> pairs;
+  for (int i = 0; i < n_det; ++i) {
+    for (int k = i + 1; k < n_det; ++k) {
+      if (group[i] < 0 || group[k] < 0 || dets[i].source == dets[k].source) continue;
+      Match m;
+      m.a = i;
+      m.b = k;
+      if (Overlaps(dets[i].box_W, dets[k].box_W, params, &m)) pairs.push_back(m);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), BetterMatch);
+  for (const Match& m : pairs) {
+    const int ga = group[m.a];
+    const int gb = group[m.b];
+    if (ga == gb || (source_mask[ga] & source_mask[gb]) != 0u) continue;
+    for (int& g : group) {
+      if (g == gb) g = ga;
+    }
+    source_mask[ga] |= source_mask[gb];
+  }
+  return group;
+}
 
+std::vector<Hypothesis> MakeHypotheses(const std::vector<Detection>& dets,
+                                       const std::vector<int>& group, const View& view,
+                                       const WorldModelParams& params) {
+  // One hypothesis per group, in the order of its first detection. f_ij is taken at the
+  // detection's own location (eq. 3): it weighs how reliable that detection is.
+  std::vector<Hypothesis> hyps;
+  const int n_det = static_cast<int>(dets.size());
+  std::vector<int> hyp_of_group(n_det, -1);
+  for (int i = 0; i < n_det; ++i) {
+    if (group[i] < 0) continue;
+    int& h = hyp_of_group[group[i]];
+    if (h < 0) {
+      h = static_cast<int>(hyps.size());
+      Hypothesis fresh;
+      fresh.detection.fill(-1);
+      fresh.weight.fill(0.0);
+      hyps.push_back(fresh);
+    }
+    const int j = static_cast<int>(dets[i].source);
+    const double f = FieldOfViewCoefficient(dets[i].box_W.center_W, view, params);
+    hyps[h].detection[j] = i;
+    hyps[h].weight[j] = params.source_weight[j] * f * dets[i].similarity;
+    hyps[h].total_weight += hyps[h].weight[j];
+  }
+  return hyps;
+}
+
+// The hypothesis each KB object takes (-1: none).
+std::vector<int> AssignHypotheses(const std::vector<ObjectBelief>& objects,
+                                  const std::vector<Detection>& dets,
+                                  const std::vector<Hypothesis>& hyps,
+                                  const WorldModelParams& params) {
+  // Hypotheses to KB objects, one to one, greedy by the best overlap of any member.
+  std::vector<Match> candidates;
+  for (int o = 0; o < static_cast<int>(objects.size()); ++o) {
+    for (int h = 0; h < static_cast<int>(hyps.size()); ++h) {
+      bool any = false;
+      Match best;
+      for (int j = 0; j < perception::kNumSources; ++j) {
+        if (hyps[h].detection[j] < 0) continue;
+        Match m;
+        m.a = o;
+        m.b = h;
+        if (Overlaps(dets[hyps[h].detection[j]].box_W, objects[o].box_W, params, &m) &&
+            (!any || BetterMatch(m, best))) {
+          best = m;
+          any = true;
+        }
+      }
+      if (any) candidates.push_back(best);
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(), BetterMatch);
+  std::vector<int> hyp_of_object(objects.size(), -1);
+  std::vector<int> object_of_hyp(hyps.size(), -1);
+  for (const Match& m : candidates) {
+    if (hyp_of_object[m.a] >= 0 || object_of_hyp[m.b] >= 0) continue;
+    hyp_of_object[m.a] = m.b;
+    object_of_hyp[m.b] = m.a;
+  }
+  return hyp_of_object;
+}
+
+void DecayUnseen(std::vector<ObjectBelief>* objects, const View& view,
+                 const std::vector<int>& hyp_of_object, const std::vector<OnRelation>& previous_on,
+                 const WorldModelParams& params) {
+  std::vector<ObjectBelief>& all = *objects;
+  // Unseen objects: eq. 2 (decay when expected), eq. 4 (unchanged when not expected),
+  // eq. 7 (the bottom of a stack is kept while its top is still on it), gripper (kept).
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    ObjectBelief& bottom = all[k];
+    if (hyp_of_object[k] >= 0 || bottom.held) continue;
+    bool kept_by_top = false;
+    for (const OnRelation& on : previous_on) {
+      if (on.bottom != bottom.id) continue;
+      const auto top = std::find_if(all.begin(), all.end(),
+                                    [&](const ObjectBelief& o) { return o.id == on.top; });
+      // on(top, bottom) now excludes on_ground(top) / on_table(top) by definition (a
+      // supported object has nothing under it), which is eq. 7's second condition.
+      if (top != all.end() && !top->held &&
+          OnGap(top->box_W, bottom.box_W, params.relations).has_value()) {
+        kept_by_top = true;
+        break;
+      }
+    }
+    if (kept_by_top) continue;
+    if (ExpectedVisibility(bottom.box_W, view, params) > 0.0) {
+      bottom.confidence = std::max(0.0, bottom.confidence - params.unseen_decay);
+    }
+  }
+  all.erase(
+      std::remove_if(all.begin(), all.end(),
+                     [](const ObjectBelief& o) { return o.confidence <= kConfidenceEpsilon; }),
+      all.end());
+}
+
+void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams& params) {
+  std::vector<ObjectBelief>& all = *objects;
+  // Beyond the paper: solids do not interpenetrate. Two beliefs whose boxes mostly
+  // coincide are one object seen twice (a frame whose detections of it did not group);
+  // so are two whose one centre lies inside the other's box where that box is a
+  // modelled object's full extent (a block matched on a pin's body, a second reading of
+  // a box turned by a quarter turn), or that shares duplicate_min_shared of its volume
+  // with it (a segment's box grown down into a block under a hidden overhang); and so are
+  // two of which one lies associate_min_inside inside the other (a piece of a plate's
+  // front read apart for a few frames, that eq. 7 would otherwise keep under the plate).
+  // The more confident keeps it, then the larger.
+  const auto centre_inside = [&](const ObjectBelief& in, const ObjectBelief& of) {
+    if (!UsesModelExtent(of, params)) return false;
+    return of.box_W.Contains(in.box_W.center_W) ||
+           IntersectionVolume(in.box_W, of.box_W) >=
+               params.duplicate_min_shared * in.box_W.size_m.prod();
+  };
+  std::vector<bool> gone(all.size(), false);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    for (std::size_t k = i + 1; k < all.size() && !gone[i]; ++k) {
+      if (gone[k] || all[i].held || all[k].held) continue;
+      const ObjectBelief& a = all[i];
+      const ObjectBelief& b = all[k];
+      const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
+      const bool nested = IntersectionVolume(a.box_W, b.box_W) >=
+                          params.associate_min_inside * std::min(va, vb);
+      if (Iou3d(a.box_W, b.box_W) < params.duplicate_min_iou && !nested &&
+          !centre_inside(a, b) && !centre_inside(b, a)) {
+        continue;
+      }
+      const bool keep_i = a.confidence != b.confidence ? a.confidence > b.confidence
+                                                       : (va != vb ? va > vb : a.id < b.id);
+      gone[keep_i ? k : i] = true;
+    }
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (gone[i]) continue;
+    if (w != i) all[w] = std::move(all[i]);  // never onto itself
+    ++w;
+  }
+  all.resize(w);
+}
+
+}  // namespace
+
+void WorldModel::FusePlanes(const std::vector<SupportPlane>& observed_planes) {
   // Support planes: an observed plane joins the fused plane nearest in height (running
   // mean of normal and height) or starts a new one.
-  for (const SupportPlane& observed : obs.planes) {
+  for (const SupportPlane& observed : observed_planes) {
     const Eigen::Vector3d n = observed.normal_W.normalized();
     const double height_m = observed.height_m();
     int nearest = -1;
@@ -545,10 +756,11 @@ void WorldModel::Update(const Observation& obs) {
     planes_ = std::move(planes);
     plane_observations_ = std::move(counts);
   }
+}
 
+void WorldModel::FollowGripper(const GripperState& gripper) {
   // Gripper: a grasp takes the object nearest the grasp point; a release leaves the
   // object where the gripper opened, until it is seen again.
-  const GripperState& gripper = obs.gripper;
   if (gripper.holding && !was_holding_) {
     int nearest = -1;
     double nearest_m = params_.grasp_radius_m;
@@ -571,199 +783,38 @@ void WorldModel::Update(const Observation& obs) {
   for (ObjectBelief& o : objects_) {
     if (o.held) o.box_W.center_W = gripper.p_W;
   }
+}
 
-  // Within the frame, detections of different sources that overlap are one object: merge
-  // greedily by overlap, never two detections of one source in one group.
-  const int n_det = static_cast<int>(dets.size());
-  std::vector<int> group(n_det, -1);
-  std::vector<unsigned> source_mask(n_det, 0u);
-  for (int i = 0; i < n_det; ++i) {
-    if (!(dets[i].similarity > 0.0)) continue;  // no similarity, no evidence
-    group[i] = i;
-    source_mask[i] = 1u << static_cast<int>(dets[i].source);
-  }
-  // LINE-MOD matches on a part of a larger object (see model_fit_margin_m) are dropped.
-  for (int i = 0; i < n_det; ++i) {
-    if (group[i] < 0 || dets[i].source != Source::kLinemod) continue;
-    bool verified = false, part_of_larger = false;
-    for (int k = 0; k < n_det; ++k) {
-      if (group[k] < 0) continue;
-      // The recogniser reports a verified match under both sources, with one box.
-      if (dets[k].source == Source::kLinemodHs && dets[k].type == dets[i].type &&
-          dets[k].box_W.center_W == dets[i].box_W.center_W) {
-        verified = true;
-      }
-      // Two solids share no volume: a match whose model shares volume with a segment
-      // (as association measures it, by IoU or nesting) is a view of that segment's
-      // object, and cannot be it when the model cannot fill the segment.
-      if (dets[k].source == Source::kSegmentation &&
-          !FitsModel(dets[k].box_W, dets[i].box_W, params_.model_fit_margin_m)) {
-        const double inter = IntersectionVolume(dets[i].box_W, dets[k].box_W);
-        const double uni = dets[i].box_W.size_m.prod() + dets[k].box_W.size_m.prod() - inter;
-        part_of_larger = part_of_larger ||
-                         inter >= params_.associate_min_inside * dets[i].box_W.size_m.prod() ||
-                         (uni > 0.0 && inter / uni >= params_.associate_min_iou);
-      }
-    }
-    if (part_of_larger && !verified) group[i] = -1;
-  }
-  std::vector<Match> pairs;
-  for (int i = 0; i < n_det; ++i) {
-    for (int k = i + 1; k < n_det; ++k) {
-      if (group[i] < 0 || group[k] < 0 || dets[i].source == dets[k].source) continue;
-      Match m;
-      m.a = i;
-      m.b = k;
-      if (Overlaps(dets[i].box_W, dets[k].box_W, params_, &m)) pairs.push_back(m);
-    }
-  }
-  std::sort(pairs.begin(), pairs.end(), BetterMatch);
-  for (const Match& m : pairs) {
-    const int ga = group[m.a];
-    const int gb = group[m.b];
-    if (ga == gb || (source_mask[ga] & source_mask[gb]) != 0u) continue;
-    for (int& g : group) {
-      if (g == gb) g = ga;
-    }
-    source_mask[ga] |= source_mask[gb];
-  }
-
-  // One hypothesis per group, in the order of its first detection. f_ij is taken at the
-  // detection's own location (eq. 3): it weighs how reliable that detection is.
-  std::vector<Hypothesis> hyps;
-  std::vector<int> hyp_of_group(n_det, -1);
-  for (int i = 0; i < n_det; ++i) {
-    if (group[i] < 0) continue;
-    int& h = hyp_of_group[group[i]];
-    if (h < 0) {
-      h = static_cast<int>(hyps.size());
-      Hypothesis fresh;
-      fresh.detection.fill(-1);
-      fresh.weight.fill(0.0);
-      hyps.push_back(fresh);
-    }
-    const int j = static_cast<int>(dets[i].source);
-    const double f = FieldOfViewCoefficient(dets[i].box_W.center_W, obs.view, params_);
-    hyps[h].detection[j] = i;
-    hyps[h].weight[j] = params_.source_weight[j] * f * dets[i].similarity;
-    hyps[h].total_weight += hyps[h].weight[j];
-  }
-
-  // Hypotheses to KB objects, one to one, greedy by the best overlap of any member.
-  std::vector<Match> candidates;
-  for (int o = 0; o < static_cast<int>(objects_.size()); ++o) {
-    for (int h = 0; h < static_cast<int>(hyps.size()); ++h) {
-      bool any = false;
-      Match best;
-      for (int j = 0; j < perception::kNumSources; ++j) {
-        if (hyps[h].detection[j] < 0) continue;
-        Match m;
-        m.a = o;
-        m.b = h;
-        if (Overlaps(dets[hyps[h].detection[j]].box_W, objects_[o].box_W, params_, &m) &&
-            (!any || BetterMatch(m, best))) {
-          best = m;
-          any = true;
-        }
-      }
-      if (any) candidates.push_back(best);
-    }
-  }
-  std::sort(candidates.begin(), candidates.end(), BetterMatch);
-  std::vector<int> hyp_of_object(objects_.size(), -1);
-  std::vector<int> object_of_hyp(hyps.size(), -1);
-  for (const Match& m : candidates) {
-    if (hyp_of_object[m.a] >= 0 || object_of_hyp[m.b] >= 0) continue;
-    hyp_of_object[m.a] = m.b;
-    object_of_hyp[m.b] = m.a;
-  }
-
+void WorldModel::Update(const Observation& obs) {
+  ValidateObservation(obs);
+  // Eq. 7 reads the on relations of the state before this frame.
+  const std::vector<OnRelation> previous_on =
+      ComputeRelations(objects_, planes_, params_.relations).on;
+  FusePlanes(obs.planes);
+  FollowGripper(obs.gripper);
+  const std::vector<Hypothesis> hyps =
+      MakeHypotheses(obs.detections, GroupDetections(obs.detections, params_), obs.view, params_);
+  const std::vector<int> hyp_of_object = AssignHypotheses(objects_, obs.detections, hyps, params_);
+  std::vector<bool> assigned(hyps.size(), false);
   for (std::size_t o = 0; o < objects_.size(); ++o) {
     if (hyp_of_object[o] >= 0) {
-      Fuse(objects_[o], hyps[hyp_of_object[o]], dets, params_, obs.view, obs.frame);
+      Fuse(objects_[o], hyps[hyp_of_object[o]], obs.detections, params_, obs.view, obs.frame);
+      assigned[hyp_of_object[o]] = true;
     }
     // The gripper's kinematics place a held object; detections refine only its extent.
-    if (objects_[o].held) objects_[o].box_W.center_W = gripper.p_W;
+    if (objects_[o].held) objects_[o].box_W.center_W = obs.gripper.p_W;
   }
-
-  // Unseen objects: eq. 2 (decay when expected), eq. 4 (unchanged when not expected),
-  // eq. 7 (the bottom of a stack is kept while its top is still on it), gripper (kept).
-  for (std::size_t k = 0; k < objects_.size(); ++k) {
-    ObjectBelief& bottom = objects_[k];
-    if (hyp_of_object[k] >= 0 || bottom.held) continue;
-    bool kept_by_top = false;
-    for (const OnRelation& on : previous_on) {
-      if (on.bottom != bottom.id) continue;
-      const auto top = std::find_if(objects_.begin(), objects_.end(),
-                                    [&](const ObjectBelief& o) { return o.id == on.top; });
-      // on(top, bottom) now excludes on_ground(top) / on_table(top) by definition (a
-      // supported object has nothing under it), which is eq. 7's second condition.
-      if (top != objects_.end() && !top->held &&
-          OnGap(top->box_W, bottom.box_W, params_.relations).has_value()) {
-        kept_by_top = true;
-        break;
-      }
-    }
-    if (kept_by_top) continue;
-    if (ExpectedVisibility(bottom.box_W, obs.view, params_) > 0.0) {
-      bottom.confidence = std::max(0.0, bottom.confidence - params_.unseen_decay);
-    }
-  }
-  objects_.erase(
-      std::remove_if(objects_.begin(), objects_.end(),
-                     [](const ObjectBelief& o) { return o.confidence <= kConfidenceEpsilon; }),
-      objects_.end());
-
+  DecayUnseen(&objects_, obs.view, hyp_of_object, previous_on, params_);
   // Unmatched hypotheses are new objects; one whose detections carry no weight (all out
   // of the field of view) would start at confidence 0 and is not created.
   for (std::size_t h = 0; h < hyps.size(); ++h) {
-    if (object_of_hyp[h] >= 0 || !(hyps[h].total_weight > 0.0)) continue;
+    if (assigned[h] || !(hyps[h].total_weight > 0.0)) continue;
     ObjectBelief fresh;
     fresh.id = next_id_++;
-    Fuse(fresh, hyps[h], dets, params_, obs.view, obs.frame);
+    Fuse(fresh, hyps[h], obs.detections, params_, obs.view, obs.frame);
     objects_.push_back(std::move(fresh));
   }
-
-  // Beyond the paper: solids do not interpenetrate. Two beliefs whose boxes mostly
-  // coincide are one object seen twice (a frame whose detections of it did not group);
-  // so are two whose one centre lies inside the other's box where that box is a
-  // modelled object's full extent (a block matched on a pin's body, a second reading of
-  // a box turned by a quarter turn), or that shares duplicate_min_shared of its volume
-  // with it (a segment's box grown down into a block under a hidden overhang); and so are
-  // two of which one lies associate_min_inside inside the other (a piece of a plate's
-  // front read apart for a few frames, that eq. 7 would otherwise keep under the plate).
-  // The more confident keeps it, then the larger.
-  const auto centre_inside = [&](const ObjectBelief& in, const ObjectBelief& of) {
-    if (!UsesModelExtent(of, params_)) return false;
-    return of.box_W.Contains(in.box_W.center_W) ||
-           IntersectionVolume(in.box_W, of.box_W) >=
-               params_.duplicate_min_shared * in.box_W.size_m.prod();
-  };
-  std::vector<bool> gone(objects_.size(), false);
-  for (std::size_t i = 0; i < objects_.size(); ++i) {
-    for (std::size_t k = i + 1; k < objects_.size() && !gone[i]; ++k) {
-      if (gone[k] || objects_[i].held || objects_[k].held) continue;
-      const ObjectBelief& a = objects_[i];
-      const ObjectBelief& b = objects_[k];
-      const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
-      const bool nested = IntersectionVolume(a.box_W, b.box_W) >=
-                          params_.associate_min_inside * std::min(va, vb);
-      if (Iou3d(a.box_W, b.box_W) < params_.duplicate_min_iou && !nested &&
-          !centre_inside(a, b) && !centre_inside(b, a)) {
-        continue;
-      }
-      const bool keep_i = a.confidence != b.confidence ? a.confidence > b.confidence
-                                                       : (va != vb ? va > vb : a.id < b.id);
-      gone[keep_i ? k : i] = true;
-    }
-  }
-  std::size_t w = 0;
-  for (std::size_t i = 0; i < objects_.size(); ++i) {
-    if (gone[i]) continue;
-    if (w != i) objects_[w] = std::move(objects_[i]);  // never onto itself
-    ++w;
-  }
-  objects_.resize(w);
+  MergeDuplicates(&objects_, params_);
 }
 
 }  // namespace scenecheck::kb

@@ -167,6 +167,12 @@ class WorldModel {
   void Displace(int id, const Eigen::Vector3d& delta_W);
 
  private:
+  /// An observed plane joins the fused plane nearest in height or starts a new one.
+  void FusePlanes(const std::vector<SupportPlane>& observed);
+  /// A grasp takes the object nearest the grasp point; a release leaves it where the
+  /// gripper opened.
+  void FollowGripper(const GripperState& gripper);
+
   WorldModelParams params_;
   std::vector<ObjectBelief> objects_;
   std::vector<SupportPlane> planes_;

@@ -106,6 +106,28 @@ TEST(HuntTest, AFoundSceneFailsWithRunAndPassesWithoutItsExpectation) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(HuntTest, TwoJobsFindWhatOneFinds) {
+  // Three drawn scenes with the planted mutant, no shrinking: the same signatures, seen
+  // as often, in the same first scenes, whether one thread or two draw and run them.
+  HuntOptions options;
+  options.max_scenes = 3;
+  options.grammar = "paper";
+  options.shrink = false;
+  options.settings = kPlanted;
+  const HuntReport one = Hunt(ProjectCatalog(), options);
+  ASSERT_FALSE(one.findings.empty());
+  options.jobs = 2;
+  const HuntReport two = Hunt(ProjectCatalog(), options);
+  EXPECT_EQ(one.scenes, two.scenes);
+  ASSERT_EQ(one.findings.size(), two.findings.size());
+  for (std::size_t i = 0; i < one.findings.size(); ++i) {
+    EXPECT_EQ(one.findings[i].signature, two.findings[i].signature);
+    EXPECT_EQ(one.findings[i].times_seen, two.findings[i].times_seen);
+    EXPECT_EQ(one.findings[i].first_scene, two.findings[i].first_scene);
+    EXPECT_EQ(one.findings[i].facts, two.findings[i].facts);
+  }
+}
+
 TEST(HuntTest, BadOptionsAreRefusedBeforeAnythingRuns) {
   HuntOptions options;
   options.budget_s = 0.0;
@@ -115,6 +137,9 @@ TEST(HuntTest, BadOptionsAreRefusedBeforeAnythingRuns) {
   EXPECT_THROW(Hunt(ProjectCatalog(), options), std::invalid_argument);
   options.grammar = "broad";
   options.settings = {"rel.no_such=1"};
+  EXPECT_THROW(Hunt(ProjectCatalog(), options), std::invalid_argument);
+  options.settings.clear();
+  options.jobs = 0;
   EXPECT_THROW(Hunt(ProjectCatalog(), options), std::invalid_argument);
   MutantsOptions m;
   m.only = {"no-such-mutant"};

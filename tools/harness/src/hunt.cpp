@@ -1,12 +1,17 @@
 #include "scenecheck/harness/hunt.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <set>
 #include <stdexcept>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -398,6 +403,93 @@ sim::Expectation FailingExpectation(const sim::SceneDescription& scene,
   return e;
 }
 
+namespace {
+
+// One drawn scene and its run, or why there is none.
+struct DrawnRun {
+  std::optional<sim::SceneDescription> scene;  // none: the draw did not fit
+  std::optional<Outcome> outcome;              // none: the world did not allow an event
+  std::exception_ptr error;                    // anything else: rethrown to the caller
+};
+
+// Draws and runs scenes 0, 1, ... on `jobs` threads, at most 2 x jobs ahead of the one
+// the caller takes, so that the caller sees them in order whatever finished first.
+class DrawPool {
+ public:
+  DrawPool(const sim::Catalog& catalog, const HuntOptions& options,
+           std::function<bool(int)> more)
+      : catalog_(catalog), options_(options), more_(std::move(more)) {
+    for (int j = 0; j < options.jobs; ++j) threads_.emplace_back([this] { Work(); });
+  }
+  ~DrawPool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+  /// Scene k's run; none once no more scenes are drawn (see `more`).
+  std::optional<DrawnRun> Take(int k) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    taken_ = k;
+    changed_.notify_all();
+    changed_.wait(lock, [&] { return done_.count(k) > 0 || (ended_ >= 0 && k >= ended_); });
+    auto it = done_.find(k);
+    if (it == done_.end()) return std::nullopt;
+    DrawnRun r = std::move(it->second);
+    done_.erase(it);
+    if (r.error) std::rethrow_exception(r.error);
+    return r;
+  }
+
+ private:
+  void Work() {
+    for (;;) {
+      int k;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] {
+          return stop_ || ended_ >= 0 || next_ <= taken_ + 2 * options_.jobs;
+        });
+        if (stop_ || ended_ >= 0) return;
+        k = next_++;
+        if (!more_(k)) {
+          ended_ = ended_ < 0 ? k : std::min(ended_, k);
+          changed_.notify_all();
+          return;
+        }
+      }
+      DrawnRun r;
+      try {
+        r.scene = HuntScene(catalog_, options_.grammar, options_.seed, k, options_.settle_frames);
+        if (r.scene) r.outcome = RunOnce(*r.scene, catalog_, false, options_.settings);
+      } catch (const std::runtime_error&) {
+        // an event the world does not allow (see AddEvents)
+      } catch (...) {
+        r.error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_.emplace(k, std::move(r));
+      changed_.notify_all();
+    }
+  }
+
+  const sim::Catalog& catalog_;
+  const HuntOptions& options_;
+  std::function<bool(int)> more_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<int, DrawnRun> done_;
+  int next_ = 0;
+  int taken_ = 0;
+  int ended_ = -1;  // the first k not drawn, once known
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace
+
 HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   if (!(options.budget_s > 0.0)) throw std::invalid_argument("hunt: --budget must be > 0 seconds");
   if (options.grammar != "broad" && options.grammar != "paper") {
@@ -405,6 +497,9 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
                                 "'");
   }
   if (options.settle_frames < 1) throw std::invalid_argument("hunt: settle frames must be >= 1");
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("hunt: --jobs must be in [1, 64], got " + std::to_string(options.jobs));
+  }
   {
     StackConfig check;  // bad settings are bad input before anything runs
     for (const std::string& s : options.settings) SetParam(&check, s);
@@ -417,19 +512,19 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   HuntReport report;
   std::map<std::string, std::size_t> index;  // signature -> findings[i]
+  // A count of scenes makes the hunt reproducible; else the budget ends it. Scenes are
+  // drawn and run ahead on the pool's threads and taken here in order; shrinking runs on
+  // this thread while the pool draws on.
+  DrawPool pool(catalog, options, [&](int k) {
+    return options.max_scenes >= 0 ? k < options.max_scenes : elapsed() < options.budget_s;
+  });
   for (int k = 0;; ++k) {
-    // A count of scenes makes the hunt reproducible; else the budget ends it.
-    if (options.max_scenes >= 0 ? k >= options.max_scenes : elapsed() >= options.budget_s) break;
-    std::optional<sim::SceneDescription> drawn =
-        HuntScene(catalog, options.grammar, options.seed, k, options.settle_frames);
-    if (!drawn) continue;  // a draw that does not fit
-    const sim::SceneDescription scene = std::move(*drawn);
-    Outcome o;
-    try {
-      o = RunOnce(scene, catalog, false, options.settings);
-    } catch (const std::runtime_error&) {
-      continue;  // an event the world does not allow (see AddEvents)
-    }
+    if (options.max_scenes < 0 && elapsed() >= options.budget_s) break;
+    std::optional<DrawnRun> drawn = pool.Take(k);
+    if (!drawn) break;
+    if (!drawn->scene || !drawn->outcome) continue;
+    const sim::SceneDescription& scene = *drawn->scene;
+    const Outcome& o = *drawn->outcome;
     ++report.scenes;
     for (const auto& [sig, facts] : FailuresOf(o, scene)) {
       if (auto it = index.find(sig); it != index.end()) {

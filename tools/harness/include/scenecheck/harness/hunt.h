@@ -37,6 +37,9 @@ struct HuntOptions {
   std::string grammar = "broad";  ///< broad (sim/scene_grammar.h) or paper (sim::GenerateScene)
   int settle_frames = 10;
   bool shrink = true;
+  /// Threads that draw and run scenes ahead (shrinking is on one). With a count of scenes
+  /// the findings do not depend on it; their times do.
+  int jobs = 1;
   /// Stack parameters, "group.name=value" (harness/stack_params.h), for every run.
   std::vector<std::string> settings;
   std::string out_dir;         ///< DIR/<signature>/scene.yaml, overlay.png; DIR/summary.json

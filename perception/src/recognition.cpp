@@ -728,31 +728,77 @@ double SurfaceDepth(const RgbdFrame& frame, const Detection& seg, std::vector<fl
   return (frame.X_WC().inverse() * seg.box_W.center_W).z();
 }
 
+// What a type's templates need of a region.
+struct TypeExtent {
+  double size_m = 0.0;   // largest side
+  cv::Size template_px;  // largest template (+ border)
+};
+
 }  // namespace
 
-std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame) const {
-  Segmenter segmenter;
-  return Detect(frame, segmenter.Run(frame));
-}
+// One call of Detect: the regions of the frame, what matched in each, and the steps from
+// LINE-MOD's matches to detections (regions, matching with localisation, parts, emit).
+class Recogniser::DetectRun {
+ public:
+  DetectRun(const Impl& impl, const RgbdFrame& f, const SegmentResult& segs, const MatchParams& m)
+      : im(impl),
+        tp(impl.tparams),
+        frame(f),
+        segments(segs),
+        mp(m),
+        image(0, 0, f.K().width(), f.K().height()),
+        g(SizeGranularity(impl.tparams.pyramid_T_px)),
+        X_WC(f.X_WC().cast<float>()),
+        camera_W(f.X_WC().translation()),
+        min_height(static_cast<float>(m.min_height_above_plane_m)) {
+    for (const SupportPlane& p : segments.planes) {
+      plane_n.push_back(p.normal_W.cast<float>());
+      plane_d.push_back(static_cast<float>(p.d));
+    }
+  }
 
-std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame,
-                                          const SegmentResult& segments) const {
-  return Detect(frame, segments, impl_->params);
-}
+  std::vector<Detection> Run() {
+    BuildRegions();
+    CollectTypeExtents();
+    region_classes.assign(regions.size(), {});
+    for (std::size_t ri = 0; ri < regions.size(); ++ri) SizeRegion(ri);
+    found.assign(regions.size(), {});
+    ProcessAll(0);
+    RematchParts();
+    // Regions overlap: one object may be found in several. Best first, per type.
+    std::vector<Candidate> all;
+    for (auto& f : found) {
+      for (auto& c : f) all.push_back(std::move(c));
+    }
+    std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
+      if (a.similarity != b.similarity) return a.similarity > b.similarity;
+      return a.type < b.type;
+    });
+    std::vector<const Candidate*> kept;
+    for (const Candidate& c : all) {
+      const bool dup = std::any_of(kept.begin(), kept.end(), [&](const Candidate* k) {
+        return k->type == c.type && internal::OverlapOfSmaller(k->roi, c.roi) > mp.nms_overlap;
+      });
+      if (!dup) kept.push_back(&c);
+    }
+    std::vector<Detection> out;
+    Emit(Source::kLinemod, kept, &out);
+    Emit(Source::kLinemodHs, kept, &out);
+    return out;
+  }
 
-std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentResult& segments,
-                                          const MatchParams& mp) const {
-  if (&mp != &impl_->params) mp.Validate();
-  const Impl& im = *impl_;
-  const TemplateParams& tp = im.tparams;
-  const cv::Rect image(0, 0, frame.K().width(), frame.K().height());
-  const cv::Size g = SizeGranularity(tp.pyramid_T_px);
+ private:
+  // A candidate's surface in the template's mask: its depth band and H-S histogram.
+  struct Surface {
+    float lo = 0.0f, hi = 0.0f;  // the object's depth range at the match
+    cv::Mat hist;                // H-S histogram of the mask's points in that range
+    float same = 0.0f;           // a bin holding at least this has the surface's colour
+    double sum_rgb[3] = {0, 0, 0};
+  };
 
   // Regions: each segment's, grown by the margins; segments at about one scale whose
   // regions meet share one.
-  std::vector<Region> regions;
-  std::vector<Region> singles;  // each segment's own region, before merging
-  {
+  void BuildRegions() {
     std::vector<float> scratch;
     for (std::size_t si = 0; si < segments.objects.size(); ++si) {
       const Detection& seg = segments.objects[si];
@@ -809,25 +855,23 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       r.depth_m = z;
     }
   }
+
   // A region grows to fit the templates of every type that its segments may be a part
   // of (a far pin's belly can be all that segmentation found of it) with the border that
   // LINE-MOD's refinement reads around a template: it does not check bounds.
-  const int border = 2 * 8 * tp.pyramid_T_px[0] + tp.pyramid_T_px[0];
-  struct TypeExtent {
-    double size_m = 0.0;   // largest side
-    cv::Size template_px;  // largest template (+ border)
-  };
-  std::map<std::string, TypeExtent> extents;
-  for (const auto& [type, metas] : im.meta) {
-    TypeExtent& e = extents[type];
-    for (const TemplateMeta& m : metas) {
-      e.size_m = std::max(e.size_m, m.size_m.maxCoeff());
-      e.template_px.width = std::max(e.template_px.width, m.bb.width + border);
-      e.template_px.height = std::max(e.template_px.height, m.bb.height + border);
+  void CollectTypeExtents() {
+    const int border = 2 * 8 * tp.pyramid_T_px[0] + tp.pyramid_T_px[0];
+    for (const auto& [type, metas] : im.meta) {
+      TypeExtent& e = extents[type];
+      for (const TemplateMeta& m : metas) {
+        e.size_m = std::max(e.size_m, m.size_m.maxCoeff());
+        e.template_px.width = std::max(e.template_px.width, m.bb.width + border);
+        e.template_px.height = std::max(e.template_px.height, m.bb.height + border);
+      }
     }
   }
-  std::vector<std::vector<cv::String>> region_classes(regions.size());
-  auto size_region = [&](std::size_t ri) {
+
+  void SizeRegion(std::size_t ri) {
     Region& r = regions[ri];
     double seg_size = 0.0;
     for (int si : r.segments)
@@ -850,22 +894,147 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
     m.ox = r.src.x + 0.5 * r.src.width - 0.5 * m.size.width / m.scale;
     m.oy = r.src.y + 0.5 * r.src.height - 0.5 * m.size.height / m.scale;
     m.depth_shift_m = r.depth_m - tp.canonical_depth_m;
-  };
-  for (std::size_t ri = 0; ri < regions.size(); ++ri) size_region(ri);
-
-  std::vector<std::vector<Candidate>> found(regions.size());
-  const Eigen::Isometry3f X_WC = frame.X_WC().cast<float>();
-  const Eigen::Vector3d camera_W = frame.X_WC().translation();
-  std::vector<Eigen::Vector3f> plane_n;
-  std::vector<float> plane_d;
-  for (const SupportPlane& p : segments.planes) {
-    plane_n.push_back(p.normal_W.cast<float>());
-    plane_d.push_back(static_cast<float>(p.d));
   }
-  const float min_height = static_cast<float>(mp.min_height_above_plane_m);
 
   // One region at one scale; appends what passed to found[ri].
-  auto match_at = [&](std::size_t ri, const CanonicalMap& map, RegionScratch* s) {
+  // The template's mask at `at`: its depth readings off the support planes, with their
+  // points and histogram bins, into s. Returns the mask's pixels (at the sampling step).
+  int GatherMaskPoints(const TemplateMeta& meta, cv::Point at, const CanonicalMap& map,
+                       RegionScratch* s) const {
+    const int n_mask_px = cv::countNonZero(meta.mask);
+    const int step =
+        std::max(1, static_cast<int>(std::ceil(std::sqrt(n_mask_px / (2.0 * mp.max_points)))));
+    s->depths.clear();
+    s->p_W.clear();
+    s->p_C.clear();
+    s->bins.clear();
+    s->in_hist.clear();
+    s->pixels.clear();
+    int n_mask = 0;
+    for (int r = 0; r < meta.mask.rows; r += step) {
+      const int y = at.y + r;
+      if (y < 0 || y >= map.size.height) continue;
+      const std::uint8_t* mk = meta.mask.ptr<std::uint8_t>(r);
+      const std::uint8_t* hm = meta.hist_mask.ptr<std::uint8_t>(r);
+      const float* dc = s->img.depth_m.ptr<float>(y);
+      const std::uint16_t* bn = s->img.bins.ptr<std::uint16_t>(y);
+      for (int c = 0; c < meta.mask.cols; c += step) {
+        const int x = at.x + c;
+        if (!mk[c] || x < 0 || x >= map.size.width) continue;
+        ++n_mask;
+        if (!(dc[x] > 0.0f)) continue;
+        const cv::Point2d q = map.ToSource(x, y);
+        const int u = static_cast<int>(std::lround(q.x)), v = static_cast<int>(std::lround(q.y));
+        if (u < 0 || v < 0 || u >= image.width || v >= image.height) continue;
+        const float z = frame.depth().at<float>(v, u);
+        if (!(z > 0.0f)) continue;
+        const Eigen::Vector3f p_C = frame.K().Backproject(u, v, z).cast<float>();
+        const Eigen::Vector3f p = X_WC * p_C;
+        // Points on a support surface belong to what the object stands on.
+        bool on_support = false;
+        for (std::size_t k = 0; k < plane_n.size() && !on_support; ++k) {
+          const float h = plane_n[k].dot(p) + plane_d[k];
+          on_support = h > -min_height && h < min_height;
+        }
+        if (on_support) continue;
+        s->depths.push_back(dc[x]);
+        s->p_W.push_back(p);
+        s->p_C.push_back(p_C);
+        s->bins.push_back(bn[x]);
+        s->in_hist.push_back(hm[c] != 0);
+        s->pixels.emplace_back(u, v);
+      }
+    }
+    return n_mask;
+  }
+
+  // The surface among the mask's points: in the object's depth range and of its colours
+  // (a neighbour of another colour at the same depth, under the template's edge, is not
+  // the object), into s->points and s->cx, cy, cz.
+  Surface SurfaceOf(const TemplateMeta& meta, RegionScratch* s) const {
+    Surface out;
+    std::vector<float> sorted = s->depths;
+    const float med = Median(sorted);
+    out.lo = med + meta.dz_lo_m - static_cast<float>(mp.surface_band_m);
+    out.hi = med + meta.dz_hi_m + static_cast<float>(mp.surface_band_m);
+    s->points.clear();
+    s->cx.clear();
+    s->cy.clear();
+    s->cz.clear();
+    out.hist = cv::Mat::zeros(tp.hue_bins, tp.saturation_bins, CV_32FC1);
+    float* h = out.hist.ptr<float>();
+    for (std::size_t k = 0; k < s->depths.size(); ++k) {
+      if (s->depths[k] >= out.lo && s->depths[k] <= out.hi && s->in_hist[k]) h[s->bins[k]] += 1.0f;
+    }
+    double hmax = 0.0;
+    cv::minMaxLoc(out.hist, nullptr, &hmax);
+    out.same = static_cast<float>(mp.same_colour_fraction * hmax);
+    for (std::size_t k = 0; k < s->depths.size(); ++k) {
+      if (s->depths[k] < out.lo || s->depths[k] > out.hi || h[s->bins[k]] < out.same) continue;
+      s->points.push_back(s->p_W[k]);
+      s->cx.push_back(s->p_C[k].x());
+      s->cy.push_back(s->p_C[k].y());
+      s->cz.push_back(s->p_C[k].z());
+      const cv::Vec3b& px = frame.rgb().at<cv::Vec3b>(s->pixels[k]);
+      for (int ch = 0; ch < 3; ++ch) out.sum_rgb[ch] += px[2 - ch];
+    }
+    return out;
+  }
+
+  // The outline: just outside it lies something other than the object's surface (no
+  // reading, farther, its support, or another colour).
+  bool OutlineHolds(const TemplateMeta& meta, cv::Point at, const CanonicalMap& map,
+                    const RegionScratch& s, const Surface& surface) const {
+    int n_ring = 0, n_edge = 0;
+    for (const cv::Point& q : meta.ring) {
+      const int x = at.x + q.x, y = at.y + q.y;
+      if (x < 0 || y < 0 || x >= map.size.width || y >= map.size.height) continue;
+      const float d = s.img.depth_m.at<float>(y, x);
+      bool edge = !(d > 0.0f) || d > surface.hi;
+      if (!edge && d < surface.lo) continue;  // something in front hides the outline here
+      if (!edge) {
+        const cv::Point2d q_src = map.ToSource(x, y);
+        const int u = std::clamp(static_cast<int>(std::lround(q_src.x)), 0, image.width - 1);
+        const int v = std::clamp(static_cast<int>(std::lround(q_src.y)), 0, image.height - 1);
+        const float z = frame.depth().at<float>(v, u);
+        if (z > 0.0f) {
+          const Eigen::Vector3f p = X_WC * frame.K().Backproject(u, v, z).cast<float>();
+          for (std::size_t k = 0; k < plane_n.size() && !edge; ++k) {
+            const float hgt = plane_n[k].dot(p) + plane_d[k];
+            edge = hgt > -min_height && hgt < min_height;
+          }
+        }
+        edge = edge || surface.hist.ptr<float>()[s.img.bins.at<std::uint16_t>(y, x)] < surface.same;
+      }
+      ++n_ring;
+      n_edge += edge;
+    }
+    return n_ring == 0 || n_edge >= mp.min_silhouette_fraction * n_ring;
+  }
+
+  // The model's box where the surface says: the centre from the median surface point and
+  // the template's offset, turned with the line of sight. None when too few surface
+  // points lie in it, or the model does not fit under the highest point seen of it.
+  std::optional<OrientedBox> Localise(const TemplateMeta& meta, RegionScratch* s) const {
+    const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
+    const Eigen::Vector3d centre_C =
+        median_C + internal::AxisToRay(median_C.normalized()) * meta.centre_offset_C;
+    const Eigen::Vector3d centre_W = frame.X_WC() * centre_C;
+    const double bearing_W = std::atan2(centre_W.y() - camera_W.y(), centre_W.x() - camera_W.x());
+    double inside = 0.0;
+    const OrientedBox box =
+        internal::FitKnownBox(s->points, centre_W, meta.size_m, bearing_W - meta.bearing_O_rad,
+                              meta.symmetric, mp, &s->fit, &inside);
+    if (inside < mp.min_inside_fraction) return std::nullopt;
+    // Seen from above, the model must fit under the highest point seen of it.
+    if (internal::HeightExcess(s->points, box, segments.planes, min_height, &s->heights) >
+        mp.max_height_excess_m) {
+      return std::nullopt;
+    }
+    return box;
+  }
+
+  void MatchAt(std::size_t ri, const CanonicalMap& map, RegionScratch* s) {
     internal::Resample(frame.rgb(), frame.depth(), map, tp, &s->img);
     // Only the types that may be there and whose templates fit (a region cut at
     // max_region_px may be too small for some).
@@ -904,139 +1073,25 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       int& failed = failures[match.class_id];
       if (failed >= kMaxFailuresPerType) continue;
 
-      // The template's mask at the match: its depth readings, points, histogram bins.
       const cv::Point at(match.x + meta.mask_offset.x, match.y + meta.mask_offset.y);
-      const int n_mask_px = cv::countNonZero(meta.mask);
-      const int step =
-          std::max(1, static_cast<int>(std::ceil(std::sqrt(n_mask_px / (2.0 * mp.max_points)))));
-      s->depths.clear();
-      s->p_W.clear();
-      s->p_C.clear();
-      s->bins.clear();
-      s->in_hist.clear();
-      s->pixels.clear();
-      int n_mask = 0;
-      for (int r = 0; r < meta.mask.rows; r += step) {
-        const int y = at.y + r;
-        if (y < 0 || y >= map.size.height) continue;
-        const std::uint8_t* mk = meta.mask.ptr<std::uint8_t>(r);
-        const std::uint8_t* hm = meta.hist_mask.ptr<std::uint8_t>(r);
-        const float* dc = s->img.depth_m.ptr<float>(y);
-        const std::uint16_t* bn = s->img.bins.ptr<std::uint16_t>(y);
-        for (int c = 0; c < meta.mask.cols; c += step) {
-          const int x = at.x + c;
-          if (!mk[c] || x < 0 || x >= map.size.width) continue;
-          ++n_mask;
-          if (!(dc[x] > 0.0f)) continue;
-          const cv::Point2d q = map.ToSource(x, y);
-          const int u = static_cast<int>(std::lround(q.x)), v = static_cast<int>(std::lround(q.y));
-          if (u < 0 || v < 0 || u >= image.width || v >= image.height) continue;
-          const float z = frame.depth().at<float>(v, u);
-          if (!(z > 0.0f)) continue;
-          const Eigen::Vector3f p_C = frame.K().Backproject(u, v, z).cast<float>();
-          const Eigen::Vector3f p = X_WC * p_C;
-          // Points on a support surface belong to what the object stands on.
-          bool on_support = false;
-          for (std::size_t k = 0; k < plane_n.size() && !on_support; ++k) {
-            const float h = plane_n[k].dot(p) + plane_d[k];
-            on_support = h > -min_height && h < min_height;
-          }
-          if (on_support) continue;
-          s->depths.push_back(dc[x]);
-          s->p_W.push_back(p);
-          s->p_C.push_back(p_C);
-          s->bins.push_back(bn[x]);
-          s->in_hist.push_back(hm[c] != 0);
-          s->pixels.emplace_back(u, v);
-        }
-      }
+      const int n_mask = GatherMaskPoints(meta, at, map, s);
       auto reject = [&] { ++failed; };
       if (static_cast<int>(s->depths.size()) < mp.min_points) {
         reject();
         continue;
       }
-      std::vector<float> sorted = s->depths;
-      const float med = Median(sorted);
-      const float lo = med + meta.dz_lo_m - static_cast<float>(mp.surface_band_m);
-      const float hi = med + meta.dz_hi_m + static_cast<float>(mp.surface_band_m);
-      s->points.clear();
-      s->cx.clear();
-      s->cy.clear();
-      s->cz.clear();
-      cv::Mat hist = cv::Mat::zeros(tp.hue_bins, tp.saturation_bins, CV_32FC1);
-      float* h = hist.ptr<float>();
-      for (std::size_t k = 0; k < s->depths.size(); ++k) {
-        if (s->depths[k] >= lo && s->depths[k] <= hi && s->in_hist[k]) h[s->bins[k]] += 1.0f;
-      }
-      // The surface: in the object's depth range and of its colours (a neighbour of another
-      // colour at the same depth, under the template's edge, is not the object).
-      double hmax = 0.0;
-      cv::minMaxLoc(hist, nullptr, &hmax);
-      const float same = static_cast<float>(mp.same_colour_fraction * hmax);
-      double sum_rgb[3] = {0, 0, 0};
-      for (std::size_t k = 0; k < s->depths.size(); ++k) {
-        if (s->depths[k] < lo || s->depths[k] > hi || h[s->bins[k]] < same) continue;
-        s->points.push_back(s->p_W[k]);
-        s->cx.push_back(s->p_C[k].x());
-        s->cy.push_back(s->p_C[k].y());
-        s->cz.push_back(s->p_C[k].z());
-        const cv::Vec3b& px = frame.rgb().at<cv::Vec3b>(s->pixels[k]);
-        for (int ch = 0; ch < 3; ++ch) sum_rgb[ch] += px[2 - ch];
-      }
+      const Surface surface = SurfaceOf(meta, s);
       const int n_surface = static_cast<int>(s->points.size());
       if (n_surface < mp.min_points || n_surface < mp.min_surface_fraction * n_mask) {
         reject();
         continue;
       }
-      // The outline: just outside it lies something other than the object's surface.
-      {
-        int n_ring = 0, n_edge = 0;
-        for (const cv::Point& q : meta.ring) {
-          const int x = at.x + q.x, y = at.y + q.y;
-          if (x < 0 || y < 0 || x >= map.size.width || y >= map.size.height) continue;
-          const float d = s->img.depth_m.at<float>(y, x);
-          bool edge = !(d > 0.0f) || d > hi;
-          if (!edge && d < lo) continue;  // something in front hides the outline here
-          if (!edge) {
-            const cv::Point2d q_src = map.ToSource(x, y);
-            const int u = std::clamp(static_cast<int>(std::lround(q_src.x)), 0, image.width - 1);
-            const int v = std::clamp(static_cast<int>(std::lround(q_src.y)), 0, image.height - 1);
-            const float z = frame.depth().at<float>(v, u);
-            if (z > 0.0f) {
-              const Eigen::Vector3f p = X_WC * frame.K().Backproject(u, v, z).cast<float>();
-              for (std::size_t k = 0; k < plane_n.size() && !edge; ++k) {
-                const float hgt = plane_n[k].dot(p) + plane_d[k];
-                edge = hgt > -min_height && hgt < min_height;
-              }
-            }
-            edge = edge || h[s->img.bins.at<std::uint16_t>(y, x)] < same;
-          }
-          ++n_ring;
-          n_edge += edge;
-        }
-        if (n_ring > 0 && n_edge < mp.min_silhouette_fraction * n_ring) {
-          reject();
-          continue;
-        }
-      }
-      // The centre from the median surface point and the template's offset, turned with
-      // the line of sight.
-      const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
-      const Eigen::Vector3d centre_C =
-          median_C + internal::AxisToRay(median_C.normalized()) * meta.centre_offset_C;
-      const Eigen::Vector3d centre_W = frame.X_WC() * centre_C;
-      const double bearing_W = std::atan2(centre_W.y() - camera_W.y(), centre_W.x() - camera_W.x());
-      double inside = 0.0;
-      const OrientedBox box =
-          internal::FitKnownBox(s->points, centre_W, meta.size_m, bearing_W - meta.bearing_O_rad,
-                                meta.symmetric, mp, &s->fit, &inside);
-      if (inside < mp.min_inside_fraction) {
+      if (!OutlineHolds(meta, at, map, *s, surface)) {
         reject();
         continue;
       }
-      // Seen from above, the model must fit under the highest point seen of it.
-      if (internal::HeightExcess(s->points, box, segments.planes, min_height, &s->heights) >
-          mp.max_height_excess_m) {
+      const std::optional<OrientedBox> box = Localise(meta, s);
+      if (!box) {
         reject();
         continue;
       }
@@ -1044,23 +1099,24 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       cand.type = match.class_id;
       cand.colour = meta.colour;
       cand.similarity = std::min(1.0, match.similarity / 100.0);
-      const cv::Mat smoothed = internal::SmoothHue(hist);
+      const cv::Mat smoothed = internal::SmoothHue(surface.hist);
       for (const cv::Mat& th : meta.hists) {
         cand.correlation = std::max(cand.correlation, HistogramCorrelation(th, smoothed));
       }
       cand.roi = map.RectToSource(bb_c) & image;
-      cand.box = box;
+      cand.box = *box;
       for (int ch = 0; ch < 3; ++ch) {
-        cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / n_surface));
+        cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(surface.sum_rgb[ch] / n_surface));
       }
       cand.num_points = n_surface;
       out.push_back(std::move(cand));
       accepted_c.push_back(bb_c);
     }
-  };
-  auto process = [&](std::size_t ri) {
+  }
+
+  void Process(std::size_t ri) {
     std::unique_ptr<RegionScratch> s = im.Acquire();
-    match_at(ri, regions[ri].map, s.get());
+    MatchAt(ri, regions[ri].map, s.get());
     // Nothing at the scale the segment's depth gave (a segment of a part of its object):
     // the neighbouring scales.
     for (double factor : mp.retry_scales) {
@@ -1069,43 +1125,42 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       const double cx = map.ox + 0.5 * map.size.width / map.scale;
       const double cy = map.oy + 0.5 * map.size.height / map.scale;
       map.scale *= factor;
-      map.size = cv::Size((static_cast<int>(std::ceil(map.size.width * factor)) + g.width - 1) /
-                              g.width * g.width,
-                          (static_cast<int>(std::ceil(map.size.height * factor)) + g.height - 1) /
-                              g.height * g.height);
+      map.size = cv::Size(
+          (static_cast<int>(std::ceil(map.size.width * factor)) + g.width - 1) / g.width * g.width,
+          (static_cast<int>(std::ceil(map.size.height * factor)) + g.height - 1) / g.height *
+              g.height);
       map.ox = cx - 0.5 * map.size.width / map.scale;
       map.oy = cy - 0.5 * map.size.height / map.scale;
-      match_at(ri, map, s.get());
+      MatchAt(ri, map, s.get());
     }
     im.Release(std::move(s));
-  };
-  auto process_all = [&](std::size_t first) {
+  }
+
+  void ProcessAll(std::size_t first) {
     const std::size_t n = regions.size() - first;
     if (mp.parallel && n > 1) {
       cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& r) {
-        for (int i = r.start; i < r.end; ++i) process(first + static_cast<std::size_t>(i));
+        for (int i = r.start; i < r.end; ++i) Process(first + static_cast<std::size_t>(i));
       });
     } else {
-      for (std::size_t i = first; i < regions.size(); ++i) process(i);
+      for (std::size_t i = first; i < regions.size(); ++i) Process(i);
     }
-  };
-  process_all(0);
+  }
 
   // A candidate of a shorter model than the segment, inside it: a part of its object.
-  auto part_of_segment = [&](const Candidate& c, const OrientedBox& seg) {
+  bool PartOfSegment(const Candidate& c, const OrientedBox& seg) const {
     return c.box.size_m.z() < seg.size_m.z() - mp.max_height_excess_m &&
            seg.Contains(c.box.center_W, mp.max_part_margin_m);
-  };
+  }
+
   // Whether only parts matched on the segment, in any region: some candidates are parts
   // of it, none is as tall as it over its centre, and the parts stacked leave its height
   // unfilled (two blocks of one colour that segmentation did not split fill it).
-  std::vector<std::pair<double, double>> spans;
-  auto only_parts = [&](const std::vector<std::vector<Candidate>>& by_region,
-                        const OrientedBox& seg) {
+  bool OnlyParts(const std::vector<std::vector<Candidate>>& by_region, const OrientedBox& seg) {
     spans.clear();
     for (const std::vector<Candidate>& cands : by_region) {
       for (const Candidate& c : cands) {
-        if (part_of_segment(c, seg)) {
+        if (PartOfSegment(c, seg)) {
           spans.emplace_back(c.box.bottom_z(), c.box.top_z());
         } else if (c.box.Contains(seg.center_W, mp.max_part_margin_m)) {
           return false;
@@ -1120,69 +1175,55 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       end = std::max(end, hi);
     }
     return filled < seg.size_m.z() - mp.max_height_excess_m;
-  };
-  // A segment far from its merged region's scale (a near pin merged with the box and
-  // blocks behind it) on which only parts matched (a block template on the pin's body
-  // passes where the pin's does not: LINE-MOD's templates fit poorly at a scale even 15 %
-  // off) is matched again in a region of its own, at its own scale and for the types it
-  // could be whole. Where only parts matched at its own scale, they are dropped.
-  std::vector<int> drop_parts;  // segments
-  const std::size_t merged_regions = regions.size();
-  for (std::size_t ri = 0; ri < merged_regions; ++ri) {
-    for (int si : regions[ri].segments) {
-      if (!only_parts(found, segments.objects[si].box_W)) continue;
-      const auto single = std::find_if(singles.begin(), singles.end(),
-                                       [&](const Region& r) { return r.segments.front() == si; });
-      if (regions[ri].segments.size() >= 2 && single != singles.end() &&
-          std::abs(single->map.scale / regions[ri].map.scale - 1.0) > mp.max_region_scale_error) {
-        regions.push_back(*single);
-        regions.back().rematch = true;
-      } else {
-        drop_parts.push_back(si);
+  }
+
+  void RematchParts() {
+    // A segment far from its merged region's scale (a near pin merged with the box and
+    // blocks behind it) on which only parts matched (a block template on the pin's body
+    // passes where the pin's does not: LINE-MOD's templates fit poorly at a scale even 15 %
+    // off) is matched again in a region of its own, at its own scale and for the types it
+    // could be whole. Where only parts matched at its own scale, they are dropped.
+    std::vector<int> drop_parts;  // segments
+    const std::size_t merged_regions = regions.size();
+    for (std::size_t ri = 0; ri < merged_regions; ++ri) {
+      for (int si : regions[ri].segments) {
+        if (!OnlyParts(found, segments.objects[si].box_W)) continue;
+        const auto single = std::find_if(singles.begin(), singles.end(),
+                                         [&](const Region& r) { return r.segments.front() == si; });
+        if (regions[ri].segments.size() >= 2 && single != singles.end() &&
+            std::abs(single->map.scale / regions[ri].map.scale - 1.0) > mp.max_region_scale_error) {
+          regions.push_back(*single);
+          regions.back().rematch = true;
+        } else {
+          drop_parts.push_back(si);
+        }
+      }
+    }
+    if (regions.size() > merged_regions) {
+      region_classes.resize(regions.size());
+      found.resize(regions.size());
+      for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) SizeRegion(ri);
+      ProcessAll(merged_regions);
+      for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) {
+        const int si = regions[ri].segments.front();
+        if (OnlyParts(found, segments.objects[si].box_W)) drop_parts.push_back(si);
+      }
+    }
+    // Nothing but parts matched on a segment, at its own scale (a pin whose lower half a
+    // box hides: block templates pass on its body): they are not objects; the segment
+    // stands for its object alone.
+    for (int si : drop_parts) {
+      const OrientedBox& seg = segments.objects[si].box_W;
+      for (std::vector<Candidate>& cands : found) {
+        cands.erase(std::remove_if(cands.begin(), cands.end(),
+                                   [&](const Candidate& c) { return PartOfSegment(c, seg); }),
+                    cands.end());
       }
     }
   }
-  if (regions.size() > merged_regions) {
-    region_classes.resize(regions.size());
-    found.resize(regions.size());
-    for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) size_region(ri);
-    process_all(merged_regions);
-    for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) {
-      const int si = regions[ri].segments.front();
-      if (only_parts(found, segments.objects[si].box_W)) drop_parts.push_back(si);
-    }
-  }
-  // Nothing but parts matched on a segment, at its own scale (a pin whose lower half a
-  // box hides: block templates pass on its body): they are not objects; the segment
-  // stands for its object alone.
-  for (int si : drop_parts) {
-    const OrientedBox& seg = segments.objects[si].box_W;
-    for (std::vector<Candidate>& cands : found) {
-      cands.erase(std::remove_if(cands.begin(), cands.end(),
-                                 [&](const Candidate& c) { return part_of_segment(c, seg); }),
-                  cands.end());
-    }
-  }
 
-  // Regions overlap: one object may be found in several. Best first, per type.
-  std::vector<Candidate> all;
-  for (auto& f : found) {
-    for (auto& c : f) all.push_back(std::move(c));
-  }
-  std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.similarity != b.similarity) return a.similarity > b.similarity;
-    return a.type < b.type;
-  });
-  std::vector<const Candidate*> kept;
-  for (const Candidate& c : all) {
-    const bool dup = std::any_of(kept.begin(), kept.end(), [&](const Candidate* k) {
-      return k->type == c.type && internal::OverlapOfSmaller(k->roi, c.roi) > mp.nms_overlap;
-    });
-    if (!dup) kept.push_back(&c);
-  }
-
-  std::vector<Detection> out;
-  auto emit = [&](Source source) {
+  void Emit(Source source, const std::vector<const Candidate*>& kept,
+            std::vector<Detection>* out) const {
     std::vector<const Candidate*> order;
     for (const Candidate* c : kept) {
       if (source == Source::kLinemodHs && c->correlation < mp.min_histogram_correlation) continue;
@@ -1230,12 +1271,44 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentR
       d.box_W = c->box;
       d.mean_rgb = c->mean_rgb;
       d.num_points = c->num_points;
-      out.push_back(std::move(d));
+      out->push_back(std::move(d));
     }
-  };
-  emit(Source::kLinemod);
-  emit(Source::kLinemodHs);
-  return out;
+  }
+
+  const Impl& im;
+  const TemplateParams& tp;
+  const RgbdFrame& frame;
+  const SegmentResult& segments;
+  const MatchParams& mp;
+  const cv::Rect image;
+  const cv::Size g;
+  const Eigen::Isometry3f X_WC;
+  const Eigen::Vector3d camera_W;
+  const float min_height;
+  std::vector<Eigen::Vector3f> plane_n;
+  std::vector<float> plane_d;
+  std::vector<Region> regions;
+  std::vector<Region> singles;  // each segment's own region, before merging
+  std::map<std::string, TypeExtent> extents;
+  std::vector<std::vector<cv::String>> region_classes;
+  std::vector<std::vector<Candidate>> found;
+  std::vector<std::pair<double, double>> spans;  // OnlyParts' scratch
+};
+
+std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame) const {
+  Segmenter segmenter;
+  return Detect(frame, segmenter.Run(frame));
+}
+
+std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame,
+                                          const SegmentResult& segments) const {
+  return Detect(frame, segments, impl_->params);
+}
+
+std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentResult& segments,
+                                          const MatchParams& mp) const {
+  if (&mp != &impl_->params) mp.Validate();
+  return DetectRun(*impl_, frame, segments, mp).Run();
 }
 
 }  // namespace scenecheck::perception

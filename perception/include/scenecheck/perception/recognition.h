@@ -222,6 +222,7 @@ class Recogniser {
 
  private:
   struct Impl;
+  class DetectRun;  // the state and steps of one Detect call
   explicit Recogniser(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

@@ -303,12 +303,17 @@ float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell
 }
 
 // The cells that may lie on a horizontal plane: the flatter of the steps to the cells
-// above and below in the image rises at most tan(max_tilt) per metre. Along a column
-// is where the table's sides and the faces of objects rise; a tilted plane that gets
-// through is rejected by RANSAC's and the refit's tilt checks.
-void FindFlatCells(const GridCloud& grid, double max_tilt, std::vector<int>* flat) {
+// above and below in the image rises at most tan(max_tilt) per metre, plus what the
+// sensor's height noise at the two cells explains (noise_sigmas of it: far away, where
+// neighbouring cells are a few centimetres apart and the noise is a centimetre, a floor
+// is as flat as the sensor can tell). Along a column is where the table's sides and the
+// faces of objects rise; a tilted plane that gets through is rejected by RANSAC's and the
+// refit's tilt checks.
+void FindFlatCells(const GridCloud& grid, double max_tilt, double noise_sigmas,
+                   std::vector<int>* flat) {
   flat->clear();
-  const float tan2 = static_cast<float>(std::tan(max_tilt) * std::tan(max_tilt));
+  const float tan_tilt = static_cast<float>(std::tan(max_tilt));
+  const float k = static_cast<float>(noise_sigmas);
   for (int r = 0; r < grid.rows; ++r) {
     for (int c = 0; c < grid.cols; ++c) {
       const int cell = grid.Cell(r, c);
@@ -319,7 +324,8 @@ void FindFlatCells(const GridCloud& grid, double max_tilt, std::vector<int>* fla
         const int j = grid.Cell(rr, c);
         if (!grid.valid[j]) continue;
         const Eigen::Vector3f d = grid.p_W[j] - p0;
-        if (d.z() * d.z() <= tan2 * d.head<2>().squaredNorm()) {
+        const float noise = k * std::hypot(grid.height_sigma_m[cell], grid.height_sigma_m[j]);
+        if (std::abs(d.z()) <= tan_tilt * d.head<2>().norm() + noise) {
           flat->push_back(cell);
           break;
         }
@@ -407,7 +413,7 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
   planes_f->clear();
   planes->clear();
   taken->assign(grid.p_W.size(), 0);
-  FindFlatCells(grid, params.plane_max_tilt_rad, flat);
+  FindFlatCells(grid, params.plane_max_tilt_rad, params.noise_sigmas, flat);
   if (static_cast<int>(flat->size()) < params.plane_min_inliers) return;
   // The sample: every step-th flat cell, about plane_sample_points of them.
   const std::size_t step =

@@ -602,6 +602,31 @@ TEST(SegmentTest, NoisyFarBallOnTheFloorStillStandsOnTheFloor) {
   EXPECT_EQ(found, 5);
 }
 
+TEST(SegmentTest, ANoisyFloorSeenFromHighUpIsStillAPlane) {
+  // A camera 1.6 m up, pitched 40 deg down, sees only the floor, 1.8-3.5 m away, where
+  // the height noise is 5-8 mm and neighbouring cells at stride 2 lie 1.5-3 cm apart: a
+  // rise of that noise between two cells is flat as far as the sensor can tell. A 6 cm
+  // block 2.4 m away stands on it.
+  TestScene scene;
+  const BoxShape cube = Cube(1.8, 0.0, 0.0, kRed);
+  scene.boxes.push_back(cube);
+  RenderOptions noisy;
+  noisy.depth_sigma_per_m2 = 1.425e-3;
+  noisy.max_incidence_deg = 80.0;
+  const Eigen::Isometry3d X_WC =
+      raycast::CameraPose(Eigen::Vector3d(0, 0, 1.6), 40.0 * M_PI / 180.0);
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    noisy.seed = seed;
+    const SegmentResult result = Segment(Render(scene, XtionIntrinsics(), X_WC, noisy));
+    ASSERT_EQ(result.planes.size(), 1u) << seed;
+    EXPECT_NEAR(result.planes[0].height_m(), 0.0, 0.01) << seed;
+    ASSERT_EQ(result.objects.size(), 1u) << seed;
+    EXPECT_NEAR(result.objects[0].box_W.bottom_z(), 0.0, 0.015) << seed;
+    EXPECT_LT((result.objects[0].box_W.center_W.head<2>() - BoxCentre(cube).head<2>()).norm(), 0.03)
+        << seed;
+  }
+}
+
 TEST(SegmentTest, ClustersAreKeptByTheSurfaceTheyShowWhateverTheRange) {
   // A 6 cm block shows its front and top, about 40 cm^2, near or far, while its strided
   // points fall with the square of the range. A threshold on surface keeps or drops it

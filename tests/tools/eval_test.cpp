@@ -120,7 +120,7 @@ TEST(EvalRelationsTest, OnceFailingScenesAgreeWithTruth) {
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  ASSERT_GE(files.size(), 12u);
+  ASSERT_GE(files.size(), 13u);
   for (const auto& file : files) {
     const sim::SceneDescription scene = sim::LoadScene(file.string(), ProjectCatalog());
     std::vector<std::string> boundary;

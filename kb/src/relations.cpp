@@ -65,6 +65,36 @@ std::optional<double> OnGap(const OrientedBox& top_W, const OrientedBox& bottom_
   return gap_m;
 }
 
+namespace {
+
+// Along each axis of the top's own frame (x, y rotated by its yaw), the distance from p to
+// the nearer end of the region's extent, over the top's half size, clamped to [0, 1]; the
+// product over both axes.
+double AxisStability(const OrientedBox& top_W, const ConvexPolygon& region,
+                     const Eigen::Vector2d& p_W) {
+  const Eigen::Vector2d c = top_W.center_W.head<2>();
+  const Eigen::Vector2d axis_x(std::cos(top_W.yaw_rad), std::sin(top_W.yaw_rad));
+  const Eigen::Vector2d axis_y(-axis_x.y(), axis_x.x());
+  double stability = 1.0;
+  for (int dim = 0; dim < 2; ++dim) {
+    const double half = 0.5 * top_W.size_m[dim];
+    if (!(half > 0.0)) continue;  // no extent along this axis: nothing can overhang
+    const Eigen::Vector2d& axis = dim == 0 ? axis_x : axis_y;
+    const double t = (p_W - c).dot(axis);
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -std::numeric_limits<double>::infinity();
+    for (int v = 0; v < region.size; ++v) {
+      const double s = (region[v] - c).dot(axis);
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+    stability *= std::clamp(std::min(hi - t, t - lo), 0.0, half) / half;
+  }
+  return stability;
+}
+
+}  // namespace
+
 // Eq. 8 as implemented. In the top object's own frame (axes x, y rotated by its yaw), the
 // supported region is the intersection S of the two footprints. Along each axis the top
 // spans [-size/2, size/2] about its centre and S spans [lo, hi]; the offset is the larger
@@ -75,25 +105,7 @@ std::optional<double> OnGap(const OrientedBox& top_W, const OrientedBox& bottom_
 double OnStability(const OrientedBox& top_W, const OrientedBox& bottom_W) {
   const ConvexPolygon support = IntersectConvex(Footprint(top_W), Footprint(bottom_W));
   if (!(Area(support) > 0.0)) return 0.0;
-  const Eigen::Vector2d c = top_W.center_W.head<2>();
-  const Eigen::Vector2d axis_x(std::cos(top_W.yaw_rad), std::sin(top_W.yaw_rad));
-  const Eigen::Vector2d axis_y(-axis_x.y(), axis_x.x());
-  double stability = 1.0;
-  for (int dim = 0; dim < 2; ++dim) {
-    const double half = 0.5 * top_W.size_m[dim];
-    if (!(half > 0.0)) continue;  // no extent along this axis: nothing can overhang
-    const Eigen::Vector2d& axis = dim == 0 ? axis_x : axis_y;
-    double lo = std::numeric_limits<double>::infinity();
-    double hi = -std::numeric_limits<double>::infinity();
-    for (int i = 0; i < support.size; ++i) {
-      const double t = (support[i] - c).dot(axis);
-      lo = std::min(lo, t);
-      hi = std::max(hi, t);
-    }
-    const double offset = std::clamp(std::max(lo + half, half - hi), 0.0, half);
-    stability *= (half - offset) / half;
-  }
-  return stability;
+  return AxisStability(top_W, support, top_W.center_W.head<2>());
 }
 
 namespace {
@@ -158,25 +170,7 @@ double RegionStability(const OrientedBox& top_W, const ConvexPolygon& region,
                        const Eigen::Vector2d& p_W) {
   if (region.size < 3 || !(Area(region) > 0.0)) return 0.0;
   if (DepthInside(p_W, region) < -1e-9) return 0.0;
-  const Eigen::Vector2d c = top_W.center_W.head<2>();
-  const Eigen::Vector2d axis_x(std::cos(top_W.yaw_rad), std::sin(top_W.yaw_rad));
-  const Eigen::Vector2d axis_y(-axis_x.y(), axis_x.x());
-  double stability = 1.0;
-  for (int dim = 0; dim < 2; ++dim) {
-    const double half = 0.5 * top_W.size_m[dim];
-    if (!(half > 0.0)) continue;
-    const Eigen::Vector2d& axis = dim == 0 ? axis_x : axis_y;
-    const double t = (p_W - c).dot(axis);
-    double lo = std::numeric_limits<double>::infinity();
-    double hi = -std::numeric_limits<double>::infinity();
-    for (int v = 0; v < region.size; ++v) {
-      const double s = (region[v] - c).dot(axis);
-      lo = std::min(lo, s);
-      hi = std::max(hi, s);
-    }
-    stability *= std::clamp(std::min(hi - t, t - lo), 0.0, half) / half;
-  }
-  return stability;
+  return AxisStability(top_W, region, p_W);
 }
 
 // Shares of a load among the contact regions it rests on (centroids c): all of it on one;

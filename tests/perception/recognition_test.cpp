@@ -270,21 +270,33 @@ TEST(RecognitionParamsTest, BadParametersThrow) {
   EXPECT_THROW(Recogniser::Train({empty}, TemplateParams{}), std::invalid_argument);
 }
 
+// A segment with the given box whose ROI is the whole image.
+Detection WholeImageSegment(const Eigen::Vector3d& center_W, const Eigen::Vector3d& size_m) {
+  Detection d;
+  d.box_W.center_W = center_W;
+  d.box_W.size_m = size_m;
+  d.roi = cv::Rect(0, 0, 640, 480);
+  return d;
+}
+
+// A 6 cm cube recognised by LINE-MOD&HS, centred at center_W.
+Detection RecognisedCube(const Eigen::Vector3d& center_W) {
+  Detection d;
+  d.source = Source::kLinemodHs;
+  d.type = "red_cube";
+  d.box_W.center_W = center_W;
+  d.box_W.size_m = Eigen::Vector3d::Constant(0.06);
+  return d;
+}
+
 TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
   rc::TestScene scene;
   scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.0, rc::kRed));
   scene.boxes.push_back(rc::Cube(1.5, 0.06, 0.0, rc::kRed));  // touching, same colour
   const RgbdFrame frame = rc::Render(scene, rc::XtionIntrinsics(), rc::RobotCameraPose());
   // One segment over both cubes, as Euclidean clustering gives it.
-  Detection merged;
-  merged.box_W.center_W = Eigen::Vector3d(1.5, 0.03, 0.03);
-  merged.box_W.size_m = Eigen::Vector3d(0.06, 0.12, 0.06);
-  merged.roi = cv::Rect(0, 0, 640, 480);
-  Detection cube;
-  cube.source = Source::kLinemodHs;
-  cube.type = "red_cube";
-  cube.box_W.center_W = Eigen::Vector3d(1.5, 0.0, 0.03);
-  cube.box_W.size_m = Eigen::Vector3d::Constant(0.06);
+  const Detection merged = WholeImageSegment({1.5, 0.03, 0.03}, {0.06, 0.12, 0.06});
+  const Detection cube = RecognisedCube({1.5, 0.0, 0.03});
   const std::vector<Detection> out = SplitSegmentsByRecognition(frame, {merged}, {cube});
   ASSERT_EQ(out.size(), 1u);
   const OrientedBox& rest = out[0].box_W;
@@ -344,15 +356,8 @@ TEST(SplitSegmentsTest, AThinPlateUnderARecognisedBlockIsAnObjectASkinIsNot) {
   scene.boxes.push_back(rc::Cube(1.2, 0.0, 0.015, rc::kRed));
   const RgbdFrame frame = rc::Render(scene, rc::XtionIntrinsics(),
                                      rc::CameraPose(Eigen::Vector3d(0.3, 0.0, 0.8), 35.0 * M_PI / 180.0));
-  Detection merged;
-  merged.box_W.center_W = Eigen::Vector3d(1.2, 0.0, 0.0375);
-  merged.box_W.size_m = Eigen::Vector3d(0.16, 0.16, 0.075);
-  merged.roi = cv::Rect(0, 0, 640, 480);
-  Detection block;
-  block.source = Source::kLinemodHs;
-  block.type = "red_cube";
-  block.box_W.center_W = Eigen::Vector3d(1.2, 0.0, 0.045);
-  block.box_W.size_m = Eigen::Vector3d::Constant(0.06);
+  const Detection merged = WholeImageSegment({1.2, 0.0, 0.0375}, {0.16, 0.16, 0.075});
+  const Detection block = RecognisedCube({1.2, 0.0, 0.045});
   const std::vector<Detection> out = SplitSegmentsByRecognition(frame, {merged}, {block});
   ASSERT_EQ(out.size(), 1u);
   EXPECT_GT(out[0].box_W.size_m.x(), 0.12);
@@ -365,12 +370,8 @@ TEST(SplitSegmentsTest, AThinPlateUnderARecognisedBlockIsAnObjectASkinIsNot) {
   alone.boxes.push_back(rc::Cube(1.2, 0.0, 0.0, rc::kRed));
   const RgbdFrame frame2 = rc::Render(alone, rc::XtionIntrinsics(),
                                       rc::CameraPose(Eigen::Vector3d(0.3, 0.0, 0.8), 35.0 * M_PI / 180.0));
-  Detection seg;
-  seg.box_W.center_W = Eigen::Vector3d(1.2, 0.0, 0.03);
-  seg.box_W.size_m = Eigen::Vector3d(0.08, 0.08, 0.06);
-  seg.roi = cv::Rect(0, 0, 640, 480);
-  Detection misfit = block;
-  misfit.box_W.center_W = Eigen::Vector3d(1.218, 0.0, 0.03);
+  const Detection seg = WholeImageSegment({1.2, 0.0, 0.03}, {0.08, 0.08, 0.06});
+  const Detection misfit = RecognisedCube({1.218, 0.0, 0.03});
   const std::vector<Detection> kept = SplitSegmentsByRecognition(frame2, {seg}, {misfit});
   ASSERT_EQ(kept.size(), 1u);
   EXPECT_EQ(kept[0].box_W.size_m, seg.box_W.size_m);

@@ -256,6 +256,89 @@ double DistanceOutside(const OrientedBox& box, const Eigen::Vector3d& p_W) {
   return (local.cwiseAbs() - 0.5 * box.size_m).cwiseMax(0.0).norm();
 }
 
+// The segment's points: the depth readings of its ROI inside its box, leaving out those
+// near its bottom (its support, seen past its edges).
+void CollectSegmentPoints(const RgbdFrame& frame, const Detection& seg,
+                          const SplitByRecognitionParams& params, std::vector<SegmentPoint>* points) {
+  points->clear();
+  const cv::Mat& depth = frame.depth();
+  const cv::Rect roi = seg.roi & cv::Rect(0, 0, depth.cols, depth.rows);
+  for (int v = roi.y; v < roi.y + roi.height; v += params.pixel_stride) {
+    const float* row = depth.ptr<float>(v);
+    for (int u = roi.x; u < roi.x + roi.width; u += params.pixel_stride) {
+      const float z = row[u];
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
+      if (seg.box_W.Contains(p_W, 0.01) && p_W.z() > seg.box_W.bottom_z() + params.support_band_m) {
+        points->push_back({p_W, u, v});
+      }
+    }
+  }
+}
+
+// The rest of a segment (its points no recognised object owns), fitted in the segment's
+// yaw: box, ROI, mean colour and point count. The box stays empty when nothing is left.
+Detection FitRemainder(const RgbdFrame& frame, const Detection& seg,
+                       const std::vector<SegmentPoint>& points, const std::vector<int>& owner,
+                       int remainder, const SplitByRecognitionParams& params) {
+  const cv::Mat& depth = frame.depth();
+  const double c = std::cos(seg.box_W.yaw_rad), s = std::sin(seg.box_W.yaw_rad);
+  std::vector<float> a, b, z;
+  int u0 = depth.cols, v0 = depth.rows, u1 = -1, v1 = -1;
+  double sum_rgb[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (owner[i] >= 0) continue;
+    const Eigen::Vector3d& p = points[i].p_W;
+    a.push_back(static_cast<float>(c * p.x() + s * p.y()));
+    b.push_back(static_cast<float>(-s * p.x() + c * p.y()));
+    z.push_back(static_cast<float>(p.z()));
+    u0 = std::min(u0, points[i].u);
+    v0 = std::min(v0, points[i].v);
+    u1 = std::max(u1, points[i].u);
+    v1 = std::max(v1, points[i].v);
+    const cv::Vec3b& px = frame.rgb().at<cv::Vec3b>(points[i].v, points[i].u);
+    for (int ch = 0; ch < 3; ++ch) sum_rgb[ch] += px[2 - ch];
+  }
+  OrientedBox box;
+  if (remainder > 0) {
+    const float lo1 = internal::Quantile(a, 0.01), hi1 = internal::Quantile(a, 0.99);
+    const float lo2 = internal::Quantile(b, 0.01), hi2 = internal::Quantile(b, 0.99);
+    const float zlo = internal::Quantile(z, 0.0), zhi = internal::Quantile(z, 0.99);
+    const double bottom = zlo < seg.box_W.bottom_z() + 0.02 ? seg.box_W.bottom_z() : zlo;
+    box.yaw_rad = seg.box_W.yaw_rad;
+    box.size_m = Eigen::Vector3d(hi1 - lo1, hi2 - lo2, std::max(0.0, zhi - bottom));
+    const double m1 = 0.5 * (lo1 + hi1), m2 = 0.5 * (lo2 + hi2);
+    box.center_W = Eigen::Vector3d(c * m1 - s * m2, s * m1 + c * m2, 0.5 * (bottom + zhi));
+  }
+  Detection rest = seg;
+  rest.box_W = box;
+  rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
+  for (int ch = 0; ch < 3; ++ch) {
+    rest.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / std::max(remainder, 1)));
+  }
+  rest.num_points = remainder * params.pixel_stride * params.pixel_stride;
+  return rest;
+}
+
+// Whether a remainder is a skin of a recognised object's face, left outside its box by
+// depth noise and misfit: thinner than min_remainder_thickness_m, and lying along that
+// face (most of its points within that of a recognised box). A thin plate under a
+// recognised block reaches far beyond it.
+bool IsSkin(const OrientedBox& rest, const std::vector<SegmentPoint>& points,
+            const std::vector<int>& owner, int remainder, const std::vector<OrientedBox>& objects,
+            const SplitByRecognitionParams& params) {
+  const double thinnest = rest.size_m.minCoeff();
+  if (!(thinnest < params.min_remainder_thickness_m)) return false;
+  int beyond_skin = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (owner[i] >= 0) continue;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const OrientedBox& o : objects) nearest = std::min(nearest, DistanceOutside(o, points[i].p_W));
+    if (nearest > params.min_remainder_thickness_m) ++beyond_skin;
+  }
+  return 2 * beyond_skin < std::max(remainder, 1);
+}
+
 }  // namespace
 
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
@@ -281,27 +364,11 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
   }
   if (objects.empty()) return segments;
 
-  const cv::Mat& depth = frame.depth();
-  const cv::Rect image(0, 0, depth.cols, depth.rows);
   std::vector<Detection> out;
   std::vector<SegmentPoint> points;
   std::vector<int> owner;
   for (const Detection& seg : segments) {
-    points.clear();
-    const cv::Rect roi = seg.roi & image;
-    for (int v = roi.y; v < roi.y + roi.height; v += params.pixel_stride) {
-      const float* row = depth.ptr<float>(v);
-      for (int u = roi.x; u < roi.x + roi.width; u += params.pixel_stride) {
-        const float z = row[u];
-        if (!(z > 0.0f) || !std::isfinite(z)) continue;
-        const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
-        // Points near the segment's bottom may be its support seen past its edges.
-        if (seg.box_W.Contains(p_W, 0.01) &&
-            p_W.z() > seg.box_W.bottom_z() + params.support_band_m) {
-          points.push_back({p_W, u, v});
-        }
-      }
-    }
+    CollectSegmentPoints(frame, seg, params, &points);
     owner.assign(points.size(), -1);
     std::vector<int> held(objects.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -339,59 +406,13 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
       continue;
     }
 
-    // The rest of the segment, in its own yaw.
-    const double c = std::cos(seg.box_W.yaw_rad), s = std::sin(seg.box_W.yaw_rad);
-    std::vector<float> a, b, z;
-    int u0 = depth.cols, v0 = depth.rows, u1 = -1, v1 = -1;
-    double sum_rgb[3] = {0, 0, 0};
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (owner[i] >= 0) continue;
-      const Eigen::Vector3d& p = points[i].p_W;
-      a.push_back(static_cast<float>(c * p.x() + s * p.y()));
-      b.push_back(static_cast<float>(-s * p.x() + c * p.y()));
-      z.push_back(static_cast<float>(p.z()));
-      u0 = std::min(u0, points[i].u);
-      v0 = std::min(v0, points[i].v);
-      u1 = std::max(u1, points[i].u);
-      v1 = std::max(v1, points[i].v);
-      const cv::Vec3b& px = frame.rgb().at<cv::Vec3b>(points[i].v, points[i].u);
-      for (int ch = 0; ch < 3; ++ch) sum_rgb[ch] += px[2 - ch];
-    }
-    double size_max = 0.0;
-    OrientedBox box;
-    if (remainder > 0) {
-      const float lo1 = internal::Quantile(a, 0.01), hi1 = internal::Quantile(a, 0.99);
-      const float lo2 = internal::Quantile(b, 0.01), hi2 = internal::Quantile(b, 0.99);
-      const float zlo = internal::Quantile(z, 0.0), zhi = internal::Quantile(z, 0.99);
-      const double bottom = zlo < seg.box_W.bottom_z() + 0.02 ? seg.box_W.bottom_z() : zlo;
-      box.yaw_rad = seg.box_W.yaw_rad;
-      box.size_m = Eigen::Vector3d(hi1 - lo1, hi2 - lo2, std::max(0.0, zhi - bottom));
-      const double m1 = 0.5 * (lo1 + hi1), m2 = 0.5 * (lo2 + hi2);
-      box.center_W = Eigen::Vector3d(c * m1 - s * m2, s * m1 + c * m2, 0.5 * (bottom + zhi));
-      size_max = box.size_m.maxCoeff();
-    }
-    std::array<double, 3> sides{box.size_m.x(), box.size_m.y(), box.size_m.z()};
+    const Detection rest = FitRemainder(frame, seg, points, owner, remainder, params);
+    std::array<double, 3> sides{rest.box_W.size_m.x(), rest.box_W.size_m.y(), rest.box_W.size_m.z()};
     std::sort(sides.begin(), sides.end());
-    // A skin of a recognised object's face lies along that face: within the thickness of
-    // its box. A thin plate under a recognised block reaches far beyond it.
-    int beyond_skin = 0;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (owner[i] >= 0) continue;
-      double nearest = std::numeric_limits<double>::infinity();
-      for (const OrientedBox& o : objects) nearest = std::min(nearest, DistanceOutside(o, points[i].p_W));
-      if (nearest > params.min_remainder_thickness_m) ++beyond_skin;
-    }
-    const bool skin = sides[0] < params.min_remainder_thickness_m &&
-                      2 * beyond_skin < std::max(remainder, 1);
+    const double size_max = sides[2];
+    const bool skin = IsSkin(rest.box_W, points, owner, remainder, objects, params);
     if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m &&
         sides[1] >= 0.5 * params.min_remainder_size_m && !skin) {
-      Detection rest = seg;
-      rest.box_W = box;
-      rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
-      for (int ch = 0; ch < 3; ++ch) {
-        rest.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / remainder));
-      }
-      rest.num_points = remainder * params.pixel_stride * params.pixel_stride;
       out.push_back(rest);
     } else if (holders < 2) {
       out.push_back(seg);  // one recognised object is all of it: the same object

@@ -556,6 +556,78 @@ void Recogniser::Save(const std::string& path) const {
   }
 }
 
+namespace {
+
+// A model file's record that does not read as what Save writes.
+struct MalformedModel : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A template's mask outlines: each a flat list x0, y0, x1, y1, ...
+std::vector<std::vector<cv::Point>> ReadContours(const cv::FileNode& node) {
+  std::vector<std::vector<cv::Point>> contours;
+  for (const cv::FileNode& c : node) {
+    std::vector<int> xy;
+    c >> xy;
+    if (xy.size() < 2 || xy.size() % 2 != 0) throw MalformedModel("malformed contour");
+    std::vector<cv::Point> contour;
+    for (std::size_t k = 0; k + 1 < xy.size(); k += 2) {
+      if (xy[k] < 0 || xy[k + 1] < 0 || xy[k] > 4096 || xy[k + 1] > 4096) {
+        throw MalformedModel("contour point out of range");
+      }
+      contour.emplace_back(xy[k], xy[k + 1]);
+    }
+    contours.push_back(std::move(contour));
+  }
+  return contours;
+}
+
+// A template's H-S histograms, stored sparse: bin indices and their counts.
+std::vector<cv::Mat> ReadHistograms(const cv::FileNode& node, const TemplateParams& tp) {
+  const int bins_total = internal::NumBins(tp);
+  std::vector<cv::Mat> hists;
+  for (const cv::FileNode& h : node) {
+    std::vector<int> idx;
+    std::vector<float> counts;
+    h["bins"] >> idx;
+    h["counts"] >> counts;
+    if (idx.size() != counts.size()) throw MalformedModel("malformed histogram");
+    cv::Mat hist = cv::Mat::zeros(tp.hue_bins, tp.saturation_bins, CV_32FC1);
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      if (idx[k] < 0 || idx[k] >= bins_total) throw MalformedModel("histogram bin out of range");
+      hist.ptr<float>()[idx[k]] = counts[k];
+    }
+    hists.push_back(hist);
+  }
+  return hists;
+}
+
+// The template parameters a model file stores (see Save).
+TemplateParams ReadTemplateParams(const cv::FileNode& p) {
+  TemplateParams tp;
+  p["pyramid_T_px"] >> tp.pyramid_T_px;
+  tp.gradient_weak_threshold = static_cast<float>(p["gradient_weak_threshold"]);
+  tp.gradient_strong_threshold = static_cast<float>(p["gradient_strong_threshold"]);
+  tp.gradient_features = static_cast<int>(p["gradient_features"]);
+  tp.normal_distance_threshold_mm = static_cast<int>(p["normal_distance_threshold_mm"]);
+  tp.normal_difference_threshold_mm = static_cast<int>(p["normal_difference_threshold_mm"]);
+  tp.normal_features = static_cast<int>(p["normal_features"]);
+  tp.normal_extract_threshold = static_cast<int>(p["normal_extract_threshold"]);
+  tp.canonical_depth_m = static_cast<double>(p["canonical_depth_m"]);
+  tp.canonical_focal_px = static_cast<double>(p["canonical_focal_px"]);
+  tp.template_margin_px = static_cast<int>(p["template_margin_px"]);
+  tp.background_grey = static_cast<int>(p["background_grey"]);
+  tp.hue_bins = static_cast<int>(p["hue_bins"]);
+  tp.saturation_bins = static_cast<int>(p["saturation_bins"]);
+  tp.achromatic_chroma = static_cast<int>(p["achromatic_chroma"]);
+  tp.histogram_erode_px = static_cast<int>(p["histogram_erode_px"]);
+  tp.silhouette_inner_px = static_cast<int>(p["silhouette_inner_px"]);
+  tp.silhouette_outer_px = static_cast<int>(p["silhouette_outer_px"]);
+  return tp;
+}
+
+}  // namespace
+
 Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
   match.Validate();
   auto fail = [&](const std::string& what) { return std::runtime_error(path + ": " + what); };
@@ -573,25 +645,8 @@ Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
     impl->skipped = static_cast<int>(in["skipped"]);
     const cv::FileNode p = in["template_params"];
     if (p.empty()) throw fail("no template_params");
+    impl->tparams = ReadTemplateParams(p);
     TemplateParams& tp = impl->tparams;
-    p["pyramid_T_px"] >> tp.pyramid_T_px;
-    tp.gradient_weak_threshold = static_cast<float>(p["gradient_weak_threshold"]);
-    tp.gradient_strong_threshold = static_cast<float>(p["gradient_strong_threshold"]);
-    tp.gradient_features = static_cast<int>(p["gradient_features"]);
-    tp.normal_distance_threshold_mm = static_cast<int>(p["normal_distance_threshold_mm"]);
-    tp.normal_difference_threshold_mm = static_cast<int>(p["normal_difference_threshold_mm"]);
-    tp.normal_features = static_cast<int>(p["normal_features"]);
-    tp.normal_extract_threshold = static_cast<int>(p["normal_extract_threshold"]);
-    tp.canonical_depth_m = static_cast<double>(p["canonical_depth_m"]);
-    tp.canonical_focal_px = static_cast<double>(p["canonical_focal_px"]);
-    tp.template_margin_px = static_cast<int>(p["template_margin_px"]);
-    tp.background_grey = static_cast<int>(p["background_grey"]);
-    tp.hue_bins = static_cast<int>(p["hue_bins"]);
-    tp.saturation_bins = static_cast<int>(p["saturation_bins"]);
-    tp.achromatic_chroma = static_cast<int>(p["achromatic_chroma"]);
-    tp.histogram_erode_px = static_cast<int>(p["histogram_erode_px"]);
-    tp.silhouette_inner_px = static_cast<int>(p["silhouette_inner_px"]);
-    tp.silhouette_outer_px = static_cast<int>(p["silhouette_outer_px"]);
     try {
       tp.Validate();
     } catch (const std::invalid_argument& e) {
@@ -604,7 +659,6 @@ Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
       throw fail("detector does not match its template_params");
     }
     for (const cv::FileNode& c : in["classes"]) impl->detector->readClass(c);
-    const int bins_total = internal::NumBins(tp);
     for (const cv::FileNode& cls : in["meta"]) {
       const std::string type = static_cast<std::string>(cls["type"]);
       std::vector<TemplateMeta>& metas = impl->meta[type];
@@ -620,33 +674,9 @@ Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
         m.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
         m.bb = cv::Rect(bb[0], bb[1], bb[2], bb[3]);
         m.mask_offset = cv::Point(off[0], off[1]);
-        for (const cv::FileNode& c : t["contours"]) {
-          std::vector<int> xy;
-          c >> xy;
-          if (xy.size() < 2 || xy.size() % 2 != 0) throw fail("malformed contour");
-          std::vector<cv::Point> contour;
-          for (std::size_t k = 0; k + 1 < xy.size(); k += 2) {
-            if (xy[k] < 0 || xy[k + 1] < 0 || xy[k] > 4096 || xy[k + 1] > 4096) {
-              throw fail("contour point out of range");
-            }
-            contour.emplace_back(xy[k], xy[k + 1]);
-          }
-          m.contours.push_back(std::move(contour));
-        }
+        m.contours = ReadContours(t["contours"]);
         if (m.contours.empty()) throw fail("template without a mask");
-        for (const cv::FileNode& h : t["hists"]) {
-          std::vector<int> idx;
-          std::vector<float> counts;
-          h["bins"] >> idx;
-          h["counts"] >> counts;
-          if (idx.size() != counts.size()) throw fail("malformed histogram");
-          cv::Mat hist = cv::Mat::zeros(tp.hue_bins, tp.saturation_bins, CV_32FC1);
-          for (std::size_t k = 0; k < idx.size(); ++k) {
-            if (idx[k] < 0 || idx[k] >= bins_total) throw fail("histogram bin out of range");
-            hist.ptr<float>()[idx[k]] = counts[k];
-          }
-          m.hists.push_back(hist);
-        }
+        m.hists = ReadHistograms(t["hists"], tp);
         if (m.hists.empty()) throw fail("template without a histogram");
         std::vector<float> dz;
         t["dz"] >> dz;
@@ -673,6 +703,8 @@ Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
     for (const std::string& id : impl->detector->classIds()) {
       if (!impl->meta.count(id)) throw fail("class '" + id + "' has no template records");
     }
+  } catch (const MalformedModel& e) {
+    throw fail(e.what());
   } catch (const cv::Exception& e) {
     throw fail(std::string("corrupt recognition model: ") + e.what());
   }

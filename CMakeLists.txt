@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(scenecheck VERSION 0.1.0 LANGUAGES CXX)
 
 # One library target per module (sim, perception, kb), the CLI in tools/, tests last.
-# Dependency rule (DESIGN.md): sim -> perception types; kb -> perception types;
+# Dependency rule (docs/architecture.md): sim -> perception types; kb -> perception types;
 # tools -> everything. Heavy third-party libraries are linked PRIVATE so that their
 # headers never leak into another module's translation units.
 

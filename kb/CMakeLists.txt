@@ -6,4 +6,4 @@ add_library(scenecheck_kb
 )
 add_library(scenecheck::kb ALIAS scenecheck_kb)
 target_include_directories(scenecheck_kb PUBLIC include PRIVATE src)
-target_link_libraries(scenecheck_kb PUBLIC scenecheck::perception)
+target_link_libraries(scenecheck_kb PUBLIC scenecheck::perception_types)

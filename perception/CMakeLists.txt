@@ -1,8 +1,18 @@
-# scenecheck::perception: RgbdFrame in, Detections out. Never depends on sim/.
-add_library(scenecheck_perception
+# scenecheck::perception_types: the value types that cross modules (RgbdFrame, the camera
+# model, Detection, SupportPlane). sim (which produces frames) and kb (which consumes
+# detections) link this light target alone: no PCL, no LINE-MOD, no OpenCV beyond core.
+add_library(scenecheck_perception_types
   src/camera.cpp
   src/rgbd_frame.cpp
   src/detection.cpp
+)
+add_library(scenecheck::perception_types ALIAS scenecheck_perception_types)
+target_include_directories(scenecheck_perception_types PUBLIC include)
+target_link_libraries(scenecheck_perception_types PUBLIC Eigen3::Eigen opencv_core)
+
+# scenecheck::perception: RgbdFrame in, Detections out. Never depends on sim/.
+add_library(scenecheck_perception
+  src/pipeline.cpp            # the stages wired in order, with their rejections
   src/segmentation.cpp        # the only translation unit that includes PCL
   src/segmentation_split.cpp  # splitting touching objects (no PCL)
   src/segmentation_fit.cpp    # boxes, ROIs and support of the parts (no PCL)
@@ -13,6 +23,6 @@ add_library(scenecheck_perception
 add_library(scenecheck::perception ALIAS scenecheck_perception)
 target_include_directories(scenecheck_perception PUBLIC include PRIVATE src)
 target_link_libraries(scenecheck_perception
-  PUBLIC Eigen3::Eigen opencv_core
+  PUBLIC scenecheck::perception_types
   PRIVATE opencv_imgproc opencv_rgbd ${PCL_PART_LIBRARIES} ${LZ4_LIBRARY})
 target_include_directories(scenecheck_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIR})

@@ -19,6 +19,6 @@ add_library(scenecheck_sim
 add_library(scenecheck::sim ALIAS scenecheck_sim)
 target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)
 target_link_libraries(scenecheck_sim
-  PUBLIC scenecheck::perception Eigen3::Eigen opencv_core
+  PUBLIC scenecheck::perception_types Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")

@@ -526,9 +526,9 @@ std::vector<int> GroupDetections(const std::vector<Detection>& dets,
     bool verified = false, part_of_larger = false;
     for (int k = 0; k < n_det; ++k) {
       if (group[k] < 0) continue;
-      // The recogniser reports a verified match under both sources, with one box.
-      if (dets[k].source == Source::kLinemodHs && dets[k].type == dets[i].type &&
-          dets[k].box_W.center_W == dets[i].box_W.center_W) {
+      // The recogniser reports a verified match under both sources, one match number.
+      if (dets[k].source == Source::kLinemodHs && dets[i].from.match >= 0 &&
+          dets[k].from.match == dets[i].from.match) {
         verified = true;
       }
       // Two solids share no volume: a match whose model shares volume with a segment

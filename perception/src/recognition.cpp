@@ -737,6 +737,7 @@ struct Candidate {
   OrientedBox box;
   std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};
   int num_points = 0;
+  int segment = -1;  // the segment of its region whose ROI it overlaps most
 };
 
 // Median depth of a segment's visible surface: the pixels of its ROI whose points lie in
@@ -772,7 +773,8 @@ struct TypeExtent {
 // LINE-MOD's matches to detections (regions, matching with localisation, parts, emit).
 class Recogniser::DetectRun {
  public:
-  DetectRun(const Impl& impl, const RgbdFrame& f, const SegmentResult& segs, const MatchParams& m)
+  DetectRun(const Impl& impl, const RgbdFrame& f, const SegmentResult& segs, const MatchParams& m,
+            std::vector<Rejection>* rejections)
       : im(impl),
         tp(impl.tparams),
         frame(f),
@@ -782,7 +784,8 @@ class Recogniser::DetectRun {
         g(SizeGranularity(impl.tparams.pyramid_T_px)),
         X_WC(f.X_WC().cast<float>()),
         camera_W(f.X_WC().translation()),
-        min_height(static_cast<float>(m.min_height_above_plane_m)) {
+        min_height(static_cast<float>(m.min_height_above_plane_m)),
+        rejections_(rejections) {
     for (const SupportPlane& p : segments.planes) {
       plane_n.push_back(p.normal_W.cast<float>());
       plane_d.push_back(static_cast<float>(p.d));
@@ -795,6 +798,7 @@ class Recogniser::DetectRun {
     region_classes.assign(regions.size(), {});
     for (std::size_t ri = 0; ri < regions.size(); ++ri) SizeRegion(ri);
     found.assign(regions.size(), {});
+    rejected.assign(regions.size(), {});
     ProcessAll(0);
     RematchParts();
     // Regions overlap: one object may be found in several. Best first, per type.
@@ -816,6 +820,11 @@ class Recogniser::DetectRun {
     std::vector<Detection> out;
     Emit(Source::kLinemod, kept, &out);
     Emit(Source::kLinemodHs, kept, &out);
+    if (rejections_) {
+      for (std::vector<Rejection>& r : rejected) {
+        for (Rejection& x : r) rejections_->push_back(std::move(x));
+      }
+    }
     return out;
   }
 
@@ -1047,7 +1056,8 @@ class Recogniser::DetectRun {
   // The model's box where the surface says: the centre from the median surface point and
   // the template's offset, turned with the line of sight. None when too few surface
   // points lie in it, or the model does not fit under the highest point seen of it.
-  std::optional<OrientedBox> Localise(const TemplateMeta& meta, RegionScratch* s) const {
+  std::optional<OrientedBox> Localise(const TemplateMeta& meta, RegionScratch* s,
+                                      const char** why) const {
     const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
     const Eigen::Vector3d centre_C =
         median_C + internal::AxisToRay(median_C.normalized()) * meta.centre_offset_C;
@@ -1057,10 +1067,14 @@ class Recogniser::DetectRun {
     const OrientedBox box =
         internal::FitKnownBox(s->points, centre_W, meta.size_m, bearing_W - meta.bearing_O_rad,
                               meta.symmetric, mp, &s->fit, &inside);
-    if (inside < mp.min_inside_fraction) return std::nullopt;
+    if (inside < mp.min_inside_fraction) {
+      *why = "the model's box does not hold the surface";
+      return std::nullopt;
+    }
     // Seen from above, the model must fit under the highest point seen of it.
     if (internal::HeightExcess(s->points, box, segments.planes, min_height, &s->heights) >
         mp.max_height_excess_m) {
+      *why = "taller than the room under its highest point";
       return std::nullopt;
     }
     return box;
@@ -1107,24 +1121,36 @@ class Recogniser::DetectRun {
 
       const cv::Point at(match.x + meta.mask_offset.x, match.y + meta.mask_offset.y);
       const int n_mask = GatherMaskPoints(meta, at, map, s);
-      auto reject = [&] { ++failed; };
+      auto reject = [&](const char* why) {
+        ++failed;
+        if (!rejections_) return;
+        Rejection r;
+        r.stage = "match";
+        r.reason = why;
+        r.type = match.class_id;
+        r.score = std::min(1.0, match.similarity / 100.0);
+        r.roi = map.RectToSource(bb_c) & image;
+        r.segment = SegmentOf(ri, r.roi);
+        rejected[ri].push_back(std::move(r));
+      };
       if (static_cast<int>(s->depths.size()) < mp.min_points) {
-        reject();
+        reject("too few depth points in the template's mask");
         continue;
       }
       const Surface surface = SurfaceOf(meta, s);
       const int n_surface = static_cast<int>(s->points.size());
       if (n_surface < mp.min_points || n_surface < mp.min_surface_fraction * n_mask) {
-        reject();
+        reject("too little of the mask on one surface");
         continue;
       }
       if (!OutlineHolds(meta, at, map, *s, surface)) {
-        reject();
+        reject("outline not seen");
         continue;
       }
-      const std::optional<OrientedBox> box = Localise(meta, s);
+      const char* why = "";
+      const std::optional<OrientedBox> box = Localise(meta, s, &why);
       if (!box) {
-        reject();
+        reject(why);
         continue;
       }
       Candidate cand;
@@ -1141,9 +1167,36 @@ class Recogniser::DetectRun {
         cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(surface.sum_rgb[ch] / n_surface));
       }
       cand.num_points = n_surface;
+      cand.segment = SegmentOf(ri, cand.roi);
       out.push_back(std::move(cand));
       accepted_c.push_back(bb_c);
     }
+  }
+
+  // The segment of region ri whose ROI overlaps roi most; -1 when none does.
+  int SegmentOf(std::size_t ri, const cv::Rect& roi) const {
+    int best = -1, best_area = 0;
+    for (int si : regions[ri].segments) {
+      const int area = (segments.objects[si].roi & roi).area();
+      if (area > best_area) {
+        best = si;
+        best_area = area;
+      }
+    }
+    return best;
+  }
+
+  // Records a candidate dropped after matching (stage "match" or "verify").
+  void Drop(const Candidate& c, const char* stage, const char* why, double score) const {
+    if (!rejections_) return;
+    Rejection r;
+    r.stage = stage;
+    r.reason = why;
+    r.type = c.type;
+    r.score = score;
+    r.roi = c.roi;
+    r.segment = c.segment;
+    rejections_->push_back(std::move(r));
   }
 
   void Process(std::size_t ri) {
@@ -1234,6 +1287,7 @@ class Recogniser::DetectRun {
     if (regions.size() > merged_regions) {
       region_classes.resize(regions.size());
       found.resize(regions.size());
+      rejected.resize(regions.size());
       for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) SizeRegion(ri);
       ProcessAll(merged_regions);
       for (std::size_t ri = merged_regions; ri < regions.size(); ++ri) {
@@ -1248,7 +1302,12 @@ class Recogniser::DetectRun {
       const OrientedBox& seg = segments.objects[si].box_W;
       for (std::vector<Candidate>& cands : found) {
         cands.erase(std::remove_if(cands.begin(), cands.end(),
-                                   [&](const Candidate& c) { return PartOfSegment(c, seg); }),
+                                   [&](const Candidate& c) {
+                                     if (!PartOfSegment(c, seg)) return false;
+                                     Drop(c, "match", "only parts of its segment matched",
+                                          c.similarity);
+                                     return true;
+                                   }),
                     cands.end());
       }
     }
@@ -1256,9 +1315,13 @@ class Recogniser::DetectRun {
 
   void Emit(Source source, const std::vector<const Candidate*>& kept,
             std::vector<Detection>* out) const {
+    const bool hs = source == Source::kLinemodHs;
     std::vector<const Candidate*> order;
     for (const Candidate* c : kept) {
-      if (source == Source::kLinemodHs && c->correlation < mp.min_histogram_correlation) continue;
+      if (hs && c->correlation < mp.min_histogram_correlation) {
+        Drop(*c, "verify", "H-S histogram does not correlate", c->correlation);
+        continue;
+      }
       order.push_back(c);
     }
     if (source == Source::kLinemod && mp.best_type_only) {
@@ -1282,6 +1345,8 @@ class Recogniser::DetectRun {
       if (std::none_of(order.begin(), order.end(),
                        [&](const Candidate* k) { return part_of(c, k); })) {
         whole.push_back(c);
+      } else if (!hs) {
+        Drop(*c, "match", "part of a larger match", c->similarity);
       }
     }
     std::vector<const Candidate*> chosen;
@@ -1289,6 +1354,7 @@ class Recogniser::DetectRun {
       if (mp.best_type_only && std::any_of(chosen.begin(), chosen.end(), [&](const Candidate* k) {
             return internal::OverlapOfSmaller(k->roi, c->roi) > mp.nms_overlap;
           })) {
+        if (!hs) Drop(*c, "match", "another type matched better here", c->similarity);
         continue;
       }
       chosen.push_back(c);
@@ -1303,6 +1369,8 @@ class Recogniser::DetectRun {
       d.box_W = c->box;
       d.mean_rgb = c->mean_rgb;
       d.num_points = c->num_points;
+      d.from.segment = c->segment;
+      d.from.match = static_cast<int>(std::find(kept.begin(), kept.end(), c) - kept.begin());
       out->push_back(std::move(d));
     }
   }
@@ -1324,7 +1392,9 @@ class Recogniser::DetectRun {
   std::map<std::string, TypeExtent> extents;
   std::vector<std::vector<cv::String>> region_classes;
   std::vector<std::vector<Candidate>> found;
+  std::vector<std::vector<Rejection>> rejected;  // per region (regions match in parallel)
   std::vector<std::pair<double, double>> spans;  // OnlyParts' scratch
+  std::vector<Rejection>* rejections_;           // null: none kept
 };
 
 std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame) const {
@@ -1338,9 +1408,10 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame,
 }
 
 std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentResult& segments,
-                                          const MatchParams& mp) const {
+                                          const MatchParams& mp,
+                                          std::vector<Rejection>* rejections) const {
   if (&mp != &impl_->params) mp.Validate();
-  return DetectRun(*impl_, frame, segments, mp).Run();
+  return DetectRun(*impl_, frame, segments, mp, rejections).Run();
 }
 
 }  // namespace scenecheck::perception

@@ -341,16 +341,35 @@ bool IsSkin(const OrientedBox& rest, const std::vector<SegmentPoint>& points,
 
 }  // namespace
 
+void SplitByRecognitionParams::Validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("SplitByRecognitionParams.") + what);
+  };
+  require(inflate_m >= 0.0, "inflate_m must be >= 0");
+  require(min_remainder_points >= 0, "min_remainder_points must be >= 0");
+  require(min_remainder_size_m >= 0.0, "min_remainder_size_m must be >= 0");
+  require(min_remainder_thickness_m >= 0.0, "min_remainder_thickness_m must be >= 0");
+  require(support_band_m >= 0.0, "support_band_m must be >= 0");
+  require(slab_fraction >= 0.0 && slab_fraction < 1.0, "slab_fraction must be in [0, 1)");
+  require(pixel_stride >= 1, "pixel_stride must be >= 1");
+}
+
+void StackedCopiesParams::Validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("StackedCopiesParams.") + what);
+  };
+  require(height_tolerance_m >= 0.0, "height_tolerance_m must be >= 0");
+  require(footprint_tolerance_m >= 0.0, "footprint_tolerance_m must be >= 0");
+  require(min_colour_share >= 0.0 && min_colour_share <= 1.0, "min_colour_share must be in [0, 1]");
+  require(max_copies >= 2, "max_copies must be >= 2");
+}
+
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
                                                   const std::vector<Detection>& recognised,
-                                                  const SplitByRecognitionParams& params) {
-  if (!(params.slab_fraction >= 0.0 && params.slab_fraction < 1.0)) {
-    throw std::invalid_argument("SplitByRecognitionParams.slab_fraction must be in [0, 1)");
-  }
-  if (params.pixel_stride < 1) {
-    throw std::invalid_argument("SplitByRecognitionParams.pixel_stride must be >= 1");
-  }
+                                                  const SplitByRecognitionParams& params,
+                                                  std::vector<Rejection>* rejections) {
+  params.Validate();
   // One box per recognised object, verified ones only: LINE-MOD alone finds block-shaped
   // templates on any box of similar proportions (an unknown box two blocks tall becomes
   // two blocks), which the H-S check rejects.
@@ -411,13 +430,27 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     std::sort(sides.begin(), sides.end());
     const double size_max = sides[2];
     const bool skin = IsSkin(rest.box_W, points, owner, remainder, objects, params);
-    if (remainder >= params.min_remainder_points && size_max >= params.min_remainder_size_m &&
-        sides[1] >= 0.5 * params.min_remainder_size_m && !skin) {
+    const bool big = remainder >= params.min_remainder_points &&
+                     size_max >= params.min_remainder_size_m &&
+                     sides[1] >= 0.5 * params.min_remainder_size_m;
+    if (big && !skin) {
       out.push_back(rest);
-    } else if (holders < 2) {
-      out.push_back(seg);  // one recognised object is all of it: the same object
+      continue;
     }
-    // else: two or more recognised objects and nothing else: they replace the segment.
+    if (holders < 2) {
+      out.push_back(seg);  // one recognised object is all of it: the same object
+      continue;
+    }
+    // Two or more recognised objects and nothing else: they replace the segment.
+    if (rejections) {
+      Rejection r;
+      r.stage = "split";
+      r.reason = big ? "remainder is a skin of recognised objects"
+                     : "remainder too small to be an object";
+      r.roi = rest.roi;
+      r.segment = seg.from.segment;
+      rejections->push_back(std::move(r));
+    }
   }
   return out;
 }
@@ -455,11 +488,7 @@ std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
                                           const std::vector<ModelShape>& models,
                                           const StackedCopiesParams& params,
                                           const TemplateParams& binning) {
-  if (!(params.height_tolerance_m >= 0.0) || !(params.footprint_tolerance_m >= 0.0) ||
-      params.max_copies < 2) {
-    throw std::invalid_argument(
-        "StackedCopiesParams: tolerances must be >= 0 and max_copies >= 2");
-  }
+  params.Validate();
   binning.Validate();
   std::vector<Detection> out;
   out.reserve(segments.size());

@@ -686,6 +686,9 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   // is hidden (an upper block overhanging towards the camera).
   internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
   internal::MergeOccludedParts(frame, p, &result.objects);
+  for (std::size_t i = 0; i < result.objects.size(); ++i) {
+    result.objects[i].from.segment = static_cast<int>(i);
+  }
   return result;
 }
 

@@ -589,6 +589,29 @@ TEST(WorldModelAssociation, AnUnverifiedMatchOnAPartOfALargerSegmentIsNoEvidence
   EXPECT_NEAR(fits.objects()[0].confidence, 0.25 + 0.2 * 0.9, kTol);
 }
 
+TEST(WorldModelAssociation, AMatchVerifiedByItsHistogramIsKeptByItsMatchNumber) {
+  // The block-sized match on the large segment, also reported verified: the two
+  // detections of one match carry one match number, and the verified match is evidence.
+  OrientedBox big = Box(1.5, 0.0, 0.075);
+  big.size_m = Eigen::Vector3d(0.30, 0.20, 0.15);
+  const OrientedBox small = Box(1.5, 0.05, 0.10);
+  Detection lm = Linemod(small, 0.9, "blue_block");
+  Detection hs = LinemodHs(small, 0.9, "blue_block", "blue");
+  lm.from.match = 3;
+  hs.from.match = 3;
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(big), lm, hs}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.25 + 0.2 * 0.9 + 0.3 * 0.9, kTol);
+
+  // The verification of another match (equal box, other number) does not vouch for it.
+  hs.from.match = 4;
+  WorldModel other;
+  other.Update(Frame(0, {Segment(big), lm, hs}));
+  ASSERT_EQ(other.objects().size(), 1u);
+  EXPECT_NEAR(other.objects()[0].confidence, 0.25 + 0.3 * 0.9, kTol);
+}
+
 TEST(WorldModelAssociation, AMatchStandingAcrossItsSegmentIsTurnedAQuarterTurn) {
   // A 30 x 20 x 15 cm box 20 cm deep along the line of sight (+x), 30 cm wide across it,
   // its front face at x = 1.39: the segment shows that face, completed to as deep as it

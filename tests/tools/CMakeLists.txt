@@ -45,3 +45,5 @@ scenecheck_add_test(gen_slow_tests
   LABELS slow)
 target_compile_definitions(gen_slow_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(gen_slow_tests scenecheck)
+# Naming KB objects after true ones is the harness's own (tools/harness/src).
+target_include_directories(eval_tests PRIVATE ${SCENECHECK_SOURCE_DIR}/tools/harness/src)

@@ -1,5 +1,5 @@
 // The scenecheck command line as a user meets it: exit codes, one-line errors that name
-// the file and what was expected, no half-written output, and the JSON keys of DESIGN.md.
+// the file and what was expected, no half-written output, and the JSON keys the README documents.
 
 #include <sys/wait.h>
 

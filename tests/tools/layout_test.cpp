@@ -1,6 +1,7 @@
-// The dependency rules of DESIGN.md, checked by reading #include lines:
-// perception/ and kb/ never include sim/; public headers never include PCL, Bullet,
-// GL/OSMesa or assimp; each heavy library stays in the translation units named here.
+// The dependency rules of docs/architecture.md, checked by reading #include lines:
+// perception/ and kb/ never include sim/; sim/ and kb/ see only perception's light value
+// types; public headers never include PCL, Bullet, GL/OSMesa or assimp; each heavy
+// library stays in the translation units named here.
 
 #include <filesystem>
 #include <fstream>
@@ -79,6 +80,20 @@ TEST(LayoutTest, PerceptionAndKbNeverIncludeSim) {
     const auto inc = IncludesUnder(dir);
     EXPECT_FALSE(inc.empty()) << dir;
     for (const Include& i : inc) EXPECT_FALSE(IsSim(i.target)) << Where(i);
+  }
+}
+
+TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
+  // They link scenecheck::perception_types, without PCL or LINE-MOD: segmentation,
+  // recognition and the pipeline are not theirs to call.
+  const std::set<std::string> light{
+      "scenecheck/perception/camera.h", "scenecheck/perception/rgbd_frame.h",
+      "scenecheck/perception/detection.h", "scenecheck/perception/support_plane.h"};
+  for (const char* dir : {"sim", "kb"}) {
+    for (const Include& i : IncludesUnder(dir)) {
+      if (i.target.rfind("scenecheck/perception/", 0) != 0) continue;
+      EXPECT_EQ(light.count(i.target), 1u) << Where(i);
+    }
   }
 }
 

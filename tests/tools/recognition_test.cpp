@@ -14,6 +14,7 @@
 
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/harness/training.h"
+#include "scenecheck/perception/pipeline.h"
 #include "scenecheck/perception/recognition.h"
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
@@ -60,6 +61,14 @@ const perception::Recogniser& Pins() {
   static const TrainedModel model =
       LoadOrTrain(ProjectCatalog(), SmallTraining(), (Scratch().path() / "pins").string());
   return *model.recogniser;
+}
+
+// The same model, shared as a pipeline holds it.
+std::shared_ptr<const perception::Recogniser> SharedPins() {
+  static const std::shared_ptr<const perception::Recogniser> model =
+      LoadOrTrain(ProjectCatalog(), SmallTraining(), (Scratch().path() / "pins").string())
+          .recogniser;
+  return model;
 }
 
 struct Shot {
@@ -222,6 +231,69 @@ TEST(ToolsRecognitionTest, TouchingBlocksOfTwoColoursAreTwoTypedObjects) {
   EXPECT_EQ(types["a"], "red_block");
   EXPECT_EQ(types["b"], "blue_block");
   EXPECT_EQ(types.size(), 2u);
+}
+
+TEST(ToolsRecognitionTest, PipelineNamesTheSegmentAndMatchOfEveryDetectionAndWhyOthersFailed) {
+  // A red pin: LINE-MOD matches the red and the blue pin's templates alike; the H-S
+  // histogram verifies the red one and turns the blue one down, with the reason.
+  const Shot shot = Capture("red_pin", {1.45, -0.15, 0.72}, 0.0);
+  perception::PipelineParams params;
+  params.match = SharedPins()->params();
+  params.match.best_type_only = false;
+  perception::Pipeline pipeline(params, SharedPins());
+  const perception::PipelineResult r = pipeline.Run(shot.Frame());
+  ASSERT_FALSE(r.segments.empty());
+  ASSERT_FALSE(r.planes.empty());
+  for (std::size_t i = 0; i < r.segments.size(); ++i) EXPECT_EQ(r.segments[i].from.segment, i);
+
+  int lm_red = -1, hs_red = -1;
+  for (const perception::Detection& d : r.recognised) {
+    ASSERT_GE(d.from.segment, 0);
+    ASSERT_LT(d.from.segment, static_cast<int>(r.segments.size()));
+    EXPECT_GT((d.roi & r.segments[d.from.segment].roi).area(), 0);
+    EXPECT_GE(d.from.match, 0);
+    if (d.type != "red_pin") continue;
+    if (d.source == perception::Source::kLinemod) lm_red = d.from.match;
+    if (d.source == perception::Source::kLinemodHs) hs_red = d.from.match;
+  }
+  EXPECT_GE(hs_red, 0);
+  EXPECT_EQ(lm_red, hs_red);
+
+  bool blue_refused = false;
+  for (const perception::Rejection& x : r.rejections) {
+    EXPECT_FALSE(x.stage.empty());
+    EXPECT_FALSE(x.reason.empty());
+    if (x.stage == "verify" && x.type == "blue_pin") {
+      blue_refused = true;
+      EXPECT_EQ(x.reason, "H-S histogram does not correlate");
+      EXPECT_LT(x.score, params.match.min_histogram_correlation);
+    }
+  }
+  EXPECT_TRUE(blue_refused);
+  // What the KB receives: the segments (none split here) and then every recognition.
+  EXPECT_EQ(r.detections.size(), r.segments.size() + r.recognised.size());
+}
+
+TEST(ToolsRecognitionTest, PipelineWithoutARecogniserPassesTheSegmentsOn) {
+  const Shot shot = Capture("red_pin", {1.45, -0.15, 0.72}, 0.0);
+  perception::Pipeline pipeline;
+  const perception::PipelineResult r = pipeline.Run(shot.Frame());
+  ASSERT_EQ(r.segments.size(), 1u);
+  EXPECT_TRUE(r.recognised.empty());
+  EXPECT_TRUE(r.rejections.empty());
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_EQ(r.detections[0].source, perception::Source::kSegmentation);
+  EXPECT_EQ(r.detections[0].from.segment, 0);
+  EXPECT_LT((r.detections[0].box_W.center_W - shot.centre_W).norm(), 0.03);
+}
+
+TEST(ToolsRecognitionTest, PipelineRefusesInvalidStageParameters) {
+  perception::PipelineParams params;
+  params.split.slab_fraction = 1.0;
+  EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
+  params = {};
+  params.stacked.max_copies = 1;
+  EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // colours, and identity switches over time, on hand-made frames whose answer is known.
 
 #include "scenecheck/harness/scoring.h"
+#include "stack_under_test.h"
 #include "project_catalog.h"
 
 #include <gtest/gtest.h>
@@ -77,6 +78,38 @@ TEST(ScoringTest, IdentitySwitchesCountChangesOfTheKbObjectStandingForATrueOne) 
   const std::vector<FrameRecord> frames{f0, f1, f2, f3, f2};
   EXPECT_EQ(IdentitySwitches(frames), 1);
   EXPECT_EQ(IdentitySwitches(frames, 2), 0);  // from frame 2 on, kb5 throughout
+}
+
+TEST(NamingTest, TheHeldBeliefIsNamedAfterTheHeldObjectWhereverItsBoxIs) {
+  // In the frame after a pick the KB's box of the held object may lag the gripper: it is
+  // still the object the robot holds.
+  std::vector<kb::ObjectBelief> believed(2);
+  believed[0].id = 1;  // the held object's box, left 25 cm behind where the gripper is
+  believed[0].held = true;
+  believed[0].box_W.center_W = Eigen::Vector3d(1.0, 0.0, 0.75);
+  believed[1].id = 2;
+  believed[1].box_W.center_W = Eigen::Vector3d(1.3, 0.2, 0.75);
+  std::vector<sim::ObjectState> truth(2);
+  truth[0].id = "a";
+  truth[0].held = true;
+  truth[0].size_m = Eigen::Vector3d(0.06, 0.06, 0.06);
+  truth[0].p_W_center = Eigen::Vector3d(1.0, 0.0, 1.0);
+  truth[1].id = "b";
+  truth[1].size_m = Eigen::Vector3d(0.06, 0.06, 0.06);
+  truth[1].p_W_center = Eigen::Vector3d(1.3, 0.2, 0.75);
+  const Naming naming(believed, truth);
+  EXPECT_EQ(naming(1), "a");
+  EXPECT_EQ(naming(2), "b");
+
+  // A belief that is not held, where the held object was, is not named after it.
+  believed[0].held = false;
+  believed.push_back(believed[0]);
+  believed.back().id = 3;
+  believed.back().held = true;
+  believed.back().box_W.center_W = Eigen::Vector3d(1.0, 0.0, 1.2);
+  const Naming again(believed, truth);
+  EXPECT_EQ(again(3), "a");
+  EXPECT_EQ(again(1), "kb1");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "scenecheck/harness/training.h"
+#include "scenecheck/perception/pipeline.h"
 #include "scenecheck/perception/recognition.h"
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
@@ -22,7 +23,7 @@ namespace sim = scenecheck::sim;
 
 struct Fixture {
   sim::Catalog catalog;
-  std::unique_ptr<perception::Recogniser> recogniser;
+  std::shared_ptr<const perception::Recogniser> recogniser;
   sim::CapturedFrame capture;
   perception::CameraIntrinsics K{640, 480, 577.3, 577.3, 319.5, 239.5, 0.8, 3.5};
   perception::SegmentResult segments;
@@ -80,17 +81,18 @@ BENCHMARK(BM_RecogniseTableScene)->Unit(benchmark::kMillisecond);
 void BM_RecogniseTableSceneParallel(benchmark::State& state) { Recognise(state, true); }
 BENCHMARK(BM_RecogniseTableSceneParallel)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// What the stack does per frame: segmentation, then recognition in its regions (one core).
+// What the stack does per frame: perception's whole pipeline (segmentation, stacked
+// copies, recognition in the segments' regions, the split by recognition), one core.
 void BM_SegmentAndRecogniseTableScene(benchmark::State& state) {
   Fixture& f = Shared();
   const perception::RgbdFrame frame = f.capture.Frame(f.K);
-  perception::Segmenter segmenter;
-  perception::MatchParams params = f.recogniser->params();
-  params.parallel = false;
+  perception::PipelineParams params;
+  params.match = f.recogniser->params();
+  params.match.parallel = false;
+  perception::Pipeline pipeline(params, f.recogniser);
   for (auto _ : state) {
-    const perception::SegmentResult seg = segmenter.Run(frame);
-    const auto detections = f.recogniser->Detect(frame, seg, params);
-    benchmark::DoNotOptimize(detections);
+    const perception::PipelineResult result = pipeline.Run(frame);
+    benchmark::DoNotOptimize(result);
   }
   state.counters["templates"] = f.recogniser->num_templates();
 }

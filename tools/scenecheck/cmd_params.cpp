@@ -35,7 +35,7 @@ Runner AddParamsCommand(CLI::App& app, const Globals&) {
   auto prefix = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand(
       "params", "list the stack's parameters (for --set and a scene's stack: section)");
-  cmd->add_option("prefix", *prefix, "only names that start with this (seg, match, kb, rel, ...)");
+  cmd->add_option("prefix", *prefix, "only names that start with this (seg, stacked, match, split, kb, rel)");
   return [prefix, cmd]() -> int {
     if (!cmd->parsed()) return -1;
     const harness::StackConfig defaults;

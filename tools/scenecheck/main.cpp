@@ -1,4 +1,4 @@
-// The scenecheck command line (DESIGN.md "The scenecheck command line").
+// The scenecheck command line (README "Subcommands").
 // Exit status: 0 success / every check holds, 1 a check fails, 2 bad input.
 
 #include <algorithm>

@@ -454,7 +454,7 @@ class Pipeline {
 };
 
 /// BOP depth_scale (mm per unit): depth PNGs hold millimetres, as everywhere in the project
-/// (DESIGN.md); 16 bits reach 65.5 m. A millimetre is well below the sensor's
+/// (docs/architecture.md, "Conventions"); 16 bits reach 65.5 m. A millimetre is well below the sensor's
 /// quantisation step (2.9 mm at 1 m) and noise.
 double DepthScale(const sim::SensorModel&) { return 1.0; }
 

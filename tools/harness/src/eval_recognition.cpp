@@ -16,8 +16,7 @@
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/harness/training.h"
-#include "scenecheck/perception/recognition.h"
-#include "scenecheck/perception/segmentation.h"
+#include "scenecheck/perception/pipeline.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/scene.h"
@@ -174,15 +173,14 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
   StackConfig config;
   config.match = recogniser->params();
   for (const std::string& setting : options.settings) SetParam(&config, setting);
-  perception::MatchParams match = config.match;
-  match.best_type_only = false;  // the tables count every type found
+  config.match.best_type_only = false;  // the tables count every type found
 
   RecognitionReport report;
   report.trials_per_object = options.trials;
   report.light = options.light;
   report.templates = recogniser->num_templates();
   const sim::SensorModel sensor = sim::SensorPreset("xtion");
-  perception::Segmenter segmenter(config.seg);
+  perception::Pipeline pipeline(config.Perception(), recogniser);
   double total_ms = 0.0;
 
   // The robot's camera, which the objects do not move.
@@ -247,9 +245,9 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
       const perception::RgbdFrame frame = capture.Frame(sensor.K);
 
       const auto t0 = std::chrono::steady_clock::now();
-      const perception::SegmentResult seg = segmenter.Run(frame);
-      t.segments = static_cast<int>(seg.objects.size());
-      const std::vector<perception::Detection> found = recogniser->Detect(frame, seg, match);
+      const perception::PipelineResult perceived = pipeline.Run(frame);
+      t.segments = static_cast<int>(perceived.segments.size());
+      const std::vector<perception::Detection>& found = perceived.recognised;
       t.detect_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       total_ms += t.detect_ms;

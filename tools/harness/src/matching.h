@@ -1,6 +1,6 @@
 #pragma once
-// Matching KB objects to true objects by 3D position (DESIGN.md: "the harness matches
-// by 3D position").
+// Matching KB objects to true objects by 3D position (docs/architecture.md, "Ground
+// truth").
 
 #include <map>
 #include <vector>

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -42,11 +43,43 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
+// The rejections worth drawing: every one of the verify and split stages, and of the
+// match stage the most similar per segment (LINE-MOD tries many templates on each).
+std::vector<const RejectionRecord*> DrawnRejections(const FrameRecord& record) {
+  std::vector<const RejectionRecord*> out;
+  for (const RejectionRecord& x : record.rejections) {
+    if (x.stage != "match") {
+      out.push_back(&x);
+      continue;
+    }
+    auto same = std::find_if(out.begin(), out.end(), [&](const RejectionRecord* k) {
+      return k->stage == "match" && k->segment == x.segment;
+    });
+    if (same == out.end()) out.push_back(&x);
+    else if (x.score > (*same)->score) *same = &x;
+  }
+  return out;
+}
+
+// What perception turned down, in orange: the region and "type: reason".
+void DrawRejections(const FrameRecord& record, cv::Mat* out) {
+  const cv::Scalar orange(0, 140, 255);
+  for (const RejectionRecord* x : DrawnRejections(record)) {
+    const cv::Rect roi(x->roi_px[0], x->roi_px[1], x->roi_px[2], x->roi_px[3]);
+    if (roi.area() <= 0) continue;
+    cv::rectangle(*out, roi, orange, 1, cv::LINE_4);
+    const std::string text = (x->type ? *x->type + ": " : std::string()) + x->reason;
+    const cv::Point at(roi.x, std::min(out->rows - 2, roi.y + roi.height + 10));
+    cv::putText(*out, text, at, cv::FONT_HERSHEY_PLAIN, 0.7, orange, 1, cv::LINE_AA);
+  }
+}
+
 }  // namespace
 
 cv::Mat DrawOverlay(const FrameRecord& record, const sim::CapturedFrame& capture,
                     const perception::CameraIntrinsics& K) {
   cv::Mat out = capture.images.bgr.clone();
+  DrawRejections(record, &out);
   const Eigen::Isometry3d X_CW = capture.X_WC.inverse();
   auto project = [&](const Eigen::Vector3d& p_W, cv::Point* px) {
     const Eigen::Vector3d p_C = X_CW * p_W;

@@ -58,7 +58,19 @@ std::string RunResultToJson(const RunResult& r) {
                             {"xyz", Vec(d.xyz_m)},
                             {"size", Vec(d.size_m)},
                             {"yaw", d.yaw_rad},
-                            {"points", d.points}});
+                            {"points", d.points},
+                            {"roi", d.roi_px},
+                            {"segment", d.segment},
+                            {"match", d.match}});
+    }
+    json rejections = json::array();
+    for (const RejectionRecord& x : f.rejections) {
+      rejections.push_back({{"stage", x.stage},
+                            {"reason", x.reason},
+                            {"type", Optional(x.type)},
+                            {"score", x.score},
+                            {"roi", x.roi_px},
+                            {"segment", x.segment}});
     }
     frames.push_back({{"step", f.step},
                       {"frame", f.frame},
@@ -70,7 +82,8 @@ std::string RunResultToJson(const RunResult& r) {
                       {"agreement", f.agreement},
                       {"objects", objects},
                       {"truth_objects", truth_objects},
-                      {"detections", detections}});
+                      {"detections", detections},
+                      {"rejections", rejections}});
   }
   doc["frames"] = frames;
   json expects = json::array();

@@ -96,6 +96,32 @@ const std::vector<Field<perception::MatchParams>>& MatchFields() {
   return fields;
 }
 
+// stacked: stacked copies of one model split by its size
+const std::vector<Field<perception::StackedCopiesParams>>& StackedFields() {
+  static const std::vector<Field<perception::StackedCopiesParams>> fields{
+      {"height_tolerance_m", &perception::StackedCopiesParams::height_tolerance_m},
+      {"footprint_tolerance_m", &perception::StackedCopiesParams::footprint_tolerance_m},
+      {"min_colour_share", &perception::StackedCopiesParams::min_colour_share},
+      {"max_copies", &perception::StackedCopiesParams::max_copies},
+  };
+  return fields;
+}
+
+// split: segments split by what was recognised in them
+const std::vector<Field<perception::SplitByRecognitionParams>>& SplitFields() {
+  static const std::vector<Field<perception::SplitByRecognitionParams>> fields{
+      {"inflate_m", &perception::SplitByRecognitionParams::inflate_m},
+      {"min_remainder_points", &perception::SplitByRecognitionParams::min_remainder_points},
+      {"min_remainder_size_m", &perception::SplitByRecognitionParams::min_remainder_size_m},
+      {"min_remainder_thickness_m",
+       &perception::SplitByRecognitionParams::min_remainder_thickness_m},
+      {"support_band_m", &perception::SplitByRecognitionParams::support_band_m},
+      {"slab_fraction", &perception::SplitByRecognitionParams::slab_fraction},
+      {"pixel_stride", &perception::SplitByRecognitionParams::pixel_stride},
+  };
+  return fields;
+}
+
 // kb: the world model (eq. 2-5, 7)
 const std::vector<Field<kb::WorldModelParams>>& KbFields() {
   static const std::vector<Field<kb::WorldModelParams>> fields{
@@ -207,10 +233,13 @@ void SetParam(StackConfig* config, const std::string& name, const std::string& v
   const auto [group, field] = Split(name);
   bool known = false;
   if (group == "seg") known = SetIn(&config->seg, SegFields(), name, field, value);
+  else if (group == "stacked") known = SetIn(&config->stacked, StackedFields(), name, field, value);
   else if (group == "match") known = SetIn(&config->match, MatchFields(), name, field, value);
+  else if (group == "split") known = SetIn(&config->split, SplitFields(), name, field, value);
   else if (group == "kb") known = SetIn(&config->kb, KbFields(), name, field, value);
   else if (group == "rel") known = SetIn(&config->rel, RelFields(), name, field, value);
-  else Bad(name, value, "unknown group '" + group + "' (expected seg, match, kb or rel)");
+  else Bad(name, value,
+           "unknown group '" + group + "' (expected seg, stacked, match, split, kb or rel)");
   if (!known) Bad(name, value, "unknown parameter (see `scenecheck params`)");
 }
 
@@ -225,7 +254,9 @@ void SetParam(StackConfig* config, const std::string& assignment) {
 std::vector<std::string> ParamNames() {
   std::vector<std::string> out;
   for (const auto& f : SegFields()) out.push_back(std::string("seg.") + f.name);
+  for (const auto& f : StackedFields()) out.push_back(std::string("stacked.") + f.name);
   for (const auto& f : MatchFields()) out.push_back(std::string("match.") + f.name);
+  for (const auto& f : SplitFields()) out.push_back(std::string("split.") + f.name);
   for (const auto& f : KbFields()) out.push_back(std::string("kb.") + f.name);
   for (const auto& f : RelFields()) out.push_back(std::string("rel.") + f.name);
   return out;
@@ -236,7 +267,9 @@ std::string ParamValue(const StackConfig& config, const std::string& name) {
   std::string out;
   bool known = false;
   if (group == "seg") known = GetIn(config.seg, SegFields(), field, &out);
+  else if (group == "stacked") known = GetIn(config.stacked, StackedFields(), field, &out);
   else if (group == "match") known = GetIn(config.match, MatchFields(), field, &out);
+  else if (group == "split") known = GetIn(config.split, SplitFields(), field, &out);
   else if (group == "kb") known = GetIn(config.kb, KbFields(), field, &out);
   else if (group == "rel") known = GetIn(config.rel, RelFields(), field, &out);
   if (!known) throw std::invalid_argument("unknown stack parameter '" + name + "'");

@@ -46,43 +46,24 @@ kb::WorldModelParams KbParams(const StackConfig& config) {
 }  // namespace
 
 StackUnderTest::StackUnderTest(const Options& options)
-    : segmenter_(options.config.seg),
-      recogniser_(options.recognition ? ProcessRecogniser() : nullptr),
-      match_params_(options.config.match),
+    : pipeline_(options.config.Perception(),
+                options.recognition ? ProcessRecogniser() : nullptr),
       model_(KbParams(options.config)),
       relation_params_(options.config.rel) {
   relation_params_.Validate();
-  if (recogniser_) shapes_ = recogniser_->shapes();
 }
 
 void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) {
-  auto t0 = Clock::now();
-  perception::SegmentResult seg = segmenter_.Run(frame);
-  timing_.segment_ms = MsSince(t0);
+  perceived_ = pipeline_.Run(frame);
+  timing_.segment_ms = perceived_.segment_ms;
+  timing_.recognise_ms = perceived_.recognise_ms;
 
-  // Recognition in the segments' regions; a segment that holds recognised objects and
-  // more is split, so that touching objects come out one by one.
-  t0 = Clock::now();
-  detections_.clear();
-  if (recogniser_) {
-    // Stacked copies of one model (two green blocks) are one segment: the models' sizes
-    // split them first, so that each copy's region is searched on its own.
-    seg.objects = perception::SplitStackedCopies(frame, seg.objects, shapes_, {},
-                                                 recogniser_->template_params());
-    std::vector<perception::Detection> recognised = recogniser_->Detect(frame, seg, match_params_);
-    detections_ = perception::SplitSegmentsByRecognition(frame, seg.objects, recognised);
-    detections_.insert(detections_.end(), recognised.begin(), recognised.end());
-  } else {
-    detections_ = std::move(seg.objects);
-  }
-  timing_.recognise_ms = MsSince(t0);
-
-  t0 = Clock::now();
+  const auto t0 = Clock::now();
   kb::Observation obs;
   obs.frame = frame.index();
   obs.stamp_s = frame.stamp_s();
-  obs.detections = detections_;
-  obs.planes = std::move(seg.planes);
+  obs.detections = perceived_.detections;
+  obs.planes = perceived_.planes;
   obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
   obs.gripper = gripper;
   model_.Update(obs);
@@ -102,6 +83,17 @@ Naming::Naming(const std::vector<kb::ObjectBelief>& believed,
   for (const auto& [kb_id, index] : MatchByPosition(believed, truth)) {
     names_[kb_id] = truth[index].id;
   }
+  // What the gripper holds is one object for the robot and for the world, wherever the
+  // KB's box of it has got to (in the frame after a pick it may lag the gripper).
+  const auto held_b = std::find_if(believed.begin(), believed.end(),
+                                   [](const kb::ObjectBelief& b) { return b.held; });
+  const auto held_t = std::find_if(truth.begin(), truth.end(),
+                                   [](const sim::ObjectState& t) { return t.held; });
+  if (held_b == believed.end() || held_t == truth.end()) return;
+  for (auto it = names_.begin(); it != names_.end();) {
+    it = it->second == held_t->id ? names_.erase(it) : std::next(it);
+  }
+  names_[held_b->id] = held_t->id;
 }
 
 std::string Naming::operator()(int kb_id) const {
@@ -155,7 +147,20 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
     r.size_m = d.box_W.size_m;
     r.yaw_rad = d.box_W.yaw_rad;
     r.points = d.num_points;
+    r.roi_px = {d.roi.x, d.roi.y, d.roi.width, d.roi.height};
+    r.segment = d.from.segment;
+    r.match = d.from.match;
     rec.detections.push_back(std::move(r));
+  }
+  for (const perception::Rejection& x : stack.last_perception().rejections) {
+    RejectionRecord r;
+    r.stage = x.stage;
+    r.reason = x.reason;
+    r.type = x.type;
+    r.score = x.score;
+    r.roi_px = {x.roi.x, x.roi.y, x.roi.width, x.roi.height};
+    r.segment = x.segment;
+    rec.rejections.push_back(std::move(r));
   }
   Compare(&rec);
   return rec;

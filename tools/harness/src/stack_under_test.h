@@ -1,7 +1,7 @@
 #pragma once
-// The stack under test as the robot runs it on each frame: perception (segmentation, and
-// recognition where enabled) feeding the KB, then the spatial predicates. Nothing here
-// sees the simulator's truth; the harness compares afterwards.
+// The stack under test as the robot runs it on each frame: perception's pipeline
+// (segmentation, and recognition where enabled) feeding the KB, then the spatial
+// predicates. Nothing here sees the simulator's truth; the harness compares afterwards.
 
 #include <map>
 #include <memory>
@@ -12,9 +12,8 @@
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
-#include "scenecheck/perception/recognition.h"
+#include "scenecheck/perception/pipeline.h"
 #include "scenecheck/perception/rgbd_frame.h"
-#include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
 
 namespace scenecheck::harness {
@@ -49,14 +48,15 @@ class StackUnderTest {
   const kb::WorldModel& model() const { return model_; }
   const Timing& last_timing() const { return timing_; }
   /// Every detection of the last frame, as the KB received it.
-  const std::vector<perception::Detection>& last_detections() const { return detections_; }
+  const std::vector<perception::Detection>& last_detections() const {
+    return perceived_.detections;
+  }
+  /// Every stage's output of the last frame, rejections included.
+  const perception::PipelineResult& last_perception() const { return perceived_; }
 
  private:
-  perception::Segmenter segmenter_;
-  std::shared_ptr<const perception::Recogniser> recogniser_;  // shared by the process
-  std::vector<perception::ModelShape> shapes_;                 // the recogniser's models
-  std::vector<perception::Detection> detections_;
-  perception::MatchParams match_params_;
+  perception::Pipeline pipeline_;  // its recogniser shared by the process
+  perception::PipelineResult perceived_;
   kb::WorldModel model_;
   kb::RelationParams relation_params_;
   std::vector<kb::ObjectBelief> believed_;

@@ -15,7 +15,7 @@
 #include "scenecheck/kb/relation_params.h"
 #include "scenecheck/perception/camera.h"
 #include "scenecheck/perception/detection.h"
-#include "scenecheck/perception/segmentation.h"
+#include "scenecheck/perception/support_plane.h"
 
 namespace scenecheck::kb {
 

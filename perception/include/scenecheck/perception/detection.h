@@ -38,6 +38,17 @@ enum class Source : std::uint8_t {
 inline constexpr int kNumSources = 3;
 std::string_view ToString(Source s);
 
+/// Where a detection came from, so that no later stage has to work it out again.
+struct Provenance {
+  /// The segment (index into the frame's segments, after stacked copies were split) it
+  /// is, was carved from, or whose region it was recognised in; -1 when none.
+  int segment = -1;
+  /// The LINE-MOD match behind a typed detection: the kLinemod and kLinemodHs detections
+  /// of one match (the latter: its histogram verified it) carry the same number. -1 for
+  /// segments and for detections made elsewhere.
+  int match = -1;
+};
+
 /// One detection in one frame. Value type; crosses the perception -> kb boundary.
 struct Detection {
   Source source = Source::kSegmentation;
@@ -51,6 +62,18 @@ struct Detection {
   /// Segmentation did not see how deep the object is (its top hidden, only its front in
   /// view) and took it as deep as it is wide: the footprint (x, y) is partly a guess.
   bool depth_completed = false;
+  Provenance from;
+};
+
+/// A candidate that a stage of perception turned down, with the reason: kept so that a
+/// report or overlay can say why an object was not found.
+struct Rejection {
+  std::string stage;   ///< "match", "verify", "split"
+  std::string reason;  ///< a fixed phrase per rule, e.g. "outline not seen"
+  std::optional<std::string> type;  ///< the model a match was of; none for segments
+  double score = 0.0;  ///< LINE-MOD similarity or H-S correlation, 0 when none applies
+  cv::Rect roi;        ///< image region (pixels)
+  int segment = -1;    ///< the segment it concerned (as Provenance::segment)
 };
 
 }  // namespace scenecheck::perception

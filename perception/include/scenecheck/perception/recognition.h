@@ -205,10 +205,14 @@ class Recogniser {
   /// object's full extent: catalog size, yaw from the template's view refined on the
   /// points, centre from the visible surface. Empty when nothing matches.
   std::vector<Detection> Detect(const RgbdFrame& frame, const SegmentResult& segments) const;
-  /// As above with other matching parameters than the recogniser's own. Throws
-  /// std::invalid_argument when they are invalid.
+  /// As above with other matching parameters than the recogniser's own, and, when
+  /// `rejections` is given, every match turned down appended to it with its reason. Each
+  /// detection's `from` names the segment it was found on and its match (shared by the
+  /// kLinemod and kLinemodHs detections of one match). Throws std::invalid_argument when
+  /// the parameters are invalid.
   std::vector<Detection> Detect(const RgbdFrame& frame, const SegmentResult& segments,
-                                const MatchParams& params) const;
+                                const MatchParams& params,
+                                std::vector<Rejection>* rejections = nullptr) const;
 
   int num_templates() const;
   int skipped() const;  ///< training views that gave no template
@@ -229,8 +233,6 @@ class Recogniser {
 
 /// Parameters of SplitSegmentsByRecognition.
 struct SplitByRecognitionParams {
-  double explained_fraction = 0.7;  ///< a recognition explains a segment when it holds at
-                                    ///< least this fraction of the segment's points
   double inflate_m = 0.01;          ///< recognised boxes grow by this before carving
   int min_remainder_points = 60;    ///< smaller remainders of a segment are dropped
   double min_remainder_size_m = 0.03;  ///< ... and remainders whose largest side is smaller
@@ -247,17 +249,23 @@ struct SplitByRecognitionParams {
   /// them): the segment is kept as it is.
   double slab_fraction = 0.3;
   int pixel_stride = 2;
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void Validate() const;
 };
 
 /// "Recognition splits what segmentation cannot": a segment that holds recognised objects
 /// (LINE-MOD&HS detections; LINE-MOD alone does not split) and more (touching objects that Euclidean clustering merged) loses the recognised
 /// objects' points; the rest is refitted (box in the segment's yaw, ROI). A segment that a
 /// recognition explains whole, or that one only touches at its top or bottom (a
-/// recognised block on it), is kept as it is. Returns the new segment list.
+/// recognised block on it), is kept as it is. Returns the new segment list; a remainder
+/// keeps its segment's provenance. A segment replaced by the objects it holds, its
+/// remainder dropped, is appended to `rejections` (when given) with the reason.
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
                                                   const std::vector<Detection>& recognised,
-                                                  const SplitByRecognitionParams& params = {});
+                                                  const SplitByRecognitionParams& params = {},
+                                                  std::vector<Rejection>* rejections = nullptr);
 
 /// Parameters of SplitStackedCopies.
 struct StackedCopiesParams {
@@ -269,6 +277,9 @@ struct StackedCopiesParams {
   /// least this fraction of its largest bin.
   double min_colour_share = 0.2;
   int max_copies = 4;                    ///< taller segments are left whole
+
+  /// Throws std::invalid_argument naming the first bad field.
+  void Validate() const;
 };
 
 /// Copies of one modelled box stacked square (two green blocks): colour does not split

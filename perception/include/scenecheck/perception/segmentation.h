@@ -13,6 +13,7 @@
 
 #include "scenecheck/perception/detection.h"
 #include "scenecheck/perception/rgbd_frame.h"
+#include "scenecheck/perception/support_plane.h"
 
 namespace scenecheck::perception {
 
@@ -85,20 +86,6 @@ struct SegmentParams {
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;
-};
-
-/// A horizontal support surface found in the frame: n_W . p_W + d = 0, n_W up.
-struct SupportPlane {
-  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();
-  double d = 0.0;
-  int inliers = 0;
-  /// The seen extent: convex hull (x, y in W, counter-clockwise) of the inliers.
-  std::vector<Eigen::Vector2d> hull_W;
-  double height_m() const { return -d / normal_W.z(); }  ///< z of the plane at x = y = 0
-  /// z of the (possibly slightly tilted) plane under the point (x, y).
-  double HeightAt(double x, double y) const {
-    return -(normal_W.x() * x + normal_W.y() * y + d) / normal_W.z();
-  }
 };
 
 /// Result of one segmentation: the planes, then one Detection per object (source

@@ -1,8 +1,8 @@
 #pragma once
 // Deterministic random streams. Every random draw of the simulator comes from a stream
-// seeded by (scene seed, index, purpose) (DESIGN.md "Determinism"): a frame's noise, a
-// camera view or a generated layout is the same whichever process, shard or order
-// produces it. There is no global generator.
+// seeded by (scene seed, index, purpose) (docs/architecture.md, "Conventions"): a frame's
+// noise, a camera view or a generated layout is the same whichever process, shard or
+// order produces it. There is no global generator.
 
 #include <cmath>
 #include <cstdint>

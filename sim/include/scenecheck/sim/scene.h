@@ -1,5 +1,5 @@
 #pragma once
-// Scene files (YAML, DESIGN.md "Scene files"): an immutable description of a world, a
+// Scene files (YAML, README "Scene files"): an immutable description of a world, a
 // robot, the steps it takes and what the KB must believe. Loading checks everything
 // once, so the simulation never meets a malformed scene.
 

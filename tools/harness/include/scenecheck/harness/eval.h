@@ -1,6 +1,6 @@
 #pragma once
 // The paper's experiments and our own sweeps, run in simulation through the whole stack
-// (`scenecheck eval ...`). Each returns a report with the DESIGN.md JSON keys.
+// (`scenecheck eval ...`). Each returns a report with the JSON keys the README documents.
 
 #include <cstdint>
 #include <functional>

@@ -1,5 +1,5 @@
 #pragma once
-// Machine-readable and human-readable reports of a run (keys as in DESIGN.md).
+// Machine-readable and human-readable reports of a run (keys as the README documents them).
 
 #include <ostream>
 #include <string>
@@ -10,7 +10,7 @@
 
 namespace scenecheck::harness {
 
-/// The `run --json` document (DESIGN.md keys; extra keys may be added, never renamed).
+/// The `run --json` document (the README's keys; extra keys may be added, never renamed).
 std::string RunResultToJson(const RunResult& result);
 
 /// Writes text to path atomically (temp file in the same folder, then rename), so a

@@ -3,6 +3,7 @@
 // compares what the KB believes with the simulator's ground truth. It is the only
 // place of the project that sees both truth and belief.
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <string>
@@ -55,6 +56,19 @@ struct DetectionRecord {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   int points = 0;
+  std::array<int, 4> roi_px{0, 0, 0, 0};  ///< x, y, width, height
+  int segment = -1;  ///< perception::Provenance: the segment it came from
+  int match = -1;    ///< ... and the LINE-MOD match (shared by linemod and linemod_hs)
+};
+
+/// A candidate perception turned down (perception::Rejection).
+struct RejectionRecord {
+  std::string stage;  ///< "match", "verify" or "split"
+  std::string reason;
+  std::optional<std::string> type;
+  double score = 0.0;
+  std::array<int, 4> roi_px{0, 0, 0, 0};  ///< x, y, width, height
+  int segment = -1;
 };
 
 /// What happened in one observed frame.
@@ -67,6 +81,7 @@ struct FrameRecord {
   std::vector<ObjectRecord> objects;
   std::vector<TruthRecord> truth_objects;
   std::vector<DetectionRecord> detections;  ///< perception's output for the frame
+  std::vector<RejectionRecord> rejections;  ///< what perception turned down, and why
   std::vector<std::string> missing;     ///< compared truth facts the KB lacks
   std::vector<std::string> unexpected;  ///< compared KB facts that are not true
   double agreement = 1.0;  ///< |believed ^ truth| / |believed u truth| over compared predicates

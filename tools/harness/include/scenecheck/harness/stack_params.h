@@ -1,9 +1,11 @@
 #pragma once
 // Every named parameter of the stack under test, settable by name: `--set group.name=value`
 // on the command line and a scene's `stack:` section. Groups: seg (segmentation,
-// perception::SegmentParams), match (recognition's matching and localisation,
-// perception::MatchParams), kb (the world model, kb::WorldModelParams) and rel (the
-// spatial predicates, kb::RelationParams). The template parameters are part of the trained
+// perception::SegmentParams), stacked (splitting stacked copies of one model,
+// perception::StackedCopiesParams), match (recognition's matching and localisation,
+// perception::MatchParams), split (segments split by what was recognised,
+// perception::SplitByRecognitionParams), kb (the world model, kb::WorldModelParams) and
+// rel (the spatial predicates, kb::RelationParams). The template parameters are part of the trained
 // model (its cache key) and are not settable per run.
 
 #include <string>
@@ -11,17 +13,21 @@
 
 #include "scenecheck/kb/relation_params.h"
 #include "scenecheck/kb/world_model.h"
-#include "scenecheck/perception/recognition.h"
-#include "scenecheck/perception/segmentation.h"
+#include "scenecheck/perception/pipeline.h"
 
 namespace scenecheck::harness {
 
 /// The parameters of every stage of the stack.
 struct StackConfig {
   perception::SegmentParams seg;
+  perception::StackedCopiesParams stacked;
   perception::MatchParams match;
+  perception::SplitByRecognitionParams split;
   kb::WorldModelParams kb;
   kb::RelationParams rel;
+
+  /// The perception stages' part.
+  perception::PipelineParams Perception() const { return {seg, stacked, match, split}; }
 };
 
 /// Applies "group.name=value". The value must be a number of the field's kind (an

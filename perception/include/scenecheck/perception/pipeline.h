@@ -1,0 +1,73 @@
+#pragma once
+// perception::Pipeline: one RGB-D frame to the detections the KB receives, in stages with
+// a type between each:
+//
+//   support planes + depth segments   (Segmenter: RANSAC planes, Euclidean clusters, splits)
+//   -> segments                       (stacked copies of one model split by its size)
+//   -> recognised                     (LINE-MOD candidates, localised; H-S verifies them)
+//   -> detections                     (segments split by what was recognised, + recognised)
+//
+// Every candidate a stage turns down is kept with its reason (PipelineResult::rejections),
+// and every detection names the segment and match it came from (Detection::from). The
+// harness, the benchmarks and `interpret` all run this one wiring.
+
+#include <memory>
+#include <vector>
+
+#include "scenecheck/perception/detection.h"
+#include "scenecheck/perception/recognition.h"
+#include "scenecheck/perception/rgbd_frame.h"
+#include "scenecheck/perception/segmentation.h"
+#include "scenecheck/perception/support_plane.h"
+
+namespace scenecheck::perception {
+
+/// The parameters of every stage.
+struct PipelineParams {
+  SegmentParams seg;
+  StackedCopiesParams stacked;
+  MatchParams match;
+  SplitByRecognitionParams split;
+
+  /// Throws std::invalid_argument naming the first bad field of any stage.
+  void Validate() const;
+};
+
+/// What each stage produced for one frame.
+struct PipelineResult {
+  std::vector<SupportPlane> planes;   ///< support surfaces, highest first
+  /// Depth segments (source kSegmentation), stacked copies split; from.segment is the
+  /// index in this list.
+  std::vector<Detection> segments;
+  /// Recognised objects: kLinemod detections, and kLinemodHs for those whose histogram
+  /// verified them (same from.match).
+  std::vector<Detection> recognised;
+  /// What the KB receives: the segments split by recognition, then the recognised.
+  std::vector<Detection> detections;
+  std::vector<Rejection> rejections;  ///< what the stages turned down, in stage order
+  double segment_ms = 0.0;            ///< planes and segments
+  double recognise_ms = 0.0;          ///< stacked copies, recognition and the split
+};
+
+class Pipeline {
+ public:
+  /// recogniser: the trained LINE-MOD + H-S model, shared (it is immutable); null runs
+  /// segmentation alone (the segments are the detections). Throws std::invalid_argument
+  /// when params are invalid.
+  explicit Pipeline(PipelineParams params = {},
+                    std::shared_ptr<const Recogniser> recogniser = nullptr);
+
+  /// Runs every stage on one frame. Keeps scratch buffers between calls.
+  PipelineResult Run(const RgbdFrame& frame);
+
+  const PipelineParams& params() const { return params_; }
+  const Recogniser* recogniser() const { return recogniser_.get(); }
+
+ private:
+  PipelineParams params_;
+  Segmenter segmenter_;
+  std::shared_ptr<const Recogniser> recogniser_;
+  std::vector<ModelShape> shapes_;  // the recogniser's models, for stacked copies
+};
+
+}  // namespace scenecheck::perception

@@ -2,6 +2,8 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -43,21 +45,25 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
-// The rejections worth drawing: every one of the verify and split stages, and of the
-// match stage the most similar per segment (LINE-MOD tries many templates on each).
+// The rejections worth drawing: one per segment on which nothing was verified (why no
+// object was recognised there), the most similar of them, and every failed split. On a
+// segment whose object was verified the other types' templates fail as they should.
 std::vector<const RejectionRecord*> DrawnRejections(const FrameRecord& record) {
-  std::vector<const RejectionRecord*> out;
-  for (const RejectionRecord& x : record.rejections) {
-    if (x.stage != "match") {
-      out.push_back(&x);
-      continue;
-    }
-    auto same = std::find_if(out.begin(), out.end(), [&](const RejectionRecord* k) {
-      return k->stage == "match" && k->segment == x.segment;
-    });
-    if (same == out.end()) out.push_back(&x);
-    else if (x.score > (*same)->score) *same = &x;
+  std::set<int> verified;
+  for (const DetectionRecord& d : record.detections) {
+    if (d.source == "linemod_hs") verified.insert(d.segment);
   }
+  std::vector<const RejectionRecord*> out;
+  std::map<int, const RejectionRecord*> best;  // per segment
+  for (const RejectionRecord& x : record.rejections) {
+    if (x.stage == "split") {
+      out.push_back(&x);
+    } else if (verified.count(x.segment) == 0) {
+      const RejectionRecord*& b = best[x.segment];
+      if (b == nullptr || x.score > b->score) b = &x;
+    }
+  }
+  for (const auto& [segment, x] : best) out.push_back(x);
   return out;
 }
 
@@ -70,7 +76,7 @@ void DrawRejections(const FrameRecord& record, cv::Mat* out) {
     cv::rectangle(*out, roi, orange, 1, cv::LINE_4);
     const std::string text = (x->type ? *x->type + ": " : std::string()) + x->reason;
     const cv::Point at(roi.x, std::min(out->rows - 2, roi.y + roi.height + 10));
-    cv::putText(*out, text, at, cv::FONT_HERSHEY_PLAIN, 0.7, orange, 1, cv::LINE_AA);
+    cv::putText(*out, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.35, orange, 1, cv::LINE_AA);
   }
 }
 

@@ -14,6 +14,8 @@ add_library(scenecheck_harness
   harness/src/eval_consistency.cpp
   harness/src/eval_relations.cpp
   harness/src/interpret.cpp
+  harness/src/pcd.cpp
+  harness/src/eval_segmentation.cpp
   harness/src/scoring.cpp
   harness/src/hunt.cpp
   harness/src/stack_params.cpp

@@ -2,6 +2,7 @@
 // in simulation through the whole stack. Each experiment is a subcommand of `eval`.
 
 #include <algorithm>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "commands.h"
 #include "scenecheck/harness/eval.h"
+#include "scenecheck/harness/eval_segmentation.h"
 #include "scenecheck/harness/mutants.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/sim/catalog.h"
@@ -242,6 +244,46 @@ int RunMutants(const EvalArgs<harness::MutantsOptions>& args, const Globals& glo
   return report.score() >= 0.9 ? kExitOk : kExitCheckFailed;
 }
 
+struct SegmentationArgs : EvalArgs<harness::SegmentationEvalOptions> {
+  std::vector<double> range_m{0.4, 4.0};
+};
+
+int RunSegmentation(const SegmentationArgs& in) {
+  if (!in.json.empty()) harness::CheckWritable(in.json);
+  if (!(in.range_m[0] > 0.0 && in.range_m[0] < in.range_m[1])) {
+    throw std::invalid_argument("--range: expected 0 < MIN < MAX");
+  }
+  SegmentationArgs args = in;
+  args.options.min_range_m = in.range_m[0];
+  args.options.max_range_m = in.range_m[1];
+  std::cout << "segmentation against labels (objects found: best segment >= 50 % of the "
+               "object and >= 50 % it)\n";
+  auto pct = [](int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; };
+  const harness::SegmentationReport report = harness::EvalSegmentation(
+      args.options, [&](const harness::SegmentationScene& s) {
+        std::cout << std::left << std::setw(28) << std::filesystem::path(s.file).filename().string()
+                  << std::right << std::fixed << std::setprecision(2) << " objects " << s.objects
+                  << " found " << s.found << " over " << s.over << " under " << s.under
+                  << " segments " << s.segments << " spurious " << s.spurious << " share "
+                  << s.mean_share << "  camera "
+                  << (s.pose_found ? std::to_string(s.drop_m).substr(0, 4) + " m above the " +
+                                         (s.support_is_floor ? "floor" : "table")
+                                   : std::string("pose not found"))
+                  << "\n";
+      });
+  std::cout << std::fixed << std::setprecision(1) << "objects found " << report.found() << " of "
+            << report.objects() << " (" << pct(report.found(), report.objects())
+            << "%); over-segmented " << report.over() << " ("
+            << pct(report.over(), report.objects()) << "%); under-segmented segments "
+            << report.under() << "; spurious " << report.spurious() << " of "
+            << report.segments() << " segments (" << pct(report.spurious(), report.segments())
+            << "%)\n";
+  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  const bool ok = report.found() >= 0.95 * report.objects() &&
+                  report.spurious() <= 0.05 * report.segments();
+  return ok ? kExitOk : kExitCheckFailed;
+}
+
 }  // namespace
 
 Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
@@ -331,7 +373,21 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   mu->add_option("--only", mutants->options.only, "run only these mutants (by name)");
   mu->add_option("--out", mutants->options.out_dir, "write each killing scene to DIR/<mutant>/scene.yaml");
 
+  auto segmentation = std::make_shared<SegmentationArgs>();
+  CLI::App* sg = eval->add_subcommand(
+      "segmentation", "segments of labelled recordings (PCD, mOSD labels) scored per object");
+  sg->add_option("path", segmentation->options.path, "a labelled PCD file or a folder of them")
+      ->required();
+  sg->add_option("--json", segmentation->json, "write the report as JSON to this file");
+  AddSetOption(sg, &segmentation->options.settings);
+  sg->add_option("--range", segmentation->range_m, "the sensor's valid depth range MIN MAX (m)")
+      ->expected(2);
+  sg->add_option("--camera-height", segmentation->options.camera_height_m,
+                 "the camera's height above the floor (m), when known")
+      ->check(CLI::NonNegativeNumber);
+
   return [=, &globals]() -> int {
+    if (sg->parsed()) return RunSegmentation(*segmentation);
     if (mu->parsed()) return RunMutants(*mutants, globals);
     if (rc->parsed()) return RunRecognition(*recognition, globals);
     if (re->parsed()) return RunRelations(*relations, globals);

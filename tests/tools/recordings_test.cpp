@@ -1,0 +1,331 @@
+// Recorded frames: the PCD reader (ascii, binary, LZF-compressed; bad files), the camera
+// model and pose recovered from a cloud alone, and segmentation scored against labels on
+// clouds made here from rendered scenes with known truth.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+
+#include "scenecheck/harness/eval_segmentation.h"
+#include "scenecheck/harness/pcd.h"
+#include "scenecheck/perception/camera_pose.h"
+#include "scenecheck/sim/camera.h"
+#include "scenecheck/sim/renderer.h"
+#include "scenecheck/sim/scene.h"
+#include "scenecheck/sim/world.h"
+#include "project_catalog.h"
+
+namespace scenecheck::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Scratch() {
+  static const fs::path dir = [] {
+    const fs::path p = fs::temp_directory_path() / ("scenecheck_recordings_" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return dir;
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+std::string Header(const std::string& fields, const std::string& size, const std::string& type,
+                   int w, int h, const std::string& data) {
+  std::ostringstream s;
+  s << "# .PCD v0.7\nVERSION 0.7\nFIELDS " << fields << "\nSIZE " << size << "\nTYPE " << type
+    << "\nWIDTH " << w << "\nHEIGHT " << h << "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << w * h
+    << "\nDATA " << data << "\n";
+  return s.str();
+}
+
+// LZF as PCL writes it: literal runs of up to 32 bytes and back references of 3 to 264
+// bytes up to 8192 back (greedy, the longest match).
+std::string LzfCompress(const std::string& in) {
+  std::string out, literal;
+  auto flush = [&] {
+    for (std::size_t i = 0; i < literal.size(); i += 32) {
+      const std::string run = literal.substr(i, 32);
+      out += static_cast<char>(run.size() - 1);
+      out += run;
+    }
+    literal.clear();
+  };
+  std::size_t i = 0;
+  while (i < in.size()) {
+    std::size_t best = 0, best_back = 0;
+    for (std::size_t back = 1; back <= std::min<std::size_t>(i, 8192); ++back) {
+      std::size_t n = 0;
+      while (i + n < in.size() && n < 264 && in[i + n] == in[i + n - back]) ++n;
+      if (n > best) {
+        best = n;
+        best_back = back;
+      }
+    }
+    if (best < 3) {
+      literal += in[i++];
+      continue;
+    }
+    flush();
+    const std::size_t len = best - 2, off = best_back - 1;
+    if (len < 7) {
+      out += static_cast<char>((len << 5) | (off >> 8));
+    } else {
+      out += static_cast<char>((7 << 5) | (off >> 8));
+      out += static_cast<char>(len - 7);
+    }
+    out += static_cast<char>(off & 0xff);
+    i += best;
+  }
+  flush();
+  return out;
+}
+
+PcdCloud Grid(int w, int h) {
+  PcdCloud c;
+  c.width = w;
+  c.height = h;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const float z = 1.0f + 0.01f * u;
+      c.xyz.emplace_back((u - 1.5f) * z / 500.0f, (v - 1.0f) * z / 500.0f, z);
+      c.rgb.push_back({static_cast<std::uint8_t>(10 * u), static_cast<std::uint8_t>(20 * v), 7});
+      c.label.push_back(u < 2 ? 1u : 20u);
+    }
+  }
+  c.has_colour = true;
+  c.valid = w * h;
+  return c;
+}
+
+TEST(PcdTest, BinaryRoundTripKeepsPointsColoursAndLabels) {
+  const PcdCloud a = Grid(4, 3);
+  const std::string path = (Scratch() / "grid.pcd").string();
+  WritePcd(path, a);
+  const PcdCloud b = ReadPcd(path);
+  ASSERT_EQ(b.width, 4);
+  ASSERT_EQ(b.height, 3);
+  ASSERT_EQ(b.xyz.size(), 12u);
+  EXPECT_EQ(b.valid, 12);
+  for (std::size_t i = 0; i < a.xyz.size(); ++i) {
+    EXPECT_EQ(b.xyz[i], a.xyz[i]);
+    EXPECT_EQ(b.rgb[i], a.rgb[i]);
+    EXPECT_EQ(b.label[i], a.label[i]);
+  }
+}
+
+TEST(PcdTest, AsciiWithNanPointsAndAFloatPackedColour) {
+  float packed;
+  const std::uint32_t rgb = (200u << 16) | (100u << 8) | 50u;
+  std::memcpy(&packed, &rgb, 4);
+  std::ostringstream body;
+  body.precision(9);
+  body << "0.1 0.2 1.5 " << packed << "\nnan nan nan " << packed << "\n";
+  const fs::path path = Scratch() / "ascii.pcd";
+  WriteText(path, Header("x y z rgb", "4 4 4 4", "F F F F", 1, 2, "ascii") + body.str());
+  const PcdCloud c = ReadPcd(path.string());
+  EXPECT_EQ(c.valid, 1);
+  EXPECT_FLOAT_EQ(c.xyz[0].z(), 1.5f);
+  EXPECT_TRUE(std::isnan(c.xyz[1].z()));
+  EXPECT_EQ(c.rgb[0], (std::array<std::uint8_t, 3>{200, 100, 50}));
+  EXPECT_TRUE(c.label.empty());
+}
+
+TEST(PcdTest, CompressedBodyIsFieldByFieldAfterLzf) {
+  const PcdCloud a = Grid(8, 4);
+  std::string raw;  // field-major: all x, all y, all z, all rgb, all labels
+  for (int f = 0; f < 5; ++f) {
+    for (std::size_t i = 0; i < a.xyz.size(); ++i) {
+      std::uint32_t v;
+      if (f < 3) {
+        std::memcpy(&v, &a.xyz[i][f], 4);
+      } else if (f == 3) {
+        v = (std::uint32_t{a.rgb[i][0]} << 16) | (std::uint32_t{a.rgb[i][1]} << 8) | a.rgb[i][2];
+      } else {
+        v = a.label[i];
+      }
+      raw.append(reinterpret_cast<const char*>(&v), 4);
+    }
+  }
+  const std::string packed = LzfCompress(raw);
+  ASSERT_LT(packed.size(), raw.size());  // the labels and colours repeat: back references
+  std::string file = Header("x y z rgb label", "4 4 4 4 4", "F F F U U", 8, 4, "binary_compressed");
+  const std::uint32_t sizes[2] = {static_cast<std::uint32_t>(packed.size()),
+                                  static_cast<std::uint32_t>(raw.size())};
+  file.append(reinterpret_cast<const char*>(sizes), 8);
+  file += packed;
+  const fs::path path = Scratch() / "compressed.pcd";
+  WriteText(path, file);
+  const PcdCloud b = ReadPcd(path.string());
+  for (std::size_t i = 0; i < a.xyz.size(); ++i) {
+    EXPECT_EQ(b.xyz[i], a.xyz[i]) << i;
+    EXPECT_EQ(b.rgb[i], a.rgb[i]) << i;
+    EXPECT_EQ(b.label[i], a.label[i]) << i;
+  }
+  // One byte less of the compressed data: corrupt, said so with the file's name.
+  file.pop_back();
+  WriteText(path, file);
+  try {
+    ReadPcd(path.string());
+    FAIL() << "a truncated compressed body was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(PcdTest, BadFilesAreOneLineNamingTheFile) {
+  auto message = [](const fs::path& path) {
+    try {
+      ReadPcd(path.string());
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const fs::path flat = Scratch() / "flat.pcd";
+  WriteText(flat, Header("x y z", "4 4 4", "F F F", 3, 1, "ascii") + "0 0 1\n0 0 1\n0 0 1\n");
+  EXPECT_NE(message(flat).find("unorganised"), std::string::npos) << message(flat);
+  const fs::path noz = Scratch() / "noz.pcd";
+  WriteText(noz, Header("x y", "4 4", "F F", 2, 2, "ascii") + "0 0\n0 0\n0 0\n0 0\n");
+  EXPECT_NE(message(noz).find("expected fields x, y and z"), std::string::npos) << message(noz);
+  const fs::path short_body = Scratch() / "short.pcd";
+  WriteText(short_body, Header("x y z", "4 4 4", "F F F", 2, 2, "binary") + std::string(20, '\0'));
+  EXPECT_NE(message(short_body).find("truncated"), std::string::npos) << message(short_body);
+  const fs::path missing = Scratch() / "missing.pcd";
+  EXPECT_NE(message(missing).find(missing.string() + ": cannot open"), std::string::npos);
+  const fs::path text = Scratch() / "text.pcd";
+  WriteText(text, "hello\n");
+  EXPECT_NE(message(text).find(text.string() + ": not a PCD header line"), std::string::npos)
+      << message(text);
+}
+
+// A rendered table scene as a recording has it: an organised cloud in the camera's frame
+// (exact depth, no noise), labelled in the mOSD scheme from the true instance image.
+struct Recorded {
+  PcdCloud cloud;
+  Eigen::Isometry3d X_WC;
+  perception::CameraIntrinsics K{640, 480, 577.3, 577.3, 319.5, 239.5, 0.4, 4.0};
+};
+
+Recorded Record(const std::string& objects_yaml) {
+  const sim::SceneDescription scene = sim::ParseScene(
+      "name: rec\nseed: 2\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
+      "objects:\n" + objects_yaml, "test", ProjectCatalog());
+  sim::World world(scene, ProjectCatalog());
+  world.Settle();
+  sim::SensorModel sensor = sim::SensorPreset("xtion");
+  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+  sim::CapturedFrame capture;
+  camera.Render(world, world.X_WC(), 0, &capture);
+  Recorded r;
+  r.X_WC = capture.X_WC;
+  r.K = sensor.K;
+  PcdCloud& c = r.cloud;
+  c.width = sensor.K.width();
+  c.height = sensor.K.height();
+  c.has_colour = true;
+  const float nan = std::nanf("");
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const float z = capture.images.depth.at<float>(v, u);
+      const cv::Vec3b bgr = capture.images.bgr.at<cv::Vec3b>(v, u);
+      const int id = capture.images.instance.at<std::uint16_t>(v, u);
+      if (z > 0.0f) {
+        c.xyz.push_back(sensor.K.Backproject(u, v, z).cast<float>());
+        ++c.valid;
+      } else {
+        c.xyz.emplace_back(nan, nan, nan);
+      }
+      c.rgb.push_back({bgr[2], bgr[1], bgr[0]});
+      c.label.push_back(z > 0.0f ? (id > 0 ? 10u * (id + 1) : 1u) : 0u);
+    }
+  }
+  return r;
+}
+
+TEST(CameraFromCloudTest, IntrinsicsAndPoseComeBackFromTheCloudAlone) {
+  const Recorded r = Record("  - {id: a, type: red_block, xyz: [1.2, 0.0, 0.72]}\n");
+  const perception::CameraIntrinsics K = IntrinsicsOf(r.cloud, 0.4, 4.0, "test");
+  EXPECT_NEAR(K.fx(), r.K.fx(), 0.05);
+  EXPECT_NEAR(K.fy(), r.K.fy(), 0.05);
+  EXPECT_NEAR(K.cx(), r.K.cx(), 0.05);
+  EXPECT_NEAR(K.cy(), r.K.cy(), 0.05);
+
+  const perception::RgbdFrame frame = FrameOf(r.cloud, K, Eigen::Isometry3d::Identity(), 0.0, 0);
+  // The robot's camera sees more floor than table top: the floor is the dominant plane,
+  // and the table top (a second, parallel plane above it) tells that it is the floor.
+  const double camera_z = r.X_WC.translation().z();
+  const auto pose = perception::EstimateCameraPose(frame.depth(), K);
+  ASSERT_TRUE(pose.has_value());
+  EXPECT_TRUE(pose->support_is_floor);
+  EXPECT_NEAR(pose->drop_m, camera_z, 0.005);
+  EXPECT_NEAR(pose->X_WC.translation().z(), camera_z, 0.005);
+  const Eigen::Vector3d up_true = r.X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up = pose->X_WC.linear().transpose() * Eigen::Vector3d::UnitZ();
+  EXPECT_LT(std::acos(std::min(1.0, up.dot(up_true))), 0.3 * M_PI / 180.0);
+  // The table's top, seen through the estimated pose, is at its true height.
+  const Eigen::Vector3d top_C = r.X_WC.inverse() * Eigen::Vector3d(1.2, 0.2, 0.72);
+  EXPECT_NEAR((pose->X_WC * top_C).z(), 0.72, 0.01);
+
+  // Told a camera height 30 cm above the floor's drop, the plane is a table 30 cm high.
+  perception::CameraPoseParams known;
+  known.camera_height_m = pose->drop_m + 0.3;
+  const auto placed = perception::EstimateCameraPose(frame.depth(), K, known);
+  ASSERT_TRUE(placed.has_value());
+  EXPECT_FALSE(placed->support_is_floor);
+  EXPECT_NEAR(placed->support_height_m, 0.3, 1e-9);
+
+  // A depth image with no readings has no support.
+  EXPECT_FALSE(perception::EstimateCameraPose(cv::Mat::zeros(480, 640, CV_32FC1), K).has_value());
+}
+
+TEST(SegmentationEvalTest, SeparateObjectsAreFoundWholeAndAMislabelledOneIsNot) {
+  const Recorded r = Record(
+      "  - {id: a, type: red_block, xyz: [1.2, -0.1, 0.72]}\n"
+      "  - {id: b, type: unknown_box, size: [0.10, 0.08, 0.12], colour: [40, 160, 60], xyz: [1.3, 0.15, 0.72]}\n");
+  const fs::path dir = Scratch() / "labelled";
+  fs::create_directories(dir);
+  WritePcd((dir / "scene0.pcd").string(), r.cloud);
+  SegmentationEvalOptions options;
+  options.path = dir.string();
+  const SegmentationReport report = EvalSegmentation(options);
+  ASSERT_EQ(report.scenes.size(), 1u);
+  const SegmentationScene& s = report.scenes[0];
+  EXPECT_TRUE(s.pose_found);
+  EXPECT_EQ(s.objects, 2);
+  EXPECT_EQ(s.found, 2);
+  EXPECT_EQ(s.over, 0);
+  EXPECT_EQ(s.under, 0);
+  EXPECT_EQ(s.spurious, 0);
+  EXPECT_GT(s.mean_share, 0.9);
+
+  // Label the box as table: its segment is spurious, one object is left.
+  PcdCloud relabelled = r.cloud;
+  const std::uint32_t box_label = 10u * 3;  // instance 2
+  for (std::uint32_t& l : relabelled.label) {
+    if (l == box_label) l = 1;
+  }
+  WritePcd((dir / "scene0.pcd").string(), relabelled);
+  const SegmentationReport wrong = EvalSegmentation(options);
+  EXPECT_EQ(wrong.scenes[0].objects, 1);
+  EXPECT_EQ(wrong.scenes[0].spurious, 1);
+
+  // A cloud without labels cannot be scored.
+  PcdCloud unlabelled = r.cloud;
+  unlabelled.label.clear();
+  WritePcd((dir / "scene0.pcd").string(), unlabelled);
+  EXPECT_THROW(EvalSegmentation(options), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace scenecheck::harness

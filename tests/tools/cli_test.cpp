@@ -73,6 +73,15 @@ TEST_F(CliTest, OnNamingUnknownIdIsBadInput) {
   ExpectBadInput("run " + p.string(), p.string() + ":6: 'on' names unknown object 'zz'");
 }
 
+TEST_F(CliTest, EvalSegmentationOfAMissingOrUnorganisedCloudIsBadInput) {
+  ExpectBadInput("eval segmentation " + (dir_ / "none").string(),
+                 (dir_ / "none").string() + ": no such file or folder");
+  const auto flat = Write("flat.pcd",
+                          "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\n"
+                          "POINTS 2\nDATA ascii\n0 0 1\n0 0 1\n");
+  ExpectBadInput("eval segmentation " + flat.string(), flat.string() + ": unorganised cloud");
+}
+
 TEST_F(CliTest, MissingSceneFileIsBadInput) {
   ExpectBadInput("run " + (dir_ / "nope.yaml").string(), "nope.yaml: cannot open file");
 }

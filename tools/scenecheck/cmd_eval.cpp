@@ -382,6 +382,8 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   AddSetOption(sg, &segmentation->options.settings);
   sg->add_option("--range", segmentation->range_m, "the sensor's valid depth range MIN MAX (m)")
       ->expected(2);
+  sg->add_flag("--merge-parts", segmentation->options.merge_parts,
+              "score whole objects: the labelled parts of one object (10k..10k+9) as one");
   sg->add_option("--camera-height", segmentation->options.camera_height_m,
                  "the camera's height above the floor (m), when known")
       ->check(CLI::NonNegativeNumber);

@@ -42,8 +42,11 @@ std::vector<std::string> PcdFiles(const std::string& path) {
   return out;
 }
 
-// mOSD labels: 10k..10k+9 are object k (k >= 2); anything else is no object (0).
-int ObjectOf(std::uint32_t label) { return label >= 20 ? static_cast<int>(label / 10) : 0; }
+// mOSD labels: 10k..10k+9 are parts of object k (k >= 2); anything else is no object (0).
+int ObjectOf(std::uint32_t label, bool merge_parts) {
+  if (label < 20) return 0;
+  return static_cast<int>(merge_parts ? label / 10 : label);
+}
 
 // Each pixel's segment (index), -1 for none: in its region and its box, the smallest box.
 std::vector<int> SegmentPixels(const perception::RgbdFrame& frame,
@@ -74,8 +77,9 @@ std::vector<int> SegmentPixels(const perception::RgbdFrame& frame,
 
 // Scores one labelled frame's segments.
 void Score(const PcdCloud& cloud, const perception::RgbdFrame& frame,
-           const std::vector<int>& owner, int n_segments, double part_share,
+           const std::vector<int>& owner, int n_segments, const SegmentationEvalOptions& options,
            SegmentationScene* scene) {
+  const double part_share = options.part_share;
   std::map<int, int> object_points;                 // object -> points in range
   std::map<std::pair<int, int>, int> shared;        // (segment, object) -> points
   std::vector<int> segment_points(n_segments, 0);
@@ -84,7 +88,7 @@ void Score(const PcdCloud& cloud, const perception::RgbdFrame& frame,
                                   static_cast<int>(i % cloud.width)) > 0.0f)) {
       continue;
     }
-    const int k = ObjectOf(cloud.label[i]);
+    const int k = ObjectOf(cloud.label[i], options.merge_parts);
     if (k > 0) ++object_points[k];
     if (owner[i] < 0) continue;
     ++segment_points[owner[i]];
@@ -174,7 +178,7 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
     const perception::PipelineResult r = pipeline.Run(frame);
     scene.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const std::vector<int> owner = SegmentPixels(frame, r.segments);
-    Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options.part_share, &scene);
+    Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
     if (on_scene) on_scene(scene);
     report.scenes.push_back(std::move(scene));
     ++index;

@@ -3,7 +3,9 @@
 // recordings, scored per object as the OSD/mOSD papers score them (Richtsfeld et al. 2012).
 //
 // Input: organised PCD files with a `label` field in the mOSD scheme: 0 no reading, 1-9
-// (parts of) the support, 10k to 10k+9 (parts of) object k (k >= 2). The camera pose is
+// (parts of) the support, 10k to 10k+9 (parts of) object k (k >= 2). Each labelled part
+// (an object an occluder cuts in two has two) is scored as an object of its own, as mOSD
+// scores model-free segmentation; merge_parts scores whole objects instead. The camera pose is
 // estimated from the dominant support plane (perception/camera_pose.h). A segment's
 // points are the pixels of its image region whose points lie in its box (grown by 1 cm
 // sideways, above its bottom); a pixel in several boxes belongs to the smallest.
@@ -24,6 +26,7 @@ struct SegmentationEvalOptions {
   /// (over-segmentation: two or more such segments; under-segmentation: a segment that
   /// counts for two or more objects).
   double part_share = 0.1;
+  bool merge_parts = false;  ///< score objects (10k..10k+9 as one), not their parts
 };
 
 struct SegmentationScene {

@@ -77,8 +77,12 @@ Plane BestPlane(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& 
   return best;
 }
 
-// Parallel planes this much apart in height are two surfaces (a table over the floor).
-constexpr double kMinPlaneSeparationM = 0.1;
+// Two parallel surfaces are a table over the floor when they are at least this far apart
+// (a table is higher; the tops of the objects on a table are nearer to it)...
+constexpr double kMinPlaneSeparationM = 0.35;
+// ... and the smaller holds at least this share of the larger's points (a table top or
+// the floor around it, not the top of a box).
+constexpr double kMinSurfaceShare = 0.1;
 // ... and a second plane's normal within this angle of the first's is parallel to it.
 constexpr double kParallelCos = 0.9986;  // 3 degrees
 
@@ -124,14 +128,16 @@ std::optional<EstimatedPose> EstimateCameraPose(const cv::Mat& depth, const Came
   // floor beside a table. The lower of the two is the floor.
   std::vector<Eigen::Vector3d> rest;
   for (const Eigen::Vector3d& p : pts) {
-    if (std::abs(best.n.dot(p) + best.d) >= kMinPlaneSeparationM) rest.push_back(p);
+    if (std::abs(best.n.dot(p) + best.d) >= params.inlier_m) rest.push_back(p);
   }
   int other_count = 0;
   Plane other;
   if (static_cast<int>(rest.size()) >= params.min_inliers) {
     other = BestPlane(rest, best.n, kParallelCos, params, &rng, &other_count);
   }
-  const bool two = other_count >= params.min_inliers;
+  const bool two = other_count >= params.min_inliers &&
+                   other_count >= kMinSurfaceShare * best_count &&
+                   std::abs(other.d - best.d) >= kMinPlaneSeparationM;
 
   EstimatedPose out;
   out.inliers = CountInliers(pts, best, params.inlier_m);

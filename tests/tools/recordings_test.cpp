@@ -4,15 +4,18 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <unistd.h>
 
 #include "scenecheck/harness/eval_segmentation.h"
+#include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/pcd.h"
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/sim/camera.h"
@@ -298,6 +301,7 @@ TEST(SegmentationEvalTest, SeparateObjectsAreFoundWholeAndAMislabelledOneIsNot) 
   WritePcd((dir / "scene0.pcd").string(), r.cloud);
   SegmentationEvalOptions options;
   options.path = dir.string();
+  options.recognition = false;  // segmentation alone: no trained model needed
   const SegmentationReport report = EvalSegmentation(options);
   ASSERT_EQ(report.scenes.size(), 1u);
   const SegmentationScene& s = report.scenes[0];
@@ -325,6 +329,80 @@ TEST(SegmentationEvalTest, SeparateObjectsAreFoundWholeAndAMislabelledOneIsNot) 
   unlabelled.label.clear();
   WritePcd((dir / "scene0.pcd").string(), unlabelled);
   EXPECT_THROW(EvalSegmentation(options), std::runtime_error);
+}
+
+TEST(SegmentationEvalTest, FactsOfTheLabelledObjectsRestEachOnWhatIsBeneathIt) {
+  // A block on a box: the camera sees neither bottom, yet the labelled objects' facts say
+  // the box is on the table and the block on the box, and the stack believes the same.
+  const Recorded r = Record(
+      "  - {id: b, type: unknown_box, size: [0.14, 0.10, 0.10], colour: [40, 160, 60], xyz: [1.25, 0.0, 0.72]}\n"
+      "  - {id: a, type: red_block, on: b}\n");
+  const fs::path dir = Scratch() / "stacked";
+  fs::create_directories(dir);
+  WritePcd((dir / "scene0.pcd").string(), r.cloud);
+  SegmentationEvalOptions options;
+  options.path = dir.string();
+  options.recognition = false;  // segmentation alone: no trained model needed
+  const SegmentationReport report = EvalSegmentation(options);
+  ASSERT_EQ(report.scenes.size(), 1u);
+  const SegmentationScene& s = report.scenes[0];
+  const std::set<std::string> truth(s.true_facts.begin(), s.true_facts.end());
+  // Instances 1 (the box) and 2 (the block) are labelled 20 and 30: objects o2 and o3.
+  EXPECT_EQ(truth.count("on(o3,o2)"), 1u) << ::testing::PrintToString(s.true_facts);
+  EXPECT_EQ(truth.count("on_table(o2)"), 1u);
+  EXPECT_EQ(truth.count("on_table(o3)"), 0u);
+  EXPECT_EQ(truth.count("clear(o3)"), 1u);
+  EXPECT_EQ(truth.count("clear(o2)"), 0u);
+  EXPECT_EQ(s.on.tp, 1);
+  EXPECT_EQ(s.on.fp + s.on.fn, 0) << ::testing::PrintToString(s.believed_facts);
+  EXPECT_EQ(s.on_table.fp + s.on_table.fn, 0) << ::testing::PrintToString(s.believed_facts);
+  EXPECT_EQ(s.clear.fp + s.clear.fn, 0) << ::testing::PrintToString(s.believed_facts);
+
+  // A tall box whose lower half a nearer one hides: its lowest seen point is far above the
+  // table, and it still stands on it.
+  const Recorded hidden = Record(
+      "  - {id: f, type: unknown_box, size: [0.05, 0.30, 0.14], colour: [200, 60, 40], xyz: [1.05, 0.0, 0.72]}\n"
+      "  - {id: t, type: unknown_box, size: [0.10, 0.10, 0.28], colour: [40, 60, 200], xyz: [1.30, 0.0, 0.72]}\n");
+  float lowest = 10.0f;  // of the tall box (instance 2), seen
+  for (std::size_t i = 0; i < hidden.cloud.label.size(); ++i) {
+    if (hidden.cloud.label[i] == 30u) {
+      lowest = std::min(lowest, static_cast<float>((hidden.X_WC * hidden.cloud.xyz[i].cast<double>()).z()));
+    }
+  }
+  ASSERT_GT(lowest, 0.72f + 0.05f) << "the front box must hide the tall box's foot";
+  WritePcd((dir / "scene0.pcd").string(), hidden.cloud);
+  const SegmentationReport behind = EvalSegmentation(options);
+  const std::vector<std::string>& t = behind.scenes[0].true_facts;
+  EXPECT_NE(std::find(t.begin(), t.end(), "on_table(o3)"), t.end()) << ::testing::PrintToString(t);
+}
+
+TEST(InterpretPcdTest, OneFrameOfAStillSceneIsGivenTheFramesTheKbSettlesIn) {
+  const Recorded r = Record(
+      "  - {id: a, type: red_block, xyz: [1.2, -0.1, 0.72]}\n"
+      "  - {id: b, type: unknown_box, size: [0.10, 0.08, 0.12], colour: [40, 160, 60], xyz: [1.3, 0.15, 0.72]}\n");
+  const fs::path file = Scratch() / "one_frame.pcd";
+  WritePcd(file.string(), r.cloud);
+  ASSERT_TRUE(IsPcdRecording(file.string()));
+  InterpretOptions options;
+  options.recognition = false;
+  options.min_range_m = 0.4;
+  options.max_range_m = 4.0;
+  std::string note;
+  const InterpretedScene scene = InterpretPcd(file.string(), options, 0.0, &note);
+  ASSERT_EQ(scene.frames.size(), 1u);
+  EXPECT_TRUE(scene.pose_estimated);
+  ASSERT_EQ(scene.X_WC.size(), 1u);
+  EXPECT_NEAR(scene.X_WC[0].translation().z(), r.X_WC.translation().z(), 0.01) << note;
+  const std::vector<std::string>& facts = scene.frames[0].believed;
+  EXPECT_EQ(std::count_if(facts.begin(), facts.end(),
+                          [](const std::string& f) { return f.rfind("on_table(", 0) == 0; }),
+            2)
+      << ::testing::PrintToString(facts);
+
+  // Given once, segmentation's weight (0.25) stays under the report threshold (0.3).
+  options.repeat = 1;
+  const InterpretedScene once = InterpretPcd(file.string(), options);
+  EXPECT_TRUE(once.frames[0].objects.empty());
 }
 
 }  // namespace

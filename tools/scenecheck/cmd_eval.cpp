@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/eval_segmentation.h"
+#include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/mutants.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/sim/catalog.h"
@@ -248,7 +249,7 @@ struct SegmentationArgs : EvalArgs<harness::SegmentationEvalOptions> {
   std::vector<double> range_m{0.4, 4.0};
 };
 
-int RunSegmentation(const SegmentationArgs& in) {
+int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
   if (!in.json.empty()) harness::CheckWritable(in.json);
   if (!(in.range_m[0] > 0.0 && in.range_m[0] < in.range_m[1])) {
     throw std::invalid_argument("--range: expected 0 < MIN < MAX");
@@ -256,6 +257,7 @@ int RunSegmentation(const SegmentationArgs& in) {
   SegmentationArgs args = in;
   args.options.min_range_m = in.range_m[0];
   args.options.max_range_m = in.range_m[1];
+  args.options.recognition = !globals.no_recognition;
   std::cout << "segmentation against labels (objects found: best segment >= 50 % of the "
                "object and >= 50 % it)\n";
   auto pct = [](int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; };
@@ -268,8 +270,13 @@ int RunSegmentation(const SegmentationArgs& in) {
                   << s.mean_share << "  camera "
                   << (s.pose_found ? std::to_string(s.drop_m).substr(0, 4) + " m above the " +
                                          (s.support_is_floor ? "floor" : "table")
-                                   : std::string("pose not found"))
-                  << "\n";
+                                   : std::string("pose not found"));
+        if (args.options.facts && s.pose_found) {
+          const int wrong = s.on.fp + s.on.fn + s.on_table.fp + s.on_table.fn + s.clear.fp +
+                            s.clear.fn;
+          std::cout << "  facts " << (wrong == 0 ? "agree" : std::to_string(wrong) + " wrong");
+        }
+        std::cout << "\n";
       });
   std::cout << std::fixed << std::setprecision(1) << "objects found " << report.found() << " of "
             << report.objects() << " (" << pct(report.found(), report.objects())
@@ -278,8 +285,21 @@ int RunSegmentation(const SegmentationArgs& in) {
             << report.under() << "; spurious " << report.spurious() << " of "
             << report.segments() << " segments (" << pct(report.spurious(), report.segments())
             << "%)\n";
+  bool facts_ok = true;
+  if (args.options.facts) {
+    std::cout << "facts of the KB (each frame given " << harness::kSingleFrameRepeat
+              << " times) against the labelled objects'\npredicate       tp    fp    fn       F\n";
+    for (const auto& [name, c] : {std::make_pair("on", report.on()),
+                                  std::make_pair("on_table", report.on_table()),
+                                  std::make_pair("clear", report.clear())}) {
+      std::cout << std::left << std::setw(12) << name << std::right << std::setw(6) << c.tp
+                << std::setw(6) << c.fp << std::setw(6) << c.fn << std::setw(7)
+                << std::setprecision(1) << 100.0 * c.F() << "%\n";
+      facts_ok = facts_ok && c.F() >= 0.95;
+    }
+  }
   if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
-  const bool ok = report.found() >= 0.95 * report.objects() &&
+  const bool ok = facts_ok && report.found() >= 0.95 * report.objects() &&
                   report.spurious() <= 0.05 * report.segments();
   return ok ? kExitOk : kExitCheckFailed;
 }
@@ -382,6 +402,8 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   AddSetOption(sg, &segmentation->options.settings);
   sg->add_option("--range", segmentation->range_m, "the sensor's valid depth range MIN MAX (m)")
       ->expected(2);
+  sg->add_flag("--no-facts", [segmentation](std::int64_t) { segmentation->options.facts = false; },
+              "score the segments only, not the stack's facts");
   sg->add_flag("--merge-parts", segmentation->options.merge_parts,
               "score whole objects: the labelled parts of one object (10k..10k+9) as one");
   sg->add_option("--camera-height", segmentation->options.camera_height_m,
@@ -389,7 +411,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->check(CLI::NonNegativeNumber);
 
   return [=, &globals]() -> int {
-    if (sg->parsed()) return RunSegmentation(*segmentation);
+    if (sg->parsed()) return RunSegmentation(*segmentation, globals);
     if (mu->parsed()) return RunMutants(*mutants, globals);
     if (rc->parsed()) return RunRecognition(*recognition, globals);
     if (re->parsed()) return RunRelations(*relations, globals);

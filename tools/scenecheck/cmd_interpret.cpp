@@ -19,22 +19,37 @@ struct InterpretArgs {
   bool quiet = false;
   bool no_recognition = false;
   std::vector<double> range_m{0.8, 3.5};
+  double camera_height_m = 0.0;
+  int repeat = 0;
   std::vector<std::string> settings;
 };
 
 int RunInterpret(const InterpretArgs& args) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
-  const std::vector<std::string> dirs = harness::FindSceneFolders(args.dir);
   harness::InterpretOptions options;
   options.min_range_m = args.range_m[0];
   options.max_range_m = args.range_m[1];
   options.recognition = !args.no_recognition;
+  options.repeat = args.repeat;
   options.settings = args.settings;
   options.on_frame = [&](const std::string&, const harness::FrameRecord& f) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
   };
   std::vector<harness::InterpretedScene> scenes;
   bool agrees = true;
+  if (harness::IsPcdRecording(args.dir)) {
+    std::cout << "PCD recording " << args.dir << '\n';
+    std::string note;
+    scenes.push_back(harness::InterpretPcd(args.dir, options, args.camera_height_m, &note));
+    std::cout << "  " << note << "\n  believed:";
+    if (!scenes.back().frames.empty()) {
+      for (const auto& f : scenes.back().frames.back().believed) std::cout << ' ' << f;
+    }
+    std::cout << '\n';
+    if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(scenes));
+    return kExitOk;
+  }
+  const std::vector<std::string> dirs = harness::FindSceneFolders(args.dir);
   for (const std::string& dir : dirs) {
     std::cout << "scene folder " << dir << '\n';
     scenes.push_back(harness::InterpretScene(dir, options));
@@ -67,13 +82,21 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
   CLI::App* cmd = app.add_subcommand(
       "interpret", "run perception + KB on recorded RGB-D frames (BOP layout), no simulator");
   cmd->add_option("dir", args->dir,
-                  "scene folder (scene_camera.json, rgb/, depth/) or a folder of them")
+                  "scene folder (scene_camera.json, rgb/, depth/) or a folder of them; or an "
+                  "organised PCD file or a folder of them (one sequence)")
       ->required();
   cmd->add_option("--json", args->json, "write believed facts and objects per frame as JSON");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
   cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
   cmd->add_option("--range", args->range_m, "the sensor's valid depth range MIN MAX (m)")
       ->expected(2);
+  cmd->add_option("--camera-height", args->camera_height_m,
+                  "PCD recordings: the camera's height above the floor (m), when known")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--repeat", args->repeat,
+                  "give the KB each frame N times, as N frames of a still scene (default: 10 "
+                  "for a recording of one frame, else 1)")
+      ->check(CLI::Range(1, 1000));
   AddSetOption(cmd, &args->settings);
   return [args, cmd]() -> int {
     if (!cmd->parsed()) return -1;

@@ -4,12 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "matching.h"
+#include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/pcd.h"
+#include "scenecheck/harness/scenario.h"
+#include "scenecheck/kb/relations.h"
+#include "stack_under_test.h"
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/perception/pipeline.h"
@@ -18,29 +26,6 @@ namespace scenecheck::harness {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> PcdFiles(const std::string& path) {
-  if (fs::is_regular_file(path)) return {path};
-  if (!fs::is_directory(path)) {
-    throw std::runtime_error(path + ": no such file or folder (expected a PCD file or a folder of them)");
-  }
-  std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(path)) {
-    if (e.is_regular_file() && e.path().extension() == ".pcd") out.push_back(e.path().string());
-  }
-  if (out.empty()) throw std::runtime_error(path + ": no .pcd file in the folder");
-  // learn2 before learn10: by the number in the name, then by name.
-  auto number = [](const std::string& p) {
-    const std::string s = fs::path(p).stem().string();
-    std::size_t i = s.size();
-    while (i > 0 && std::isdigit(static_cast<unsigned char>(s[i - 1]))) --i;
-    return std::make_pair(s.substr(0, i), i < s.size() ? std::stol(s.substr(i)) : -1L);
-  };
-  std::sort(out.begin(), out.end(), [&](const std::string& a, const std::string& b) {
-    return number(a) < number(b);
-  });
-  return out;
-}
 
 // mOSD labels: 10k..10k+9 are parts of object k (k >= 2); anything else is no object (0).
 int ObjectOf(std::uint32_t label, bool merge_parts) {
@@ -129,6 +114,177 @@ void Score(const PcdCloud& cloud, const perception::RgbdFrame& frame,
   }
 }
 
+// Quantile q of v (sorts it).
+double Quantile(std::vector<double>& v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * (v.size() - 1))];
+}
+
+// The gravity-aligned box of a labelled object's seen points: the yaw of the smallest
+// footprint (1-99 % quantiles, 2 degree steps over a quarter turn), from the lowest to
+// the highest point seen.
+perception::OrientedBox BoxOfPoints(const std::vector<Eigen::Vector3d>& pts) {
+  constexpr double kPi = 3.14159265358979323846;
+  perception::OrientedBox best;
+  double best_area = std::numeric_limits<double>::infinity();
+  std::vector<double> a(pts.size()), b(pts.size()), z(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) z[i] = pts[i].z();
+  const double top = Quantile(z, 0.99);
+  const double bottom = Quantile(z, 0.01);
+  for (int step = 0; step < 45; ++step) {
+    const double yaw = step * kPi / 90.0, c = std::cos(yaw), s = std::sin(yaw);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      a[i] = c * pts[i].x() + s * pts[i].y();
+      b[i] = -s * pts[i].x() + c * pts[i].y();
+    }
+    const double a0 = Quantile(a, 0.01), a1 = Quantile(a, 0.99);
+    const double b0 = Quantile(b, 0.01), b1 = Quantile(b, 0.99);
+    const double area = (a1 - a0) * (b1 - b0);
+    if (area >= best_area) continue;
+    best_area = area;
+    const double ma = 0.5 * (a0 + a1), mb = 0.5 * (b0 + b1);
+    best.yaw_rad = yaw;
+    best.size_m = Eigen::Vector3d(a1 - a0, b1 - b0, top - bottom);
+    best.center_W = Eigen::Vector3d(c * ma - s * mb, s * ma + c * mb, 0.5 * (top + bottom));
+  }
+  return best;
+}
+
+// Solids rest on something: a camera sees an object's top and sides, not its bottom, so
+// each box reaches down to the highest surface beneath it, the support or the top of an
+// object under its footprint (one whose top is below the object's lowest seen point, with
+// 2 cm for noise). Lowest objects first.
+void RestOnWhatIsBeneath(double support_z, std::vector<kb::ObjectBelief>* objects) {
+  std::sort(objects->begin(), objects->end(), [](const kb::ObjectBelief& a, const kb::ObjectBelief& b) {
+    return a.box_W.bottom_z() < b.box_W.bottom_z();
+  });
+  auto overlaps = [](const perception::OrientedBox& a, const perception::OrientedBox& b) {
+    // Footprints as their corners' axis-aligned bounds, shrunk by 1 cm: overlap in x and y.
+    Eigen::Vector2d lo_a(1e9, 1e9), hi_a(-1e9, -1e9), lo_b = lo_a, hi_b = hi_a;
+    for (const Eigen::Vector2d& c : a.FootprintCorners()) {
+      lo_a = lo_a.cwiseMin(c);
+      hi_a = hi_a.cwiseMax(c);
+    }
+    for (const Eigen::Vector2d& c : b.FootprintCorners()) {
+      lo_b = lo_b.cwiseMin(c);
+      hi_b = hi_b.cwiseMax(c);
+    }
+    return (hi_a.array() - 0.01 > lo_b.array()).all() && (hi_b.array() - 0.01 > lo_a.array()).all();
+  };
+  for (std::size_t i = 0; i < objects->size(); ++i) {
+    perception::OrientedBox& box = (*objects)[i].box_W;
+    double beneath = support_z;
+    for (std::size_t j = 0; j < i; ++j) {
+      const perception::OrientedBox& other = (*objects)[j].box_W;
+      if (other.top_z() <= box.bottom_z() + 0.02 && overlaps(box, other)) {
+        beneath = std::max(beneath, other.top_z());
+      }
+    }
+    const double top = box.top_z();
+    box.size_m.z() = top - beneath;
+    box.center_W.z() = 0.5 * (top + beneath);
+  }
+}
+
+// The labelled scene as the KB would believe it if perception were perfect: one belief
+// per object (label 10k..10k+9, parts merged), the support plane from the support's points.
+void LabelledWorld(const PcdCloud& cloud, const perception::RgbdFrame& frame,
+                   std::vector<kb::ObjectBelief>* objects, std::vector<perception::SupportPlane>* planes,
+                   std::vector<sim::ObjectState>* states) {
+  std::map<int, std::vector<Eigen::Vector3d>> points;
+  std::vector<double> support_z;
+  std::vector<cv::Point2f> support_xy;
+  for (int v = 0; v < cloud.height; ++v) {
+    for (int u = 0; u < cloud.width; ++u) {
+      const float d = frame.depth().at<float>(v, u);
+      if (!(d > 0.0f)) continue;
+      const std::uint32_t label = cloud.label[static_cast<std::size_t>(v) * cloud.width + u];
+      const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, d);
+      if (label >= 1 && label <= 9) {
+        support_z.push_back(p_W.z());
+        support_xy.emplace_back(static_cast<float>(p_W.x()), static_cast<float>(p_W.y()));
+      } else if (label >= 20) {
+        points[static_cast<int>(label / 10)].push_back(p_W);
+      }
+    }
+  }
+  const double table_z = support_z.empty() ? 0.0 : Quantile(support_z, 0.5);
+  if (!support_xy.empty()) {
+    perception::SupportPlane plane;
+    plane.d = -table_z;
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(support_xy, hull);
+    for (const cv::Point2f& p : hull) plane.hull_W.emplace_back(p.x, p.y);
+    plane.inliers = static_cast<int>(support_z.size());
+    planes->push_back(plane);
+  }
+  for (const auto& [k, pts] : points) {
+    if (pts.size() < 50) continue;  // a sliver, not an object anyone could see
+    kb::ObjectBelief b;
+    b.id = k;
+    b.confidence = 1.0;
+    b.box_W = BoxOfPoints(pts);
+    objects->push_back(b);
+  }
+  RestOnWhatIsBeneath(table_z, objects);
+  for (const kb::ObjectBelief& b : *objects) {
+    sim::ObjectState s;
+    const int k = b.id;
+    s.id = "o" + std::to_string(k);
+    s.size_m = b.box_W.size_m;
+    s.p_W_center = b.box_W.center_W;
+    states->push_back(s);
+  }
+}
+
+// Counts one predicate's frame-facts.
+void CountFacts(const std::vector<std::string>& truth, const std::vector<std::string>& belief,
+                const std::string& predicate, FactCounts* c) {
+  auto of = [&](const std::vector<std::string>& facts) {
+    std::set<std::string> out;
+    for (const std::string& f : facts) {
+      if (f.rfind(predicate + "(", 0) == 0) out.insert(f);
+    }
+    return out;
+  };
+  const std::set<std::string> t = of(truth), b = of(belief);
+  for (const std::string& f : b) (t.count(f) ? c->tp : c->fp)++;
+  for (const std::string& f : t) c->fn += b.count(f) == 0;
+}
+
+// The stack's facts on the frame against the labelled objects' facts.
+void ScoreFacts(const PcdCloud& cloud, const perception::RgbdFrame& frame,
+                const SegmentationEvalOptions& options, SegmentationScene* scene) {
+  std::vector<kb::ObjectBelief> labelled;
+  std::vector<perception::SupportPlane> planes;
+  std::vector<sim::ObjectState> states;
+  LabelledWorld(cloud, frame, &labelled, &planes, &states);
+  StackUnderTest::Options stack_options;
+  stack_options.recognition = options.recognition;
+  for (const std::string& s : options.settings) SetParam(&stack_options.config, s);
+  const kb::Relations truth = kb::ComputeRelations(labelled, planes, stack_options.config.rel);
+  scene->true_facts = kb::ToFacts(truth, [](int k) { return "o" + std::to_string(k); });
+
+  StackUnderTest stack(stack_options);
+  for (int r = 0; r < kSingleFrameRepeat; ++r) {
+    stack.Update(perception::RgbdFrame(frame.rgb(), frame.depth(), frame.K(), frame.X_WC(),
+                                       r / 30.0, r),
+                 kb::GripperState{});
+  }
+  const Naming naming(stack.believed(), states);
+  scene->believed_facts = kb::ToFacts(stack.relations(), naming.AsFunction());
+  CountFacts(scene->true_facts, scene->believed_facts, "on", &scene->on);
+  CountFacts(scene->true_facts, scene->believed_facts, "on_table", &scene->on_table);
+  CountFacts(scene->true_facts, scene->believed_facts, "clear", &scene->clear);
+}
+
+FactCounts Add(FactCounts a, const FactCounts& b) {
+  a.tp += b.tp;
+  a.fp += b.fp;
+  a.fn += b.fn;
+  return a;
+}
+
 template <typename F>
 int Sum(const std::vector<SegmentationScene>& scenes, F f) {
   int n = 0;
@@ -144,6 +300,21 @@ int SegmentationReport::over() const { return Sum(scenes, [](auto& s) { return s
 int SegmentationReport::under() const { return Sum(scenes, [](auto& s) { return s.under; }); }
 int SegmentationReport::spurious() const { return Sum(scenes, [](auto& s) { return s.spurious; }); }
 int SegmentationReport::segments() const { return Sum(scenes, [](auto& s) { return s.segments; }); }
+FactCounts SegmentationReport::on() const {
+  FactCounts c;
+  for (const SegmentationScene& s : scenes) c = Add(c, s.on);
+  return c;
+}
+FactCounts SegmentationReport::on_table() const {
+  FactCounts c;
+  for (const SegmentationScene& s : scenes) c = Add(c, s.on_table);
+  return c;
+}
+FactCounts SegmentationReport::clear() const {
+  FactCounts c;
+  for (const SegmentationScene& s : scenes) c = Add(c, s.clear);
+  return c;
+}
 
 SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
                                     const std::function<void(const SegmentationScene&)>& on_scene) {
@@ -154,7 +325,7 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
   perception::Pipeline pipeline(config.Perception());  // segmentation: no recogniser
   SegmentationReport report;
   int index = 0;
-  for (const std::string& file : PcdFiles(options.path)) {
+  for (const std::string& file : PcdFilesIn(options.path)) {
     const PcdCloud cloud = ReadPcd(file);
     if (cloud.label.empty()) throw std::runtime_error(file + ": no label field to score against");
     const perception::CameraIntrinsics K =
@@ -179,6 +350,7 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
     scene.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const std::vector<int> owner = SegmentPixels(frame, r.segments);
     Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
+    if (options.facts && pose) ScoreFacts(cloud, frame, options, &scene);
     if (on_scene) on_scene(scene);
     report.scenes.push_back(std::move(scene));
     ++index;
@@ -208,9 +380,16 @@ std::string ToJson(const SegmentationReport& r) {
                       {"camera_above_support_m", s.drop_m},
                       {"support_tilt_deg", s.tilt_deg},
                       {"support_is_floor", s.support_is_floor},
-                      {"segment_ms", s.ms}});
+                      {"segment_ms", s.ms},
+                      {"true_facts", s.true_facts},
+                      {"believed_facts", s.believed_facts}});
   }
   doc["scenes"] = scenes;
+  auto counts = [](const FactCounts& c) {
+    return nlohmann::json{{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"F", c.F()}};
+  };
+  doc["facts"] = {{"on", counts(r.on())}, {"on_table", counts(r.on_table())},
+                  {"clear", counts(r.clear())}};
   return doc.dump(1) + "\n";
 }
 

@@ -4,13 +4,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "scenecheck/harness/pcd.h"
 #include "scenecheck/kb/relations.h"
+#include "scenecheck/perception/camera_pose.h"
 #include "stack_under_test.h"
 
 namespace scenecheck::harness {
@@ -75,6 +78,24 @@ std::vector<sim::ObjectState> TrueObjects(const json& facts, const std::string& 
     out.push_back(s);
   }
   return out;
+}
+
+int RepeatsOf(const InterpretOptions& options, std::size_t frames) {
+  if (options.repeat > 0) return options.repeat;
+  return frames == 1 ? kSingleFrameRepeat : 1;
+}
+
+// BOP's pose keys for the camera: the world-to-camera rotation (row-major) and
+// translation in mm.
+void AddPose(const Eigen::Isometry3d& X_WC, json* frame) {
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  json R = json::array(), t = json::array();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R.push_back(X_CW.linear()(r, c));
+    t.push_back(1000.0 * X_CW.translation()[r]);
+  }
+  (*frame)["cam_R_w2c"] = R;
+  (*frame)["cam_t_w2c"] = t;
 }
 
 }  // namespace
@@ -168,8 +189,13 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
     X_CW.translation() = Eigen::Vector3d(t[0], t[1], t[2]) / 1000.0;
     const perception::CameraIntrinsics intrinsics(bgr.cols, bgr.rows, K[0], K[4], K[2], K[5],
                                                   options.min_range_m, options.max_range_m);
-    const perception::RgbdFrame frame(bgr, depth, intrinsics, X_CW.inverse(), id / 30.0, id);
-    stack.Update(frame, kb::GripperState{});
+    const int times = RepeatsOf(options, ids.size());
+    for (int r = 0; r < times; ++r) {
+      const perception::RgbdFrame frame(bgr, depth, intrinsics, X_CW.inverse(), id / 30.0,
+                                        id * times + r);
+      stack.Update(frame, kb::GripperState{});
+    }
+    scene.X_WC.push_back(X_CW.inverse());
 
     std::vector<std::string> truth;
     if (scene.has_truth) {
@@ -195,6 +221,84 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
   return scene;
 }
 
+bool IsPcdRecording(const std::string& path) {
+  if (fs::is_regular_file(path)) return fs::path(path).extension() == ".pcd";
+  if (!fs::is_directory(path) || fs::exists(fs::path(path) / "scene_camera.json")) return false;
+  for (const auto& e : fs::directory_iterator(path)) {
+    if (e.is_regular_file() && e.path().extension() == ".pcd") return true;
+  }
+  return false;
+}
+
+InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& options,
+                              double camera_height_m, std::string* pose_note) {
+  const std::vector<std::string> files = PcdFilesIn(path);
+  StackUnderTest::Options stack_options;
+  stack_options.recognition = options.recognition;
+  for (const std::string& setting : options.settings) SetParam(&stack_options.config, setting);
+  StackUnderTest stack(stack_options);
+  InterpretedScene scene;
+  scene.dir = path;
+  scene.pose_estimated = true;
+  std::optional<perception::CameraIntrinsics> K;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  sim::CapturedFrame capture;  // no truth
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const PcdCloud cloud = ReadPcd(files[i]);
+    if (!K) {
+      K = IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, files[i]);
+      const perception::RgbdFrame probe =
+          FrameOf(cloud, *K, Eigen::Isometry3d::Identity(), 0.0, 0);
+      cv::Mat depth = probe.depth().clone();
+      depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
+      perception::CameraPoseParams pose_params;
+      pose_params.camera_height_m = camera_height_m;
+      const auto pose = perception::EstimateCameraPose(depth, *K, pose_params);
+      if (!pose) {
+        throw std::runtime_error(files[i] + ": no support plane in range to set the camera's "
+                                            "pose from (expected a floor or table in view)");
+      }
+      X_WC = pose->X_WC;
+      if (pose_note) {
+        std::ostringstream note;
+        note << std::fixed << std::setprecision(2) << "camera estimated " << pose->drop_m
+             << " m above the " << (pose->support_is_floor ? "floor" : "table");
+        if (!pose->support_is_floor) {
+          note << ", " << X_WC.translation().z() << " m above the floor";
+        }
+        *pose_note = note.str();
+      }
+    }
+    if (cloud.width != K->width() || cloud.height != K->height()) {
+      throw std::runtime_error(files[i] + ": expected " + std::to_string(K->width()) + " x " +
+                               std::to_string(K->height()) + " points, as the first frame");
+    }
+    const int index = static_cast<int>(i);
+    const perception::RgbdFrame frame = FrameOf(cloud, *K, X_WC, index / 30.0, index);
+    cv::Mat depth = frame.depth().clone();
+    depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
+    const int times = RepeatsOf(options, files.size());
+    for (int r = 0; r < times; ++r) {
+      stack.Update(perception::RgbdFrame(frame.rgb(), depth, *K, X_WC, index / 30.0,
+                                         index * times + r),
+                   kb::GripperState{});
+    }
+    scene.X_WC.push_back(X_WC);
+    capture.index = index;
+    const Naming naming(stack.believed(), {});
+    FrameRecord rec = MakeFrameRecord(0, stack, naming, capture, {}, index / 30.0);
+    rec.missing.clear();
+    rec.unexpected.clear();
+    if (options.on_frame) options.on_frame(path, rec);
+    scene.frames.push_back(std::move(rec));
+  }
+  std::vector<int> kb_ids;
+  for (const auto& b : stack.believed()) kb_ids.push_back(b.id);
+  const Naming naming(stack.believed(), {});
+  scene.pddl = kb::ToPddl(stack.relations(), kb_ids, naming.AsFunction(), "recorded");
+  return scene;
+}
+
 std::string ToJson(const std::vector<InterpretedScene>& scenes) {
   json doc;
   doc["scenes"] = json::array();
@@ -208,9 +312,13 @@ std::string ToJson(const std::vector<InterpretedScene>& scenes) {
                            {"colour", o.colour ? json(*o.colour) : json(nullptr)},
                            {"confidence", o.confidence},
                            {"xyz", {o.xyz_m.x(), o.xyz_m.y(), o.xyz_m.z()}},
-                           {"size", {o.size_m.x(), o.size_m.y(), o.size_m.z()}}});
+                           {"size", {o.size_m.x(), o.size_m.y(), o.size_m.z()}},
+                           {"yaw", o.yaw_rad}});
       }
       json frame = {{"frame", f.frame}, {"believed", f.believed}, {"objects", objects}};
+      const std::size_t k = static_cast<std::size_t>(&f - s.frames.data());
+      if (k < s.X_WC.size()) AddPose(s.X_WC[k], &frame);
+      frame["pose"] = s.pose_estimated ? "estimated" : "given";
       if (s.has_truth) {
         frame["truth"] = f.truth;
         frame["missing"] = f.missing;

@@ -1,6 +1,9 @@
 #include "scenecheck/harness/pcd.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -13,6 +16,8 @@
 
 namespace scenecheck::harness {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct Field {
   std::string name;
@@ -215,6 +220,29 @@ std::vector<char> AsciiBody(std::istream& in, const Header& h, const std::string
 }
 
 }  // namespace
+
+std::vector<std::string> PcdFilesIn(const std::string& path) {
+  if (fs::is_regular_file(path)) return {path};
+  if (!fs::is_directory(path)) {
+    throw std::runtime_error(path + ": no such file or folder (expected a PCD file or a folder of them)");
+  }
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(path)) {
+    if (e.is_regular_file() && e.path().extension() == ".pcd") out.push_back(e.path().string());
+  }
+  if (out.empty()) throw std::runtime_error(path + ": no .pcd file in the folder");
+  // learn2 before learn10: by the number in the name, then by name.
+  auto number = [](const std::string& p) {
+    const std::string s = fs::path(p).stem().string();
+    std::size_t i = s.size();
+    while (i > 0 && std::isdigit(static_cast<unsigned char>(s[i - 1]))) --i;
+    return std::make_pair(s.substr(0, i), i < s.size() ? std::stol(s.substr(i)) : -1L);
+  };
+  std::sort(out.begin(), out.end(), [&](const std::string& a, const std::string& b) {
+    return number(a) < number(b);
+  });
+  return out;
+}
 
 PcdCloud ReadPcd(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

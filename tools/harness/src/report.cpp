@@ -164,7 +164,7 @@ void PrintFrame(std::ostream& os, const FrameRecord& f) {
     os << ' ' << o.id << '[' << (o.type ? *o.type : "?") << ' ' << std::setprecision(2)
        << o.confidence << ']';
   }
-  os << "  agree " << std::setprecision(0) << 100.0 * f.agreement << "%";
+  if (!f.truth.empty()) os << "  agree " << std::setprecision(0) << 100.0 * f.agreement << "%";
   if (!f.missing.empty()) {
     os << "  missing:";
     for (const auto& m : f.missing) os << ' ' << m;

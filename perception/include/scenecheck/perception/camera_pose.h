@@ -8,9 +8,10 @@
 // floor below the camera. Whether the plane is the floor or a table is its drop below
 // the camera: with the camera's height above the floor known, a plane more than
 // floor_tolerance_m above the floor is a table; without it, when a second surface
-// parallel to it is seen at least 10 cm higher or lower, the lower of the two is the
-// floor; when none is, a plane more than floor_min_drop_m below the camera is the
-// floor, a nearer one a table of table_height_m.
+// parallel to it is seen at least 35 cm higher or lower (a table's height; the tops of
+// objects on a table are nearer) with at least a tenth of its points, the lower of the
+// two is the floor; when none is, a plane more than floor_min_drop_m below the camera is
+// the floor, a nearer one a table of table_height_m.
 
 #include <cstdint>
 #include <optional>

@@ -27,6 +27,18 @@ struct SegmentationEvalOptions {
   /// counts for two or more objects).
   double part_share = 0.1;
   bool merge_parts = false;  ///< score objects (10k..10k+9 as one), not their parts
+  /// Also run the whole stack (perception + KB, each frame given kSingleFrameRepeat
+  /// times as a still scene) and score its on, on_table and clear facts against those of
+  /// the labelled objects (each object's points as a gravity-aligned box, resting on the
+  /// support when its lowest point is within 3 cm of it; eq. 6's predicates on them).
+  bool facts = true;
+  bool recognition = true;  ///< the stack's LINE-MOD + H-S (the process's recogniser)
+};
+
+/// Frame-facts of one predicate: true positives, false positives, false negatives.
+struct FactCounts {
+  int tp = 0, fp = 0, fn = 0;
+  double F() const { return tp == 0 ? (fp + fn == 0 ? 1.0 : 0.0) : 2.0 * tp / (2.0 * tp + fp + fn); }
 };
 
 struct SegmentationScene {
@@ -43,6 +55,9 @@ struct SegmentationScene {
   double tilt_deg = 0.0;    ///< support normal from the camera's up
   bool support_is_floor = false;
   double ms = 0.0;          ///< segmentation time of the frame
+  std::vector<std::string> true_facts;      ///< from the labelled objects, named o<k>
+  std::vector<std::string> believed_facts;  ///< the KB's, named after the objects matched
+  FactCounts on, on_table, clear;
 };
 
 struct SegmentationReport {
@@ -53,6 +68,9 @@ struct SegmentationReport {
   int under() const;
   int spurious() const;
   int segments() const;
+  FactCounts on() const;
+  FactCounts on_table() const;
+  FactCounts clear() const;
 };
 
 /// Throws std::runtime_error naming the file for a missing, malformed, unlabelled or

@@ -22,16 +22,26 @@ struct InterpretOptions {
   double min_range_m = 0.8;  ///< the sensor's valid depth range (Xtion by default)
   double max_range_m = 3.5;
   bool recognition = true;
+  /// Times each recorded frame is given to the KB, as that many frames of a still scene
+  /// (eq. 2 gathers confidence over frames: one frame of segmentation alone, weight 0.25,
+  /// stays under eq. 4's 0.3). 0: a recording of one frame is given kSingleFrameRepeat
+  /// times, longer ones once each.
+  int repeat = 0;
   /// Stack parameters, "group.name=value" (harness/stack_params.h).
   std::vector<std::string> settings;
   std::function<void(const std::string& scene_dir, const FrameRecord&)> on_frame;
 };
+
+/// A recording of one frame is a still scene seen for the frames the KB settles in.
+inline constexpr int kSingleFrameRepeat = 10;
 
 /// One recorded scene folder, interpreted.
 struct InterpretedScene {
   std::string dir;
   bool has_truth = false;  ///< scene_facts.json was there: truth and agreement are filled
   std::vector<FrameRecord> frames;
+  std::vector<Eigen::Isometry3d> X_WC;  ///< the camera pose used, per frame
+  bool pose_estimated = false;          ///< from the support plane, not given
   std::string pddl;
 };
 
@@ -42,6 +52,19 @@ std::vector<std::string> FindSceneFolders(const std::string& dir);
 /// Interprets one scene folder. Throws std::runtime_error "<file>: <what was expected>"
 /// for a missing or malformed file (no half-written output is the caller's concern).
 InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOptions& options);
+
+/// Whether `path` is a PCD recording: a .pcd file, or a folder with .pcd files and no
+/// scene_camera.json.
+bool IsPcdRecording(const std::string& path);
+
+/// Interprets a PCD recording as one sequence of frames (a file, or a folder's files in
+/// the order of the numbers in their names): the intrinsics fitted to the first cloud,
+/// the camera pose estimated from its support plane (perception/camera_pose.h;
+/// camera_height_m when known) and kept for the whole recording, as from a static camera.
+/// Throws std::runtime_error naming the file for a bad cloud, or when no support plane is
+/// found to set the camera's pose from.
+InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& options,
+                              double camera_height_m = 0.0, std::string* pose_note = nullptr);
 
 std::string ToJson(const std::vector<InterpretedScene>& scenes);
 

@@ -30,6 +30,11 @@ struct PcdCloud {
   int valid = 0;  ///< points with a reading
 };
 
+/// The PCD files of a path: itself when it is a file, else the folder's *.pcd sorted by
+/// the number in their names (learn2 before learn10). Throws std::runtime_error naming
+/// the path when it does not exist or holds no .pcd file.
+std::vector<std::string> PcdFilesIn(const std::string& path);
+
 /// Reads a PCD file. Throws std::runtime_error "<path>: <what was expected>" when it is
 /// missing, malformed, truncated, unorganised (height 1: there is no image to make), or
 /// lacks x, y or z.

@@ -12,6 +12,7 @@
 #include <set>
 #include <string>
 
+#include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/harness/training.h"
 #include "scenecheck/perception/pipeline.h"
@@ -294,6 +295,23 @@ TEST(ToolsRecognitionTest, PipelineRefusesInvalidStageParameters) {
   params = {};
   params.stacked.max_copies = 1;
   EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
+}
+
+TEST(ToolsRecognitionTest, APinTallAsStackedBlocksOfItsColourStaysOnePin) {
+  // Seed 1's trial 1: a blue pin on the floor 2 m away, 24 cm of it seen, as tall as
+  // four blue blocks and of their colour. Split as stacked copies, no copy is a block;
+  // whole, it is the pin. The pipeline keeps it whole.
+  RecognitionEvalOptions options;
+  options.types = {"blue_pin"};
+  options.trials = 2;
+  options.seed = 1;
+  const RecognitionReport report = EvalRecognition(ProjectCatalog(), options);
+  ASSERT_EQ(report.trials.size(), 2u);
+  const RecognitionTrial& t = report.trials[1];
+  EXPECT_TRUE(t.on_ground);
+  EXPECT_EQ(t.linemod_hs, std::vector<std::string>{"blue_pin"});
+  EXPECT_GE(t.location_error_m, 0.0);
+  EXPECT_LT(t.location_error_m, 0.03);
 }
 
 }  // namespace

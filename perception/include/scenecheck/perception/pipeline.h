@@ -3,7 +3,8 @@
 // a type between each:
 //
 //   support planes + depth segments   (Segmenter: RANSAC planes, Euclidean clusters, splits)
-//   -> segments                       (stacked copies of one model split by its size)
+//   -> segments                       (stacked copies of one model split by its size,
+//                                      kept whole again when no copy is recognised)
 //   -> recognised                     (LINE-MOD candidates, localised; H-S verifies them)
 //   -> detections                     (segments split by what was recognised, + recognised)
 //
@@ -64,6 +65,9 @@ class Pipeline {
   const Recogniser* recogniser() const { return recogniser_.get(); }
 
  private:
+  std::vector<Detection> RecogniseStacked(const RgbdFrame& frame, SegmentResult* seg,
+                                          std::vector<Rejection>* rejections) const;
+
   PipelineParams params_;
   Segmenter segmenter_;
   std::shared_ptr<const Recogniser> recogniser_;

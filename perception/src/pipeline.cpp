@@ -27,6 +27,27 @@ Pipeline::Pipeline(PipelineParams params, std::shared_ptr<const Recogniser> reco
   if (recogniser_) shapes_ = recogniser_->shapes();
 }
 
+// The two hypotheses of stacked copies and what was recognised under each.
+struct StackedHypotheses {
+  std::vector<Detection> whole;  // the segments as segmentation made them
+  SegmentResult split;           // with stacked copies split
+  std::vector<int> origin;       // split segment -> whole segment
+  std::vector<int> copies;       // whole segment -> its split segments
+  std::vector<Detection> found_split, found_whole;
+  std::vector<Rejection> rejected_split, rejected_whole;
+  std::vector<int> again_of;     // segment recognised whole -> whole segment
+  std::vector<bool> keep_whole;  // per whole segment
+};
+
+// A rejection or detection on a segment of one hypothesis, renumbered into the final
+// list; false when that segment is not in it.
+static bool Renumber(int* segment, const std::vector<int>& index) {
+  if (*segment < 0) return true;
+  if (index[*segment] < 0) return false;
+  *segment = index[*segment];
+  return true;
+}
+
 // Stacked copies of one model (two green blocks) are one segment: the models' sizes split
 // it, so that each copy's region is searched on its own. The split is one hypothesis;
 // the segment whole is the other, and it is recognised whole too: when one verified
@@ -36,95 +57,94 @@ Pipeline::Pipeline(PipelineParams params, std::shared_ptr<const Recogniser> reco
 // seg->objects become the final segments, from.segment their index.
 std::vector<Detection> Pipeline::RecogniseStacked(const RgbdFrame& frame, SegmentResult* seg,
                                                   std::vector<Rejection>* rejections) const {
-  const std::vector<Detection> whole = seg->objects;  // from.segment = index here
-  SegmentResult split{seg->planes, SplitStackedCopies(frame, whole, shapes_, params_.stacked,
-                                                      recogniser_->template_params())};
-  std::vector<int> origin(split.objects.size());
-  std::vector<int> copies(whole.size(), 0);
-  for (std::size_t i = 0; i < split.objects.size(); ++i) {
-    origin[i] = split.objects[i].from.segment;
-    ++copies[origin[i]];
-    split.objects[i].from.segment = static_cast<int>(i);
+  StackedHypotheses h;
+  h.whole = seg->objects;  // from.segment = index here
+  h.split = {seg->planes, SplitStackedCopies(frame, h.whole, shapes_, params_.stacked,
+                                             recogniser_->template_params())};
+  h.origin.resize(h.split.objects.size());
+  h.copies.assign(h.whole.size(), 0);
+  for (std::size_t i = 0; i < h.split.objects.size(); ++i) {
+    h.origin[i] = h.split.objects[i].from.segment;
+    ++h.copies[h.origin[i]];
+    h.split.objects[i].from.segment = static_cast<int>(i);
   }
-  std::vector<Rejection> first_rejections;
-  std::vector<Detection> recognised = recogniser_->Detect(
-      frame, split, params_.match, rejections ? &first_rejections : nullptr);
-  // The split segments, whole, recognised again.
-  SegmentResult again{seg->planes, {}};
-  std::vector<int> again_of;  // again's segment -> whole index
-  for (std::size_t w = 0; w < whole.size(); ++w) {
-    if (copies[w] < 2) continue;
-    again_of.push_back(static_cast<int>(w));
-    again.objects.push_back(whole[w]);
+  h.found_split = recogniser_->Detect(frame, h.split, params_.match,
+                                      rejections ? &h.rejected_split : nullptr);
+  RecogniseWhole(frame, &h, rejections != nullptr);
+  return ChooseHypotheses(&h, seg, rejections);
+}
+
+// The segments split as stacked copies, recognised whole; keep_whole where one verified
+// object as tall as the segment stands around its centre.
+void Pipeline::RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h,
+                              bool keep_rejections) const {
+  SegmentResult again{h->split.planes, {}};
+  for (std::size_t w = 0; w < h->whole.size(); ++w) {
+    if (h->copies[w] < 2) continue;
+    h->again_of.push_back(static_cast<int>(w));
+    again.objects.push_back(h->whole[w]);
     again.objects.back().from.segment = static_cast<int>(again.objects.size()) - 1;
   }
-  if (again.objects.empty()) {
-    seg->objects = std::move(split.objects);
-    if (rejections) {
-      rejections->insert(rejections->end(), first_rejections.begin(), first_rejections.end());
-    }
-    return recognised;
-  }
-  std::vector<Rejection> again_rejections;
-  std::vector<Detection> whole_found = recogniser_->Detect(
-      frame, again, params_.match, rejections ? &again_rejections : nullptr);
-  std::vector<bool> keep_whole(whole.size(), false);
-  for (const Detection& d : whole_found) {
+  h->keep_whole.assign(h->whole.size(), false);
+  if (again.objects.empty()) return;
+  h->found_whole = recogniser_->Detect(frame, again, params_.match,
+                                       keep_rejections ? &h->rejected_whole : nullptr);
+  for (const Detection& d : h->found_whole) {
     if (d.source != Source::kLinemodHs || d.from.segment < 0) continue;
-    const OrientedBox& box = whole[again_of[d.from.segment]].box_W;
+    const int w = h->again_of[d.from.segment];
+    const OrientedBox& box = h->whole[w].box_W;
     if (d.box_W.size_m.z() >= box.size_m.z() - params_.stacked.height_tolerance_m &&
         d.box_W.Contains(box.center_W)) {
-      keep_whole[again_of[d.from.segment]] = true;
+      h->keep_whole[w] = true;
     }
   }
+}
 
-  // Final segments in order: a kept split's copies, or the whole segment once.
+// The final segments in order (a kept split's copies, or the whole segment once) and
+// what was recognised on them.
+std::vector<Detection> Pipeline::ChooseHypotheses(StackedHypotheses* h, SegmentResult* seg,
+                                                  std::vector<Rejection>* rejections) const {
   std::vector<Detection> segments;
-  std::vector<int> index_of(split.objects.size(), -1), whole_index(whole.size(), -1);
-  for (std::size_t i = 0; i < split.objects.size(); ++i) {
-    const int w = origin[i];
-    if (!keep_whole[w]) {
+  std::vector<int> index_of(h->split.objects.size(), -1), whole_index(h->whole.size(), -1);
+  for (std::size_t i = 0; i < h->split.objects.size(); ++i) {
+    const int w = h->origin[i];
+    if (!h->keep_whole[w]) {
       index_of[i] = static_cast<int>(segments.size());
-      segments.push_back(split.objects[i]);
+      segments.push_back(h->split.objects[i]);
     } else if (whole_index[w] < 0) {
       whole_index[w] = static_cast<int>(segments.size());
-      segments.push_back(whole[w]);
+      segments.push_back(h->whole[w]);
       if (rejections) {
         Rejection r;
         r.stage = "split";
         r.reason = "one recognised object explains the stacked copies: kept whole";
-        r.roi = whole[w].roi;
+        r.roi = h->whole[w].roi;
         r.segment = whole_index[w];
         rejections->push_back(std::move(r));
       }
     }
   }
+  // Whole-pass numbers, through the whole segment index, into the final list.
+  std::vector<int> again_index(h->again_of.size(), -1);
+  for (std::size_t a = 0; a < h->again_of.size(); ++a) again_index[a] = whole_index[h->again_of[a]];
   std::vector<Detection> out;
   int next_match = 0;
-  for (Detection& d : recognised) {
-    if (d.from.segment < 0 || index_of[d.from.segment] < 0) continue;  // on a dropped copy
-    d.from.segment = index_of[d.from.segment];
+  for (Detection& d : h->found_split) {
+    if (!Renumber(&d.from.segment, index_of)) continue;  // on a copy not kept
     next_match = std::max(next_match, d.from.match + 1);
     out.push_back(std::move(d));
   }
-  for (Detection& d : whole_found) {
-    const int w = d.from.segment >= 0 ? again_of[d.from.segment] : -1;
-    if (w < 0 || !keep_whole[w]) continue;
-    d.from.segment = whole_index[w];
-    if (d.from.match >= 0) d.from.match += next_match;  // numbers after the first pass's
+  for (Detection& d : h->found_whole) {
+    if (d.from.segment < 0 || !Renumber(&d.from.segment, again_index)) continue;
+    if (d.from.match >= 0) d.from.match += next_match;  // numbers after the split pass's
     out.push_back(std::move(d));
   }
   if (rejections) {
-    for (Rejection& r : first_rejections) {
-      if (r.segment >= 0 && index_of[r.segment] < 0) continue;
-      if (r.segment >= 0) r.segment = index_of[r.segment];
-      rejections->push_back(std::move(r));
+    for (Rejection& r : h->rejected_split) {
+      if (Renumber(&r.segment, index_of)) rejections->push_back(std::move(r));
     }
-    for (Rejection& r : again_rejections) {
-      const int w = r.segment >= 0 ? again_of[r.segment] : -1;
-      if (w < 0 || !keep_whole[w]) continue;
-      r.segment = whole_index[w];
-      rejections->push_back(std::move(r));
+    for (Rejection& r : h->rejected_whole) {
+      if (r.segment >= 0 && Renumber(&r.segment, again_index)) rejections->push_back(std::move(r));
     }
   }
   for (std::size_t i = 0; i < segments.size(); ++i) segments[i].from.segment = static_cast<int>(i);

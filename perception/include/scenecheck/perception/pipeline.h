@@ -23,6 +23,8 @@
 
 namespace scenecheck::perception {
 
+struct StackedHypotheses;  // pipeline.cpp
+
 /// The parameters of every stage.
 struct PipelineParams {
   SegmentParams seg;
@@ -66,6 +68,10 @@ class Pipeline {
 
  private:
   std::vector<Detection> RecogniseStacked(const RgbdFrame& frame, SegmentResult* seg,
+                                          std::vector<Rejection>* rejections) const;
+  void RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h,
+                      bool keep_rejections) const;
+  std::vector<Detection> ChooseHypotheses(StackedHypotheses* h, SegmentResult* seg,
                                           std::vector<Rejection>* rejections) const;
 
   PipelineParams params_;

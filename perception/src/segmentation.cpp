@@ -132,6 +132,10 @@ void SegmentParams::Validate() const {
   Require(occluded_merge_colour >= 0, "occluded_merge_colour", ">= 0", occluded_merge_colour);
   Require(std::isfinite(occluded_merge_hidden_m) && occluded_merge_hidden_m >= 0.0,
           "occluded_merge_hidden_m", ">= 0", occluded_merge_hidden_m);
+  Require(interpenetration_fraction > 0.0 && interpenetration_fraction <= 1.0,
+          "interpenetration_fraction", "in (0, 1]", interpenetration_fraction);
+  Require(std::isfinite(interpenetration_depth_m) && interpenetration_depth_m >= 0.0,
+          "interpenetration_depth_m", ">= 0", interpenetration_depth_m);
 }
 
 struct Segmenter::Workspace {
@@ -685,6 +689,7 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   // Fitted together: a part may rest on a part of another cluster when what joins them
   // is hidden (an upper block overhanging towards the camera).
   internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
+  internal::MergeInterpenetrating(frame, p, &result.objects);
   internal::MergeOccludedParts(frame, p, &result.objects);
   for (std::size_t i = 0; i < result.objects.size(); ++i) {
     result.objects[i].from.segment = static_cast<int>(i);

@@ -267,4 +267,9 @@ void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const O
 void MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
                         std::vector<Detection>* objects);
 
+/// Joins detections one of which has most of its seen points inside the other's box
+/// (SegmentParams::merge_interpenetrating): two solids share no volume.
+void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,
+                           std::vector<Detection>* objects);
+
 }  // namespace scenecheck::perception::internal

@@ -36,6 +36,46 @@ struct Interval {
   }
 };
 
+// The box of both, in a's yaw: the union of their footprints' extents along a's axes,
+// bottom to top. Sets *too_large when a side exceeds max_size_m.
+OrientedBox UnionBox(const OrientedBox& A, const OrientedBox& B, double max_size_m,
+                     bool* too_large) {
+  const Eigen::Vector2d axes[2] = {{std::cos(A.yaw_rad), std::sin(A.yaw_rad)},
+                                   {-std::sin(A.yaw_rad), std::cos(A.yaw_rad)}};
+  Interval joined[2];
+  *too_large = false;
+  for (int k = 0; k < 2; ++k) {
+    for (const OrientedBox* box : {&A, &B}) {
+      for (const Eigen::Vector2d& c : box->FootprintCorners()) joined[k].Add(axes[k].dot(c));
+    }
+    *too_large = *too_large || joined[k].hi - joined[k].lo > max_size_m;
+  }
+  OrientedBox out = A;
+  const double bottom = std::min(A.bottom_z(), B.bottom_z());
+  const double top = std::max(A.top_z(), B.top_z());
+  out.size_m =
+      Eigen::Vector3d(joined[0].hi - joined[0].lo, joined[1].hi - joined[1].lo, top - bottom);
+  const Eigen::Vector2d centre =
+      0.5 * (joined[0].lo + joined[0].hi) * axes[0] + 0.5 * (joined[1].lo + joined[1].hi) * axes[1];
+  out.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
+  return out;
+}
+
+// a and b as one detection: the union box, both regions, the mean colour by points.
+Detection Union(const Detection& a, const Detection& b, const OrientedBox& box) {
+  Detection out = a;
+  out.box_W = box;
+  out.roi = a.roi | b.roi;
+  const int na = std::max(1, a.num_points), nb = std::max(1, b.num_points);
+  for (int ch = 0; ch < 3; ++ch) {
+    out.mean_rgb[ch] = static_cast<std::uint8_t>(
+        std::lround((na * static_cast<double>(a.mean_rgb[ch]) + nb * b.mean_rgb[ch]) / (na + nb)));
+  }
+  out.num_points = a.num_points + b.num_points;
+  out.depth_completed = a.depth_completed && b.depth_completed;
+  return out;
+}
+
 // The two parts joined (box in a's yaw), when they may be one object; none otherwise.
 std::optional<Detection> Joined(const Detection& a, const Detection& b, const RgbdFrame& frame,
                                 const SegmentParams& p) {
@@ -54,15 +94,9 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
       return std::nullopt;
     }
   }
-  const Eigen::Vector2d axes[2] = {{std::cos(A.yaw_rad), std::sin(A.yaw_rad)},
-                                   {-std::sin(A.yaw_rad), std::cos(A.yaw_rad)}};
-  Interval joined[2];
-  for (int k = 0; k < 2; ++k) {
-    for (const OrientedBox* box : {&A, &B}) {
-      for (const Eigen::Vector2d& c : box->FootprintCorners()) joined[k].Add(axes[k].dot(c));
-    }
-    if (joined[k].hi - joined[k].lo > p.max_object_size_m) return std::nullopt;
-  }
+  bool too_large = false;
+  const OrientedBox box = UnionBox(A, B, p.max_object_size_m, &too_large);
+  if (too_large) return std::nullopt;
   // Apart in the image (parts that touch were split on purpose, by colour or shape), in
   // the same rows, by no more than the gap at their range.
   const cv::Rect& ra = a.roi;
@@ -82,15 +116,6 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
   }
   if (gap_px * near_z / frame.K().fx() > p.occluded_merge_max_gap_m) return std::nullopt;
 
-  Detection out = a;
-  const double bottom = std::min(A.bottom_z(), B.bottom_z());
-  const double top = std::max(A.top_z(), B.top_z());
-  out.box_W.size_m =
-      Eigen::Vector3d(joined[0].hi - joined[0].lo, joined[1].hi - joined[1].lo, top - bottom);
-  const Eigen::Vector2d centre =
-      0.5 * (joined[0].lo + joined[0].hi) * axes[0] + 0.5 * (joined[1].lo + joined[1].hi) * axes[1];
-  out.box_W.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
-
   // The space between them in the image: does something nearer hide it?
   const cv::Mat& depth = frame.depth();
   const int col0 = std::min(ra.x + ra.width, rb.x + rb.width), col1 = std::max(ra.x, rb.x);
@@ -108,18 +133,97 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
   }
   const int n = hidden + seen;
   if (n < kMinGapSamples || seen > kMaxSeenFraction * n) return std::nullopt;
-
-  out.roi = a.roi | b.roi;
-  const int na = std::max(1, a.num_points), nb = std::max(1, b.num_points);
-  for (int ch = 0; ch < 3; ++ch) {
-    out.mean_rgb[ch] = static_cast<std::uint8_t>(
-        std::lround((na * static_cast<double>(a.mean_rgb[ch]) + nb * b.mean_rgb[ch]) / (na + nb)));
-  }
-  out.num_points = a.num_points + b.num_points;
+  Detection out = Union(a, b, box);
+  out.depth_completed = a.depth_completed;
   return out;
 }
 
+// The seen points of a detection: the pixels of its region (every kSampleStridePx-th)
+// whose points lie in its box.
+std::vector<Eigen::Vector3d> SeenPoints(const Detection& d, const RgbdFrame& frame) {
+  std::vector<Eigen::Vector3d> out;
+  const cv::Rect roi = d.roi & cv::Rect(0, 0, frame.depth().cols, frame.depth().rows);
+  for (int v = roi.y; v < roi.y + roi.height; v += kSampleStridePx) {
+    for (int u = roi.x; u < roi.x + roi.width; u += kSampleStridePx) {
+      const float z = frame.depth().at<float>(v, u);
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
+      if (d.box_W.Contains(p_W, 0.005)) out.push_back(p_W);
+    }
+  }
+  return out;
+}
+
+// Whether most of `points` lie inside `box`, interpenetration_depth_m in from its side
+// faces (points of a neighbour touching a side lie on it, not in it). Along z the box's
+// own faces bound it: what rests on its top lies above it.
+bool MostlyInside(const std::vector<Eigen::Vector3d>& points, const OrientedBox& box,
+                  const SegmentParams& p) {
+  if (points.empty()) return false;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double hx = 0.5 * box.size_m.x() - p.interpenetration_depth_m;
+  const double hy = 0.5 * box.size_m.y() - p.interpenetration_depth_m;
+  int inside = 0;
+  for (const Eigen::Vector3d& q : points) {
+    const Eigen::Vector3d d = q - box.center_W;
+    inside += std::abs(c * d.x() + s * d.y()) <= hx && std::abs(-s * d.x() + c * d.y()) <= hy &&
+              std::abs(d.z()) <= 0.5 * box.size_m.z();
+  }
+  return inside >= p.interpenetration_fraction * static_cast<double>(points.size());
+}
+
 }  // namespace
+
+// The box of two parts' seen points in a's yaw, from the lower bottom to the higher top
+// of their boxes (a bottom hidden on its support stays there). A completion of either
+// (a part taken as deep as wide) is dropped: the other part shows how deep it is.
+OrientedBox BoxOfSeen(const std::vector<Eigen::Vector3d>& points, const OrientedBox& a,
+                      const OrientedBox& b) {
+  const Eigen::Vector2d axes[2] = {{std::cos(a.yaw_rad), std::sin(a.yaw_rad)},
+                                   {-std::sin(a.yaw_rad), std::cos(a.yaw_rad)}};
+  Interval extent[2];
+  for (const Eigen::Vector3d& q : points) {
+    for (int k = 0; k < 2; ++k) extent[k].Add(axes[k].dot(q.head<2>()));
+  }
+  OrientedBox out = a;
+  const double bottom = std::min(a.bottom_z(), b.bottom_z());
+  const double top = std::max(a.top_z(), b.top_z());
+  out.size_m = Eigen::Vector3d(extent[0].hi - extent[0].lo, extent[1].hi - extent[1].lo, top - bottom);
+  const Eigen::Vector2d centre = 0.5 * (extent[0].lo + extent[0].hi) * axes[0] +
+                                 0.5 * (extent[1].lo + extent[1].hi) * axes[1];
+  out.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
+  return out;
+}
+
+void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,
+                           std::vector<Detection>* objects) {
+  if (!params.merge_interpenetrating) return;
+  std::vector<Detection>& d = *objects;
+  std::vector<std::vector<Eigen::Vector3d>> seen(d.size());
+  for (std::size_t i = 0; i < d.size(); ++i) seen[i] = SeenPoints(d[i], frame);
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t i = 0; i < d.size() && !merged; ++i) {
+      for (std::size_t k = i + 1; k < d.size() && !merged; ++k) {
+        if (!MostlyInside(seen[k], d[i].box_W, params) &&
+            !MostlyInside(seen[i], d[k].box_W, params)) {
+          continue;
+        }
+        std::vector<Eigen::Vector3d> both = seen[i];
+        both.insert(both.end(), seen[k].begin(), seen[k].end());
+        const OrientedBox box = BoxOfSeen(both, d[i].box_W, d[k].box_W);
+        if (box.size_m.head<2>().maxCoeff() > params.max_object_size_m) continue;
+        d[i] = Union(d[i], d[k], box);
+        d[i].depth_completed = false;
+        seen[i] = std::move(both);
+        d.erase(d.begin() + static_cast<std::ptrdiff_t>(k));
+        seen.erase(seen.begin() + static_cast<std::ptrdiff_t>(k));
+        merged = true;
+      }
+    }
+  }
+}
 
 void MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
                         std::vector<Detection>* objects) {

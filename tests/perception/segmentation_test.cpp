@@ -415,6 +415,37 @@ TEST(SegmentTest, BoxSplitInTheImageByANearerPostIsOneDetection) {
   ExpectBoxNear(Nearest(result.objects, BoxCentre(post)), post, 0.015, 0.015);
 }
 
+TEST(SegmentTest, AnOpenTrayIsOneObjectThoughItsInsideAndOutsideMeetOnlyAtItsRim) {
+  // A 16 x 20 x 9 cm tray with 4 mm walls, open at the top: the camera sees the inside
+  // of its far wall above its near wall, and the two meet only along the thin side rims.
+  // Whatever splits them, two solids cannot share the tray's volume: it is one object.
+  TestScene scene = TableScene();
+  const double x = 1.30, y = 0.0, h = 0.09, t = 0.004, lx = 0.16, ly = 0.20;
+  auto wall = [&](double cx, double cy, double sx, double sy, double sz, double z0) {
+    BoxShape b;
+    b.bottom_center_W = Eigen::Vector3d(cx, cy, kTableTopZ + z0);
+    b.size_m = Eigen::Vector3d(sx, sy, sz);
+    b.colours = {kBlue};
+    scene.boxes.push_back(b);
+  };
+  wall(x, y, lx, ly, t, 0.0);                          // bottom
+  wall(x - 0.5 * lx + 0.5 * t, y, t, ly, h, t);        // near wall
+  wall(x + 0.5 * lx - 0.5 * t, y, t, ly, h, t);        // far wall
+  wall(x, y - 0.5 * ly + 0.5 * t, lx - 2 * t, t, h, t);  // side walls
+  wall(x, y + 0.5 * ly - 0.5 * t, lx - 2 * t, t, h, t);
+  const RgbdFrame frame = RenderScene(scene);
+
+  SegmentParams apart;
+  apart.merge_interpenetrating = false;
+  EXPECT_GE(Segment(frame, apart).objects.size(), 2u);
+
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 1u);
+  const Detection& d = result.objects[0];
+  EXPECT_NEAR(d.box_W.top_z(), kTableTopZ + h + t, 0.01);
+  EXPECT_NEAR(SortedFootprint(d.box_W.size_m).y(), ly, 0.02);
+}
+
 TEST(SegmentTest, BlocksOfOneColourWithTheGapBetweenThemInViewStayTwo) {
   // Equal blocks of one colour 8 cm apart: alike in every way the merge looks at, but
   // the table is seen between them.

@@ -404,6 +404,8 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->expected(2);
   sg->add_flag("--no-facts", [segmentation](std::int64_t) { segmentation->options.facts = false; },
               "score the segments only, not the stack's facts");
+  sg->add_option("--out", segmentation->options.out_dir,
+                 "write DIR/<file>.png per scene: segments in colour, labelled outlines in white");
   sg->add_flag("--merge-parts", segmentation->options.merge_parts,
               "score whole objects: the labelled parts of one object (10k..10k+9) as one");
   sg->add_option("--camera-height", segmentation->options.camera_height_m,

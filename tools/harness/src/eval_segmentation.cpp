@@ -15,6 +15,7 @@
 #include "matching.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/pcd.h"
+#include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/kb/relations.h"
 #include "stack_under_test.h"
@@ -285,6 +286,29 @@ FactCounts Add(FactCounts a, const FactCounts& b) {
   return a;
 }
 
+// The segments over the dimmed colour image, each in a colour of its own, and the
+// labelled objects' outlines in white.
+cv::Mat DrawSegments(const PcdCloud& cloud, const perception::RgbdFrame& frame,
+                     const std::vector<int>& owner, bool merge_parts) {
+  static const cv::Vec3b kColours[] = {{60, 60, 255}, {60, 255, 60}, {255, 80, 60},
+                                       {0, 220, 255}, {255, 0, 220}, {255, 255, 0},
+                                       {0, 140, 255}, {160, 60, 255}, {140, 255, 140}};
+  cv::Mat out = frame.rgb() * 0.5;
+  const int w = cloud.width;
+  for (int v = 0; v < cloud.height; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      cv::Vec3b& px = out.at<cv::Vec3b>(v, u);
+      if (owner[i] >= 0) px = 0.5 * px + 0.5 * kColours[owner[i] % 9];
+      const int k = ObjectOf(cloud.label[i], merge_parts);
+      const bool edge = (u + 1 < w && ObjectOf(cloud.label[i + 1], merge_parts) != k) ||
+                        (v + 1 < cloud.height && ObjectOf(cloud.label[i + w], merge_parts) != k);
+      if (edge) px = cv::Vec3b(255, 255, 255);
+    }
+  }
+  return out;
+}
+
 template <typename F>
 int Sum(const std::vector<SegmentationScene>& scenes, F f) {
   int n = 0;
@@ -323,6 +347,11 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
   perception::CameraPoseParams pose_params;
   pose_params.camera_height_m = options.camera_height_m;
   perception::Pipeline pipeline(config.Perception());  // segmentation: no recogniser
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    if (ec) throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
+  }
   SegmentationReport report;
   int index = 0;
   for (const std::string& file : PcdFilesIn(options.path)) {
@@ -350,6 +379,10 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
     scene.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const std::vector<int> owner = SegmentPixels(frame, r.segments);
     Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
+    if (!options.out_dir.empty()) {
+      WritePng((fs::path(options.out_dir) / (fs::path(file).stem().string() + ".png")).string(),
+               DrawSegments(cloud, frame, owner, options.merge_parts));
+    }
     if (options.facts && pose) ScoreFacts(cloud, frame, options, &scene);
     if (on_scene) on_scene(scene);
     report.scenes.push_back(std::move(scene));

@@ -37,14 +37,6 @@ std::string Numbered(const std::string& dir, const char* sub, int frame) {
   return name.str();
 }
 
-void WritePng(const std::string& path, const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
-    throw std::runtime_error(path + ": cannot encode PNG");
-  }
-  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
-}
-
 // The rejections worth drawing: one per segment on which nothing was verified (why no
 // object was recognised there), the most similar of them, and every failed split. On a
 // segment whose object was verified the other types' templates fail as they should.
@@ -119,6 +111,14 @@ cv::Mat DrawOverlay(const FrameRecord& record, const sim::CapturedFrame& capture
     }
   }
   return out;
+}
+
+void WritePng(const std::string& path, const cv::Mat& image) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
+    throw std::runtime_error(path + ": cannot encode PNG");
+  }
+  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
 void PrepareOutputDir(const std::string& dir) {

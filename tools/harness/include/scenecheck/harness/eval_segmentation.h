@@ -33,6 +33,9 @@ struct SegmentationEvalOptions {
   /// support when its lowest point is within 3 cm of it; eq. 6's predicates on them).
   bool facts = true;
   bool recognition = true;  ///< the stack's LINE-MOD + H-S (the process's recogniser)
+  /// When set, DIR/<file stem>.png per scene: the segments in colours over the dimmed
+  /// image, the labelled objects' outlines in white.
+  std::string out_dir;
 };
 
 /// Frame-facts of one predicate: true positives, false positives, false negatives.

@@ -43,6 +43,10 @@ void WriteFrameImages(const std::string& dir, const FrameRecord& record,
 /// cannot (a file in the way, no permission).
 void PrepareOutputDir(const std::string& dir);
 
+/// Writes an image as PNG, atomically (temporary name, then rename). Throws
+/// std::runtime_error naming the file when it cannot be encoded or written.
+void WritePng(const std::string& path, const cv::Mat& image);
+
 /// Prepares DIR (PrepareOutputDir) and sets run->on_capture to write every frame's
 /// images there (WriteFrameImages). The callback keeps its own copy of DIR.
 void RecordFramesTo(const std::string& dir, RunOptions* run);

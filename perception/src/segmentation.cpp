@@ -138,6 +138,26 @@ void SegmentParams::Validate() const {
           "interpenetration_depth_m", ">= 0", interpenetration_depth_m);
 }
 
+namespace {
+
+// Which plane a point stands over: a raster of the planes' hulls (grown by the margin)
+// in the xy plane of W; 0 = no plane, k + 1 = plane k (the highest one there).
+struct ExtentRaster {
+  std::vector<std::uint8_t> cells;
+  int rows = 0, cols = 0;
+  double x0 = 0.0, y0 = 0.0, cell = kExtentCellM;
+
+  /// The plane under q (index), -1 for none.
+  int PlaneUnder(const Eigen::Vector3f& q) const {
+    const int ex = static_cast<int>(std::floor((q.x() - x0) / cell));
+    const int ey = static_cast<int>(std::floor((q.y() - y0) / cell));
+    if (ex < 0 || ey < 0 || ex >= cols || ey >= rows) return -1;
+    return cells[static_cast<std::size_t>(ey) * cols + ex] - 1;
+  }
+};
+
+}  // namespace
+
 struct Segmenter::Workspace {
   GridCloud grid;
   std::vector<Eigen::Vector3f> col_ray_W;  // per strided column: (u - cx) / fx * R.col(0)
@@ -152,11 +172,7 @@ struct Segmenter::Workspace {
   std::vector<int> plane_support;
   std::vector<PlaneF> planes;
 
-  // Which plane a point stands over: a raster of the planes' hulls (grown by the margin)
-  // in the xy plane of W; 0 = no plane, k + 1 = plane k (the highest one there).
-  std::vector<std::uint8_t> extent;
-  int extent_rows = 0, extent_cols = 0;
-  double extent_x0 = 0.0, extent_y0 = 0.0, extent_cell = kExtentCellM;
+  ExtentRaster extent;
 
   ObjectCloud objects;
   std::vector<int> cluster_of_point;
@@ -168,8 +184,9 @@ struct Segmenter::Workspace {
 namespace {
 
 // PCL reports routine outcomes of RANSAC on real data (a degenerate sample, no plane
-// left to find) as errors on stderr. Segment() checks return values instead (STYLE.md
-// rule 8), so PCL's console is silenced once, before the first segmentation.
+// left to find) as errors on stderr. Segment() checks return values instead (an outcome
+// is a value, not a log line), so PCL's console is silenced once, before the first
+// segmentation.
 void SilencePclConsole() {
   static std::once_flag once;
   std::call_once(once, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
@@ -543,6 +560,122 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
 
 }  // namespace
 
+namespace {
+
+// Rasterises the planes' hulls grown by the margin, lowest first, so that a cell names
+// the highest plane over it.
+void RasteriseExtents(const std::vector<SupportPlane>& planes, double margin,
+                      ExtentRaster* raster) {
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0;
+  double x1 = -x0, y1 = -x0;
+  for (const SupportPlane& plane : planes) {
+    for (const Eigen::Vector2d& v : plane.hull_W) {
+      x0 = std::min(x0, v.x());
+      y0 = std::min(y0, v.y());
+      x1 = std::max(x1, v.x());
+      y1 = std::max(y1, v.y());
+    }
+  }
+  x0 -= margin + kExtentCellM;
+  y0 -= margin + kExtentCellM;
+  x1 += margin + kExtentCellM;
+  y1 += margin + kExtentCellM;
+  double cell = kExtentCellM;
+  const double area_cells = (x1 - x0) * (y1 - y0) / (cell * cell);
+  if (area_cells > kMaxExtentCells) cell *= std::sqrt(area_cells / kMaxExtentCells);
+  raster->cell = cell;
+  raster->x0 = x0;
+  raster->y0 = y0;
+  raster->cols = static_cast<int>(std::ceil((x1 - x0) / cell)) + 1;
+  raster->rows = static_cast<int>(std::ceil((y1 - y0) / cell)) + 1;
+  raster->cells.assign(static_cast<std::size_t>(raster->rows) * raster->cols, 0);
+  cv::Mat image(raster->rows, raster->cols, CV_8UC1, raster->cells.data());
+  const int thickness = std::max(1, 2 * static_cast<int>(std::lround(margin / cell)) + 1);
+  std::vector<cv::Point> poly;
+  for (int k = static_cast<int>(planes.size()) - 1; k >= 0; --k) {
+    poly.clear();
+    for (const Eigen::Vector2d& v : planes[k].hull_W) {
+      poly.emplace_back(static_cast<int>(std::lround((v.x() - x0) / cell)),
+                        static_cast<int>(std::lround((v.y() - y0) / cell)));
+    }
+    const cv::Scalar value(k + 1);
+    cv::fillConvexPoly(image, poly, value);
+    cv::polylines(image, poly, /*isClosed=*/true, value, thickness);
+  }
+}
+
+// Object points: above the highest plane they stand over, by more than the minimum
+// height and the height noise at their range.
+void CollectObjectPoints(const RgbdFrame& frame, const ExtentRaster& extent,
+                         const std::vector<PlaneF>& planes, const SegmentParams& p,
+                         GridCloud* grid, ObjectCloud* objects) {
+  objects->points.clear();
+  objects->index_of_cell.assign(grid->p_W.size(), -1);
+  const float min_height = static_cast<float>(p.min_height_above_plane_m);
+  const float max_height = static_cast<float>(p.max_object_size_m);
+  const float sigmas = static_cast<float>(p.noise_sigmas);
+  const float up_normal_z = static_cast<float>(std::cos(p.up_facing_max_tilt_rad));
+  const int s = grid->stride;
+  for (int r = 0; r < grid->rows; ++r) {
+    const cv::Vec3b* rgb_row = frame.rgb().ptr<cv::Vec3b>(r * s);
+    for (int c = 0; c < grid->cols; ++c) {
+      const int cell = grid->Cell(r, c);
+      if (!grid->valid[cell]) continue;
+      const Eigen::Vector3f& q = grid->p_W[cell];
+      const int k = extent.PlaneUnder(q);
+      if (k < 0) continue;
+      const float h = planes[k].SignedDistance(q);
+      const float sigma = grid->height_sigma_m[cell];
+      if (h <= min_height || h <= sigmas * sigma || h > max_height) continue;
+      ObjectPoint o;
+      o.p_W = q;
+      o.cell = cell;
+      o.plane = k;
+      o.height_sigma_m = sigma;
+      const float normal_z = NormalZ(objects->connected, grid, cell);
+      o.up_facing = normal_z >= up_normal_z;
+      o.vertical = normal_z > 0.0f && normal_z <= kVerticalNormalZ;
+      if (o.vertical) {
+        const Eigen::Vector3f& n = grid->normal_W[cell];
+        o.wall_yaw_rad = std::atan2(n.y(), n.x());
+      }
+      const cv::Vec3b& bgr = rgb_row[c * s];
+      o.bgr = {bgr[0], bgr[1], bgr[2]};
+      internal::BgrToHsv(bgr, &o.hue_deg, &o.sat, &o.val);
+      objects->index_of_cell[cell] = static_cast<int>(objects->points.size());
+      objects->points.push_back(o);
+    }
+  }
+}
+
+// Euclidean clustering (paper: "segmented using Euclidean clustering") as connected
+// components on the strided grid: neighbours within a 5 x 5 window closer than the
+// tolerance, plus same-height grid neighbours (Connectivity). A k-d tree search finds
+// no more: two points closer than the tolerance are near in the image too, unless
+// something in front hides what lies between them.
+void Cluster(const GridCloud& grid, const ObjectCloud& objects, std::vector<int>* cluster_of_point,
+             std::vector<PointSet>* clusters) {
+  constexpr int kClusterWindow = 2;
+  cluster_of_point->assign(objects.points.size(), -1);
+  clusters->clear();
+  for (std::size_t seed = 0; seed < objects.points.size(); ++seed) {
+    if ((*cluster_of_point)[seed] >= 0) continue;
+    const int id = static_cast<int>(clusters->size());
+    clusters->emplace_back(1, static_cast<int>(seed));
+    PointSet& members = clusters->back();
+    (*cluster_of_point)[seed] = id;
+    for (std::size_t q = 0; q < members.size(); ++q) {
+      internal::ForEachNeighbour(grid, objects, members[q], kClusterWindow, [&](int j) {
+        if ((*cluster_of_point)[j] >= 0) return;
+        (*cluster_of_point)[j] = id;
+        members.push_back(j);
+      });
+    }
+  }
+}
+
+}  // namespace
+
 SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   Workspace& ws = *ws_;
   const SegmentParams& p = params_;
@@ -561,114 +694,11 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
              &ws.plane_queue, &ws.plane_support, &ws.planes, &result.planes);
   if (result.planes.empty()) return result;
 
-  // Which plane each xy cell stands over: the planes' hulls grown by the margin,
-  // rasterised lowest first so that a cell names the highest plane over it.
-  {
-    double x0 = std::numeric_limits<double>::infinity(), y0 = x0;
-    double x1 = -x0, y1 = -x0;
-    for (const SupportPlane& plane : result.planes) {
-      for (const Eigen::Vector2d& v : plane.hull_W) {
-        x0 = std::min(x0, v.x());
-        y0 = std::min(y0, v.y());
-        x1 = std::max(x1, v.x());
-        y1 = std::max(y1, v.y());
-      }
-    }
-    const double margin = p.plane_extent_margin_m;
-    x0 -= margin + kExtentCellM;
-    y0 -= margin + kExtentCellM;
-    x1 += margin + kExtentCellM;
-    y1 += margin + kExtentCellM;
-    double cell = kExtentCellM;
-    const double area_cells = (x1 - x0) * (y1 - y0) / (cell * cell);
-    if (area_cells > kMaxExtentCells) cell *= std::sqrt(area_cells / kMaxExtentCells);
-    ws.extent_cell = cell;
-    ws.extent_x0 = x0;
-    ws.extent_y0 = y0;
-    ws.extent_cols = static_cast<int>(std::ceil((x1 - x0) / cell)) + 1;
-    ws.extent_rows = static_cast<int>(std::ceil((y1 - y0) / cell)) + 1;
-    ws.extent.assign(static_cast<std::size_t>(ws.extent_rows) * ws.extent_cols, 0);
-    cv::Mat raster(ws.extent_rows, ws.extent_cols, CV_8UC1, ws.extent.data());
-    const int thickness = std::max(1, 2 * static_cast<int>(std::lround(margin / cell)) + 1);
-    std::vector<cv::Point> poly;
-    for (int k = static_cast<int>(result.planes.size()) - 1; k >= 0; --k) {
-      poly.clear();
-      for (const Eigen::Vector2d& v : result.planes[k].hull_W) {
-        poly.emplace_back(static_cast<int>(std::lround((v.x() - x0) / cell)),
-                          static_cast<int>(std::lround((v.y() - y0) / cell)));
-      }
-      const cv::Scalar value(k + 1);
-      cv::fillConvexPoly(raster, poly, value);
-      cv::polylines(raster, poly, /*isClosed=*/true, value, thickness);
-    }
-  }
-
-  // Object points: above the highest plane they stand over, by more than the minimum
-  // height and the height noise at their range.
-  objects.points.clear();
-  objects.index_of_cell.assign(ws.grid.p_W.size(), -1);
-  const float min_height = static_cast<float>(p.min_height_above_plane_m);
-  const float max_height = static_cast<float>(p.max_object_size_m);
-  const float sigmas = static_cast<float>(p.noise_sigmas);
-  const float up_normal_z = static_cast<float>(std::cos(p.up_facing_max_tilt_rad));
-  const int s = ws.grid.stride;
-  for (int r = 0; r < ws.grid.rows; ++r) {
-    const cv::Vec3b* rgb_row = frame.rgb().ptr<cv::Vec3b>(r * s);
-    for (int c = 0; c < ws.grid.cols; ++c) {
-      const int cell = ws.grid.Cell(r, c);
-      if (!ws.grid.valid[cell]) continue;
-      const Eigen::Vector3f& q = ws.grid.p_W[cell];
-      const int ex = static_cast<int>(std::floor((q.x() - ws.extent_x0) / ws.extent_cell));
-      const int ey = static_cast<int>(std::floor((q.y() - ws.extent_y0) / ws.extent_cell));
-      if (ex < 0 || ey < 0 || ex >= ws.extent_cols || ey >= ws.extent_rows) continue;
-      const int k = ws.extent[static_cast<std::size_t>(ey) * ws.extent_cols + ex] - 1;
-      if (k < 0) continue;
-      const float h = ws.planes[k].SignedDistance(q);
-      const float sigma = ws.grid.height_sigma_m[cell];
-      if (h <= min_height || h <= sigmas * sigma || h > max_height) continue;
-      ObjectPoint o;
-      o.p_W = q;
-      o.cell = cell;
-      o.plane = k;
-      o.height_sigma_m = sigma;
-      const float normal_z = NormalZ(connected, &ws.grid, cell);
-      o.up_facing = normal_z >= up_normal_z;
-      o.vertical = normal_z > 0.0f && normal_z <= kVerticalNormalZ;
-      if (o.vertical) {
-        const Eigen::Vector3f& n = ws.grid.normal_W[cell];
-        o.wall_yaw_rad = std::atan2(n.y(), n.x());
-      }
-      const cv::Vec3b& bgr = rgb_row[c * s];
-      o.bgr = {bgr[0], bgr[1], bgr[2]};
-      internal::BgrToHsv(bgr, &o.hue_deg, &o.sat, &o.val);
-      objects.index_of_cell[cell] = static_cast<int>(objects.points.size());
-      objects.points.push_back(o);
-    }
-  }
+  RasteriseExtents(result.planes, p.plane_extent_margin_m, &ws.extent);
+  CollectObjectPoints(frame, ws.extent, ws.planes, p, &ws.grid, &objects);
   if (objects.points.empty()) return result;
 
-  // Euclidean clustering (paper: "segmented using Euclidean clustering") as connected
-  // components on the strided grid: neighbours within a 5 x 5 window closer than the
-  // tolerance, plus same-height grid neighbours (Connectivity). A k-d tree search finds
-  // no more: two points closer than the tolerance are near in the image too, unless
-  // something in front hides what lies between them.
-  constexpr int kClusterWindow = 2;
-  ws.cluster_of_point.assign(objects.points.size(), -1);
-  ws.clusters.clear();
-  for (std::size_t seed = 0; seed < objects.points.size(); ++seed) {
-    if (ws.cluster_of_point[seed] >= 0) continue;
-    const int id = static_cast<int>(ws.clusters.size());
-    ws.clusters.emplace_back(1, static_cast<int>(seed));
-    PointSet& members = ws.clusters.back();
-    ws.cluster_of_point[seed] = id;
-    for (std::size_t q = 0; q < members.size(); ++q) {
-      internal::ForEachNeighbour(ws.grid, objects, members[q], kClusterWindow, [&](int j) {
-        if (ws.cluster_of_point[j] >= 0) return;
-        ws.cluster_of_point[j] = id;
-        members.push_back(j);
-      });
-    }
-  }
+  Cluster(ws.grid, objects, &ws.cluster_of_point, &ws.clusters);
 
   ws.split.BeginFrame(objects.points.size());
   ws.parts.clear();

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -422,6 +423,89 @@ bool FitPlane(const GridCloud& grid, const std::vector<int>& cells, double max_t
   return true;
 }
 
+// One horizontal plane by PCL's RANSAC (perpendicular to +z within plane_max_tilt_rad)
+// among the sample's remaining points, its normal up; none when RANSAC finds none.
+std::optional<PlaneF> RansacHorizontalPlane(const pcl::PointCloud<pcl::PointXYZ>::Ptr& sample,
+                                            const pcl::Indices& remaining,
+                                            const SegmentParams& params) {
+  // A fresh model per search: its generator starts from the same seed, so the result
+  // depends on this frame only, not on the frames before it.
+  auto model = std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(
+      sample, remaining);
+  model->setAxis(Eigen::Vector3f::UnitZ());
+  model->setEpsAngle(params.plane_max_tilt_rad);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.plane_distance_m);
+  ransac.setMaxIterations(params.plane_max_iterations);
+  if (!ransac.computeModel()) return std::nullopt;
+  Eigen::VectorXf coeff;
+  ransac.getModelCoefficients(coeff);
+  if (coeff.size() != 4 || !coeff.allFinite() || coeff.head<3>().norm() <= 0.0f) {
+    return std::nullopt;
+  }
+  PlaneF plane;
+  const float norm = coeff.head<3>().norm();
+  const float sign = coeff[2] < 0.0f ? -1.0f : 1.0f;
+  plane.n_W = sign * coeff.head<3>() / norm;
+  plane.d = sign * coeff[3] / norm;
+  return plane;
+}
+
+// Adds a plane with its seen extent (the convex hull of its support), unless one at about
+// its height is there already.
+void AppendPlane(const GridCloud& grid, const std::vector<int>& support, const PlaneF& plane,
+                 int inliers, std::vector<cv::Point2f>* hull_input, std::vector<cv::Point2f>* hull,
+                 std::vector<SupportPlane>* planes, std::vector<PlaneF>* planes_f) {
+  hull_input->clear();
+  for (std::size_t k = 0; k < support.size(); k += kHullStep) {
+    const Eigen::Vector3f& q = grid.p_W[support[k]];
+    hull_input->emplace_back(q.x(), q.y());
+  }
+  const double height = -plane.d / plane.n_W.z();
+  for (const SupportPlane& other : *planes) {
+    if (std::abs(other.height_m() - height) < kMinPlaneSeparationM) return;
+  }
+  if (hull_input->size() < 3) return;
+  cv::convexHull(*hull_input, *hull, /*clockwise=*/false);
+  SupportPlane out;
+  out.normal_W = plane.n_W.cast<double>();
+  out.d = plane.d;
+  out.inliers = inliers;
+  out.hull_W.reserve(hull->size());
+  for (const cv::Point2f& h : *hull) out.hull_W.emplace_back(h.x, h.y);
+  planes->push_back(std::move(out));
+  planes_f->push_back(plane);
+}
+
+// A horizontal surface no larger than an object, above another plane, is an object's top
+// (a big box on the floor), not a support: its points stay object points. The supports
+// are sorted highest first.
+void KeepSupports(const SegmentParams& params, std::vector<SupportPlane>* planes,
+                  std::vector<PlaneF>* planes_f) {
+  std::vector<int> order;
+  for (std::size_t i = 0; i < planes->size(); ++i) {
+    std::vector<cv::Point2f> corners;
+    for (const Eigen::Vector2d& v : (*planes)[i].hull_W) corners.emplace_back(v.x(), v.y());
+    const cv::RotatedRect extent = cv::minAreaRect(corners);
+    const bool small = std::max(extent.size.width, extent.size.height) <= params.max_object_size_m;
+    bool above_another = false;
+    for (const SupportPlane& other : *planes) {
+      above_another |= other.height_m() < (*planes)[i].height_m();
+    }
+    if (!(small && above_another)) order.push_back(static_cast<int>(i));
+  }
+  // Highest first.
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return (*planes)[a].height_m() > (*planes)[b].height_m(); });
+  std::vector<SupportPlane> sorted;
+  std::vector<PlaneF> sorted_f;
+  for (int i : order) {
+    sorted.push_back(std::move((*planes)[i]));
+    sorted_f.push_back((*planes_f)[i]);
+  }
+  *planes = std::move(sorted);
+  *planes_f = std::move(sorted_f);
+}
+
 // Up to max_planes horizontal planes: PCL RANSAC (plane perpendicular to +z) on a
 // subsample of the flat points, a least-squares refit on the plane's support (its large
 // connected pieces), the seen extent as the convex hull of the support. Sorted highest
@@ -458,23 +542,9 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
         static_cast<int>(remaining->size() * step) < params.plane_min_inliers) {
       break;
     }
-    // A fresh model per search: its generator starts from the same seed, so the result
-    // depends on this frame only, not on the frames before it.
-    auto model = std::make_shared<pcl::SampleConsensusModelPerpendicularPlane<pcl::PointXYZ>>(
-        sample, *remaining);
-    model->setAxis(Eigen::Vector3f::UnitZ());
-    model->setEpsAngle(params.plane_max_tilt_rad);
-    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.plane_distance_m);
-    ransac.setMaxIterations(params.plane_max_iterations);
-    if (!ransac.computeModel()) break;
-    Eigen::VectorXf coeff;
-    ransac.getModelCoefficients(coeff);
-    if (coeff.size() != 4 || !coeff.allFinite() || coeff.head<3>().norm() <= 0.0f) break;
-    PlaneF plane;
-    const float norm = coeff.head<3>().norm();
-    const float sign = coeff[2] < 0.0f ? -1.0f : 1.0f;
-    plane.n_W = sign * coeff.head<3>() / norm;
-    plane.d = sign * coeff[3] / norm;
+    const std::optional<PlaneF> found = RansacHorizontalPlane(sample, *remaining, params);
+    if (!found) break;
+    PlaneF plane = *found;
 
     // The plane's support, a least-squares refit on it, and the support again.
     const float removal = static_cast<float>(kPlaneRemovalFactor * params.plane_distance_m);
@@ -507,55 +577,9 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
         (*taken)[i] = 1;
       }
     }
-    hull_input.clear();
-    for (std::size_t k = 0; k < support->size(); k += kHullStep) {
-      const Eigen::Vector3f& q = grid.p_W[(*support)[k]];
-      hull_input.emplace_back(q.x(), q.y());
-    }
-
-    const double height = -plane.d / plane.n_W.z();
-    bool duplicate = false;
-    for (const SupportPlane& other : *planes) {
-      if (std::abs(other.height_m() - height) < kMinPlaneSeparationM) duplicate = true;
-    }
-    if (duplicate || hull_input.size() < 3) continue;
-
-    cv::convexHull(hull_input, hull, /*clockwise=*/false);
-    SupportPlane out;
-    out.normal_W = plane.n_W.cast<double>();
-    out.d = plane.d;
-    out.inliers = inliers;
-    out.hull_W.reserve(hull.size());
-    for (const cv::Point2f& h : hull) out.hull_W.emplace_back(h.x, h.y);
-    planes->push_back(std::move(out));
-    planes_f->push_back(plane);
+    AppendPlane(grid, *support, plane, inliers, &hull_input, &hull, planes, planes_f);
   }
-
-  // A horizontal surface no larger than an object, above another plane, is an object's
-  // top (a big box on the floor), not a support: its points stay object points.
-  std::vector<int> order;
-  for (std::size_t i = 0; i < planes->size(); ++i) {
-    std::vector<cv::Point2f> corners;
-    for (const Eigen::Vector2d& v : (*planes)[i].hull_W) corners.emplace_back(v.x(), v.y());
-    const cv::RotatedRect extent = cv::minAreaRect(corners);
-    const bool small = std::max(extent.size.width, extent.size.height) <= params.max_object_size_m;
-    bool above_another = false;
-    for (const SupportPlane& other : *planes) {
-      above_another |= other.height_m() < (*planes)[i].height_m();
-    }
-    if (!(small && above_another)) order.push_back(static_cast<int>(i));
-  }
-  // Highest first.
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return (*planes)[a].height_m() > (*planes)[b].height_m(); });
-  std::vector<SupportPlane> sorted;
-  std::vector<PlaneF> sorted_f;
-  for (int i : order) {
-    sorted.push_back(std::move((*planes)[i]));
-    sorted_f.push_back((*planes_f)[i]);
-  }
-  *planes = std::move(sorted);
-  *planes_f = std::move(sorted_f);
+  KeepSupports(params, planes, planes_f);
 }
 
 }  // namespace

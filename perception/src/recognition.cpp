@@ -339,6 +339,100 @@ const TemplateParams& Recogniser::template_params() const { return impl_->tparam
 const MatchParams& Recogniser::params() const { return impl_->params; }
 const std::string& Recogniser::tag() const { return impl_->tag; }
 
+namespace {
+
+// The view at canonical scale: the same resampling that matching applies to a frame, from
+// the median depth inside its mask.
+CanonicalMap CanonicalMapOf(const TemplateView& v, const TemplateParams& tp, std::size_t i,
+                            std::vector<float>* depths) {
+  depths->clear();
+  for (int r = 0; r < v.mask.rows; ++r) {
+    const std::uint8_t* m = v.mask.ptr<std::uint8_t>(r);
+    const float* d = v.depth.ptr<float>(r);
+    for (int c = 0; c < v.mask.cols; ++c) {
+      if (m[c] && d[c] > 0.0f) depths->push_back(d[c]);
+    }
+  }
+  Require(!depths->empty(),
+          "template view " + std::to_string(i) + " (" + v.type + "): no depth inside the mask");
+  const double z_view = Median(*depths);
+  CanonicalMap map;
+  map.scale = tp.canonical_focal_px * z_view / (v.K.fx() * tp.canonical_depth_m);
+  map.depth_shift_m = z_view - tp.canonical_depth_m;
+  const cv::Rect mb = cv::boundingRect(v.mask);
+  map.ox = mb.x - tp.template_margin_px / map.scale;
+  map.oy = mb.y - tp.template_margin_px / map.scale;
+  map.size =
+      cv::Size(static_cast<int>(std::ceil(mb.width * map.scale)) + 2 * tp.template_margin_px,
+               static_cast<int>(std::ceil(mb.height * map.scale)) + 2 * tp.template_margin_px);
+  return map;
+}
+
+// The view's H-S histogram, and one per alternate colouring that differs from those.
+void AddHistograms(const TemplateView& v, const CanonicalMap& map, const CanonicalImages& img,
+                   const cv::Mat& mask_c, const TemplateParams& tp, TemplateMeta* m) {
+  const cv::Mat hist_mask_c = ErodeMask(mask_c, tp.histogram_erode_px);
+  m->hists.push_back(CountBins(img.bins, hist_mask_c, {0, 0}, tp));
+  for (const ColourView& a : v.alternates) {
+    cv::Mat abgr, amask, hsv, bins;
+    cv::warpAffine(a.bgr, abgr, map.Affine(), map.size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::warpAffine(a.mask, amask, map.Affine(), map.size, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                   cv::Scalar(0));
+    internal::HistogramBins(abgr, tp, &hsv, &bins);
+    cv::Mat h = CountBins(bins, ErodeMask(amask, tp.histogram_erode_px), {0, 0}, tp);
+    const bool known = std::any_of(m->hists.begin(), m->hists.end(), [&](const cv::Mat& k) {
+      return HistogramCorrelation(k, h) > 0.99;
+    });
+    if (!known) m->hists.push_back(h);
+  }
+}
+
+// What localisation needs of the view: the depth range of its surface at canonical
+// scale, the camera's bearing and elevation in the object's frame, and where the centre
+// lies from the median of the visible surface.
+void MeasureView(const TemplateView& v, const cv::Mat& mask_c, const CanonicalImages& img,
+                 TemplateMeta* m, std::vector<float>* depths) {
+  depths->clear();
+  for (int r = 0; r < mask_c.rows; ++r) {
+    const std::uint8_t* mk = mask_c.ptr<std::uint8_t>(r);
+    const float* d = img.depth_m.ptr<float>(r);
+    for (int c = 0; c < mask_c.cols; ++c) {
+      if (mk[c] && d[c] > 0.0f) depths->push_back(d[c]);
+    }
+  }
+  if (!depths->empty()) {
+    const float med = Median(*depths);
+    const auto [lo, hi] = std::minmax_element(depths->begin(), depths->end());
+    m->dz_lo_m = *lo - med;
+    m->dz_hi_m = *hi - med;
+  }
+  const Eigen::Isometry3d X_OC = v.X_CO.inverse();
+  const Eigen::Vector3d cam_O = X_OC.translation();
+  m->bearing_O_rad = std::atan2(-cam_O.y(), -cam_O.x());
+  // The centre from the median of the visible surface, measured exactly, in a camera
+  // frame that has the object's centre on its optical axis.
+  std::vector<float> x, y, z;
+  for (int r = 0; r < v.mask.rows; ++r) {
+    const std::uint8_t* mk = v.mask.ptr<std::uint8_t>(r);
+    const float* d = v.depth.ptr<float>(r);
+    for (int c = 0; c < v.mask.cols; ++c) {
+      if (!mk[c] || !(d[c] > 0.0f)) continue;
+      const Eigen::Vector3d p_C = v.K.Backproject(c, r, d[c]);
+      x.push_back(static_cast<float>(p_C.x()));
+      y.push_back(static_cast<float>(p_C.y()));
+      z.push_back(static_cast<float>(p_C.z()));
+    }
+  }
+  const Eigen::Vector3d centre_C = v.X_CO * Eigen::Vector3d(0.0, 0.0, 0.5 * v.size_m.z());
+  const Eigen::Vector3d median_C(Median(x), Median(y), Median(z));
+  const Eigen::Matrix3d R = internal::AxisToRay(centre_C.normalized());
+  m->centre_offset_C = R.transpose() * (centre_C - median_C);
+  m->elevation_rad = std::atan2(cam_O.z() - 0.5 * v.size_m.z(), cam_O.head<2>().norm());
+  m->symmetric = v.shape_symmetry_rad < 1e-6;
+}
+
+}  // namespace
+
 Recogniser Recogniser::Train(const std::vector<TemplateView>& views, const TemplateParams& tp,
                              std::string tag, MatchParams match) {
   tp.Validate();
@@ -353,27 +447,7 @@ Recogniser Recogniser::Train(const std::vector<TemplateView>& views, const Templ
   for (std::size_t i = 0; i < views.size(); ++i) {
     const TemplateView& v = views[i];
     ValidateView(v, i);
-    // The view at canonical scale: the same resampling that matching applies to a frame.
-    depths.clear();
-    for (int r = 0; r < v.mask.rows; ++r) {
-      const std::uint8_t* m = v.mask.ptr<std::uint8_t>(r);
-      const float* d = v.depth.ptr<float>(r);
-      for (int c = 0; c < v.mask.cols; ++c) {
-        if (m[c] && d[c] > 0.0f) depths.push_back(d[c]);
-      }
-    }
-    Require(!depths.empty(),
-            "template view " + std::to_string(i) + " (" + v.type + "): no depth inside the mask");
-    const double z_view = Median(depths);
-    CanonicalMap map;
-    map.scale = tp.canonical_focal_px * z_view / (v.K.fx() * tp.canonical_depth_m);
-    map.depth_shift_m = z_view - tp.canonical_depth_m;
-    const cv::Rect mb = cv::boundingRect(v.mask);
-    map.ox = mb.x - tp.template_margin_px / map.scale;
-    map.oy = mb.y - tp.template_margin_px / map.scale;
-    map.size =
-        cv::Size(static_cast<int>(std::ceil(mb.width * map.scale)) + 2 * tp.template_margin_px,
-                 static_cast<int>(std::ceil(mb.height * map.scale)) + 2 * tp.template_margin_px);
+    const CanonicalMap map = CanonicalMapOf(v, tp, i, &depths);
     cv::Mat composite(v.bgr.size(), CV_8UC3, cv::Scalar::all(tp.background_grey));
     v.bgr.copyTo(composite, v.mask);
     cv::Mat depth = cv::Mat::zeros(v.depth.size(), CV_32FC1);
@@ -398,60 +472,8 @@ Recogniser Recogniser::Train(const std::vector<TemplateView>& views, const Templ
     cv::findContours(mask_c(mask_box).clone(), m.contours, cv::RETR_EXTERNAL,
                      cv::CHAIN_APPROX_SIMPLE);
     impl->FinishMeta(&m);
-    const cv::Mat hist_mask_c = ErodeMask(mask_c, tp.histogram_erode_px);
-    m.hists.push_back(CountBins(img.bins, hist_mask_c, {0, 0}, tp));
-    for (const ColourView& a : v.alternates) {
-      cv::Mat abgr, amask, hsv, bins;
-      cv::warpAffine(a.bgr, abgr, map.Affine(), map.size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      cv::warpAffine(a.mask, amask, map.Affine(), map.size, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
-                     cv::Scalar(0));
-      internal::HistogramBins(abgr, tp, &hsv, &bins);
-      cv::Mat h = CountBins(bins, ErodeMask(amask, tp.histogram_erode_px), {0, 0}, tp);
-      const bool known = std::any_of(m.hists.begin(), m.hists.end(), [&](const cv::Mat& k) {
-        return HistogramCorrelation(k, h) > 0.99;
-      });
-      if (!known) m.hists.push_back(h);
-    }
-    depths.clear();
-    for (int r = 0; r < mask_c.rows; ++r) {
-      const std::uint8_t* mk = mask_c.ptr<std::uint8_t>(r);
-      const float* d = img.depth_m.ptr<float>(r);
-      for (int c = 0; c < mask_c.cols; ++c) {
-        if (mk[c] && d[c] > 0.0f) depths.push_back(d[c]);
-      }
-    }
-    if (!depths.empty()) {
-      const float med = Median(depths);
-      const auto [lo, hi] = std::minmax_element(depths.begin(), depths.end());
-      m.dz_lo_m = *lo - med;
-      m.dz_hi_m = *hi - med;
-    }
-    const Eigen::Isometry3d X_OC = v.X_CO.inverse();
-    const Eigen::Vector3d cam_O = X_OC.translation();
-    m.bearing_O_rad = std::atan2(-cam_O.y(), -cam_O.x());
-    {
-      // Where the centre lies from the median of the visible surface, measured exactly, in
-      // a camera frame that has the object's centre on its optical axis.
-      std::vector<float> x, y, z;
-      for (int r = 0; r < v.mask.rows; ++r) {
-        const std::uint8_t* mk = v.mask.ptr<std::uint8_t>(r);
-        const float* d = v.depth.ptr<float>(r);
-        for (int c = 0; c < v.mask.cols; ++c) {
-          if (!mk[c] || !(d[c] > 0.0f)) continue;
-          const Eigen::Vector3d p_C = v.K.Backproject(c, r, d[c]);
-          x.push_back(static_cast<float>(p_C.x()));
-          y.push_back(static_cast<float>(p_C.y()));
-          z.push_back(static_cast<float>(p_C.z()));
-        }
-      }
-      const Eigen::Vector3d centre_C = v.X_CO * Eigen::Vector3d(0.0, 0.0, 0.5 * v.size_m.z());
-      const Eigen::Vector3d median_C(Median(x), Median(y), Median(z));
-      // Express it in the frame whose axis points at the centre.
-      const Eigen::Matrix3d R = internal::AxisToRay(centre_C.normalized());
-      m.centre_offset_C = R.transpose() * (centre_C - median_C);
-    }
-    m.elevation_rad = std::atan2(cam_O.z() - 0.5 * v.size_m.z(), cam_O.head<2>().norm());
-    m.symmetric = v.shape_symmetry_rad < 1e-6;
+    AddHistograms(v, map, img, mask_c, tp, &m);
+    MeasureView(v, mask_c, img, &m, &depths);
     impl->meta[v.type].push_back(std::move(m));
   }
   Require(impl->detector->numTemplates() > 0, "Recogniser::Train: no view gave a template (" +

@@ -484,6 +484,66 @@ Recogniser Recogniser::Train(const std::vector<TemplateView>& views, const Templ
 
 // --- persistence --------------------------------------------------------------------------
 
+namespace {
+
+void WriteTemplateParams(const TemplateParams& p, cv::FileStorage& out) {
+  out << "template_params"
+      << "{"
+      << "pyramid_T_px" << p.pyramid_T_px << "gradient_weak_threshold"
+      << p.gradient_weak_threshold << "gradient_strong_threshold" << p.gradient_strong_threshold
+      << "gradient_features" << p.gradient_features << "normal_distance_threshold_mm"
+      << p.normal_distance_threshold_mm << "normal_difference_threshold_mm"
+      << p.normal_difference_threshold_mm << "normal_features" << p.normal_features
+      << "normal_extract_threshold" << p.normal_extract_threshold << "canonical_depth_m"
+      << p.canonical_depth_m << "canonical_focal_px" << p.canonical_focal_px
+      << "template_margin_px" << p.template_margin_px << "background_grey" << p.background_grey
+      << "hue_bins" << p.hue_bins << "saturation_bins" << p.saturation_bins << "achromatic_chroma"
+      << p.achromatic_chroma << "histogram_erode_px" << p.histogram_erode_px
+      << "silhouette_inner_px" << p.silhouette_inner_px << "silhouette_outer_px"
+      << p.silhouette_outer_px << "}";
+}
+
+// One template's record: its outline as contours, its histograms sparse (bin, count).
+void WriteTemplateMeta(const TemplateMeta& m, cv::FileStorage& out) {
+  out << "{"
+      << "colour" << m.colour << "size"
+      << std::vector<double>{m.size_m.x(), m.size_m.y(), m.size_m.z()} << "bb"
+      << std::vector<int>{m.bb.x, m.bb.y, m.bb.width, m.bb.height} << "mask_offset"
+      << std::vector<int>{m.mask_offset.x, m.mask_offset.y} << "contours"
+      << "[";
+  for (const auto& c : m.contours) {
+    std::vector<int> xy;
+    for (const cv::Point& q : c) {
+      xy.push_back(q.x);
+      xy.push_back(q.y);
+    }
+    out << xy;
+  }
+  out << "]"
+      << "hists"
+      << "[";
+  for (const cv::Mat& h : m.hists) {
+    std::vector<int> bins;
+    std::vector<float> counts;
+    const float* v = h.ptr<float>();
+    for (int k = 0; k < static_cast<int>(h.total()); ++k) {
+      if (v[k] != 0.0f) {
+        bins.push_back(k);
+        counts.push_back(v[k]);
+      }
+    }
+    out << "{"
+        << "bins" << bins << "counts" << counts << "}";
+  }
+  out << "]"
+      << "dz" << std::vector<float>{m.dz_lo_m, m.dz_hi_m} << "bearing" << m.bearing_O_rad
+      << "centre_offset"
+      << std::vector<double>{m.centre_offset_C.x(), m.centre_offset_C.y(), m.centre_offset_C.z()}
+      << "elevation" << m.elevation_rad << "symmetric" << static_cast<int>(m.symmetric) << "}";
+}
+
+}  // namespace
+
 void Recogniser::Save(const std::string& path) const {
   namespace fs = std::filesystem;
   const fs::path target(path);
@@ -492,22 +552,8 @@ void Recogniser::Save(const std::string& path) const {
   try {
     cv::FileStorage out(temp.string(), cv::FileStorage::WRITE);
     if (!out.isOpened()) throw std::runtime_error("cannot open for writing");
-    const TemplateParams& p = impl_->tparams;
     out << "format" << kFormat << "tag" << impl_->tag << "skipped" << impl_->skipped;
-    out << "template_params"
-        << "{"
-        << "pyramid_T_px" << p.pyramid_T_px << "gradient_weak_threshold"
-        << p.gradient_weak_threshold << "gradient_strong_threshold" << p.gradient_strong_threshold
-        << "gradient_features" << p.gradient_features << "normal_distance_threshold_mm"
-        << p.normal_distance_threshold_mm << "normal_difference_threshold_mm"
-        << p.normal_difference_threshold_mm << "normal_features" << p.normal_features
-        << "normal_extract_threshold" << p.normal_extract_threshold << "canonical_depth_m"
-        << p.canonical_depth_m << "canonical_focal_px" << p.canonical_focal_px
-        << "template_margin_px" << p.template_margin_px << "background_grey" << p.background_grey
-        << "hue_bins" << p.hue_bins << "saturation_bins" << p.saturation_bins << "achromatic_chroma"
-        << p.achromatic_chroma << "histogram_erode_px" << p.histogram_erode_px
-        << "silhouette_inner_px" << p.silhouette_inner_px << "silhouette_outer_px"
-        << p.silhouette_outer_px << "}";
+    WriteTemplateParams(impl_->tparams, out);
     out << "detector"
         << "{";
     impl_->detector->write(out);
@@ -526,45 +572,7 @@ void Recogniser::Save(const std::string& path) const {
       out << "{"
           << "type" << type << "templates"
           << "[";
-      for (const TemplateMeta& m : metas) {
-        out << "{"
-            << "colour" << m.colour << "size"
-            << std::vector<double>{m.size_m.x(), m.size_m.y(), m.size_m.z()} << "bb"
-            << std::vector<int>{m.bb.x, m.bb.y, m.bb.width, m.bb.height} << "mask_offset"
-            << std::vector<int>{m.mask_offset.x, m.mask_offset.y} << "contours"
-            << "[";
-        for (const auto& c : m.contours) {
-          std::vector<int> xy;
-          for (const cv::Point& q : c) {
-            xy.push_back(q.x);
-            xy.push_back(q.y);
-          }
-          out << xy;
-        }
-        out << "]"
-            << "hists"
-            << "[";
-        for (const cv::Mat& h : m.hists) {
-          std::vector<int> bins;
-          std::vector<float> counts;
-          const float* v = h.ptr<float>();
-          for (int k = 0; k < static_cast<int>(h.total()); ++k) {
-            if (v[k] != 0.0f) {
-              bins.push_back(k);
-              counts.push_back(v[k]);
-            }
-          }
-          out << "{"
-              << "bins" << bins << "counts" << counts << "}";
-        }
-        out << "]"
-            << "dz" << std::vector<float>{m.dz_lo_m, m.dz_hi_m} << "bearing" << m.bearing_O_rad
-            << "centre_offset"
-            << std::vector<double>{m.centre_offset_C.x(), m.centre_offset_C.y(),
-                                   m.centre_offset_C.z()}
-            << "elevation" << m.elevation_rad << "symmetric" << static_cast<int>(m.symmetric)
-            << "}";
-      }
+      for (const TemplateMeta& m : metas) WriteTemplateMeta(m, out);
       out << "]"
           << "}";
     }
@@ -650,6 +658,42 @@ TemplateParams ReadTemplateParams(const cv::FileNode& p) {
 
 }  // namespace
 
+namespace {
+
+// One template's record (WriteTemplateMeta); throws MalformedModel naming what is wrong.
+TemplateMeta ReadTemplateMeta(const cv::FileNode& t, const TemplateParams& tp) {
+  TemplateMeta m;
+  m.colour = static_cast<std::string>(t["colour"]);
+  std::vector<double> size;
+  std::vector<int> bb, off;
+  t["size"] >> size;
+  t["bb"] >> bb;
+  t["mask_offset"] >> off;
+  if (size.size() != 3 || bb.size() != 4 || off.size() != 2) throw MalformedModel("malformed template");
+  m.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+  m.bb = cv::Rect(bb[0], bb[1], bb[2], bb[3]);
+  m.mask_offset = cv::Point(off[0], off[1]);
+  m.contours = ReadContours(t["contours"]);
+  if (m.contours.empty()) throw MalformedModel("template without a mask");
+  m.hists = ReadHistograms(t["hists"], tp);
+  if (m.hists.empty()) throw MalformedModel("template without a histogram");
+  std::vector<float> dz;
+  t["dz"] >> dz;
+  if (dz.size() != 2) throw MalformedModel("malformed template depth range");
+  m.dz_lo_m = dz[0];
+  m.dz_hi_m = dz[1];
+  m.bearing_O_rad = static_cast<double>(t["bearing"]);
+  std::vector<double> offset;
+  t["centre_offset"] >> offset;
+  if (offset.size() != 3) throw MalformedModel("malformed template centre offset");
+  m.centre_offset_C = Eigen::Vector3d(offset[0], offset[1], offset[2]);
+  m.elevation_rad = static_cast<double>(t["elevation"]);
+  m.symmetric = static_cast<int>(t["symmetric"]) != 0;
+  return m;
+}
+
+}  // namespace
+
 Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
   match.Validate();
   auto fail = [&](const std::string& what) { return std::runtime_error(path + ": " + what); };
@@ -685,33 +729,7 @@ Recogniser Recogniser::Load(const std::string& path, MatchParams match) {
       const std::string type = static_cast<std::string>(cls["type"]);
       std::vector<TemplateMeta>& metas = impl->meta[type];
       for (const cv::FileNode& t : cls["templates"]) {
-        TemplateMeta m;
-        m.colour = static_cast<std::string>(t["colour"]);
-        std::vector<double> size;
-        std::vector<int> bb, off;
-        t["size"] >> size;
-        t["bb"] >> bb;
-        t["mask_offset"] >> off;
-        if (size.size() != 3 || bb.size() != 4 || off.size() != 2) throw fail("malformed template");
-        m.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
-        m.bb = cv::Rect(bb[0], bb[1], bb[2], bb[3]);
-        m.mask_offset = cv::Point(off[0], off[1]);
-        m.contours = ReadContours(t["contours"]);
-        if (m.contours.empty()) throw fail("template without a mask");
-        m.hists = ReadHistograms(t["hists"], tp);
-        if (m.hists.empty()) throw fail("template without a histogram");
-        std::vector<float> dz;
-        t["dz"] >> dz;
-        if (dz.size() != 2) throw fail("malformed template depth range");
-        m.dz_lo_m = dz[0];
-        m.dz_hi_m = dz[1];
-        m.bearing_O_rad = static_cast<double>(t["bearing"]);
-        std::vector<double> offset;
-        t["centre_offset"] >> offset;
-        if (offset.size() != 3) throw fail("malformed template centre offset");
-        m.centre_offset_C = Eigen::Vector3d(offset[0], offset[1], offset[2]);
-        m.elevation_rad = static_cast<double>(t["elevation"]);
-        m.symmetric = static_cast<int>(t["symmetric"]) != 0;
+        TemplateMeta m = ReadTemplateMeta(t, tp);
         impl->FinishMeta(&m);
         metas.push_back(std::move(m));
       }

@@ -339,6 +339,40 @@ bool IsSkin(const OrientedBox& rest, const std::vector<SegmentPoint>& points,
   return 2 * beyond_skin < std::max(remainder, 1);
 }
 
+// One box per recognised object, verified ones only: LINE-MOD alone finds block-shaped
+// templates on any box of similar proportions (an unknown box two blocks tall becomes two
+// blocks), which the H-S check rejects.
+std::vector<OrientedBox> VerifiedBoxes(const std::vector<Detection>& recognised) {
+  std::vector<OrientedBox> objects;
+  for (const Detection& r : recognised) {
+    if (r.source != Source::kLinemodHs) continue;
+    const bool known = std::any_of(objects.begin(), objects.end(), [&](const OrientedBox& b) {
+      return (b.center_W - r.box_W.center_W).norm() < 0.03;
+    });
+    if (!known) objects.push_back(r.box_W);
+  }
+  return objects;
+}
+
+// A recognised object resting on the segment (or under it) takes only a slab at its top
+// (bottom): the segment is the object beneath (above), whose box segmentation has fitted,
+// completed where its top is hidden, better than the rest's points do.
+bool OnlyASlab(const Detection& seg, const std::vector<SegmentPoint>& points,
+               const std::vector<int>& owner, int remainder,
+               const SplitByRecognitionParams& params) {
+  if (remainder >= static_cast<int>(points.size())) return false;
+  const double h = seg.box_W.size_m.z();
+  double owned_lo = std::numeric_limits<double>::infinity(), owned_hi = -owned_lo;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (owner[i] < 0) continue;
+    owned_lo = std::min(owned_lo, points[i].p_W.z());
+    owned_hi = std::max(owned_hi, points[i].p_W.z());
+  }
+  const bool slab = owned_lo >= seg.box_W.top_z() - params.slab_fraction * h ||
+                    owned_hi <= seg.box_W.bottom_z() + params.slab_fraction * h;
+  return slab && remainder >= (1.0 - params.slab_fraction) * static_cast<double>(points.size());
+}
+
 }  // namespace
 
 void SplitByRecognitionParams::Validate() const {
@@ -370,17 +404,7 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const SplitByRecognitionParams& params,
                                                   std::vector<Rejection>* rejections) {
   params.Validate();
-  // One box per recognised object, verified ones only: LINE-MOD alone finds block-shaped
-  // templates on any box of similar proportions (an unknown box two blocks tall becomes
-  // two blocks), which the H-S check rejects.
-  std::vector<OrientedBox> objects;
-  for (const Detection& r : recognised) {
-    if (r.source != Source::kLinemodHs) continue;
-    const bool known = std::any_of(objects.begin(), objects.end(), [&](const OrientedBox& b) {
-      return (b.center_W - r.box_W.center_W).norm() < 0.03;
-    });
-    if (!known) objects.push_back(r.box_W);
-  }
+  const std::vector<OrientedBox> objects = VerifiedBoxes(recognised);
   if (objects.empty()) return segments;
 
   std::vector<Detection> out;
@@ -400,23 +424,9 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
       }
     }
     const int remainder = static_cast<int>(std::count(owner.begin(), owner.end(), -1));
-    // A recognised object resting on the segment (or under it) takes only a slab at its
-    // top (bottom): the segment is the object beneath (above), whose box segmentation
-    // has fitted, completed where its top is hidden, better than the rest's points do.
-    if (remainder < static_cast<int>(points.size())) {
-      const double h = seg.box_W.size_m.z();
-      double owned_lo = std::numeric_limits<double>::infinity(), owned_hi = -owned_lo;
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        if (owner[i] < 0) continue;
-        owned_lo = std::min(owned_lo, points[i].p_W.z());
-        owned_hi = std::max(owned_hi, points[i].p_W.z());
-      }
-      const bool slab = owned_lo >= seg.box_W.top_z() - params.slab_fraction * h ||
-                        owned_hi <= seg.box_W.bottom_z() + params.slab_fraction * h;
-      if (slab && remainder >= (1.0 - params.slab_fraction) * static_cast<double>(points.size())) {
-        out.push_back(seg);
-        continue;
-      }
+    if (OnlyASlab(seg, points, owner, remainder, params)) {
+      out.push_back(seg);
+      continue;
     }
     const int holders = static_cast<int>(std::count_if(
         held.begin(), held.end(), [&](int h) { return h >= params.min_remainder_points; }));

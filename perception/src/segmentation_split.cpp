@@ -592,6 +592,30 @@ class Splitter {
     return static_cast<double>(continued) / walls;
   }
 
+  // Fragments (a side face seen edge-on, cut off from its object by the cut) join the
+  // largest piece of their side; pieces of similar size (two blocks on one box) stay apart.
+  void JoinFragments(std::vector<PointSet>* comps) const {
+    if (comps->empty()) return;
+    std::size_t largest = 0;
+    for (std::size_t k = 1; k < comps->size(); ++k) {
+      if ((*comps)[k].size() > (*comps)[largest].size()) largest = k;
+    }
+    Eigen::Vector2f lo, hi;
+    XyBounds((*comps)[largest], &lo, &hi);
+    const float margin = static_cast<float>(p_.cluster_tolerance_m);
+    for (std::size_t k = 0; k < comps->size(); ++k) {
+      PointSet& c = (*comps)[k];
+      if (k == largest || c.size() >= kFragmentFraction * (*comps)[largest].size()) continue;
+      Eigen::Vector2f flo, fhi;
+      XyBounds(c, &flo, &fhi);
+      const bool near = (flo.array() <= hi.array() + margin).all() &&
+                        (fhi.array() >= lo.array() - margin).all();
+      if (!near) continue;
+      (*comps)[largest].insert((*comps)[largest].end(), c.begin(), c.end());
+      c.clear();
+    }
+  }
+
   void SplitAtSurfaces(PointSet piece, int depth, std::vector<PointSet>* parts) {
     if (depth >= kMaxSurfaceDepth || static_cast<int>(piece.size()) < 2 * p_.min_part_points) {
       parts->push_back(std::move(piece));
@@ -647,30 +671,7 @@ class Splitter {
       for (PointSet* side : {&lower, &upper}) {
         std::vector<PointSet> comps;
         Components(*side, &comps);
-        // Fragments (a side face seen edge-on, cut off from its object by the cut) join
-        // the largest piece of their side; pieces of similar size (two blocks on one
-        // box) stay apart.
-        std::size_t largest = 0;
-        for (std::size_t k = 1; k < comps.size(); ++k) {
-          if (comps[k].size() > comps[largest].size()) largest = k;
-        }
-        if (!comps.empty()) {
-          Eigen::Vector2f lo, hi;
-          XyBounds(comps[largest], &lo, &hi);
-          const float margin = static_cast<float>(p_.cluster_tolerance_m);
-          for (std::size_t k = 0; k < comps.size(); ++k) {
-            if (k == largest || comps[k].size() >= kFragmentFraction * comps[largest].size()) {
-              continue;
-            }
-            Eigen::Vector2f flo, fhi;
-            XyBounds(comps[k], &flo, &fhi);
-            const bool near = (flo.array() <= hi.array() + margin).all() &&
-                              (fhi.array() >= lo.array() - margin).all();
-            if (!near) continue;
-            comps[largest].insert(comps[largest].end(), comps[k].begin(), comps[k].end());
-            comps[k].clear();
-          }
-        }
+        JoinFragments(&comps);
         for (PointSet& comp : comps) {
           if (static_cast<int>(comp.size()) >= p_.min_part_points) {
             SplitAtSurfaces(std::move(comp), depth + 1, parts);

@@ -581,12 +581,74 @@ class Fitter {
   // on a top face, the edge lies between the last pixel on it and the next pixel's ray
   // through the face's plane, so the midpoint is taken (the far edge of a top face seen
   // at a grazing angle is otherwise short by up to a stride of foreshortened pixels).
-  void Footprint(Part* part) const {
+  // Where a walk from an edge point outwards stopped.
+  struct Walk {
+    Eigen::Vector3f last;      // the last point on the surface
+    int stop_u = -1, stop_v = -1;  // the first pixel off the surface, if any
+    int gap_u = -1, gap_v = -1;    // the first pixel of the last gap of no readings, if any
+    int gap = 0;                   // pixels in that gap
+  };
+
+  // Walks from point o (grid cell r, c) one pixel at a time in direction dir, to the
+  // first pixel off its surface. Sensors give no reading on either side of an edge: the
+  // walk crosses a few pixels without one, and when a pixel off the surface follows them
+  // the edge lies somewhere in that gap. include(u, v) is called on each pixel on it.
+  template <typename Include>
+  Walk WalkToEdge(const ObjectPoint& o, const Part& part, int r, int c, const int (&dir)[2],
+                  Include&& include) const {
     const int s = grid_.stride;
     const CameraIntrinsics& K = frame_.K();
     const cv::Mat& depth = frame_.depth();
     const float z_min = static_cast<float>(K.min_range_m());
     const float z_max = static_cast<float>(K.max_range_m());
+    const int u0 = c * s, v0 = r * s;
+    Walk w;
+    w.last = o.p_W;
+    for (int k = 1; k <= s + kMaxUnknownPx; ++k) {
+      const int u = u0 + dir[1] * k, v = v0 + dir[0] * k;
+      if (u < 0 || v < 0 || u >= K.width() || v >= K.height()) break;
+      // The next strided cell, when it is an object point, is another part's.
+      if (k == s && objects_.index_of_cell[grid_.Cell(r + dir[0], c + dir[1])] >= 0) {
+        w.stop_u = u;
+        w.stop_v = v;
+        break;
+      }
+      const float z = depth.at<float>(v, u);
+      if (!(z >= z_min && z <= z_max)) {
+        if (w.gap++ == 0) {
+          w.gap_u = u;
+          w.gap_v = v;
+        }
+        if (w.gap > kMaxUnknownPx) break;
+        continue;
+      }
+      if (k > s && w.gap == 0) break;  // past the next cell only across a gap
+      const Eigen::Vector3f q = t_ + z * Ray(u, v);
+      // The colour must continue too: where two blocks' top faces meet, only colour
+      // tells where one ends.
+      float hue, sat, val;
+      BgrToHsv(frame_.rgb().at<cv::Vec3b>(v, u), &hue, &sat, &val);
+      bool continues = SameColour(hue, sat, val, o.hue_deg, o.sat, o.val, p_);
+      // A pixel step is shorter than a strided one: the frame's rule is lenient here.
+      continues = continues && objects_.connected(w.last, o.height_sigma_m, q, o.height_sigma_m,
+                                                  /*adjacent=*/true, /*alike=*/o.up_facing);
+      if (o.up_facing) continues = continues && std::abs(q.z() - o.p_W.z()) <= kFlatToleranceM;
+      // Still above the support: not the table beside the part's foot.
+      continues = continues && q.z() - part.plane_z > p_.min_height_above_plane_m;
+      if (!continues) {
+        w.stop_u = u;
+        w.stop_v = v;
+        break;
+      }
+      w.last = q;
+      w.gap = 0;
+      include(u, v);
+    }
+    return w;
+  }
+
+  void Footprint(Part* part) const {
+    const int s = grid_.stride;
     part->footprint.clear();
     part->u0 = part->v0 = std::numeric_limits<int>::max();
     part->u1 = part->v1 = -1;
@@ -609,58 +671,14 @@ class Fitter {
           const int j = objects_.index_of_cell[grid_.Cell(rr, cc)];
           if (j >= 0 && s_.member[j] == part->id) continue;  // not an edge this way
         }
-        // Walk on; stop at the first pixel off the surface. Sensors give no reading on
-        // either side of an edge: the walk crosses a few pixels without one, and when a
-        // pixel off the surface follows them the edge lies somewhere in that gap.
-        Eigen::Vector3f last = o.p_W;
-        int stop_u = -1, stop_v = -1;  // the first pixel off the surface, if any
-        int gap_u = -1, gap_v = -1;    // the first pixel of the current gap, if any
-        int gap = 0;
-        for (int k = 1; k <= s + kMaxUnknownPx; ++k) {
-          const int u = u0 + dir[1] * k, v = v0 + dir[0] * k;
-          if (u < 0 || v < 0 || u >= K.width() || v >= K.height()) break;
-          // The next strided cell, when it is an object point, is another part's.
-          if (k == s && objects_.index_of_cell[grid_.Cell(r + dir[0], c + dir[1])] >= 0) {
-            stop_u = u;
-            stop_v = v;
-            break;
-          }
-          const float z = depth.at<float>(v, u);
-          if (!(z >= z_min && z <= z_max)) {
-            if (gap++ == 0) {
-              gap_u = u;
-              gap_v = v;
-            }
-            if (gap > kMaxUnknownPx) break;
-            continue;
-          }
-          if (k > s && gap == 0) break;  // past the next cell only across a gap
-          const Eigen::Vector3f q = t_ + z * Ray(u, v);
-          // The colour must continue too: where two blocks' top faces meet, only colour
-          // tells where one ends.
-          float hue, sat, val;
-          BgrToHsv(frame_.rgb().at<cv::Vec3b>(v, u), &hue, &sat, &val);
-          bool continues = SameColour(hue, sat, val, o.hue_deg, o.sat, o.val, p_);
-          // A pixel step is shorter than a strided one: the frame's rule is lenient here.
-          continues = continues && objects_.connected(last, o.height_sigma_m, q, o.height_sigma_m,
-                                                      /*adjacent=*/true, /*alike=*/o.up_facing);
-          if (o.up_facing) continues = continues && std::abs(q.z() - o.p_W.z()) <= kFlatToleranceM;
-          // Still above the support: not the table beside the part's foot.
-          continues = continues && q.z() - part->plane_z > p_.min_height_above_plane_m;
-          if (!continues) {
-            stop_u = u;
-            stop_v = v;
-            break;
-          }
-          last = q;
-          gap = 0;
-          include(u, v);
-        }
-        const bool unread = stop_u < 0 && gap > 0;
+        Walk w = WalkToEdge(o, *part, r, c, dir, include);
+        Eigen::Vector3f last = w.last;
+        int stop_u = w.stop_u, stop_v = w.stop_v;
+        const bool unread = stop_u < 0 && w.gap > 0;
         if (unread) {
           // Only pixels without a reading beyond the surface: the edge is at the first.
-          stop_u = gap_u;
-          stop_v = gap_v;
+          stop_u = w.gap_u;
+          stop_v = w.gap_v;
         }
         if (o.up_facing && dir[0] == -1 && stop_u >= 0) {
           ++(unread ? part->far_edge_unread : part->far_edge_seen);

@@ -688,10 +688,10 @@ void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams&
       const ObjectBelief& a = all[i];
       const ObjectBelief& b = all[k];
       const double va = a.box_W.size_m.prod(), vb = b.box_W.size_m.prod();
-      const bool nested = IntersectionVolume(a.box_W, b.box_W) >=
-                          params.associate_min_inside * std::min(va, vb);
-      if (Iou3d(a.box_W, b.box_W) < params.duplicate_min_iou && !nested &&
-          !centre_inside(a, b) && !centre_inside(b, a)) {
+      const bool nested =
+          IntersectionVolume(a.box_W, b.box_W) >= params.associate_min_inside * std::min(va, vb);
+      if (Iou3d(a.box_W, b.box_W) < params.duplicate_min_iou && !nested && !centre_inside(a, b) &&
+          !centre_inside(b, a)) {
         continue;
       }
       const bool keep_i = a.confidence != b.confidence ? a.confidence > b.confidence

@@ -1,12 +1,11 @@
 #include "scenecheck/perception/camera_pose.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Eigenvalues>
 
 namespace scenecheck::perception {
 namespace {
@@ -158,7 +157,8 @@ std::optional<EstimatedPose> EstimateCameraPose(const cv::Mat& depth, const Came
   // W's axes in C: z the plane's normal, x the camera's forward along the plane.
   const Eigen::Vector3d z_W = best.n;
   Eigen::Vector3d x_W = Eigen::Vector3d::UnitZ() - z_W.z() * z_W;
-  if (!(x_W.norm() > 1e-6)) x_W = Eigen::Vector3d::UnitX() - z_W.x() * z_W;  // looking straight down
+  if (!(x_W.norm() > 1e-6))
+    x_W = Eigen::Vector3d::UnitX() - z_W.x() * z_W;  // looking straight down
   x_W.normalize();
   const Eigen::Vector3d y_W = z_W.cross(x_W);
   Eigen::Matrix3d R_WC;

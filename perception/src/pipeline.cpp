@@ -68,8 +68,8 @@ std::vector<Detection> Pipeline::RecogniseStacked(const RgbdFrame& frame, Segmen
     ++h.copies[h.origin[i]];
     h.split.objects[i].from.segment = static_cast<int>(i);
   }
-  h.found_split = recogniser_->Detect(frame, h.split, params_.match,
-                                      rejections ? &h.rejected_split : nullptr);
+  h.found_split =
+      recogniser_->Detect(frame, h.split, params_.match, rejections ? &h.rejected_split : nullptr);
   RecogniseWhole(frame, &h, rejections != nullptr);
   return ChooseHypotheses(&h, seg, rejections);
 }
@@ -165,9 +165,8 @@ PipelineResult Pipeline::Run(const RgbdFrame& frame) {
   if (recogniser_) {
     out.recognised = RecogniseStacked(frame, &seg, &out.rejections);
     // Recognition splits what segmentation cannot: touching objects come out one by one.
-    out.detections =
-        SplitSegmentsByRecognition(frame, seg.objects, out.recognised, params_.split,
-                                   &out.rejections);
+    out.detections = SplitSegmentsByRecognition(frame, seg.objects, out.recognised, params_.split,
+                                                &out.rejections);
     out.detections.insert(out.detections.end(), out.recognised.begin(), out.recognised.end());
   } else {
     out.detections = seg.objects;

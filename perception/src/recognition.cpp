@@ -489,13 +489,12 @@ namespace {
 void WriteTemplateParams(const TemplateParams& p, cv::FileStorage& out) {
   out << "template_params"
       << "{"
-      << "pyramid_T_px" << p.pyramid_T_px << "gradient_weak_threshold"
-      << p.gradient_weak_threshold << "gradient_strong_threshold" << p.gradient_strong_threshold
-      << "gradient_features" << p.gradient_features << "normal_distance_threshold_mm"
-      << p.normal_distance_threshold_mm << "normal_difference_threshold_mm"
-      << p.normal_difference_threshold_mm << "normal_features" << p.normal_features
-      << "normal_extract_threshold" << p.normal_extract_threshold << "canonical_depth_m"
-      << p.canonical_depth_m << "canonical_focal_px" << p.canonical_focal_px
+      << "pyramid_T_px" << p.pyramid_T_px << "gradient_weak_threshold" << p.gradient_weak_threshold
+      << "gradient_strong_threshold" << p.gradient_strong_threshold << "gradient_features"
+      << p.gradient_features << "normal_distance_threshold_mm" << p.normal_distance_threshold_mm
+      << "normal_difference_threshold_mm" << p.normal_difference_threshold_mm << "normal_features"
+      << p.normal_features << "normal_extract_threshold" << p.normal_extract_threshold
+      << "canonical_depth_m" << p.canonical_depth_m << "canonical_focal_px" << p.canonical_focal_px
       << "template_margin_px" << p.template_margin_px << "background_grey" << p.background_grey
       << "hue_bins" << p.hue_bins << "saturation_bins" << p.saturation_bins << "achromatic_chroma"
       << p.achromatic_chroma << "histogram_erode_px" << p.histogram_erode_px
@@ -669,7 +668,8 @@ TemplateMeta ReadTemplateMeta(const cv::FileNode& t, const TemplateParams& tp) {
   t["size"] >> size;
   t["bb"] >> bb;
   t["mask_offset"] >> off;
-  if (size.size() != 3 || bb.size() != 4 || off.size() != 2) throw MalformedModel("malformed template");
+  if (size.size() != 3 || bb.size() != 4 || off.size() != 2)
+    throw MalformedModel("malformed template");
   m.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
   m.bb = cv::Rect(bb[0], bb[1], bb[2], bb[3]);
   m.mask_offset = cv::Point(off[0], off[1]);
@@ -1193,24 +1193,33 @@ class Recogniser::DetectRun {
         reject(why);
         continue;
       }
-      Candidate cand;
-      cand.type = match.class_id;
-      cand.colour = meta.colour;
-      cand.similarity = std::min(1.0, match.similarity / 100.0);
-      const cv::Mat smoothed = internal::SmoothHue(surface.hist);
-      for (const cv::Mat& th : meta.hists) {
-        cand.correlation = std::max(cand.correlation, HistogramCorrelation(th, smoothed));
-      }
-      cand.roi = map.RectToSource(bb_c) & image;
-      cand.box = *box;
-      for (int ch = 0; ch < 3; ++ch) {
-        cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(surface.sum_rgb[ch] / n_surface));
-      }
-      cand.num_points = n_surface;
-      cand.segment = SegmentOf(ri, cand.roi);
-      out.push_back(std::move(cand));
+      out.push_back(
+          MakeCandidate(match, meta, surface, map.RectToSource(bb_c) & image, *box, n_surface, ri));
       accepted_c.push_back(bb_c);
     }
+  }
+
+  // A match that held: its type, similarity, best H-S correlation over the template's
+  // histograms, region, box and the surface's mean colour.
+  Candidate MakeCandidate(const lm::Match& match, const TemplateMeta& meta, const Surface& surface,
+                          const cv::Rect& roi, const OrientedBox& box, int n_surface,
+                          std::size_t ri) const {
+    Candidate cand;
+    cand.type = match.class_id;
+    cand.colour = meta.colour;
+    cand.similarity = std::min(1.0, match.similarity / 100.0);
+    const cv::Mat smoothed = internal::SmoothHue(surface.hist);
+    for (const cv::Mat& th : meta.hists) {
+      cand.correlation = std::max(cand.correlation, HistogramCorrelation(th, smoothed));
+    }
+    cand.roi = roi;
+    cand.box = box;
+    for (int ch = 0; ch < 3; ++ch) {
+      cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(surface.sum_rgb[ch] / n_surface));
+    }
+    cand.num_points = n_surface;
+    cand.segment = SegmentOf(ri, cand.roi);
+    return cand;
   }
 
   // The segment of region ri whose ROI overlaps roi most; -1 when none does.

@@ -259,7 +259,8 @@ double DistanceOutside(const OrientedBox& box, const Eigen::Vector3d& p_W) {
 // The segment's points: the depth readings of its ROI inside its box, leaving out those
 // near its bottom (its support, seen past its edges).
 void CollectSegmentPoints(const RgbdFrame& frame, const Detection& seg,
-                          const SplitByRecognitionParams& params, std::vector<SegmentPoint>* points) {
+                          const SplitByRecognitionParams& params,
+                          std::vector<SegmentPoint>* points) {
   points->clear();
   const cv::Mat& depth = frame.depth();
   const cv::Rect roi = seg.roi & cv::Rect(0, 0, depth.cols, depth.rows);
@@ -314,7 +315,8 @@ Detection FitRemainder(const RgbdFrame& frame, const Detection& seg,
   rest.box_W = box;
   rest.roi = cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1);
   for (int ch = 0; ch < 3; ++ch) {
-    rest.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / std::max(remainder, 1)));
+    rest.mean_rgb[ch] =
+        static_cast<std::uint8_t>(std::lround(sum_rgb[ch] / std::max(remainder, 1)));
   }
   rest.num_points = remainder * params.pixel_stride * params.pixel_stride;
   return rest;
@@ -333,7 +335,8 @@ bool IsSkin(const OrientedBox& rest, const std::vector<SegmentPoint>& points,
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (owner[i] >= 0) continue;
     double nearest = std::numeric_limits<double>::infinity();
-    for (const OrientedBox& o : objects) nearest = std::min(nearest, DistanceOutside(o, points[i].p_W));
+    for (const OrientedBox& o : objects)
+      nearest = std::min(nearest, DistanceOutside(o, points[i].p_W));
     if (nearest > params.min_remainder_thickness_m) ++beyond_skin;
   }
   return 2 * beyond_skin < std::max(remainder, 1);
@@ -436,7 +439,8 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     }
 
     const Detection rest = FitRemainder(frame, seg, points, owner, remainder, params);
-    std::array<double, 3> sides{rest.box_W.size_m.x(), rest.box_W.size_m.y(), rest.box_W.size_m.z()};
+    std::array<double, 3> sides{rest.box_W.size_m.x(), rest.box_W.size_m.y(),
+                                rest.box_W.size_m.z()};
     std::sort(sides.begin(), sides.end());
     const double size_max = sides[2];
     const bool skin = IsSkin(rest.box_W, points, owner, remainder, objects, params);
@@ -455,8 +459,8 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
     if (rejections) {
       Rejection r;
       r.stage = "split";
-      r.reason = big ? "remainder is a skin of recognised objects"
-                     : "remainder too small to be an object";
+      r.reason =
+          big ? "remainder is a skin of recognised objects" : "remainder too small to be an object";
       r.roi = rest.roi;
       r.segment = seg.from.segment;
       rejections->push_back(std::move(r));

@@ -16,8 +16,8 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <optional>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -631,8 +631,8 @@ void RasteriseExtents(const std::vector<SupportPlane>& planes, double margin,
 // Object points: above the highest plane they stand over, by more than the minimum
 // height and the height noise at their range.
 void CollectObjectPoints(const RgbdFrame& frame, const ExtentRaster& extent,
-                         const std::vector<PlaneF>& planes, const SegmentParams& p,
-                         GridCloud* grid, ObjectCloud* objects) {
+                         const std::vector<PlaneF>& planes, const SegmentParams& p, GridCloud* grid,
+                         ObjectCloud* objects) {
   objects->points.clear();
   objects->index_of_cell.assign(grid->p_W.size(), -1);
   const float min_height = static_cast<float>(p.min_height_above_plane_m);

@@ -144,70 +144,76 @@ class Fitter {
       }
     }
     for (Part& part : parts) Footprint(&part);
-
     for (const Part& part : parts) {
-      if (static_cast<int>(part.members->size()) < p_.min_part_points) continue;
-      if (OnAnotherPlane(part)) continue;
-      float bottom;
-      if (part.on_plane) {
-        bottom = part.plane_z;
-      } else if (part.rests) {
-        bottom = part.rest_z;
-      } else if (part.bottom_hidden && part.plane_z < part.min_z) {
-        bottom = part.plane_z;
-      } else {
-        continue;  // floating: neither on a plane nor on another part
-      }
-      const float top = std::max(part.top_z, part.supports_z);
-      if (!(top > bottom)) continue;
-
-      const Footprint2 rect = FitFootprint(part.footprint, WallYaw(part));
-      double yaw = rect.yaw_rad;
-      double size_x = rect.size_x, size_y = rect.size_y;
-      Eigen::Vector2d center = rect.center;
-      // Its top hidden (not seen, or under a part resting on it), a part shows only its
-      // faces towards the camera.
-      bool completed = false;
-      if (p_.complete_hidden_depth) {
-        const Eigen::Vector2d e1(std::cos(yaw), std::sin(yaw));
-        const Eigen::Vector2d e2(-e1.y(), e1.x());
-        const Eigen::Vector2d& thin_axis = size_x < size_y ? e1 : e2;
-        const double thin_m = std::min(size_x, size_y);
-        if (TopHidden(part, thin_axis, thin_m) && !DepthSeen(part, thin_axis, thin_m)) {
-          completed = CompleteDepth(e1, e2, &center, &size_x, &size_y);
-        }
-      }
-      // Canonical yaw in (-pi/4, pi/4]: a quarter turn swaps the footprint's sides.
-      while (yaw > 0.25 * M_PI) {
-        yaw -= 0.5 * M_PI;
-        std::swap(size_x, size_y);
-      }
-      while (yaw <= -0.25 * M_PI) {
-        yaw += 0.5 * M_PI;
-        std::swap(size_x, size_y);
-      }
-
-      Detection det;
-      det.source = Source::kSegmentation;
-      det.similarity = 1.0;
-      det.box_W.center_W = Eigen::Vector3d(center.x(), center.y(), 0.5 * (top + bottom));
-      det.box_W.size_m = Eigen::Vector3d(size_x, size_y, top - bottom);
-      det.box_W.yaw_rad = yaw;
-      const double largest = det.box_W.size_m.maxCoeff();
-      if (largest < p_.min_object_size_m || largest > p_.max_object_size_m) continue;
-      det.roi = cv::Rect(part.u0, part.v0, part.u1 - part.u0 + 1, part.v1 - part.v0 + 1);
-      const double n = static_cast<double>(part.members->size());
-      for (int ch = 0; ch < 3; ++ch) {
-        // BGR sums to RGB means.
-        det.mean_rgb[2 - ch] = static_cast<std::uint8_t>(std::lround(part.sum_bgr[ch] / n));
-      }
-      det.num_points = static_cast<int>(part.members->size());
-      det.depth_completed = completed;
-      out->push_back(std::move(det));
+      std::optional<Detection> det = Fit(part);
+      if (det) out->push_back(std::move(*det));
     }
   }
 
  private:
+  // The part's box: bottom on what supports it, footprint fitted to its walls and
+  // completed away from the camera where its depth is hidden. None for a part too small,
+  // a sheet of another plane, floating, or of no object's size.
+  std::optional<Detection> Fit(const Part& part) const {
+    if (static_cast<int>(part.members->size()) < p_.min_part_points) return std::nullopt;
+    if (OnAnotherPlane(part)) return std::nullopt;
+    float bottom;
+    if (part.on_plane) {
+      bottom = part.plane_z;
+    } else if (part.rests) {
+      bottom = part.rest_z;
+    } else if (part.bottom_hidden && part.plane_z < part.min_z) {
+      bottom = part.plane_z;
+    } else {
+      return std::nullopt;  // floating: neither on a plane nor on another part
+    }
+    const float top = std::max(part.top_z, part.supports_z);
+    if (!(top > bottom)) return std::nullopt;
+    const Footprint2 rect = FitFootprint(part.footprint, WallYaw(part));
+    double yaw = rect.yaw_rad;
+    double size_x = rect.size_x, size_y = rect.size_y;
+    Eigen::Vector2d center = rect.center;
+    // Its top hidden (not seen, or under a part resting on it), a part shows only its
+    // faces towards the camera.
+    bool completed = false;
+    if (p_.complete_hidden_depth) {
+      const Eigen::Vector2d e1(std::cos(yaw), std::sin(yaw));
+      const Eigen::Vector2d e2(-e1.y(), e1.x());
+      const Eigen::Vector2d& thin_axis = size_x < size_y ? e1 : e2;
+      const double thin_m = std::min(size_x, size_y);
+      if (TopHidden(part, thin_axis, thin_m) && !DepthSeen(part, thin_axis, thin_m)) {
+        completed = CompleteDepth(e1, e2, &center, &size_x, &size_y);
+      }
+    }
+    // Canonical yaw in (-pi/4, pi/4]: a quarter turn swaps the footprint's sides.
+    while (yaw > 0.25 * M_PI) {
+      yaw -= 0.5 * M_PI;
+      std::swap(size_x, size_y);
+    }
+    while (yaw <= -0.25 * M_PI) {
+      yaw += 0.5 * M_PI;
+      std::swap(size_x, size_y);
+    }
+
+    Detection det;
+    det.source = Source::kSegmentation;
+    det.similarity = 1.0;
+    det.box_W.center_W = Eigen::Vector3d(center.x(), center.y(), 0.5 * (top + bottom));
+    det.box_W.size_m = Eigen::Vector3d(size_x, size_y, top - bottom);
+    det.box_W.yaw_rad = yaw;
+    const double largest = det.box_W.size_m.maxCoeff();
+    if (largest < p_.min_object_size_m || largest > p_.max_object_size_m) return std::nullopt;
+    det.roi = cv::Rect(part.u0, part.v0, part.u1 - part.u0 + 1, part.v1 - part.v0 + 1);
+    const double n = static_cast<double>(part.members->size());
+    for (int ch = 0; ch < 3; ++ch) {
+      // BGR sums to RGB means.
+      det.mean_rgb[2 - ch] = static_cast<std::uint8_t>(std::lround(part.sum_bgr[ch] / n));
+    }
+    det.num_points = static_cast<int>(part.members->size());
+    det.depth_completed = completed;
+    return det;
+  }
+
   // True when nearly all of the part's points lie within the RANSAC inlier distance of
   // one support plane other than the plane they stand over: a flat sheet of that
   // plane's surface outside its seen hull (see kOnOtherPlaneFraction).
@@ -583,7 +589,7 @@ class Fitter {
   // at a grazing angle is otherwise short by up to a stride of foreshortened pixels).
   // Where a walk from an edge point outwards stopped.
   struct Walk {
-    Eigen::Vector3f last;      // the last point on the surface
+    Eigen::Vector3f last;          // the last point on the surface
     int stop_u = -1, stop_v = -1;  // the first pixel off the surface, if any
     int gap_u = -1, gap_v = -1;    // the first pixel of the last gap of no readings, if any
     int gap = 0;                   // pixels in that gap

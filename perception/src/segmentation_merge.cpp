@@ -188,9 +188,10 @@ OrientedBox BoxOfSeen(const std::vector<Eigen::Vector3d>& points, const Oriented
   OrientedBox out = a;
   const double bottom = std::min(a.bottom_z(), b.bottom_z());
   const double top = std::max(a.top_z(), b.top_z());
-  out.size_m = Eigen::Vector3d(extent[0].hi - extent[0].lo, extent[1].hi - extent[1].lo, top - bottom);
-  const Eigen::Vector2d centre = 0.5 * (extent[0].lo + extent[0].hi) * axes[0] +
-                                 0.5 * (extent[1].lo + extent[1].hi) * axes[1];
+  out.size_m =
+      Eigen::Vector3d(extent[0].hi - extent[0].lo, extent[1].hi - extent[1].lo, top - bottom);
+  const Eigen::Vector2d centre =
+      0.5 * (extent[0].lo + extent[0].hi) * axes[0] + 0.5 * (extent[1].lo + extent[1].hi) * axes[1];
   out.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
   return out;
 }

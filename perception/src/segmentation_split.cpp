@@ -362,39 +362,43 @@ class Splitter {
       }
     }
 
-    // Groups of regions. A group of two colours, each one region (plus fragments cut
-    // off by occlusion or grazing views), meeting side by side is two objects (two
-    // touching blocks); more colours, or a colour in several large regions, is one
-    // patterned object (stripes, gores).
     std::vector<std::vector<int>> groups(n);
     for (int k = 0; k < n; ++k) groups[Find(&parent, k)].push_back(k);
-    for (std::vector<int>& group : groups) {
-      if (group.empty()) continue;
-      std::vector<int> colour_of;  // per group member: index of its colour class
-      if (p_.split_side_by_side_colour && TwoColours(kept, group, &colour_of)) {
-        int main[2] = {-1, -1};
-        for (std::size_t g = 0; g < group.size(); ++g) {
-          int& m = main[colour_of[g]];
-          if (m < 0 || kept[group[g]].members.size() > kept[m].members.size()) m = group[g];
-        }
-        const Boundary& bd = boundary[static_cast<std::size_t>(std::min(main[0], main[1])) * n +
-                                      std::max(main[0], main[1])];
-        if (SideBySide(kept[main[0]], kept[main[1]], bd)) {
-          PointSet sides[2];
-          for (std::size_t g = 0; g < group.size(); ++g) {
-            const Region& r = kept[group[g]];
-            sides[colour_of[g]].insert(sides[colour_of[g]].end(), r.members.begin(),
-                                       r.members.end());
-          }
-          pieces->push_back(std::move(sides[0]));
-          pieces->push_back(std::move(sides[1]));
-          continue;
-        }
-      }
-      PointSet piece;
-      for (int k : group) piece.insert(piece.end(), kept[k].members.begin(), kept[k].members.end());
-      pieces->push_back(std::move(piece));
+    for (const std::vector<int>& group : groups) {
+      if (!group.empty()) EmitGroup(kept, group, boundary, pieces);
     }
+  }
+
+  // A group of regions as pieces. A group of two colours, each one region (plus
+  // fragments cut off by occlusion or grazing views), meeting side by side is two objects
+  // (two touching blocks); more colours, or a colour in several large regions, is one
+  // patterned object (stripes, gores).
+  void EmitGroup(const std::vector<Region>& kept, const std::vector<int>& group,
+                 const std::vector<Boundary>& boundary, std::vector<PointSet>* pieces) const {
+    const std::size_t n = kept.size();
+    std::vector<int> colour_of;  // per group member: index of its colour class
+    if (p_.split_side_by_side_colour && TwoColours(kept, group, &colour_of)) {
+      int main[2] = {-1, -1};
+      for (std::size_t g = 0; g < group.size(); ++g) {
+        int& m = main[colour_of[g]];
+        if (m < 0 || kept[group[g]].members.size() > kept[m].members.size()) m = group[g];
+      }
+      const Boundary& bd = boundary[static_cast<std::size_t>(std::min(main[0], main[1])) * n +
+                                    std::max(main[0], main[1])];
+      if (SideBySide(kept[main[0]], kept[main[1]], bd)) {
+        PointSet sides[2];
+        for (std::size_t g = 0; g < group.size(); ++g) {
+          const Region& r = kept[group[g]];
+          sides[colour_of[g]].insert(sides[colour_of[g]].end(), r.members.begin(), r.members.end());
+        }
+        pieces->push_back(std::move(sides[0]));
+        pieces->push_back(std::move(sides[1]));
+        return;
+      }
+    }
+    PointSet piece;
+    for (int k : group) piece.insert(piece.end(), kept[k].members.begin(), kept[k].members.end());
+    pieces->push_back(std::move(piece));
   }
 
   // Whether the regions of a group have exactly two colours, each made of one main
@@ -608,8 +612,8 @@ class Splitter {
       if (k == largest || c.size() >= kFragmentFraction * (*comps)[largest].size()) continue;
       Eigen::Vector2f flo, fhi;
       XyBounds(c, &flo, &fhi);
-      const bool near = (flo.array() <= hi.array() + margin).all() &&
-                        (fhi.array() >= lo.array() - margin).all();
+      const bool near =
+          (flo.array() <= hi.array() + margin).all() && (fhi.array() >= lo.array() - margin).all();
       if (!near) continue;
       (*comps)[largest].insert((*comps)[largest].end(), c.begin(), c.end());
       c.clear();

@@ -28,11 +28,14 @@ struct Fixture {
   perception::CameraIntrinsics K{640, 480, 577.3, 577.3, 319.5, 239.5, 0.8, 3.5};
   perception::SegmentResult segments;
 
-  Fixture() : catalog(sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml")) {
-    recogniser = harness::LoadOrTrain(catalog, harness::TrainingParams{}, harness::DefaultCacheDir())
-                     .recogniser;
+  Fixture()
+      : catalog(sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml")) {
+    recogniser =
+        harness::LoadOrTrain(catalog, harness::TrainingParams{}, harness::DefaultCacheDir())
+            .recogniser;
     const sim::SceneDescription scene = sim::ParseScene(
-        "name: bench\nseed: 3\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
+        "name: bench\nseed: 3\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, "
+        "0.0]}\n"
         "objects:\n"
         "  - {id: a, type: red_pin, xyz: [1.15, -0.25, 0.72]}\n"
         "  - {id: b, type: blue_pin, xyz: [1.45, -0.05, 0.72]}\n"

@@ -46,18 +46,20 @@ int RunStability(const EvalArgs<harness::StabilityEvalOptions>& args, const Glob
               << (c.perceived_on ? (c.predicted_stable ? "stable" : "unstable") : "no on")
               << std::setw(9) << (c.physics_stable ? "stable" : "falls")
               << (c.agree() ? "" : (c.in_band ? "  differs (in band)" : "  DIFFERS"))
-              << (c.oracle_consistent ? "" : "  (oracle: simulation and centre-of-mass test differ)")
+              << (c.oracle_consistent ? ""
+                                      : "  (oracle: simulation and centre-of-mass test differ)")
               << "\n";
   };
   const harness::StabilityReport report = harness::EvalStability(catalog, options);
   const int out = report.outside_band(), out_agree = report.outside_band_agree();
-  const double all_pct =
-      report.cases.empty() ? 0.0 : 100.0 * report.agree() / static_cast<double>(report.cases.size());
+  const double all_pct = report.cases.empty()
+                             ? 0.0
+                             : 100.0 * report.agree() / static_cast<double>(report.cases.size());
   std::cout << std::setprecision(1) << "agreement over all cases: " << report.agree() << " of "
             << report.cases.size() << " (" << all_pct << "%); outside the +-"
             << 1000.0 * options.band_m << " mm band " << out_agree << " of " << out << " ("
-            << (out > 0 ? 100.0 * out_agree / out : 0.0) << "%), threshold stable >= "
-            << std::setprecision(2) << report.threshold << "\n";
+            << (out > 0 ? 100.0 * out_agree / out : 0.0)
+            << "%), threshold stable >= " << std::setprecision(2) << report.threshold << "\n";
   std::cout << "agreement outside the band by threshold:";
   for (const auto& [t, a] : report.threshold_sweep) {
     std::cout << ' ' << std::setprecision(2) << t << ':' << std::setprecision(0) << 100.0 * a
@@ -68,8 +70,7 @@ int RunStability(const EvalArgs<harness::StabilityEvalOptions>& args, const Glob
   return out > 0 && out_agree >= 0.98 * out ? kExitOk : kExitCheckFailed;
 }
 
-int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args,
-                   const Globals& globals) {
+int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args, const Globals& globals) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::ConsistencyEvalOptions options = args.options;
@@ -95,7 +96,8 @@ int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args,
                "expectation follows) belief equals truth: facts, objects, types\n";
   std::cout << "consistency of the world model (paper Fig. 10)\n"
             << std::left << std::setw(14) << "criterion" << std::right << std::setw(8) << "trials"
-            << std::setw(8) << "passed" << std::setw(9) << "success" << "\n";
+            << std::setw(8) << "passed" << std::setw(9) << "success"
+            << "\n";
   bool all = true;
   for (const auto& [name, n, passed] : report.Summary()) {
     std::cout << std::left << std::setw(14) << name << std::right << std::setw(8) << n
@@ -124,8 +126,7 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   };
   const harness::RelationsReport report = harness::EvalRelations(catalog, options);
   std::cout << "\nprotocol: " << report.scenes << " scenes (" << options.mix << " mix), seed "
-            << options.seed
-            << "; frames " << options.settle_frames + 1 << "-" << options.frames
+            << options.seed << "; frames " << options.settle_frames + 1 << "-" << options.frames
             << " of each scored (the KB settles for " << options.settle_frames
             << "); a draw is replaced when an object is under "
             << 100.0 * options.min_visible_fraction << "% visible in colour ("
@@ -144,23 +145,24 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
             << std::left << std::setw(11) << "predicate" << std::right << std::setw(7) << "tp"
             << std::setw(6) << "fp" << std::setw(6) << "fn" << std::setw(11) << "precision"
             << std::setw(9) << "recall" << std::setw(8) << "F" << std::setw(12) << "F +band"
-            << std::setw(14) << "F 1st draw" << std::setw(16) << "F 1st +band" << "\n";
+            << std::setw(14) << "F 1st draw" << std::setw(16) << "F 1st +band"
+            << "\n";
   bool all = true;
   for (const auto& [name, s] : report.accepted.predicates) {
     std::cout << std::left << std::setw(11) << name << std::right << std::setw(7) << s.tp
-              << std::setw(6) << s.fp << std::setw(6) << s.fn << std::fixed
-              << std::setprecision(1) << std::setw(10) << 100.0 * s.precision() << '%'
-              << std::setw(8) << 100.0 * s.recall() << '%' << std::setw(7) << 100.0 * s.f1()
-              << '%' << std::setw(11) << f_of(report.accepted.with_boundary, name) << '%'
-              << std::setw(13) << f_of(report.first_draw.predicates, name) << '%'
-              << std::setw(15) << f_of(report.first_draw.with_boundary, name) << "%\n";
+              << std::setw(6) << s.fp << std::setw(6) << s.fn << std::fixed << std::setprecision(1)
+              << std::setw(10) << 100.0 * s.precision() << '%' << std::setw(8) << 100.0 * s.recall()
+              << '%' << std::setw(7) << 100.0 * s.f1() << '%' << std::setw(11)
+              << f_of(report.accepted.with_boundary, name) << '%' << std::setw(13)
+              << f_of(report.first_draw.predicates, name) << '%' << std::setw(15)
+              << f_of(report.first_draw.with_boundary, name) << "%\n";
     all = all && s.f1() >= 0.99;
   }
   auto objects = [](const char* what, const harness::RelationsTable& t) {
     const harness::ObjectTally& o = t.objects;
     std::cout << std::left << std::setw(12) << what << std::right << o.truth << " true, "
-              << o.matched << " believed, " << o.missing << " missing, " << o.ghosts
-              << " ghosts, " << o.duplicates << " duplicates; type right " << std::setprecision(1)
+              << o.matched << " believed, " << o.missing << " missing, " << o.ghosts << " ghosts, "
+              << o.duplicates << " duplicates; type right " << std::setprecision(1)
               << 100.0 * o.typed_accuracy() << "%, colour right "
               << (o.matched > 0 ? 100.0 * o.colour_right / o.matched : 100.0)
               << "%; identity switches " << t.identity_switches << "\n";
@@ -178,7 +180,8 @@ void PrintConfusion(const char* title, const harness::ConfusionMatrix& m) {
   std::cout << "\n" << title << " (rows: truth; columns: found)\n" << std::setw(w) << "";
   for (const auto& c : m.classes) std::cout << std::setw(w) << c;
   std::cout << std::setw(w) << "not_found" << std::setw(w) << "precision" << std::setw(w)
-            << "recall" << "\n";
+            << "recall"
+            << "\n";
   for (std::size_t r = 0; r < m.classes.size(); ++r) {
     if (m.trials[r] == 0) continue;  // found, never shown
     std::cout << std::setw(w) << m.classes[r];
@@ -190,8 +193,7 @@ void PrintConfusion(const char* title, const harness::ConfusionMatrix& m) {
             << "%, recall " << 100.0 * m.Recall() << "%\n";
 }
 
-int RunRecognition(const EvalArgs<harness::RecognitionEvalOptions>& args,
-                   const Globals& globals) {
+int RunRecognition(const EvalArgs<harness::RecognitionEvalOptions>& args, const Globals& globals) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::RecognitionEvalOptions options = args.options;
@@ -239,8 +241,8 @@ int RunMutants(const EvalArgs<harness::MutantsOptions>& args, const Globals& glo
       });
   int killed = 0;
   for (const auto& r : report.mutants) killed += r.killed ? 1 : 0;
-  std::cout << "mutation score " << killed << " of " << report.mutants.size() << " ("
-            << std::fixed << std::setprecision(1) << 100.0 * report.score() << "%)\n";
+  std::cout << "mutation score " << killed << " of " << report.mutants.size() << " (" << std::fixed
+            << std::setprecision(1) << 100.0 * report.score() << "%)\n";
   if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
   return report.score() >= 0.9 ? kExitOk : kExitCheckFailed;
 }
@@ -261,8 +263,8 @@ int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
   std::cout << "segmentation against labels (objects found: best segment >= 50 % of the "
                "object and >= 50 % it)\n";
   auto pct = [](int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; };
-  const harness::SegmentationReport report = harness::EvalSegmentation(
-      args.options, [&](const harness::SegmentationScene& s) {
+  const harness::SegmentationReport report =
+      harness::EvalSegmentation(args.options, [&](const harness::SegmentationScene& s) {
         std::cout << std::left << std::setw(28) << std::filesystem::path(s.file).filename().string()
                   << std::right << std::fixed << std::setprecision(2) << " objects " << s.objects
                   << " found " << s.found << " over " << s.over << " under " << s.under
@@ -272,8 +274,8 @@ int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
                                          (s.support_is_floor ? "floor" : "table")
                                    : std::string("pose not found"));
         if (args.options.facts && s.pose_found) {
-          const int wrong = s.on.fp + s.on.fn + s.on_table.fp + s.on_table.fn + s.clear.fp +
-                            s.clear.fn;
+          const int wrong =
+              s.on.fp + s.on.fn + s.on_table.fp + s.on_table.fn + s.clear.fp + s.clear.fn;
           std::cout << "  facts " << (wrong == 0 ? "agree" : std::to_string(wrong) + " wrong");
         }
         std::cout << "\n";
@@ -282,16 +284,15 @@ int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
             << report.objects() << " (" << pct(report.found(), report.objects())
             << "%); over-segmented " << report.over() << " ("
             << pct(report.over(), report.objects()) << "%); under-segmented segments "
-            << report.under() << "; spurious " << report.spurious() << " of "
-            << report.segments() << " segments (" << pct(report.spurious(), report.segments())
-            << "%)\n";
+            << report.under() << "; spurious " << report.spurious() << " of " << report.segments()
+            << " segments (" << pct(report.spurious(), report.segments()) << "%)\n";
   bool facts_ok = true;
   if (args.options.facts) {
     std::cout << "facts of the KB (each frame given " << harness::kSingleFrameRepeat
               << " times) against the labelled objects'\npredicate       tp    fp    fn       F\n";
-    for (const auto& [name, c] : {std::make_pair("on", report.on()),
-                                  std::make_pair("on_table", report.on_table()),
-                                  std::make_pair("clear", report.clear())}) {
+    for (const auto& [name, c] :
+         {std::make_pair("on", report.on()), std::make_pair("on_table", report.on_table()),
+          std::make_pair("clear", report.clear())}) {
       std::cout << std::left << std::setw(12) << name << std::right << std::setw(6) << c.tp
                 << std::setw(6) << c.fp << std::setw(6) << c.fn << std::setw(7)
                 << std::setprecision(1) << 100.0 * c.F() << "%\n";
@@ -391,7 +392,8 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   mu->add_option("--grammar", mutants->options.grammar, "broad or paper")
       ->check(CLI::IsMember({"broad", "paper"}));
   mu->add_option("--only", mutants->options.only, "run only these mutants (by name)");
-  mu->add_option("--out", mutants->options.out_dir, "write each killing scene to DIR/<mutant>/scene.yaml");
+  mu->add_option("--out", mutants->options.out_dir,
+                 "write each killing scene to DIR/<mutant>/scene.yaml");
 
   auto segmentation = std::make_shared<SegmentationArgs>();
   CLI::App* sg = eval->add_subcommand(
@@ -402,12 +404,13 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   AddSetOption(sg, &segmentation->options.settings);
   sg->add_option("--range", segmentation->range_m, "the sensor's valid depth range MIN MAX (m)")
       ->expected(2);
-  sg->add_flag("--no-facts", [segmentation](std::int64_t) { segmentation->options.facts = false; },
-              "score the segments only, not the stack's facts");
+  sg->add_flag(
+      "--no-facts", [segmentation](std::int64_t) { segmentation->options.facts = false; },
+      "score the segments only, not the stack's facts");
   sg->add_option("--out", segmentation->options.out_dir,
                  "write DIR/<file>.png per scene: segments in colour, labelled outlines in white");
   sg->add_flag("--merge-parts", segmentation->options.merge_parts,
-              "score whole objects: the labelled parts of one object (10k..10k+9) as one");
+               "score whole objects: the labelled parts of one object (10k..10k+9) as one");
   sg->add_option("--camera-height", segmentation->options.camera_height_m,
                  "the camera's height above the floor (m), when known")
       ->check(CLI::NonNegativeNumber);

@@ -35,7 +35,8 @@ Runner AddParamsCommand(CLI::App& app, const Globals&) {
   auto prefix = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand(
       "params", "list the stack's parameters (for --set and a scene's stack: section)");
-  cmd->add_option("prefix", *prefix, "only names that start with this (seg, stacked, match, split, kb, rel)");
+  cmd->add_option("prefix", *prefix,
+                  "only names that start with this (seg, stacked, match, split, kb, rel)");
   return [prefix, cmd]() -> int {
     if (!cmd->parsed()) return -1;
     const harness::StackConfig defaults;
@@ -46,7 +47,8 @@ Runner AddParamsCommand(CLI::App& app, const Globals&) {
                 << '\n';
       ++shown;
     }
-    if (shown == 0) throw std::invalid_argument("params: no parameter starts with '" + *prefix + "'");
+    if (shown == 0)
+      throw std::invalid_argument("params: no parameter starts with '" + *prefix + "'");
     return kExitOk;
   };
 }

@@ -1,13 +1,12 @@
 // The scenecheck command line (README "Subcommands").
 // Exit status: 0 success / every check holds, 1 a check fails, 2 bad input.
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "scenecheck/harness/training.h"

@@ -124,7 +124,6 @@ Json Vector(const Eigen::Vector3d& v, double scale = 1.0) {
 
 Json Box(const cv::Rect& r) { return Json::array({r.x, r.y, r.width, r.height}); }
 
-
 /// The input: a scene file, or the generator with its params.
 struct Source {
   bool generator = false;
@@ -454,8 +453,8 @@ class Pipeline {
 };
 
 /// BOP depth_scale (mm per unit): depth PNGs hold millimetres, as everywhere in the project
-/// (docs/architecture.md, "Conventions"); 16 bits reach 65.5 m. A millimetre is well below the sensor's
-/// quantisation step (2.9 mm at 1 m) and noise.
+/// (docs/architecture.md, "Conventions"); 16 bits reach 65.5 m. A millimetre is well below the
+/// sensor's quantisation step (2.9 mm at 1 m) and noise.
 double DepthScale(const sim::SensorModel&) { return 1.0; }
 
 /// Catalog types that have a fixed model, sorted: obj_id = position + 1.

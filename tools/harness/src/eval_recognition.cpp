@@ -6,12 +6,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/stack_params.h"
@@ -30,7 +29,7 @@ constexpr double kPi = 3.14159265358979323846;
 // The paper's Fig. 9 objects, in its tables' order, then the blocks.
 const std::vector<std::string>& DefaultRows() {
   static const std::vector<std::string> rows{
-      "blue_pin",  "red_pin",     "purple_ball", "pink_ball",  "beach_ball",  "black_box",
+      "blue_pin",    "red_pin",   "purple_ball", "pink_ball",  "beach_ball",  "black_box",
       "striped_box", "red_block", "green_block", "blue_block", "yellow_block"};
   return rows;
 }
@@ -49,7 +48,8 @@ const Eigen::Vector3d kWarmRgb(1.0, 0.86, 0.70);
 
 std::string SceneYaml(bool ground, std::uint64_t seed) {
   std::ostringstream s;
-  s << "name: recognition\nseed: " << seed << "\nsupport: " << (ground ? "ground" : "table") << "\n";
+  s << "name: recognition\nseed: " << seed << "\nsupport: " << (ground ? "ground" : "table")
+    << "\n";
   if (!ground) s << "table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n";
   return s.str();
 }
@@ -112,8 +112,8 @@ nlohmann::json SourceJson(const ConfusionMatrix& m) {
   j["recall"] = m.Recall();
   nlohmann::json per = nlohmann::json::object();
   for (std::size_t c = 0; c < m.classes.size(); ++c) {
-    per[m.classes[c]] = {{"trials", m.trials[c]}, {"precision", m.Precision(c)},
-                         {"recall", m.Recall(c)}};
+    per[m.classes[c]] = {
+        {"trials", m.trials[c]}, {"precision", m.Precision(c)}, {"recall", m.Recall(c)}};
   }
   j["per_class"] = per;
   return j;
@@ -208,7 +208,8 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
       for (int attempt = 0; attempt < 1000 && !placed; ++attempt) {
         // Too big for one support's view: the other.
         if (attempt == 500) t.on_ground = !t.on_ground;
-        const double x0 = t.on_ground ? kGroundX0 : kTableX0, x1 = t.on_ground ? kGroundX1 : kTableX1;
+        const double x0 = t.on_ground ? kGroundX0 : kTableX0,
+                     x1 = t.on_ground ? kGroundX1 : kTableX1;
         const double hy = t.on_ground ? kGroundHalfY : kTableHalfY;
         t.xyz_m = Eigen::Vector3d(x0 + (x1 - x0) * unit(rng), hy * (2.0 * unit(rng) - 1.0),
                                   t.on_ground ? 0.0 : kTableTopZ);
@@ -217,8 +218,8 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
         if (placed && !t.on_ground) {
           // Wholly on the table's top.
           const double r = 0.5 * entry.size_m->head<2>().norm();
-          placed = t.xyz_m.x() - r > 0.8 && t.xyz_m.x() + r < 1.8 &&
-                   std::abs(t.xyz_m.y()) + r < 0.4;
+          placed =
+              t.xyz_m.x() - r > 0.8 && t.xyz_m.x() + r < 1.8 && std::abs(t.xyz_m.y()) + r < 0.4;
         }
       }
       if (!placed) {

@@ -6,22 +6,21 @@
 #include <filesystem>
 #include <limits>
 #include <map>
-#include <set>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
+#include <stdexcept>
 
 #include "matching.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/pcd.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
-#include "scenecheck/kb/relations.h"
-#include "stack_under_test.h"
 #include "scenecheck/harness/stack_params.h"
+#include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/perception/pipeline.h"
+#include "stack_under_test.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -62,12 +61,11 @@ std::vector<int> SegmentPixels(const perception::RgbdFrame& frame,
 }
 
 // Scores one labelled frame's segments.
-void Score(const PcdCloud& cloud, const perception::RgbdFrame& frame,
-           const std::vector<int>& owner, int n_segments, const SegmentationEvalOptions& options,
-           SegmentationScene* scene) {
+void Score(const PcdCloud& cloud, const perception::RgbdFrame& frame, const std::vector<int>& owner,
+           int n_segments, const SegmentationEvalOptions& options, SegmentationScene* scene) {
   const double part_share = options.part_share;
-  std::map<int, int> object_points;                 // object -> points in range
-  std::map<std::pair<int, int>, int> shared;        // (segment, object) -> points
+  std::map<int, int> object_points;           // object -> points in range
+  std::map<std::pair<int, int>, int> shared;  // (segment, object) -> points
   std::vector<int> segment_points(n_segments, 0);
   for (std::size_t i = 0; i < owner.size(); ++i) {
     if (!(frame.depth().at<float>(static_cast<int>(i / cloud.width),
@@ -156,9 +154,10 @@ perception::OrientedBox BoxOfPoints(const std::vector<Eigen::Vector3d>& pts) {
 // object under its footprint (one whose top is below the object's lowest seen point, with
 // 2 cm for noise). Lowest objects first.
 void RestOnWhatIsBeneath(double support_z, std::vector<kb::ObjectBelief>* objects) {
-  std::sort(objects->begin(), objects->end(), [](const kb::ObjectBelief& a, const kb::ObjectBelief& b) {
-    return a.box_W.bottom_z() < b.box_W.bottom_z();
-  });
+  std::sort(objects->begin(), objects->end(),
+            [](const kb::ObjectBelief& a, const kb::ObjectBelief& b) {
+              return a.box_W.bottom_z() < b.box_W.bottom_z();
+            });
   auto overlaps = [](const perception::OrientedBox& a, const perception::OrientedBox& b) {
     // Footprints as their corners' axis-aligned bounds, shrunk by 1 cm: overlap in x and y.
     Eigen::Vector2d lo_a(1e9, 1e9), hi_a(-1e9, -1e9), lo_b = lo_a, hi_b = hi_a;
@@ -190,7 +189,8 @@ void RestOnWhatIsBeneath(double support_z, std::vector<kb::ObjectBelief>* object
 // The labelled scene as the KB would believe it if perception were perfect: one belief
 // per object (label 10k..10k+9, parts merged), the support plane from the support's points.
 void LabelledWorld(const PcdCloud& cloud, const perception::RgbdFrame& frame,
-                   std::vector<kb::ObjectBelief>* objects, std::vector<perception::SupportPlane>* planes,
+                   std::vector<kb::ObjectBelief>* objects,
+                   std::vector<perception::SupportPlane>* planes,
                    std::vector<sim::ObjectState>* states) {
   std::map<int, std::vector<Eigen::Vector3d>> points;
   std::vector<double> support_z;
@@ -268,9 +268,9 @@ void ScoreFacts(const PcdCloud& cloud, const perception::RgbdFrame& frame,
 
   StackUnderTest stack(stack_options);
   for (int r = 0; r < kSingleFrameRepeat; ++r) {
-    stack.Update(perception::RgbdFrame(frame.rgb(), frame.depth(), frame.K(), frame.X_WC(),
-                                       r / 30.0, r),
-                 kb::GripperState{});
+    stack.Update(
+        perception::RgbdFrame(frame.rgb(), frame.depth(), frame.K(), frame.X_WC(), r / 30.0, r),
+        kb::GripperState{});
   }
   const Naming naming(stack.believed(), states);
   scene->believed_facts = kb::ToFacts(stack.relations(), naming.AsFunction());
@@ -290,8 +290,8 @@ FactCounts Add(FactCounts a, const FactCounts& b) {
 // labelled objects' outlines in white.
 cv::Mat DrawSegments(const PcdCloud& cloud, const perception::RgbdFrame& frame,
                      const std::vector<int>& owner, bool merge_parts) {
-  static const cv::Vec3b kColours[] = {{60, 60, 255}, {60, 255, 60}, {255, 80, 60},
-                                       {0, 220, 255}, {255, 0, 220}, {255, 255, 0},
+  static const cv::Vec3b kColours[] = {{60, 60, 255}, {60, 255, 60},  {255, 80, 60},
+                                       {0, 220, 255}, {255, 0, 220},  {255, 255, 0},
                                        {0, 140, 255}, {160, 60, 255}, {140, 255, 140}};
   cv::Mat out = frame.rgb() * 0.5;
   const int w = cloud.width;
@@ -318,12 +318,24 @@ int Sum(const std::vector<SegmentationScene>& scenes, F f) {
 
 }  // namespace
 
-int SegmentationReport::objects() const { return Sum(scenes, [](auto& s) { return s.objects; }); }
-int SegmentationReport::found() const { return Sum(scenes, [](auto& s) { return s.found; }); }
-int SegmentationReport::over() const { return Sum(scenes, [](auto& s) { return s.over; }); }
-int SegmentationReport::under() const { return Sum(scenes, [](auto& s) { return s.under; }); }
-int SegmentationReport::spurious() const { return Sum(scenes, [](auto& s) { return s.spurious; }); }
-int SegmentationReport::segments() const { return Sum(scenes, [](auto& s) { return s.segments; }); }
+int SegmentationReport::objects() const {
+  return Sum(scenes, [](auto& s) { return s.objects; });
+}
+int SegmentationReport::found() const {
+  return Sum(scenes, [](auto& s) { return s.found; });
+}
+int SegmentationReport::over() const {
+  return Sum(scenes, [](auto& s) { return s.over; });
+}
+int SegmentationReport::under() const {
+  return Sum(scenes, [](auto& s) { return s.under; });
+}
+int SegmentationReport::spurious() const {
+  return Sum(scenes, [](auto& s) { return s.spurious; });
+}
+int SegmentationReport::segments() const {
+  return Sum(scenes, [](auto& s) { return s.segments; });
+}
 FactCounts SegmentationReport::on() const {
   FactCounts c;
   for (const SegmentationScene& s : scenes) c = Add(c, s.on);
@@ -350,7 +362,8 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
   if (!options.out_dir.empty()) {
     std::error_code ec;
     fs::create_directories(options.out_dir, ec);
-    if (ec) throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
+    if (ec)
+      throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
   }
   SegmentationReport report;
   int index = 0;
@@ -376,7 +389,8 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
                                   pose ? pose->X_WC : Eigen::Isometry3d::Identity(), 0.0, index);
     const auto t0 = std::chrono::steady_clock::now();
     const perception::PipelineResult r = pipeline.Run(frame);
-    scene.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    scene.ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const std::vector<int> owner = SegmentPixels(frame, r.segments);
     Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
     if (!options.out_dir.empty()) {
@@ -421,8 +435,8 @@ std::string ToJson(const SegmentationReport& r) {
   auto counts = [](const FactCounts& c) {
     return nlohmann::json{{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"F", c.F()}};
   };
-  doc["facts"] = {{"on", counts(r.on())}, {"on_table", counts(r.on_table())},
-                  {"clear", counts(r.clear())}};
+  doc["facts"] = {
+      {"on", counts(r.on())}, {"on_table", counts(r.on_table())}, {"clear", counts(r.clear())}};
   return doc.dump(1) + "\n";
 }
 

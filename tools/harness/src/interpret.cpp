@@ -4,12 +4,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "scenecheck/harness/pcd.h"
 #include "scenecheck/kb/relations.h"
@@ -117,8 +116,9 @@ std::vector<std::string> FindSceneFolders(const std::string& dir) {
     }
   }
   if (found.empty()) {
-    throw std::runtime_error(dir + ": no scene folder (expected scene_camera.json with rgb/ "
-                                   "and depth/, here or one or two levels down)");
+    throw std::runtime_error(dir +
+                             ": no scene folder (expected scene_camera.json with rgb/ "
+                             "and depth/, here or one or two levels down)");
   }
   std::sort(found.begin(), found.end());
   return found;
@@ -163,8 +163,9 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
     const json& cam = cameras[std::to_string(id)];
     const auto K = Numbers(cam, "cam_K", 9, where);
     if (!cam.contains("cam_R_w2c") || !cam.contains("cam_t_w2c")) {
-      throw std::runtime_error(where + ": no camera pose (cam_R_w2c, cam_t_w2c): the KB needs "
-                                       "the camera in a z-up world frame");
+      throw std::runtime_error(where +
+                               ": no camera pose (cam_R_w2c, cam_t_w2c): the KB needs "
+                               "the camera in a z-up world frame");
     }
     const auto R = Numbers(cam, "cam_R_w2c", 9, where);
     const auto t = Numbers(cam, "cam_t_w2c", 3, where);
@@ -247,16 +248,16 @@ InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& o
     const PcdCloud cloud = ReadPcd(files[i]);
     if (!K) {
       K = IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, files[i]);
-      const perception::RgbdFrame probe =
-          FrameOf(cloud, *K, Eigen::Isometry3d::Identity(), 0.0, 0);
+      const perception::RgbdFrame probe = FrameOf(cloud, *K, Eigen::Isometry3d::Identity(), 0.0, 0);
       cv::Mat depth = probe.depth().clone();
       depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
       perception::CameraPoseParams pose_params;
       pose_params.camera_height_m = camera_height_m;
       const auto pose = perception::EstimateCameraPose(depth, *K, pose_params);
       if (!pose) {
-        throw std::runtime_error(files[i] + ": no support plane in range to set the camera's "
-                                            "pose from (expected a floor or table in view)");
+        throw std::runtime_error(files[i] +
+                                 ": no support plane in range to set the camera's "
+                                 "pose from (expected a floor or table in view)");
       }
       X_WC = pose->X_WC;
       if (pose_note) {
@@ -279,9 +280,9 @@ InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& o
     depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
     const int times = RepeatsOf(options, files.size());
     for (int r = 0; r < times; ++r) {
-      stack.Update(perception::RgbdFrame(frame.rgb(), depth, *K, X_WC, index / 30.0,
-                                         index * times + r),
-                   kb::GripperState{});
+      stack.Update(
+          perception::RgbdFrame(frame.rgb(), depth, *K, X_WC, index / 30.0, index * times + r),
+          kb::GripperState{});
     }
     scene.X_WC.push_back(X_WC);
     capture.index = index;

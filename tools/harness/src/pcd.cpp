@@ -1,16 +1,15 @@
 #include "scenecheck/harness/pcd.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Dense>
 
 #include "scenecheck/harness/report.h"
 
@@ -114,8 +113,9 @@ Header ReadHeader(std::istream& in, const std::string& path) {
   if (h.points == 0) h.points = h.width * h.height;
   if (h.points != h.width * h.height) Fail(path, "header: POINTS must be WIDTH x HEIGHT");
   if (h.height == 1) {
-    Fail(path, "unorganised cloud (HEIGHT 1): an RGB-D frame needs the sensor's image "
-               "grid (WIDTH x HEIGHT as captured)");
+    Fail(path,
+         "unorganised cloud (HEIGHT 1): an RGB-D frame needs the sensor's image "
+         "grid (WIDTH x HEIGHT as captured)");
   }
   return h;
 }
@@ -199,10 +199,12 @@ std::vector<char> AsciiBody(std::istream& in, const Header& h, const std::string
     char* point = body.data() + static_cast<std::size_t>(i) * h.point_bytes;
     for (const Field& f : h.fields) {
       for (int c = 0; c < f.count; ++c) {
-        if (!(in >> token)) Fail(path, "truncated: " + std::to_string(i) + " of " +
-                                           std::to_string(h.points) + " points");
+        if (!(in >> token))
+          Fail(path,
+               "truncated: " + std::to_string(i) + " of " + std::to_string(h.points) + " points");
         char* dst = point + f.offset + c * f.size;
-        const double v = token == "nan" || token == "NaN" ? std::nan("") : std::strtod(token.c_str(), nullptr);
+        const double v =
+            token == "nan" || token == "NaN" ? std::nan("") : std::strtod(token.c_str(), nullptr);
         if (f.type == 'F' && f.size == 4) {
           const float x = static_cast<float>(v);
           std::memcpy(dst, &x, 4);
@@ -224,7 +226,8 @@ std::vector<char> AsciiBody(std::istream& in, const Header& h, const std::string
 std::vector<std::string> PcdFilesIn(const std::string& path) {
   if (fs::is_regular_file(path)) return {path};
   if (!fs::is_directory(path)) {
-    throw std::runtime_error(path + ": no such file or folder (expected a PCD file or a folder of them)");
+    throw std::runtime_error(path +
+                             ": no such file or folder (expected a PCD file or a folder of them)");
   }
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(path)) {
@@ -238,9 +241,8 @@ std::vector<std::string> PcdFilesIn(const std::string& path) {
     while (i > 0 && std::isdigit(static_cast<unsigned char>(s[i - 1]))) --i;
     return std::make_pair(s.substr(0, i), i < s.size() ? std::stol(s.substr(i)) : -1L);
   };
-  std::sort(out.begin(), out.end(), [&](const std::string& a, const std::string& b) {
-    return number(a) < number(b);
-  });
+  std::sort(out.begin(), out.end(),
+            [&](const std::string& a, const std::string& b) { return number(a) < number(b); });
   return out;
 }
 
@@ -274,7 +276,8 @@ PcdCloud ReadPcd(const std::string& path) {
     if (sizes[1] != n * h.point_bytes) Fail(path, "compressed data of the wrong size");
     std::vector<char> packed(sizes[0]);
     in.read(packed.data(), static_cast<std::streamsize>(packed.size()));
-    if (static_cast<std::size_t>(in.gcount()) != packed.size()) Fail(path, "truncated compressed data");
+    if (static_cast<std::size_t>(in.gcount()) != packed.size())
+      Fail(path, "truncated compressed data");
     body = Lzf(packed, sizes[1], path);
     field_major = true;  // each field's values for all points, one field after another
   } else {

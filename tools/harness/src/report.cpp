@@ -1,13 +1,13 @@
 #include "scenecheck/harness/report.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
-#include <unistd.h>
+#include <stdexcept>
 
 namespace scenecheck::harness {
 namespace {
@@ -107,12 +107,10 @@ std::string RunResultToJson(const RunResult& r) {
   }
   doc["failures"] = failures;
   doc["pddl"] = r.pddl;
-  doc["timing_ms_per_frame"] = {{"physics", r.timing.physics_ms},
-                                {"render", r.timing.render_ms},
-                                {"segment", r.timing.segment_ms},
-                                {"recognise", r.timing.recognise_ms},
-                                {"kb", r.timing.kb_ms},
-                                {"frames", r.timing.frames}};
+  doc["timing_ms_per_frame"] = {
+      {"physics", r.timing.physics_ms}, {"render", r.timing.render_ms},
+      {"segment", r.timing.segment_ms}, {"recognise", r.timing.recognise_ms},
+      {"kb", r.timing.kb_ms},           {"frames", r.timing.frames}};
   return doc.dump(1) + "\n";
 }
 
@@ -121,8 +119,7 @@ void CheckWritable(const std::string& path) {
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) {
-    throw std::runtime_error(path + ": cannot write: folder '" + dir.string() +
-                             "' does not exist");
+    throw std::runtime_error(path + ": cannot write: folder '" + dir.string() + "' does not exist");
   }
   if (::access(dir.c_str(), W_OK) != 0) {
     throw std::runtime_error(path + ": cannot write: folder '" + dir.string() +
@@ -136,8 +133,8 @@ void WriteFileAtomic(const std::string& path, const std::string& text) {
   CheckWritable(path);
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" +
-                              std::to_string(::getpid()));
+  const fs::path tmp =
+      dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(path + ": cannot write: folder is not writable");

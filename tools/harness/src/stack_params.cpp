@@ -175,7 +175,8 @@ double ParseReal(const std::string& name, const std::string& value) {
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(value.c_str(), &end);
-  if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE || !std::isfinite(v)) {
+  if (value.empty() || end != value.c_str() + value.size() || errno == ERANGE ||
+      !std::isfinite(v)) {
     Bad(name, value, "expected a finite number");
   }
   return v;
@@ -188,15 +189,18 @@ bool SetIn(S* params, const std::vector<Field<S>>& fields, const std::string& fu
     if (field != f.name) continue;
     S trial = *params;
     if (auto m = std::get_if<double S::*>(&f.member)) {
-      trial.**m = ParseReal(full, value);
+      trial.** m = ParseReal(full, value);
     } else if (auto m = std::get_if<int S::*>(&f.member)) {
       const double v = ParseReal(full, value);
       if (v != std::floor(v) || std::abs(v) > 1e9) Bad(full, value, "expected an integer");
-      trial.**m = static_cast<int>(v);
+      trial.** m = static_cast<int>(v);
     } else if (auto m = std::get_if<bool S::*>(&f.member)) {
-      if (value == "true" || value == "1") trial.**m = true;
-      else if (value == "false" || value == "0") trial.**m = false;
-      else Bad(full, value, "expected true or false");
+      if (value == "true" || value == "1")
+        trial.** m = true;
+      else if (value == "false" || value == "0")
+        trial.** m = false;
+      else
+        Bad(full, value, "expected true or false");
     }
     try {
       trial.Validate();
@@ -215,9 +219,12 @@ bool GetIn(const S& params, const std::vector<Field<S>>& fields, const std::stri
   for (const Field<S>& f : fields) {
     if (field != f.name) continue;
     std::ostringstream s;
-    if (auto m = std::get_if<double S::*>(&f.member)) s << params.**m;
-    else if (auto m = std::get_if<int S::*>(&f.member)) s << params.**m;
-    else if (auto m = std::get_if<bool S::*>(&f.member)) s << (params.**m ? "true" : "false");
+    if (auto m = std::get_if<double S::*>(&f.member))
+      s << params.**m;
+    else if (auto m = std::get_if<int S::*>(&f.member))
+      s << params.**m;
+    else if (auto m = std::get_if<bool S::*>(&f.member))
+      s << (params.**m ? "true" : "false");
     *out = s.str();
     return true;
   }
@@ -235,14 +242,21 @@ std::pair<std::string, std::string> Split(const std::string& name) {
 void SetParam(StackConfig* config, const std::string& name, const std::string& value) {
   const auto [group, field] = Split(name);
   bool known = false;
-  if (group == "seg") known = SetIn(&config->seg, SegFields(), name, field, value);
-  else if (group == "stacked") known = SetIn(&config->stacked, StackedFields(), name, field, value);
-  else if (group == "match") known = SetIn(&config->match, MatchFields(), name, field, value);
-  else if (group == "split") known = SetIn(&config->split, SplitFields(), name, field, value);
-  else if (group == "kb") known = SetIn(&config->kb, KbFields(), name, field, value);
-  else if (group == "rel") known = SetIn(&config->rel, RelFields(), name, field, value);
-  else Bad(name, value,
-           "unknown group '" + group + "' (expected seg, stacked, match, split, kb or rel)");
+  if (group == "seg")
+    known = SetIn(&config->seg, SegFields(), name, field, value);
+  else if (group == "stacked")
+    known = SetIn(&config->stacked, StackedFields(), name, field, value);
+  else if (group == "match")
+    known = SetIn(&config->match, MatchFields(), name, field, value);
+  else if (group == "split")
+    known = SetIn(&config->split, SplitFields(), name, field, value);
+  else if (group == "kb")
+    known = SetIn(&config->kb, KbFields(), name, field, value);
+  else if (group == "rel")
+    known = SetIn(&config->rel, RelFields(), name, field, value);
+  else
+    Bad(name, value,
+        "unknown group '" + group + "' (expected seg, stacked, match, split, kb or rel)");
   if (!known) Bad(name, value, "unknown parameter (see `scenecheck params`)");
 }
 
@@ -269,12 +283,18 @@ std::string ParamValue(const StackConfig& config, const std::string& name) {
   const auto [group, field] = Split(name);
   std::string out;
   bool known = false;
-  if (group == "seg") known = GetIn(config.seg, SegFields(), field, &out);
-  else if (group == "stacked") known = GetIn(config.stacked, StackedFields(), field, &out);
-  else if (group == "match") known = GetIn(config.match, MatchFields(), field, &out);
-  else if (group == "split") known = GetIn(config.split, SplitFields(), field, &out);
-  else if (group == "kb") known = GetIn(config.kb, KbFields(), field, &out);
-  else if (group == "rel") known = GetIn(config.rel, RelFields(), field, &out);
+  if (group == "seg")
+    known = GetIn(config.seg, SegFields(), field, &out);
+  else if (group == "stacked")
+    known = GetIn(config.stacked, StackedFields(), field, &out);
+  else if (group == "match")
+    known = GetIn(config.match, MatchFields(), field, &out);
+  else if (group == "split")
+    known = GetIn(config.split, SplitFields(), field, &out);
+  else if (group == "kb")
+    known = GetIn(config.kb, KbFields(), field, &out);
+  else if (group == "rel")
+    known = GetIn(config.rel, RelFields(), field, &out);
   if (!known) throw std::invalid_argument("unknown stack parameter '" + name + "'");
   return out;
 }

@@ -46,8 +46,7 @@ kb::WorldModelParams KbParams(const StackConfig& config) {
 }  // namespace
 
 StackUnderTest::StackUnderTest(const Options& options)
-    : pipeline_(options.config.Perception(),
-                options.recognition ? ProcessRecogniser() : nullptr),
+    : pipeline_(options.config.Perception(), options.recognition ? ProcessRecogniser() : nullptr),
       model_(KbParams(options.config)),
       relation_params_(options.config.rel) {
   relation_params_.Validate();
@@ -87,8 +86,8 @@ Naming::Naming(const std::vector<kb::ObjectBelief>& believed,
   // KB's box of it has got to (in the frame after a pick it may lag the gripper).
   const auto held_b = std::find_if(believed.begin(), believed.end(),
                                    [](const kb::ObjectBelief& b) { return b.held; });
-  const auto held_t = std::find_if(truth.begin(), truth.end(),
-                                   [](const sim::ObjectState& t) { return t.held; });
+  const auto held_t =
+      std::find_if(truth.begin(), truth.end(), [](const sim::ObjectState& t) { return t.held; });
   if (held_b == believed.end() || held_t == truth.end()) return;
   for (auto it = names_.begin(); it != names_.end();) {
     it = it->second == held_t->id ? names_.erase(it) : std::next(it);
@@ -102,8 +101,8 @@ std::string Naming::operator()(int kb_id) const {
 }
 
 FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming& naming,
-                            const sim::CapturedFrame& capture,
-                            std::vector<std::string> truth_facts, double t_s) {
+                            const sim::CapturedFrame& capture, std::vector<std::string> truth_facts,
+                            double t_s) {
   FrameRecord rec;
   rec.step = step;
   rec.frame = capture.index;

@@ -80,7 +80,7 @@ class Naming {
 /// The record of one frame: believed facts and objects (named), the true facts and
 /// objects, and their comparison. `truth_facts` are the oracle's facts for the frame.
 FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming& naming,
-                            const sim::CapturedFrame& capture,
-                            std::vector<std::string> truth_facts, double t_s);
+                            const sim::CapturedFrame& capture, std::vector<std::string> truth_facts,
+                            double t_s);
 
 }  // namespace scenecheck::harness

@@ -3,14 +3,13 @@
 // eq. 2-5 and 7): confidences, field-of-view expectations, weighted types and colours,
 // location fusion, gripper updates and occluded bottoms.
 
+#include <Eigen/Geometry>
 #include <array>
 #include <map>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <opencv2/core.hpp>
 
 #include "scenecheck/kb/relation_params.h"
 #include "scenecheck/perception/camera.h"
@@ -28,9 +27,9 @@ using perception::SupportPlane;
 struct WorldModelParams {
   /// w_j of eq. 2 per source, indexed by Source. LINE-MOD&HS weighs more than LINE-MOD.
   std::array<double, perception::kNumSources> source_weight{0.25, 0.2, 0.3};
-  double unseen_decay = 0.1;         ///< eq. 2: confidence lost per frame when expected but unseen
-  double def_dist_m = 2.5;           ///< eq. 3: full expectation up to this camera distance
-  double max_dist_m = 3.5;           ///< eq. 3: no expectation beyond this distance
+  double unseen_decay = 0.1;  ///< eq. 2: confidence lost per frame when expected but unseen
+  double def_dist_m = 2.5;    ///< eq. 3: full expectation up to this camera distance
+  double max_dist_m = 3.5;    ///< eq. 3: no expectation beyond this distance
   /// A centre this close to the image border is not expected; negative: a centre up to
   /// that far outside the image still is (a view wider than the image).
   double fov_margin_px = 10.0;
@@ -57,8 +56,8 @@ struct WorldModelParams {
   /// ... and so is a belief that shares at least this fraction of its volume with a
   /// modelled object's full extent (box errors of a few mm share far less).
   double duplicate_min_shared = 0.25;
-  double report_min_confidence = 0.3;    ///< objects below this are kept but not believed
-  double grasp_radius_m = 0.15;          ///< the object nearest the gripper within this is held
+  double report_min_confidence = 0.3;  ///< objects below this are kept but not believed
+  double grasp_radius_m = 0.15;        ///< the object nearest the gripper within this is held
   /// Occlusion test (beyond the paper): the depth image is read at the box centre and at
   /// its 8 corners pulled towards the centre to this fraction of the half extents.
   double occlusion_sample_fraction = 0.5;
@@ -78,7 +77,7 @@ struct WorldModelParams {
   /// of its own frame.
   double completed_footprint_weight = 0.1;
   bool use_model_extent = true;  ///< false: boxes are the fused detections' extents only
-  RelationParams relations;     ///< eq. 7 uses on() of the previous state
+  RelationParams relations;      ///< eq. 7 uses on() of the previous state
 
   void Validate() const;  ///< throws std::invalid_argument naming the first bad field
 };

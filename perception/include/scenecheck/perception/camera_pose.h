@@ -13,11 +13,10 @@
 // two is the floor; when none is, a plane more than floor_min_drop_m below the camera is
 // the floor, a nearer one a table of table_height_m.
 
-#include <cstdint>
-#include <optional>
-
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "scenecheck/perception/camera.h"
 

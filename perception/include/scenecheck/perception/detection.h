@@ -1,14 +1,13 @@
 #pragma once
 // What perception reports about one object hypothesis in one frame.
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <opencv2/core/types.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <Eigen/Core>
-#include <opencv2/core/types.hpp>
 
 namespace scenecheck::perception {
 
@@ -52,13 +51,13 @@ struct Provenance {
 /// One detection in one frame. Value type; crosses the perception -> kb boundary.
 struct Detection {
   Source source = Source::kSegmentation;
-  std::optional<std::string> type;    ///< catalog type; none for segments
-  std::optional<std::string> colour;  ///< colour name; none when not verified
-  double similarity = 1.0;            ///< c_ij of eq. 2, in [0, 1]; 1 for segments
-  cv::Rect roi;                       ///< image region (pixels)
-  OrientedBox box_W;                  ///< 3D extent of the visible points, world frame
+  std::optional<std::string> type;                ///< catalog type; none for segments
+  std::optional<std::string> colour;              ///< colour name; none when not verified
+  double similarity = 1.0;                        ///< c_ij of eq. 2, in [0, 1]; 1 for segments
+  cv::Rect roi;                                   ///< image region (pixels)
+  OrientedBox box_W;                              ///< 3D extent of the visible points, world frame
   std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};  ///< mean colour of the object's pixels
-  int num_points = 0;                 ///< depth points behind the detection
+  int num_points = 0;                             ///< depth points behind the detection
   /// Segmentation did not see how deep the object is (its top hidden, only its front in
   /// view) and took it as deep as it is wide: the footprint (x, y) is partly a guess.
   bool depth_completed = false;
@@ -68,12 +67,12 @@ struct Detection {
 /// A candidate that a stage of perception turned down, with the reason: kept so that a
 /// report or overlay can say why an object was not found.
 struct Rejection {
-  std::string stage;   ///< "match", "verify", "split"
-  std::string reason;  ///< a fixed phrase per rule, e.g. "outline not seen"
+  std::string stage;                ///< "match", "verify", "split"
+  std::string reason;               ///< a fixed phrase per rule, e.g. "outline not seen"
   std::optional<std::string> type;  ///< the model a match was of; none for segments
-  double score = 0.0;  ///< LINE-MOD similarity or H-S correlation, 0 when none applies
-  cv::Rect roi;        ///< image region (pixels)
-  int segment = -1;    ///< the segment it concerned (as Provenance::segment)
+  double score = 0.0;               ///< LINE-MOD similarity or H-S correlation, 0 when none applies
+  cv::Rect roi;                     ///< image region (pixels)
+  int segment = -1;                 ///< the segment it concerned (as Provenance::segment)
 };
 
 }  // namespace scenecheck::perception

@@ -38,7 +38,7 @@ struct PipelineParams {
 
 /// What each stage produced for one frame.
 struct PipelineResult {
-  std::vector<SupportPlane> planes;   ///< support surfaces, highest first
+  std::vector<SupportPlane> planes;  ///< support surfaces, highest first
   /// Depth segments (source kSegmentation), stacked copies split; from.segment is the
   /// index in this list.
   std::vector<Detection> segments;
@@ -69,8 +69,7 @@ class Pipeline {
  private:
   std::vector<Detection> RecogniseStacked(const RgbdFrame& frame, SegmentResult* seg,
                                           std::vector<Rejection>* rejections) const;
-  void RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h,
-                      bool keep_rejections) const;
+  void RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h, bool keep_rejections) const;
   std::vector<Detection> ChooseHypotheses(StackedHypotheses* h, SegmentResult* seg,
                                           std::vector<Rejection>* rejections) const;
 

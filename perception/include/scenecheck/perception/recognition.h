@@ -9,12 +9,11 @@
 // canonical_depth_m, so one template per view covers the whole working range, and an
 // object of the wrong size (a striped box seen as a black box farther away) does not fit.
 
+#include <Eigen/Geometry>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <opencv2/core.hpp>
 
 #include "scenecheck/perception/camera.h"
 #include "scenecheck/perception/detection.h"
@@ -32,8 +31,8 @@ struct ColourView {
 
 /// One training view of a modelled object: what one template is made of.
 struct TemplateView {
-  std::string type;    ///< catalog type (the class LINE-MOD reports)
-  std::string colour;  ///< colour name reported by LINE-MOD&HS
+  std::string type;                                  ///< catalog type (the class LINE-MOD reports)
+  std::string colour;                                ///< colour name reported by LINE-MOD&HS
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();  ///< bounding box in O (x, y, z)
   CameraIntrinsics K{640, 480, 577.3, 577.3, 319.5, 239.5, 0.05, 10.0};
   cv::Mat bgr;    ///< CV_8UC3, K's size
@@ -91,8 +90,8 @@ struct TemplateParams {
 
 /// Matching and localisation. Not part of the model: may differ at every Detect.
 struct MatchParams {
-  double min_similarity = 0.80;             ///< LINE-MOD similarity threshold (paper: 80 %)
-  double min_histogram_correlation = 0.4;   ///< H-S histogram correlation (paper: 0.4)
+  double min_similarity = 0.80;            ///< LINE-MOD similarity threshold (paper: 80 %)
+  double min_histogram_correlation = 0.4;  ///< H-S histogram correlation (paper: 0.4)
   /// Non-maximum suppression: of two matches whose image regions overlap by more than this
   /// fraction of the smaller one, the less similar is dropped (per type).
   double nms_overlap = 0.5;
@@ -126,10 +125,10 @@ struct MatchParams {
   /// segment at its own scale costs twice the time: the merged regions share a canvas.)
   double max_region_scale_error = 0.10;
   // Localisation from the depth inside the template mask.
-  double surface_band_m = 0.03;       ///< depth beyond the template's own depth range
+  double surface_band_m = 0.03;            ///< depth beyond the template's own depth range
   double min_height_above_plane_m = 0.01;  ///< nearer a support plane is the support
-  double min_surface_fraction = 0.5;  ///< mask pixels on the object's surface, at least
-  double min_inside_fraction = 0.8;   ///< surface points inside the fitted box, at least
+  double min_surface_fraction = 0.5;       ///< mask pixels on the object's surface, at least
+  double min_inside_fraction = 0.8;        ///< surface points inside the fitted box, at least
   /// A match whose model is taller, by more than this, than the room between the support
   /// plane under it and the highest point seen of it is not that object: a camera above
   /// the objects sees their tops, and nearer objects hide only lower parts. (A black box
@@ -147,9 +146,9 @@ struct MatchParams {
   double extreme_fraction = 0.01;     ///< extents from these quantiles of the points
   double yaw_search_rad = 0.14;       ///< yaw refined within this of the template's
   double yaw_step_rad = 0.0175;
-  int min_points = 20;                ///< surface points of a match, at least
-  int max_points = 2500;              ///< points used for the box (subsampled)
-  bool parallel = true;               ///< regions in parallel (cv::parallel_for_)
+  int min_points = 20;    ///< surface points of a match, at least
+  int max_points = 2500;  ///< points used for the box (subsampled)
+  bool parallel = true;   ///< regions in parallel (cv::parallel_for_)
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;
@@ -157,9 +156,9 @@ struct MatchParams {
 
 /// H-S histogram (V ignored) of the masked pixels of a BGR image: CV_32FC1,
 /// hue_bins x saturation_bins, counts spread over neighbouring bins (1/4, 1/2, 1/4 along
-/// hue, circularly since hue wraps at red, and along saturation). Empty mask: all zeros. Pixels of low chroma go to bin
-/// (0, 0) (see TemplateParams::achromatic_chroma). The histogram templates keep and that
-/// matching compares.
+/// hue, circularly since hue wraps at red, and along saturation). Empty mask: all zeros. Pixels of
+/// low chroma go to bin (0, 0) (see TemplateParams::achromatic_chroma). The histogram templates
+/// keep and that matching compares.
 cv::Mat HsHistogram(const cv::Mat& bgr, const cv::Mat& mask, const TemplateParams& params);
 
 /// Pearson correlation of two histograms (OpenCV's HISTCMP_CORREL), in [-1, 1].
@@ -233,8 +232,8 @@ class Recogniser {
 
 /// Parameters of SplitSegmentsByRecognition.
 struct SplitByRecognitionParams {
-  double inflate_m = 0.01;          ///< recognised boxes grow by this before carving
-  int min_remainder_points = 60;    ///< smaller remainders of a segment are dropped
+  double inflate_m = 0.01;             ///< recognised boxes grow by this before carving
+  int min_remainder_points = 60;       ///< smaller remainders of a segment are dropped
   double min_remainder_size_m = 0.03;  ///< ... and remainders whose largest side is smaller
                                        ///< (or whose middle side is less than half this)
   /// ... and remainders thinner than this whose points lie mostly within this of a
@@ -242,8 +241,8 @@ struct SplitByRecognitionParams {
   /// noise and a few mm of misfit, not an object of its own. (A thin plate under a
   /// recognised block reaches beyond it, and is one.)
   double min_remainder_thickness_m = 0.02;
-  double support_band_m = 0.01;     ///< points this close above a segment's bottom are
-                                    ///< left out (its support, seen past its edges)
+  double support_band_m = 0.01;  ///< points this close above a segment's bottom are
+                                 ///< left out (its support, seen past its edges)
   /// Recognised objects that hold at most this fraction of a segment's points, all in a
   /// slab of this fraction of its height at its top or bottom, rest on it (or it on
   /// them): the segment is kept as it is.
@@ -255,11 +254,11 @@ struct SplitByRecognitionParams {
 };
 
 /// "Recognition splits what segmentation cannot": a segment that holds recognised objects
-/// (LINE-MOD&HS detections; LINE-MOD alone does not split) and more (touching objects that Euclidean clustering merged) loses the recognised
-/// objects' points; the rest is refitted (box in the segment's yaw, ROI). A segment that a
-/// recognition explains whole, or that one only touches at its top or bottom (a
-/// recognised block on it), is kept as it is. Returns the new segment list; a remainder
-/// keeps its segment's provenance. A segment replaced by the objects it holds, its
+/// (LINE-MOD&HS detections; LINE-MOD alone does not split) and more (touching objects that
+/// Euclidean clustering merged) loses the recognised objects' points; the rest is refitted (box in
+/// the segment's yaw, ROI). A segment that a recognition explains whole, or that one only touches
+/// at its top or bottom (a recognised block on it), is kept as it is. Returns the new segment list;
+/// a remainder keeps its segment's provenance. A segment replaced by the objects it holds, its
 /// remainder dropped, is appended to `rejections` (when given) with the reason.
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   const std::vector<Detection>& segments,
@@ -269,14 +268,14 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
 
 /// Parameters of SplitStackedCopies.
 struct StackedCopiesParams {
-  double height_tolerance_m = 0.015;     ///< |height - n * model height| at most this
+  double height_tolerance_m = 0.015;  ///< |height - n * model height| at most this
   /// The footprint's diagonal at most the model's plus this (a segment's footprint grows
   /// with the depth noise: 1.5-2.5 cm on a 6 cm block at 1.6 m).
   double footprint_tolerance_m = 0.04;
   /// The segment's mean colour falls in a bin of the model's histogram that holds at
   /// least this fraction of its largest bin.
   double min_colour_share = 0.2;
-  int max_copies = 4;                    ///< taller segments are left whole
+  int max_copies = 4;  ///< taller segments are left whole
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -85,8 +85,8 @@ struct SegmentParams {
   double occluded_merge_hidden_m = 0.03;
   /// Two solids share no volume: of two segments, when at least interpenetration_fraction
   /// of the seen points of one lie inside the other's box (interpenetration_depth_m in
-  /// from its side faces, between its bottom and top), they are one object that clustering cut in two (a bowl's inside
-  /// and outside, which meet only along a thin rim).
+  /// from its side faces, between its bottom and top), they are one object that clustering cut in
+  /// two (a bowl's inside and outside, which meet only along a thin rim).
   bool merge_interpenetrating = true;
   double interpenetration_fraction = 0.5;
   double interpenetration_depth_m = 0.01;

@@ -3,9 +3,8 @@
 // of the light target scenecheck::perception_types, which sim and kb link without PCL or
 // LINE-MOD.
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace scenecheck::perception {
 

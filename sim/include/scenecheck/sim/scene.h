@@ -3,12 +3,11 @@
 // robot, the steps it takes and what the KB must believe. Loading checks everything
 // once, so the simulation never meets a malformed scene.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/mesh.h"
@@ -27,23 +26,23 @@ struct TableDesc {
 
 /// The robot: a base on the ground carrying a camera on a mount.
 struct RobotDesc {
-  std::string camera = "xtion";                       ///< sensor preset name
+  std::string camera = "xtion";  ///< sensor preset name
   /// The preset with the scene's overrides (`camera: {preset: xtion, ...}`), resolved
   /// when the scene was loaded; empty: the preset `camera` as the presets file gives it.
   std::optional<SensorModel> sensor;
-  Eigen::Vector3d mount_xyz_m{0.0, 0.0, 1.05};        ///< camera in the base frame
+  Eigen::Vector3d mount_xyz_m{0.0, 0.0, 1.05};                     ///< camera in the base frame
   double mount_pitch_rad = 20.0 * 3.14159265358979323846 / 180.0;  ///< tilted down
   Eigen::Vector2d base_xy_m{0.0, 0.0};
-  double base_yaw_rad = 0.0;                          ///< +ccw; 0 looks along +x
+  double base_yaw_rad = 0.0;  ///< +ccw; 0 looks along +x
 };
 
 /// The scene's light (YAML `light: {intensity, ambient, temperature_k, direction}`):
 /// a directional light plus ambient, Lambert shading.
 struct LightDesc {
   Eigen::Vector3d direction_W{0.3, 0.2, 1.0};  ///< towards the light, need not be unit
-  double intensity = 0.8;                       ///< diffuse scale, >= 0
-  double ambient = 0.35;                        ///< ambient scale, >= 0
-  double temperature_k = 6500.0;                ///< colour temperature, 1000-40000 K
+  double intensity = 0.8;                      ///< diffuse scale, >= 0
+  double ambient = 0.35;                       ///< ambient scale, >= 0
+  double temperature_k = 6500.0;               ///< colour temperature, 1000-40000 K
 };
 
 /// The sensor model a robot's camera has: its resolved overrides, else its preset.
@@ -65,23 +64,40 @@ struct ObjectDesc {
 /// One step of the scenario, run in order.
 struct Step {
   enum class Kind {
-    kObserve, kPick, kStack, kPlace, kPutDown, kUnstack, kDrop, kWait,
-    kTurn, kDrive, kRemove, kAdd, kMove, kLight,
+    kObserve,
+    kPick,
+    kStack,
+    kPlace,
+    kPutDown,
+    kUnstack,
+    kDrop,
+    kWait,
+    kTurn,
+    kDrive,
+    kRemove,
+    kAdd,
+    kMove,
+    kLight,
     // Failure injection: physical perturbations ...
-    kPush, kBump, kSlip,
+    kPush,
+    kBump,
+    kSlip,
     // ... and sensor faults (what reaches the stack; the world is not changed).
-    kDropFrames, kDepthHoles, kCameraError, kOdometryDrift,
+    kDropFrames,
+    kDepthHoles,
+    kCameraError,
+    kOdometryDrift,
   };
   Kind kind = Kind::kObserve;
-  int frames = 0;                 ///< observe
-  std::string object;             ///< pick, stack, place, put_down, unstack, drop, remove, move
-  std::string onto;               ///< stack
-  Eigen::Vector2d offset_m{0.0, 0.0};  ///< stack
+  int frames = 0;      ///< observe
+  std::string object;  ///< pick, stack, place, put_down, unstack, drop, remove, move
+  std::string onto;    ///< stack
+  Eigen::Vector2d offset_m{0.0, 0.0};    ///< stack
   Eigen::Vector3d xyz_m{0.0, 0.0, 0.0};  ///< place, move
-  double seconds = 0.0;           ///< wait
-  double angle_rad = 0.0;         ///< turn (+ccw)
-  double distance_m = 0.0;        ///< drive
-  double light_scale = 1.0;       ///< light: `{light: 0.6}` (1 for the mapping form)
+  double seconds = 0.0;                  ///< wait
+  double angle_rad = 0.0;                ///< turn (+ccw)
+  double distance_m = 0.0;               ///< drive
+  double light_scale = 1.0;              ///< light: `{light: 0.6}` (1 for the mapping form)
   /// light: the light from this step on, resolved at load time. `{light: s}` scales the
   /// scene's intensity and ambient by s; `{light: {intensity, ambient, temperature_k}}`
   /// sets the fields it names and keeps the others as they were.

@@ -2,13 +2,12 @@
 // The paper's experiments and our own sweeps, run in simulation through the whole stack
 // (`scenecheck eval ...`). Each returns a report with the JSON keys the README documents.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <tuple>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scenecheck/harness/scoring.h"
 #include "scenecheck/sim/catalog.h"
@@ -19,25 +18,25 @@ namespace scenecheck::harness {
 
 /// One injected offset of a top object on a bottom object.
 struct StabilityCase {
-  std::string pair;              ///< "top_type/bottom_type"
-  char axis = 'x';               ///< offset axis in the bottom's frame
+  std::string pair;  ///< "top_type/bottom_type"
+  char axis = 'x';   ///< offset axis in the bottom's frame
   double offset_m = 0.0;
-  double tipping_m = 0.0;        ///< offset at which the top's centre of mass leaves the support
-  bool in_band = false;          ///< |offset - tipping| <= band
-  bool perceived_on = false;     ///< the KB found on(top, bottom)
-  double stability = 0.0;        ///< eq. 8 as the KB computed it (0 when not perceived)
-  bool predicted_stable = false; ///< stable(top, bottom) believed
-  bool physics_stable = false;   ///< what the physics then did (forward simulation)
-  bool oracle_consistent = true; ///< forward simulation agrees with the centre-of-mass test
+  double tipping_m = 0.0;         ///< offset at which the top's centre of mass leaves the support
+  bool in_band = false;           ///< |offset - tipping| <= band
+  bool perceived_on = false;      ///< the KB found on(top, bottom)
+  double stability = 0.0;         ///< eq. 8 as the KB computed it (0 when not perceived)
+  bool predicted_stable = false;  ///< stable(top, bottom) believed
+  bool physics_stable = false;    ///< what the physics then did (forward simulation)
+  bool oracle_consistent = true;  ///< forward simulation agrees with the centre-of-mass test
   bool agree() const { return predicted_stable == physics_stable; }
 };
 
 struct StabilityEvalOptions {
   /// Stack parameters, "group.name=value" (harness/stack_params.h).
   std::vector<std::string> settings;
-  int frames = 6;                 ///< frames observed before the physics is let go
-  double band_m = 0.005;          ///< cases this close to the tipping point are reported apart
-  int offsets_per_axis = 13;      ///< from centred to 1.5 x the tipping offset
+  int frames = 6;             ///< frames observed before the physics is let go
+  double band_m = 0.005;      ///< cases this close to the tipping point are reported apart
+  int offsets_per_axis = 13;  ///< from centred to 1.5 x the tipping offset
   std::function<void(const StabilityCase&)> on_case;
 };
 
@@ -73,8 +72,8 @@ struct ConsistencyTrial {
   bool passed = false;
   bool expectations_held = false;
   bool belief_equals_truth = false;
-  double agreement = 1.0;  ///< least fact agreement over the check frames
-  ObjectTally objects;     ///< summed over the check frames
+  double agreement = 1.0;               ///< least fact agreement over the check frames
+  ObjectTally objects;                  ///< summed over the check frames
   std::vector<std::string> missing;     ///< expected facts the KB lacked, then true facts
   std::vector<std::string> unexpected;  ///< facts the KB held that it must not, or untrue
   std::vector<std::string> failures;    ///< failed actions ("GraspFailure at step 2: ...")
@@ -136,12 +135,12 @@ struct RelationsEvalOptions {
   std::string mix = "paper";
   int scenes = 30;
   std::uint64_t seed = 1;
-  int frames = 15;       ///< frames observed per scene
+  int frames = 15;  ///< frames observed per scene
   /// Frames the KB is given to settle: every frame after these is scored (frames 11-15
   /// of 15 by default), so a fact that flickers counts in each frame it is wrong.
   int settle_frames = 10;
-  int objects = 5;       ///< objects per scene (paper mix)
-  int only = -1;         ///< >= 0: run only this scene of the set (the others are skipped)
+  int objects = 5;  ///< objects per scene (paper mix)
+  int only = -1;    ///< >= 0: run only this scene of the set (the others are skipped)
   /// A drawn scene is drawn again only when an object is all but hidden at the last
   /// frame: under this share of its silhouette visible in colour (BOP visib_fract) ...
   double min_visible_fraction = 0.01;
@@ -179,9 +178,9 @@ struct RelationsReport {
   int redrawn_colour = 0;  ///< draws replaced: an object under min_visible_fraction in colour
   int redrawn_depth = 0;   ///< ... or under min_depth_points depth readings
   int redrawn() const { return redrawn_colour + redrawn_depth; }
-  int boundary_near = 0;   ///< scored frame-facts inside the near band (accepted draws)
-  RelationsTable accepted;   ///< the draws the protocol keeps
-  RelationsTable first_draw; ///< each scene's first draw, nothing redrawn
+  int boundary_near = 0;      ///< scored frame-facts inside the near band (accepted draws)
+  RelationsTable accepted;    ///< the draws the protocol keeps
+  RelationsTable first_draw;  ///< each scene's first draw, nothing redrawn
   /// accepted.predicates (the headline table, and what the goal is judged on).
   const std::vector<std::pair<std::string, PredicateScore>>& predicates() const {
     return accepted.predicates;
@@ -202,9 +201,9 @@ namespace scenecheck::harness {
 
 /// One trial of the paper's recognition protocol: one object alone, one frame.
 struct RecognitionTrial {
-  std::string truth;          ///< catalog type shown
+  std::string truth;  ///< catalog type shown
   int trial = 0;
-  bool on_ground = false;     ///< else on the table
+  bool on_ground = false;                           ///< else on the table
   Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();  ///< bottom centre
   double yaw_rad = 0.0;
   std::vector<std::string> linemod;     ///< types LINE-MOD found (sorted)
@@ -219,20 +218,20 @@ struct RecognitionTrial {
 /// A confusion matrix like the paper's Tables 1-2: rows truth, columns found + not found.
 struct ConfusionMatrix {
   std::vector<std::string> classes;
-  std::vector<std::vector<int>> counts;  ///< classes.size() rows, classes.size() + 1 columns
-  std::vector<int> trials;               ///< per row
+  std::vector<std::vector<int>> counts;   ///< classes.size() rows, classes.size() + 1 columns
+  std::vector<int> trials;                ///< per row
   double Precision(std::size_t c) const;  ///< of column c; 1 when nothing was found there
   double Recall(std::size_t c) const;     ///< of row c
-  double Precision() const;  ///< over all: correct finds / all finds
-  double Recall() const;     ///< over all: trials found / trials
+  double Precision() const;               ///< over all: correct finds / all finds
+  double Recall() const;                  ///< over all: trials found / trials
 };
 
 struct RecognitionEvalOptions {
   /// Stack parameters, "group.name=value" (harness/stack_params.h).
   std::vector<std::string> settings;
-  int trials = 10;             ///< configurations per object
+  int trials = 10;  ///< configurations per object
   std::uint64_t seed = 1;
-  std::string light = "normal";  ///< normal | dim (half the light) | warm (about 3500 K)
+  std::string light = "normal";    ///< normal | dim (half the light) | warm (about 3500 K)
   std::vector<std::string> types;  ///< rows; empty: the paper's seven, then the blocks
   std::function<void(const RecognitionTrial&)> on_trial;
 };

@@ -17,10 +17,10 @@
 namespace scenecheck::harness {
 
 struct SegmentationEvalOptions {
-  std::string path;           ///< one PCD file or a folder of them (*.pcd, sorted)
-  double min_range_m = 0.4;   ///< the sensor's valid depth range
+  std::string path;          ///< one PCD file or a folder of them (*.pcd, sorted)
+  double min_range_m = 0.4;  ///< the sensor's valid depth range
   double max_range_m = 4.0;
-  double camera_height_m = 0.0;  ///< above the floor, when known (0: not known)
+  double camera_height_m = 0.0;       ///< above the floor, when known (0: not known)
   std::vector<std::string> settings;  ///< stack parameters, "group.name=value"
   /// A segment holding at least this share of an object's points counts for it
   /// (over-segmentation: two or more such segments; under-segmentation: a segment that
@@ -41,23 +41,25 @@ struct SegmentationEvalOptions {
 /// Frame-facts of one predicate: true positives, false positives, false negatives.
 struct FactCounts {
   int tp = 0, fp = 0, fn = 0;
-  double F() const { return tp == 0 ? (fp + fn == 0 ? 1.0 : 0.0) : 2.0 * tp / (2.0 * tp + fp + fn); }
+  double F() const {
+    return tp == 0 ? (fp + fn == 0 ? 1.0 : 0.0) : 2.0 * tp / (2.0 * tp + fp + fn);
+  }
 };
 
 struct SegmentationScene {
   std::string file;
-  int objects = 0;     ///< labelled objects with points in range
-  int found = 0;       ///< best segment holds >= 50 % of the object and is >= 50 % it
-  int over = 0;        ///< objects split into two or more segments
-  int under = 0;       ///< segments that hold two or more objects
-  int spurious = 0;    ///< segments of which under half the points are on any object
+  int objects = 0;   ///< labelled objects with points in range
+  int found = 0;     ///< best segment holds >= 50 % of the object and is >= 50 % it
+  int over = 0;      ///< objects split into two or more segments
+  int under = 0;     ///< segments that hold two or more objects
+  int spurious = 0;  ///< segments of which under half the points are on any object
   int segments = 0;
   double mean_share = 0.0;  ///< mean over objects of the best segment's share of it
   bool pose_found = false;
-  double drop_m = 0.0;      ///< camera above the support plane
-  double tilt_deg = 0.0;    ///< support normal from the camera's up
+  double drop_m = 0.0;    ///< camera above the support plane
+  double tilt_deg = 0.0;  ///< support normal from the camera's up
   bool support_is_floor = false;
-  double ms = 0.0;          ///< segmentation time of the frame
+  double ms = 0.0;                          ///< segmentation time of the frame
   std::vector<std::string> true_facts;      ///< from the labelled objects, named o<k>
   std::vector<std::string> believed_facts;  ///< the KB's, named after the objects matched
   FactCounts on, on_table, clear;
@@ -78,8 +80,9 @@ struct SegmentationReport {
 
 /// Throws std::runtime_error naming the file for a missing, malformed, unlabelled or
 /// unorganised cloud, and the folder when it holds no PCD file.
-SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
-                                    const std::function<void(const SegmentationScene&)>& on_scene = {});
+SegmentationReport EvalSegmentation(
+    const SegmentationEvalOptions& options,
+    const std::function<void(const SegmentationScene&)>& on_scene = {});
 
 std::string ToJson(const SegmentationReport& report);
 

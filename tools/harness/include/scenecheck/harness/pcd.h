@@ -8,12 +8,11 @@
 // bytes); other fields are skipped. Points whose z is NaN, infinite or <= 0 have no
 // reading.
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scenecheck/perception/rgbd_frame.h"
 

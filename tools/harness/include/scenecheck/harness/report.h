@@ -1,10 +1,9 @@
 #pragma once
 // Machine-readable and human-readable reports of a run (keys as the README documents them).
 
+#include <opencv2/core.hpp>
 #include <ostream>
 #include <string>
-
-#include <opencv2/core.hpp>
 
 #include "scenecheck/harness/scenario.h"
 

@@ -3,13 +3,12 @@
 // compares what the KB believes with the simulator's ground truth. It is the only
 // place of the project that sees both truth and belief.
 
+#include <Eigen/Core>
 #include <array>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/perception/camera.h"
@@ -27,7 +26,7 @@ struct ObjectRecord {
   std::optional<std::string> type;
   std::optional<std::string> colour;
   double confidence = 0.0;
-  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();   ///< box centre, world frame
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();  ///< box centre, world frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
 };
 
@@ -35,7 +34,7 @@ struct ObjectRecord {
 struct TruthRecord {
   std::string id;
   std::string type;
-  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();   ///< bounding-box centre, world frame
+  Eigen::Vector3d xyz_m = Eigen::Vector3d::Zero();  ///< bounding-box centre, world frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
   bool held = false;
@@ -57,8 +56,8 @@ struct DetectionRecord {
   double yaw_rad = 0.0;
   int points = 0;
   std::array<int, 4> roi_px{0, 0, 0, 0};  ///< x, y, width, height
-  int segment = -1;  ///< perception::Provenance: the segment it came from
-  int match = -1;    ///< ... and the LINE-MOD match (shared by linemod and linemod_hs)
+  int segment = -1;                       ///< perception::Provenance: the segment it came from
+  int match = -1;  ///< ... and the LINE-MOD match (shared by linemod and linemod_hs)
 };
 
 /// A candidate perception turned down (perception::Rejection).
@@ -82,8 +81,8 @@ struct FrameRecord {
   std::vector<TruthRecord> truth_objects;
   std::vector<DetectionRecord> detections;  ///< perception's output for the frame
   std::vector<RejectionRecord> rejections;  ///< what perception turned down, and why
-  std::vector<std::string> missing;     ///< compared truth facts the KB lacks
-  std::vector<std::string> unexpected;  ///< compared KB facts that are not true
+  std::vector<std::string> missing;         ///< compared truth facts the KB lacks
+  std::vector<std::string> unexpected;      ///< compared KB facts that are not true
   double agreement = 1.0;  ///< |believed ^ truth| / |believed u truth| over compared predicates
 };
 

@@ -393,6 +393,13 @@ TEST(SensorPresetsTest, XtionAndIdealFromTheYaml) {
   EXPECT_TRUE(i.depth.range);
   EXPECT_DOUBLE_EQ(i.K.max_range_m(), 10.0);
   EXPECT_EQ(SensorPreset("xtion").K.width(), 640);
+  // The recording sensors a user has: their ranges (a tabletop at 0.5 m is in a
+  // Kinect's and a D435's, not in the Xtion's).
+  EXPECT_DOUBLE_EQ(SensorPreset("kinect_v1").K.min_range_m(), 0.5);
+  EXPECT_DOUBLE_EQ(SensorPreset("kinect_v1").K.max_range_m(), 4.0);
+  EXPECT_DOUBLE_EQ(SensorPreset("realsense_d435").K.min_range_m(), 0.3);
+  EXPECT_NEAR(SensorPreset("realsense_d435").K.hfov_rad(), 69.0 * kPi / 180.0, 1e-9);
+  EXPECT_TRUE(SensorPreset("realsense_d435").depth.axial);
 }
 
 TEST(SensorPresetsTest, UnknownPresetNamesTheFileAndTheChoices) {
@@ -402,7 +409,7 @@ TEST(SensorPresetsTest, UnknownPresetNamesTheFileAndTheChoices) {
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("cameras.yaml"));
     EXPECT_THAT(e.what(), HasSubstr("unknown camera preset 'kinect2'"));
-    EXPECT_THAT(e.what(), HasSubstr("ideal, xtion"));
+    EXPECT_THAT(e.what(), HasSubstr("ideal, kinect_v1, realsense_d435, xtion"));
   }
 }
 

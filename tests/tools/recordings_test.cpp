@@ -405,5 +405,30 @@ TEST(InterpretPcdTest, OneFrameOfAStillSceneIsGivenTheFramesTheKbSettlesIn) {
   EXPECT_TRUE(once.frames[0].objects.empty());
 }
 
+TEST(InterpretPcdTest, ReadingsOutsideTheSensorsRangeAreCountedAndIgnored) {
+  cv::Mat depth(2, 4, CV_32FC1, cv::Scalar(0.0f));
+  depth.at<float>(0, 0) = 0.3f;  // too near
+  depth.at<float>(0, 1) = 1.0f;
+  depth.at<float>(0, 2) = 2.0f;
+  depth.at<float>(1, 3) = 5.0f;  // too far; the four zeros are no readings
+  EXPECT_DOUBLE_EQ(OutsideRangeShare(depth, 0.5, 4.0), 0.5);
+  EXPECT_DOUBLE_EQ(OutsideRangeShare(cv::Mat::zeros(2, 2, CV_32FC1), 0.5, 4.0), 0.0);
+
+  // The robot's camera sees its table about 1.1 m away: a range from 2 m leaves only the
+  // floor, and the objects on the table are not believed.
+  const Recorded r = Record("  - {id: a, type: red_block, xyz: [1.2, -0.1, 0.72]}\n");
+  const fs::path file = Scratch() / "range.pcd";
+  WritePcd(file.string(), r.cloud);
+  InterpretOptions options;
+  options.recognition = false;
+  const InterpretedScene all = InterpretPcd(file.string(), options);
+  ASSERT_EQ(all.outside_range.size(), 1u);
+  EXPECT_EQ(all.frames[0].objects.size(), 1u);
+  options.min_range_m = 2.0;
+  const InterpretedScene far = InterpretPcd(file.string(), options);
+  EXPECT_GT(far.outside_range[0], all.outside_range[0] + 0.3);  // the table and its block
+  EXPECT_TRUE(far.frames[0].objects.empty());
+}
+
 }  // namespace
 }  // namespace scenecheck::harness

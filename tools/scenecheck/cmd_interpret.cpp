@@ -1,5 +1,6 @@
 // `scenecheck interpret DIR`: perception + KB on recorded RGB-D frames, no simulator.
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -9,6 +10,7 @@
 #include "commands.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/report.h"
+#include "scenecheck/sim/sensor.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -18,7 +20,8 @@ struct InterpretArgs {
   std::string json;
   bool quiet = false;
   bool no_recognition = false;
-  std::vector<double> range_m{0.8, 3.5};
+  std::vector<double> range_m;  // empty: the sensor preset's, or 0.4-4 m
+  std::string sensor;
   double camera_height_m = 0.0;
   int repeat = 0;
   std::vector<std::string> settings;
@@ -27,8 +30,18 @@ struct InterpretArgs {
 int RunInterpret(const InterpretArgs& args) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   harness::InterpretOptions options;
-  options.min_range_m = args.range_m[0];
-  options.max_range_m = args.range_m[1];
+  if (!args.sensor.empty()) {
+    const sim::SensorModel preset = sim::SensorPreset(args.sensor);
+    options.min_range_m = preset.K.min_range_m();
+    options.max_range_m = preset.K.max_range_m();
+  }
+  if (args.range_m.size() == 2) {
+    if (!(args.range_m[0] > 0.0 && args.range_m[0] < args.range_m[1])) {
+      throw std::invalid_argument("--range: expected 0 < MIN < MAX");
+    }
+    options.min_range_m = args.range_m[0];
+    options.max_range_m = args.range_m[1];
+  }
   options.recognition = !args.no_recognition;
   options.repeat = args.repeat;
   options.settings = args.settings;
@@ -37,11 +50,23 @@ int RunInterpret(const InterpretArgs& args) {
   };
   std::vector<harness::InterpretedScene> scenes;
   bool agrees = true;
+  // Readings the range left out, said rather than dropped silently.
+  auto say_range = [&](const harness::InterpretedScene& s) {
+    double worst = 0.0;
+    for (double share : s.outside_range) worst = std::max(worst, share);
+    if (worst <= 0.0) return;
+    std::cout << "  " << std::fixed << std::setprecision(1) << 100.0 * worst
+              << "% of a frame's readings (at most) lie outside the range " << std::setprecision(2)
+              << options.min_range_m << "-" << options.max_range_m
+              << " m and were ignored (--range, --sensor)\n";
+  };
   if (harness::IsPcdRecording(args.dir)) {
     std::cout << "PCD recording " << args.dir << '\n';
     std::string note;
     scenes.push_back(harness::InterpretPcd(args.dir, options, args.camera_height_m, &note));
-    std::cout << "  " << note << "\n  believed:";
+    std::cout << "  " << note << "\n";
+    say_range(scenes.back());
+    std::cout << "  believed:";
     if (!scenes.back().frames.empty()) {
       for (const auto& f : scenes.back().frames.back().believed) std::cout << ' ' << f;
     }
@@ -54,6 +79,7 @@ int RunInterpret(const InterpretArgs& args) {
     std::cout << "scene folder " << dir << '\n';
     scenes.push_back(harness::InterpretScene(dir, options));
     const harness::InterpretedScene& s = scenes.back();
+    say_range(s);
     if (s.frames.empty()) continue;
     const harness::FrameRecord& last = s.frames.back();
     std::cout << "  believed:";
@@ -88,8 +114,12 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
   cmd->add_option("--json", args->json, "write believed facts and objects per frame as JSON");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
   cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
-  cmd->add_option("--range", args->range_m, "the sensor's valid depth range MIN MAX (m)")
+  cmd->add_option("--range", args->range_m,
+                  "the sensor's valid depth range MIN MAX (m); default: the --sensor preset's, "
+                  "else 0.4 4")
       ->expected(2);
+  cmd->add_option("--sensor", args->sensor,
+                  "the recording's sensor (a camera preset: kinect_v1, xtion, realsense_d435)");
   cmd->add_option("--camera-height", args->camera_height_m,
                   "PCD recordings: the camera's height above the floor (m), when known")
       ->check(CLI::NonNegativeNumber);

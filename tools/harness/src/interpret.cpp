@@ -184,6 +184,9 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
     }
     cv::Mat depth;
     raw.convertTo(depth, CV_32FC1, depth_scale / 1000.0);
+    scene.outside_range.push_back(
+        OutsideRangeShare(depth, options.min_range_m, options.max_range_m));
+    depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
 
     Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
     X_CW.linear() << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
@@ -220,6 +223,19 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
   const Naming naming(stack.believed(), truth_objects);
   scene.pddl = kb::ToPddl(stack.relations(), kb_ids, naming.AsFunction(), "recorded");
   return scene;
+}
+
+double OutsideRangeShare(const cv::Mat& depth, double min_m, double max_m) {
+  int read = 0, outside = 0;
+  for (int v = 0; v < depth.rows; ++v) {
+    const float* row = depth.ptr<float>(v);
+    for (int u = 0; u < depth.cols; ++u) {
+      if (!(row[u] > 0.0f)) continue;
+      ++read;
+      outside += row[u] < min_m || row[u] > max_m;
+    }
+  }
+  return read > 0 ? static_cast<double>(outside) / read : 0.0;
 }
 
 bool IsPcdRecording(const std::string& path) {
@@ -277,6 +293,8 @@ InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& o
     const int index = static_cast<int>(i);
     const perception::RgbdFrame frame = FrameOf(cloud, *K, X_WC, index / 30.0, index);
     cv::Mat depth = frame.depth().clone();
+    scene.outside_range.push_back(
+        OutsideRangeShare(depth, options.min_range_m, options.max_range_m));
     depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
     const int times = RepeatsOf(options, files.size());
     for (int r = 0; r < times; ++r) {
@@ -320,6 +338,7 @@ std::string ToJson(const std::vector<InterpretedScene>& scenes) {
       const std::size_t k = static_cast<std::size_t>(&f - s.frames.data());
       if (k < s.X_WC.size()) AddPose(s.X_WC[k], &frame);
       frame["pose"] = s.pose_estimated ? "estimated" : "given";
+      if (k < s.outside_range.size()) frame["outside_range"] = s.outside_range[k];
       if (s.has_truth) {
         frame["truth"] = f.truth;
         frame["missing"] = f.missing;

@@ -19,8 +19,10 @@
 namespace scenecheck::harness {
 
 struct InterpretOptions {
-  double min_range_m = 0.8;  ///< the sensor's valid depth range (Xtion by default)
-  double max_range_m = 3.5;
+  /// The sensor's valid depth range: readings outside it are none (counted per frame,
+  /// InterpretedScene::outside_range). The default keeps a tabletop 0.4 m away.
+  double min_range_m = 0.4;
+  double max_range_m = 4.0;
   bool recognition = true;
   /// Times each recorded frame is given to the KB, as that many frames of a still scene
   /// (eq. 2 gathers confidence over frames: one frame of segmentation alone, weight 0.25,
@@ -42,6 +44,8 @@ struct InterpretedScene {
   std::vector<FrameRecord> frames;
   std::vector<Eigen::Isometry3d> X_WC;  ///< the camera pose used, per frame
   bool pose_estimated = false;          ///< from the support plane, not given
+  /// Per frame, the share of depth readings outside the range (ignored).
+  std::vector<double> outside_range;
   std::string pddl;
 };
 
@@ -52,6 +56,9 @@ std::vector<std::string> FindSceneFolders(const std::string& dir);
 /// Interprets one scene folder. Throws std::runtime_error "<file>: <what was expected>"
 /// for a missing or malformed file (no half-written output is the caller's concern).
 InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOptions& options);
+
+/// The share of readings (> 0) of a depth image outside [min_m, max_m]; 0 when none.
+double OutsideRangeShare(const cv::Mat& depth, double min_m, double max_m);
 
 /// Whether `path` is a PCD recording: a .pcd file, or a folder with .pcd files and no
 /// scene_camera.json.

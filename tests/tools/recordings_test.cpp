@@ -17,6 +17,7 @@
 #include "scenecheck/harness/eval_segmentation.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/pcd.h"
+#include <opencv2/imgcodecs.hpp>
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/renderer.h"
@@ -428,6 +429,53 @@ TEST(InterpretPcdTest, ReadingsOutsideTheSensorsRangeAreCountedAndIgnored) {
   const InterpretedScene far = InterpretPcd(file.string(), options);
   EXPECT_GT(far.outside_range[0], all.outside_range[0] + 0.3);  // the table and its block
   EXPECT_TRUE(far.frames[0].objects.empty());
+}
+
+TEST(InterpretTumTest, ATumFolderIsOneSequenceAndAnAbsentImageIsNamed) {
+  const Recorded r = Record("  - {id: a, type: red_block, xyz: [1.2, -0.1, 0.72]}\n");
+  const fs::path dir = Scratch() / "tum";
+  fs::create_directories(dir / "rgb");
+  fs::create_directories(dir / "depth");
+  cv::Mat bgr(r.cloud.height, r.cloud.width, CV_8UC3), depth(r.cloud.height, r.cloud.width, CV_16UC1);
+  for (int v = 0; v < r.cloud.height; ++v) {
+    for (int u = 0; u < r.cloud.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * r.cloud.width + u;
+      const auto& c = r.cloud.rgb[i];
+      bgr.at<cv::Vec3b>(v, u) = cv::Vec3b(c[2], c[1], c[0]);
+      const float z = r.cloud.xyz[i].z();
+      depth.at<std::uint16_t>(v, u) =
+          z > 0.0f && z < 13.0f ? static_cast<std::uint16_t>(std::lround(z * 5000.0)) : 0;
+    }
+  }
+  cv::imwrite((dir / "rgb" / "1.000.png").string(), bgr);
+  cv::imwrite((dir / "depth" / "1.010.png").string(), depth);
+  cv::imwrite((dir / "depth" / "1.043.png").string(), depth);
+  WriteText(dir / "rgb.txt", "# color images\n1.000 rgb/1.000.png\n");
+  WriteText(dir / "depth.txt", "# depth maps\n1.010 depth/1.010.png\n1.043 depth/1.043.png\n");
+  ASSERT_TRUE(IsTumRecording(dir.string()));
+  TumIntrinsics K;
+  K.fx = r.K.fx();
+  K.fy = r.K.fy();
+  K.cx = r.K.cx();
+  K.cy = r.K.cy();
+  InterpretOptions options;
+  options.recognition = false;
+  const InterpretedScene scene = InterpretTum(dir.string(), options, K);
+  ASSERT_EQ(scene.frames.size(), 2u);
+  EXPECT_NEAR(scene.X_WC[0].translation().z(), r.X_WC.translation().z(), 0.01);
+  // Two frames of segmentation alone (0.25 each): the block is believed.
+  ASSERT_EQ(scene.frames[1].objects.size(), 1u);
+  EXPECT_NEAR(scene.frames[1].objects[0].xyz_m.z(), 0.75, 0.01);
+
+  WriteText(dir / "depth.txt", "1.010 depth/1.010.png\n1.043 depth/missing.png\n");
+  try {
+    InterpretTum(dir.string(), options, K);
+    FAIL() << "an absent image was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "depth.txt").string() + ":2: "), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("missing.png: no such image"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -24,6 +24,8 @@ struct InterpretArgs {
   std::string sensor;
   double camera_height_m = 0.0;
   int repeat = 0;
+  std::vector<double> intrinsics;  // fx fy cx cy of a TUM recording
+  double depth_factor = 5000.0;
   std::vector<std::string> settings;
 };
 
@@ -60,10 +62,23 @@ int RunInterpret(const InterpretArgs& args) {
               << options.min_range_m << "-" << options.max_range_m
               << " m and were ignored (--range, --sensor)\n";
   };
-  if (harness::IsPcdRecording(args.dir)) {
-    std::cout << "PCD recording " << args.dir << '\n';
+  const bool tum = harness::IsTumRecording(args.dir);
+  if (tum || harness::IsPcdRecording(args.dir)) {
+    std::cout << (tum ? "TUM RGB-D recording " : "PCD recording ") << args.dir << '\n';
     std::string note;
-    scenes.push_back(harness::InterpretPcd(args.dir, options, args.camera_height_m, &note));
+    if (tum) {
+      harness::TumIntrinsics K;
+      if (args.intrinsics.size() == 4) {
+        K.fx = args.intrinsics[0];
+        K.fy = args.intrinsics[1];
+        K.cx = args.intrinsics[2];
+        K.cy = args.intrinsics[3];
+      }
+      K.depth_factor = args.depth_factor;
+      scenes.push_back(harness::InterpretTum(args.dir, options, K, args.camera_height_m, &note));
+    } else {
+      scenes.push_back(harness::InterpretPcd(args.dir, options, args.camera_height_m, &note));
+    }
     std::cout << "  " << note << "\n";
     say_range(scenes.back());
     std::cout << "  believed:";
@@ -108,8 +123,9 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
   CLI::App* cmd = app.add_subcommand(
       "interpret", "run perception + KB on recorded RGB-D frames (BOP layout), no simulator");
   cmd->add_option("dir", args->dir,
-                  "scene folder (scene_camera.json, rgb/, depth/) or a folder of them; or an "
-                  "organised PCD file or a folder of them (one sequence)")
+                  "scene folder (scene_camera.json, rgb/, depth/) or a folder of them; an "
+                  "organised PCD file or a folder of them (one sequence); or a TUM RGB-D "
+                  "folder (rgb.txt, depth.txt)")
       ->required();
   cmd->add_option("--json", args->json, "write believed facts and objects per frame as JSON");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
@@ -123,6 +139,12 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
   cmd->add_option("--camera-height", args->camera_height_m,
                   "PCD recordings: the camera's height above the floor (m), when known")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--intrinsics", args->intrinsics,
+                  "TUM recordings: the camera's fx fy cx cy (px; default 525 525 319.5 239.5)")
+      ->expected(4);
+  cmd->add_option("--depth-factor", args->depth_factor,
+                  "TUM recordings: depth PNG units per metre (default 5000)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--repeat", args->repeat,
                   "give the KB each frame N times, as N frames of a still scene (default: 10 "
                   "for a recording of one frame, else 1)")

@@ -247,9 +247,46 @@ bool IsPcdRecording(const std::string& path) {
   return false;
 }
 
-InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& options,
-                              double camera_height_m, std::string* pose_note) {
-  const std::vector<std::string> files = PcdFilesIn(path);
+namespace {
+
+// One frame of a recording without a pose: colour (BGR), depth (m, 0 = none), where it
+// came from, and its time.
+struct RecordedImages {
+  cv::Mat bgr, depth;
+  std::string where;
+  double t_s = 0.0;
+};
+
+// The camera's pose over the support plane of the first frame (its readings in range).
+Eigen::Isometry3d EstimatePose(const RecordedImages& first, const perception::CameraIntrinsics& K,
+                               const InterpretOptions& options, double camera_height_m,
+                               std::string* pose_note) {
+  cv::Mat depth = first.depth.clone();
+  depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
+  perception::CameraPoseParams pose_params;
+  pose_params.camera_height_m = camera_height_m;
+  const auto pose = perception::EstimateCameraPose(depth, K, pose_params);
+  if (!pose) {
+    throw std::runtime_error(first.where +
+                             ": no support plane in range to set the camera's pose from "
+                             "(expected a floor or table in view)");
+  }
+  if (pose_note) {
+    std::ostringstream note;
+    note << std::fixed << std::setprecision(2) << "camera estimated " << pose->drop_m
+         << " m above the " << (pose->support_is_floor ? "floor" : "table");
+    if (!pose->support_is_floor) note << ", " << pose->X_WC.translation().z() << " m above the floor";
+    *pose_note = note.str();
+  }
+  return pose->X_WC;
+}
+
+// A recording without poses as one sequence seen by a static camera: frames(i) gives frame
+// i of n, K the intrinsics (from the first frame when it has to be fitted).
+template <typename Frames, typename Intrinsics>
+InterpretedScene InterpretSequence(const std::string& path, std::size_t n, Frames&& frames,
+                                   Intrinsics&& intrinsics_of, const InterpretOptions& options,
+                                   double camera_height_m, std::string* pose_note) {
   StackUnderTest::Options stack_options;
   stack_options.recognition = options.recognition;
   for (const std::string& setting : options.settings) SetParam(&stack_options.config, setting);
@@ -260,52 +297,31 @@ InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& o
   std::optional<perception::CameraIntrinsics> K;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
   sim::CapturedFrame capture;  // no truth
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    const PcdCloud cloud = ReadPcd(files[i]);
+  const int times = RepeatsOf(options, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    RecordedImages images = frames(i);
     if (!K) {
-      K = IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, files[i]);
-      const perception::RgbdFrame probe = FrameOf(cloud, *K, Eigen::Isometry3d::Identity(), 0.0, 0);
-      cv::Mat depth = probe.depth().clone();
-      depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
-      perception::CameraPoseParams pose_params;
-      pose_params.camera_height_m = camera_height_m;
-      const auto pose = perception::EstimateCameraPose(depth, *K, pose_params);
-      if (!pose) {
-        throw std::runtime_error(files[i] +
-                                 ": no support plane in range to set the camera's "
-                                 "pose from (expected a floor or table in view)");
-      }
-      X_WC = pose->X_WC;
-      if (pose_note) {
-        std::ostringstream note;
-        note << std::fixed << std::setprecision(2) << "camera estimated " << pose->drop_m
-             << " m above the " << (pose->support_is_floor ? "floor" : "table");
-        if (!pose->support_is_floor) {
-          note << ", " << X_WC.translation().z() << " m above the floor";
-        }
-        *pose_note = note.str();
-      }
+      K = intrinsics_of(i);
+      X_WC = EstimatePose(images, *K, options, camera_height_m, pose_note);
     }
-    if (cloud.width != K->width() || cloud.height != K->height()) {
-      throw std::runtime_error(files[i] + ": expected " + std::to_string(K->width()) + " x " +
-                               std::to_string(K->height()) + " points, as the first frame");
+    if (images.depth.cols != K->width() || images.depth.rows != K->height()) {
+      throw std::runtime_error(images.where + ": expected " + std::to_string(K->width()) + " x " +
+                               std::to_string(K->height()) + " pixels, as the first frame");
     }
-    const int index = static_cast<int>(i);
-    const perception::RgbdFrame frame = FrameOf(cloud, *K, X_WC, index / 30.0, index);
-    cv::Mat depth = frame.depth().clone();
     scene.outside_range.push_back(
-        OutsideRangeShare(depth, options.min_range_m, options.max_range_m));
-    depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
-    const int times = RepeatsOf(options, files.size());
+        OutsideRangeShare(images.depth, options.min_range_m, options.max_range_m));
+    images.depth.setTo(0.0f, (images.depth < options.min_range_m) |
+                                 (images.depth > options.max_range_m));
+    const int index = static_cast<int>(i);
     for (int r = 0; r < times; ++r) {
-      stack.Update(
-          perception::RgbdFrame(frame.rgb(), depth, *K, X_WC, index / 30.0, index * times + r),
-          kb::GripperState{});
+      stack.Update(perception::RgbdFrame(images.bgr, images.depth, *K, X_WC, images.t_s,
+                                         index * times + r),
+                   kb::GripperState{});
     }
     scene.X_WC.push_back(X_WC);
     capture.index = index;
     const Naming naming(stack.believed(), {});
-    FrameRecord rec = MakeFrameRecord(0, stack, naming, capture, {}, index / 30.0);
+    FrameRecord rec = MakeFrameRecord(0, stack, naming, capture, {}, images.t_s);
     rec.missing.clear();
     rec.unexpected.clear();
     if (options.on_frame) options.on_frame(path, rec);
@@ -316,6 +332,95 @@ InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& o
   const Naming naming(stack.believed(), {});
   scene.pddl = kb::ToPddl(stack.relations(), kb_ids, naming.AsFunction(), "recorded");
   return scene;
+}
+
+// A TUM RGB-D list (rgb.txt, depth.txt): "timestamp path" per line, '#' comments.
+std::vector<std::pair<double, std::string>> ReadTumList(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open file (a TUM RGB-D list)");
+  std::vector<std::pair<double, std::string>> out;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    double t = 0.0;
+    std::string name;
+    if (!(words >> t >> name)) {
+      throw std::runtime_error(file.string() + ":" + std::to_string(n) +
+                               ": expected 'timestamp path'");
+    }
+    const fs::path image = file.parent_path() / name;
+    if (!fs::is_regular_file(image)) {
+      throw std::runtime_error(file.string() + ":" + std::to_string(n) + ": " + image.string() +
+                               ": no such image");
+    }
+    out.emplace_back(t, image.string());
+  }
+  if (out.empty()) throw std::runtime_error(file.string() + ": no frames listed");
+  return out;
+}
+
+}  // namespace
+
+InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& options,
+                              double camera_height_m, std::string* pose_note) {
+  const std::vector<std::string> files = PcdFilesIn(path);
+  std::optional<PcdCloud> first;
+  auto frames = [&](std::size_t i) {
+    const PcdCloud cloud = ReadPcd(files[i]);
+    if (i == 0) first = cloud;
+    const perception::CameraIntrinsics K =
+        IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, files[i]);
+    const perception::RgbdFrame f = FrameOf(cloud, K, Eigen::Isometry3d::Identity(), 0.0, 0);
+    return RecordedImages{f.rgb(), f.depth().clone(), files[i], static_cast<double>(i) / 30.0};
+  };
+  auto intrinsics = [&](std::size_t i) {
+    return IntrinsicsOf(*first, options.min_range_m, options.max_range_m, files[i]);
+  };
+  return InterpretSequence(path, files.size(), frames, intrinsics, options, camera_height_m,
+                           pose_note);
+}
+
+bool IsTumRecording(const std::string& path) {
+  return fs::is_directory(path) && fs::exists(fs::path(path) / "rgb.txt") &&
+         fs::exists(fs::path(path) / "depth.txt");
+}
+
+InterpretedScene InterpretTum(const std::string& path, const InterpretOptions& options,
+                              const TumIntrinsics& intrinsics, double camera_height_m,
+                              std::string* pose_note) {
+  const auto rgb = ReadTumList(fs::path(path) / "rgb.txt");
+  const auto depth = ReadTumList(fs::path(path) / "depth.txt");
+  // Each depth image with the colour image nearest in time.
+  auto frames = [&](std::size_t i) {
+    const auto& [t, depth_path] = depth[i];
+    const auto nearest = std::min_element(rgb.begin(), rgb.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.first - t) < std::abs(b.first - t);
+    });
+    RecordedImages out;
+    out.where = depth_path;
+    out.t_s = t - depth.front().first;
+    out.bgr = cv::imread(nearest->second, cv::IMREAD_COLOR);
+    if (out.bgr.empty()) throw std::runtime_error(nearest->second + ": cannot read a colour image");
+    const cv::Mat raw = cv::imread(depth_path, cv::IMREAD_UNCHANGED);
+    if (raw.empty() || raw.type() != CV_16UC1) {
+      throw std::runtime_error(depth_path + ": expected a 16-bit single-channel depth PNG");
+    }
+    if (raw.size() != out.bgr.size()) {
+      throw std::runtime_error(depth_path + ": not the size of its colour image " + nearest->second);
+    }
+    raw.convertTo(out.depth, CV_32FC1, 1.0 / intrinsics.depth_factor);
+    return out;
+  };
+  auto K = [&](std::size_t) {
+    const cv::Mat probe = cv::imread(depth.front().second, cv::IMREAD_UNCHANGED);
+    return perception::CameraIntrinsics(probe.cols, probe.rows, intrinsics.fx, intrinsics.fy,
+                                        intrinsics.cx, intrinsics.cy, options.min_range_m,
+                                        options.max_range_m);
+  };
+  return InterpretSequence(path, depth.size(), frames, K, options, camera_height_m, pose_note);
 }
 
 std::string ToJson(const std::vector<InterpretedScene>& scenes) {

@@ -73,6 +73,25 @@ bool IsPcdRecording(const std::string& path);
 InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& options,
                               double camera_height_m = 0.0, std::string* pose_note = nullptr);
 
+/// The camera of a TUM RGB-D recording (its lists give no intrinsics): the defaults are
+/// the dataset's for its own Kinects ("ROS default"); depth PNGs hold depth_factor units
+/// per metre.
+struct TumIntrinsics {
+  double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
+  double depth_factor = 5000.0;
+};
+
+/// Whether `path` is a TUM RGB-D recording: a folder with rgb.txt and depth.txt.
+bool IsTumRecording(const std::string& path);
+
+/// Interprets a TUM RGB-D recording as one sequence: each depth image (depth.txt) with
+/// the colour image nearest in time (rgb.txt), the pose estimated from the first as for
+/// PCD. Throws std::runtime_error naming the list and line for a malformed entry or an
+/// absent image, or the image that cannot be read.
+InterpretedScene InterpretTum(const std::string& path, const InterpretOptions& options,
+                              const TumIntrinsics& intrinsics = {}, double camera_height_m = 0.0,
+                              std::string* pose_note = nullptr);
+
 std::string ToJson(const std::vector<InterpretedScene>& scenes);
 
 }  // namespace scenecheck::harness

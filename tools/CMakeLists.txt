@@ -49,6 +49,7 @@ add_executable(scenecheck
   scenecheck/cmd_train.cpp
   scenecheck/cmd_hunt.cpp
   scenecheck/cmd_params.cpp
+  scenecheck/cmd_range.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
 

@@ -293,16 +293,24 @@ TEST(CameraFromCloudTest, IntrinsicsAndPoseComeBackFromTheCloudAlone) {
   EXPECT_FALSE(perception::EstimateCameraPose(cv::Mat::zeros(480, 640, CV_32FC1), K).has_value());
 }
 
+// A folder of its own holding one labelled cloud, and eval segmentation's options for it
+// (segmentation alone: no trained model needed).
+SegmentationEvalOptions LabelledFolder(const std::string& name, const PcdCloud& cloud) {
+  const fs::path dir = Scratch() / name;
+  fs::create_directories(dir);
+  WritePcd((dir / "scene0.pcd").string(), cloud);
+  SegmentationEvalOptions options;
+  options.path = dir.string();
+  options.recognition = false;
+  return options;
+}
+
 TEST(SegmentationEvalTest, SeparateObjectsAreFoundWholeAndAMislabelledOneIsNot) {
   const Recorded r = Record(
       "  - {id: a, type: red_block, xyz: [1.2, -0.1, 0.72]}\n"
       "  - {id: b, type: unknown_box, size: [0.10, 0.08, 0.12], colour: [40, 160, 60], xyz: [1.3, 0.15, 0.72]}\n");
-  const fs::path dir = Scratch() / "labelled";
-  fs::create_directories(dir);
-  WritePcd((dir / "scene0.pcd").string(), r.cloud);
-  SegmentationEvalOptions options;
-  options.path = dir.string();
-  options.recognition = false;  // segmentation alone: no trained model needed
+  const SegmentationEvalOptions options = LabelledFolder("labelled", r.cloud);
+  const fs::path dir = options.path;
   const SegmentationReport report = EvalSegmentation(options);
   ASSERT_EQ(report.scenes.size(), 1u);
   const SegmentationScene& s = report.scenes[0];
@@ -338,12 +346,8 @@ TEST(SegmentationEvalTest, FactsOfTheLabelledObjectsRestEachOnWhatIsBeneathIt) {
   const Recorded r = Record(
       "  - {id: b, type: unknown_box, size: [0.14, 0.10, 0.10], colour: [40, 160, 60], xyz: [1.25, 0.0, 0.72]}\n"
       "  - {id: a, type: red_block, on: b}\n");
-  const fs::path dir = Scratch() / "stacked";
-  fs::create_directories(dir);
-  WritePcd((dir / "scene0.pcd").string(), r.cloud);
-  SegmentationEvalOptions options;
-  options.path = dir.string();
-  options.recognition = false;  // segmentation alone: no trained model needed
+  const SegmentationEvalOptions options = LabelledFolder("stacked", r.cloud);
+  const fs::path dir = options.path;
   const SegmentationReport report = EvalSegmentation(options);
   ASSERT_EQ(report.scenes.size(), 1u);
   const SegmentationScene& s = report.scenes[0];

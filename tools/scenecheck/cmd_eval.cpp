@@ -16,7 +16,6 @@
 #include "scenecheck/harness/mutants.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/sim/catalog.h"
-#include "scenecheck/sim/sensor.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -249,25 +248,13 @@ int RunMutants(const EvalArgs<harness::MutantsOptions>& args, const Globals& glo
 }
 
 struct SegmentationArgs : EvalArgs<harness::SegmentationEvalOptions> {
-  std::vector<double> range_m;  // empty: the sensor preset's, or 0.4-4 m
-  std::string sensor;
+  RangeArgs range;
 };
 
 int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
   if (!in.json.empty()) harness::CheckWritable(in.json);
   SegmentationArgs args = in;
-  if (!in.sensor.empty()) {
-    const sim::SensorModel preset = sim::SensorPreset(in.sensor);
-    args.options.min_range_m = preset.K.min_range_m();
-    args.options.max_range_m = preset.K.max_range_m();
-  }
-  if (in.range_m.size() == 2) {
-    if (!(in.range_m[0] > 0.0 && in.range_m[0] < in.range_m[1])) {
-      throw std::invalid_argument("--range: expected 0 < MIN < MAX");
-    }
-    args.options.min_range_m = in.range_m[0];
-    args.options.max_range_m = in.range_m[1];
-  }
+  ResolveRange(in.range, &args.options.min_range_m, &args.options.max_range_m);
   args.options.recognition = !globals.no_recognition;
   std::cout << "segmentation against labels (objects found: best segment >= 50 % of the "
                "object and >= 50 % it)\n";
@@ -411,12 +398,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->required();
   sg->add_option("--json", segmentation->json, "write the report as JSON to this file");
   AddSetOption(sg, &segmentation->options.settings);
-  sg->add_option("--range", segmentation->range_m,
-                 "the sensor's valid depth range MIN MAX (m); default: the --sensor preset's, "
-                 "else 0.4 4")
-      ->expected(2);
-  sg->add_option("--sensor", segmentation->sensor,
-                 "the recording's sensor (a camera preset: kinect_v1, xtion, realsense_d435)");
+  AddRangeOptions(sg, &segmentation->range);
   sg->add_flag(
       "--no-facts", [segmentation](std::int64_t) { segmentation->options.facts = false; },
       "score the segments only, not the stack's facts");

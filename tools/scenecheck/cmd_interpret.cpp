@@ -10,7 +10,6 @@
 #include "commands.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/report.h"
-#include "scenecheck/sim/sensor.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -20,8 +19,7 @@ struct InterpretArgs {
   std::string json;
   bool quiet = false;
   bool no_recognition = false;
-  std::vector<double> range_m;  // empty: the sensor preset's, or 0.4-4 m
-  std::string sensor;
+  RangeArgs range;
   double camera_height_m = 0.0;
   int repeat = 0;
   std::vector<double> intrinsics;  // fx fy cx cy of a TUM recording
@@ -32,18 +30,7 @@ struct InterpretArgs {
 int RunInterpret(const InterpretArgs& args) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
   harness::InterpretOptions options;
-  if (!args.sensor.empty()) {
-    const sim::SensorModel preset = sim::SensorPreset(args.sensor);
-    options.min_range_m = preset.K.min_range_m();
-    options.max_range_m = preset.K.max_range_m();
-  }
-  if (args.range_m.size() == 2) {
-    if (!(args.range_m[0] > 0.0 && args.range_m[0] < args.range_m[1])) {
-      throw std::invalid_argument("--range: expected 0 < MIN < MAX");
-    }
-    options.min_range_m = args.range_m[0];
-    options.max_range_m = args.range_m[1];
-  }
+  ResolveRange(args.range, &options.min_range_m, &options.max_range_m);
   options.recognition = !args.no_recognition;
   options.repeat = args.repeat;
   options.settings = args.settings;
@@ -130,12 +117,7 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
   cmd->add_option("--json", args->json, "write believed facts and objects per frame as JSON");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
   cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
-  cmd->add_option("--range", args->range_m,
-                  "the sensor's valid depth range MIN MAX (m); default: the --sensor preset's, "
-                  "else 0.4 4")
-      ->expected(2);
-  cmd->add_option("--sensor", args->sensor,
-                  "the recording's sensor (a camera preset: kinect_v1, xtion, realsense_d435)");
+  AddRangeOptions(cmd, &args->range);
   cmd->add_option("--camera-height", args->camera_height_m,
                   "PCD recordings: the camera's height above the floor (m), when known")
       ->check(CLI::NonNegativeNumber);

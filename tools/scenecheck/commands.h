@@ -33,6 +33,17 @@ Runner AddTrainCommand(CLI::App& app, const Globals& globals);
 Runner AddHuntCommand(CLI::App& app, const Globals& globals);
 Runner AddParamsCommand(CLI::App& app, const Globals& globals);
 
+/// `--range MIN MAX` and `--sensor NAME` of a subcommand that reads recordings.
+struct RangeArgs {
+  std::vector<double> range_m;  ///< empty: the sensor preset's, or the caller's default
+  std::string sensor;
+};
+void AddRangeOptions(CLI::App* cmd, RangeArgs* args);
+/// The range the options give: the preset's, then --range over it; *min_m and *max_m
+/// keep their values when neither is given. Throws std::invalid_argument for an unknown
+/// preset or a range that is not 0 < MIN < MAX.
+void ResolveRange(const RangeArgs& args, double* min_m, double* max_m);
+
 /// Adds `--set group.name=value` (repeatable) to a subcommand that runs the stack; each
 /// assignment is checked while parsing (harness::SetParam), so a bad one is a parse error.
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings);

@@ -279,11 +279,15 @@ void ScoreFacts(const PcdCloud& cloud, const perception::RgbdFrame& frame,
   CountFacts(scene->true_facts, scene->believed_facts, "clear", &scene->clear);
 }
 
-FactCounts Add(FactCounts a, const FactCounts& b) {
-  a.tp += b.tp;
-  a.fp += b.fp;
-  a.fn += b.fn;
-  return a;
+// One predicate's counts over all scenes.
+FactCounts Total(const std::vector<SegmentationScene>& scenes, FactCounts SegmentationScene::*of) {
+  FactCounts c;
+  for (const SegmentationScene& s : scenes) {
+    c.tp += (s.*of).tp;
+    c.fp += (s.*of).fp;
+    c.fn += (s.*of).fn;
+  }
+  return c;
 }
 
 // The segments over the dimmed colour image, each in a colour of its own, and the
@@ -336,21 +340,11 @@ int SegmentationReport::spurious() const {
 int SegmentationReport::segments() const {
   return Sum(scenes, [](auto& s) { return s.segments; });
 }
-FactCounts SegmentationReport::on() const {
-  FactCounts c;
-  for (const SegmentationScene& s : scenes) c = Add(c, s.on);
-  return c;
-}
+FactCounts SegmentationReport::on() const { return Total(scenes, &SegmentationScene::on); }
 FactCounts SegmentationReport::on_table() const {
-  FactCounts c;
-  for (const SegmentationScene& s : scenes) c = Add(c, s.on_table);
-  return c;
+  return Total(scenes, &SegmentationScene::on_table);
 }
-FactCounts SegmentationReport::clear() const {
-  FactCounts c;
-  for (const SegmentationScene& s : scenes) c = Add(c, s.clear);
-  return c;
-}
+FactCounts SegmentationReport::clear() const { return Total(scenes, &SegmentationScene::clear); }
 
 SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
                                     const std::function<void(const SegmentationScene&)>& on_scene) {

@@ -408,6 +408,21 @@ TEST(InterpretPcdTest, OneFrameOfAStillSceneIsGivenTheFramesTheKbSettlesIn) {
   options.repeat = 1;
   const InterpretedScene once = InterpretPcd(file.string(), options);
   EXPECT_TRUE(once.frames[0].objects.empty());
+
+  // --out: the overlay and the map of the frame, images a person can check.
+  options.repeat = 0;
+  options.out_dir = (Scratch() / "views").string();
+  InterpretPcd(file.string(), options);
+  const cv::Mat overlay = cv::imread((Scratch() / "views" / "overlay" / "000000.png").string());
+  const cv::Mat map = cv::imread((Scratch() / "views" / "map" / "000000.png").string());
+  ASSERT_FALSE(overlay.empty());
+  EXPECT_EQ(overlay.cols, r.cloud.width);
+  ASSERT_FALSE(map.empty());
+  // The overlay differs from the colour image where the boxes are drawn.
+  const perception::RgbdFrame frame = FrameOf(r.cloud, r.K, r.X_WC, 0.0, 0);
+  cv::Mat diff;
+  cv::absdiff(overlay, frame.rgb(), diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1)), 100);
 }
 
 TEST(InterpretPcdTest, ReadingsOutsideTheSensorsRangeAreCountedAndIgnored) {

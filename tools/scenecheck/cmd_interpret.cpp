@@ -1,6 +1,7 @@
 // `scenecheck interpret DIR`: perception + KB on recorded RGB-D frames, no simulator.
 
 #include <algorithm>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -22,6 +23,7 @@ struct InterpretArgs {
   RangeArgs range;
   double camera_height_m = 0.0;
   int repeat = 0;
+  std::string out_dir;
   std::vector<double> intrinsics;  // fx fy cx cy of a TUM recording
   double depth_factor = 5000.0;
   std::vector<std::string> settings;
@@ -33,6 +35,7 @@ int RunInterpret(const InterpretArgs& args) {
   ResolveRange(args.range, &options.min_range_m, &options.max_range_m);
   options.recognition = !args.no_recognition;
   options.repeat = args.repeat;
+  options.out_dir = args.out_dir;
   options.settings = args.settings;
   options.on_frame = [&](const std::string&, const harness::FrameRecord& f) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
@@ -79,7 +82,12 @@ int RunInterpret(const InterpretArgs& args) {
   const std::vector<std::string> dirs = harness::FindSceneFolders(args.dir);
   for (const std::string& dir : dirs) {
     std::cout << "scene folder " << dir << '\n';
-    scenes.push_back(harness::InterpretScene(dir, options));
+    harness::InterpretOptions scene_options = options;
+    if (!options.out_dir.empty() && dirs.size() > 1) {  // DIR/<scene folder>/ each
+      scene_options.out_dir =
+          (std::filesystem::path(options.out_dir) / std::filesystem::path(dir).filename()).string();
+    }
+    scenes.push_back(harness::InterpretScene(dir, scene_options));
     const harness::InterpretedScene& s = scenes.back();
     say_range(s);
     if (s.frames.empty()) continue;
@@ -115,6 +123,9 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
                   "folder (rgb.txt, depth.txt)")
       ->required();
   cmd->add_option("--json", args->json, "write believed facts and objects per frame as JSON");
+  cmd->add_option("--out", args->out_dir,
+                  "write DIR/overlay/NNNNNN.png (the KB's boxes) and DIR/map/NNNNNN.png (from "
+                  "above) per frame");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
   cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
   AddRangeOptions(cmd, &args->range);

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "scenecheck/harness/pcd.h"
+#include "scenecheck/harness/report.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
 #include "stack_under_test.h"
@@ -77,6 +78,22 @@ std::vector<sim::ObjectState> TrueObjects(const json& facts, const std::string& 
     out.push_back(s);
   }
   return out;
+}
+
+// The overlay and the map of one frame, when the options ask for them.
+void WriteFrameViews(const InterpretOptions& options, const FrameRecord& rec, const cv::Mat& bgr,
+                     const Eigen::Isometry3d& X_WC, const perception::CameraIntrinsics& K) {
+  if (options.out_dir.empty()) return;
+  std::ostringstream name;
+  name << std::setw(6) << std::setfill('0') << rec.frame << ".png";
+  const fs::path out(options.out_dir);
+  for (const char* sub : {"overlay", "map"}) {
+    std::error_code ec;
+    fs::create_directories(out / sub, ec);
+    if (ec) throw std::runtime_error((out / sub).string() + ": cannot create output folder");
+  }
+  WritePng((out / "overlay" / name.str()).string(), DrawRecordingOverlay(rec, bgr, X_WC, K));
+  WritePng((out / "map" / name.str()).string(), DrawTopDownMap(rec, X_WC));
 }
 
 int RepeatsOf(const InterpretOptions& options, std::size_t frames) {
@@ -215,6 +232,7 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
       rec.missing.clear();
       rec.unexpected.clear();
     }
+    WriteFrameViews(options, rec, bgr, X_CW.inverse(), intrinsics);
     if (options.on_frame) options.on_frame(scene_dir, rec);
     scene.frames.push_back(std::move(rec));
   }
@@ -324,6 +342,7 @@ InterpretedScene InterpretSequence(const std::string& path, std::size_t n, Frame
     FrameRecord rec = MakeFrameRecord(0, stack, naming, capture, {}, images.t_s);
     rec.missing.clear();
     rec.unexpected.clear();
+    WriteFrameViews(options, rec, images.bgr, X_WC, *K);
     if (options.on_frame) options.on_frame(path, rec);
     scene.frames.push_back(std::move(rec));
   }

@@ -29,6 +29,9 @@ struct InterpretOptions {
   /// stays under eq. 4's 0.3). 0: a recording of one frame is given kSingleFrameRepeat
   /// times, longer ones once each.
   int repeat = 0;
+  /// When set, per frame DIR/overlay/NNNNNN.png (the KB's boxes on the colour image) and
+  /// DIR/map/NNNNNN.png (the KB's objects from above).
+  std::string out_dir;
   /// Stack parameters, "group.name=value" (harness/stack_params.h).
   std::vector<std::string> settings;
   std::function<void(const std::string& scene_dir, const FrameRecord&)> on_frame;

@@ -32,6 +32,16 @@ namespace scenecheck::harness {
 cv::Mat DrawOverlay(const FrameRecord& record, const sim::CapturedFrame& capture,
                     const perception::CameraIntrinsics& K);
 
+/// A recording's frame (no truth): every KB object's box in yellow with its name and
+/// confidence, and what perception turned down.
+cv::Mat DrawRecordingOverlay(const FrameRecord& record, const cv::Mat& bgr,
+                             const Eigen::Isometry3d& X_WC, const perception::CameraIntrinsics& K);
+
+/// The KB's objects seen from above: footprints (x of W up the image, 2.5 mm a pixel,
+/// centred on the objects), each with its name and the height of its top, on a 10 cm
+/// grid; the camera as a triangle when in view.
+cv::Mat DrawTopDownMap(const FrameRecord& record, const Eigen::Isometry3d& X_WC);
+
 /// Writes DIR/rgb/NNNNNN.png, DIR/depth/NNNNNN.png (uint16 mm), DIR/instance/NNNNNN.png
 /// (uint16 instance ids) and DIR/overlay/NNNNNN.png for one frame, each atomically.
 /// The folders must exist (see PrepareOutputDir).

@@ -36,6 +36,18 @@ struct Interval {
   }
 };
 
+// The box in a's yaw spanning `extent` along a's footprint axes, from bottom to top.
+OrientedBox BoxOfExtents(const OrientedBox& a, const Eigen::Vector2d (&axes)[2],
+                         const Interval (&extent)[2], double bottom, double top) {
+  OrientedBox out = a;
+  out.size_m =
+      Eigen::Vector3d(extent[0].hi - extent[0].lo, extent[1].hi - extent[1].lo, top - bottom);
+  const Eigen::Vector2d centre =
+      0.5 * (extent[0].lo + extent[0].hi) * axes[0] + 0.5 * (extent[1].lo + extent[1].hi) * axes[1];
+  out.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
+  return out;
+}
+
 // The box of both, in a's yaw: the union of their footprints' extents along a's axes,
 // bottom to top. Sets *too_large when a side exceeds max_size_m.
 OrientedBox UnionBox(const OrientedBox& A, const OrientedBox& B, double max_size_m,
@@ -50,15 +62,8 @@ OrientedBox UnionBox(const OrientedBox& A, const OrientedBox& B, double max_size
     }
     *too_large = *too_large || joined[k].hi - joined[k].lo > max_size_m;
   }
-  OrientedBox out = A;
-  const double bottom = std::min(A.bottom_z(), B.bottom_z());
-  const double top = std::max(A.top_z(), B.top_z());
-  out.size_m =
-      Eigen::Vector3d(joined[0].hi - joined[0].lo, joined[1].hi - joined[1].lo, top - bottom);
-  const Eigen::Vector2d centre =
-      0.5 * (joined[0].lo + joined[0].hi) * axes[0] + 0.5 * (joined[1].lo + joined[1].hi) * axes[1];
-  out.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
-  return out;
+  return BoxOfExtents(A, axes, joined, std::min(A.bottom_z(), B.bottom_z()),
+                      std::max(A.top_z(), B.top_z()));
 }
 
 // a and b as one detection: the union box, both regions, the mean colour by points.
@@ -185,15 +190,8 @@ OrientedBox BoxOfSeen(const std::vector<Eigen::Vector3d>& points, const Oriented
   for (const Eigen::Vector3d& q : points) {
     for (int k = 0; k < 2; ++k) extent[k].Add(axes[k].dot(q.head<2>()));
   }
-  OrientedBox out = a;
-  const double bottom = std::min(a.bottom_z(), b.bottom_z());
-  const double top = std::max(a.top_z(), b.top_z());
-  out.size_m =
-      Eigen::Vector3d(extent[0].hi - extent[0].lo, extent[1].hi - extent[1].lo, top - bottom);
-  const Eigen::Vector2d centre =
-      0.5 * (extent[0].lo + extent[0].hi) * axes[0] + 0.5 * (extent[1].lo + extent[1].hi) * axes[1];
-  out.center_W = Eigen::Vector3d(centre.x(), centre.y(), 0.5 * (bottom + top));
-  return out;
+  return BoxOfExtents(a, axes, extent, std::min(a.bottom_z(), b.bottom_z()),
+                      std::max(a.top_z(), b.top_z()));
 }
 
 void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,

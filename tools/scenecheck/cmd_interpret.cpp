@@ -23,11 +23,39 @@ struct InterpretArgs {
   RangeArgs range;
   double camera_height_m = 0.0;
   int repeat = 0;
+  bool timing = false;
   std::string out_dir;
   std::vector<double> intrinsics;  // fx fy cx cy of a TUM recording
   double depth_factor = 5000.0;
   std::vector<std::string> settings;
 };
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Perception + KB per update of the KB, over every scene: median and mean, and the
+// stages' medians.
+void PrintTiming(const std::vector<harness::InterpretedScene>& scenes) {
+  std::vector<double> seg, rec, kb, total;
+  for (const harness::InterpretedScene& s : scenes) {
+    for (std::size_t i = 0; i < s.segment_ms.size(); ++i) {
+      seg.push_back(s.segment_ms[i]);
+      rec.push_back(s.recognise_ms[i]);
+      kb.push_back(s.kb_ms[i]);
+      total.push_back(s.segment_ms[i] + s.recognise_ms[i] + s.kb_ms[i]);
+    }
+  }
+  double mean = 0.0;
+  for (double t : total) mean += t;
+  if (!total.empty()) mean /= static_cast<double>(total.size());
+  std::cout << std::fixed << std::setprecision(1) << "timing (ms per frame, " << total.size()
+            << " updates): perception + KB median " << Median(total) << ", mean " << mean
+            << "; medians: segment " << Median(seg) << ", recognise " << Median(rec) << ", kb "
+            << Median(kb) << '\n';
+}
 
 int RunInterpret(const InterpretArgs& args) {
   if (!args.json.empty()) harness::CheckWritable(args.json);
@@ -76,6 +104,7 @@ int RunInterpret(const InterpretArgs& args) {
       for (const auto& f : scenes.back().frames.back().believed) std::cout << ' ' << f;
     }
     std::cout << '\n';
+    if (args.timing) PrintTiming(scenes);
     if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(scenes));
     return kExitOk;
   }
@@ -107,6 +136,7 @@ int RunInterpret(const InterpretArgs& args) {
       agrees = agrees && last.missing.empty() && last.unexpected.empty();
     }
   }
+  if (args.timing) PrintTiming(scenes);
   if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(scenes));
   return agrees ? kExitOk : kExitCheckFailed;
 }
@@ -127,6 +157,8 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
                   "write DIR/overlay/NNNNNN.png (the KB's boxes) and DIR/map/NNNNNN.png (from "
                   "above) per frame");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
+  cmd->add_flag("--timing", args->timing,
+                "print perception + KB milliseconds per frame (median, mean, per stage)");
   cmd->add_flag("--no-recognition", args->no_recognition, "segmentation only");
   AddRangeOptions(cmd, &args->range);
   cmd->add_option("--camera-height", args->camera_height_m,

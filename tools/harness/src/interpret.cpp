@@ -96,6 +96,12 @@ void WriteFrameViews(const InterpretOptions& options, const FrameRecord& rec, co
   WritePng((out / "map" / name.str()).string(), DrawTopDownMap(rec, X_WC));
 }
 
+void RecordTiming(const StackUnderTest& stack, InterpretedScene* scene) {
+  scene->segment_ms.push_back(stack.last_timing().segment_ms);
+  scene->recognise_ms.push_back(stack.last_timing().recognise_ms);
+  scene->kb_ms.push_back(stack.last_timing().kb_ms);
+}
+
 int RepeatsOf(const InterpretOptions& options, std::size_t frames) {
   if (options.repeat > 0) return options.repeat;
   return frames == 1 ? kSingleFrameRepeat : 1;
@@ -215,6 +221,7 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
       const perception::RgbdFrame frame(bgr, depth, intrinsics, X_CW.inverse(), id / 30.0,
                                         id * times + r);
       stack.Update(frame, kb::GripperState{});
+      RecordTiming(stack, &scene);
     }
     scene.X_WC.push_back(X_CW.inverse());
 
@@ -335,6 +342,7 @@ InterpretedScene InterpretSequence(const std::string& path, std::size_t n, Frame
       stack.Update(perception::RgbdFrame(images.bgr, images.depth, *K, X_WC, images.t_s,
                                          index * times + r),
                    kb::GripperState{});
+      RecordTiming(stack, &scene);
     }
     scene.X_WC.push_back(X_WC);
     capture.index = index;

@@ -49,6 +49,9 @@ struct InterpretedScene {
   bool pose_estimated = false;          ///< from the support plane, not given
   /// Per frame, the share of depth readings outside the range (ignored).
   std::vector<double> outside_range;
+  /// Per update of the KB (a repeated frame counts each time): wall time of segmentation,
+  /// recognition and the KB with its relations (ms).
+  std::vector<double> segment_ms, recognise_ms, kb_ms;
   std::string pddl;
 };
 

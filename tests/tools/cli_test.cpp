@@ -232,6 +232,28 @@ TEST_F(CliTest, InterpretWithMissingDepthIsBadInput) {
 }
 
 
+TEST_F(CliTest, InterpretWithAnImpossibleCameraIsBadInput) {
+  const auto p = Write("one.yaml", kScene);
+  const fs::path rec = dir_ / "rec";
+  ASSERT_EQ(Cli("gen " + p.string() + " --frames 1 --out " + rec.string()).status, 0);
+  const fs::path scene = fs::directory_iterator(rec / "train")->path();
+  const fs::path camera = scene / "scene_camera.json";
+  const std::string good = Slurp(camera);
+  auto with = [&](const std::string& key, const nlohmann::json& value) {
+    nlohmann::json doc = nlohmann::json::parse(good);
+    for (auto& [id, frame] : doc.items()) frame[key] = value;
+    std::ofstream(camera) << doc.dump();
+  };
+  with("depth_scale", -1.0);
+  ExpectBadInput("interpret " + scene.string(), "'depth_scale' must be a finite number > 0");
+  with("cam_R_w2c", std::vector<double>(9, 0.0));
+  ExpectBadInput("interpret " + scene.string(), "'cam_R_w2c' must be a rotation");
+  with("cam_K", std::vector<double>{577.3, 0, 1e12, 0, 577.3, 239.5, 0, 0, 1});
+  ExpectBadInput("interpret " + scene.string(), "'cam_K' must have its principal point inside");
+  std::ofstream(camera) << good;
+  EXPECT_EQ(Cli("interpret --quiet " + scene.string()).status, 0);
+}
+
 TEST_F(CliTest, SetChangesTheStackAndTheSceneStackSectionToo) {
   const auto p = Write("s.yaml", kScene);
   // on_table(a) needs a's bottom within support_max_gap_m of the table: 0.1 mm is

@@ -1,6 +1,7 @@
 #include "scenecheck/harness/interpret.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -56,6 +57,38 @@ std::string Numbered(const fs::path& dir, int id) {
     if (fs::exists(p)) return p.string();
   }
   return (dir / (name.str() + ".png")).string();
+}
+
+/// A frame's camera as scene_camera.json gives it, checked before it is used: cam_K a
+/// pinhole with positive focal lengths and its principal point in the image, cam_R_w2c a
+/// rotation, cam_t_w2c finite, depth_scale finite and positive. Throws std::runtime_error
+/// naming `where` and the key.
+void CheckCamera(const std::string& where, const std::vector<double>& K,
+                 const std::vector<double>& R, const std::vector<double>& t, double depth_scale,
+                 const cv::Size& image) {
+  auto bad = [&](const std::string& key, const std::string& what) {
+    throw std::runtime_error(where + ": '" + key + "' " + what);
+  };
+  if (!std::isfinite(depth_scale) || !(depth_scale > 0.0)) {
+    bad("depth_scale", "must be a finite number > 0 (mm per depth unit)");
+  }
+  for (double k : K) {
+    if (!std::isfinite(k)) bad("cam_K", "must hold finite numbers");
+  }
+  if (!(K[0] > 0.0) || !(K[4] > 0.0)) bad("cam_K", "must have focal lengths fx, fy > 0");
+  if (!(K[2] >= 0.0 && K[2] < image.width && K[5] >= 0.0 && K[5] < image.height)) {
+    bad("cam_K", "must have its principal point inside the " + std::to_string(image.width) +
+                     " x " + std::to_string(image.height) + " image");
+  }
+  Eigen::Matrix3d M;
+  M << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
+  if (!M.allFinite() || (M * M.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
+      !(M.determinant() > 0.0)) {
+    bad("cam_R_w2c", "must be a rotation (orthonormal rows, determinant +1)");
+  }
+  for (double x : t) {
+    if (!std::isfinite(x)) bad("cam_t_w2c", "must hold finite numbers (mm)");
+  }
 }
 
 /// The true objects of a generated scene (scene_facts.json), for naming KB objects.
@@ -204,6 +237,10 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
     cv::Mat raw = cv::imread(depth_path, cv::IMREAD_UNCHANGED);
     if (raw.empty() || raw.type() != CV_16UC1) {
       throw std::runtime_error(depth_path + ": expected a 16-bit single-channel depth PNG");
+    }
+    CheckCamera(where, K, R, t, depth_scale, bgr.size());
+    if (raw.size() != bgr.size()) {
+      throw std::runtime_error(depth_path + ": not the size of its colour image " + rgb_path);
     }
     cv::Mat depth;
     raw.convertTo(depth, CV_32FC1, depth_scale / 1000.0);

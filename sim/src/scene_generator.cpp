@@ -255,9 +255,12 @@ SceneGeneratorParams ParseGeneratorSpec(const std::string& spec) {
   return p;
 }
 
-SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog& catalog,
-                               std::uint64_t seed, const std::string& name) {
-  params.Validate();
+namespace {
+
+// The free types of the generator: the params' own, or every modelled type whose
+// footprint fits max_free_footprint_m. Throws std::invalid_argument for a type the
+// catalog does not model, or none at all.
+std::vector<std::string> CheckedTypes(const SceneGeneratorParams& params, const Catalog& catalog) {
   for (const auto& t : params.tower_types) {
     if (!catalog.Has(t) || catalog.Get(t).parametric()) {
       throw std::invalid_argument("scene generator: tower type '" + t +
@@ -283,10 +286,218 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
   if (free_types.empty() && params.objects > 0) {
     throw std::invalid_argument("scene generator: no free types (max_free_footprint_m too small?)");
   }
-  const bool need_unknown = params.unknown > 0;
-  if (need_unknown && (!catalog.Has("unknown_box") || !catalog.Get("unknown_box").parametric())) {
+  if (params.unknown > 0 && (!catalog.Has("unknown_box") || !catalog.Get("unknown_box").parametric())) {
     throw std::invalid_argument("scene generator: 'unknown' needs the parametric type unknown_box");
   }
+  return free_types;
+}
+
+// Draws the clusters of one layout (towers, near pairs, single objects), their types,
+// sizes, yaws and offsets; ids restart at each layout.
+class ClusterDraw {
+ public:
+  ClusterDraw(const SceneGeneratorParams& params, const Catalog& catalog,
+              const std::vector<std::string>& free_types, const std::vector<int>& heights,
+              int pairs, int singles, Rng* rng)
+      : params_(params),
+        catalog_(catalog),
+        free_types_(free_types),
+        heights_(heights),
+        pairs_(pairs),
+        singles_(singles),
+        rng_(*rng),
+        digits_(params.objects >= 10 ? 2 : 1) {}
+
+  // One layout's clusters, largest first: they are the hardest to fit.
+  std::vector<Cluster> Draw() {
+    next_id_ = 1;
+    std::vector<Cluster> clusters;
+    for (int h : heights_) clusters.push_back(Tower(h));
+    for (int p = 0; p < pairs_; ++p) clusters.push_back(NearPair());
+    for (int k = 0; k < singles_; ++k) clusters.push_back(Single(k));
+    std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
+      return a.half_extent_m.prod() > b.half_extent_m.prod();
+    });
+    return clusters;
+  }
+
+ private:
+  std::string NewId() {
+    std::string n = std::to_string(next_id_++);
+    return "o" +
+           std::string(static_cast<std::size_t>(std::max(0, digits_ - static_cast<int>(n.size()))),
+                       '0') +
+           n;
+  }
+
+  const std::string& Pick(const std::vector<std::string>& types) {
+    return types[static_cast<std::size_t>(rng_.UniformInt(0, static_cast<int>(types.size()) - 1))];
+  }
+
+  Member MemberOf(ObjectDesc d) const {
+    Member m;
+    m.extent_m = ShapeExtent(catalog_, d);
+    m.offset_m.setZero();
+    m.desc = std::move(d);
+    return m;
+  }
+
+  // A tower of h blocks; every block's footprint over the tower, allowing for the
+  // offsets and relative yaws, is the extent of each.
+  Cluster Tower(int h) {
+    Cluster c;
+    const double yaw0 = rng_.Uniform(-M_PI, M_PI);
+    double extent = 0.0;
+    for (int k = 0; k < h; ++k) {
+      ObjectDesc d;
+      d.id = NewId();
+      d.type = Pick(params_.tower_types);
+      d.line = 0;
+      if (k == 0) {
+        d.yaw_rad = yaw0;
+      } else {
+        d.on = c.members.back().desc.id;
+        d.offset_m = Eigen::Vector2d(rng_.Uniform(-1.0, 1.0), rng_.Uniform(-1.0, 1.0)) *
+                     params_.tower_offset_max_m;
+        d.yaw_rad = rng_.Uniform(-1.0, 1.0) * params_.tower_yaw_max_deg * kDegToRad;
+      }
+      const Eigen::Vector3d size = SizeOf(catalog_, d);
+      extent =
+          std::max(extent, std::hypot(size.x(), size.y()) + 2.0 * k * params_.tower_offset_max_m);
+      Member m;
+      m.desc = d;
+      m.offset_m.setZero();
+      c.members.push_back(m);
+    }
+    for (Member& m : c.members) m.extent_m = Eigen::Vector2d(extent, extent);
+    Finish(&c);
+    return c;
+  }
+
+  // Two free objects, b beside a along a world axis, a small gap between their boxes:
+  // eq. 9 holds since the centres are closer than the sum of the sizes along that axis,
+  // and nearly aligned across it.
+  Cluster NearPair() {
+    ObjectDesc a, b;
+    a.id = NewId();
+    a.type = Pick(free_types_);
+    a.yaw_rad = rng_.Uniform(-M_PI, M_PI);
+    b.id = NewId();
+    b.type = Pick(free_types_);
+    b.yaw_rad = rng_.Uniform(-M_PI, M_PI);
+    Member ma = MemberOf(a), mb = MemberOf(b);
+    const int drawn_axis = rng_.UniformInt(0, 1);  // drawn always: one stream for all
+    const int axis = params_.near_axis >= 0 ? params_.near_axis : drawn_axis, other = 1 - axis;
+    const double sign = rng_.UniformInt(0, 1) ? 1.0 : -1.0;
+    const double touching = 0.5 * (ma.extent_m[axis] + mb.extent_m[axis]);
+    double distance = touching + rng_.Uniform(params_.near_gap_min_m, params_.near_gap_max_m);
+    const bool far_side = rng_.UniformInt(0, 1) == 1;
+    const double margin = rng_.Uniform(params_.near_margin_min_m, params_.near_margin_max_m);
+    if (params_.near_margin_max_m > 0.0) {  // straddle eq. 9's bound
+      const double bound = ma.extent_m[axis] + mb.extent_m[axis];
+      distance = far_side ? bound + margin : std::max(touching + 0.005, bound - margin);
+    }
+    Eigen::Vector2d rel = Eigen::Vector2d::Zero();
+    rel[axis] = sign * distance;
+    rel[other] = rng_.Uniform(-0.25, 0.25) * std::min(ma.extent_m[other], mb.extent_m[other]);
+    ma.offset_m = -0.5 * rel;
+    mb.offset_m = 0.5 * rel;
+    Cluster c;
+    c.members = {ma, mb};
+    Finish(&c);
+    return c;
+  }
+
+  // Single object k: the first params.unknown are unknown boxes of drawn size and colour.
+  Cluster Single(int k) {
+    ObjectDesc d;
+    d.id = NewId();
+    if (k < params_.unknown) {
+      d.type = "unknown_box";
+      Eigen::Vector3d size;
+      for (int i = 0; i < 3; ++i) {
+        size[i] = rng_.Uniform(params_.unknown_size_min_m[i], params_.unknown_size_max_m[i]);
+      }
+      d.size_m = size;
+      d.colour = Rgb{static_cast<std::uint8_t>(rng_.UniformInt(0, 255)),
+                     static_cast<std::uint8_t>(rng_.UniformInt(0, 255)),
+                     static_cast<std::uint8_t>(rng_.UniformInt(0, 255))};
+    } else {
+      d.type = Pick(free_types_);
+    }
+    d.yaw_rad = rng_.Uniform(-M_PI, M_PI);
+    Cluster c;
+    c.members = {MemberOf(d)};
+    Finish(&c);
+    return c;
+  }
+
+  const SceneGeneratorParams& params_;
+  const Catalog& catalog_;
+  const std::vector<std::string>& free_types_;
+  const std::vector<int>& heights_;
+  const int pairs_, singles_;
+  Rng& rng_;
+  const int digits_;
+  int next_id_ = 1;
+};
+
+// Places the clusters, each at a random free spot of a 1 cm grid of the surface [lo, hi]
+// (every spot is tried, so a cluster that fits is placed) where it is clear of those
+// placed before: no near between clusters (eq. 9), their centres further apart than the
+// sum of their sizes (+ clearance) along x or y. Returns their centres, fewer than the
+// clusters when one does not fit.
+std::vector<Eigen::Vector2d> PlaceClusters(const std::vector<Cluster>& clusters,
+                                           const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                                           double clearance_m, Rng* rng) {
+  constexpr double kGridM = 0.01;
+  auto clear = [&](const Eigen::Vector2d& pa, const Member& a, const Eigen::Vector2d& pb,
+                   const Member& b) {
+    const Eigen::Vector2d d = (pa - pb).cwiseAbs();
+    const Eigen::Vector2d bound = a.extent_m + b.extent_m;
+    return d.x() > bound.x() + clearance_m || d.y() > bound.y() + clearance_m;
+  };
+  std::vector<Eigen::Vector2d> centres, free_spots;
+  for (const Cluster& c : clusters) {
+    const Eigen::Vector2d clo = lo + c.half_extent_m, chi = hi - c.half_extent_m;
+    if ((clo.array() > chi.array()).any()) break;  // does not fit the surface at all
+    auto fits = [&](const Eigen::Vector2d& p) {
+      for (std::size_t k = 0; k < centres.size(); ++k) {
+        for (const Member& a : c.members) {
+          for (const Member& b : clusters[k].members) {
+            if (!clear(p + a.offset_m, a, centres[k] + b.offset_m, b)) return false;
+          }
+        }
+      }
+      return true;
+    };
+    free_spots.clear();
+    const int nx = static_cast<int>((chi.x() - clo.x()) / kGridM) + 1;
+    const int ny = static_cast<int>((chi.y() - clo.y()) / kGridM) + 1;
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < ny; ++j) {
+        const Eigen::Vector2d p = clo + kGridM * Eigen::Vector2d(i, j);
+        if (fits(p)) free_spots.push_back(p);
+      }
+    }
+    if (free_spots.empty()) break;
+    Eigen::Vector2d p = free_spots[static_cast<std::size_t>(
+        rng->UniformInt(0, static_cast<int>(free_spots.size()) - 1))];
+    // Off the grid when there is room, so that layouts do not line up.
+    const Eigen::Vector2d jitter(rng->Uniform(-0.5, 0.5), rng->Uniform(-0.5, 0.5));
+    const Eigen::Vector2d q = (p + kGridM * jitter).cwiseMax(clo).cwiseMin(chi);
+    if (fits(q)) p = q;
+    centres.push_back(p);
+  }
+  return centres;
+}
+
+}  // namespace
+
+SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog& catalog,
+                               std::uint64_t seed, const std::string& name) {
+  params.Validate();
+  const std::vector<std::string> free_types = CheckedTypes(params, catalog);
 
   SceneDescription scene;
   scene.path = "generated:" + name;
@@ -312,26 +523,6 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
   }
   const int singles = params.objects - used();
 
-  int next_id = 1;  // reset by each layout attempt
-  const int digits = params.objects >= 10 ? 2 : 1;
-  auto new_id = [&] {
-    std::string n = std::to_string(next_id++);
-    return "o" +
-           std::string(static_cast<std::size_t>(std::max(0, digits - static_cast<int>(n.size()))),
-                       '0') +
-           n;
-  };
-  auto pick = [&](const std::vector<std::string>& types) {
-    return types[static_cast<std::size_t>(rng.UniformInt(0, static_cast<int>(types.size()) - 1))];
-  };
-  auto member = [&](ObjectDesc d) {
-    Member m;
-    m.extent_m = ShapeExtent(catalog, d);
-    m.offset_m.setZero();
-    m.desc = std::move(d);
-    return m;
-  };
-
   // The surface: table top or a ground area.
   Eigen::Vector2d lo, hi;
   double z = 0.0;
@@ -347,149 +538,14 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
   lo.array() += params.edge_margin_m;
   hi.array() -= params.edge_margin_m;
 
-  // Two objects of different clusters are clear of each other (no near, eq. 9) when
-  // their centres are further apart than the sum of their sizes (+ clearance) along x or y.
-  auto clear = [&](const Eigen::Vector2d& pa, const Member& a, const Eigen::Vector2d& pb,
-                   const Member& b) {
-    const Eigen::Vector2d d = (pa - pb).cwiseAbs();
-    const Eigen::Vector2d bound = a.extent_m + b.extent_m;
-    return d.x() > bound.x() + params.clearance_m || d.y() > bound.y() + params.clearance_m;
-  };
   // One layout: types, sizes and yaws drawn afresh (an unlucky draw of big objects may not
-  // fit at all), then each cluster, largest first, at a random free spot of a 1 cm grid
-  // (every spot is tried, so a cluster that fits is placed).
-  auto draw_clusters = [&] {
-    next_id = 1;
-    std::vector<Cluster> clusters;
-    for (int h : heights) {
-      Cluster c;
-      const double yaw0 = rng.Uniform(-M_PI, M_PI);
-      // Every block's footprint over the tower, allowing for the offsets and relative yaws.
-      double extent = 0.0;
-      for (int k = 0; k < h; ++k) {
-        ObjectDesc d;
-        d.id = new_id();
-        d.type = pick(params.tower_types);
-        d.line = 0;
-        if (k == 0) {
-          d.yaw_rad = yaw0;
-        } else {
-          d.on = c.members.back().desc.id;
-          d.offset_m = Eigen::Vector2d(rng.Uniform(-1.0, 1.0), rng.Uniform(-1.0, 1.0)) *
-                       params.tower_offset_max_m;
-          d.yaw_rad = rng.Uniform(-1.0, 1.0) * params.tower_yaw_max_deg * kDegToRad;
-        }
-        const Eigen::Vector3d size = SizeOf(catalog, d);
-        extent =
-            std::max(extent, std::hypot(size.x(), size.y()) + 2.0 * k * params.tower_offset_max_m);
-        Member m;
-        m.desc = d;
-        m.offset_m.setZero();
-        c.members.push_back(m);
-      }
-      for (Member& m : c.members) m.extent_m = Eigen::Vector2d(extent, extent);
-      Finish(&c);
-      clusters.push_back(std::move(c));
-    }
-    for (int p = 0; p < pairs; ++p) {
-      ObjectDesc a, b;
-      a.id = new_id();
-      a.type = pick(free_types);
-      a.yaw_rad = rng.Uniform(-M_PI, M_PI);
-      b.id = new_id();
-      b.type = pick(free_types);
-      b.yaw_rad = rng.Uniform(-M_PI, M_PI);
-      Member ma = member(a), mb = member(b);
-      // b beside a along a world axis, a small gap between their boxes: eq. 9 holds since
-      // the centres are closer than the sum of the sizes along that axis, and nearly
-      // aligned across it.
-      const int drawn_axis = rng.UniformInt(0, 1);  // drawn always: one stream for all
-      const int axis = params.near_axis >= 0 ? params.near_axis : drawn_axis, other = 1 - axis;
-      const double sign = rng.UniformInt(0, 1) ? 1.0 : -1.0;
-      const double touching = 0.5 * (ma.extent_m[axis] + mb.extent_m[axis]);
-      double distance = touching + rng.Uniform(params.near_gap_min_m, params.near_gap_max_m);
-      const bool far_side = rng.UniformInt(0, 1) == 1;
-      const double margin = rng.Uniform(params.near_margin_min_m, params.near_margin_max_m);
-      if (params.near_margin_max_m > 0.0) {  // straddle eq. 9's bound
-        const double bound = ma.extent_m[axis] + mb.extent_m[axis];
-        distance = far_side ? bound + margin : std::max(touching + 0.005, bound - margin);
-      }
-      Eigen::Vector2d rel = Eigen::Vector2d::Zero();
-      rel[axis] = sign * distance;
-      rel[other] = rng.Uniform(-0.25, 0.25) * std::min(ma.extent_m[other], mb.extent_m[other]);
-      ma.offset_m = -0.5 * rel;
-      mb.offset_m = 0.5 * rel;
-      Cluster c;
-      c.members = {ma, mb};
-      Finish(&c);
-      clusters.push_back(std::move(c));
-    }
-    for (int k = 0; k < singles; ++k) {
-      ObjectDesc d;
-      d.id = new_id();
-      if (k < params.unknown) {
-        d.type = "unknown_box";
-        Eigen::Vector3d size;
-        for (int i = 0; i < 3; ++i) {
-          size[i] = rng.Uniform(params.unknown_size_min_m[i], params.unknown_size_max_m[i]);
-        }
-        d.size_m = size;
-        d.colour = Rgb{static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
-                       static_cast<std::uint8_t>(rng.UniformInt(0, 255)),
-                       static_cast<std::uint8_t>(rng.UniformInt(0, 255))};
-      } else {
-        d.type = pick(free_types);
-      }
-      d.yaw_rad = rng.Uniform(-M_PI, M_PI);
-      Cluster c;
-      c.members = {member(d)};
-      Finish(&c);
-      clusters.push_back(std::move(c));
-    }
-    // Largest first: they are the hardest to fit.
-    std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) {
-      return a.half_extent_m.prod() > b.half_extent_m.prod();
-    });
-
-    return clusters;
-  };
-  constexpr double kGridM = 0.01;
+  // fit at all), then placed; again until one fits.
+  ClusterDraw draw(params, catalog, free_types, heights, pairs, singles, &rng);
   std::vector<Cluster> clusters;
-  std::vector<Eigen::Vector2d> centres, free_spots;
+  std::vector<Eigen::Vector2d> centres;
   for (int attempt = 0; attempt < kLayoutAttempts; ++attempt) {
-    clusters = draw_clusters();
-    centres.clear();
-    for (const Cluster& c : clusters) {
-      const Eigen::Vector2d clo = lo + c.half_extent_m, chi = hi - c.half_extent_m;
-      if ((clo.array() > chi.array()).any()) break;  // does not fit the surface at all
-      auto fits = [&](const Eigen::Vector2d& p) {
-        for (std::size_t k = 0; k < centres.size(); ++k) {
-          for (const Member& a : c.members) {
-            for (const Member& b : clusters[k].members) {
-              if (!clear(p + a.offset_m, a, centres[k] + b.offset_m, b)) return false;
-            }
-          }
-        }
-        return true;
-      };
-      free_spots.clear();
-      const int nx = static_cast<int>((chi.x() - clo.x()) / kGridM) + 1;
-      const int ny = static_cast<int>((chi.y() - clo.y()) / kGridM) + 1;
-      for (int i = 0; i < nx; ++i) {
-        for (int j = 0; j < ny; ++j) {
-          const Eigen::Vector2d p = clo + kGridM * Eigen::Vector2d(i, j);
-          if (fits(p)) free_spots.push_back(p);
-        }
-      }
-      if (free_spots.empty()) break;
-      Eigen::Vector2d p = free_spots[static_cast<std::size_t>(
-          rng.UniformInt(0, static_cast<int>(free_spots.size()) - 1))];
-      // Off the grid when there is room, so that layouts do not line up.
-      const Eigen::Vector2d jitter(rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5));
-      const Eigen::Vector2d q = (p + kGridM * jitter).cwiseMax(clo).cwiseMin(chi);
-      if (fits(q)) p = q;
-      centres.push_back(p);
-    }
+    clusters = draw.Draw();
+    centres = PlaceClusters(clusters, lo, hi, params.clearance_m, &rng);
     if (centres.size() == clusters.size()) break;
   }
   if (centres.size() < clusters.size()) {

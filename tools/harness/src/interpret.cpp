@@ -344,7 +344,7 @@ Eigen::Isometry3d EstimatePose(const RecordedImages& first, const perception::Ca
 }
 
 // A recording without poses as one sequence seen by a static camera: frames(i) gives frame
-// i of n, K the intrinsics (from the first frame when it has to be fitted).
+// i of n, intrinsics_of(first frame) the camera (fitted to it when the recording has none).
 template <typename Frames, typename Intrinsics>
 InterpretedScene InterpretSequence(const std::string& path, std::size_t n, Frames&& frames,
                                    Intrinsics&& intrinsics_of, const InterpretOptions& options,
@@ -363,7 +363,7 @@ InterpretedScene InterpretSequence(const std::string& path, std::size_t n, Frame
   for (std::size_t i = 0; i < n; ++i) {
     RecordedImages images = frames(i);
     if (!K) {
-      K = intrinsics_of(i);
+      K = intrinsics_of(images);
       X_WC = EstimatePose(images, *K, options, camera_height_m, pose_note);
     }
     if (images.depth.cols != K->width() || images.depth.rows != K->height()) {
@@ -431,18 +431,19 @@ std::vector<std::pair<double, std::string>> ReadTumList(const fs::path& file) {
 InterpretedScene InterpretPcd(const std::string& path, const InterpretOptions& options,
                               double camera_height_m, std::string* pose_note) {
   const std::vector<std::string> files = PcdFilesIn(path);
-  std::optional<PcdCloud> first;
+  // The intrinsics are fitted once, to the first cloud: the camera is the same throughout.
+  std::optional<perception::CameraIntrinsics> fitted;
   auto frames = [&](std::size_t i) {
     const PcdCloud cloud = ReadPcd(files[i]);
-    if (i == 0) first = cloud;
-    const perception::CameraIntrinsics K =
-        IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, files[i]);
-    const perception::RgbdFrame f = FrameOf(cloud, K, Eigen::Isometry3d::Identity(), 0.0, 0);
+    if (!fitted) fitted = IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, files[i]);
+    if (cloud.width != fitted->width() || cloud.height != fitted->height()) {
+      throw std::runtime_error(files[i] + ": expected " + std::to_string(fitted->width()) + " x " +
+                               std::to_string(fitted->height()) + " points, as the first cloud");
+    }
+    const perception::RgbdFrame f = FrameOf(cloud, *fitted, Eigen::Isometry3d::Identity(), 0.0, 0);
     return RecordedImages{f.rgb(), f.depth().clone(), files[i], static_cast<double>(i) / 30.0};
   };
-  auto intrinsics = [&](std::size_t i) {
-    return IntrinsicsOf(*first, options.min_range_m, options.max_range_m, files[i]);
-  };
+  auto intrinsics = [&](const RecordedImages&) { return *fitted; };
   return InterpretSequence(path, files.size(), frames, intrinsics, options, camera_height_m,
                            pose_note);
 }
@@ -478,11 +479,10 @@ InterpretedScene InterpretTum(const std::string& path, const InterpretOptions& o
     raw.convertTo(out.depth, CV_32FC1, 1.0 / intrinsics.depth_factor);
     return out;
   };
-  auto K = [&](std::size_t) {
-    const cv::Mat probe = cv::imread(depth.front().second, cv::IMREAD_UNCHANGED);
-    return perception::CameraIntrinsics(probe.cols, probe.rows, intrinsics.fx, intrinsics.fy,
-                                        intrinsics.cx, intrinsics.cy, options.min_range_m,
-                                        options.max_range_m);
+  auto K = [&](const RecordedImages& first) {
+    return perception::CameraIntrinsics(first.depth.cols, first.depth.rows, intrinsics.fx,
+                                        intrinsics.fy, intrinsics.cx, intrinsics.cy,
+                                        options.min_range_m, options.max_range_m);
   };
   return InterpretSequence(path, depth.size(), frames, K, options, camera_height_m, pose_note);
 }

@@ -119,84 +119,95 @@ void DepthSensor::MarkValid(const cv::Mat& exact) {
     }
   }
 
-  if (params_.silhouettes) {
-    // Both sides of a jump lose their reading: the correlation window of a structured-
-    // light sensor straddles the edge and matches neither surface. Outside the image
-    // counts as no jump.
-    const auto jump = static_cast<float>(params_.edge_disparity_px);
-    for (int v = 0; v < H; ++v) {
-      const float* d = disparity_.ptr<float>(v);
-      const float* up = disparity_.ptr<float>(v > 0 ? v - 1 : v);
-      const float* down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
-      std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
-      auto edge_at = [&](int u, int l, int r) {
-        const float c = d[u];
-        const float m = std::max(std::max(std::abs(c - d[l]), std::abs(c - d[r])),
-                                 std::max(std::abs(c - up[u]), std::abs(c - down[u])));
-        return m > jump;
-      };
-      if (W > 1) {
-        if (edge_at(0, 0, 1)) ok[0] = 0;
-        if (edge_at(W - 1, W - 2, W - 1)) ok[W - 1] = 0;
-      }
-      for (int u = 1; u + 1 < W; ++u) {
-        if (edge_at(u, u - 1, u + 1)) ok[u] = 0;
+  if (params_.silhouettes) DropSilhouettes();
+  if (params_.shadow) DropShadows();
+  if (params_.grazing && W > 2 && H > 2) DropGrazing();
+  PadSource();
+}
+
+void DepthSensor::DropSilhouettes() {
+  const int W = disparity_.cols, H = disparity_.rows;
+  // Both sides of a jump lose their reading: the correlation window of a structured-
+  // light sensor straddles the edge and matches neither surface. Outside the image
+  // counts as no jump.
+  const auto jump = static_cast<float>(params_.edge_disparity_px);
+  for (int v = 0; v < H; ++v) {
+    const float* d = disparity_.ptr<float>(v);
+    const float* up = disparity_.ptr<float>(v > 0 ? v - 1 : v);
+    const float* down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
+    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    auto edge_at = [&](int u, int l, int r) {
+      const float c = d[u];
+      const float m = std::max(std::max(std::abs(c - d[l]), std::abs(c - d[r])),
+                               std::max(std::abs(c - up[u]), std::abs(c - down[u])));
+      return m > jump;
+    };
+    if (W > 1) {
+      if (edge_at(0, 0, 1)) ok[0] = 0;
+      if (edge_at(W - 1, W - 2, W - 1)) ok[W - 1] = 0;
+    }
+    for (int u = 1; u + 1 < W; ++u) {
+      if (edge_at(u, u - 1, u + 1)) ok[u] = 0;
+    }
+  }
+}
+
+void DepthSensor::DropShadows() {
+  const int W = disparity_.cols, H = disparity_.rows;
+  // The projector sits at +x (baseline b): a surface point of pixel u and disparity d
+  // is lit through projector column u - d. Scanning a row from the right, a point is in
+  // the shadow of something nearer when a pixel to its right already used a projector
+  // column at or left of its own: the shadow falls left of an object, d_near - d_far
+  // pixels wide.
+  for (int v = 0; v < H; ++v) {
+    const float* d = disparity_.ptr<float>(v);
+    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    float min_column = std::numeric_limits<float>::infinity();
+    for (int u = W - 1; u >= 0; --u) {
+      if (d[u] == 0.0f) continue;
+      const float column = static_cast<float>(u) - d[u];
+      if (column >= min_column) {
+        ok[u] = 0;
+      } else {
+        min_column = column;
       }
     }
   }
+}
 
-  if (params_.shadow) {
-    // The projector sits at +x (baseline b): a surface point of pixel u and disparity d
-    // is lit through projector column u - d. Scanning a row from the right, a point is in
-    // the shadow of something nearer when a pixel to its right already used a projector
-    // column at or left of its own: the shadow falls left of an object, d_near - d_far
-    // pixels wide.
-    for (int v = 0; v < H; ++v) {
-      const float* d = disparity_.ptr<float>(v);
-      std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
-      float min_column = std::numeric_limits<float>::infinity();
-      for (int u = W - 1; u >= 0; --u) {
-        if (d[u] == 0.0f) continue;
-        const float column = static_cast<float>(u) - d[u];
-        if (column >= min_column) {
-          ok[u] = 0;
-        } else {
-          min_column = column;
-        }
-      }
+void DepthSensor::DropGrazing() {
+  const int W = disparity_.cols, H = disparity_.rows;
+  // On a plane n . P = c the disparity is affine in the pixel, d = (b f / c) n . r with
+  // r = ((u - cx) / fx, (v - cy) / fy, 1), so m = (fx d_u, fy d_v, d - fx d_u r_x -
+  // fy d_v r_y) is parallel to n and m . r = d: cos(incidence) = d / (|m| |r|). The
+  // derivatives are one-sided, towards the neighbour of smaller change, so that an edge
+  // does not bend the normal. Image borders keep their reading.
+  const double c = std::cos(params_.max_incidence_deg * kDegToRad);
+  const auto cos2_min = static_cast<float>(c * c);
+  const auto fx = static_cast<float>(K_.fx()), fy = static_cast<float>(K_.fy());
+  auto smaller = [](float a, float b) { return std::abs(a) < std::abs(b) ? a : b; };
+  for (int v = 1; v + 1 < H; ++v) {
+    const float* d = disparity_.ptr<float>(v);
+    const float* up = disparity_.ptr<float>(v - 1);
+    const float* down = disparity_.ptr<float>(v + 1);
+    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    const float ry = ray_y_[v];
+    for (int u = 1; u + 1 < W; ++u) {
+      const float du = smaller(d[u + 1] - d[u], d[u] - d[u - 1]);
+      const float dv = smaller(down[u] - d[u], d[u] - up[u]);
+      const float rx = ray_x_[u];
+      const float mx = fx * du, my = fy * dv, mz = d[u] - mx * rx - my * ry;
+      const float m2 = mx * mx + my * my + mz * mz;
+      const float r2 = rx * rx + ry * ry + 1.0f;
+      if (d[u] * d[u] < cos2_min * m2 * r2) ok[u] = 0;
     }
   }
+}
 
-  if (params_.grazing && W > 2 && H > 2) {
-    // On a plane n . P = c the disparity is affine in the pixel, d = (b f / c) n . r with
-    // r = ((u - cx) / fx, (v - cy) / fy, 1), so m = (fx d_u, fy d_v, d - fx d_u r_x -
-    // fy d_v r_y) is parallel to n and m . r = d: cos(incidence) = d / (|m| |r|). The
-    // derivatives are one-sided, towards the neighbour of smaller change, so that an edge
-    // does not bend the normal. Image borders keep their reading.
-    const double c = std::cos(params_.max_incidence_deg * kDegToRad);
-    const auto cos2_min = static_cast<float>(c * c);
-    const auto fx = static_cast<float>(K_.fx()), fy = static_cast<float>(K_.fy());
-    auto smaller = [](float a, float b) { return std::abs(a) < std::abs(b) ? a : b; };
-    for (int v = 1; v + 1 < H; ++v) {
-      const float* d = disparity_.ptr<float>(v);
-      const float* up = disparity_.ptr<float>(v - 1);
-      const float* down = disparity_.ptr<float>(v + 1);
-      std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
-      const float ry = ray_y_[v];
-      for (int u = 1; u + 1 < W; ++u) {
-        const float du = smaller(d[u + 1] - d[u], d[u] - d[u - 1]);
-        const float dv = smaller(down[u] - d[u], d[u] - up[u]);
-        const float rx = ray_x_[u];
-        const float mx = fx * du, my = fy * dv, mz = d[u] - mx * rx - my * ry;
-        const float m2 = mx * mx + my * my + mz * mz;
-        const float r2 = rx * rx + ry * ry + 1.0f;
-        if (d[u] * d[u] < cos2_min * m2 * r2) ok[u] = 0;
-      }
-    }
-  }
-
-  // What the sensor can read at each pixel, padded by the jitter's reach on every side
-  // (borders replicated), so that the per-pixel loop needs no clamping.
+// What the sensor can read at each pixel, padded by the jitter's reach on every side
+// (borders replicated), so that the per-pixel loop needs no clamping.
+void DepthSensor::PadSource() {
+  const int W = disparity_.cols, H = disparity_.rows;
   const int J = pad_;
   const auto steps_per_px = static_cast<float>(1.0 / params_.disparity_step_px);
   source_.create(H + 2 * J, W + 2 * J, CV_32FC1);

@@ -120,6 +120,12 @@ class DepthSensor {
  private:
   double GaussianSigma(double z_m) const;  // the Gaussian part (see axial_sigma_a_m)
   void MarkValid(const cv::Mat& exact);
+  // The steps of MarkValid: readings lost at silhouettes, in the projector's shadow and at
+  // grazing incidence; then the readable disparity, padded, into source_.
+  void DropSilhouettes();
+  void DropShadows();
+  void DropGrazing();
+  void PadSource();
 
   perception::CameraIntrinsics K_;
   DepthNoiseParams params_;

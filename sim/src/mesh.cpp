@@ -218,15 +218,12 @@ bool ReadBinary(const std::string& bytes, std::size_t* pos, int size, bool integ
   return true;
 }
 
-std::string CheckPly(const std::string& bytes) {
-  const std::size_t end = bytes.find("end_header");
-  if (end == std::string::npos) return "PLY header has no end_header";
-  std::size_t body = bytes.find('\n', end);
-  body = body == std::string::npos ? bytes.size() : body + 1;
-
-  // Header.
-  std::vector<PlyElement> elements;
-  std::string format;
+// The PLY header up to `end` (where end_header stands): its elements and format. Returns
+// what is wrong with it, empty when nothing.
+std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
+                          std::vector<PlyElement>* out_elements, std::string* out_format) {
+  std::vector<PlyElement>& elements = *out_elements;
+  std::string& format = *out_format;
   std::size_t line_start = 0;
   int line_number = 0;
   while (line_start < end) {
@@ -273,6 +270,13 @@ std::string CheckPly(const std::string& bytes) {
       return where + "unexpected '" + w[0] + "'";
     }
   }
+  return "";
+}
+
+// The PLY body from `body` on: every value present, every face index names a vertex.
+// Returns what is wrong with it, empty when nothing.
+std::string CheckPlyBody(const std::string& bytes, std::size_t body,
+                         const std::vector<PlyElement>& elements, const std::string& format) {
   const bool ascii = format == "ascii";
   const bool big_endian = format == "binary_big_endian";
   if (!ascii && !big_endian && format != "binary_little_endian") {
@@ -283,7 +287,6 @@ std::string CheckPly(const std::string& bytes) {
     if (e.name == "vertex") vertex_count = e.count;
   }
 
-  // Body: every value present, every face index names a vertex.
   std::size_t pos = body;
   auto next = [&](const PlyProperty& p, bool count, double* value) {
     if (!ascii) {
@@ -322,6 +325,18 @@ std::string CheckPly(const std::string& bytes) {
     }
   }
   return "";
+}
+
+std::string CheckPly(const std::string& bytes) {
+  const std::size_t end = bytes.find("end_header");
+  if (end == std::string::npos) return "PLY header has no end_header";
+  std::size_t body = bytes.find('\n', end);
+  body = body == std::string::npos ? bytes.size() : body + 1;
+  std::vector<PlyElement> elements;
+  std::string format;
+  const std::string header = ReadPlyHeader(bytes, end, &elements, &format);
+  if (!header.empty()) return header;
+  return CheckPlyBody(bytes, body, elements, format);
 }
 
 void AppendNumber(float value, std::string* out) {

@@ -359,6 +359,106 @@ SensorModel SensorOf(const RobotDesc& robot) {
   return robot.sensor ? *robot.sensor : SensorPreset(robot.camera);
 }
 
+namespace {
+
+// `support` and `table`.
+void ParseSupport(const std::string& file, const YAML::Node& root, SceneDescription* out) {
+  SceneDescription& scene = *out;
+  const std::string support = root["support"] ? yaml::String(file, root, "support") : "table";
+  if (support == "table") {
+    scene.support = Support::kTable;
+    TableDesc table;
+    if (const YAML::Node t = root["table"]) {
+      yaml::OnlyKeys(file, t, {"size", "xyz"}, "'table'");
+      if (t["size"]) table.size_m = Vec3(file, t, "size");
+      if (t["xyz"]) table.xyz_m = Vec3(file, t, "xyz");
+      if ((table.size_m.array() <= 0.0).any()) Fail(file, t["size"], "'size' must be positive");
+    }
+    scene.table = table;
+  } else if (support == "ground") {
+    scene.support = Support::kGround;
+    if (root["table"]) Fail(file, root["table"], "'table' given but 'support' is ground");
+  } else {
+    Fail(file, root["support"], "'support' must be 'table' or 'ground', got '" + support + "'");
+  }
+
+}
+
+// `robot`: camera, mount, base.
+void ParseRobot(const std::string& file, const YAML::Node& r, const SensorPresets& presets,
+                RobotDesc* robot) {
+  yaml::OnlyKeys(file, r, {"camera", "mount", "base"}, "'robot'");
+  if (const YAML::Node c = r["camera"]) {
+    robot->sensor = ParseSceneCamera(file, c, presets, &robot->camera);
+  }
+  if (const YAML::Node m = r["mount"]) {
+    yaml::OnlyKeys(file, m, {"xyz", "pitch_deg"}, "'mount'");
+    if (m["xyz"]) robot->mount_xyz_m = Vec3(file, m, "xyz");
+    if (m["pitch_deg"]) robot->mount_pitch_rad = yaml::Number(file, m, "pitch_deg") * kDegToRad;
+  }
+  if (const YAML::Node b = r["base"]) {
+    yaml::OnlyKeys(file, b, {"xy", "yaw_deg"}, "'base'");
+    if (b["xy"]) robot->base_xy_m = Vec2(file, b, "xy");
+    if (b["yaw_deg"]) robot->base_yaw_rad = yaml::Number(file, b, "yaw_deg") * kDegToRad;
+  }
+}
+
+// One `expect` entry; steps: the scene's step count.
+Expectation ParseExpectation(const std::string& file, const YAML::Node& n, const IdSet& ids,
+                             int steps) {
+  yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent", "failed", "agrees"},
+                 "an expectation");
+  Expectation e;
+  e.line = yaml::Line(n);
+  if (n["after"] && n["at"]) Fail(file, n, "give 'after: N' or 'at: end', not both");
+  if (n["after"]) {
+    e.after_step = yaml::Integer(file, n, "after");
+    if (e.after_step < 1 || e.after_step > steps) {
+      Fail(file, n["after"], "'after' must name a step from 1 to " +
+                                 std::to_string(steps));
+    }
+  } else if (n["at"]) {
+    if (yaml::String(file, n, "at") != "end") Fail(file, n["at"], "'at' must be 'end'");
+    e.at_end = true;
+    e.after_step = steps;
+  } else {
+    Fail(file, n, "an expectation needs 'after: N' or 'at: end'");
+  }
+  e.holds = FactList(file, n, "holds", ids);
+  e.absent = FactList(file, n, "absent", ids);
+  if (const YAML::Node failed = n["failed"]) {
+    if (!failed.IsSequence()) Fail(file, failed, "'failed' must be a list of failure kinds");
+    static const std::set<std::string> kinds{"GraspFailure", "StackFailure", "PlaceFailure"};
+    for (const auto& k : failed) {
+      const std::string kind = k.IsScalar() ? k.as<std::string>() : std::string();
+      if (kinds.count(kind) == 0) {
+        Fail(file, k, "a failure kind must be GraspFailure, StackFailure or PlaceFailure");
+      }
+      e.failed.push_back(kind);
+    }
+  }
+  if (const YAML::Node agrees = n["agrees"]) {
+    static const std::set<std::string> predicates{"on",      "on_table",  "on_ground", "clear",
+                                                  "stable",  "near",      "holding",
+                                                  "handempty"};
+    if (!agrees.IsSequence()) Fail(file, agrees, "'agrees' must be a list of predicates");
+    for (const auto& k : agrees) {
+      const std::string p = k.IsScalar() ? k.as<std::string>() : std::string();
+      if (predicates.count(p) == 0) {
+        Fail(file, k, "'agrees' takes on, on_table, on_ground, clear, stable, near, holding "
+                      "or handempty, got '" + p + "'");
+      }
+      e.agrees.push_back(p);
+    }
+  }
+  if (e.holds.empty() && e.absent.empty() && e.failed.empty() && e.agrees.empty()) {
+    Fail(file, n, "an expectation needs 'holds', 'absent', 'failed' or 'agrees'");
+  }
+  return e;
+}
+
+}  // namespace
+
 SceneDescription ParseScene(const std::string& text, const std::string& file,
                             const Catalog& catalog) {
   return ParseScene(text, file, catalog, SensorPresets::Load(SensorPresets::DefaultPath()));
@@ -378,40 +478,8 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   if (root["seed"]) {
     scene.seed = yaml::Unsigned64(file, root, "seed");
   }
-  const std::string support = root["support"] ? yaml::String(file, root, "support") : "table";
-  if (support == "table") {
-    scene.support = Support::kTable;
-    TableDesc table;
-    if (const YAML::Node t = root["table"]) {
-      yaml::OnlyKeys(file, t, {"size", "xyz"}, "'table'");
-      if (t["size"]) table.size_m = Vec3(file, t, "size");
-      if (t["xyz"]) table.xyz_m = Vec3(file, t, "xyz");
-      if ((table.size_m.array() <= 0.0).any()) Fail(file, t["size"], "'size' must be positive");
-    }
-    scene.table = table;
-  } else if (support == "ground") {
-    scene.support = Support::kGround;
-    if (root["table"]) Fail(file, root["table"], "'table' given but 'support' is ground");
-  } else {
-    Fail(file, root["support"], "'support' must be 'table' or 'ground', got '" + support + "'");
-  }
-
-  if (const YAML::Node r = root["robot"]) {
-    yaml::OnlyKeys(file, r, {"camera", "mount", "base"}, "'robot'");
-    if (const YAML::Node c = r["camera"]) {
-      scene.robot.sensor = ParseSceneCamera(file, c, presets, &scene.robot.camera);
-    }
-    if (const YAML::Node m = r["mount"]) {
-      yaml::OnlyKeys(file, m, {"xyz", "pitch_deg"}, "'mount'");
-      if (m["xyz"]) scene.robot.mount_xyz_m = Vec3(file, m, "xyz");
-      if (m["pitch_deg"]) scene.robot.mount_pitch_rad = yaml::Number(file, m, "pitch_deg") * kDegToRad;
-    }
-    if (const YAML::Node b = r["base"]) {
-      yaml::OnlyKeys(file, b, {"xy", "yaw_deg"}, "'base'");
-      if (b["xy"]) scene.robot.base_xy_m = Vec2(file, b, "xy");
-      if (b["yaw_deg"]) scene.robot.base_yaw_rad = yaml::Number(file, b, "yaw_deg") * kDegToRad;
-    }
-  }
+  ParseSupport(file, root, &scene);
+  if (const YAML::Node r = root["robot"]) ParseRobot(file, r, presets, &scene.robot);
 
   if (!scene.robot.sensor) {
     try {
@@ -453,55 +521,7 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   if (const YAML::Node expects = root["expect"]) {
     if (!expects.IsSequence()) Fail(file, expects, "'expect' must be a list");
     for (const auto& n : expects) {
-      yaml::OnlyKeys(file, n, {"after", "at", "holds", "absent", "failed", "agrees"},
-                     "an expectation");
-      Expectation e;
-      e.line = yaml::Line(n);
-      if (n["after"] && n["at"]) Fail(file, n, "give 'after: N' or 'at: end', not both");
-      if (n["after"]) {
-        e.after_step = yaml::Integer(file, n, "after");
-        if (e.after_step < 1 || e.after_step > static_cast<int>(scene.steps.size())) {
-          Fail(file, n["after"], "'after' must name a step from 1 to " +
-                                     std::to_string(scene.steps.size()));
-        }
-      } else if (n["at"]) {
-        if (yaml::String(file, n, "at") != "end") Fail(file, n["at"], "'at' must be 'end'");
-        e.at_end = true;
-        e.after_step = static_cast<int>(scene.steps.size());
-      } else {
-        Fail(file, n, "an expectation needs 'after: N' or 'at: end'");
-      }
-      e.holds = FactList(file, n, "holds", ids);
-      e.absent = FactList(file, n, "absent", ids);
-      if (const YAML::Node failed = n["failed"]) {
-        if (!failed.IsSequence()) Fail(file, failed, "'failed' must be a list of failure kinds");
-        static const std::set<std::string> kinds{"GraspFailure", "StackFailure", "PlaceFailure"};
-        for (const auto& k : failed) {
-          const std::string kind = k.IsScalar() ? k.as<std::string>() : std::string();
-          if (kinds.count(kind) == 0) {
-            Fail(file, k, "a failure kind must be GraspFailure, StackFailure or PlaceFailure");
-          }
-          e.failed.push_back(kind);
-        }
-      }
-      if (const YAML::Node agrees = n["agrees"]) {
-        static const std::set<std::string> predicates{"on",      "on_table",  "on_ground", "clear",
-                                                      "stable",  "near",      "holding",
-                                                      "handempty"};
-        if (!agrees.IsSequence()) Fail(file, agrees, "'agrees' must be a list of predicates");
-        for (const auto& k : agrees) {
-          const std::string p = k.IsScalar() ? k.as<std::string>() : std::string();
-          if (predicates.count(p) == 0) {
-            Fail(file, k, "'agrees' takes on, on_table, on_ground, clear, stable, near, holding "
-                          "or handempty, got '" + p + "'");
-          }
-          e.agrees.push_back(p);
-        }
-      }
-      if (e.holds.empty() && e.absent.empty() && e.failed.empty() && e.agrees.empty()) {
-        Fail(file, n, "an expectation needs 'holds', 'absent', 'failed' or 'agrees'");
-      }
-      scene.expects.push_back(std::move(e));
+      scene.expects.push_back(ParseExpectation(file, n, ids, static_cast<int>(scene.steps.size())));
     }
   }
   return scene;

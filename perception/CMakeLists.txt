@@ -1,10 +1,11 @@
 # scenecheck::perception_types: the value types that cross modules (RgbdFrame, the camera
-# model, Detection, SupportPlane). sim (which produces frames) and kb (which consumes
+# model, Detection, SupportPlane) and the one way output files are written. sim (which produces frames) and kb (which consumes
 # detections) link this light target alone: no PCL, no LINE-MOD, no OpenCV beyond core.
 add_library(scenecheck_perception_types
   src/camera.cpp
   src/rgbd_frame.cpp
   src/detection.cpp
+  src/output_file.cpp  # every output file, written whole or not at all
 )
 add_library(scenecheck::perception_types ALIAS scenecheck_perception_types)
 target_include_directories(scenecheck_perception_types PUBLIC include)

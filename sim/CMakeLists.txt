@@ -5,6 +5,7 @@ add_library(scenecheck_sim
   src/renderer_osmesa.cpp # OSMesa / GL
   src/catalog.cpp
   src/scene.cpp
+  src/scene_check.cpp     # ValidateScene
   src/yaml_util.cpp
   src/world.cpp           # Bullet
   src/camera.cpp

@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "recognition_internal.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::perception {
 namespace {
@@ -544,12 +545,16 @@ void WriteTemplateMeta(const TemplateMeta& m, cv::FileStorage& out) {
 }  // namespace
 
 void Recogniser::Save(const std::string& path) const {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path temp = target.parent_path() /
-                        (".tmp-" + std::to_string(::getpid()) + "-" + target.filename().string());
   try {
-    cv::FileStorage out(temp.string(), cv::FileStorage::WRITE);
+    WriteOutputFileVia(path, [this](const std::string& temp) { WriteModel(temp); });
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": cannot write the recognition model: " + e.what());
+  }
+}
+
+void Recogniser::WriteModel(const std::string& temp) const {
+  {
+    cv::FileStorage out(temp, cv::FileStorage::WRITE);
     if (!out.isOpened()) throw std::runtime_error("cannot open for writing");
     out << "format" << kFormat << "tag" << impl_->tag << "skipped" << impl_->skipped;
     WriteTemplateParams(impl_->tparams, out);
@@ -577,11 +582,6 @@ void Recogniser::Save(const std::string& path) const {
     }
     out << "]";
     out.release();
-    fs::rename(temp, target);
-  } catch (const std::exception& e) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    throw std::runtime_error(path + ": cannot write the recognition model: " + e.what());
   }
 }
 

@@ -20,6 +20,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include "scenecheck/perception/output_file.h"
+
 namespace scenecheck::sim {
 namespace {
 
@@ -457,24 +459,7 @@ void WritePly(const TriangleMesh& mesh, const std::string& path, double scale) {
             std::to_string(t[2]) + '\n';
   }
 
-  // Write beside the target and rename over it: readers never see a half-written file.
-  const std::string temp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream file(temp, std::ios::binary | std::ios::trunc);
-    if (!file) throw std::runtime_error(path + ": cannot write PLY (cannot create " + temp + ")");
-    file.write(text.data(), static_cast<std::streamsize>(text.size()));
-    file.close();
-    if (!file) {
-      std::filesystem::remove(temp);
-      throw std::runtime_error(path + ": cannot write PLY (write failed)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp);
-    throw std::runtime_error(path + ": cannot write PLY (" + ec.message() + ")");
-  }
+  perception::WriteOutputFile(path, text);
 }
 
 TriangleMesh MakeBox(const Eigen::Vector3d& size_m, const Rgb& colour) {

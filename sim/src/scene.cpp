@@ -475,6 +475,11 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   SceneDescription scene;
   scene.path = file;
   scene.name = yaml::String(file, root, "name");
+  scene.lines.name = yaml::Line(root["name"]);
+  if (root["table"]) scene.lines.table = yaml::Line(root["table"]);
+  if (root["robot"]) scene.lines.robot = yaml::Line(root["robot"]);
+  if (root["light"]) scene.lines.light = yaml::Line(root["light"]);
+  if (root["steps"]) scene.lines.steps = yaml::Line(root["steps"]);
   if (root["seed"]) {
     scene.seed = yaml::Unsigned64(file, root, "seed");
   }
@@ -524,6 +529,7 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
       scene.expects.push_back(ParseExpectation(file, n, ids, static_cast<int>(scene.steps.size())));
     }
   }
+  ValidateScene(scene, catalog);
   return scene;
 }
 

@@ -1,6 +1,8 @@
 #include "yaml_util.h"
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -30,6 +32,10 @@ YAML::Node LoadText(const std::string& text, const std::string& path) {
 }
 
 std::string ReadFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw std::runtime_error(path + ": is a folder, expected a YAML file");
+  }
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open file");
   std::stringstream ss;
@@ -41,17 +47,24 @@ YAML::Node LoadFile(const std::string& path) { return LoadText(ReadFile(path), p
 
 double Number(const std::string& file, const YAML::Node& map, const std::string& key) {
   const YAML::Node n = map[key];
-  if (!n.IsScalar()) Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be a number");
-  try {
-    return n.as<double>();
-  } catch (const YAML::Exception&) {
-    Fail(file, n, "'" + key + "' must be a number, got '" + n.Scalar() + "'");
+  if (!n.IsDefined() || !n.IsScalar()) {
+    Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be a finite number");
   }
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    Fail(file, n, "'" + key + "' must be a finite number, got '" + n.Scalar() + "'");
+  }
+  if (!std::isfinite(v)) Fail(file, n, "'" + key + "' must be a finite number, got '" + n.Scalar() + "'");
+  return v;
 }
 
 int Integer(const std::string& file, const YAML::Node& map, const std::string& key) {
   const YAML::Node n = map[key];
-  if (!n.IsScalar()) Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be an integer");
+  if (!n.IsDefined() || !n.IsScalar()) {
+    Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be an integer");
+  }
   try {
     return n.as<int>();
   } catch (const YAML::Exception&) {
@@ -62,7 +75,7 @@ int Integer(const std::string& file, const YAML::Node& map, const std::string& k
 std::uint64_t Unsigned64(const std::string& file, const YAML::Node& map, const std::string& key) {
   const YAML::Node n = map[key];
   const std::string expected = "'" + key + "' must be a whole number from 0 to 18446744073709551615";
-  if (!n.IsScalar()) Fail(file, n.IsDefined() ? n : map, expected);
+  if (!n.IsDefined() || !n.IsScalar()) Fail(file, n.IsDefined() ? n : map, expected);
   const std::string& text = n.Scalar();
   if (text.empty() || text.size() > 20 ||
       text.find_first_not_of("0123456789") != std::string::npos) {
@@ -80,15 +93,18 @@ std::uint64_t Unsigned64(const std::string& file, const YAML::Node& map, const s
 
 std::string String(const std::string& file, const YAML::Node& map, const std::string& key) {
   const YAML::Node n = map[key];
-  if (!n.IsScalar()) Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be a string");
+  if (!n.IsDefined() || !n.IsScalar()) {
+    Fail(file, n.IsDefined() ? n : map, "'" + key + "' must be a string");
+  }
   return n.Scalar();
 }
 
 Eigen::VectorXd Numbers(const std::string& file, const YAML::Node& map, const std::string& key,
                         int n) {
   const YAML::Node list = map[key];
-  const std::string expected = "'" + key + "' must be a list of " + std::to_string(n) + " numbers";
-  if (!list.IsSequence() || static_cast<int>(list.size()) != n) {
+  const std::string expected =
+      "'" + key + "' must be a list of " + std::to_string(n) + " finite numbers";
+  if (!list.IsDefined() || !list.IsSequence() || static_cast<int>(list.size()) != n) {
     Fail(file, list.IsDefined() ? list : map, expected);
   }
   Eigen::VectorXd v(n);
@@ -98,13 +114,14 @@ Eigen::VectorXd Numbers(const std::string& file, const YAML::Node& map, const st
     } catch (const YAML::Exception&) {
       Fail(file, list, expected);
     }
+    if (!std::isfinite(v[i])) Fail(file, list, expected + ", got '" + list[i].Scalar() + "'");
   }
   return v;
 }
 
 void OnlyKeys(const std::string& file, const YAML::Node& map,
               const std::vector<std::string>& allowed, const std::string& what) {
-  if (!map.IsMap()) Fail(file, map, what + " must be a mapping");
+  if (!map.IsDefined() || !map.IsMap()) Fail(file, map, what + " must be a mapping");
   for (const auto& kv : map) {
     const std::string key = kv.first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {

@@ -15,7 +15,7 @@ endforeach()
 
 # The command line's contract (exit codes, one-line errors, JSON keys) and the module rules.
 scenecheck_add_test(tools_tests
-  SOURCES cli_test.cpp layout_test.cpp
+  SOURCES cli_test.cpp layout_test.cpp bad_input_test.cpp
   LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(tools_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(tools_tests scenecheck)

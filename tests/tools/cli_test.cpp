@@ -306,4 +306,56 @@ TEST_F(CliTest, HuntAndMutantsRefuseBadOptions) {
   ExpectBadInput("eval mutants --only no-such-mutant", "unknown mutant 'no-such-mutant'");
 }
 
+TEST_F(CliTest, CommandLineErrorsAreOnePrefixedLine) {
+  for (const std::string& args :
+       {std::string("nosuch"), std::string("--catalog x.yaml runn s.yaml"), std::string(""),
+        std::string("run"), std::string("run a.yaml b.yaml"), std::string("eval relations --frames x")}) {
+    const Outcome o = Cli(args);
+    EXPECT_EQ(o.status, 2) << args;
+    EXPECT_THAT(o.err, ::testing::StartsWith("scenecheck: ")) << args;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << args << ": " << o.err;
+  }
+  EXPECT_THAT(Cli("nosuch").err, HasSubstr("unknown subcommand 'nosuch' (expected one of: run,"));
+}
+
+TEST_F(CliTest, SeedsAreWholeNumbersAsWrittenNeverWrapped) {
+  const std::string gen = " --frames 1 --out " + (dir_ / "g").string() + " random";
+  ExpectBadInput("gen --seed -1" + gen, "got '-1'");
+  ExpectBadInput("gen --seed 18446744073709551616" + gen, "got '18446744073709551616'");
+  ExpectBadInput("eval relations --seed 1.5", "--seed: a seed must be a whole number");
+  EXPECT_FALSE(fs::exists(dir_ / "g"));
+}
+
+TEST_F(CliTest, TrainRefusesACacheFolderItCannotWrite) {
+  const auto file = Write("not_a_folder", "x");
+  const Outcome o = Cli("train --cache " + file.string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_THAT(o.err, HasSubstr(file.string() + ": cannot write the template cache there"));
+  EXPECT_TRUE(o.out.empty()) << o.out;
+  EXPECT_EQ(Slurp(file), "x");
+}
+
+TEST_F(CliTest, OutputThroughASymlinkKeepsTheLinkAndAProcessStreamIsWrittenInPlace) {
+  const auto p = Write("s.yaml", kScene);
+  // A link to a regular file: the file behind it is replaced, the link stays.
+  const fs::path real = Write("real.json", "old"), link = dir_ / "link.json";
+  fs::create_symlink(real, link);
+  ASSERT_EQ(Cli("run --quiet " + p.string() + " --json " + link.string()).status, 0);
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(nlohmann::json::parse(Slurp(real))["scene"], "cli");
+  // Standard output named by a link to /dev/stdout, and as /proc/self/fd/1: the JSON
+  // arrives on stdout (here a file), which is neither replaced nor cut off.
+  const fs::path to_stdout = dir_ / "stdout.json";
+  fs::create_symlink("/dev/stdout", to_stdout);
+  for (const std::string& target : {to_stdout.string(), std::string("/proc/self/fd/1")}) {
+    const Outcome o = Cli("run " + p.string() + " --json " + target);
+    ASSERT_EQ(o.status, 0) << o.err;
+    EXPECT_THAT(o.out, HasSubstr("result: PASS")) << target;
+    const std::size_t brace = o.out.find("\n{");
+    ASSERT_NE(brace, std::string::npos) << target;
+    EXPECT_EQ(nlohmann::json::parse(o.out.substr(brace + 1))["scene"], "cli") << target;
+  }
+  EXPECT_TRUE(fs::is_symlink(to_stdout));
+}
+
 }  // namespace

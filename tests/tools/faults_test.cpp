@@ -97,12 +97,13 @@ TEST(FaultsTest, ASlipDropsTheCarriedBlockAndWhatFollowsOfItIsAFailedAction) {
 }
 
 TEST(FaultsTest, ASlipOfWhatTheGripperDoesNotHoldIsBadInput) {
-  const sim::SceneDescription scene = Scene("  - observe: 3\n  - {slip: a}\n");
+  // Refused when the scene is read, before anything runs: the plan never holds 'a'.
   try {
-    RunScenario(scene, ProjectCatalog(), {});
+    Scene("  - observe: 3\n  - {slip: a}\n");
     FAIL();
   } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("cannot slip 'a': the gripper is empty"));
+    EXPECT_THAT(e.what(), HasSubstr(":10: step 'slip: a' needs the robot to hold 'a', and the "
+                                    "steps before leave it holding nothing"));
   }
 }
 

@@ -16,6 +16,7 @@
 #include "scenecheck/harness/mutants.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/sim/catalog.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -29,7 +30,7 @@ struct EvalArgs {
 };
 
 int RunStability(const EvalArgs<harness::StabilityEvalOptions>& args, const Globals& globals) {
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::StabilityEvalOptions options = args.options;
   std::cout << "stability sweep: top offset from centred to 1.5 x the tipping point, "
@@ -66,12 +67,12 @@ int RunStability(const EvalArgs<harness::StabilityEvalOptions>& args, const Glob
               << '%';
   }
   std::cout << "\n";
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   return out > 0 && out_agree >= 0.98 * out ? kExitOk : kExitCheckFailed;
 }
 
 int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args, const Globals& globals) {
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::ConsistencyEvalOptions options = args.options;
   options.on_trial = [](const harness::ConsistencyTrial& t) {
@@ -108,12 +109,12 @@ int RunConsistency(const EvalArgs<harness::ConsistencyEvalOptions>& args, const 
   const std::vector<int> h = report.AgreementHistogram();
   std::cout << "trials by least fact agreement at a check frame: 100% " << h[0] << ", 90-99% "
             << h[1] << ", 75-89% " << h[2] << ", under 75% " << h[3] << "\n";
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   return all ? kExitOk : kExitCheckFailed;
 }
 
 int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Globals& globals) {
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::RelationsEvalOptions options = args.options;
   options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
@@ -170,7 +171,7 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   std::cout << "objects over the scored frames (object-frames)\n";
   objects("kept draws", report.accepted);
   objects("first draws", report.first_draw);
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   return all ? kExitOk : kExitCheckFailed;
 }
 
@@ -194,7 +195,7 @@ void PrintConfusion(const char* title, const harness::ConfusionMatrix& m) {
 }
 
 int RunRecognition(const EvalArgs<harness::RecognitionEvalOptions>& args, const Globals& globals) {
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::RecognitionEvalOptions options = args.options;
   options.on_trial = [](const harness::RecognitionTrial& t) {
@@ -217,13 +218,13 @@ int RunRecognition(const EvalArgs<harness::RecognitionEvalOptions>& args, const 
             << " ms per frame (segmentation + recognition)\n";
   PrintConfusion("LINE-MOD (paper Table 1)", report.linemod);
   PrintConfusion("LINE-MOD&HS (paper Table 2)", report.linemod_hs);
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   const bool goal = report.linemod_hs.Precision() >= 0.99 && report.linemod_hs.Recall() >= 0.99;
   return goal ? kExitOk : kExitCheckFailed;
 }
 
 int RunMutants(const EvalArgs<harness::MutantsOptions>& args, const Globals& globals) {
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::MutantsOptions options = args.options;
   std::cout << "mutants: each breaks one rule with a --set; killed when a drawn scene ("
@@ -243,7 +244,7 @@ int RunMutants(const EvalArgs<harness::MutantsOptions>& args, const Globals& glo
   for (const auto& r : report.mutants) killed += r.killed ? 1 : 0;
   std::cout << "mutation score " << killed << " of " << report.mutants.size() << " (" << std::fixed
             << std::setprecision(1) << 100.0 * report.score() << "%)\n";
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   return report.score() >= 0.9 ? kExitOk : kExitCheckFailed;
 }
 
@@ -252,7 +253,7 @@ struct SegmentationArgs : EvalArgs<harness::SegmentationEvalOptions> {
 };
 
 int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
-  if (!in.json.empty()) harness::CheckWritable(in.json);
+  if (!in.json.empty()) perception::CheckOutputFile(in.json);
   SegmentationArgs args = in;
   ResolveRange(in.range, &args.options.min_range_m, &args.options.max_range_m);
   args.options.recognition = !globals.no_recognition;
@@ -295,7 +296,7 @@ int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
       facts_ok = facts_ok && c.F() >= 0.95;
     }
   }
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   const bool ok = facts_ok && report.found() >= 0.95 * report.objects() &&
                   report.spurious() <= 0.05 * report.segments();
   return ok ? kExitOk : kExitCheckFailed;
@@ -324,7 +325,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   AddSetOption(co, &consistency->options.settings);
   co->add_option("--trials", consistency->options.trials, "trials per criterion")
       ->check(CLI::Range(1, 1000));
-  co->add_option("--seed", consistency->options.seed, "seed of the generated scenarios");
+  AddSeedOption(co, &consistency->options.seed, "seed of the generated scenarios");
   co->add_option("--out", consistency->options.out_dir,
                  "write each trial's frames, overlays and report into DIR/<criterion>_<trial>/");
   co->add_option("--criteria", consistency->options.criteria,
@@ -338,7 +339,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   AddSetOption(re, &relations->options.settings);
   re->add_option("--scenes", relations->options.scenes, "generated scenes (thirds: on, near, none)")
       ->check(CLI::Range(3, 100000));
-  re->add_option("--seed", relations->options.seed, "seed of the generated scenes");
+  AddSeedOption(re, &relations->options.seed, "seed of the generated scenes");
   re->add_option("--frames", relations->options.frames, "frames observed per scene")
       ->check(CLI::Range(1, 1000));
   re->add_option("--only", relations->options.only,
@@ -369,7 +370,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   AddSetOption(rc, &recognition->options.settings);
   rc->add_option("--trials", recognition->options.trials, "configurations per object")
       ->check(CLI::Range(1, 1000));
-  rc->add_option("--seed", recognition->options.seed, "seed of the configurations");
+  AddSeedOption(rc, &recognition->options.seed, "seed of the configurations");
   rc->add_option("--light", recognition->options.light, "illumination: normal, dim or warm")
       ->check(CLI::IsMember(harness::RecognitionLights()));
   rc->add_option("--types", recognition->options.types,
@@ -384,7 +385,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   mu->add_option("--scenes-each", mutants->options.scenes_each,
                  "try exactly this many drawn scenes per mutant instead (reproducible)")
       ->check(CLI::NonNegativeNumber);
-  mu->add_option("--seed", mutants->options.seed, "seed of the drawn scenes");
+  AddSeedOption(mu, &mutants->options.seed, "seed of the drawn scenes");
   mu->add_option("--grammar", mutants->options.grammar, "broad or paper")
       ->check(CLI::IsMember({"broad", "paper"}));
   mu->add_option("--only", mutants->options.only, "run only these mutants (by name)");

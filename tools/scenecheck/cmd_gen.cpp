@@ -103,7 +103,7 @@ Runner AddGenCommand(CLI::App& app, const Globals& globals) {
                   "I/N: write only BOP scenes with scene_id % N == I; the N shards together "
                   "write exactly the files of one run")
       ->capture_default_str();
-  cmd->add_option("--seed", args->seed,
+  AddSeedOption(cmd, &args->seed,
                   "seed of every random draw (default: the scene's seed; 0 for a generator)")
       ->each([args](const std::string&) { args->seed_given = true; });
   cmd->add_option("--png-level", o.png_level,

@@ -12,6 +12,7 @@
 #include "scenecheck/harness/hunt.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/sim/catalog.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -23,7 +24,7 @@ struct HuntArgs {
 
 int RunHunt(const HuntArgs& args, const Globals& globals) {
   if (args.options.out_dir.empty()) throw std::invalid_argument("hunt: --out DIR is required");
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::HuntOptions options = args.options;
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
@@ -50,7 +51,7 @@ int RunHunt(const HuntArgs& args, const Globals& globals) {
   }
   std::cout << "scenes in " << options.out_dir << "/<signature>/scene.yaml, summary in "
             << options.out_dir << "/summary.json\n";
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(report));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   return report.findings.empty() ? kExitOk : kExitCheckFailed;
 }
 
@@ -65,7 +66,7 @@ Runner AddHuntCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--scenes", args->options.max_scenes,
                   "stop after this many scenes (same seed and count: the same findings)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", args->options.seed, "seed of the drawn scenes");
+  AddSeedOption(cmd, &args->options.seed, "seed of the drawn scenes");
   cmd->add_option("--grammar", args->options.grammar, "broad (bridges, plates, ...) or paper")
       ->check(CLI::IsMember({"broad", "paper"}));
   cmd->add_flag("!--no-shrink", args->options.shrink, "keep found scenes as drawn");

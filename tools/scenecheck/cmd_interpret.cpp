@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/report.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -58,7 +59,7 @@ void PrintTiming(const std::vector<harness::InterpretedScene>& scenes) {
 }
 
 int RunInterpret(const InterpretArgs& args) {
-  if (!args.json.empty()) harness::CheckWritable(args.json);
+  if (!args.json.empty()) perception::CheckOutputFile(args.json);
   harness::InterpretOptions options;
   ResolveRange(args.range, &options.min_range_m, &options.max_range_m);
   options.recognition = !args.no_recognition;
@@ -105,7 +106,7 @@ int RunInterpret(const InterpretArgs& args) {
     }
     std::cout << '\n';
     if (args.timing) PrintTiming(scenes);
-    if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(scenes));
+    if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(scenes));
     return kExitOk;
   }
   const std::vector<std::string> dirs = harness::FindSceneFolders(args.dir);
@@ -137,7 +138,7 @@ int RunInterpret(const InterpretArgs& args) {
     }
   }
   if (args.timing) PrintTiming(scenes);
-  if (!args.json.empty()) harness::WriteFileAtomic(args.json, harness::ToJson(scenes));
+  if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(scenes));
   return agrees ? kExitOk : kExitCheckFailed;
 }
 

@@ -13,6 +13,20 @@
 
 namespace scenecheck::cli {
 
+CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string& help) {
+  // Checked as written: a conversion would wrap "-1" to 2^64 - 1.
+  return cmd->add_option("--seed", *seed, help)
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const bool digits = !text.empty() && text.size() <= 20 &&
+                                text.find_first_not_of("0123456789") == std::string::npos;
+            if (digits && (text.size() < 20 || text <= "18446744073709551615")) return {};
+            return "a seed must be a whole number from 0 to 18446744073709551615, got '" +
+                   text + "'";
+          },
+          "UINT64"));
+}
+
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings) {
   cmd->add_option("--set", *settings,
                   "set a parameter of the stack, group.name=value (repeatable; the names and "

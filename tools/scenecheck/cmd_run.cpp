@@ -13,6 +13,7 @@
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/scene.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::cli {
 namespace {
@@ -37,7 +38,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   const sim::Catalog catalog = sim::Catalog::Load(catalog_path);
   const sim::SceneDescription scene = sim::LoadScene(args.scene, catalog);
   if (!args.json.empty()) {
-    harness::CheckWritable(args.json);  // fail before running, not after
+    perception::CheckOutputFile(args.json);  // fail before running, not after
   }
   std::cout << "scene " << scene.name << " (" << scene.path << "): " << scene.objects.size()
             << " objects, " << scene.steps.size() << " steps, camera " << scene.robot.camera
@@ -103,8 +104,8 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   }
   if (!args.json.empty() || !args.out_dir.empty()) {
     const std::string json = harness::RunResultToJson(result);
-    if (!args.json.empty()) harness::WriteFileAtomic(args.json, json);
-    if (!args.out_dir.empty()) harness::WriteFileAtomic(args.out_dir + "/report.json", json);
+    if (!args.json.empty()) perception::WriteOutputFile(args.json, json);
+    if (!args.out_dir.empty()) perception::WriteOutputFile(args.out_dir + "/report.json", json);
   }
   return result.ok ? kExitOk : kExitCheckFailed;
 }

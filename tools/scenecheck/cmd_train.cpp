@@ -1,10 +1,14 @@
 // `scenecheck train [--cache DIR] [--force]`: build or refresh the LINE-MOD template cache
 // from the catalog's meshes.
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "commands.h"
@@ -24,11 +28,21 @@ int RunTrain(const TrainArgs& args, const Globals& globals) {
   const std::string dir = !args.cache_dir.empty()    ? args.cache_dir
                           : !globals.cache_dir.empty() ? globals.cache_dir
                                                        : harness::DefaultCacheDir();
+  // Writing the cache is what `train` is for: a folder it cannot write is bad input.
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir) || ::access(dir.c_str(), W_OK) != 0) {
+    throw std::runtime_error(dir + ": cannot write the template cache there (" +
+                             (ec ? ec.message() : std::string("not a writable folder")) + ")");
+  }
   const harness::TrainingParams params;
   const harness::TrainedModel model = harness::LoadOrTrain(
       catalog, params, dir, args.force, {},
       [](const std::string& line) { std::cout << line << '\n'; });
   const perception::Recogniser& r = *model.recogniser;
+  if (!model.from_cache && model.path.empty()) {
+    throw std::runtime_error(dir + ": the template cache could not be written");
+  }
   if (model.from_cache) {
     std::cout << "template cache is up to date: " << model.path << " (loaded in " << std::fixed
               << std::setprecision(2) << model.seconds << " s)\n";

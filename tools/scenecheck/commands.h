@@ -4,6 +4,7 @@
 // when that subcommand was parsed. A runner returns the exit status (0 ok, 1 a check
 // failed, 2 bad input) and may throw std::exception for bad input.
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -43,6 +44,9 @@ void AddRangeOptions(CLI::App* cmd, RangeArgs* args);
 /// keep their values when neither is given. Throws std::invalid_argument for an unknown
 /// preset or a range that is not 0 < MIN < MAX.
 void ResolveRange(const RangeArgs& args, double* min_m, double* max_m);
+
+/// Adds `--seed N`, N a whole number from 0 to 2^64 - 1 as written (no sign, no wrap).
+CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string& help);
 
 /// Adds `--set group.name=value` (repeatable) to a subcommand that runs the stack; each
 /// assignment is checked while parsing (harness::SetParam), so a bad one is a parse error.

@@ -22,6 +22,28 @@ int BadInput(const std::string& what) {
   return scenecheck::cli::kExitBadInput;
 }
 
+/// The first word that is neither an option nor an option's value, when it names no
+/// subcommand (CLI11 would report only that a subcommand is required).
+std::string UnknownSubcommand(const CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("-", 0) == 0) {
+      const bool takes_value = (a == "--catalog" || a == "--cache");
+      if (takes_value) ++i;
+      continue;
+    }
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      if (sub->get_name() == a) return {};
+    }
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    return "unknown subcommand '" + a + "' (expected one of: " + names + ")";
+  }
+  return {};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -46,6 +68,9 @@ int main(int argc, char** argv) {
   runners.push_back(AddHuntCommand(app, globals));
   runners.push_back(AddParamsCommand(app, globals));
 
+  if (const std::string unknown = UnknownSubcommand(app, argc, argv); !unknown.empty()) {
+    return BadInput(unknown + " (see 'scenecheck --help')");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

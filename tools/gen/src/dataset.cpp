@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "scenecheck/gen/png.h"
+#include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/random.h"
@@ -73,26 +74,11 @@ std::string ReadText(const fs::path& p) {
   return ss.str();
 }
 
-/// Writes beside the target and renames over it: a reader (or a rerun) never sees a
-/// half-written file under the final name.
+/// Whole or not at all: a reader (or a rerun) never sees a half-written file under the
+/// final name.
 void WriteAtomic(const fs::path& path, const void* data, std::size_t n) {
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) {
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(errno));
-  }
-  const std::size_t written = n > 0 ? std::fwrite(data, 1, n, f) : 0;
-  const int err = written == n ? 0 : errno;
-  if (std::fclose(f) != 0 || written != n) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path.string() +
-                             "': " + std::strerror(err != 0 ? err : EIO));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(e));
-  }
+  perception::WriteOutputFile(path.string(),
+                              std::string(static_cast<const char*>(data), n));
 }
 
 void WriteJson(const fs::path& path, const Json& j) {

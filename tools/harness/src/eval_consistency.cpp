@@ -16,6 +16,7 @@
 #include "scenecheck/harness/scoring.h"
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -234,8 +235,8 @@ ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
       }
       const RunResult result = RunScenario(scene, catalog, run);
       if (!trial_dir.empty()) {
-        WriteFileAtomic(trial_dir + "/scene.yaml", sim::SceneToYaml(scene));
-        WriteFileAtomic(trial_dir + "/report.json", RunResultToJson(result));
+        perception::WriteOutputFile(trial_dir + "/scene.yaml", sim::SceneToYaml(scene));
+        perception::WriteOutputFile(trial_dir + "/report.json", RunResultToJson(result));
       }
       ConsistencyTrial trial;
       trial.criterion = criterion;

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -46,12 +47,19 @@ constexpr double kImageMarginPx = 12.0;
 constexpr double kDimScale = 0.5;
 const Eigen::Vector3d kWarmRgb(1.0, 0.86, 0.70);
 
-std::string SceneYaml(bool ground, std::uint64_t seed) {
-  std::ostringstream s;
-  s << "name: recognition\nseed: " << seed << "\nsupport: " << (ground ? "ground" : "table")
-    << "\n";
-  if (!ground) s << "table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n";
-  return s.str();
+/// A trial's scene: the table (or the ground) and, when given, the one object.
+sim::SceneDescription TrialScene(bool ground, std::uint64_t seed,
+                                 const std::optional<sim::ObjectDesc>& object,
+                                 const sim::Catalog& catalog) {
+  sim::SceneDescription s;
+  s.path = "recognition trial";
+  s.name = "recognition";
+  s.seed = seed;
+  s.support = ground ? sim::Support::kGround : sim::Support::kTable;
+  if (!ground) s.table = sim::TableDesc{};
+  if (object) s.objects.push_back(*object);
+  sim::ValidateScene(s, catalog);
+  return s;
 }
 
 // The whole object in the image, with a margin, and in the working range.
@@ -186,8 +194,7 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
   // The robot's camera, which the objects do not move.
   Eigen::Isometry3d X_WC[2];
   for (int ground = 0; ground < 2; ++ground) {
-    const sim::SceneDescription empty =
-        sim::ParseScene(SceneYaml(ground != 0, 0) + "objects: []\n", "recognition trial", catalog);
+    const sim::SceneDescription empty = TrialScene(ground != 0, 0, std::nullopt, catalog);
     X_WC[ground] = sim::World(empty, catalog).X_WC();
   }
 
@@ -226,12 +233,13 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
         throw std::runtime_error("eval recognition: no view of '" + t.truth +
                                  "' fits the camera's field of view");
       }
-      std::ostringstream yaml;
-      yaml << SceneYaml(t.on_ground, options.seed * 1000003ull + row * 1009ull + trial)
-           << "objects:\n  - {id: obj, type: " << t.truth << ", xyz: [" << t.xyz_m.x() << ", "
-           << t.xyz_m.y() << ", " << t.xyz_m.z() << "], yaw_deg: " << t.yaw_rad * 180.0 / kPi
-           << "}\n";
-      const sim::SceneDescription scene = sim::ParseScene(yaml.str(), "recognition trial", catalog);
+      sim::ObjectDesc object;
+      object.id = "obj";
+      object.type = t.truth;
+      object.xyz_m = t.xyz_m;
+      object.yaw_rad = t.yaw_rad;
+      const sim::SceneDescription scene = TrialScene(
+          t.on_ground, options.seed * 1000003ull + row * 1009ull + trial, object, catalog);
       sim::World world(scene, catalog);
       world.Settle();
       sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());

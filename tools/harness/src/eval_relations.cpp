@@ -17,6 +17,7 @@
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
 #include "scenecheck/sim/scene_grammar.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -174,7 +175,7 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
         if (record) record(rec, cap, K);
       };
       result = RunScenario(scene, catalog, run);
-      if (!scene_dir.empty()) WriteFileAtomic(scene_dir + "/scene.yaml", sim::SceneToYaml(scene));
+      if (!scene_dir.empty()) perception::WriteOutputFile(scene_dir + "/scene.yaml", sim::SceneToYaml(scene));
       if (!first_scored) {
         score(result, boundary, &first, nullptr, nullptr);
         first_scored = true;
@@ -182,7 +183,7 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
       if (!hidden_colour && !hidden_depth) break;
       ++(hidden_colour ? report.redrawn_colour : report.redrawn_depth);
     }
-    if (!scene_dir.empty()) WriteFileAtomic(scene_dir + "/report.json", RunResultToJson(result));
+    if (!scene_dir.empty()) perception::WriteOutputFile(scene_dir + "/report.json", RunResultToJson(result));
     std::set<std::string> missing, unexpected;
     score(result, boundary, &accepted, &missing, &unexpected);
     for (std::size_t f = static_cast<std::size_t>(options.settle_frames); f < boundary.size(); ++f) {

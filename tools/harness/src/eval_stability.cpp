@@ -1,6 +1,5 @@
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -16,32 +15,48 @@ namespace {
 
 /// A pair of objects to stack. Parametric types carry their size and colour.
 struct PairSpec {
-  std::string top_yaml;     ///< object entry without id / placement
-  std::string bottom_yaml;
+  sim::ObjectDesc top;  ///< type (and size, colour) only: ids and placement are the sweep's
+  sim::ObjectDesc bottom;
   double bottom_half_x_m;   ///< the bottom's half extents: the tipping offsets of a
   double bottom_half_y_m;   ///< top whose centre of mass is at its centre
   std::string name;
 };
 
+sim::ObjectDesc OfType(const std::string& type) {
+  sim::ObjectDesc o;
+  o.type = type;
+  return o;
+}
+
 std::vector<PairSpec> Pairs() {
+  // A block on a column narrower than itself.
+  sim::ObjectDesc column = OfType("unknown_box");
+  column.size_m = Eigen::Vector3d(0.04, 0.04, 0.08);
+  column.colour = sim::Rgb{60, 90, 220};
   return {
-      {"type: red_block", "type: blue_block", 0.03, 0.03, "red_block/blue_block"},
-      {"type: yellow_block", "type: black_box", 0.10, 0.075, "yellow_block/black_box"},
-      {"type: green_block", "type: striped_box", 0.15, 0.10, "green_block/striped_box"},
-      // A block on a column narrower than itself.
-      {"type: red_block", "type: unknown_box, size: [0.04, 0.04, 0.08], colour: [60, 90, 220]",
-       0.02, 0.02, "red_block/column"},
+      {OfType("red_block"), OfType("blue_block"), 0.03, 0.03, "red_block/blue_block"},
+      {OfType("yellow_block"), OfType("black_box"), 0.10, 0.075, "yellow_block/black_box"},
+      {OfType("green_block"), OfType("striped_box"), 0.15, 0.10, "green_block/striped_box"},
+      {OfType("red_block"), column, 0.02, 0.02, "red_block/column"},
   };
 }
 
-std::string SceneYaml(const PairSpec& p, char axis, double offset_m) {
-  std::ostringstream s;
-  s << "name: stability\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
-    << "objects:\n"
-    << "  - {id: bottom, " << p.bottom_yaml << ", xyz: [1.15, 0.0, 0.72]}\n"
-    << "  - {id: top, " << p.top_yaml << ", on: bottom, offset: ["
-    << (axis == 'x' ? offset_m : 0.0) << ", " << (axis == 'y' ? offset_m : 0.0) << "]}\n";
-  return s.str();
+/// The bottom on the table, the top on it shifted by offset_m along one axis.
+sim::SceneDescription PairScene(const PairSpec& p, char axis, double offset_m,
+                                const sim::Catalog& catalog) {
+  sim::SceneDescription scene;
+  scene.path = "stability sweep";
+  scene.name = "stability";
+  scene.table = sim::TableDesc{};
+  sim::ObjectDesc bottom = p.bottom, top = p.top;
+  bottom.id = "bottom";
+  bottom.xyz_m = Eigen::Vector3d(1.15, 0.0, 0.72);
+  top.id = "top";
+  top.on = "bottom";
+  top.offset_m = Eigen::Vector2d(axis == 'x' ? offset_m : 0.0, axis == 'y' ? offset_m : 0.0);
+  scene.objects = {bottom, top};
+  sim::ValidateScene(scene, catalog);
+  return scene;
 }
 
 }  // namespace
@@ -71,8 +86,7 @@ StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOp
       for (int k = 0; k < options.offsets_per_axis; ++k) {
         const double offset =
             1.5 * tipping * k / std::max(1, options.offsets_per_axis - 1);
-        const sim::SceneDescription scene =
-            sim::ParseScene(SceneYaml(pair, axis, offset), "stability sweep", catalog);
+        const sim::SceneDescription scene = PairScene(pair, axis, offset, catalog);
         sim::World world(scene, catalog);
         sim::RgbdCamera camera(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer());
         StackUnderTest stack(StackUnderTest::Options{true, config});

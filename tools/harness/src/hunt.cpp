@@ -21,6 +21,7 @@
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
 #include "scenecheck/sim/scene_grammar.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -506,7 +507,7 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   }
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
-    CheckWritable(options.out_dir + "/summary.json");
+    perception::CheckOutputFile(options.out_dir + "/summary.json");
   }
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -565,7 +566,7 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       if (!options.out_dir.empty()) {
         const std::string dir = options.out_dir + "/" + sig;
         std::filesystem::create_directories(dir);
-        WriteFileAtomic(dir + "/scene.yaml", f.scene_yaml);
+        perception::WriteOutputFile(dir + "/scene.yaml", f.scene_yaml);
         if (!final_run.overlay.empty()) cv::imwrite(dir + "/overlay.png", final_run.overlay);
       }
       index[sig] = report.findings.size();
@@ -574,7 +575,7 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
     if (options.on_progress) options.on_progress(report.scenes, static_cast<int>(report.findings.size()));
   }
   report.elapsed_s = elapsed();
-  if (!options.out_dir.empty()) WriteFileAtomic(options.out_dir + "/summary.json", ToJson(report));
+  if (!options.out_dir.empty()) perception::WriteOutputFile(options.out_dir + "/summary.json", ToJson(report));
   return report;
 }
 

@@ -16,6 +16,7 @@
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/harness/stack_params.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -193,7 +194,7 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
       const std::string dir = options.out_dir + "/" + m.name;
       std::filesystem::create_directories(dir);
       r.scene_path = dir + "/scene.yaml";
-      WriteFileAtomic(r.scene_path, r.scene_yaml);
+      perception::WriteOutputFile(r.scene_path, r.scene_yaml);
     }
     if (on_mutant) on_mutant(r);
     report.mutants.push_back(std::move(r));

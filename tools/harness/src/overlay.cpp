@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "scenecheck/harness/report.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -183,7 +184,7 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 1})) {
     throw std::runtime_error(path + ": cannot encode PNG");
   }
-  WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
+  perception::WriteOutputFile(path, std::string(bytes.begin(), bytes.end()));
 }
 
 void PrepareOutputDir(const std::string& dir) {

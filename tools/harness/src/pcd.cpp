@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "scenecheck/harness/report.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -329,7 +330,7 @@ void WritePcd(const std::string& path, const PcdCloud& cloud) {
     out.write(reinterpret_cast<const char*>(&v), 4);
     if (labelled) out.write(reinterpret_cast<const char*>(&cloud.label[i]), 4);
   }
-  WriteFileAtomic(path, out.str());
+  perception::WriteOutputFile(path, out.str());
 }
 
 perception::CameraIntrinsics IntrinsicsOf(const PcdCloud& cloud, double min_range_m,

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+
 namespace scenecheck::harness {
 namespace {
 
@@ -112,46 +113,6 @@ std::string RunResultToJson(const RunResult& r) {
       {"segment", r.timing.segment_ms}, {"recognise", r.timing.recognise_ms},
       {"kb", r.timing.kb_ms},           {"frames", r.timing.frames}};
   return doc.dump(1) + "\n";
-}
-
-void CheckWritable(const std::string& path) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) {
-    throw std::runtime_error(path + ": cannot write: folder '" + dir.string() + "' does not exist");
-  }
-  if (::access(dir.c_str(), W_OK) != 0) {
-    throw std::runtime_error(path + ": cannot write: folder '" + dir.string() +
-                             "' is not writable");
-  }
-  if (fs::is_directory(target)) throw std::runtime_error(path + ": cannot write: is a folder");
-}
-
-void WriteFileAtomic(const std::string& path, const std::string& text) {
-  namespace fs = std::filesystem;
-  CheckWritable(path);
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const fs::path tmp =
-      dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot write: folder is not writable");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp);
-      throw std::runtime_error(path + ": cannot write (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp);
-    throw std::runtime_error(path + ": cannot write: " + ec.message());
-  }
 }
 
 void PrintFrame(std::ostream& os, const FrameRecord& f) {

@@ -187,7 +187,8 @@ class Recogniser {
   /// Reads a model written by Save. Throws std::runtime_error naming the file when it is
   /// missing, unreadable, of another format or inconsistent.
   static Recogniser Load(const std::string& path, MatchParams match = {});
-  /// Writes the model (cv::FileStorage; ".gz" compresses), atomically (temp + rename).
+  /// Writes the model (cv::FileStorage; ".gz" compresses), whole or not at all
+  /// (WriteOutputFile).
   /// Throws std::runtime_error naming the file when it cannot be written.
   void Save(const std::string& path) const;
 
@@ -224,6 +225,7 @@ class Recogniser {
   const std::string& tag() const;
 
  private:
+  void WriteModel(const std::string& file) const;  // Save's body, to a file of its own
   struct Impl;
   class DetectRun;  // the state and steps of one Detect call
   explicit Recogniser(std::unique_ptr<Impl> impl);

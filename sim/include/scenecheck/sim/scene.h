@@ -167,6 +167,10 @@ struct SceneDescription {
   std::vector<Step> steps;
   std::vector<Expectation> expects;
   std::vector<StackSetting> stack;  ///< `stack:` section, in file order
+  /// Lines of the top-level keys in the file, for messages (0: not written there).
+  struct Lines {
+    int name = 0, table = 0, robot = 0, light = 0, steps = 0;
+  } lines;
 
   const ObjectDesc* FindObject(const std::string& id) const;
 };
@@ -181,6 +185,34 @@ SceneDescription ParseScene(const std::string& yaml_text, const std::string& pat
 /// The same with the camera presets given.
 SceneDescription ParseScene(const std::string& yaml_text, const std::string& path,
                             const Catalog& catalog, const SensorPresets& presets);
+
+/// What a scene may ask for (README "Scene files", "Limits"). Beyond these a scene is
+/// refused at load: a run must end, and every number must mean a physical world.
+struct SceneLimits {
+  static constexpr int kMaxFramesPerStep = 10000;   ///< observe, drop_frames
+  static constexpr int kMaxFrames = 1000000;        ///< all steps together
+  static constexpr int kMaxSteps = 10000;
+  static constexpr double kMaxWaitS = 600.0;
+  static constexpr double kMaxTurnDeg = 720.0;
+  static constexpr double kMaxDriveM = 20.0;
+  static constexpr double kMaxAngleDeg = 3600.0;    ///< any yaw or pitch as written
+  static constexpr double kWorldRadiusM = 20.0;     ///< every position, from the origin
+  static constexpr double kWorldTopM = 5.0;         ///< highest bottom of an object
+  static constexpr double kMaxImpulseNs = 5.0;      ///< push
+  static constexpr double kMaxLight = 10.0;         ///< intensity, ambient, light scale
+  static constexpr double kMaxTableM = 10.0;        ///< each side of the table
+  /// Two solids (objects, the table, the ground) may share at most this depth at load.
+  static constexpr double kPenetrationToleranceM = 0.005;
+};
+
+/// The checks a scene must pass beyond its syntax, on the description itself (ParseScene
+/// calls it; scenes built in code call it too): every number finite and within
+/// SceneLimits; names usable as PDDL names; every step possible after the steps before
+/// it as planned (pick and unstack with the hand empty, stack, put_down, place and drop
+/// of the object held; a slip leaves either possible); no object below the support or
+/// sharing volume with another or with the table. Throws std::runtime_error
+/// "<file>:<line>: <what was expected>" (file: scene.path).
+void ValidateScene(const SceneDescription& scene, const Catalog& catalog);
 
 /// The scene as a scene file that ParseScene reads back to the same description (the
 /// camera as its preset name: overrides of a preset are not written). Numbers keep 10

@@ -1,0 +1,8 @@
+# expect: :8: object 'c' starts inside object 'b'
+name: bad
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: a, type: red_block, xyz: [1.15, 0.0, 0.72]}
+  - {id: b, type: blue_block, xyz: [1.15, 0.03, 0.78]}
+  - {id: c, type: green_block, on: a}

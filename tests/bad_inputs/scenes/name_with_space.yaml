@@ -1,0 +1,6 @@
+# expect: :2: 'name' must be a letter, then letters, digits, '-' or '_', got 'my scene'
+name: my scene
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: a, type: red_block, xyz: [1.15, 0.0, 0.72]}

@@ -1,0 +1,3 @@
+# expect: :2: a scene must be a YAML mapping
+- just
+- a list

@@ -15,6 +15,7 @@ add_library(scenecheck_harness
   harness/src/eval_relations.cpp
   harness/src/interpret.cpp
   harness/src/pcd.cpp
+  harness/src/recording_files.cpp
   harness/src/eval_segmentation.cpp
   harness/src/scoring.cpp
   harness/src/hunt.cpp

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "scenecheck/harness/pcd.h"
+#include "scenecheck/harness/recording_files.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
@@ -23,32 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json ReadJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open file");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw std::runtime_error(path.string() + ": malformed JSON: " + e.what());
-  }
-}
-
-std::vector<double> Numbers(const json& j, const std::string& key, std::size_t n,
-                            const std::string& where) {
-  if (!j.contains(key) || !j[key].is_array() || j[key].size() != n) {
-    throw std::runtime_error(where + ": '" + key + "' must be a list of " + std::to_string(n) +
-                             " numbers");
-  }
-  std::vector<double> v;
-  for (const auto& x : j[key]) {
-    if (!x.is_number()) {
-      throw std::runtime_error(where + ": '" + key + "' must hold numbers");
-    }
-    v.push_back(x.get<double>());
-  }
-  return v;
-}
-
 std::string Numbered(const fs::path& dir, int id) {
   std::ostringstream name;
   name << std::setw(6) << std::setfill('0') << id;
@@ -57,60 +32,6 @@ std::string Numbered(const fs::path& dir, int id) {
     if (fs::exists(p)) return p.string();
   }
   return (dir / (name.str() + ".png")).string();
-}
-
-/// A frame's camera as scene_camera.json gives it, checked before it is used: cam_K a
-/// pinhole with positive focal lengths and its principal point in the image, cam_R_w2c a
-/// rotation, cam_t_w2c finite, depth_scale finite and positive. Throws std::runtime_error
-/// naming `where` and the key.
-void CheckCamera(const std::string& where, const std::vector<double>& K,
-                 const std::vector<double>& R, const std::vector<double>& t, double depth_scale,
-                 const cv::Size& image) {
-  auto bad = [&](const std::string& key, const std::string& what) {
-    throw std::runtime_error(where + ": '" + key + "' " + what);
-  };
-  if (!std::isfinite(depth_scale) || !(depth_scale > 0.0)) {
-    bad("depth_scale", "must be a finite number > 0 (mm per depth unit)");
-  }
-  for (double k : K) {
-    if (!std::isfinite(k)) bad("cam_K", "must hold finite numbers");
-  }
-  if (!(K[0] > 0.0) || !(K[4] > 0.0)) bad("cam_K", "must have focal lengths fx, fy > 0");
-  if (!(K[2] >= 0.0 && K[2] < image.width && K[5] >= 0.0 && K[5] < image.height)) {
-    bad("cam_K", "must have its principal point inside the " + std::to_string(image.width) +
-                     " x " + std::to_string(image.height) + " image");
-  }
-  Eigen::Matrix3d M;
-  M << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
-  if (!M.allFinite() || (M * M.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
-      !(M.determinant() > 0.0)) {
-    bad("cam_R_w2c", "must be a rotation (orthonormal rows, determinant +1)");
-  }
-  for (double x : t) {
-    if (!std::isfinite(x)) bad("cam_t_w2c", "must hold finite numbers (mm)");
-  }
-}
-
-/// The true objects of a generated scene (scene_facts.json), for naming KB objects.
-std::vector<sim::ObjectState> TrueObjects(const json& facts, const std::string& where) {
-  std::vector<sim::ObjectState> out;
-  if (!facts.contains("scene") || !facts["scene"].contains("objects")) {
-    throw std::runtime_error(where + ": expected 'scene': {'objects': [...]}");
-  }
-  for (const auto& o : facts["scene"]["objects"]) {
-    sim::ObjectState s;
-    s.id = o.at("id").get<std::string>();
-    s.type = o.value("type", "");
-    const auto t = Numbers(o, "t_WO_m", 3, where);
-    const auto size = Numbers(o, "size_m", 3, where);
-    const auto R = Numbers(o, "R_WO", 9, where);
-    s.X_WO.linear() << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
-    s.X_WO.translation() = Eigen::Vector3d(t[0], t[1], t[2]);
-    s.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
-    s.p_W_center = s.X_WO * Eigen::Vector3d(0, 0, 0.5 * s.size_m.z());
-    out.push_back(s);
-  }
-  return out;
 }
 
 // The overlay and the map of one frame, when the options ask for them.
@@ -183,28 +104,17 @@ std::vector<std::string> FindSceneFolders(const std::string& dir) {
 InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOptions& options) {
   const fs::path dir(scene_dir);
   const fs::path camera_path = dir / "scene_camera.json";
-  const json cameras = ReadJson(camera_path);
-  if (!cameras.is_object() || cameras.empty()) {
-    throw std::runtime_error(camera_path.string() + ": expected {\"<frame id>\": {cam_K, ...}}");
-  }
+  const std::map<int, BopCamera> cameras = ReadBopCameras(camera_path.string());
   std::vector<int> ids;
-  for (const auto& [key, value] : cameras.items()) {
-    try {
-      ids.push_back(std::stoi(key));
-    } catch (const std::exception&) {
-      throw std::runtime_error(camera_path.string() + ": frame key '" + key +
-                               "' is not an integer");
-    }
-  }
-  std::sort(ids.begin(), ids.end());
+  for (const auto& [id, camera] : cameras) ids.push_back(id);
 
   InterpretedScene scene;
   scene.dir = scene_dir;
   std::vector<sim::ObjectState> truth_objects;
-  json facts;
+  SceneFactsFile facts;
   if (fs::exists(dir / "scene_facts.json")) {
-    facts = ReadJson(dir / "scene_facts.json");
-    truth_objects = TrueObjects(facts, (dir / "scene_facts.json").string());
+    facts = ReadSceneFacts((dir / "scene_facts.json").string());
+    truth_objects = facts.objects;
     scene.has_truth = true;
   }
 
@@ -216,29 +126,28 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
   capture.objects = truth_objects;
   for (const int id : ids) {
     const std::string where = camera_path.string() + ": frame " + std::to_string(id);
-    const json& cam = cameras[std::to_string(id)];
-    const auto K = Numbers(cam, "cam_K", 9, where);
-    if (!cam.contains("cam_R_w2c") || !cam.contains("cam_t_w2c")) {
+    const BopCamera& cam = cameras.at(id);
+    if (!cam.has_pose) {
       throw std::runtime_error(where +
                                ": no camera pose (cam_R_w2c, cam_t_w2c): the KB needs "
                                "the camera in a z-up world frame");
     }
-    const auto R = Numbers(cam, "cam_R_w2c", 9, where);
-    const auto t = Numbers(cam, "cam_t_w2c", 3, where);
-    const double depth_scale = cam.value("depth_scale", 1.0);
+    const auto& K = cam.K;
+    const auto& R = cam.R_w2c;
+    const auto& t = cam.t_w2c_mm;
+    const double depth_scale = cam.depth_scale;
 
     const std::string rgb_path = Numbered(dir / "rgb", id);
     const std::string depth_path = Numbered(dir / "depth", id);
     for (const std::string& path : {rgb_path, depth_path}) {
       if (!fs::is_regular_file(path)) throw std::runtime_error(path + ": missing frame image");
     }
-    cv::Mat bgr = cv::imread(rgb_path, cv::IMREAD_COLOR);
-    if (bgr.empty()) throw std::runtime_error(rgb_path + ": cannot read a colour image");
-    cv::Mat raw = cv::imread(depth_path, cv::IMREAD_UNCHANGED);
-    if (raw.empty() || raw.type() != CV_16UC1) {
+    cv::Mat bgr = ReadImageFile(rgb_path, cv::IMREAD_COLOR, "a colour image");
+    cv::Mat raw = ReadImageFile(depth_path, cv::IMREAD_UNCHANGED, "a 16-bit depth PNG");
+    if (raw.type() != CV_16UC1) {
       throw std::runtime_error(depth_path + ": expected a 16-bit single-channel depth PNG");
     }
-    CheckCamera(where, K, R, t, depth_scale, bgr.size());
+    CheckCameraFitsImage(cam, bgr.size(), where);
     if (raw.size() != bgr.size()) {
       throw std::runtime_error(depth_path + ": not the size of its colour image " + rgb_path);
     }
@@ -263,12 +172,7 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
     scene.X_WC.push_back(X_CW.inverse());
 
     std::vector<std::string> truth;
-    if (scene.has_truth) {
-      const json& f = facts["frames"].contains(std::to_string(id))
-                          ? facts["frames"][std::to_string(id)]
-                          : json::object();
-      truth = f.value("facts", facts.value("facts", std::vector<std::string>{}));
-    }
+    if (scene.has_truth) truth = facts.FactsOf(id);
     capture.index = id;
     const Naming naming(stack.believed(), truth_objects);
     FrameRecord rec = MakeFrameRecord(0, stack, naming, capture, std::move(truth), id / 30.0);
@@ -467,10 +371,9 @@ InterpretedScene InterpretTum(const std::string& path, const InterpretOptions& o
     RecordedImages out;
     out.where = depth_path;
     out.t_s = t - depth.front().first;
-    out.bgr = cv::imread(nearest->second, cv::IMREAD_COLOR);
-    if (out.bgr.empty()) throw std::runtime_error(nearest->second + ": cannot read a colour image");
-    const cv::Mat raw = cv::imread(depth_path, cv::IMREAD_UNCHANGED);
-    if (raw.empty() || raw.type() != CV_16UC1) {
+    out.bgr = ReadImageFile(nearest->second, cv::IMREAD_COLOR, "a colour image");
+    const cv::Mat raw = ReadImageFile(depth_path, cv::IMREAD_UNCHANGED, "a 16-bit depth PNG");
+    if (raw.type() != CV_16UC1) {
       throw std::runtime_error(depth_path + ": expected a 16-bit single-channel depth PNG");
     }
     if (raw.size() != out.bgr.size()) {

@@ -17,6 +17,7 @@ endif()
 option(SCENECHECK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCENECHECK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SCENECHECK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SCENECHECK_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instead of the tests)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -30,6 +31,17 @@ if(SCENECHECK_SANITIZE)
   # allocations itself, while Debian's PCL (built without it) frees the same objects with
   # plain free(): ASan reports "free on address which was not malloc()-ed". glibc's and
   # ASan's malloc are 16-byte aligned on x86-64, which is all SSE2 Eigen needs.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SCENECHECK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SCENECHECK_FUZZ needs clang (libFuzzer): use the preset `fuzz`")
+  endif()
+  # Every project file instrumented for coverage and checked by both sanitizers; only
+  # the fuzz executables link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -60,7 +72,10 @@ add_subdirectory(kb)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
-if(SCENECHECK_BUILD_TESTS)
+if(SCENECHECK_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+elseif(SCENECHECK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()

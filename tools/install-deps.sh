@@ -12,6 +12,8 @@ packages=(
   libpcl-dev libassimp-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # fuzzing (the `fuzz` preset: clang with libFuzzer and the sanitizers' runtime)
+  clang libclang-rt-14-dev
 )
 
 missing=()

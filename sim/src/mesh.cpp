@@ -220,12 +220,45 @@ bool ReadBinary(const std::string& bytes, std::size_t* pos, int size, bool integ
   return true;
 }
 
+// What a mesh needs of the header: vertices with x, y and z, faces with a vertex list.
+std::string RequiredPlyProperties(const std::vector<PlyElement>& elements) {
+  auto has = [](const PlyElement& e, const std::string& name, bool list) {
+    for (const PlyProperty& p : e.properties) {
+      if (p.name == name && p.list == list) return true;
+    }
+    return false;
+  };
+  bool vertices = false, faces = false;
+  for (const PlyElement& e : elements) {
+    if (e.name == "vertex" || e.name == "face") {
+      bool& seen = e.name == "vertex" ? vertices : faces;
+      if (seen) return "PLY header: a second element '" + e.name + "'";
+      seen = true;
+    }
+    if (e.name == "vertex") {
+      if (!has(e, "x", false) || !has(e, "y", false) || !has(e, "z", false)) {
+        return "PLY header: element 'vertex' needs properties x, y and z";
+      }
+    } else if (e.name == "face" && !has(e, "vertex_indices", true) &&
+               !has(e, "vertex_index", true)) {
+      return "PLY header: element 'face' needs a list property vertex_indices";
+    }
+  }
+  return vertices ? "" : "PLY header: no element 'vertex'";
+}
+
 // The PLY header up to `end` (where end_header stands): its elements and format. Returns
 // what is wrong with it, empty when nothing.
 std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
                           std::vector<PlyElement>* out_elements, std::string* out_format) {
   std::vector<PlyElement>& elements = *out_elements;
   std::string& format = *out_format;
+  for (std::size_t i = 0; i < end; ++i) {
+    const auto c = static_cast<unsigned char>(bytes[i]);
+    if ((c < 0x20 && c != '\n' && c != '\r' && c != '\t') || c > 0x7e) {
+      return "PLY header: byte " + std::to_string(i) + " is not printable ASCII";
+    }
+  }
   std::size_t line_start = 0;
   int line_number = 0;
   while (line_start < end) {
@@ -241,6 +274,7 @@ std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
     const std::string where = "PLY header line " + std::to_string(line_number) + ": ";
     if (w[0] == "format" && w.size() == 3) {
+      if (w[2] != "1.0") return where + "format version must be 1.0";
       format = w[1];
     } else if (w[0] == "element" && w.size() == 3) {
       PlyElement e;
@@ -272,73 +306,184 @@ std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
       return where + "unexpected '" + w[0] + "'";
     }
   }
-  return "";
+  return RequiredPlyProperties(elements);
 }
 
-// The PLY body from `body` on: every value present, every face index names a vertex.
-// Returns what is wrong with it, empty when nothing.
-std::string CheckPlyBody(const std::string& bytes, std::size_t body,
-                         const std::vector<PlyElement>& elements, const std::string& format) {
+// Where a vertex property's value goes in the mesh.
+enum class VertexRole { kNone, kX, kY, kZ, kNx, kNy, kNz, kRed, kGreen, kBlue };
+
+VertexRole RoleOf(const std::string& name) {
+  static const std::pair<const char*, VertexRole> roles[] = {
+      {"x", VertexRole::kX},       {"y", VertexRole::kY},         {"z", VertexRole::kZ},
+      {"nx", VertexRole::kNx},     {"ny", VertexRole::kNy},       {"nz", VertexRole::kNz},
+      {"red", VertexRole::kRed},   {"green", VertexRole::kGreen}, {"blue", VertexRole::kBlue},
+      {"r", VertexRole::kRed},     {"g", VertexRole::kGreen},     {"b", VertexRole::kBlue},
+      {"diffuse_red", VertexRole::kRed}, {"diffuse_green", VertexRole::kGreen},
+      {"diffuse_blue", VertexRole::kBlue}};
+  for (const auto& [n, role] : roles) {
+    if (name == n) return role;
+  }
+  return VertexRole::kNone;
+}
+
+// Stores one vertex property value (colours: integers 0-255, or floats 0-1).
+void StoreVertexValue(VertexRole role, bool integer, double v, std::size_t i, TriangleMesh* m) {
+  auto colour = [&](int k) {
+    const double c = integer ? v : 255.0 * v;
+    m->colours[i][k] = static_cast<std::uint8_t>(std::lround(std::clamp(c, 0.0, 255.0)));
+  };
+  switch (role) {
+    case VertexRole::kX: m->positions[i].x() = static_cast<float>(v); break;
+    case VertexRole::kY: m->positions[i].y() = static_cast<float>(v); break;
+    case VertexRole::kZ: m->positions[i].z() = static_cast<float>(v); break;
+    case VertexRole::kNx: m->normals[i].x() = static_cast<float>(v); break;
+    case VertexRole::kNy: m->normals[i].y() = static_cast<float>(v); break;
+    case VertexRole::kNz: m->normals[i].z() = static_cast<float>(v); break;
+    case VertexRole::kRed: colour(0); break;
+    case VertexRole::kGreen: colour(1); break;
+    case VertexRole::kBlue: colour(2); break;
+    case VertexRole::kNone: break;
+  }
+}
+
+// Area-weighted vertex normals, for files that give none.
+void SmoothNormals(TriangleMesh* m) {
+  std::fill(m->normals.begin(), m->normals.end(), Eigen::Vector3f::Zero());
+  for (const auto& t : m->triangles) {
+    const Eigen::Vector3f n = (m->positions[t[1]] - m->positions[t[0]])
+                                  .cross(m->positions[t[2]] - m->positions[t[0]]);
+    for (const std::uint32_t v : t) m->normals[v] += n;
+  }
+  for (Eigen::Vector3f& n : m->normals) {
+    const float len = n.norm();
+    n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
+  }
+}
+
+// The PLY body from `body` on, into *mesh: every value present and well-formed, every
+// face index names a vertex; faces of more than 3 vertices as fans. Returns what is
+// wrong with it, empty when nothing.
+std::string ReadPlyBody(const std::string& bytes, std::size_t body,
+                        const std::vector<PlyElement>& elements, const std::string& format,
+                        TriangleMesh* mesh) {
   const bool ascii = format == "ascii";
   const bool big_endian = format == "binary_big_endian";
   if (!ascii && !big_endian && format != "binary_little_endian") {
     return "PLY header: unknown format '" + format + "'";
   }
   long long vertex_count = 0;
+  bool has_normals = false;
   for (const PlyElement& e : elements) {
-    if (e.name == "vertex") vertex_count = e.count;
+    if (e.name != "vertex") continue;
+    vertex_count = e.count;
+    for (const PlyProperty& p : e.properties) has_normals |= RoleOf(p.name) == VertexRole::kNx;
   }
+  // Every value takes a byte or more: a count beyond the file is a lie, not an allocation.
+  if (vertex_count > static_cast<long long>(bytes.size() - body)) {
+    return "PLY header: " + std::to_string(vertex_count) + " vertices in a body of " +
+           std::to_string(bytes.size() - body) + " bytes";
+  }
+  const auto nv = static_cast<std::size_t>(vertex_count);
+  mesh->positions.assign(nv, Eigen::Vector3f::Zero());
+  mesh->normals.assign(nv, Eigen::Vector3f::UnitZ());
+  mesh->colours.assign(nv, Rgb{128, 128, 128});
+  std::vector<std::uint32_t> polygon;
 
-  std::size_t pos = body;
-  auto next = [&](const PlyProperty& p, bool count, double* value) {
-    if (!ascii) {
-      return ReadBinary(bytes, &pos, count ? p.count_size : p.size, count || p.integer,
-                        big_endian, value);
+  if (ascii) {
+    // Readers split lines at '\r' too: only "\r\n" may hold one.
+    for (std::size_t i = body; i < bytes.size(); ++i) {
+      const auto c = static_cast<unsigned char>(bytes[i]);
+      const bool crlf = c == '\r' && i + 1 < bytes.size() && bytes[i + 1] == '\n';
+      if ((c < 0x20 && c != '\n' && c != '\t' && !crlf) || c > 0x7e) {
+        return "PLY body: byte " + std::to_string(i) + " does not belong in an ascii PLY";
+      }
     }
-    while (pos < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[pos]))) ++pos;
-    if (pos >= bytes.size()) return false;
+  }
+  std::size_t pos = body;
+  // Ascii: one row per line, as readers read it; the row's values in order.
+  std::vector<std::string> row_words;
+  std::size_t word = 0;
+  auto next_row = [&]() {
+    row_words.clear();
+    word = 0;
+    while (pos < bytes.size() && row_words.empty()) {
+      std::size_t eol = bytes.find('\n', pos);
+      if (eol == std::string::npos) eol = bytes.size();
+      row_words = Words(bytes.substr(pos, eol - pos));
+      pos = eol + 1;
+    }
+    return !row_words.empty();
+  };
+  auto next = [&](const PlyProperty& p, bool count, double* value) {
+    const bool integer = count || p.integer;
+    const int size = count ? p.count_size : p.size;
+    if (!ascii) return ReadBinary(bytes, &pos, size, integer, big_endian, value);
+    if (word >= row_words.size()) return false;
+    const std::string& text = row_words[word++];
     char* tail = nullptr;
-    *value = std::strtod(bytes.c_str() + pos, &tail);
-    const std::size_t used = static_cast<std::size_t>(tail - (bytes.c_str() + pos));
-    if (used == 0) return false;
-    pos += used;
-    return true;
+    *value = std::strtod(text.c_str(), &tail);
+    if (*tail != '\0' || !std::isfinite(*value)) return false;
+    // Integers as their type holds them.
+    return !integer || (*value == std::floor(*value) &&
+                        std::abs(*value) < std::ldexp(1.0, 8 * size));
   };
   for (const PlyElement& e : elements) {
     const bool faces = e.name == "face";
+    const bool vertices = e.name == "vertex";
     for (long long row = 0; row < e.count; ++row) {
+      const std::string where = "PLY element '" + e.name + "' row " + std::to_string(row) +
+                                " of " + std::to_string(e.count) + ": ";
+      if (ascii && !next_row()) return where + "missing (truncated file?)";
       for (const PlyProperty& p : e.properties) {
-        const std::string where = "PLY element '" + e.name + "' row " + std::to_string(row) +
-                                  " of " + std::to_string(e.count) + ": ";
         double value = 0.0;
         if (!next(p, p.list, &value)) return where + "missing or bad value (truncated file?)";
-        if (!p.list) continue;
+        if (!p.list) {
+          if (vertices) StoreVertexValue(RoleOf(p.name), p.integer, value, row, mesh);
+          continue;
+        }
         if (value < 0.0 || value > 1e6) return where + "bad list length";
         const auto n = static_cast<long long>(value);
         const bool indices = faces && (p.name == "vertex_indices" || p.name == "vertex_index");
+        if (indices && n < 3) return where + "a face needs at least 3 vertices";
+        polygon.clear();
         for (long long i = 0; i < n; ++i) {
           if (!next(p, false, &value)) return where + "missing or bad value (truncated file?)";
           if (indices && !(value >= 0.0 && value < static_cast<double>(vertex_count))) {
             return where + "vertex index " + std::to_string(static_cast<long long>(value)) +
                    ", expected < " + std::to_string(vertex_count);
           }
+          if (indices) polygon.push_back(static_cast<std::uint32_t>(value));
+        }
+        for (std::size_t k = 2; k < polygon.size(); ++k) {
+          mesh->triangles.push_back({polygon[0], polygon[k - 1], polygon[k]});
         }
       }
+      if (ascii && word != row_words.size()) return where + "more values than its properties";
     }
   }
+  for (const Eigen::Vector3f& v : mesh->positions) {
+    if (!v.allFinite()) return "PLY body: a vertex position is not finite";
+  }
+  if (!has_normals) SmoothNormals(mesh);
   return "";
 }
 
-std::string CheckPly(const std::string& bytes) {
+std::string ReadPly(const std::string& bytes, TriangleMesh* mesh) {
   const std::size_t end = bytes.find("end_header");
   if (end == std::string::npos) return "PLY header has no end_header";
   std::size_t body = bytes.find('\n', end);
   body = body == std::string::npos ? bytes.size() : body + 1;
+  // "end_header" alone on its line, as the format has it (readers loop on anything else).
+  const std::string rest = bytes.substr(end + 10, body - (end + 10));
+  if ((end > 0 && bytes[end - 1] != '\n') ||
+      rest.find_first_not_of(" \t\r\n") != std::string::npos) {
+    return "PLY header: 'end_header' must stand alone on its line";
+  }
   std::vector<PlyElement> elements;
   std::string format;
   const std::string header = ReadPlyHeader(bytes, end, &elements, &format);
   if (!header.empty()) return header;
-  return CheckPlyBody(bytes, body, elements, format);
+  return ReadPlyBody(bytes, body, elements, format, mesh);
 }
 
 void AppendNumber(float value, std::string* out) {
@@ -393,12 +538,27 @@ TriangleMesh LoadMesh(const std::string& path) {
     std::ifstream file(path, std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
     if (!file && !file.eof()) throw fail("cannot open file");
-    if (bytes.compare(0, 3, "ply") == 0 || bytes.compare(0, 3, "PLY") == 0) {
-      const std::string problem = CheckPly(bytes);
+    // PLY (by extension or by its magic in any case) is read here, strictly: assimp's
+    // reader loops, aborts or corrupts memory on some malformed files (found by fuzzing).
+    // Other formats go to assimp.
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::string magic = bytes.substr(0, 3);
+    for (std::string* s : {&ext, &magic}) {
+      for (char& ch : *s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    }
+    if (ext == ".ply" || magic == "ply") {
+      TriangleMesh mesh;
+      const std::string problem = ReadPly(bytes, &mesh);
       if (!problem.empty()) throw fail(problem);
+      if (mesh.triangles.empty()) throw fail("no triangles");
+      try {
+        mesh.Validate();
+      } catch (const std::invalid_argument& e) {
+        throw fail(e.what());
+      }
+      return mesh;
     }
   }
-
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
   if (scene == nullptr) throw fail(importer.GetErrorString());

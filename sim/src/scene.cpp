@@ -464,8 +464,10 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   return ParseScene(text, file, catalog, SensorPresets::Load(SensorPresets::DefaultPath()));
 }
 
-SceneDescription ParseScene(const std::string& text, const std::string& file,
-                            const Catalog& catalog, const SensorPresets& presets) {
+namespace {
+
+SceneDescription ParseSceneText(const std::string& text, const std::string& file,
+                                const Catalog& catalog, const SensorPresets& presets) {
   const YAML::Node root = yaml::LoadText(text, file);
   if (!root.IsMap()) Fail(file, root, "a scene must be a YAML mapping");
   yaml::OnlyKeys(file, root,
@@ -531,6 +533,13 @@ SceneDescription ParseScene(const std::string& text, const std::string& file,
   }
   ValidateScene(scene, catalog);
   return scene;
+}
+
+}  // namespace
+
+SceneDescription ParseScene(const std::string& text, const std::string& file,
+                            const Catalog& catalog, const SensorPresets& presets) {
+  return yaml::Guarded(file, [&] { return ParseSceneText(text, file, catalog, presets); });
 }
 
 SceneDescription LoadScene(const std::string& path, const Catalog& catalog) {

@@ -10,6 +10,7 @@
 
 #include "scenecheck/sim/mesh.h"
 #include "scenecheck/sim/random.h"
+#include "scenecheck/perception/one_line.h"
 
 namespace scenecheck::sim {
 namespace {
@@ -125,6 +126,7 @@ void SceneGeneratorParams::Validate() const {
   };
   if (objects < 1 || objects > 60) bad("'objects' must be in [1, 60]");
   if (towers < -1 || near_pairs < -1) bad("'towers' and 'near' must be >= 0 (or -1: from kind)");
+  if (towers > objects || near_pairs > objects) bad("'towers' and 'near' must be <= 'objects'");
   if (tower_min < 2 || tower_max < tower_min || tower_max > 6) {
     bad("tower sizes need 2 <= tower_min <= tower_max <= 6");
   }
@@ -179,6 +181,10 @@ bool IsGeneratorSpec(const std::string& text) {
 }
 
 SceneGeneratorParams ParseGeneratorSpec(const std::string& spec) {
+  if (perception::OneLine(spec, spec.size()) != spec) {
+    throw std::invalid_argument("generator spec '" + perception::OneLine(spec) +
+                                "': expected one line of printable text");
+  }
   if (!IsGeneratorSpec(spec)) {
     throw std::invalid_argument("generator spec '" + spec +
                                 "': expected 'random' or "

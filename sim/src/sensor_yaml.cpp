@@ -165,35 +165,37 @@ SensorModel ParseSceneCamera(const std::string& file, const YAML::Node& node,
 }
 
 SensorPresets SensorPresets::Load(const std::string& path) {
-  const YAML::Node root = yaml::LoadFile(path);
-  yaml::OnlyKeys(path, root, {"presets"}, "the camera presets file");
-  const YAML::Node list = root["presets"];
-  if (!list || !list.IsMap() || list.size() == 0) {
-    Fail(path, list ? list : root, "'presets' must map preset names to cameras");
-  }
-  SensorPresets out;
-  out.path_ = path;
-  for (const auto& kv : list) {
-    const std::string name = kv.first.Scalar();
-    const YAML::Node n = kv.second;
-    // Every field of a preset is required but the depth and colour constants (their
-    // defaults are the Xtion's, sensor.h): a preset says all of what it is.
-    for (const char* key : {"width", "height", "min_range_m", "max_range_m", "rate_hz", "noise"}) {
-      if (!n.IsMap() || !n[key]) Fail(path, n, "camera preset '" + name + "' needs '" + key + "'");
+  return yaml::Guarded(path, [&] {
+    const YAML::Node root = yaml::LoadFile(path);
+    yaml::OnlyKeys(path, root, {"presets"}, "the camera presets file");
+    const YAML::Node list = root["presets"];
+    if (!list || !list.IsMap() || list.size() == 0) {
+      Fail(path, list ? list : root, "'presets' must map preset names to cameras");
     }
-    if (!n["hfov_deg"] && !n["fx"]) {
-      Fail(path, n,
-           "camera preset '" + name + "' needs 'hfov_deg'/'vfov_deg' or 'fx'/'fy'/'cx'/'cy'");
+    SensorPresets out;
+    out.path_ = path;
+    for (const auto& kv : list) {
+      const std::string name = kv.first.Scalar();
+      const YAML::Node n = kv.second;
+      // Every field of a preset is required but the depth and colour constants (their
+      // defaults are the Xtion's, sensor.h): a preset says all of what it is.
+      for (const char* key : {"width", "height", "min_range_m", "max_range_m", "rate_hz", "noise"}) {
+        if (!n.IsMap() || !n[key]) Fail(path, n, "camera preset '" + name + "' needs '" + key + "'");
+      }
+      if (!n["hfov_deg"] && !n["fx"]) {
+        Fail(path, n,
+             "camera preset '" + name + "' needs 'hfov_deg'/'vfov_deg' or 'fx'/'fy'/'cx'/'cy'");
+      }
+      // The starting point only supplies defaults for the constants; the optics are all given.
+      SensorModel model{name,
+                        perception::CameraIntrinsics::FromFieldOfView(640, 480, 58.0 * kDegToRad,
+                                                                      45.0 * kDegToRad, 0.8, 3.5),
+                        30.0, DepthNoiseParams{}, ColourNoiseParams{}};
+      ApplyCameraFields(path, n, {}, &model);
+      out.presets_.emplace(name, std::move(model));
     }
-    // The starting point only supplies defaults for the constants; the optics are all given.
-    SensorModel model{name,
-                      perception::CameraIntrinsics::FromFieldOfView(640, 480, 58.0 * kDegToRad,
-                                                                    45.0 * kDegToRad, 0.8, 3.5),
-                      30.0, DepthNoiseParams{}, ColourNoiseParams{}};
-    ApplyCameraFields(path, n, {}, &model);
-    out.presets_.emplace(name, std::move(model));
-  }
-  return out;
+    return out;
+  });
 }
 
 std::string SensorPresets::DefaultPath() {

@@ -1,5 +1,7 @@
 #include "yaml_util.h"
 
+#include "scenecheck/perception/one_line.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -10,7 +12,8 @@
 namespace scenecheck::sim::yaml {
 
 void Fail(const std::string& file, int line, const std::string& what) {
-  throw std::runtime_error(file + ":" + std::to_string(line) + ": " + what);
+  throw std::runtime_error(perception::OneLine(file) + ":" + std::to_string(line) + ": " +
+                           perception::OneLine(what, 400));
 }
 
 void Fail(const std::string& file, const YAML::Node& at, const std::string& what) {

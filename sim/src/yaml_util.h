@@ -15,6 +15,17 @@ namespace scenecheck::sim::yaml {
 [[noreturn]] void Fail(const std::string& file, const YAML::Node& at, const std::string& what);
 [[noreturn]] void Fail(const std::string& file, int line, const std::string& what);
 
+/// Runs read(); an exception of yaml-cpp's that escapes it (a node used as what it is
+/// not) becomes Fail(file, its line, ...): loaders run their whole body through this.
+template <typename F>
+auto Guarded(const std::string& file, F&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const YAML::Exception& e) {
+    Fail(file, e.mark.line + 1, "unexpected YAML structure: " + e.msg);
+  }
+}
+
 /// 1-based line of a node (0 when unknown).
 int Line(const YAML::Node& n);
 

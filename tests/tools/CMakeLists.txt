@@ -47,3 +47,9 @@ target_compile_definitions(gen_slow_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:
 add_dependencies(gen_slow_tests scenecheck)
 # Naming KB objects after true ones is the harness's own (tools/harness/src).
 target_include_directories(eval_tests PRIVATE ${SCENECHECK_SOURCE_DIR}/tools/harness/src)
+
+# A long run keeps its memory: 10 000 frames of every step kind (label soak, minutes).
+scenecheck_add_test(soak_tests
+  SOURCES soak_test.cpp
+  LIBS scenecheck::harness
+  LABELS soak)

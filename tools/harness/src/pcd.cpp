@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "scenecheck/harness/report.h"
+#include "scenecheck/perception/one_line.h"
 #include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
@@ -36,7 +36,7 @@ struct Header {
 };
 
 [[noreturn]] void Fail(const std::string& path, const std::string& what) {
-  throw std::runtime_error(path + ": " + what);
+  throw std::runtime_error(path + ": " + perception::OneLine(what, 400));
 }
 
 std::vector<std::string> Words(const std::string& line) {
@@ -66,6 +66,7 @@ Header ReadHeader(std::istream& in, const std::string& path) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     const std::vector<std::string> w = Words(line);
+    if (w.empty()) continue;
     const std::string& key = w[0];
     const std::vector<std::string> rest(w.begin() + 1, w.end());
     if (key == "VERSION" || key == "VIEWPOINT") continue;
@@ -103,6 +104,7 @@ Header ReadHeader(std::istream& in, const std::string& path) {
     }
     f.type = types[i][0];
     f.count = counts.empty() ? 1 : ToInt(path, "COUNT", counts[i]);
+    if (f.count < 1 || f.count > 64) Fail(path, "header COUNT: expected 1 to 64 per field");
     if (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8) {
       Fail(path, "header SIZE: expected 1, 2, 4 or 8 bytes, got " + sizes[i]);
     }
@@ -111,6 +113,10 @@ Header ReadHeader(std::istream& in, const std::string& path) {
     h.values += f.count;
   }
   if (h.width <= 0 || h.height <= 0) Fail(path, "header: WIDTH and HEIGHT must be > 0");
+  if (h.width > 20000 || h.height > 20000 || h.width * std::int64_t{h.height} > 50000000) {
+    Fail(path, "header: WIDTH x HEIGHT beyond any sensor's image (at most 20000 x 20000, "
+               "50 million points)");
+  }
   if (h.points == 0) h.points = h.width * h.height;
   if (h.points != h.width * h.height) Fail(path, "header: POINTS must be WIDTH x HEIGHT");
   if (h.height == 1) {
@@ -213,6 +219,7 @@ std::vector<char> AsciiBody(std::istream& in, const Header& h, const std::string
           std::memcpy(dst, &v, 8);
         } else {
           // rgb written as an integer, labels: whole numbers
+          if (!(std::abs(v) < 9.2e18)) Fail(path, "ascii value '" + token + "' is not a whole number");
           const std::uint64_t u = static_cast<std::uint64_t>(static_cast<std::int64_t>(v));
           std::memcpy(dst, &u, f.size);
         }
@@ -275,6 +282,8 @@ PcdCloud ReadPcd(const std::string& path) {
     in.read(reinterpret_cast<char*>(sizes), sizeof sizes);
     if (!in) Fail(path, "truncated compressed data");
     if (sizes[1] != n * h.point_bytes) Fail(path, "compressed data of the wrong size");
+    // LZF never grows data by more than one byte in 32.
+    if (sizes[0] > sizes[1] + sizes[1] / 32 + 64) Fail(path, "corrupt compressed data size");
     std::vector<char> packed(sizes[0]);
     in.read(packed.data(), static_cast<std::streamsize>(packed.size()));
     if (static_cast<std::size_t>(in.gcount()) != packed.size())

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -13,6 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "scenecheck/perception/one_line.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -34,7 +37,7 @@ json Parse(const std::string& text, const std::string& path) {
     std::string why = e.what();
     const std::size_t cut = why.find("] ");  // drop the library's "[json.exception...]"
     if (cut != std::string::npos) why = why.substr(cut + 2);
-    throw std::runtime_error(path + ": malformed JSON: " + why);
+    throw std::runtime_error(path + ": malformed JSON: " + perception::OneLine(why, 400));
   }
 }
 
@@ -71,7 +74,8 @@ std::vector<std::string> Strings(const json& j, const std::string& key, const st
 /// A frame id as BOP writes it: decimal digits, 0-999999.
 int FrameId(const std::string& key, const std::string& path) {
   if (key.empty() || key.size() > 6 || key.find_first_not_of("0123456789") != std::string::npos) {
-    throw std::runtime_error(path + ": frame key '" + key + "' is not a frame number 0-999999");
+    throw std::runtime_error(path + ": frame key '" + perception::OneLine(key) +
+                             "' is not a frame number 0-999999");
   }
   return std::stoi(key);
 }
@@ -218,6 +222,19 @@ SceneFactsFile ReadSceneFacts(const std::string& path) {
 
 cv::Mat DecodeImage(const std::string& bytes, int flags, const std::string& path,
                     const std::string& what) {
+  // No frame of an RGB-D sensor has 64 Mpx: a header that claims more is refused before
+  // the decoder allocates for it (OpenCV reads the limit once, at its first decode).
+  static const bool limited = ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "67108864", 0) == 0;
+  (void)limited;
+  // PNG, JPEG or TIFF, told by their signatures: OpenCV would otherwise try every decoder
+  // it has, and some (DICOM's) abort the process on a malformed file.
+  const bool png = bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
+  const bool jpeg = bytes.compare(0, 3, "\xff\xd8\xff") == 0;
+  const bool tiff = bytes.compare(0, 4, std::string("II*\0", 4)) == 0 ||
+                    bytes.compare(0, 4, std::string("MM\0*", 4)) == 0;
+  if (!png && !jpeg && !tiff) {
+    throw std::runtime_error(path + ": cannot read " + what + " (not a PNG, JPEG or TIFF file)");
+  }
   cv::Mat image;
   const std::string said = CapturingStderr([&] {
     const cv::utils::logging::LogLevel level =

@@ -422,7 +422,7 @@ class Runner {
     CheckPendingStack(rec);
     if (opts_.on_frame) opts_.on_frame(rec);
     if (opts_.on_capture) opts_.on_capture(rec, capture_, camera_.model().K);
-    result_.frames.push_back(std::move(rec));
+    if (opts_.keep_frames) result_.frames.push_back(std::move(rec));
     ++frame_index_;
   }
 

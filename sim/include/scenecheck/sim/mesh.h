@@ -29,7 +29,10 @@ struct TriangleMesh {
   void Append(const TriangleMesh& other);
 };
 
-/// Loads a mesh file (PLY, OBJ, ... whatever assimp reads), merging all its meshes.
+/// Loads a mesh file, merging all its meshes. PLY (ascii or binary) is read by the
+/// project's own strict reader: rows, counts, indices and header checked; faces of more
+/// than three vertices as fans; normals, when the file has none, area-weighted. Other
+/// formats (OBJ, ... whatever assimp reads) go through assimp.
 /// Vertex colours are taken from the file, else from the material's diffuse colour,
 /// else grey. Throws std::runtime_error naming the file when it is missing or empty.
 TriangleMesh LoadMesh(const std::string& path);

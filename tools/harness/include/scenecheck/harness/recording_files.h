@@ -43,7 +43,8 @@ struct SceneFactsFile {
 SceneFactsFile ParseSceneFacts(const std::string& json_text, const std::string& path);
 SceneFactsFile ReadSceneFacts(const std::string& path);
 
-/// An image file decoded by OpenCV (cv::IMREAD_* flags), with what its decoder would
+/// A PNG, JPEG or TIFF image file decoded by OpenCV (cv::IMREAD_* flags), at most 64
+/// Mpx, with what its decoder would
 /// print on stderr folded into the one error line. Throws "<path>: cannot read <what>
 /// (<decoder's reason>)" when the file is missing or does not decode.
 cv::Mat ReadImageFile(const std::string& path, int flags, const std::string& what);

@@ -155,6 +155,9 @@ struct RunOptions {
   std::function<void(int, const sim::Step&)> on_step;
   /// Belief errors to inject (tests of acting on belief).
   std::vector<BeliefShift> belief_shifts;
+  /// false: frames reach on_frame and on_capture only and RunResult::frames stays empty,
+  /// so that a run of any length keeps the same memory (the soak test).
+  bool keep_frames = true;
   /// Stack parameters, "group.name=value" (see stack_params.h), applied after the
   /// scene's own `stack:` section, so they win over it.
   std::vector<std::string> settings;

@@ -360,6 +360,59 @@ TEST(LoadMesh, CorruptFileThrowsNamingIt) {
   EXPECT_THAT(LoadError(dir.File("bad_index.ply")), HasSubstr("vertex index 7, expected < 3"));
 }
 
+// Files the fuzzer made that assimp's PLY reader looped on, aborted on or corrupted memory
+// with; the project's reader refuses each with what is wrong.
+TEST(LoadMesh, MalformedPlyFoundByFuzzingIsRefusedWithTheReason) {
+  TempDir dir;
+  const std::string rows = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string header(kPlyHeader);
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string h = header;
+    h.replace(h.find(from), from.size(), to);
+    return h;
+  };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {header.substr(0, header.size() - 1) + "\xf6\xcf 0\n" + rows,
+       "'end_header' must stand alone on its line"},
+      {"pLy" + header.substr(3) + rows, "not a PLY file"},
+      {header + "0 0 0\n1 0 0\n0 1 0\n2 0 1\n", "a face needs at least 3 vertices"},
+      {with("ascii 1.0", "ascii \xff\xff1.0") + rows, "is not printable ASCII"},
+      {with("ascii 1.0", "ascii 2.0") + rows, "format version must be 1.0"},
+      {with("property float y\n", "property float \x01y\n") + rows, "not printable ASCII"},
+      {with("property float y\n", "property float w\n") + rows, "needs properties x, y and z"},
+      {header + "0 0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "more values than its properties"},
+      {header + "0 0\n0 1 0 0\n0 1 0\n3 0 1 2\n", "missing or bad value"},
+      {header + "0 \r0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "does not belong in an ascii PLY"},
+      {header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2.5\n", "missing or bad value"},
+      {with("element face 1\n", "element vertex 9\nproperty float x\nproperty float y\n"
+                                 "property float z\nelement face 1\n") + rows,
+       "a second element 'vertex'"},
+      {with("element vertex 3", "element vertex 99999999999") + rows, "vertices in a body of"},
+  };
+  int k = 0;
+  for (const auto& [text, reason] : cases) {
+    const std::string path = dir.File("fuzzed" + std::to_string(k++) + ".ply");
+    WriteText(path, text);
+    const std::string error = LoadError(path);
+    EXPECT_THAT(error, StartsWith(path + ": cannot read mesh: ")) << k;
+    EXPECT_THAT(error, HasSubstr(reason)) << k;
+  }
+}
+
+TEST(LoadMesh, PolygonsBecomeFansAndMissingNormalsAreComputed) {
+  TempDir dir;
+  const std::string path = dir.File("quad.ply");
+  WriteText(path, "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                  "property float y\nproperty float z\nelement face 1\n"
+                  "property list uchar int vertex_indices\nend_header\n"
+                  "0 0 0\n2 0 0\n2 1 0\n0 1 0\n4 0 1 2 3\n");
+  const TriangleMesh quad = LoadMesh(path);
+  ASSERT_EQ(quad.triangles.size(), 2u);
+  EXPECT_EQ(quad.triangles[1], (std::array<std::uint32_t, 3>{0, 2, 3}));
+  for (const Eigen::Vector3f& n : quad.normals) EXPECT_NEAR(n.z(), 1.0f, 1e-6f);  // ccw: +z
+  for (const Rgb& c : quad.colours) EXPECT_EQ(c, (Rgb{128, 128, 128}));
+}
+
 TEST(LoadMesh, ReadsBinaryPly) {
   TempDir dir;
   std::string bytes =

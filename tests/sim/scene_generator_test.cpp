@@ -41,6 +41,19 @@ Settled GenerateAndSettle(const SceneGeneratorParams& p, std::uint64_t seed) {
   return s;
 }
 
+TEST(SceneGeneratorTest, SpecsFoundByFuzzingAreRefusedInOneLine) {
+  for (const std::string& spec : {std::string("rand\nom"), std::string("random:towers=2147483647"),
+                                  std::string("random:near=2147483647"),
+                                  std::string("random:objects=5,towers=9")}) {
+    try {
+      ParseGeneratorSpec(spec);
+      ADD_FAILURE() << spec;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SceneGeneratorTest, SameSeedSameSceneOtherSeedOtherScene) {
   const SceneGeneratorParams p;
   const SceneDescription a = GenerateScene(p, testing::ProjectCatalog(), 5, "a");

@@ -296,5 +296,55 @@ TEST(SceneTest, FailureInjectionStepsCheckTheirValues) {
   }
 }
 
+// What the fuzzer found: messages that quoted input across lines, and yaml-cpp's own
+// words without the file.
+TEST(SceneTest, EveryRefusalIsOneLineWithTheFileWhateverTheInputHolds) {
+  const std::vector<std::string> texts{
+      "name: \"a\\\n\"\n",            // an escape the YAML parser refuses, quoted
+      "name: x\nobjects: [{id: a, type: \"red_\\tblock\", xyz: [0, 0, 0]}]\n",
+      "name: [1]\n",                   // a sequence where a string belongs
+      "name: x\nsupport: {a: 1}\n",     // a mapping where a string belongs
+      "name: x\nobjects: [[1]]\n",
+  };
+  for (const std::string& text : texts) {
+    try {
+      ParseScene(text, "f.yaml", ProjectCatalog());
+      ADD_FAILURE() << text;
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("f.yaml:", 0), 0u) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(SceneTest, ScenesBuiltInCodeAreCheckedLikeFiles) {
+  SceneDescription scene;
+  scene.path = "built";
+  scene.name = "built";
+  scene.table = TableDesc{};
+  ObjectDesc a;
+  a.id = "a";
+  a.type = "red_block";
+  a.xyz_m = Eigen::Vector3d(1.2, 0.0, 0.72);
+  scene.objects = {a};
+  EXPECT_NO_THROW(ValidateScene(scene, ProjectCatalog()));
+  scene.objects[0].xyz_m->x() = std::nan("");
+  EXPECT_THROW(ValidateScene(scene, ProjectCatalog()), std::runtime_error);
+  scene.objects[0].xyz_m->x() = 1.2;
+  ObjectDesc b = a;
+  b.id = "b";
+  b.xyz_m->y() = 0.03;  // half inside a
+  scene.objects.push_back(b);
+  try {
+    ValidateScene(scene, ProjectCatalog());
+    ADD_FAILURE();
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("object 'b' starts inside object 'a' (their boxes share 30"));
+  }
+  scene.objects[1].xyz_m->y() = 0.0605;  // 0.5 mm apart: resting side by side is fine
+  EXPECT_NO_THROW(ValidateScene(scene, ProjectCatalog()));
+}
+
 }  // namespace
 }  // namespace scenecheck::sim

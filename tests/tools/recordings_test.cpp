@@ -17,6 +17,7 @@
 #include "scenecheck/harness/eval_segmentation.h"
 #include "scenecheck/harness/interpret.h"
 #include "scenecheck/harness/pcd.h"
+#include "scenecheck/harness/recording_files.h"
 #include <opencv2/imgcodecs.hpp>
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/sim/camera.h"
@@ -211,6 +212,97 @@ TEST(PcdTest, BadFilesAreOneLineNamingTheFile) {
   WriteText(text, "hello\n");
   EXPECT_NE(message(text).find(text.string() + ": not a PCD header line"), std::string::npos)
       << message(text);
+}
+
+// What the fuzzer found: each refused in one line naming the file.
+TEST(PcdTest, MalformedHeadersFoundByFuzzingAreRefused) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      // A line of spaces in the header (was a read before the start of an empty list).
+      {"VERSION 0.7\n   \n" + Header("x y z", "4 4 4", "F F F", 2, 2, "ascii") +
+           "0 0 1\n0 0 1\n0 0 1\n0 0 1\n",
+       ""},
+      // An integer field's value beyond any integer (was undefined behaviour).
+      {Header("x y z label", "4 4 4 4", "F F F U", 2, 2, "ascii") +
+           "0 0 1 1e300\n0 0 1 1\n0 0 1 1\n0 0 1 1\n",
+       "is not a whole number"},
+      // WIDTH x HEIGHT past int (was an overflow, then a huge allocation).
+      {Header("x y z", "4 4 4", "F F F", 100000, 100000, "binary"), "beyond any sensor's image"},
+  };
+  int k = 0;
+  for (const auto& [text, reason] : cases) {
+    const fs::path path = Scratch() / ("fuzzed" + std::to_string(k++) + ".pcd");
+    WriteText(path, text);
+    try {
+      const PcdCloud cloud = ReadPcd(path.string());
+      EXPECT_TRUE(reason.empty()) << k << ": read, expected '" << reason << "'";
+      EXPECT_EQ(cloud.width * cloud.height, static_cast<int>(cloud.xyz.size()));
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path.string() + ": ", 0), 0u) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+      if (!reason.empty()) EXPECT_NE(what.find(reason), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(RecordingFilesTest, ImagesAreOnlyPngJpegOrTiffAndTheDecodersWordsAreOnOurLine) {
+  // OpenCV tries every decoder it has on unknown bytes; its DICOM reader aborted the
+  // process on this one (found by fuzzing).
+  std::string dicom = "\x89PNG\r\n\xff\xff";
+  dicom += std::string(120, '\xff') + "DICMD\x01";
+  auto error = [](const std::string& bytes) {
+    try {
+      DecodeImage(bytes, cv::IMREAD_COLOR, "f.png", "a colour image");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("decoded");
+  };
+  EXPECT_EQ(error(dicom), "f.png: cannot read a colour image (not a PNG, JPEG or TIFF file)");
+  EXPECT_EQ(error(""), "f.png: cannot read a colour image (not a PNG, JPEG or TIFF file)");
+  // A PNG whose data is damaged: libpng's own words, on the same line.
+  std::vector<unsigned char> png;
+  cv::imencode(".png", cv::Mat(8, 8, CV_8UC3, cv::Scalar(10, 20, 30)), png);
+  std::string damaged(png.begin(), png.end());
+  for (std::size_t i = 41; i < damaged.size() - 16; ++i) damaged[i] = '\x55';
+  const std::string what = error(damaged);
+  EXPECT_EQ(what.rfind("f.png: cannot read a colour image (", 0), 0u) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+}
+
+TEST(RecordingFilesTest, CameraAndFactsFilesAreTypeCheckedWithFileAndKey) {
+  auto error = [](const std::string& text, bool facts) {
+    try {
+      if (facts) {
+        ParseSceneFacts(text, "scene_facts.json");
+      } else {
+        ParseBopCameras(text, "scene_camera.json");
+      }
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("read");
+  };
+  const std::string K = R"("cam_K": [577, 0, 319, 0, 577, 239, 0, 0, 1])";
+  EXPECT_EQ(error("{\"0\": {" + K + "}}", false), "read");
+  EXPECT_EQ(error("{\"0\": {" + K + ", \"depth_scale\": \"1\"}}", false),
+            "scene_camera.json: frame 0: 'depth_scale' must be a number");
+  EXPECT_EQ(error("{\"0\": {" + K + ", \"depth_scale\": -1}}", false),
+            "scene_camera.json: frame 0: 'depth_scale' must be a finite number > 0 (mm per depth "
+            "unit)");
+  EXPECT_EQ(error("{\"0x\": {" + K + "}}", false),
+            "scene_camera.json: frame key '0x' is not a frame number 0-999999");
+  EXPECT_EQ(error("{\"0\": {" + K + ", \"cam_R_w2c\": [0,0,0,0,0,0,0,0,0], "
+                  "\"cam_t_w2c\": [0,0,0]}}", false),
+            "scene_camera.json: frame 0: 'cam_R_w2c' must be a rotation (orthonormal rows, "
+            "determinant +1)");
+  EXPECT_EQ(error("{\"0\": [1, 2]}", false),
+            "scene_camera.json: frame 0: expected {cam_K, cam_R_w2c, ...}");
+  EXPECT_EQ(error("{\"scene\": {\"objects\": [{\"id\": 3}]}}", true),
+            "scene_facts.json: each object needs a string 'id'");
+  EXPECT_EQ(error("{\"scene\": {\"objects\": []}, \"facts\": [1]}", true),
+            "scene_facts.json: 'facts' must be a list of facts (strings)");
+  EXPECT_EQ(error("{\"scene\": ", true).rfind("scene_facts.json: malformed JSON: ", 0), 0u);
 }
 
 // A rendered table scene as a recording has it: an organised cloud in the camera's frame

@@ -39,7 +39,8 @@ Catalog Catalog::Load(const std::string& path) {
       CatalogEntry entry;
       entry.type = type;
       entry.mesh_path = (dir / yaml::String(path, e, "mesh")).string();
-      if (!fs::is_regular_file(entry.mesh_path)) {
+      std::error_code ec;  // a name the file system refuses is a missing file too
+    if (!fs::is_regular_file(entry.mesh_path, ec)) {
         yaml::Fail(path, e["mesh"], "type '" + type + "': mesh file '" + entry.mesh_path +
                                         "' does not exist");
       }

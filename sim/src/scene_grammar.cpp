@@ -153,8 +153,12 @@ class Drawer {
       p.desc.on = plate.desc.id;
       const double room_x = std::max(0.0, 0.5 * size.x() - p.half.x() - 0.01);
       const double room_y = std::max(0.0, 0.5 * size.y() - p.half.y() - 0.01);
-      if (n == 2) {  // one on each half
-        p.desc.offset_m = {(k == 0 ? -1.0 : 1.0) * 0.5 * room_x, rng_.Uniform(-room_y, room_y)};
+      if (n == 2) {
+        // One on each half, clear of the middle (and so of each other) by 5 mm or more.
+        const double inner = p.half.x() + 0.005;
+        const double outer = std::max(inner, 0.5 * size.x() - p.half.x());
+        p.desc.offset_m = {(k == 0 ? -1.0 : 1.0) * rng_.Uniform(inner, outer),
+                           rng_.Uniform(-room_y, room_y)};
       } else {
         p.desc.offset_m = {rng_.Uniform(-room_x, room_x), rng_.Uniform(-room_y, room_y)};
       }

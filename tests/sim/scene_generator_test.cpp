@@ -2,6 +2,7 @@
 // physics has settled (checked with the oracle, not with the generator's own geometry).
 
 #include "scenecheck/sim/scene_generator.h"
+#include "scenecheck/sim/scene_grammar.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -39,6 +40,32 @@ Settled GenerateAndSettle(const SceneGeneratorParams& p, std::uint64_t seed) {
   s.facts = world.TrueFacts();
   s.near = TrueNearFacts(world.Objects(), s.facts);
   return s;
+}
+
+// What the generators draw is a scene a user could have written: it passes the checks
+// at load (no shared volume, limits, names), for the paper's mix and the grammar alike.
+TEST(SceneGeneratorTest, EveryDrawnScenePassesTheChecksAtLoad) {
+  SceneGeneratorParams paper;
+  SceneGrammarParams grammar;
+  int grammar_scenes = 0;
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    EXPECT_NO_THROW(ValidateScene(GenerateScene(paper, testing::ProjectCatalog(), seed, "paper"),
+                                  testing::ProjectCatalog()))
+        << "seed " << seed;
+    SceneDescription g;
+    try {
+      g = GenerateGrammarScene(grammar, testing::ProjectCatalog(), seed, "grammar");
+    } catch (const std::runtime_error&) {
+      continue;  // motifs that could not be placed apart: the callers redraw
+    }
+    ++grammar_scenes;
+    try {
+      ValidateScene(g, testing::ProjectCatalog());
+    } catch (const std::runtime_error& e) {
+      ADD_FAILURE() << "grammar seed " << seed << ": " << e.what() << "\n" << SceneToYaml(g);
+    }
+  }
+  EXPECT_GT(grammar_scenes, 250);
 }
 
 TEST(SceneGeneratorTest, SpecsFoundByFuzzingAreRefusedInOneLine) {

@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 using scenecheck::testing::Outcome;
+using scenecheck::testing::Files;
 using scenecheck::testing::Slurp;
 
 class CliTest : public scenecheck::testing::CliFixture {
@@ -356,6 +357,35 @@ TEST_F(CliTest, OutputThroughASymlinkKeepsTheLinkAndAProcessStreamIsWrittenInPla
     EXPECT_EQ(nlohmann::json::parse(o.out.substr(brace + 1))["scene"], "cli") << target;
   }
   EXPECT_TRUE(fs::is_symlink(to_stdout));
+}
+
+TEST_F(CliTest, OutFolderIsWholeOrAbsent) {
+  // Picking what another object stands on is refused only when the world gets there:
+  // the frames of the steps before it must not be left behind.
+  const auto p = Write("pick.yaml", Replace(Replace(kScene, "xyz: [1.15, 0.1, 0.72]", "on: a"),
+                                            "  - observe: 6\n", "  - observe: 3\n  - pick: a\n"));
+  const fs::path out = dir_ / "out";
+  Outcome o = Cli("run --quiet " + p.string() + " --out " + out.string());
+  EXPECT_EQ(o.status, 2) << o.err;
+  EXPECT_THAT(o.err, HasSubstr("cannot pick 'a': 'b' is on it"));
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << e.path();
+  }
+  // A run that completes writes it whole; a rerun replaces it; a folder of something
+  // else is refused before the run.
+  const auto good = Write("good.yaml", kScene);
+  ASSERT_EQ(Cli("run --quiet " + good.string() + " --out " + out.string()).status, 0);
+  EXPECT_TRUE(fs::exists(out / "report.json"));
+  EXPECT_TRUE(fs::exists(out / "overlay" / "000000.png")) << Files(out).size();
+  ASSERT_EQ(Cli("run --quiet " + good.string() + " --out " + out.string()).status, 0);
+  const fs::path other = dir_ / "other";
+  fs::create_directories(other);
+  Write("other/notes.txt", "mine");
+  o = Cli("run --quiet " + good.string() + " --out " + other.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_THAT(o.err, HasSubstr("exists and is not an earlier run's output folder"));
+  EXPECT_EQ(Slurp(other / "notes.txt"), "mine");
 }
 
 }  // namespace

@@ -37,7 +37,7 @@ double ResidentBytes() {
 const char kCycle[] = R"(  - {move: a, xyz: [1.10, -0.15, 0.72]}
   - {move: b, xyz: [1.15, 0.05, 0.72]}
   - {move: c, xyz: [1.30, -0.05, 0.72]}
-  - {move: e, xyz: [1.35, 0.20, 0.72]}
+  - {move: e, xyz: [1.55, 0.20, 0.72]}
   - observe: 10
   - {pick: a, observe: 3}
   - {stack: a, onto: b, observe: 5}
@@ -77,7 +77,7 @@ objects:
   - {id: b, type: blue_block, xyz: [1.15, 0.05, 0.72]}
   - {id: c, type: green_block, xyz: [1.30, -0.05, 0.72]}
   - {id: d, type: yellow_block, xyz: [1.25, 0.25, 0.72]}
-  - {id: e, type: black_box, xyz: [1.35, 0.20, 0.72]}
+  - {id: e, type: black_box, xyz: [1.55, 0.20, 0.72]}
 steps:
 )";
   // Enough cycles for kFrames (a cycle is about 70 frames); the run stops there.

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <unistd.h>
+
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -32,6 +36,51 @@ struct RunArgs {
   bool timing = false;
   int initial_frames = 0;
   std::vector<std::string> settings;
+};
+
+/// `--out DIR`, written whole or not at all: frames go to a staging folder beside DIR,
+/// which replaces DIR when the run completes and is removed when it does not (bad input
+/// found mid-run). DIR may exist only as an earlier run's output (with its report.json)
+/// or empty: anything else is refused before the run.
+class OutputFolder {
+ public:
+  explicit OutputFolder(const std::string& dir) : final_(dir) {
+    if (dir.empty()) return;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(final_, ec)) {
+      const bool earlier_run = fs::is_regular_file(final_ / "report.json", ec);
+      if (!fs::is_directory(final_, ec) || (!earlier_run && !fs::is_empty(final_, ec))) {
+        throw std::runtime_error(dir + ": exists and is not an earlier run's output folder "
+                                       "(no report.json): give a new or empty folder");
+      }
+    }
+    const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
+    staging_ = parent / ("." + final_.filename().string() + ".partial-" +
+                         std::to_string(::getpid()));
+    fs::remove_all(staging_, ec);
+  }
+  ~OutputFolder() {
+    std::error_code ec;
+    if (!staging_.empty()) std::filesystem::remove_all(staging_, ec);
+  }
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  std::string staging() const { return staging_.string(); }
+  /// The staged folder becomes DIR.
+  void Commit() {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::remove_all(final_, ec);
+    fs::rename(staging_, final_, ec);
+    if (ec) throw std::runtime_error(final_.string() + ": cannot write: " + ec.message());
+    staging_.clear();
+  }
+
+ private:
+  std::filesystem::path final_;
+  std::filesystem::path staging_;
 };
 
 int Run(const RunArgs& args, const std::string& catalog_path) {
@@ -66,7 +115,8 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
     kept.assign(1, f);
   };
-  if (!args.out_dir.empty()) harness::RecordFramesTo(args.out_dir, &options);
+  OutputFolder out(args.out_dir);
+  if (!args.out_dir.empty()) harness::RecordFramesTo(out.staging(), &options);
   const harness::RunResult result = harness::RunScenario(scene, catalog, options);
   close_step();
 
@@ -105,7 +155,10 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   if (!args.json.empty() || !args.out_dir.empty()) {
     const std::string json = harness::RunResultToJson(result);
     if (!args.json.empty()) perception::WriteOutputFile(args.json, json);
-    if (!args.out_dir.empty()) perception::WriteOutputFile(args.out_dir + "/report.json", json);
+    if (!args.out_dir.empty()) {
+      perception::WriteOutputFile(out.staging() + "/report.json", json);
+      out.Commit();
+    }
   }
   return result.ok ? kExitOk : kExitCheckFailed;
 }

@@ -360,6 +360,83 @@ void SmoothNormals(TriangleMesh* m) {
   }
 }
 
+// Readers split lines at '\r' too: in an ascii body only "\r\n" may hold one.
+std::string AsciiBodyProblem(const std::string& bytes, std::size_t body) {
+  for (std::size_t i = body; i < bytes.size(); ++i) {
+    const auto c = static_cast<unsigned char>(bytes[i]);
+    const bool crlf = c == '\r' && i + 1 < bytes.size() && bytes[i + 1] == '\n';
+    if ((c < 0x20 && c != '\n' && c != '\t' && !crlf) || c > 0x7e) {
+      return "PLY body: byte " + std::to_string(i) + " does not belong in an ascii PLY";
+    }
+  }
+  return "";
+}
+
+// Sizes the mesh's vertex arrays for the header's vertex element (grey, +z normals until
+// read). Every value takes a byte or more: a count beyond the body is a lie, not an
+// allocation.
+std::string PrepareVertices(const std::vector<PlyElement>& elements, std::size_t body_bytes,
+                            TriangleMesh* mesh, long long* vertex_count, bool* has_normals) {
+  for (const PlyElement& e : elements) {
+    if (e.name != "vertex") continue;
+    *vertex_count = e.count;
+    for (const PlyProperty& p : e.properties) *has_normals |= RoleOf(p.name) == VertexRole::kNx;
+  }
+  if (*vertex_count > static_cast<long long>(body_bytes)) {
+    return "PLY header: " + std::to_string(*vertex_count) + " vertices in a body of " +
+           std::to_string(body_bytes) + " bytes";
+  }
+  const auto nv = static_cast<std::size_t>(*vertex_count);
+  mesh->positions.assign(nv, Eigen::Vector3f::Zero());
+  mesh->normals.assign(nv, Eigen::Vector3f::UnitZ());
+  mesh->colours.assign(nv, Rgb{128, 128, 128});
+  return "";
+}
+
+// The values of a PLY body in order. Ascii: one row per line, as readers read it.
+class PlyValues {
+ public:
+  PlyValues(const std::string& bytes, std::size_t body, bool ascii, bool big_endian)
+      : bytes_(bytes), pos_(body), ascii_(ascii), big_endian_(big_endian) {}
+
+  /// Ascii: moves to the next non-empty line; false at the end.
+  bool NextRow() {
+    words_.clear();
+    word_ = 0;
+    while (pos_ < bytes_.size() && words_.empty()) {
+      std::size_t eol = bytes_.find('\n', pos_);
+      if (eol == std::string::npos) eol = bytes_.size();
+      words_ = Words(bytes_.substr(pos_, eol - pos_));
+      pos_ = eol + 1;
+    }
+    return !words_.empty();
+  }
+  /// Ascii: every value of the row was read.
+  bool RowDone() const { return word_ == words_.size(); }
+
+  /// The next value of property p (its list count when `count`); false when it is
+  /// missing, not a finite number, or an integer its type cannot hold.
+  bool Next(const PlyProperty& p, bool count, double* value) {
+    const bool integer = count || p.integer;
+    const int size = count ? p.count_size : p.size;
+    if (!ascii_) return ReadBinary(bytes_, &pos_, size, integer, big_endian_, value);
+    if (word_ >= words_.size()) return false;
+    const std::string& text = words_[word_++];
+    char* tail = nullptr;
+    *value = std::strtod(text.c_str(), &tail);
+    if (*tail != '\0' || !std::isfinite(*value)) return false;
+    return !integer ||
+           (*value == std::floor(*value) && std::abs(*value) < std::ldexp(1.0, 8 * size));
+  }
+
+ private:
+  const std::string& bytes_;
+  std::size_t pos_;
+  bool ascii_, big_endian_;
+  std::vector<std::string> words_;
+  std::size_t word_ = 0;
+};
+
 // The PLY body from `body` on, into *mesh: every value present and well-formed, every
 // face index names a vertex; faces of more than 3 vertices as fans. Returns what is
 // wrong with it, empty when nothing.
@@ -373,70 +450,25 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
   }
   long long vertex_count = 0;
   bool has_normals = false;
-  for (const PlyElement& e : elements) {
-    if (e.name != "vertex") continue;
-    vertex_count = e.count;
-    for (const PlyProperty& p : e.properties) has_normals |= RoleOf(p.name) == VertexRole::kNx;
-  }
-  // Every value takes a byte or more: a count beyond the file is a lie, not an allocation.
-  if (vertex_count > static_cast<long long>(bytes.size() - body)) {
-    return "PLY header: " + std::to_string(vertex_count) + " vertices in a body of " +
-           std::to_string(bytes.size() - body) + " bytes";
-  }
-  const auto nv = static_cast<std::size_t>(vertex_count);
-  mesh->positions.assign(nv, Eigen::Vector3f::Zero());
-  mesh->normals.assign(nv, Eigen::Vector3f::UnitZ());
-  mesh->colours.assign(nv, Rgb{128, 128, 128});
+  const std::string problem =
+      PrepareVertices(elements, bytes.size() - body, mesh, &vertex_count, &has_normals);
+  if (!problem.empty()) return problem;
   std::vector<std::uint32_t> polygon;
-
   if (ascii) {
-    // Readers split lines at '\r' too: only "\r\n" may hold one.
-    for (std::size_t i = body; i < bytes.size(); ++i) {
-      const auto c = static_cast<unsigned char>(bytes[i]);
-      const bool crlf = c == '\r' && i + 1 < bytes.size() && bytes[i + 1] == '\n';
-      if ((c < 0x20 && c != '\n' && c != '\t' && !crlf) || c > 0x7e) {
-        return "PLY body: byte " + std::to_string(i) + " does not belong in an ascii PLY";
-      }
-    }
+    const std::string problem = AsciiBodyProblem(bytes, body);
+    if (!problem.empty()) return problem;
   }
-  std::size_t pos = body;
-  // Ascii: one row per line, as readers read it; the row's values in order.
-  std::vector<std::string> row_words;
-  std::size_t word = 0;
-  auto next_row = [&]() {
-    row_words.clear();
-    word = 0;
-    while (pos < bytes.size() && row_words.empty()) {
-      std::size_t eol = bytes.find('\n', pos);
-      if (eol == std::string::npos) eol = bytes.size();
-      row_words = Words(bytes.substr(pos, eol - pos));
-      pos = eol + 1;
-    }
-    return !row_words.empty();
-  };
-  auto next = [&](const PlyProperty& p, bool count, double* value) {
-    const bool integer = count || p.integer;
-    const int size = count ? p.count_size : p.size;
-    if (!ascii) return ReadBinary(bytes, &pos, size, integer, big_endian, value);
-    if (word >= row_words.size()) return false;
-    const std::string& text = row_words[word++];
-    char* tail = nullptr;
-    *value = std::strtod(text.c_str(), &tail);
-    if (*tail != '\0' || !std::isfinite(*value)) return false;
-    // Integers as their type holds them.
-    return !integer || (*value == std::floor(*value) &&
-                        std::abs(*value) < std::ldexp(1.0, 8 * size));
-  };
+  PlyValues values(bytes, body, ascii, big_endian);
   for (const PlyElement& e : elements) {
     const bool faces = e.name == "face";
     const bool vertices = e.name == "vertex";
     for (long long row = 0; row < e.count; ++row) {
       const std::string where = "PLY element '" + e.name + "' row " + std::to_string(row) +
                                 " of " + std::to_string(e.count) + ": ";
-      if (ascii && !next_row()) return where + "missing (truncated file?)";
+      if (ascii && !values.NextRow()) return where + "missing (truncated file?)";
       for (const PlyProperty& p : e.properties) {
         double value = 0.0;
-        if (!next(p, p.list, &value)) return where + "missing or bad value (truncated file?)";
+        if (!values.Next(p, p.list, &value)) return where + "missing or bad value (truncated file?)";
         if (!p.list) {
           if (vertices) StoreVertexValue(RoleOf(p.name), p.integer, value, row, mesh);
           continue;
@@ -447,7 +479,9 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
         if (indices && n < 3) return where + "a face needs at least 3 vertices";
         polygon.clear();
         for (long long i = 0; i < n; ++i) {
-          if (!next(p, false, &value)) return where + "missing or bad value (truncated file?)";
+          if (!values.Next(p, false, &value)) {
+            return where + "missing or bad value (truncated file?)";
+          }
           if (indices && !(value >= 0.0 && value < static_cast<double>(vertex_count))) {
             return where + "vertex index " + std::to_string(static_cast<long long>(value)) +
                    ", expected < " + std::to_string(vertex_count);
@@ -458,7 +492,7 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
           mesh->triangles.push_back({polygon[0], polygon[k - 1], polygon[k]});
         }
       }
-      if (ascii && word != row_words.size()) return where + "more values than its properties";
+      if (ascii && !values.RowDone()) return where + "more values than its properties";
     }
   }
   for (const Eigen::Vector3f& v : mesh->positions) {
@@ -528,54 +562,60 @@ void TriangleMesh::Append(const TriangleMesh& other) {
   for (const auto& t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
 }
 
+namespace {
+
+// A mesh file in any other format assimp reads. Throws std::runtime_error(reason).
+TriangleMesh ReadWithAssimp(const std::string& path) {
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
+  if (scene == nullptr) throw std::runtime_error(importer.GetErrorString());
+  if (scene->mRootNode == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
+    throw std::runtime_error("incomplete scene");
+  }
+  // assimp 5.2's JoinIdenticalVertices merges vertices that differ only in colour (the
+  // seams of a striped box, measured), so it runs only on files without vertex colours.
+  // Normals are generated only where missing.
+  bool coloured = false;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) coloured |= scene->mMeshes[i]->HasVertexColors(0);
+  scene = importer.ApplyPostProcessing(
+      (coloured ? 0u : static_cast<unsigned>(aiProcess_JoinIdenticalVertices)) |
+      aiProcess_GenSmoothNormals);
+  if (scene == nullptr) throw std::runtime_error(importer.GetErrorString());
+  TriangleMesh mesh;
+  AppendNode(*scene, *scene->mRootNode, aiMatrix4x4(), &mesh);
+  return mesh;
+}
+
+}  // namespace
+
 TriangleMesh LoadMesh(const std::string& path) {
   auto fail = [&path](const std::string& reason) {
     return std::runtime_error(path + ": cannot read mesh: " + reason);
   };
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw fail("no such file");
-  {
-    std::ifstream file(path, std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-    if (!file && !file.eof()) throw fail("cannot open file");
-    // PLY (by extension or by its magic in any case) is read here, strictly: assimp's
-    // reader loops, aborts or corrupts memory on some malformed files (found by fuzzing).
-    // Other formats go to assimp.
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::string magic = bytes.substr(0, 3);
-    for (std::string* s : {&ext, &magic}) {
-      for (char& ch : *s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    }
-    if (ext == ".ply" || magic == "ply") {
-      TriangleMesh mesh;
-      const std::string problem = ReadPly(bytes, &mesh);
-      if (!problem.empty()) throw fail(problem);
-      if (mesh.triangles.empty()) throw fail("no triangles");
-      try {
-        mesh.Validate();
-      } catch (const std::invalid_argument& e) {
-        throw fail(e.what());
-      }
-      return mesh;
-    }
+  std::ifstream file(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (!file && !file.eof()) throw fail("cannot open file");
+  // PLY (by extension or by its magic in any case) is read here, strictly: assimp's
+  // reader loops, aborts or corrupts memory on some malformed files (found by fuzzing).
+  // Other formats go to assimp.
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::string magic = bytes.substr(0, 3);
+  for (std::string* s : {&ext, &magic}) {
+    for (char& ch : *s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   }
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
-  if (scene == nullptr) throw fail(importer.GetErrorString());
-  if (scene->mRootNode == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
-    throw fail("incomplete scene");
-  }
-  // assimp 5.2's JoinIdenticalVertices merges vertices that differ only in colour (the
-  // seams of a striped box, measured), so it runs only on files without vertex colours;
-  // PLY files written here are indexed already. Normals are generated only where missing.
-  bool coloured = false;
-  for (unsigned i = 0; i < scene->mNumMeshes; ++i) coloured |= scene->mMeshes[i]->HasVertexColors(0);
-  scene = importer.ApplyPostProcessing(
-      (coloured ? 0u : static_cast<unsigned>(aiProcess_JoinIdenticalVertices)) |
-      aiProcess_GenSmoothNormals);
-  if (scene == nullptr) throw fail(importer.GetErrorString());
   TriangleMesh mesh;
-  AppendNode(*scene, *scene->mRootNode, aiMatrix4x4(), &mesh);
+  if (ext == ".ply" || magic == "ply") {
+    const std::string problem = ReadPly(bytes, &mesh);
+    if (!problem.empty()) throw fail(problem);
+  } else {
+    try {
+      mesh = ReadWithAssimp(path);
+    } catch (const std::runtime_error& e) {
+      throw fail(e.what());
+    }
+  }
   if (mesh.triangles.empty()) throw fail("no triangles");
   try {
     mesh.Validate();

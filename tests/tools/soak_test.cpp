@@ -3,6 +3,7 @@
 // step, putting its objects back at the start of each cycle, for 10 000 frames; the
 // resident set is read from /proc/self/statm after every frame.
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,8 +26,10 @@ namespace sim = scenecheck::sim;
 constexpr int kFrames = 10000;
 constexpr int kWarmUpFrames = 2000;
 
-/// Resident set size in bytes.
+/// Resident set size in bytes, after the allocator has returned the free pages it keeps
+/// (what stays is memory in use, not the allocator's slack).
 double ResidentBytes() {
+  ::malloc_trim(0);
   std::ifstream statm("/proc/self/statm");
   long size = 0, resident = 0;
   statm >> size >> resident;
@@ -87,12 +90,18 @@ steps:
 
   int frames = 0;
   double warm = 0.0, peak = 0.0, last = 0.0;
+  std::string series;  // MB every 1000 frames
   struct Enough {};
   harness::RunOptions options;
   options.keep_frames = false;
   options.on_frame = [&](const harness::FrameRecord&) {
     ++frames;
     last = ResidentBytes();
+    if (frames % 1000 == 0) {
+      char mb[16];
+      std::snprintf(mb, sizeof mb, " %.1f", last / 1e6);
+      series += mb;
+    }
     if (frames == kWarmUpFrames) warm = last;
     if (frames > kWarmUpFrames) peak = std::max(peak, last);
     if (frames == kFrames) throw Enough{};
@@ -106,6 +115,7 @@ steps:
               "end (%+.2f %%), peak %.1f MB\n",
               frames, warm / 1e6, kWarmUpFrames, last / 1e6, 100.0 * (last / warm - 1.0),
               peak / 1e6);
+  std::printf("soak: resident MB every 1000 frames:%s\n", series.c_str());
   EXPECT_LE(last, 1.01 * warm);
 }
 

@@ -388,4 +388,16 @@ TEST_F(CliTest, OutFolderIsWholeOrAbsent) {
   EXPECT_EQ(Slurp(other / "notes.txt"), "mine");
 }
 
+TEST_F(CliTest, AFolderGivenAsASceneIsNamedAsSuch) {
+  ExpectBadInput("run " + dir_.string(), dir_.string() + ": is a folder, expected a YAML file");
+}
+
+TEST_F(CliTest, EvalRecognitionTakesAnySeed) {
+  // Its trial scenes are built as structs: a seed is no longer printed into YAML text
+  // whose integers overflowed above about 2100.
+  const Outcome o = Cli("eval recognition --seed 40213 --trials 1 --types red_block");
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_THAT(o.out, HasSubstr("overall precision"));
+}
+
 }  // namespace

@@ -226,7 +226,9 @@ TEST(PcdTest, MalformedHeadersFoundByFuzzingAreRefused) {
            "0 0 1 1e300\n0 0 1 1\n0 0 1 1\n0 0 1 1\n",
        "is not a whole number"},
       // WIDTH x HEIGHT past int (was an overflow, then a huge allocation).
-      {Header("x y z", "4 4 4", "F F F", 100000, 100000, "binary"), "beyond any sensor's image"},
+      {"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 100000\nHEIGHT 100000\n"
+       "DATA binary\n",
+       "beyond any sensor's image"},
   };
   int k = 0;
   for (const auto& [text, reason] : cases) {

@@ -317,6 +317,10 @@ TEST_F(CliTest, CommandLineErrorsAreOnePrefixedLine) {
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << args << ": " << o.err;
   }
   EXPECT_THAT(Cli("nosuch").err, HasSubstr("unknown subcommand 'nosuch' (expected one of: run,"));
+  // Range checks let NaN through: no option takes a number that is not finite.
+  ExpectBadInput("eval relations --min-visible nan", "'nan': every number must be finite");
+  ExpectBadInput("interpret x --camera-height=inf", "'inf': every number must be finite");
+  ExpectBadInput("interpret x --intrinsics 1e999 1 1 1", "'1e999': every number must be finite");
 }
 
 TEST_F(CliTest, SeedsAreWholeNumbersAsWrittenNeverWrapped) {

@@ -3,6 +3,9 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -44,6 +47,26 @@ std::string UnknownSubcommand(const CLI::App& app, int argc, char** argv) {
   return {};
 }
 
+/// The first argument that reads as a number but not a finite one ("nan", "inf", "1e999"):
+/// no option takes one, and range checks let NaN through. A file of that name is left
+/// alone.
+std::string NonFiniteNumber(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const std::string value = a.find('=') != std::string::npos && a.rfind("--", 0) == 0
+                                  ? a.substr(a.find('=') + 1)
+                                  : a;
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    std::error_code ec;
+    if (!value.empty() && *end == '\0' && !std::isfinite(v) &&
+        !std::filesystem::exists(value, ec)) {
+      return "'" + value + "': every number must be finite";
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,6 +93,9 @@ int main(int argc, char** argv) {
 
   if (const std::string unknown = UnknownSubcommand(app, argc, argv); !unknown.empty()) {
     return BadInput(unknown + " (see 'scenecheck --help')");
+  }
+  if (const std::string bad = NonFiniteNumber(argc, argv); !bad.empty()) {
+    return BadInput(bad + " (see 'scenecheck --help')");
   }
   try {
     app.parse(argc, argv);

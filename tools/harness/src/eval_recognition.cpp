@@ -127,6 +127,56 @@ nlohmann::json SourceJson(const ConfusionMatrix& m) {
   return j;
 }
 
+/// Where trial t shows an object of this size: on the ground or the table (drawn; the
+/// other when 500 draws found no view), wholly in the camera's view and, on the table,
+/// wholly on its top. Throws std::runtime_error when 1000 draws found none.
+void PlaceTrial(const Eigen::Vector3d& size, const Eigen::Isometry3d (&X_WC)[2],
+                const perception::CameraIntrinsics& K, std::mt19937_64* rng,
+                RecognitionTrial* t) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  t->on_ground = unit(*rng) < 0.5;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    // Too big for one support's view: the other.
+    if (attempt == 500) t->on_ground = !t->on_ground;
+    const double x0 = t->on_ground ? kGroundX0 : kTableX0,
+                 x1 = t->on_ground ? kGroundX1 : kTableX1;
+    const double hy = t->on_ground ? kGroundHalfY : kTableHalfY;
+    t->xyz_m = Eigen::Vector3d(x0 + (x1 - x0) * unit(*rng), hy * (2.0 * unit(*rng) - 1.0),
+                               t->on_ground ? 0.0 : kTableTopZ);
+    t->yaw_rad = 2.0 * kPi * unit(*rng);
+    bool placed = InView(t->xyz_m, t->yaw_rad, size, X_WC[t->on_ground], K);
+    if (placed && !t->on_ground) {
+      // Wholly on the table's top.
+      const double r = 0.5 * size.head<2>().norm();
+      placed = t->xyz_m.x() - r > 0.8 && t->xyz_m.x() + r < 1.8 &&
+               std::abs(t->xyz_m.y()) + r < 0.4;
+    }
+    if (placed) return;
+  }
+  throw std::runtime_error("eval recognition: no view of '" + t->truth +
+                           "' fits the camera's field of view");
+}
+
+/// The types each source found in trial t, and how far the true type's LINE-MOD&HS box
+/// lies from the true centre.
+void ScoreTrial(const std::vector<perception::Detection>& found,
+                const Eigen::Vector3d& truth_centre, RecognitionTrial* t) {
+  std::set<std::string> lm, hs;
+  for (const perception::Detection& d : found) {
+    if (!d.type) continue;
+    if (d.source == perception::Source::kLinemod) lm.insert(*d.type);
+    if (d.source == perception::Source::kLinemodHs) {
+      hs.insert(*d.type);
+      if (*d.type == t->truth) {
+        const double e = (d.box_W.center_W - truth_centre).norm();
+        if (t->location_error_m < 0.0 || e < t->location_error_m) t->location_error_m = e;
+      }
+    }
+  }
+  t->linemod.assign(lm.begin(), lm.end());
+  t->linemod_hs.assign(hs.begin(), hs.end());
+}
+
 }  // namespace
 
 double ConfusionMatrix::Precision(std::size_t c) const {
@@ -198,6 +248,15 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
     X_WC[ground] = sim::World(empty, catalog).X_WC();
   }
 
+  // One camera and its renderer for every trial (a camera renders each world afresh).
+  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+  if (options.light == "dim") {
+    camera.light().intensity *= kDimScale;
+    camera.light().ambient *= kDimScale;
+  } else if (options.light == "warm") {
+    camera.light().colour_rgb = kWarmRgb;
+  }
+  sim::CapturedFrame capture;
   for (std::size_t row = 0; row < rows.size(); ++row) {
     const sim::CatalogEntry& entry = catalog.Get(rows[row]);
     for (int trial = 0; trial < options.trials; ++trial) {
@@ -206,33 +265,10 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
                         static_cast<std::uint32_t>(options.seed >> 32),
                         static_cast<std::uint32_t>(row), static_cast<std::uint32_t>(trial)};
       std::mt19937_64 rng(seq);
-      std::uniform_real_distribution<double> unit(0.0, 1.0);
       RecognitionTrial t;
       t.truth = rows[row];
       t.trial = trial;
-      t.on_ground = unit(rng) < 0.5;
-      bool placed = false;
-      for (int attempt = 0; attempt < 1000 && !placed; ++attempt) {
-        // Too big for one support's view: the other.
-        if (attempt == 500) t.on_ground = !t.on_ground;
-        const double x0 = t.on_ground ? kGroundX0 : kTableX0,
-                     x1 = t.on_ground ? kGroundX1 : kTableX1;
-        const double hy = t.on_ground ? kGroundHalfY : kTableHalfY;
-        t.xyz_m = Eigen::Vector3d(x0 + (x1 - x0) * unit(rng), hy * (2.0 * unit(rng) - 1.0),
-                                  t.on_ground ? 0.0 : kTableTopZ);
-        t.yaw_rad = 2.0 * kPi * unit(rng);
-        placed = InView(t.xyz_m, t.yaw_rad, *entry.size_m, X_WC[t.on_ground], sensor.K);
-        if (placed && !t.on_ground) {
-          // Wholly on the table's top.
-          const double r = 0.5 * entry.size_m->head<2>().norm();
-          placed =
-              t.xyz_m.x() - r > 0.8 && t.xyz_m.x() + r < 1.8 && std::abs(t.xyz_m.y()) + r < 0.4;
-        }
-      }
-      if (!placed) {
-        throw std::runtime_error("eval recognition: no view of '" + t.truth +
-                                 "' fits the camera's field of view");
-      }
+      PlaceTrial(*entry.size_m, X_WC, sensor.K, &rng, &t);
       sim::ObjectDesc object;
       object.id = "obj";
       object.type = t.truth;
@@ -242,14 +278,6 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
           t.on_ground, options.seed * 1000003ull + row * 1009ull + trial, object, catalog);
       sim::World world(scene, catalog);
       world.Settle();
-      sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
-      if (options.light == "dim") {
-        camera.light().intensity *= kDimScale;
-        camera.light().ambient *= kDimScale;
-      } else if (options.light == "warm") {
-        camera.light().colour_rgb = kWarmRgb;
-      }
-      sim::CapturedFrame capture;
       camera.Capture(world, 0, &capture);
       const perception::RgbdFrame frame = capture.Frame(sensor.K);
 
@@ -261,21 +289,7 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       total_ms += t.detect_ms;
 
-      std::set<std::string> lm, hs;
-      const Eigen::Vector3d truth_centre = world.Object("obj").p_W_center;
-      for (const perception::Detection& d : found) {
-        if (!d.type) continue;
-        if (d.source == perception::Source::kLinemod) lm.insert(*d.type);
-        if (d.source == perception::Source::kLinemodHs) {
-          hs.insert(*d.type);
-          if (*d.type == t.truth) {
-            const double e = (d.box_W.center_W - truth_centre).norm();
-            if (t.location_error_m < 0.0 || e < t.location_error_m) t.location_error_m = e;
-          }
-        }
-      }
-      t.linemod.assign(lm.begin(), lm.end());
-      t.linemod_hs.assign(hs.begin(), hs.end());
+      ScoreTrial(found, world.Object("obj").p_W_center, &t);
       if (options.on_trial) options.on_trial(t);
       report.trials.push_back(std::move(t));
     }

@@ -144,20 +144,105 @@ struct LightState {
   LightDesc current;  // after the steps so far
 };
 
+/// What every step kind reads alike: its object (an id known at that point) and its
+/// optional `observe: N`.
+struct StepReader {
+  const std::string& file;
+  const YAML::Node& n;
+  IdSet& ids;
+  Step& s;
+  void Object(const std::string& key) {
+    s.object = yaml::String(file, n, key);
+    ids.Require(s.object, n[key], key);
+  }
+  void OptionalObserve(std::vector<std::string> keys) {
+    keys.push_back("observe");
+    yaml::OnlyKeys(file, n, keys, "a step");
+    if (n["observe"]) s.frames = yaml::Integer(file, n, "observe");
+  }
+};
+
+/// The failure-injection steps (push ... odometry_drift) into r.s; false when n is none
+/// of them.
+bool ParseFaultStep(StepReader& r, bool scene_has_table) {
+  Step& s = r.s;
+  const YAML::Node& n = r.n;
+  const std::string& file = r.file;
+  auto object = [&](const std::string& key) { r.Object(key); };
+  auto optional_observe = [&](std::vector<std::string> keys) { r.OptionalObserve(keys); };
+  if (n["push"]) {
+    s.kind = Step::Kind::kPush;
+    optional_observe({"push", "impulse", "at_height"});
+    object("push");
+    s.impulse_Ns = Vec3(file, n, "impulse");
+    if (n["at_height"]) {
+      s.at_height_m = yaml::Number(file, n, "at_height");
+      if (!(s.at_height_m >= 0.0)) Fail(file, n["at_height"], "'at_height' must be >= 0 m");
+    }
+  } else if (n["bump"]) {
+    s.kind = Step::Kind::kBump;
+    optional_observe({"bump", "duration"});
+    if (!scene_has_table) Fail(file, n, "'bump' jolts the table, and this scene has none");
+    s.velocity_mps = Vec3(file, n, "bump");
+    if (n["duration"]) s.duration_s = yaml::Number(file, n, "duration");
+    if (!(s.duration_s > 0.0 && s.duration_s <= 1.0)) {
+      Fail(file, n["duration"], "'duration' must be in (0, 1] s");
+    }
+    if (s.velocity_mps.norm() > 5.0) Fail(file, n["bump"], "a bump faster than 5 m/s");
+  } else if (n["slip"]) {
+    s.kind = Step::Kind::kSlip;
+    optional_observe({"slip"});
+    object("slip");
+  } else if (n["drop_frames"]) {
+    s.kind = Step::Kind::kDropFrames;
+    yaml::OnlyKeys(file, n, {"drop_frames"}, "a step");
+    s.dropped_frames = yaml::Integer(file, n, "drop_frames");
+    if (s.dropped_frames < 1) Fail(file, n["drop_frames"], "'drop_frames' must be >= 1 frames");
+  } else if (n["depth_holes"]) {
+    s.kind = Step::Kind::kDepthHoles;
+    optional_observe({"depth_holes"});
+    s.hole_fraction = yaml::Number(file, n, "depth_holes");
+    if (!(s.hole_fraction > 0.0 && s.hole_fraction <= 1.0)) {
+      Fail(file, n["depth_holes"], "'depth_holes' must be a share of the image in (0, 1]");
+    }
+  } else if (n["camera_error"]) {
+    s.kind = Step::Kind::kCameraError;
+    optional_observe({"camera_error"});
+    const YAML::Node c = n["camera_error"];
+    if (!c.IsMap()) Fail(file, c, "'camera_error' must be a mapping {roll_deg, pitch_deg, yaw_deg}");
+    yaml::OnlyKeys(file, c, {"roll_deg", "pitch_deg", "yaw_deg"}, "'camera_error'");
+    const char* keys[3] = {"roll_deg", "pitch_deg", "yaw_deg"};
+    for (int k = 0; k < 3; ++k) {
+      if (!c[keys[k]]) continue;
+      const double deg = yaml::Number(file, c, keys[k]);
+      if (std::abs(deg) > 45.0) Fail(file, c[keys[k]], "a camera error beyond 45 degrees");
+      s.camera_error_rad[k] = deg * kDegToRad;
+    }
+  } else if (n["odometry_drift"]) {
+    s.kind = Step::Kind::kOdometryDrift;
+    optional_observe({"odometry_drift"});
+    const YAML::Node d = n["odometry_drift"];
+    if (!d.IsMap()) Fail(file, d, "'odometry_drift' must be a mapping {xy: [dx, dy], yaw_deg}");
+    yaml::OnlyKeys(file, d, {"xy", "yaw_deg"}, "'odometry_drift'");
+    if (d["xy"]) s.drift_xy_m = Vec2(file, d, "xy");
+    if (d["yaw_deg"]) s.drift_yaw_rad = yaml::Number(file, d, "yaw_deg") * kDegToRad;
+    if (s.drift_xy_m.norm() > 1.0 || std::abs(s.drift_yaw_rad) > 45.0 * kDegToRad) {
+      Fail(file, d, "an odometry drift beyond 1 m or 45 degrees");
+    }
+  } else {
+    return false;
+  }
+  return true;
+}
+
 Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& catalog,
                IdSet& ids, LightState& light, bool scene_has_table) {
   Step s;
   s.line = yaml::Line(n);
   if (!n.IsMap()) Fail(file, n, "a step must be a mapping such as {observe: 10} or {pick: a}");
-  auto object = [&](const std::string& key) {
-    s.object = yaml::String(file, n, key);
-    ids.Require(s.object, n[key], key);
-  };
-  auto optional_observe = [&](std::vector<std::string> keys) {
-    keys.push_back("observe");
-    yaml::OnlyKeys(file, n, keys, "a step");
-    if (n["observe"]) s.frames = yaml::Integer(file, n, "observe");
-  };
+  StepReader reader{file, n, ids, s};
+  auto object = [&](const std::string& key) { reader.Object(key); };
+  auto optional_observe = [&](std::vector<std::string> keys) { reader.OptionalObserve(keys); };
   if (n["observe"] && n.size() == 1) {
     s.kind = Step::Kind::kObserve;
     s.frames = yaml::Integer(file, n, "observe");
@@ -235,66 +320,7 @@ Step ParseStep(const std::string& file, const YAML::Node& n, const Catalog& cata
       s.light.ambient = light.scene.ambient * s.light_scale;
     }
     light.current = s.light;
-  } else if (n["push"]) {
-    s.kind = Step::Kind::kPush;
-    optional_observe({"push", "impulse", "at_height"});
-    object("push");
-    s.impulse_Ns = Vec3(file, n, "impulse");
-    if (n["at_height"]) {
-      s.at_height_m = yaml::Number(file, n, "at_height");
-      if (!(s.at_height_m >= 0.0)) Fail(file, n["at_height"], "'at_height' must be >= 0 m");
-    }
-  } else if (n["bump"]) {
-    s.kind = Step::Kind::kBump;
-    optional_observe({"bump", "duration"});
-    if (!scene_has_table) Fail(file, n, "'bump' jolts the table, and this scene has none");
-    s.velocity_mps = Vec3(file, n, "bump");
-    if (n["duration"]) s.duration_s = yaml::Number(file, n, "duration");
-    if (!(s.duration_s > 0.0 && s.duration_s <= 1.0)) {
-      Fail(file, n["duration"], "'duration' must be in (0, 1] s");
-    }
-    if (s.velocity_mps.norm() > 5.0) Fail(file, n["bump"], "a bump faster than 5 m/s");
-  } else if (n["slip"]) {
-    s.kind = Step::Kind::kSlip;
-    optional_observe({"slip"});
-    object("slip");
-  } else if (n["drop_frames"]) {
-    s.kind = Step::Kind::kDropFrames;
-    yaml::OnlyKeys(file, n, {"drop_frames"}, "a step");
-    s.dropped_frames = yaml::Integer(file, n, "drop_frames");
-    if (s.dropped_frames < 1) Fail(file, n["drop_frames"], "'drop_frames' must be >= 1 frames");
-  } else if (n["depth_holes"]) {
-    s.kind = Step::Kind::kDepthHoles;
-    optional_observe({"depth_holes"});
-    s.hole_fraction = yaml::Number(file, n, "depth_holes");
-    if (!(s.hole_fraction > 0.0 && s.hole_fraction <= 1.0)) {
-      Fail(file, n["depth_holes"], "'depth_holes' must be a share of the image in (0, 1]");
-    }
-  } else if (n["camera_error"]) {
-    s.kind = Step::Kind::kCameraError;
-    optional_observe({"camera_error"});
-    const YAML::Node c = n["camera_error"];
-    if (!c.IsMap()) Fail(file, c, "'camera_error' must be a mapping {roll_deg, pitch_deg, yaw_deg}");
-    yaml::OnlyKeys(file, c, {"roll_deg", "pitch_deg", "yaw_deg"}, "'camera_error'");
-    const char* keys[3] = {"roll_deg", "pitch_deg", "yaw_deg"};
-    for (int k = 0; k < 3; ++k) {
-      if (!c[keys[k]]) continue;
-      const double deg = yaml::Number(file, c, keys[k]);
-      if (std::abs(deg) > 45.0) Fail(file, c[keys[k]], "a camera error beyond 45 degrees");
-      s.camera_error_rad[k] = deg * kDegToRad;
-    }
-  } else if (n["odometry_drift"]) {
-    s.kind = Step::Kind::kOdometryDrift;
-    optional_observe({"odometry_drift"});
-    const YAML::Node d = n["odometry_drift"];
-    if (!d.IsMap()) Fail(file, d, "'odometry_drift' must be a mapping {xy: [dx, dy], yaw_deg}");
-    yaml::OnlyKeys(file, d, {"xy", "yaw_deg"}, "'odometry_drift'");
-    if (d["xy"]) s.drift_xy_m = Vec2(file, d, "xy");
-    if (d["yaw_deg"]) s.drift_yaw_rad = yaml::Number(file, d, "yaw_deg") * kDegToRad;
-    if (s.drift_xy_m.norm() > 1.0 || std::abs(s.drift_yaw_rad) > 45.0 * kDegToRad) {
-      Fail(file, d, "an odometry drift beyond 1 m or 45 degrees");
-    }
-  } else {
+  } else if (!ParseFaultStep(reader, scene_has_table)) {
     std::string key = n.begin() != n.end() ? n.begin()->first.Scalar() : "";
     Fail(file, n, "unknown step '" + key +
                       "' (expected observe, pick, unstack, stack, place, put_down, drop, wait, "

@@ -7,6 +7,7 @@ add_library(scenecheck_perception_types
   src/detection.cpp
   src/output_file.cpp  # every output file, written whole or not at all
   src/one_line.cpp     # quoted input text in one-line messages
+  src/pddl_name.cpp    # names the KB's PDDL export accepts
 )
 add_library(scenecheck::perception_types ALIAS scenecheck_perception_types)
 target_include_directories(scenecheck_perception_types PUBLIC include)

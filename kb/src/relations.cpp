@@ -1,4 +1,5 @@
 #include "scenecheck/kb/relations.h"
+#include "scenecheck/perception/pddl_name.h"
 
 #include <algorithm>
 #include <cctype>
@@ -26,13 +27,7 @@ void RequireAtLeastZero(const char* name, double v) {
   }
 }
 
-// PDDL names: a letter, then letters, digits, '-' or '_'.
-bool IsPddlName(const std::string& s) {
-  if (s.empty() || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
-  return std::all_of(s.begin(), s.end(), [](char ch) {
-    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_';
-  });
-}
+using perception::IsPddlName;
 
 }  // namespace
 

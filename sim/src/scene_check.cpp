@@ -1,7 +1,6 @@
 // ValidateScene: what a scene must satisfy beyond its syntax (scene.h).
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -10,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include "scenecheck/perception/pddl_name.h"
 #include "scenecheck/sim/scene.h"
 #include "yaml_util.h"
 
@@ -56,19 +56,13 @@ class Checker {
   const std::string& file_;
 };
 
-/// PDDL names: a letter, then letters, digits, '-' or '_' (the KB's export needs them).
-bool IsName(const std::string& s) {
-  if (s.empty() || !std::isalpha(static_cast<unsigned char>(s[0]))) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
-  });
-}
+using perception::IsPddlName;
 
 // ---- numbers and names -------------------------------------------------------------------
 
 void CheckObjectNumbers(const Checker& c, const ObjectDesc& o) {
   const std::string what = "object '" + o.id + "'";
-  c.Require(IsName(o.id), o.line,
+  c.Require(IsPddlName(o.id), o.line,
             what + ": an id must be a letter, then letters, digits, '-' or '_'");
   if (o.xyz_m) c.Position(*o.xyz_m, o.line, what + ": 'xyz'");
   c.Finite(o.offset_m, o.line, what + ": 'offset'");
@@ -85,7 +79,7 @@ void CheckLight(const Checker& c, const LightDesc& l, int line, const std::strin
 }
 
 void CheckSetting(const Checker& c, const SceneDescription& s) {
-  c.Require(IsName(s.name), s.lines.name,
+  c.Require(IsPddlName(s.name), s.lines.name,
             "'name' must be a letter, then letters, digits, '-' or '_', got '" + s.name + "'");
   if (s.table) {
     const int t = s.lines.table;
@@ -245,18 +239,22 @@ double SharedDepth(const Solid& a, const Solid& b) {
 }
 
 /// The scene's objects where they start, `on` resolved as the world places them.
-std::vector<Solid> StartSolids(const SceneDescription& scene, const Catalog& catalog) {
+std::vector<Solid> StartSolids(const Checker& c, const SceneDescription& scene,
+                               const Catalog& catalog) {
   std::vector<Solid> solids;
   std::map<std::string, std::size_t> index;
   for (const ObjectDesc& o : scene.objects) {
     Solid s;
     s.name = "object '" + o.id + "'";
     s.line = o.line;
+    c.Require(catalog.Has(o.type), o.line, "object '" + o.id + "': unknown type '" + o.type + "'");
     s.size = o.size_m ? *o.size_m : catalog.Get(o.type).size_m.value_or(Eigen::Vector3d::Zero());
     if (o.xyz_m) {
       s.bottom = *o.xyz_m;
       s.yaw = o.yaw_rad;
     } else {
+      c.Require(index.count(*o.on) > 0, o.line,
+                "object '" + o.id + "': 'on' must name an object given before it");
       const Solid& under = solids[index.at(*o.on)];
       s.bottom = under.bottom;
       s.bottom.head<2>() += Eigen::Rotation2Dd(under.yaw) * o.offset_m;
@@ -270,7 +268,7 @@ std::vector<Solid> StartSolids(const SceneDescription& scene, const Catalog& cat
 }
 
 void CheckGeometry(const Checker& c, const SceneDescription& scene, const Catalog& catalog) {
-  const std::vector<Solid> solids = StartSolids(scene, catalog);
+  const std::vector<Solid> solids = StartSolids(c, scene, catalog);
   const double tol = L::kPenetrationToleranceM;
   std::optional<Solid> table;
   if (scene.table) {

@@ -90,7 +90,8 @@ TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
   const std::set<std::string> light{
       "scenecheck/perception/camera.h", "scenecheck/perception/rgbd_frame.h",
       "scenecheck/perception/detection.h", "scenecheck/perception/support_plane.h",
-      "scenecheck/perception/output_file.h", "scenecheck/perception/one_line.h"};
+      "scenecheck/perception/output_file.h", "scenecheck/perception/one_line.h",
+      "scenecheck/perception/pddl_name.h"};
   for (const char* dir : {"sim", "kb"}) {
     for (const Include& i : IncludesUnder(dir)) {
       if (i.target.rfind("scenecheck/perception/", 0) != 0) continue;

@@ -8,6 +8,7 @@ add_library(scenecheck_perception_types
   src/output_file.cpp  # every output file, written whole or not at all
   src/one_line.cpp     # quoted input text in one-line messages
   src/pddl_name.cpp    # names the KB's PDDL export accepts
+  src/view_model.cpp   # solids drawn from the camera and compared with the depth
 )
 add_library(scenecheck::perception_types ALIAS scenecheck_perception_types)
 target_include_directories(scenecheck_perception_types PUBLIC include)

@@ -17,8 +17,6 @@ namespace {
 // A confidence this small is zero: decaying by 0.1 from 0.3 leaves ~1e-17, not 0.
 constexpr double kConfidenceEpsilon = 1e-9;
 constexpr double kQuarterTurnRad = 0.5 * M_PI;
-constexpr int kMaxOcclusionWindowPx = 7;
-constexpr int kMaxWindowPixels = (2 * kMaxOcclusionWindowPx + 1) * (2 * kMaxOcclusionWindowPx + 1);
 
 std::string Num(double v) {
   std::ostringstream s;
@@ -345,23 +343,6 @@ void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection
   belief.last_seen_frame = frame;
 }
 
-// Median of the valid (> 0, finite) depth readings in a window around (u, v); negative when
-// there is none. buffer holds kMaxWindowPixels values: no allocation per sample.
-float WindowMedianDepth(const cv::Mat& depth, int u, int v, int half,
-                        std::array<float, kMaxWindowPixels>& buffer) {
-  int n = 0;
-  for (int y = std::max(0, v - half); y <= std::min(depth.rows - 1, v + half); ++y) {
-    const float* row = depth.ptr<float>(y);
-    for (int x = std::max(0, u - half); x <= std::min(depth.cols - 1, u + half); ++x) {
-      const float z = row[x];
-      if (z > 0.0f && std::isfinite(z)) buffer[n++] = z;
-    }
-  }
-  if (n == 0) return -1.0f;
-  std::nth_element(buffer.begin(), buffer.begin() + n / 2, buffer.begin() + n);
-  return buffer[n / 2];
-}
-
 }  // namespace
 
 void WorldModelParams::Validate() const {
@@ -383,11 +364,19 @@ void WorldModelParams::Validate() const {
   RequireAtLeast("associate_max_center_m", associate_max_center_m, 0.0);
   RequireIn("report_min_confidence", report_min_confidence, 0.0, 1.0);
   RequireAtLeast("grasp_radius_m", grasp_radius_m, 0.0);
-  RequireIn("occlusion_sample_fraction", occlusion_sample_fraction, 0.0, 1.0);
-  Require(occlusion_window_px >= 0 && occlusion_window_px <= kMaxOcclusionWindowPx,
-          "WorldModelParams.occlusion_window_px must be in [0, " +
-              std::to_string(kMaxOcclusionWindowPx) + "], got " +
-              std::to_string(occlusion_window_px));
+  Require(
+      view_stride_px >= 1 && view_stride_px <= 64,
+      "WorldModelParams.view_stride_px must be in [1, 64], got " + std::to_string(view_stride_px));
+  RequireAtLeast("view_inset_m", view_inset_m, 0.0);
+  RequireAtLeast("view_share_margin_m", view_share_margin_m, 0.0);
+  RequireIn("see_through_min_fraction", see_through_min_fraction, 0.0, 1.0);
+  Require(see_through_min_fraction > 0.0,
+          "WorldModelParams.see_through_min_fraction must be > 0, got 0");
+  RequireIn("explained_min_fraction", explained_min_fraction, 1e-6, 1.0);
+  Require(explained_min_cells >= 1, "WorldModelParams.explained_min_cells must be >= 1, got " +
+                                        std::to_string(explained_min_cells));
+  Require(see_through_min_cells >= 1, "WorldModelParams.see_through_min_cells must be >= 1, got " +
+                                          std::to_string(see_through_min_cells));
   RequireIn("occlusion_min_fraction", occlusion_min_fraction, 0.0, 1.0);
   Require(occlusion_min_fraction > 0.0,
           "WorldModelParams.occlusion_min_fraction must be > 0, got 0");
@@ -420,62 +409,27 @@ double FieldOfViewCoefficient(const Eigen::Vector3d& p_W, const View& view,
   return (params.max_dist_m - dist_m) / (params.max_dist_m - params.def_dist_m);
 }
 
+perception::ViewModelParams ViewModelParamsOf(const WorldModelParams& params) {
+  perception::ViewModelParams p;
+  p.stride_px = params.view_stride_px;
+  p.margin_m = params.occlusion_margin_m;
+  p.inset_m = params.view_inset_m;
+  p.share_margin_m = params.view_share_margin_m;
+  return p;
+}
+
+bool IsOccluded(const perception::SolidView& seen, const WorldModelParams& params) {
+  return seen.hidden > 0 && seen.HiddenShare() >= params.occlusion_min_fraction;
+}
+
 bool IsOccluded(const OrientedBox& box_W, const View& view, const WorldModelParams& params) {
-  const cv::Mat& depth = view.depth;
-  if (depth.empty()) return false;
-  if (depth.type() != CV_32FC1 || depth.cols != view.K.width() || depth.rows != view.K.height()) {
-    throw std::invalid_argument("IsOccluded: view.depth must be CV_32FC1 of K's size");
-  }
-  const Eigen::Isometry3d X_CW = view.X_WC.inverse();
-  const double c = std::cos(box_W.yaw_rad);
-  const double s = std::sin(box_W.yaw_rad);
-  Eigen::Matrix3d R_WB;
-  R_WB << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
-  const Eigen::Vector3d half = 0.5 * box_W.size_m;
-  const Eigen::Vector3d o_B = R_WB.transpose() * (view.X_WC.translation() - box_W.center_W);
+  perception::ViewModel model(ViewModelParamsOf(params));
+  return IsOccluded(model.Compare({box_W}, view.K, view.X_WC, view.depth).solids.front(), params);
+}
 
-  std::array<float, kMaxWindowPixels> buffer;
-  int occluded = 0;
-  int visible = 0;
-  for (int sample = 0; sample < 9; ++sample) {
-    // Sample 0 is the centre, 1..8 the corners pulled towards it.
-    Eigen::Vector3d p_B = Eigen::Vector3d::Zero();
-    if (sample > 0) {
-      const int k = sample - 1;
-      const Eigen::Vector3d sign((k & 1) ? 1.0 : -1.0, (k & 2) ? 1.0 : -1.0, (k & 4) ? 1.0 : -1.0);
-      p_B = params.occlusion_sample_fraction * sign.cwiseProduct(half);
-    }
-    const Eigen::Vector3d p_C = X_CW * (box_W.center_W + R_WB * p_B);
-    if (p_C.z() <= view.K.min_range_m()) continue;
-    const Eigen::Vector2d uv = view.K.Project(p_C);
-    const long u = std::lround(uv.x());
-    const long v = std::lround(uv.y());
-    if (u < 0 || v < 0 || u >= view.K.width() || v >= view.K.height()) continue;
-
-    // The depth the sensor should read if the box were unoccluded there: where the ray
-    // from the camera through the sample enters the box (slab test in the box frame, the
-    // ray parametrised as o + t (p - o), t = 1 at the sample).
-    const Eigen::Vector3d dir_B = p_B - o_B;
-    double t_enter = -std::numeric_limits<double>::infinity();
-    for (int a = 0; a < 3; ++a) {
-      if (std::abs(dir_B[a]) < 1e-12) continue;  // parallel to the slab; the sample is inside it
-      const double t1 = (-half[a] - o_B[a]) / dir_B[a];
-      const double t2 = (half[a] - o_B[a]) / dir_B[a];
-      t_enter = std::max(t_enter, std::min(t1, t2));
-    }
-    if (!(t_enter > 0.0)) continue;  // the camera is inside the box: no test possible
-    const double expected_z = t_enter * p_C.z();
-
-    const float measured = WindowMedianDepth(depth, static_cast<int>(u), static_cast<int>(v),
-                                             params.occlusion_window_px, buffer);
-    if (measured < 0.0f) continue;  // no reading is no evidence either way
-    if (measured < expected_z - params.occlusion_margin_m) {
-      ++occluded;
-    } else {
-      ++visible;
-    }
-  }
-  return occluded > 0 && occluded >= params.occlusion_min_fraction * (occluded + visible);
+bool IsSeenThrough(const perception::SolidView& seen, const WorldModelParams& params) {
+  return seen.through >= params.see_through_min_cells &&
+         seen.ThroughShare() >= params.see_through_min_fraction;
 }
 
 double ExpectedVisibility(const OrientedBox& box_W, const View& view,
@@ -485,7 +439,10 @@ double ExpectedVisibility(const OrientedBox& box_W, const View& view,
   return f;
 }
 
-WorldModel::WorldModel(WorldModelParams params) : params_(std::move(params)) { params_.Validate(); }
+WorldModel::WorldModel(WorldModelParams params) : params_(std::move(params)) {
+  params_.Validate();
+  view_model_ = perception::ViewModel(ViewModelParamsOf(params_));
+}
 
 std::vector<ObjectBelief> WorldModel::Believed() const {
   std::vector<ObjectBelief> out;
@@ -631,37 +588,90 @@ std::vector<int> AssignHypotheses(const std::vector<ObjectBelief>& objects,
   return hyp_of_object;
 }
 
+// The boxes of every object, in order.
+std::vector<OrientedBox> BoxesOf(const std::vector<ObjectBelief>& objects) {
+  std::vector<OrientedBox> boxes;
+  boxes.reserve(objects.size());
+  for (const ObjectBelief& o : objects) boxes.push_back(o.box_W);
+  return boxes;
+}
+
+// Eq. 7: an object believed on `bottom` in the previous state that still rests on it
+// (on(top, bottom) now excludes on_ground(top) / on_table(top) by definition: a supported
+// object has nothing under it, which is eq. 7's second condition).
+bool KeptByTop(const ObjectBelief& bottom, const std::vector<ObjectBelief>& all,
+               const std::vector<OnRelation>& previous_on, const RelationParams& params) {
+  for (const OnRelation& on : previous_on) {
+    if (on.bottom != bottom.id) continue;
+    const auto top =
+        std::find_if(all.begin(), all.end(), [&](const ObjectBelief& o) { return o.id == on.top; });
+    if (top != all.end() && !top->held && OnGap(top->box_W, bottom.box_W, params).has_value()) {
+      return true;
+    }
+  }
+  return false;
+}
+
 void DecayUnseen(std::vector<ObjectBelief>* objects, const View& view,
                  const std::vector<int>& hyp_of_object, const std::vector<OnRelation>& previous_on,
-                 const WorldModelParams& params) {
+                 const WorldModelParams& params, perception::ViewModel* view_model) {
   std::vector<ObjectBelief>& all = *objects;
+  // Every object the KB keeps, drawn from this frame's camera against its depth: where
+  // each is hidden, and where the camera sees through it.
+  const perception::ViewComparison& seen =
+      view_model->Compare(BoxesOf(all), view.K, view.X_WC, view.depth);
   // Unseen objects: eq. 2 (decay when expected), eq. 4 (unchanged when not expected),
-  // eq. 7 (the bottom of a stack is kept while its top is still on it), gripper (kept).
+  // eq. 7 (the bottom of a stack is kept while its top is still on it, unless the camera
+  // sees through where it should be), gripper (kept).
   for (std::size_t k = 0; k < all.size(); ++k) {
-    ObjectBelief& bottom = all[k];
-    if (hyp_of_object[k] >= 0 || bottom.held) continue;
-    bool kept_by_top = false;
-    for (const OnRelation& on : previous_on) {
-      if (on.bottom != bottom.id) continue;
-      const auto top = std::find_if(all.begin(), all.end(),
-                                    [&](const ObjectBelief& o) { return o.id == on.top; });
-      // on(top, bottom) now excludes on_ground(top) / on_table(top) by definition (a
-      // supported object has nothing under it), which is eq. 7's second condition.
-      if (top != all.end() && !top->held &&
-          OnGap(top->box_W, bottom.box_W, params.relations).has_value()) {
-        kept_by_top = true;
-        break;
-      }
+    ObjectBelief& o = all[k];
+    if (hyp_of_object[k] >= 0 || o.held) continue;
+    const perception::SolidView& view_of = seen.solids[k];
+    if (!IsSeenThrough(view_of, params) && KeptByTop(o, all, previous_on, params.relations)) {
+      continue;
     }
-    if (kept_by_top) continue;
-    if (ExpectedVisibility(bottom.box_W, view, params) > 0.0) {
-      bottom.confidence = std::max(0.0, bottom.confidence - params.unseen_decay);
+    if (FieldOfViewCoefficient(o.box_W.center_W, view, params) > 0.0 &&
+        !IsOccluded(view_of, params)) {
+      o.confidence = std::max(0.0, o.confidence - params.unseen_decay);
     }
   }
   all.erase(
       std::remove_if(all.begin(), all.end(),
                      [](const ObjectBelief& o) { return o.confidence <= kConfidenceEpsilon; }),
       all.end());
+}
+
+// Whether belief a explains more of the image than b: more seen cells, then the more
+// confident, then the older.
+bool ExplainsMore(const perception::SolidView& a, const ObjectBelief& oa,
+                  const perception::SolidView& b, const ObjectBelief& ob) {
+  if (a.seen != b.seen) return a.seen > b.seen;
+  if (oa.confidence != ob.confidence) return oa.confidence > ob.confidence;
+  return oa.id < ob.id;
+}
+
+// Beyond the paper, from the view model: a belief is evidence of an object only where it
+// explains the depth image. One whose seen cells another belief's surface explains too
+// (explained_min_fraction of them) while that one explains more is a piece or a second
+// belief of that object: it is dropped. Held objects take no part.
+void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
+                   const WorldModelParams& params, perception::ViewModel* view_model) {
+  std::vector<ObjectBelief>& all = *objects;
+  if (view.depth.empty() || all.size() < 2) return;
+  const perception::ViewComparison& seen =
+      view_model->Compare(BoxesOf(all), view.K, view.X_WC, view.depth);
+  std::vector<bool> drop(all.size(), false);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const perception::SolidView& s = seen.solids[i];
+    if (all[i].held || s.seen < params.explained_min_cells || s.sharer < 0) continue;
+    if (s.shared < params.explained_min_fraction * s.seen) continue;
+    const std::size_t j = static_cast<std::size_t>(s.sharer);
+    if (all[j].held || drop[j] || !ExplainsMore(seen.solids[j], all[j], s, all[i])) continue;
+    drop[i] = true;
+  }
+  std::size_t k = 0;
+  all.erase(std::remove_if(all.begin(), all.end(), [&](const ObjectBelief&) { return drop[k++]; }),
+            all.end());
 }
 
 void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams& params) {
@@ -804,7 +814,7 @@ void WorldModel::Update(const Observation& obs) {
     // The gripper's kinematics place a held object; detections refine only its extent.
     if (objects_[o].held) objects_[o].box_W.center_W = obs.gripper.p_W;
   }
-  DecayUnseen(&objects_, obs.view, hyp_of_object, previous_on, params_);
+  DecayUnseen(&objects_, obs.view, hyp_of_object, previous_on, params_, &view_model_);
   // Unmatched hypotheses are new objects; one whose detections carry no weight (all out
   // of the field of view) would start at confidence 0 and is not created.
   for (std::size_t h = 0; h < hyps.size(); ++h) {
@@ -815,6 +825,7 @@ void WorldModel::Update(const Observation& obs) {
     objects_.push_back(std::move(fresh));
   }
   MergeDuplicates(&objects_, params_);
+  DropExplained(&objects_, obs.view, params_, &view_model_);
 }
 
 }  // namespace scenecheck::kb

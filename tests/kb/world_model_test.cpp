@@ -767,6 +767,36 @@ TEST(WorldModelAssociation, APieceInsideAnUntypedObjectIsPartOfIt) {
   EXPECT_EQ(beside.objects().size(), 2u);
 }
 
+TEST(WorldModelAssociation, ABeliefWhoseSeenSurfaceAnotherExplainsIsDropped) {
+  // A 20 cm box face-on at 2 m, and a 10 cm segment half inside it whose front face lies
+  // 1 cm behind the box's: the depth image shows the box alone (1.9 m within its
+  // silhouette, no reading elsewhere), so every cell where the segment agrees with the
+  // depth, the box explains too. No volume rule merges them (half of it is inside, IoU 6 %).
+  const OrientedBox big = Box(2.0, 0.0, 0.0, 0.2);
+  const OrientedBox piece = Box(1.96, 0.1, 0.0, 0.1);
+  View v = TestView();
+  v.depth = DepthImage(0.0f);
+  // 525 * 0.1 / 1.9 = 27.6 px around the principal point (319.5, 239.5).
+  v.depth(cv::Rect(292, 212, 56, 56)).setTo(1.9f);
+  WorldModelParams off;
+  off.explained_min_cells = 1000000;
+  WorldModel without(off);
+  WorldModel kb;
+  for (int f = 0; f < 4; ++f) {
+    kb.Update(Frame(f, {Segment(big), Segment(piece)}, v));
+    without.Update(Frame(f, {Segment(big), Segment(piece)}, v));
+  }
+  ASSERT_EQ(without.objects().size(), 2u);
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].box_W.center_W.x(), 2.0, 1e-9);
+  // Where the depth image shows the piece beside the box as well, it is an object.
+  v.depth(cv::Rect(240, 160, 160, 160)).setTo(1.91f);
+  v.depth(cv::Rect(292, 212, 56, 56)).setTo(1.9f);
+  WorldModel both;
+  for (int f = 0; f < 4; ++f) both.Update(Frame(f, {Segment(big), Segment(piece)}, v));
+  EXPECT_EQ(both.objects().size(), 2u);
+}
+
 TEST(WorldModelAssociation, DistantDetectionIsANewObject) {
   WorldModel kb;
   kb.Update(Frame(0, {Segment(Box(1.0, 0.0, 0.03))}));
@@ -862,6 +892,25 @@ TEST(WorldModelStack, BottomKeptWhileUnseenUnderTheTopObject) {
   EXPECT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
   // ... and then decays like any object.
   kb.Update(Frame(17, {}));
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.9, kTol);
+}
+
+TEST(WorldModelStack, BottomNotKeptWhereTheCameraSeesThroughIt) {
+  WorldModel kb;
+  const OrientedBox bottom = Box(1.0, 0.0, 0.03);
+  const OrientedBox top = Box(1.0, 0.0, 0.09);
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(bottom), Segment(top)}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  // Only the top is detected, and the depth image shows a wall 4 m away where the bottom
+  // should be: eq. 7 keeps no object the camera sees through.
+  View v = TestView();
+  v.depth = DepthImage(4.0f);
+  kb.Update(Frame(4, {Segment(top)}, v));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  EXPECT_NEAR(kb.objects()[0].confidence, 0.9, kTol);
+  // Where the depth image shows the bottom's own face, it is kept.
+  v.depth = DepthImage(0.97f);
+  kb.Update(Frame(5, {Segment(top)}, v));
   EXPECT_NEAR(kb.objects()[0].confidence, 0.9, kTol);
 }
 

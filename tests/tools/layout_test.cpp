@@ -84,14 +84,14 @@ TEST(LayoutTest, PerceptionAndKbNeverIncludeSim) {
 }
 
 TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
-  // They link scenecheck::perception_types (value types and the output-file writer),
-  // without PCL or LINE-MOD: segmentation,
+  // They link scenecheck::perception_types (value types, the view model and the
+  // output-file writer), without PCL or LINE-MOD: segmentation,
   // recognition and the pipeline are not theirs to call.
   const std::set<std::string> light{
       "scenecheck/perception/camera.h", "scenecheck/perception/rgbd_frame.h",
       "scenecheck/perception/detection.h", "scenecheck/perception/support_plane.h",
       "scenecheck/perception/output_file.h", "scenecheck/perception/one_line.h",
-      "scenecheck/perception/pddl_name.h"};
+      "scenecheck/perception/pddl_name.h", "scenecheck/perception/view_model.h"};
   for (const char* dir : {"sim", "kb"}) {
     for (const Include& i : IncludesUnder(dir)) {
       if (i.target.rfind("scenecheck/perception/", 0) != 0) continue;

@@ -13,6 +13,7 @@
 
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
+#include "scenecheck/perception/view_model.h"
 
 namespace {
 
@@ -167,5 +168,22 @@ void BM_KbFrame(benchmark::State& state) {
   state.counters["detections"] = static_cast<double>(obs.detections.size());
 }
 BENCHMARK(BM_KbFrame)->ArgName("depth")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The view model alone: 15 blocks drawn from the camera and compared with a depth image.
+void BM_ViewModel(benchmark::State& state) {
+  const Observation obs = MakeObservation();
+  std::vector<OrientedBox> boxes = SceneBlocks();
+  for (int k = 0; k < 5; ++k) boxes.push_back(Cube(1.2 + 0.1 * k, -0.4 + 0.2 * k, 0.72));
+  const cv::Mat depth(480, 640, CV_32FC1, cv::Scalar(1.5f));
+  scenecheck::perception::ViewModelParams params;
+  params.stride_px = static_cast<int>(state.range(0));
+  scenecheck::perception::ViewModel model(params);
+  for (auto _ : state) {
+    const auto& v = model.Compare(boxes, obs.view.K, obs.view.X_WC, depth);
+    benchmark::DoNotOptimize(v.solids.data());
+  }
+  state.counters["solids"] = static_cast<double>(boxes.size());
+}
+BENCHMARK(BM_ViewModel)->ArgName("stride")->Arg(4)->Arg(2)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

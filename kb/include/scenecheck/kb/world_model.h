@@ -15,6 +15,7 @@
 #include "scenecheck/perception/camera.h"
 #include "scenecheck/perception/detection.h"
 #include "scenecheck/perception/support_plane.h"
+#include "scenecheck/perception/view_model.h"
 
 namespace scenecheck::kb {
 
@@ -58,12 +59,27 @@ struct WorldModelParams {
   double duplicate_min_shared = 0.25;
   double report_min_confidence = 0.3;  ///< objects below this are kept but not believed
   double grasp_radius_m = 0.15;        ///< the object nearest the gripper within this is held
-  /// Occlusion test (beyond the paper): the depth image is read at the box centre and at
-  /// its 8 corners pulled towards the centre to this fraction of the half extents.
-  double occlusion_sample_fraction = 0.5;
-  int occlusion_window_px = 2;  ///< median over a (2n+1)^2 window around each sample, n <= 7
-  /// hidden when at least this fraction of the samples with a depth reading is occluded
+  /// Occlusion and see-through (beyond the paper): the KB's objects are drawn from the
+  /// frame's camera and compared with its depth image (perception::ViewModel), one ray
+  /// per view_stride_px x view_stride_px cell through each box shrunk by view_inset_m.
+  int view_stride_px = 4;
+  double view_inset_m = 0.01;
+  /// hidden when at least this fraction of the cells with a depth reading is occluded
   double occlusion_min_fraction = 0.5;
+  /// An unseen object where the camera sees through at least this fraction of the cells
+  /// with a reading (and at least see_through_min_cells of them) is not there: eq. 7
+  /// does not keep it under the object believed on it (a phantom under a plate).
+  double see_through_min_fraction = 0.5;
+  int see_through_min_cells = 4;
+  /// A belief whose seen cells (at least explained_min_cells of them) another belief's
+  /// surface explains as well, at this fraction or more, while that one explains more
+  /// of the image, is no evidence of an object of its own (a piece of a plate read apart,
+  /// a second belief of one object): it is dropped. In (0, 1].
+  double explained_min_fraction = 0.8;
+  int explained_min_cells = 4;
+  /// a cell is shared with a belief whose surface agrees with the reading as well or
+  /// better, give or take this (m)
+  double view_share_margin_m = 0.01;
   double plane_merge_m = 0.03;  ///< observed planes this close in height are one plane
   /// A segment of a modelled object thinner than the model by more than this along a
   /// footprint axis is completed to the model's extent away from the camera.
@@ -135,9 +151,17 @@ struct ObjectBelief {
 double FieldOfViewCoefficient(const Eigen::Vector3d& p_W, const View& view,
                               const WorldModelParams& params);
 
-/// True when view.depth shows something nearer than the box at the majority of its sample
-/// points (centre and inner corners; see WorldModelParams). False without a depth image.
+/// The view model's comparison parameters that params set.
+perception::ViewModelParams ViewModelParamsOf(const WorldModelParams& params);
+
+/// True when view.depth shows something nearer than the box at occlusion_min_fraction or
+/// more of its cells with a reading (perception::ViewModel). False without a depth image.
+bool IsOccluded(const perception::SolidView& seen, const WorldModelParams& params);
 bool IsOccluded(const OrientedBox& box_W, const View& view, const WorldModelParams& params);
+
+/// True when the camera sees through the box where its surface should be at
+/// see_through_min_fraction of its cells with a reading, and see_through_min_cells.
+bool IsSeenThrough(const perception::SolidView& seen, const WorldModelParams& params);
 
 /// f of eq. 2 for a KB object: FieldOfViewCoefficient, 0 when IsOccluded.
 double ExpectedVisibility(const OrientedBox& box_W, const View& view,
@@ -173,6 +197,7 @@ class WorldModel {
   void FollowGripper(const GripperState& gripper);
 
   WorldModelParams params_;
+  perception::ViewModel view_model_;
   std::vector<ObjectBelief> objects_;
   std::vector<SupportPlane> planes_;
   std::vector<int> plane_observations_;  ///< per fused plane: how many observations it has

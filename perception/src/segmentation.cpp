@@ -100,6 +100,11 @@ void SegmentParams::Validate() const {
   Require(plane_max_iterations >= 1, "plane_max_iterations", ">= 1", plane_max_iterations);
   Require(std::isfinite(plane_extent_margin_m) && plane_extent_margin_m >= 0.0,
           "plane_extent_margin_m", ">= 0", plane_extent_margin_m);
+  Require(std::isfinite(plane_unseen_extent_m) && plane_unseen_extent_m >= 0.0 &&
+              plane_unseen_extent_m <= 5.0,
+          "plane_unseen_extent_m", "in [0, 5]", plane_unseen_extent_m);
+  Require(max_readable_incidence_deg > 0.0 && max_readable_incidence_deg <= 90.0,
+          "max_readable_incidence_deg", "in (0, 90]", max_readable_incidence_deg);
   Require(std::isfinite(depth_sigma_per_m2) && depth_sigma_per_m2 >= 0.0, "depth_sigma_per_m2",
           ">= 0", depth_sigma_per_m2);
   Require(std::isfinite(noise_sigmas) && noise_sigmas >= 0.0, "noise_sigmas", ">= 0", noise_sigmas);
@@ -161,7 +166,6 @@ struct ExtentRaster {
 
 struct Segmenter::Workspace {
   GridCloud grid;
-  std::vector<Eigen::Vector3f> col_ray_W;  // per strided column: (u - cx) / fx * R.col(0)
 
   // RANSAC sample: every step-th grid cell that may lie on a horizontal plane.
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};
@@ -207,8 +211,7 @@ Segmenter& Segmenter::operator=(Segmenter&&) noexcept = default;
 namespace {
 
 // Back-projects every stride-th pixel with a depth inside the sensor's range into W.
-void BuildGrid(const RgbdFrame& frame, const SegmentParams& params, GridCloud* grid,
-               std::vector<Eigen::Vector3f>* col_ray_W) {
+void BuildGrid(const RgbdFrame& frame, const SegmentParams& params, GridCloud* grid) {
   const CameraIntrinsics& K = frame.K();
   const int s = params.pixel_stride;
   grid->stride = s;
@@ -224,9 +227,15 @@ void BuildGrid(const RgbdFrame& frame, const SegmentParams& params, GridCloud* g
 
   const Eigen::Matrix3f R = frame.X_WC().rotation().cast<float>();
   const Eigen::Vector3f t = frame.X_WC().translation().cast<float>();
-  col_ray_W->resize(grid->cols);
+  grid->camera_W = t;
+  grid->max_range_m = static_cast<float>(K.max_range_m());
+  grid->col_ray_W.resize(grid->cols);
   for (int c = 0; c < grid->cols; ++c) {
-    (*col_ray_W)[c] = static_cast<float>((c * s - K.cx()) / K.fx()) * R.col(0);
+    grid->col_ray_W[c] = static_cast<float>((c * s - K.cx()) / K.fx()) * R.col(0);
+  }
+  grid->row_ray_W.resize(grid->rows);
+  for (int r = 0; r < grid->rows; ++r) {
+    grid->row_ray_W[r] = static_cast<float>((r * s - K.cy()) / K.fy()) * R.col(1) + R.col(2);
   }
   const float z_min = static_cast<float>(K.min_range_m());
   const float z_max = static_cast<float>(K.max_range_m());
@@ -234,14 +243,12 @@ void BuildGrid(const RgbdFrame& frame, const SegmentParams& params, GridCloud* g
   const cv::Mat& depth = frame.depth();
   for (int r = 0; r < grid->rows; ++r) {
     const float* row = depth.ptr<float>(r * s);
-    const Eigen::Vector3f row_ray_W =
-        static_cast<float>((r * s - K.cy()) / K.fy()) * R.col(1) + R.col(2);
     for (int c = 0; c < grid->cols; ++c) {
       const float z = row[c * s];
       // NaN fails both comparisons.
       if (!(z >= z_min && z <= z_max)) continue;
       const int cell = grid->Cell(r, c);
-      const Eigen::Vector3f ray_W = (*col_ray_W)[c] + row_ray_W;  // p_W = t + z * ray_W
+      const Eigen::Vector3f ray_W = grid->Ray(r, c);  // p_W = t + z * ray_W
       grid->p_W[cell] = t + z * ray_W;
       grid->valid[cell] = 1;
       grid->height_sigma_m[cell] = sigma_k * z * z * std::abs(ray_W.z());
@@ -450,15 +457,62 @@ std::optional<PlaneF> RansacHorizontalPlane(const pcl::PointCloud<pcl::PointXYZ>
   return plane;
 }
 
-// Adds a plane with its seen extent (the convex hull of its support), unless one at about
-// its height is there already.
+// Where the plane goes on past the far edge of its support, unread: in each grid column,
+// from the support's farthest cell up the image, the points where the cells' rays meet the
+// plane, while the camera could not read the plane there (the ray meets it beyond
+// max_readable_incidence_deg) or something nearer hides it, up to plane_unseen_extent_m
+// past the edge. The walk ends where the camera sees past the plane (a reading farther
+// than it: the plane has ended), where the ray no longer meets it within the sensor's
+// range, or at a readable cell without a reading.
+void AddUnreadContinuation(const GridCloud& grid, const std::vector<int>& support,
+                           const PlaneF& plane, const SegmentParams& params,
+                           std::vector<cv::Point2f>* hull_input) {
+  std::vector<int> far_row(grid.cols, grid.rows);
+  for (int cell : support) {
+    const int c = cell % grid.cols;
+    far_row[c] = std::min(far_row[c], cell / grid.cols);
+  }
+  const float cos_readable =
+      static_cast<float>(std::cos(params.max_readable_incidence_deg * M_PI / 180.0));
+  const float reach2 =
+      static_cast<float>(params.plane_unseen_extent_m * params.plane_unseen_extent_m);
+  const float tolerance = static_cast<float>(params.plane_distance_m);
+  for (int c = 0; c < grid.cols; ++c) {
+    if (far_row[c] >= grid.rows) continue;
+    const Eigen::Vector2f edge = grid.p_W[grid.Cell(far_row[c], c)].head<2>();
+    for (int r = far_row[c] - 1; r >= 0; --r) {
+      const Eigen::Vector3f ray = grid.Ray(r, c);
+      const float towards = plane.n_W.dot(ray);
+      if (!(towards < 0.0f)) break;  // the ray does not come down onto the plane
+      const float z = -plane.SignedDistance(grid.camera_W) / towards;
+      if (!(z > 0.0f) || z > grid.max_range_m) break;
+      const Eigen::Vector3f q = grid.camera_W + z * ray;
+      if ((q.head<2>() - edge).squaredNorm() > reach2) break;
+      const int cell = grid.Cell(r, c);
+      if (grid.valid[cell]) {
+        const float read = (grid.p_W[cell] - grid.camera_W).norm() / ray.norm();
+        if (read > z + tolerance) break;  // the camera sees past where the plane would be
+      } else if (-towards >= cos_readable * ray.norm()) {
+        continue;  // readable, yet no reading (a shadow): no evidence either way
+      }
+      hull_input->emplace_back(q.x(), q.y());
+    }
+  }
+}
+
+// Adds a plane with its extent (the convex hull of its support and of its unread
+// continuation), unless one at about its height is there already.
 void AppendPlane(const GridCloud& grid, const std::vector<int>& support, const PlaneF& plane,
-                 int inliers, std::vector<cv::Point2f>* hull_input, std::vector<cv::Point2f>* hull,
-                 std::vector<SupportPlane>* planes, std::vector<PlaneF>* planes_f) {
+                 int inliers, const SegmentParams& params, std::vector<cv::Point2f>* hull_input,
+                 std::vector<cv::Point2f>* hull, std::vector<SupportPlane>* planes,
+                 std::vector<PlaneF>* planes_f) {
   hull_input->clear();
   for (std::size_t k = 0; k < support.size(); k += kHullStep) {
     const Eigen::Vector3f& q = grid.p_W[support[k]];
     hull_input->emplace_back(q.x(), q.y());
+  }
+  if (params.plane_unseen_extent_m > 0.0) {
+    AddUnreadContinuation(grid, support, plane, params, hull_input);
   }
   const double height = -plane.d / plane.n_W.z();
   for (const SupportPlane& other : *planes) {
@@ -577,7 +631,7 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
         (*taken)[i] = 1;
       }
     }
-    AppendPlane(grid, *support, plane, inliers, &hull_input, &hull, planes, planes_f);
+    AppendPlane(grid, *support, plane, inliers, params, &hull_input, &hull, planes, planes_f);
   }
   KeepSupports(params, planes, planes_f);
 }
@@ -705,7 +759,7 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   const SegmentParams& p = params_;
   SegmentResult result;
 
-  BuildGrid(frame, p, &ws.grid, &ws.col_ray_W);
+  BuildGrid(frame, p, &ws.grid);
   if (ws.grid.num_valid == 0) return result;
 
   ObjectCloud& objects = ws.objects;

@@ -32,8 +32,14 @@ struct GridCloud {
   std::vector<float> normal_z;            ///< rows * cols: |n_W.z| of the local surface; 0 when
                                           ///< it cannot be told, -1 until computed
   int num_valid = 0;
+  /// The ray of each cell, whether or not it has a reading: p_W = camera_W + z *
+  /// (col_ray_W[c] + row_ray_W[r]) at depth z along the optical axis.
+  std::vector<Eigen::Vector3f> col_ray_W, row_ray_W;
+  Eigen::Vector3f camera_W = Eigen::Vector3f::Zero();
+  float max_range_m = 0.0f;  ///< the sensor's
 
   int Cell(int r, int c) const { return r * cols + c; }
+  Eigen::Vector3f Ray(int r, int c) const { return col_ray_W[c] + row_ray_W[r]; }
 };
 
 /// A horizontal support plane in float for the per-point passes.

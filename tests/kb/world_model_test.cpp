@@ -871,11 +871,16 @@ TEST(WorldModelGripper, NothingHeldBeyondTheGraspRadius) {
 
 // --- eq. 7 -------------------------------------------------------------------------------
 
-TEST(WorldModelStack, BottomKeptWhileUnseenUnderTheTopObject) {
+// A two-block tower 1 m ahead, both blocks seen in frames 0-3.
+WorldModel SeenTower(const OrientedBox& bottom, const OrientedBox& top) {
   WorldModel kb;
-  const OrientedBox bottom = Box(1.0, 0.0, 0.03);
-  const OrientedBox top = Box(1.0, 0.0, 0.09);
   for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(bottom), Segment(top)}));
+  return kb;
+}
+
+TEST(WorldModelStack, BottomKeptWhileUnseenUnderTheTopObject) {
+  const OrientedBox top = Box(1.0, 0.0, 0.09);
+  WorldModel kb = SeenTower(Box(1.0, 0.0, 0.03), top);
   ASSERT_EQ(kb.objects().size(), 2u);
   ASSERT_DOUBLE_EQ(kb.objects()[0].confidence, 1.0);
   // Only the top is seen (e.g. the camera looks down on the tower): the bottom is kept.
@@ -896,10 +901,8 @@ TEST(WorldModelStack, BottomKeptWhileUnseenUnderTheTopObject) {
 }
 
 TEST(WorldModelStack, BottomNotKeptWhereTheCameraSeesThroughIt) {
-  WorldModel kb;
-  const OrientedBox bottom = Box(1.0, 0.0, 0.03);
   const OrientedBox top = Box(1.0, 0.0, 0.09);
-  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(bottom), Segment(top)}));
+  WorldModel kb = SeenTower(Box(1.0, 0.0, 0.03), top);
   ASSERT_EQ(kb.objects().size(), 2u);
   // Only the top is detected, and the depth image shows a wall 4 m away where the bottom
   // should be: eq. 7 keeps no object the camera sees through.

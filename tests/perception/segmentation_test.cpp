@@ -82,14 +82,26 @@ TEST(SegmentTest, FindsTableAndFloorPlanes) {
     EXPECT_GT(plane.normal_W.z(), std::cos(0.02));
     EXPECT_GE(plane.hull_W.size(), 3u);
   }
-  // The table's hull lies within the table top (x 0.8..1.8, y -0.4..0.4).
+  // Past the table's far edge and sides the rays that would meet its plane there meet
+  // the floor beyond the sensor's range: no reading, so the plane may go on unread, up
+  // to plane_unseen_extent_m (0.5 m), never towards the camera.
   for (const Eigen::Vector2d& v : result.planes[0].hull_W) {
+    EXPECT_GT(v.x(), 0.79);
+    EXPECT_LT(v.x(), 1.8 + 0.51);
+    EXPECT_LT(std::abs(v.y()), 0.4 + 0.51);
+  }
+  // The table's sides and the floor are not objects.
+  EXPECT_TRUE(result.objects.empty());
+  // Its seen extent lies within the table top (x 0.8..1.8, y -0.4..0.4).
+  SegmentParams seen_only;
+  seen_only.plane_unseen_extent_m = 0.0;
+  const SegmentResult seen = Segment(RenderScene(TableScene()), seen_only);
+  ASSERT_EQ(seen.planes.size(), 2u);
+  for (const Eigen::Vector2d& v : seen.planes[0].hull_W) {
     EXPECT_GT(v.x(), 0.79);
     EXPECT_LT(v.x(), 1.81);
     EXPECT_LT(std::abs(v.y()), 0.41);
   }
-  // The table's sides and the floor are not objects.
-  EXPECT_TRUE(result.objects.empty());
 }
 
 TEST(SegmentTest, ThreeSeparateCubesGiveThreeAccurateBoxes) {
@@ -428,9 +440,9 @@ TEST(SegmentTest, AnOpenTrayIsOneObjectThoughItsInsideAndOutsideMeetOnlyAtItsRim
     b.colours = {kBlue};
     scene.boxes.push_back(b);
   };
-  wall(x, y, lx, ly, t, 0.0);                          // bottom
-  wall(x - 0.5 * lx + 0.5 * t, y, t, ly, h, t);        // near wall
-  wall(x + 0.5 * lx - 0.5 * t, y, t, ly, h, t);        // far wall
+  wall(x, y, lx, ly, t, 0.0);                            // bottom
+  wall(x - 0.5 * lx + 0.5 * t, y, t, ly, h, t);          // near wall
+  wall(x + 0.5 * lx - 0.5 * t, y, t, ly, h, t);          // far wall
   wall(x, y - 0.5 * ly + 0.5 * t, lx - 2 * t, t, h, t);  // side walls
   wall(x, y + 0.5 * ly - 0.5 * t, lx - 2 * t, t, h, t);
   const RgbdFrame frame = RenderScene(scene);
@@ -570,6 +582,41 @@ TEST(SegmentTest, BoxWithUnreadTopKeepsItsYaw) {
   const OrientedBox& got = result.objects[0].box_W;
   EXPECT_LT(std::abs(std::remainder(got.yaw_rad - box.yaw_rad, 0.5 * M_PI)), 0.05);
   ExpectBoxNear(result.objects[0], box, 0.015, 0.015);
+}
+
+TEST(SegmentTest, ATableTopReadOnlyOnItsNearStripStillCarriesWhatStandsBeyond) {
+  // A camera 23 cm above the table top, 14 deg down: the sensor reads the top only up to
+  // 1.15 m (beyond, the rays meet it past 80 deg); three blocks stand at 1.2-1.3 m on the
+  // unread part. The seen strip alone is smaller than an object may be, so it would be
+  // taken for an object's top; the plane's unread continuation makes it the support.
+  TestScene scene = TableScene();
+  std::vector<BoxShape> blocks{Cube(1.20, 0.19, kTableTopZ, raycast::kYellow, 0.5),
+                               Cube(1.29, 0.24, kTableTopZ, raycast::kBlue, 0.5),
+                               Cube(1.24, -0.05, kTableTopZ, raycast::kRed, 0.2)};
+  for (const BoxShape& b : blocks) scene.boxes.push_back(b);
+  RenderOptions sensor;
+  sensor.max_incidence_deg = 80.0;
+  const RgbdFrame frame =
+      raycast::Render(scene, raycast::XtionIntrinsics(),
+                      raycast::CameraPose({-0.14, 0.2, 0.95}, 14.0 * M_PI / 180.0), sensor);
+  const SegmentResult result = Segment(frame);
+  ASSERT_FALSE(result.planes.empty());
+  EXPECT_NEAR(result.planes.front().height_m(), kTableTopZ, 0.01);
+  ASSERT_EQ(result.objects.size(), 3u);
+  for (const BoxShape& b : blocks) {
+    const auto near =
+        std::find_if(result.objects.begin(), result.objects.end(), [&](const Detection& d) {
+          return (d.box_W.center_W - BoxCentre(b)).head<2>().norm() < 0.03;
+        });
+    ASSERT_NE(near, result.objects.end()) << BoxCentre(b).transpose();
+    ExpectBoxNear(*near, b, 0.02, 0.02);
+  }
+  // Without the continuation the table is no support and nothing is found on it.
+  SegmentParams seen_only;
+  seen_only.plane_unseen_extent_m = 0.0;
+  const SegmentResult without = Segment(frame, seen_only);
+  for (const SupportPlane& p : without.planes) EXPECT_GT(std::abs(p.height_m() - kTableTopZ), 0.05);
+  EXPECT_TRUE(without.objects.empty());
 }
 
 TEST(SegmentTest, BallIsAsDeepAsItIsWide) {

@@ -43,11 +43,18 @@ struct SegmentParams {
                                             ///< up-facing surface or turn
 
   // Support planes.
-  int plane_sample_points = 2500;        ///< RANSAC runs on about this many of the
-                                         ///< strided points on flat surfaces
-  int plane_max_iterations = 200;        ///< RANSAC trials per plane
-  double plane_extent_margin_m = 0.03;   ///< a point stands over a plane within this of
-                                         ///< the plane's seen extent (convex hull)
+  int plane_sample_points = 2500;       ///< RANSAC runs on about this many of the
+                                        ///< strided points on flat surfaces
+  int plane_max_iterations = 200;       ///< RANSAC trials per plane
+  double plane_extent_margin_m = 0.03;  ///< a point stands over a plane within this of
+                                        ///< the plane's seen extent (convex hull)
+  /// A plane goes on unread past its support's far edge, up to this far (m; 0: the seen
+  /// extent only), where the camera meets it beyond max_readable_incidence_deg (the
+  /// sensor returns nothing at so grazing an angle) or something nearer hides it, until
+  /// the camera sees past it. A table top seen from 10-25 cm above it is read only on its
+  /// near strip; what stands beyond still stands on it.
+  double plane_unseen_extent_m = 0.5;
+  double max_readable_incidence_deg = 75.0;
   double depth_sigma_per_m2 = 1.425e-3;  ///< depth noise: sigma (m) = this * depth^2 (m^2);
                                          ///< structured-light sensors; 0 = noise-free
   double noise_sigmas = 3.0;             ///< object points also clear their plane by this

@@ -13,7 +13,8 @@ struct SupportPlane {
   Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();
   double d = 0.0;
   int inliers = 0;
-  /// The seen extent: convex hull (x, y in W, counter-clockwise) of the inliers.
+  /// The extent: convex hull (x, y in W, counter-clockwise) of the inliers and of the
+  /// plane's unread continuation (SegmentParams::plane_unseen_extent_m).
   std::vector<Eigen::Vector2d> hull_W;
   double height_m() const { return -d / normal_W.z(); }  ///< z of the plane at x = y = 0
   /// z of the (possibly slightly tilted) plane under the point (x, y).

@@ -105,6 +105,9 @@ void SegmentParams::Validate() const {
           "plane_unseen_extent_m", "in [0, 5]", plane_unseen_extent_m);
   Require(max_readable_incidence_deg > 0.0 && max_readable_incidence_deg <= 90.0,
           "max_readable_incidence_deg", "in (0, 90]", max_readable_incidence_deg);
+  Require(edge_min_columns >= 0, "edge_min_columns", ">= 0", edge_min_columns);
+  Require(std::isfinite(edge_min_face_height_m) && edge_min_face_height_m > 0.0,
+          "edge_min_face_height_m", "> 0", edge_min_face_height_m);
   Require(std::isfinite(depth_sigma_per_m2) && depth_sigma_per_m2 >= 0.0, "depth_sigma_per_m2",
           ">= 0", depth_sigma_per_m2);
   Require(std::isfinite(noise_sigmas) && noise_sigmas >= 0.0, "noise_sigmas", ">= 0", noise_sigmas);
@@ -530,6 +533,77 @@ void AppendPlane(const GridCloud& grid, const std::vector<int>& support, const P
   planes_f->push_back(plane);
 }
 
+// The top edges of vertical faces, one per grid column at most: the highest cell of a run
+// of cells that rises steeply (less horizontal step than rise) at least
+// edge_min_face_height_m, where the next cell up has no reading or lies farther from the
+// camera than the clustering tolerance.
+void FaceTopEdges(const GridCloud& grid, const SegmentParams& params, std::vector<int>* edges) {
+  edges->clear();
+  const float tolerance = static_cast<float>(params.cluster_tolerance_m);
+  const float min_face = static_cast<float>(params.edge_min_face_height_m);
+  for (int c = 0; c < grid.cols; ++c) {
+    int bottom = -1, top = -1;
+    for (int r = grid.rows - 1; r >= -1; --r) {
+      const int cell = r >= 0 ? grid.Cell(r, c) : -1;
+      const bool valid = cell >= 0 && grid.valid[cell];
+      if (valid && top >= 0) {
+        const Eigen::Vector3f d = grid.p_W[cell] - grid.p_W[top];
+        if (d.z() > 0.0f && d.head<2>().norm() < d.z() + 0.25f * tolerance) {
+          top = cell;  // the face goes on up
+          continue;
+        }
+      }
+      if (top >= 0 && grid.p_W[top].z() - grid.p_W[bottom].z() >= min_face) {
+        const float reach = (grid.p_W[top] - grid.camera_W).norm() + tolerance;
+        if (!valid || (grid.p_W[cell] - grid.camera_W).norm() > reach) {
+          edges->push_back(top);
+          break;  // the lowest face's top: what stands on it is above
+        }
+      }
+      bottom = top = valid ? cell : -1;
+    }
+  }
+}
+
+// A support the sensor does not read at all: from a camera a few centimetres above a table
+// top every ray meets the top beyond max_readable_incidence_deg, and what shows of the
+// table is its front face, whose top edge is level. Face top edges at one height (within
+// plane_distance_m) in at least edge_min_columns grid columns, below the camera and apart
+// from the planes found, make a plane there with its unread continuation; KeepSupports
+// then tells a support from an object's top by its extent, as for any plane.
+void AddEdgePlane(const GridCloud& grid, const SegmentParams& params,
+                  std::vector<cv::Point2f>* hull_input, std::vector<cv::Point2f>* hull,
+                  std::vector<SupportPlane>* planes, std::vector<PlaneF>* planes_f) {
+  std::vector<int> edges;
+  FaceTopEdges(grid, params, &edges);
+  std::sort(edges.begin(), edges.end(),
+            [&](int a, int b) { return grid.p_W[a].z() < grid.p_W[b].z(); });
+  const float window = static_cast<float>(params.plane_distance_m);
+  while (static_cast<int>(edges.size()) >= params.edge_min_columns &&
+         static_cast<int>(planes->size()) < params.max_planes) {
+    // The densest window of heights.
+    std::size_t first = 0, count = 0;
+    for (std::size_t i = 0, j = 0; i < edges.size(); ++i) {
+      while (grid.p_W[edges[i]].z() - grid.p_W[edges[j]].z() > window) ++j;
+      if (i - j + 1 > count) {
+        count = i - j + 1;
+        first = j;
+      }
+    }
+    if (static_cast<int>(count) < params.edge_min_columns) return;
+    const std::vector<int> support(edges.begin() + first, edges.begin() + first + count);
+    edges.erase(edges.begin() + first, edges.begin() + first + count);
+    float height = 0.0f;
+    for (int cell : support) height += grid.p_W[cell].z();
+    height /= static_cast<float>(support.size());
+    if (height >= grid.camera_W.z()) continue;  // the camera does not look down onto it
+    PlaneF plane;
+    plane.d = -height;
+    AppendPlane(grid, support, plane, static_cast<int>(support.size()), params, hull_input, hull,
+                planes, planes_f);
+  }
+}
+
 // A horizontal surface no larger than an object, above another plane, is an object's top
 // (a big box on the floor), not a support: its points stay object points. The supports
 // are sorted highest first.
@@ -560,20 +634,16 @@ void KeepSupports(const SegmentParams& params, std::vector<SupportPlane>* planes
   *planes_f = std::move(sorted_f);
 }
 
-// Up to max_planes horizontal planes: PCL RANSAC (plane perpendicular to +z) on a
-// subsample of the flat points, a least-squares refit on the plane's support (its large
-// connected pieces), the seen extent as the convex hull of the support. Sorted highest
-// first.
-void FindPlanes(const GridCloud& grid, const SegmentParams& params,
-                pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
-                std::vector<int>* flat, std::vector<std::uint8_t>* taken,
-                std::vector<std::uint8_t>* mask, std::vector<int>* queue, std::vector<int>* support,
-                std::vector<PlaneF>* planes_f, std::vector<SupportPlane>* planes) {
-  planes_f->clear();
-  planes->clear();
-  taken->assign(grid.p_W.size(), 0);
-  FindFlatCells(grid, params.plane_max_tilt_rad, params.noise_sigmas, flat);
-  if (static_cast<int>(flat->size()) < params.plane_min_inliers) return;
+// Planes by RANSAC among the flat cells, up to max_planes.
+void RansacPlanes(const GridCloud& grid, const SegmentParams& params,
+                  pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
+                  std::vector<int>* flat, std::vector<std::uint8_t>* taken,
+                  std::vector<std::uint8_t>* mask, std::vector<int>* queue,
+                  std::vector<int>* support, std::vector<cv::Point2f>* hull_input_p,
+                  std::vector<cv::Point2f>* hull_p, std::vector<PlaneF>* planes_f,
+                  std::vector<SupportPlane>* planes) {
+  std::vector<cv::Point2f>& hull_input = *hull_input_p;
+  std::vector<cv::Point2f>& hull = *hull_p;
   // The sample: every step-th flat cell, about plane_sample_points of them.
   const std::size_t step =
       std::max<std::size_t>(1, flat->size() / static_cast<std::size_t>(params.plane_sample_points));
@@ -585,8 +655,6 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
   remaining->resize(sample->size());
   for (std::size_t i = 0; i < remaining->size(); ++i) (*remaining)[i] = static_cast<int>(i);
 
-  std::vector<cv::Point2f> hull_input;
-  std::vector<cv::Point2f> hull;
   pcl::Indices kept;
   const int max_attempts = params.max_planes + 4;
   for (int attempt = 0;
@@ -632,6 +700,30 @@ void FindPlanes(const GridCloud& grid, const SegmentParams& params,
       }
     }
     AppendPlane(grid, *support, plane, inliers, params, &hull_input, &hull, planes, planes_f);
+  }
+}
+
+// Up to max_planes horizontal planes: PCL RANSAC (plane perpendicular to +z) on a
+// subsample of the flat points, a least-squares refit on the plane's support (its large
+// connected pieces), the seen extent as the convex hull of the support. Sorted highest
+// first.
+void FindPlanes(const GridCloud& grid, const SegmentParams& params,
+                pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
+                std::vector<int>* flat, std::vector<std::uint8_t>* taken,
+                std::vector<std::uint8_t>* mask, std::vector<int>* queue, std::vector<int>* support,
+                std::vector<PlaneF>* planes_f, std::vector<SupportPlane>* planes) {
+  planes_f->clear();
+  planes->clear();
+  taken->assign(grid.p_W.size(), 0);
+  std::vector<cv::Point2f> hull_input;
+  std::vector<cv::Point2f> hull;
+  FindFlatCells(grid, params.plane_max_tilt_rad, params.noise_sigmas, flat);
+  if (static_cast<int>(flat->size()) >= params.plane_min_inliers) {
+    RansacPlanes(grid, params, sample, remaining, flat, taken, mask, queue, support, &hull_input,
+                 &hull, planes_f, planes);
+  }
+  if (params.edge_min_columns > 0 && static_cast<int>(planes->size()) < params.max_planes) {
+    AddEdgePlane(grid, params, &hull_input, &hull, planes, planes_f);
   }
   KeepSupports(params, planes, planes_f);
 }

@@ -619,6 +619,40 @@ TEST(SegmentTest, ATableTopReadOnlyOnItsNearStripStillCarriesWhatStandsBeyond) {
   EXPECT_TRUE(without.objects.empty());
 }
 
+TEST(SegmentTest, ATableTopReadNowhereIsFoundByTheTopEdgeOfItsFrontFace) {
+  // 18 cm above the table top and 1.2 m before its front edge, every ray meets the top
+  // past 80 deg: the sensor reads none of it. Its front face's level top edge makes the
+  // plane; a black box and a block stand on it.
+  TestScene scene = TableScene();
+  BoxShape box;
+  box.bottom_center_W = Eigen::Vector3d(1.2, 0.14, kTableTopZ);
+  box.size_m = Eigen::Vector3d(0.20, 0.15, 0.10);
+  box.colours = {{30, 30, 30}};
+  scene.boxes.push_back(box);
+  const BoxShape block = Cube(1.05, -0.11, kTableTopZ, raycast::kGreen, 0.3);
+  scene.boxes.push_back(block);
+  RenderOptions sensor;
+  sensor.max_incidence_deg = 80.0;
+  const RgbdFrame frame =
+      raycast::Render(scene, raycast::XtionIntrinsics(),
+                      raycast::CameraPose({-0.42, 0.0, 0.90}, 14.0 * M_PI / 180.0), sensor);
+  const SegmentResult result = Segment(frame);
+  ASSERT_FALSE(result.planes.empty());
+  EXPECT_NEAR(result.planes.front().height_m(), kTableTopZ, 0.01);
+  ASSERT_EQ(result.objects.size(), 2u);
+  for (const Detection& d : result.objects) {
+    EXPECT_NEAR(d.box_W.bottom_z(), kTableTopZ, 0.02);
+    EXPECT_LT(d.box_W.size_m.z(), 0.15);  // not the table's face
+  }
+  // Without it there is no plane at the table's height and its face is an object.
+  SegmentParams no_edges;
+  no_edges.edge_min_columns = 0;
+  const SegmentResult without = Segment(frame, no_edges);
+  for (const SupportPlane& p : without.planes) EXPECT_GT(std::abs(p.height_m() - kTableTopZ), 0.05);
+  EXPECT_TRUE(std::any_of(without.objects.begin(), without.objects.end(),
+                          [](const Detection& d) { return d.box_W.size_m.z() > 0.5; }));
+}
+
 TEST(SegmentTest, BallIsAsDeepAsItIsWide) {
   // Only the ball's front half and cap are seen; its footprint is completed behind them.
   TestScene scene = TableScene();

@@ -40,6 +40,8 @@ const std::vector<Field<perception::SegmentParams>>& SegFields() {
       {"plane_extent_margin_m", &perception::SegmentParams::plane_extent_margin_m},
       {"plane_unseen_extent_m", &perception::SegmentParams::plane_unseen_extent_m},
       {"max_readable_incidence_deg", &perception::SegmentParams::max_readable_incidence_deg},
+      {"edge_min_columns", &perception::SegmentParams::edge_min_columns},
+      {"edge_min_face_height_m", &perception::SegmentParams::edge_min_face_height_m},
       {"depth_sigma_per_m2", &perception::SegmentParams::depth_sigma_per_m2},
       {"noise_sigmas", &perception::SegmentParams::noise_sigmas},
       {"min_split_part_height_m", &perception::SegmentParams::min_split_part_height_m},

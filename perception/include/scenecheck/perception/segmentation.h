@@ -55,6 +55,11 @@ struct SegmentParams {
   /// near strip; what stands beyond still stands on it.
   double plane_unseen_extent_m = 0.5;
   double max_readable_incidence_deg = 75.0;
+  /// A support the sensor reads nothing of (a table top below a camera a few centimetres
+  /// above it): the level top edges of vertical faces at least edge_min_face_height_m
+  /// tall, in at least edge_min_columns grid columns (0: never), make a plane there.
+  int edge_min_columns = 40;
+  double edge_min_face_height_m = 0.15;
   double depth_sigma_per_m2 = 1.425e-3;  ///< depth noise: sigma (m) = this * depth^2 (m^2);
                                          ///< structured-light sensors; 0 = noise-free
   double noise_sigmas = 3.0;             ///< object points also clear their plane by this

@@ -618,15 +618,18 @@ void DecayUnseen(std::vector<ObjectBelief>* objects, const View& view,
   std::vector<ObjectBelief>& all = *objects;
   // Every object the KB keeps, drawn from this frame's camera against its depth: where
   // each is hidden, and where the camera sees through it.
-  const perception::ViewComparison& seen =
-      view_model->Compare(BoxesOf(all), view.K, view.X_WC, view.depth);
+  // Without a depth image nothing is hidden or seen through: no comparison to draw.
+  const std::vector<perception::SolidView> nothing_read(all.size());
+  const std::vector<perception::SolidView>& seen =
+      view.depth.empty() ? nothing_read
+                         : view_model->Compare(BoxesOf(all), view.K, view.X_WC, view.depth).solids;
   // Unseen objects: eq. 2 (decay when expected), eq. 4 (unchanged when not expected),
   // eq. 7 (the bottom of a stack is kept while its top is still on it, unless the camera
   // sees through where it should be), gripper (kept).
   for (std::size_t k = 0; k < all.size(); ++k) {
     ObjectBelief& o = all[k];
     if (hyp_of_object[k] >= 0 || o.held) continue;
-    const perception::SolidView& view_of = seen.solids[k];
+    const perception::SolidView& view_of = seen[k];
     if (!IsSeenThrough(view_of, params) && KeptByTop(o, all, previous_on, params.relations)) {
       continue;
     }

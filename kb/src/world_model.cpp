@@ -672,9 +672,12 @@ void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
     if (all[j].held || drop[j] || !ExplainsMore(seen.solids[j], all[j], s, all[i])) continue;
     drop[i] = true;
   }
-  std::size_t k = 0;
-  all.erase(std::remove_if(all.begin(), all.end(), [&](const ObjectBelief&) { return drop[k++]; }),
-            all.end());
+  std::vector<ObjectBelief> kept;
+  kept.reserve(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (!drop[i]) kept.push_back(std::move(all[i]));
+  }
+  all = std::move(kept);
 }
 
 void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams& params) {

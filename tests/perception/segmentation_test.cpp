@@ -584,6 +584,15 @@ TEST(SegmentTest, BoxWithUnreadTopKeepsItsYaw) {
   ExpectBoxNear(result.objects[0], box, 0.015, 0.015);
 }
 
+// The scene from a camera at p_W a few centimetres above the table top, 14 deg down,
+// through a sensor that reads no surface past 80 deg incidence.
+RgbdFrame RenderFromLowCamera(const TestScene& scene, const Eigen::Vector3d& p_W) {
+  RenderOptions sensor;
+  sensor.max_incidence_deg = 80.0;
+  return raycast::Render(scene, raycast::XtionIntrinsics(),
+                         raycast::CameraPose(p_W, 14.0 * M_PI / 180.0), sensor);
+}
+
 TEST(SegmentTest, ATableTopReadOnlyOnItsNearStripStillCarriesWhatStandsBeyond) {
   // A camera 23 cm above the table top, 14 deg down: the sensor reads the top only up to
   // 1.15 m (beyond, the rays meet it past 80 deg); three blocks stand at 1.2-1.3 m on the
@@ -594,11 +603,7 @@ TEST(SegmentTest, ATableTopReadOnlyOnItsNearStripStillCarriesWhatStandsBeyond) {
                                Cube(1.29, 0.24, kTableTopZ, raycast::kBlue, 0.5),
                                Cube(1.24, -0.05, kTableTopZ, raycast::kRed, 0.2)};
   for (const BoxShape& b : blocks) scene.boxes.push_back(b);
-  RenderOptions sensor;
-  sensor.max_incidence_deg = 80.0;
-  const RgbdFrame frame =
-      raycast::Render(scene, raycast::XtionIntrinsics(),
-                      raycast::CameraPose({-0.14, 0.2, 0.95}, 14.0 * M_PI / 180.0), sensor);
+  const RgbdFrame frame = RenderFromLowCamera(scene, {-0.14, 0.2, 0.95});
   const SegmentResult result = Segment(frame);
   ASSERT_FALSE(result.planes.empty());
   EXPECT_NEAR(result.planes.front().height_m(), kTableTopZ, 0.01);
@@ -631,11 +636,7 @@ TEST(SegmentTest, ATableTopReadNowhereIsFoundByTheTopEdgeOfItsFrontFace) {
   scene.boxes.push_back(box);
   const BoxShape block = Cube(1.05, -0.11, kTableTopZ, raycast::kGreen, 0.3);
   scene.boxes.push_back(block);
-  RenderOptions sensor;
-  sensor.max_incidence_deg = 80.0;
-  const RgbdFrame frame =
-      raycast::Render(scene, raycast::XtionIntrinsics(),
-                      raycast::CameraPose({-0.42, 0.0, 0.90}, 14.0 * M_PI / 180.0), sensor);
+  const RgbdFrame frame = RenderFromLowCamera(scene, {-0.42, 0.0, 0.90});
   const SegmentResult result = Segment(frame);
   ASSERT_FALSE(result.planes.empty());
   EXPECT_NEAR(result.planes.front().height_m(), kTableTopZ, 0.01);

@@ -617,8 +617,7 @@ void DecayUnseen(std::vector<ObjectBelief>* objects, const View& view,
                  const WorldModelParams& params, perception::ViewModel* view_model) {
   std::vector<ObjectBelief>& all = *objects;
   // Every object the KB keeps, drawn from this frame's camera against its depth: where
-  // each is hidden, and where the camera sees through it.
-  // Without a depth image nothing is hidden or seen through: no comparison to draw.
+  // each is hidden, and where the camera sees through it (nowhere, without a depth image).
   const std::vector<perception::SolidView> nothing_read(all.size());
   const std::vector<perception::SolidView>& seen =
       view.depth.empty() ? nothing_read
@@ -644,6 +643,18 @@ void DecayUnseen(std::vector<ObjectBelief>* objects, const View& view,
       all.end());
 }
 
+// Removes the objects marked, keeping the order of the rest.
+void EraseMarked(const std::vector<bool>& marked, std::vector<ObjectBelief>* objects) {
+  std::vector<ObjectBelief>& all = *objects;
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (marked[i]) continue;
+    if (w != i) all[w] = std::move(all[i]);  // never onto itself
+    ++w;
+  }
+  all.resize(w);
+}
+
 // Whether belief a explains more of the image than b: more seen cells, then the more
 // confident, then the older.
 bool ExplainsMore(const perception::SolidView& a, const ObjectBelief& oa,
@@ -657,12 +668,16 @@ bool ExplainsMore(const perception::SolidView& a, const ObjectBelief& oa,
 // explains the depth image. One whose seen cells another belief's surface explains too
 // (explained_min_fraction of them) while that one explains more is a piece or a second
 // belief of that object: it is dropped. Held objects take no part.
+// as_drawn: the objects are those (and their boxes those) of view_model's last comparison
+// against this frame's depth, which is then used again.
 void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
-                   const WorldModelParams& params, perception::ViewModel* view_model) {
+                   const WorldModelParams& params, bool as_drawn,
+                   perception::ViewModel* view_model) {
   std::vector<ObjectBelief>& all = *objects;
   if (view.depth.empty() || all.size() < 2) return;
   const perception::ViewComparison& seen =
-      view_model->Compare(BoxesOf(all), view.K, view.X_WC, view.depth);
+      as_drawn ? view_model->last()
+               : view_model->Compare(BoxesOf(all), view.K, view.X_WC, view.depth);
   std::vector<bool> drop(all.size(), false);
   for (std::size_t i = 0; i < all.size(); ++i) {
     const perception::SolidView& s = seen.solids[i];
@@ -672,12 +687,7 @@ void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
     if (all[j].held || drop[j] || !ExplainsMore(seen.solids[j], all[j], s, all[i])) continue;
     drop[i] = true;
   }
-  std::vector<ObjectBelief> kept;
-  kept.reserve(all.size());
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (!drop[i]) kept.push_back(std::move(all[i]));
-  }
-  all = std::move(kept);
+  EraseMarked(drop, &all);
 }
 
 void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams& params) {
@@ -715,13 +725,7 @@ void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams&
       gone[keep_i ? k : i] = true;
     }
   }
-  std::size_t w = 0;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    if (gone[i]) continue;
-    if (w != i) all[w] = std::move(all[i]);  // never onto itself
-    ++w;
-  }
-  all.resize(w);
+  EraseMarked(gone, &all);
 }
 
 }  // namespace
@@ -820,7 +824,10 @@ void WorldModel::Update(const Observation& obs) {
     // The gripper's kinematics place a held object; detections refine only its extent.
     if (objects_[o].held) objects_[o].box_W.center_W = obs.gripper.p_W;
   }
+  const std::size_t drawn = objects_.size();
   DecayUnseen(&objects_, obs.view, hyp_of_object, previous_on, params_, &view_model_);
+  // Objects are only removed from here on, or added: the same count is the same objects.
+  const bool decayed_none = objects_.size() == drawn;
   // Unmatched hypotheses are new objects; one whose detections carry no weight (all out
   // of the field of view) would start at confidence 0 and is not created.
   for (std::size_t h = 0; h < hyps.size(); ++h) {
@@ -830,8 +837,11 @@ void WorldModel::Update(const Observation& obs) {
     Fuse(fresh, hyps[h], obs.detections, params_, obs.view, obs.frame);
     objects_.push_back(std::move(fresh));
   }
+  const std::size_t before_merge = objects_.size();
   MergeDuplicates(&objects_, params_);
-  DropExplained(&objects_, obs.view, params_, &view_model_);
+  // Nothing removed, added or merged since DecayUnseen drew them: its comparison holds.
+  const bool as_drawn = decayed_none && before_merge == drawn && objects_.size() == drawn;
+  DropExplained(&objects_, obs.view, params_, as_drawn, &view_model_);
 }
 
 }  // namespace scenecheck::kb

@@ -548,6 +548,8 @@ void FaceTopEdges(const GridCloud& grid, const SegmentParams& params, std::vecto
       const bool valid = cell >= 0 && grid.valid[cell];
       if (valid && top >= 0) {
         const Eigen::Vector3f d = grid.p_W[cell] - grid.p_W[top];
+        // Steep: it rises more than it steps across, give or take a quarter of the
+        // clustering tolerance (the sensor's noise on a face seen head-on).
         if (d.z() > 0.0f && d.head<2>().norm() < d.z() + 0.25f * tolerance) {
           top = cell;  // the face goes on up
           continue;
@@ -639,11 +641,9 @@ void RansacPlanes(const GridCloud& grid, const SegmentParams& params,
                   pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
                   std::vector<int>* flat, std::vector<std::uint8_t>* taken,
                   std::vector<std::uint8_t>* mask, std::vector<int>* queue,
-                  std::vector<int>* support, std::vector<cv::Point2f>* hull_input_p,
-                  std::vector<cv::Point2f>* hull_p, std::vector<PlaneF>* planes_f,
+                  std::vector<int>* support, std::vector<cv::Point2f>* hull_input,
+                  std::vector<cv::Point2f>* hull, std::vector<PlaneF>* planes_f,
                   std::vector<SupportPlane>* planes) {
-  std::vector<cv::Point2f>& hull_input = *hull_input_p;
-  std::vector<cv::Point2f>& hull = *hull_p;
   // The sample: every step-th flat cell, about plane_sample_points of them.
   const std::size_t step =
       std::max<std::size_t>(1, flat->size() / static_cast<std::size_t>(params.plane_sample_points));
@@ -699,14 +699,15 @@ void RansacPlanes(const GridCloud& grid, const SegmentParams& params,
         (*taken)[i] = 1;
       }
     }
-    AppendPlane(grid, *support, plane, inliers, params, &hull_input, &hull, planes, planes_f);
+    AppendPlane(grid, *support, plane, inliers, params, hull_input, hull, planes, planes_f);
   }
 }
 
 // Up to max_planes horizontal planes: PCL RANSAC (plane perpendicular to +z) on a
 // subsample of the flat points, a least-squares refit on the plane's support (its large
-// connected pieces), the seen extent as the convex hull of the support. Sorted highest
-// first.
+// connected pieces); then, if there is room, planes at the level top edges of vertical
+// faces (AddEdgePlane). Each plane's extent is the convex hull of its support and its
+// unread continuation. Supports only (KeepSupports), sorted highest first.
 void FindPlanes(const GridCloud& grid, const SegmentParams& params,
                 pcl::PointCloud<pcl::PointXYZ>::Ptr sample, pcl::Indices* remaining,
                 std::vector<int>* flat, std::vector<std::uint8_t>* taken,

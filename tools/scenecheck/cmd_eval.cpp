@@ -302,13 +302,8 @@ int RunSegmentation(const SegmentationArgs& in, const Globals& globals) {
   return ok ? kExitOk : kExitCheckFailed;
 }
 
-}  // namespace
-
-Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
-  CLI::App* eval = app.add_subcommand("eval", "the paper's experiments and sweeps, in simulation");
-  eval->require_subcommand(1);
-
-  auto stability = std::make_shared<EvalArgs<harness::StabilityEvalOptions>>();
+// eval stability: its options into *stability.
+CLI::App* AddStabilityOptions(CLI::App* eval, EvalArgs<harness::StabilityEvalOptions>* stability) {
   CLI::App* st = eval->add_subcommand(
       "stability", "injected offsets of a top object: predicted stable vs what the physics did");
   st->add_option("--json", stability->json, "write the report as JSON to this file");
@@ -317,8 +312,11 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->check(CLI::Range(2, 200));
   st->add_option("--frames", stability->options.frames, "frames observed per case")
       ->check(CLI::Range(1, 100));
+  return st;
+}
 
-  auto consistency = std::make_shared<EvalArgs<harness::ConsistencyEvalOptions>>();
+// eval consistency: its options into *consistency.
+CLI::App* AddConsistencyOptions(CLI::App* eval, EvalArgs<harness::ConsistencyEvalOptions>* consistency) {
   CLI::App* co = eval->add_subcommand(
       "consistency", "the paper's Fig. 10: the KB under added, removed, carried, unseen objects");
   co->add_option("--json", consistency->json, "write the report as JSON to this file");
@@ -331,8 +329,11 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   co->add_option("--criteria", consistency->options.criteria,
                  "criteria to run (unknown added removed manipulation out_of_view touching)")
       ->check(CLI::IsMember(harness::ConsistencyCriteria()));
+  return co;
+}
 
-  auto relations = std::make_shared<EvalArgs<harness::RelationsEvalOptions>>();
+// eval relations: its options into *relations.
+CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOptions>* relations) {
   CLI::App* re = eval->add_subcommand(
       "relations", "the paper's Table 3: precision, recall and F of each spatial predicate");
   re->add_option("--json", relations->json, "write the report as JSON to this file");
@@ -362,8 +363,11 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->check(CLI::Range(0, 1000000));
   re->add_option("--out", relations->options.out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
+  return re;
+}
 
-  auto recognition = std::make_shared<EvalArgs<harness::RecognitionEvalOptions>>();
+// eval recognition: its options into *recognition.
+CLI::App* AddRecognitionOptions(CLI::App* eval, EvalArgs<harness::RecognitionEvalOptions>* recognition) {
   CLI::App* rc = eval->add_subcommand(
       "recognition", "the paper's Tables 1-2: LINE-MOD and LINE-MOD&HS confusion matrices");
   rc->add_option("--json", recognition->json, "write the report as JSON to this file");
@@ -375,8 +379,11 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
       ->check(CLI::IsMember(harness::RecognitionLights()));
   rc->add_option("--types", recognition->options.types,
                  "objects to show (default: the paper's seven, then the blocks)");
+  return rc;
+}
 
-  auto mutants = std::make_shared<EvalArgs<harness::MutantsOptions>>();
+// eval mutants: its options into *mutants.
+CLI::App* AddMutantsOptions(CLI::App* eval, EvalArgs<harness::MutantsOptions>* mutants) {
   CLI::App* mu = eval->add_subcommand(
       "mutants", "mutation score: does the hunt find each of a fixed list of broken stacks?");
   mu->add_option("--json", mutants->json, "write the score and each mutant as JSON to this file");
@@ -391,8 +398,11 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   mu->add_option("--only", mutants->options.only, "run only these mutants (by name)");
   mu->add_option("--out", mutants->options.out_dir,
                  "write each killing scene to DIR/<mutant>/scene.yaml");
+  return mu;
+}
 
-  auto segmentation = std::make_shared<SegmentationArgs>();
+// eval segmentation: its options into *segmentation.
+CLI::App* AddSegmentationOptions(CLI::App* eval, SegmentationArgs* segmentation) {
   CLI::App* sg = eval->add_subcommand(
       "segmentation", "segments of labelled recordings (PCD, mOSD labels) scored per object");
   sg->add_option("path", segmentation->options.path, "a labelled PCD file or a folder of them")
@@ -410,6 +420,27 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   sg->add_option("--camera-height", segmentation->options.camera_height_m,
                  "the camera's height above the floor (m), when known")
       ->check(CLI::NonNegativeNumber);
+  return sg;
+}
+
+}  // namespace
+
+Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
+  CLI::App* eval = app.add_subcommand("eval", "the paper's experiments and sweeps, in simulation");
+  eval->require_subcommand(1);
+
+  auto stability = std::make_shared<EvalArgs<harness::StabilityEvalOptions>>();
+  CLI::App* st = AddStabilityOptions(eval, stability.get());
+  auto consistency = std::make_shared<EvalArgs<harness::ConsistencyEvalOptions>>();
+  CLI::App* co = AddConsistencyOptions(eval, consistency.get());
+  auto relations = std::make_shared<EvalArgs<harness::RelationsEvalOptions>>();
+  CLI::App* re = AddRelationsOptions(eval, relations.get());
+  auto recognition = std::make_shared<EvalArgs<harness::RecognitionEvalOptions>>();
+  CLI::App* rc = AddRecognitionOptions(eval, recognition.get());
+  auto mutants = std::make_shared<EvalArgs<harness::MutantsOptions>>();
+  CLI::App* mu = AddMutantsOptions(eval, mutants.get());
+  auto segmentation = std::make_shared<SegmentationArgs>();
+  CLI::App* sg = AddSegmentationOptions(eval, segmentation.get());
 
   return [=, &globals]() -> int {
     if (sg->parsed()) return RunSegmentation(*segmentation, globals);

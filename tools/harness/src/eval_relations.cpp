@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -79,9 +80,9 @@ std::vector<std::pair<std::string, PredicateScore>> Table(
 
 }  // namespace
 
-RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOptions& options) {
-  using Kind = sim::SceneGeneratorParams::Kind;
-  const Kind kinds[] = {Kind::kTowers, Kind::kNearPairs, Kind::kFree};
+namespace {
+
+void CheckRelationsOptions(const RelationsEvalOptions& options) {
   if (options.only >= options.scenes) {
     throw std::invalid_argument("relations: --only " + std::to_string(options.only) +
                                 " is not below --scenes " + std::to_string(options.scenes));
@@ -92,6 +93,45 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
   if (options.settle_frames < 0 || options.settle_frames >= options.frames) {
     throw std::invalid_argument("relations: --settle-frames must be from 0 to --frames - 1");
   }
+}
+
+// Draw `attempt` of scene i (of the paper's kind, or the grammar with kind_name as its
+// first motif), observed for options.frames; none when its objects do not fit.
+std::optional<sim::SceneDescription> DrawScene(const RelationsEvalOptions& options,
+                                               const sim::Catalog& catalog, int i, int attempt,
+                                               sim::SceneGeneratorParams::Kind kind,
+                                               const std::string& kind_name,
+                                               const std::string& name) {
+  sim::SceneGeneratorParams params;
+  params.kind = kind;
+  params.objects = options.objects;
+  params.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
+  params.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
+  params.edge_margin_m = 0.08;
+  sim::SceneGrammarParams grammar;
+  grammar.first_motif = kind_name;
+  sim::SceneDescription scene;
+  try {
+    const std::uint64_t seed = sim::SeedFor(options.seed + 0x1000003ULL * attempt, i,
+                                            sim::RandomPurpose::kSceneLayout);
+    scene = options.mix == "broad" ? sim::GenerateGrammarScene(grammar, catalog, seed, name)
+                                   : sim::GenerateScene(params, catalog, seed, name);
+  } catch (const std::runtime_error&) {
+    return std::nullopt;
+  }
+  sim::Step observe;
+  observe.kind = sim::Step::Kind::kObserve;
+  observe.frames = options.frames;
+  scene.steps.push_back(observe);
+  return scene;
+}
+
+}  // namespace
+
+RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOptions& options) {
+  using Kind = sim::SceneGeneratorParams::Kind;
+  const Kind kinds[] = {Kind::kTowers, Kind::kNearPairs, Kind::kFree};
+  CheckRelationsOptions(options);
   const std::map<std::string, TypeTruth> types = TypeTruths(catalog);
   RelationsReport report;
   Tally accepted, first;
@@ -121,14 +161,6 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
     const std::string kind_name =
         broad ? sim::GrammarMotifs()[static_cast<std::size_t>(i) % sim::GrammarMotifs().size()]
               : sim::ToString(kind);
-    sim::SceneGeneratorParams params;
-    params.kind = kind;
-    params.objects = options.objects;
-    params.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
-    params.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
-    params.edge_margin_m = 0.08;
-    sim::SceneGrammarParams grammar;
-    grammar.first_motif = kind_name;
     const std::string scene_dir =
         options.out_dir.empty()
             ? std::string()
@@ -145,19 +177,10 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
         throw std::runtime_error("relations: no scene of kind " + kind_name +
                                  " in view after 50 draws (scene " + std::to_string(i) + ")");
       }
-      sim::SceneDescription scene;
-      try {
-        const std::uint64_t seed = sim::SeedFor(options.seed + 0x1000003ULL * attempt, i,
-                                                sim::RandomPurpose::kSceneLayout);
-        scene = broad ? sim::GenerateGrammarScene(grammar, catalog, seed, name)
-                      : sim::GenerateScene(params, catalog, seed, name);
-      } catch (const std::runtime_error&) {
-        continue;
-      }
-      sim::Step observe;
-      observe.kind = sim::Step::Kind::kObserve;
-      observe.frames = options.frames;
-      scene.steps.push_back(observe);
+      std::optional<sim::SceneDescription> drawn =
+          DrawScene(options, catalog, i, attempt, kind, kind_name, name);
+      if (!drawn) continue;
+      sim::SceneDescription& scene = *drawn;
       RunOptions run;
       run.settings = options.settings;
       if (!scene_dir.empty()) RecordFramesTo(scene_dir, &run);

@@ -99,8 +99,10 @@ double MutantsReport::score() const {
   return static_cast<double>(killed) / static_cast<double>(mutants.size());
 }
 
-MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& options,
-                          const std::function<void(const MutantResult&)>& on_mutant) {
+namespace {
+
+// The mutants options.only names (all when empty), each checked to be a valid setting.
+std::vector<Mutant> ChosenMutants(const MutantsOptions& options) {
   if (!(options.budget_each_s > 0.0)) {
     throw std::invalid_argument("eval mutants: --budget-each must be > 0 seconds");
   }
@@ -122,6 +124,55 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
       chosen.push_back(m);
     }
   }
+  return chosen;
+}
+
+// A drawn scene on which the mutant fails in a way the plain stack does not (plain: its
+// failures there): shrunk while that holds, written, and checked by the harness (the
+// written scene fails with the mutant and passes without it). Fills r when it kills.
+void TryKill(const sim::SceneDescription& scene, const Mutant& m, const FailureList& mutated,
+             const FailureList& plain, const sim::Catalog& catalog, const MutantsOptions& options,
+             MutantResult* r) {
+  const auto kill = Killing(mutated, plain);
+  if (!kill) return;
+  const std::vector<std::string> mutant = m.Settings();
+  const std::string sig = kill->first;
+  int runs = 0;
+  sim::SceneDescription small = ShrinkWhile(
+      scene,
+      [&](const sim::SceneDescription& c) {
+        if (runs >= options.max_shrink_runs) return false;
+        return FailsWith(c, sig, catalog, mutant, &runs) && !FailsWith(c, sig, catalog, {}, &runs);
+      },
+      catalog);
+  const FailureList mutated_small = RunFailures(small, catalog, mutant);
+  const FailureList plain_small = RunFailures(small, catalog, std::vector<std::string>{});
+  const auto k2 = Killing(mutated_small, plain_small);
+  if (!k2) return;
+  small.name = m.name;  // a PDDL name too: letters, digits, - and _
+  std::replace_if(
+      small.name.begin(), small.name.end(),
+      [](char c) { return !std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_'; },
+      '_');
+  small.expects = {FailingExpectation(small, k2->first, k2->second)};
+  const sim::SceneDescription written =
+      sim::ParseScene(sim::SceneToYaml(small), m.name + ".yaml", catalog);
+  if (Passes(written, catalog, mutant) || !Passes(written, catalog, {})) return;
+  r->killed = true;
+  r->signature = k2->first;
+  r->facts = k2->second;
+  std::string flags;
+  for (const std::string& a : mutant) flags += (flags.empty() ? "--set " : " --set ") + a;
+  r->scene_yaml = "# Kills mutant " + m.name + " (`" + flags +
+                  "`): `scenecheck run` fails with that setting and passes without it.\n" +
+                  sim::SceneToYaml(small);
+}
+
+}  // namespace
+
+MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& options,
+                          const std::function<void(const MutantResult&)>& on_mutant) {
+  const std::vector<Mutant> chosen = ChosenMutants(options);
   if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
 
   // The unmutated stack's failures per drawn scene, shared by every mutant.
@@ -148,44 +199,7 @@ MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& opt
       const FailureList mutated = RunFailures(*scene, catalog, mutant);
       if (!mutated.empty()) {
         if (!plain.count(k)) plain[k] = RunFailures(*scene, catalog, std::vector<std::string>{});
-        if (const auto kill = Killing(mutated, plain[k])) {
-          // Shrink while the mutant still fails that way and the plain stack does not.
-          const std::string sig = kill->first;
-          int runs = 0;
-          sim::SceneDescription small = ShrinkWhile(
-              *scene,
-              [&](const sim::SceneDescription& c) {
-                if (runs >= options.max_shrink_runs) return false;
-                return FailsWith(c, sig, catalog, mutant, &runs) &&
-                       !FailsWith(c, sig, catalog, {}, &runs);
-              },
-              catalog);
-          std::vector<std::string> facts;
-          const FailureList mutated_small = RunFailures(small, catalog, mutant);
-          const FailureList plain_small = RunFailures(small, catalog, std::vector<std::string>{});
-          if (const auto k2 = Killing(mutated_small, plain_small)) {
-            small.name = m.name;  // a PDDL name too: letters, digits, - and _
-            std::replace_if(small.name.begin(), small.name.end(),
-                            [](char c) { return !std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_'; },
-                            '_');
-            small.expects = {FailingExpectation(small, k2->first, k2->second)};
-            // The harness's own check: the written scene fails with the mutant and
-            // passes without it.
-            const sim::SceneDescription written =
-                sim::ParseScene(sim::SceneToYaml(small), m.name + ".yaml", catalog);
-            if (!Passes(written, catalog, mutant) && Passes(written, catalog, {})) {
-              r.killed = true;
-              r.signature = k2->first;
-              r.facts = k2->second;
-              std::string flags;
-              for (const std::string& a : mutant) flags += (flags.empty() ? "--set " : " --set ") + a;
-              r.scene_yaml = "# Kills mutant " + m.name + " (`" + flags +
-                             "`): `scenecheck run` fails with that setting and passes "
-                             "without it.\n" +
-                             sim::SceneToYaml(small);
-            }
-          }
-        }
+        TryKill(*scene, m, mutated, plain[k], catalog, options, &r);
       }
       if (options.on_progress) options.on_progress(r.scenes);
     }

@@ -157,6 +157,8 @@ perception::ViewModelParams ViewModelParamsOf(const WorldModelParams& params);
 /// True when view.depth shows something nearer than the box at occlusion_min_fraction or
 /// more of its cells with a reading (perception::ViewModel). False without a depth image.
 bool IsOccluded(const perception::SolidView& seen, const WorldModelParams& params);
+/// The same for one box on its own (it draws a view model for the call; the KB draws one
+/// for all its objects per frame).
 bool IsOccluded(const OrientedBox& box_W, const View& view, const WorldModelParams& params);
 
 /// True when the camera sees through the box where its surface should be at

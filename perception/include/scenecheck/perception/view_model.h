@@ -95,6 +95,8 @@ class ViewModel {
                                 const Eigen::Isometry3d& X_WC, const cv::Mat& observed_depth);
 
   const ViewModelParams& params() const { return params_; }
+  /// The last comparison made (empty before the first).
+  const ViewComparison& last() const { return out_; }
 
  private:
   ViewModelParams params_;

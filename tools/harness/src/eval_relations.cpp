@@ -95,6 +95,26 @@ void CheckRelationsOptions(const RelationsEvalOptions& options) {
   }
 }
 
+// Scores one run into t: every frame after the settling frames (boundary: per frame, the
+// near facts within the band, scored apart); the facts missed and believed wrongly into
+// missing and unexpected when given.
+void ScoreRun(const RunResult& result, const std::vector<std::vector<std::string>>& boundary,
+              int settle_frames, const std::map<std::string, TypeTruth>& types, Tally* t,
+              std::set<std::string>* missing, std::set<std::string>* unexpected) {
+  ++t->table.scenes;
+  const auto from = static_cast<std::size_t>(settle_frames);
+  for (std::size_t f = from; f < result.frames.size(); ++f) {
+    const FrameRecord& frame = result.frames[f];
+    auto [m, u] = AddFrame(frame, boundary[f], &t->scores);
+    AddFrame(frame, {}, &t->with_boundary);
+    if (missing) missing->insert(m.begin(), m.end());
+    if (unexpected) unexpected->insert(u.begin(), u.end());
+    t->table.objects.Add(ScoreObjects(frame, types));
+    ++t->table.frames;
+  }
+  t->table.identity_switches += IdentitySwitches(result.frames, from);
+}
+
 // Draw `attempt` of scene i (of the paper's kind, or the grammar with kind_name as its
 // first motif), observed for options.frames; none when its objects do not fit.
 std::optional<sim::SceneDescription> DrawScene(const RelationsEvalOptions& options,
@@ -138,18 +158,7 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
   // Scores one run: every frame after the settling frames.
   auto score = [&](const RunResult& result, const std::vector<std::vector<std::string>>& boundary,
                    Tally* t, std::set<std::string>* missing, std::set<std::string>* unexpected) {
-    ++t->table.scenes;
-    const auto from = static_cast<std::size_t>(options.settle_frames);
-    for (std::size_t f = from; f < result.frames.size(); ++f) {
-      const FrameRecord& frame = result.frames[f];
-      auto [m, u] = AddFrame(frame, boundary[f], &t->scores);
-      AddFrame(frame, {}, &t->with_boundary);
-      if (missing) missing->insert(m.begin(), m.end());
-      if (unexpected) unexpected->insert(u.begin(), u.end());
-      t->table.objects.Add(ScoreObjects(frame, types));
-      ++t->table.frames;
-    }
-    t->table.identity_switches += IdentitySwitches(result.frames, from);
+    ScoreRun(result, boundary, options.settle_frames, types, t, missing, unexpected);
   };
   for (int i = 0; i < options.scenes; ++i) {
     if (options.only >= 0 && i != options.only) continue;

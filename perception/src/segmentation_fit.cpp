@@ -85,6 +85,8 @@ struct Part {
   int id = -1;
   float min_z = 0, max_z = 0, mean_z = 0;
   float top_z = 0;  // a robust highest point
+  // Sigma of the sensor's height noise at the lowest and at the highest point.
+  float min_sigma = 0, max_sigma = 0;
   Eigen::Vector2f centroid = Eigen::Vector2f::Zero();
   Eigen::Vector2f xy_min = Eigen::Vector2f::Zero(), xy_max = Eigen::Vector2f::Zero();
   float plane_z = 0;
@@ -238,11 +240,11 @@ class Fitter {
     part->xy_min = Eigen::Vector2f::Constant(part->min_z);
     part->xy_max = Eigen::Vector2f::Constant(part->max_z);
     double sum_z = 0.0;
-    float lowest_sigma = 0.0f;
     std::vector<int> votes(planes_.size(), 0);
     for (int i : m) {
       const ObjectPoint& o = objects_.points[i];
-      if (o.p_W.z() < part->min_z) lowest_sigma = o.height_sigma_m;
+      if (o.p_W.z() < part->min_z) part->min_sigma = o.height_sigma_m;
+      if (o.p_W.z() > part->max_z) part->max_sigma = o.height_sigma_m;
       part->min_z = std::min(part->min_z, o.p_W.z());
       part->max_z = std::max(part->max_z, o.p_W.z());
       sum_z += o.p_W.z();
@@ -257,7 +259,7 @@ class Fitter {
     const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     part->plane_z = planes_[k].HeightAt(part->centroid.x(), part->centroid.y());
     part->on_plane =
-        part->min_z - part->plane_z <= SupportGap(part->max_z - part->plane_z, lowest_sigma, p_);
+        part->min_z - part->plane_z <= SupportGap(part->max_z - part->plane_z, part->min_sigma, p_);
 
     // The top: the k-th highest point rather than the highest, which noise lifts, or
     // the median of the top surface (the up-facing points near its k-th highest) where
@@ -300,9 +302,14 @@ class Fitter {
   // (not below it: a face that goes on down behind l stands behind it), and it rises
   // above that by a part's height (a top face seen beyond another block's top, with
   // nothing below it in view, is not a part resting there).
+  // Both bounds allow for the sensor's height noise at the two extremes: a 3 cm plate on
+  // blocks 1.3 m away has its lowest point a centimetre and a half below the blocks'
+  // highest, each a few sigmas off its surface.
   bool CanRestOn(const Part& up, const Part& low) const {
-    return up.mean_z > low.mean_z && up.min_z >= low.max_z - kRestBelowM &&
-           up.min_z - low.max_z <= p_.max_gap_to_support_m &&
+    const float noise =
+        static_cast<float>(p_.noise_sigmas) * std::hypot(up.min_sigma, low.max_sigma);
+    return up.mean_z > low.mean_z && up.min_z >= low.max_z - kRestBelowM - noise &&
+           up.min_z - low.max_z <= p_.max_gap_to_support_m + noise &&
            up.max_z - up.min_z >= p_.min_split_part_height_m;
   }
 

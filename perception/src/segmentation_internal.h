@@ -235,6 +235,7 @@ struct SplitScratch {
   std::vector<int> member;  ///< per object point: id of the set it was last marked in
   std::vector<int> region;  ///< per object point: colour region within its cluster
   std::vector<int> queue;
+  std::vector<float> heights;
   int next_set_id = 0;
 
   /// Resets the marks for a frame with n object points.

@@ -56,6 +56,12 @@ constexpr double kSeamPartAgreement = 0.4;
 constexpr float kMaxWallSlope = 0.35f;
 // One side of a stacking boundary: at least this fraction of the region's points.
 constexpr double kStackedFraction = 0.9;
+// The hues of a region in shadow agree at least this much (Region::HueCoherence).
+constexpr double kShadedHueCoherence = 0.8;
+// A boundary of fewer points than this says too little about its course.
+constexpr std::size_t kMinBoundaryPoints = 8;
+// Heights of stacked regions may overlap by this much at a level seam (noise, sampling).
+constexpr float kStackedToleranceM = 0.004f;
 // More regions than this in one cluster: too fragmented to reason about colour.
 constexpr int kMaxRegions = 48;
 constexpr int kMaxSurfaceDepth = 6;
@@ -70,13 +76,16 @@ constexpr float kSideMinAspect = 0.5f;
 constexpr float kTopOnlyM = 0.012f;
 // A boundary this close to the lower of two regions' tops runs across their top faces.
 constexpr float kTopBoundaryM = 0.006f;
+// A top face seen from above is at least this wide across its longer side.
+constexpr float kTopMinWidthM = 0.015f;
 
 struct Region {
   bool chromatic = true;
   double sum_cos = 0.0, sum_sin = 0.0, sum_val = 0.0;
   double sum_z = 0.0;
   float min_z = 0.0f, max_z = 0.0f;
-  float bottom_z = 0.0f;  // min_z, or the support plane under it when close
+  float bottom_z = 0.0f;   // min_z, or the support plane under it when close
+  float max_sigma = 0.0f;  // the largest sigma of its points' height noise
   std::vector<int> members;
 
   float MeanHue() const {
@@ -84,6 +93,8 @@ struct Region {
     return h < 0.0f ? h + 360.0f : h;
   }
   float MeanVal() const { return static_cast<float>(sum_val / members.size()); }
+  // 1 when all its points have one hue, about 0 when their hues scatter.
+  double HueCoherence() const { return std::hypot(sum_cos, sum_sin) / members.size(); }
   float MeanZ() const { return static_cast<float>(sum_z / members.size()); }
   void Add(int i, const ObjectPoint& o) {
     if (members.empty()) {
@@ -93,6 +104,7 @@ struct Region {
       max_z = std::max(max_z, o.p_W.z());
     }
     members.push_back(i);
+    max_sigma = std::max(max_sigma, o.height_sigma_m);
     const double a = o.hue_deg * M_PI / 180.0;
     sum_cos += std::cos(a);
     sum_sin += std::sin(a);
@@ -246,17 +258,42 @@ class Splitter {
     b->xy_extent = (hi - lo).norm();
   }
 
+  // The region's (kTopRank + 1)-th highest (or lowest) height.
+  float KthZ(const Region& r, bool highest) const {
+    std::vector<float>& z = s_.heights;
+    z.clear();
+    for (int i : r.members) z.push_back(objects_.points[i].p_W.z());
+    const std::size_t k = std::min<std::size_t>(z.size() - 1, kTopRank);
+    if (highest) {
+      std::nth_element(z.begin(), z.begin() + k, z.end(), std::greater<float>());
+    } else {
+      std::nth_element(z.begin(), z.begin() + k, z.end());
+    }
+    return z[k];
+  }
+
   // One region stands on the other: the boundary between them is roughly horizontal,
   // nearly all of one lies above it and of the other below, both are tall enough.
+  // Where they meet in a few points only (a plate's front face over the corner of the
+  // far block it rests on), the regions themselves tell: all of one lies above all of
+  // the other, but for the sensor's height noise and a point or two past it.
   bool Stacked(const Region& a, const Region& b, const Boundary& bd) const {
-    if (bd.points.size() < 4) return false;
-    const float spread = bd.z90 - bd.z10;
-    if (spread > p_.stack_boundary_max_slope * bd.xy_extent + 0.005) return false;
     const bool a_up = a.MeanZ() > b.MeanZ();
     const Region& up = a_up ? a : b;
     const Region& low = a_up ? b : a;
+    if (bd.points.size() < kMinBoundaryPoints) {
+      const float up_low = KthZ(up, false), low_high = KthZ(low, true);
+      const float noise =
+          static_cast<float>(p_.noise_sigmas) * std::max(up.max_sigma, low.max_sigma);
+      if (up_low < low_high - kStackedToleranceM - noise) return false;
+      const float h = 0.5f * (up_low + low_high);
+      return up.max_z - h >= p_.min_split_part_height_m &&
+             h - low.bottom_z >= p_.min_split_part_height_m;
+    }
+    const float spread = bd.z90 - bd.z10;
+    if (spread > p_.stack_boundary_max_slope * bd.xy_extent + 0.005) return false;
     const float h = bd.z50;
-    const float tol = 0.5f * spread + 0.004f;
+    const float tol = 0.5f * spread + kStackedToleranceM;
     int above = 0, below = 0;
     for (int i : up.members) above += objects_.points[i].p_W.z() >= h - tol;
     for (int i : low.members) below += objects_.points[i].p_W.z() <= h + tol;
@@ -274,7 +311,11 @@ class Splitter {
     const float height = std::min(a.max_z - a.bottom_z, b.max_z - b.bottom_z);
     if (height < p_.min_split_part_height_m) return false;
     const bool vertical = bd.z90 - bd.z10 >= 0.5f * height;
-    const bool across_tops = std::abs(bd.z50 - std::min(a.max_z, b.max_z)) <= kTopBoundaryM;
+    // Across tops, neither is a side without a top of its own: that is a face of the
+    // object whose top it meets (a light plate's top and its shaded front, of different
+    // brightness), not an object behind it.
+    const bool across_tops = std::abs(bd.z50 - std::min(a.max_z, b.max_z)) <= kTopBoundaryM &&
+                             !ToplessSide(a) && !ToplessSide(b);
     if (!vertical && !across_tops) return false;
     Eigen::Vector2f ca = Eigen::Vector2f::Zero(), cb = Eigen::Vector2f::Zero();
     for (int i : a.members) ca += objects_.points[i].p_W.head<2>();
@@ -300,6 +341,49 @@ class Splitter {
       if (!top_only && hi - lo < kSideMinAspect * (r->max_z - r->bottom_z)) return false;
     }
     return true;
+  }
+
+  // A side without a top: a region taller than a top face, whose top the camera would
+  // read (above it, within seg.max_readable_incidence_deg of the top's normal), but whose
+  // up-facing points at its top lie along a line, less than kTopMinWidthM wide (the
+  // normals of a face's upper edge lean towards the top they meet; a top face seen from
+  // above is as wide as its object). It is a side of the object whose top it meets.
+  bool ToplessSide(const Region& r) const {
+    if (r.max_z - r.min_z <= kTopOnlyM) return false;
+    Eigen::Vector2f c = Eigen::Vector2f::Zero();
+    for (int i : r.members) c += objects_.points[i].p_W.head<2>();
+    c /= static_cast<float>(r.members.size());
+    const float above = grid_.camera_W.z() - r.max_z;
+    const float max_incidence = static_cast<float>(p_.max_readable_incidence_deg * M_PI / 180.0);
+    if (!(above > 0.0f) ||
+        (c - grid_.camera_W.head<2>()).norm() > above * std::tan(max_incidence)) {
+      return false;
+    }
+    // The width of the top points: across their principal direction, a uniform spread's
+    // sqrt(12) standard deviations.
+    Eigen::Vector2f mean = Eigen::Vector2f::Zero();
+    int n = 0;
+    for (int i : r.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.up_facing || o.p_W.z() < r.max_z - kTopBoundaryM) continue;
+      mean += o.p_W.head<2>();
+      ++n;
+    }
+    if (n == 0) return true;
+    mean /= static_cast<float>(n);
+    Eigen::Matrix2f cov = Eigen::Matrix2f::Zero();
+    for (int i : r.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.up_facing || o.p_W.z() < r.max_z - kTopBoundaryM) continue;
+      const Eigen::Vector2f d = o.p_W.head<2>() - mean;
+      cov += d * d.transpose();
+    }
+    cov /= static_cast<float>(n);
+    // Smaller eigenvalue of a symmetric 2 x 2 matrix.
+    const float half_trace = 0.5f * cov.trace();
+    const float minor =
+        half_trace - std::sqrt(std::max(0.0f, half_trace * half_trace - cov.determinant()));
+    return std::sqrt(12.0f * std::max(0.0f, minor)) < kTopMinWidthM;
   }
 
   static int Find(std::vector<int>* parent, int x) {
@@ -433,8 +517,17 @@ class Splitter {
     return true;
   }
 
+  // Shading scales a surface's intensity and keeps its hue: a block's face in shadow may
+  // read too dark or too grey to count as coloured, yet its pixels keep the hue of the
+  // lit faces (coherent, within colour_split_hue_deg), where a grey or black object's
+  // hues scatter round the circle.
   bool RegionColoursMatch(const Region& a, const Region& b) const {
-    if (a.chromatic != b.chromatic) return false;
+    if (a.chromatic != b.chromatic) {
+      const Region& grey = a.chromatic ? b : a;
+      const Region& coloured = a.chromatic ? a : b;
+      return grey.HueCoherence() >= kShadedHueCoherence &&
+             HueDistance(grey.MeanHue(), coloured.MeanHue()) <= p_.colour_split_hue_deg;
+    }
     if (a.chromatic) return HueDistance(a.MeanHue(), b.MeanHue()) <= p_.colour_split_hue_deg;
     return std::abs(a.MeanVal() - b.MeanVal()) <= p_.grey_value_tolerance;
   }

@@ -330,6 +330,18 @@ TEST(SegmentTest, TwoTouchingCubesOfDifferentColourSideBySideGiveTwoDetections) 
   ExpectBoxNear(Nearest(result.objects, BoxCentre(right)), right, 0.01, 0.01);
 }
 
+TEST(SegmentTest, ADarkCubeWhoseShadedSideReadsGreyStaysOneDetection) {
+  // A dark green cube turned 45 deg: its lit side reads green, its shaded side too dark
+  // to count as coloured. The shaded side keeps the lit side's hue, so the two are one
+  // colour in light and shade, not a green and a grey object side by side.
+  TestScene scene = TableScene();
+  const BoxShape cube = Cube(1.25, 0.0, kTableTopZ, raycast::Rgb{20, 60, 25}, M_PI / 4);
+  scene.boxes.push_back(cube);
+  const SegmentResult result = Segment(RenderScene(scene));
+  ASSERT_EQ(result.objects.size(), 1u);
+  ExpectBoxNear(result.objects[0], cube, 0.01, 0.01);
+}
+
 TEST(SegmentTest, TouchingCubesOneBehindTheOtherGiveTwoDetections) {
   // Seen from the robot, the back block shows only its top (and, off-axis, a side
   // face) behind the front block's top: its bottom is hidden, so it stands on the table.
@@ -688,6 +700,35 @@ TEST(SegmentTest, NoisyDepthStillGivesAccurateBoxes) {
   EXPECT_NEAR(result.planes[0].height_m(), kTableTopZ, 0.005);
   for (const BoxShape& cube : cubes) {
     ExpectBoxNear(Nearest(result.objects, BoxCentre(cube)), cube, 0.015, 0.015);
+  }
+}
+
+TEST(SegmentTest, ANoisyPlateAcrossTwoBoxesRestsOnThem) {
+  // A 3 cm plate across two 5 cm boxes, 2 m from a camera 1.45 m up: the height noise
+  // there is several millimetres, so the plate's lowest points lie below the boxes'
+  // highest. Resting allows for that noise; without it the plate's bottom was taken as
+  // hidden and grown down to the table (a 9 cm object standing on nothing but the table).
+  TestScene scene = TableScene();
+  BoxShape near = Cube(1.90, 0.045, kTableTopZ, kRed);
+  BoxShape far = Cube(1.90, -0.045, kTableTopZ, kBlue);
+  near.size_m = far.size_m = Eigen::Vector3d(0.055, 0.056, 0.0485);
+  BoxShape plate = Cube(1.90, 0.0, kTableTopZ + 0.0485, kGreen);
+  plate.size_m = Eigen::Vector3d(0.06, 0.13, 0.03);
+  scene.boxes = {scene.boxes.front(), near, far, plate};
+  RenderOptions noisy;
+  noisy.depth_sigma_per_m2 = 1.425e-3;
+  noisy.max_incidence_deg = 80.0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    noisy.seed = seed;
+    const RgbdFrame frame = raycast::Render(
+        scene, XtionIntrinsics(),
+        raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, 1.45), 20.0 * M_PI / 180.0), noisy);
+    const SegmentResult result = Segment(frame);
+    ASSERT_EQ(result.objects.size(), 3u);
+    const Detection& top = Nearest(result.objects, BoxCentre(plate));
+    EXPECT_NEAR(top.box_W.bottom_z(), kTableTopZ + 0.0485, 0.008);
+    EXPECT_NEAR(top.box_W.size_m.z(), 0.03, 0.008);
   }
 }
 

@@ -110,6 +110,41 @@ TEST(EvalRelationsTest, ScoresCountEveryFactOnce) {
   EXPECT_TRUE(has_clear);
 }
 
+// Scenes run on several threads are scored, and reported to on_scene, in their order:
+// the report is the one a single thread gives, to the byte.
+TEST(EvalRelationsTest, TheReportIsTheSameForAnyNumberOfJobs) {
+  RelationsEvalOptions options;
+  options.mix = "broad";
+  options.scenes = 4;
+  options.frames = 6;
+  options.settle_frames = 4;
+  std::vector<std::string> order;
+  options.on_scene = [&](int i, const std::string& kind, const std::vector<std::string>& missing,
+                         const std::vector<std::string>& unexpected) {
+    order.push_back(std::to_string(i) + kind + std::to_string(missing.size()) + "/" +
+                    std::to_string(unexpected.size()));
+  };
+  const std::string one = ToJson(EvalRelations(ProjectCatalog(), options));
+  const std::vector<std::string> one_order = order;
+  order.clear();
+  options.jobs = 3;
+  const std::string three = ToJson(EvalRelations(ProjectCatalog(), options));
+  EXPECT_EQ(three, one);
+  EXPECT_EQ(order, one_order);
+  ASSERT_EQ(order.size(), 4u);
+  EXPECT_EQ(order[0].substr(0, 1), "0");
+  EXPECT_EQ(order[3].substr(0, 1), "3");
+}
+
+TEST(EvalRelationsTest, JobsOutsideOneToSixtyFourAreAnError) {
+  RelationsEvalOptions options;
+  options.scenes = 3;
+  for (int jobs : {0, -1, 65}) {
+    options.jobs = jobs;
+    EXPECT_THROW(EvalRelations(ProjectCatalog(), options), std::invalid_argument) << jobs;
+  }
+}
+
 // Generated scenes in which the KB once disagreed with the physical truth at the last
 // frame, kept as scene files (scenes/regressions/, each says what went wrong). Each must
 // now agree on every compared fact at the last frame (eq. 9's 5 mm boundary band left

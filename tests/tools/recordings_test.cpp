@@ -242,7 +242,9 @@ TEST(PcdTest, MalformedHeadersFoundByFuzzingAreRefused) {
       const std::string what = e.what();
       EXPECT_EQ(what.rfind(path.string() + ": ", 0), 0u) << what;
       EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-      if (!reason.empty()) EXPECT_NE(what.find(reason), std::string::npos) << what;
+      if (!reason.empty()) {
+        EXPECT_NE(what.find(reason), std::string::npos) << what;
+      }
     }
   }
 }

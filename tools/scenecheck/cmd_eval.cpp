@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.h"
@@ -332,6 +333,11 @@ CLI::App* AddConsistencyOptions(CLI::App* eval, EvalArgs<harness::ConsistencyEva
   return co;
 }
 
+// The machine's cores, within the 1-64 that --jobs allows.
+int DefaultJobs() {
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+}
+
 // eval relations: its options into *relations.
 CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOptions>* relations) {
   CLI::App* re = eval->add_subcommand(
@@ -363,6 +369,11 @@ CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOpt
       ->check(CLI::Range(0, 1000000));
   re->add_option("--out", relations->options.out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
+  relations->options.jobs = DefaultJobs();
+  re->add_option("--jobs", relations->options.jobs,
+                 "scenes run at once, one thread each (1-64; default: the machine's cores); "
+                 "the report is the same for any number")
+      ->check(CLI::Range(1, 64));
   return re;
 }
 

@@ -3,6 +3,7 @@
 // recall and F per predicate.
 
 #include <algorithm>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "scenecheck/sim/scene_generator.h"
 #include "scenecheck/sim/scene_grammar.h"
 #include "scenecheck/perception/output_file.h"
+#include "in_order.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -93,6 +95,10 @@ void CheckRelationsOptions(const RelationsEvalOptions& options) {
   if (options.settle_frames < 0 || options.settle_frames >= options.frames) {
     throw std::invalid_argument("relations: --settle-frames must be from 0 to --frames - 1");
   }
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("relations: --jobs must be in [1, 64], got " +
+                                std::to_string(options.jobs));
+  }
 }
 
 // Scores one run into t: every frame after the settling frames (boundary: per frame, the
@@ -146,92 +152,123 @@ std::optional<sim::SceneDescription> DrawScene(const RelationsEvalOptions& optio
   return scene;
 }
 
+// One scene of the set, drawn until it is in view: the draw kept and the first draw,
+// each with its per-frame near facts in the band.
+struct SceneOutcome {
+  std::string kind_name;
+  RunResult first, kept;
+  std::vector<std::vector<std::string>> first_boundary, kept_boundary;
+  int redrawn_colour = 0, redrawn_depth = 0;
+};
+
+SceneOutcome RunRelationsScene(const sim::Catalog& catalog, const RelationsEvalOptions& options,
+                               int i) {
+  using Kind = sim::SceneGeneratorParams::Kind;
+  const Kind kinds[] = {Kind::kTowers, Kind::kNearPairs, Kind::kFree};
+  // paper: thirds with towers, near pairs, free objects. broad: the grammar's motifs in
+  // turn as each scene's first motif, up to two more drawn from all.
+  const Kind kind = kinds[std::min(2, 3 * i / std::max(1, options.scenes))];
+  SceneOutcome out;
+  out.kind_name = options.mix == "broad"
+                      ? sim::GrammarMotifs()[static_cast<std::size_t>(i) %
+                                             sim::GrammarMotifs().size()]
+                      : sim::ToString(kind);
+  const std::string scene_dir =
+      options.out_dir.empty() ? std::string()
+                              : options.out_dir + "/" + out.kind_name + "_" + std::to_string(i);
+  const std::string name = std::string("relations_") + out.kind_name + "_" + std::to_string(i);
+  // A draw whose objects do not fit on the table, or that all but hides an object from
+  // the camera, is drawn again from the next stream.
+  bool have_first = false;
+  for (int attempt = 0;; ++attempt) {
+    if (attempt > 50) {
+      throw std::runtime_error("relations: no scene of kind " + out.kind_name +
+                               " in view after 50 draws (scene " + std::to_string(i) + ")");
+    }
+    std::optional<sim::SceneDescription> drawn =
+        DrawScene(options, catalog, i, attempt, kind, out.kind_name, name);
+    if (!drawn) continue;
+    sim::SceneDescription& scene = *drawn;
+    RunOptions run;
+    run.settings = options.settings;
+    if (!scene_dir.empty()) RecordFramesTo(scene_dir, &run);
+    bool hidden_colour = false, hidden_depth = false;
+    std::vector<std::vector<std::string>> boundary;  // per frame: near facts in the band
+    auto record = std::move(run.on_capture);
+    run.on_capture = [&](const FrameRecord& rec, const sim::CapturedFrame& cap,
+                         const perception::CameraIntrinsics& K) {
+      hidden_colour = hidden_depth = false;
+      for (const sim::ObjectVisibility& v : cap.visibility) {
+        hidden_colour = hidden_colour || v.visib_fract < options.min_visible_fraction;
+        hidden_depth = hidden_depth || v.px_count_valid < options.min_depth_points;
+      }
+      boundary.push_back(sim::BoundaryNearPairs(cap.objects, cap.facts, options.near_band_m));
+      if (record) record(rec, cap, K);
+    };
+    RunResult result = RunScenario(scene, catalog, run);
+    if (!scene_dir.empty()) {
+      perception::WriteOutputFile(scene_dir + "/scene.yaml", sim::SceneToYaml(scene));
+    }
+    const bool in_view = !hidden_colour && !hidden_depth;
+    // The first draw that fits is kept for its own table; the one in view for the main one.
+    if (!have_first) {
+      out.first = result;
+      out.first_boundary = boundary;
+      have_first = true;
+    }
+    if (in_view) {
+      out.kept = std::move(result);
+      out.kept_boundary = std::move(boundary);
+      break;
+    }
+    ++(hidden_colour ? out.redrawn_colour : out.redrawn_depth);
+  }
+  if (!scene_dir.empty()) {
+    perception::WriteOutputFile(scene_dir + "/report.json", RunResultToJson(out.kept));
+  }
+  return out;
+}
+
 }  // namespace
 
 RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOptions& options) {
-  using Kind = sim::SceneGeneratorParams::Kind;
-  const Kind kinds[] = {Kind::kTowers, Kind::kNearPairs, Kind::kFree};
   CheckRelationsOptions(options);
   const std::map<std::string, TypeTruth> types = TypeTruths(catalog);
   RelationsReport report;
   Tally accepted, first;
-  // Scores one run: every frame after the settling frames.
-  auto score = [&](const RunResult& result, const std::vector<std::vector<std::string>>& boundary,
-                   Tally* t, std::set<std::string>* missing, std::set<std::string>* unexpected) {
-    ScoreRun(result, boundary, options.settle_frames, types, t, missing, unexpected);
-  };
+  std::vector<int> indices;
   for (int i = 0; i < options.scenes; ++i) {
-    if (options.only >= 0 && i != options.only) continue;
-    // Scenes come in thirds: the first with towers, then near pairs, then free objects.
-    // paper: thirds with towers, near pairs, free objects. broad: the grammar's motifs in
-    // turn as each scene's first motif, up to two more drawn from all.
-    const bool broad = options.mix == "broad";
-    const Kind kind = kinds[std::min(2, 3 * i / std::max(1, options.scenes))];
-    const std::string kind_name =
-        broad ? sim::GrammarMotifs()[static_cast<std::size_t>(i) % sim::GrammarMotifs().size()]
-              : sim::ToString(kind);
-    const std::string scene_dir =
-        options.out_dir.empty()
-            ? std::string()
-            : options.out_dir + "/" + kind_name + "_" + std::to_string(i);
-    const std::string name = std::string("relations_") + kind_name + "_" +
-                             std::to_string(i);
-    // A draw whose objects do not fit on the table, or that all but hides an object
-    // from the camera, is drawn again from the next stream.
-    RunResult result;
-    std::vector<std::vector<std::string>> boundary;  // per frame: near facts in the band
-    bool first_scored = false;
-    for (int attempt = 0;; ++attempt) {
-      if (attempt > 50) {
-        throw std::runtime_error("relations: no scene of kind " + kind_name +
-                                 " in view after 50 draws (scene " + std::to_string(i) + ")");
-      }
-      std::optional<sim::SceneDescription> drawn =
-          DrawScene(options, catalog, i, attempt, kind, kind_name, name);
-      if (!drawn) continue;
-      sim::SceneDescription& scene = *drawn;
-      RunOptions run;
-      run.settings = options.settings;
-      if (!scene_dir.empty()) RecordFramesTo(scene_dir, &run);
-      bool hidden_colour = false, hidden_depth = false;
-      boundary.clear();
-      auto record = std::move(run.on_capture);
-      run.on_capture = [&](const FrameRecord& rec, const sim::CapturedFrame& cap,
-                           const perception::CameraIntrinsics& K) {
-        hidden_colour = hidden_depth = false;
-        for (const sim::ObjectVisibility& v : cap.visibility) {
-          hidden_colour = hidden_colour || v.visib_fract < options.min_visible_fraction;
-          hidden_depth = hidden_depth || v.px_count_valid < options.min_depth_points;
-        }
-        boundary.push_back(sim::BoundaryNearPairs(cap.objects, cap.facts, options.near_band_m));
-        if (record) record(rec, cap, K);
-      };
-      result = RunScenario(scene, catalog, run);
-      if (!scene_dir.empty()) perception::WriteOutputFile(scene_dir + "/scene.yaml", sim::SceneToYaml(scene));
-      if (!first_scored) {
-        score(result, boundary, &first, nullptr, nullptr);
-        first_scored = true;
-      }
-      if (!hidden_colour && !hidden_depth) break;
-      ++(hidden_colour ? report.redrawn_colour : report.redrawn_depth);
-    }
-    if (!scene_dir.empty()) perception::WriteOutputFile(scene_dir + "/report.json", RunResultToJson(result));
+    if (options.only < 0 || i == options.only) indices.push_back(i);
+  }
+  // The scenes are independent: drawn and run on options.jobs threads, scored here in
+  // order, so that the report is the same for any number of jobs.
+  const std::function<SceneOutcome(int)> work = [&](int k) {
+    return RunRelationsScene(catalog, options, indices[static_cast<std::size_t>(k)]);
+  };
+  const std::function<void(int, SceneOutcome&)> take = [&](int k, SceneOutcome& o) {
+    const int i = indices[static_cast<std::size_t>(k)];
+    report.redrawn_colour += o.redrawn_colour;
+    report.redrawn_depth += o.redrawn_depth;
+    ScoreRun(o.first, o.first_boundary, options.settle_frames, types, &first, nullptr, nullptr);
     std::set<std::string> missing, unexpected;
-    score(result, boundary, &accepted, &missing, &unexpected);
-    for (std::size_t f = static_cast<std::size_t>(options.settle_frames); f < boundary.size(); ++f) {
-      for (const std::string& fact : boundary[f]) {
-        const FrameRecord& frame = result.frames[f];
+    ScoreRun(o.kept, o.kept_boundary, options.settle_frames, types, &accepted, &missing,
+             &unexpected);
+    for (std::size_t f = static_cast<std::size_t>(options.settle_frames);
+         f < o.kept_boundary.size(); ++f) {
+      for (const std::string& fact : o.kept_boundary[f]) {
+        const FrameRecord& frame = o.kept.frames[f];
         const bool in = std::count(frame.believed.begin(), frame.believed.end(), fact) ||
                         std::count(frame.truth.begin(), frame.truth.end(), fact);
         report.boundary_near += in ? 1 : 0;
       }
     }
     if (options.on_scene) {
-      options.on_scene(i, kind_name, {missing.begin(), missing.end()},
+      options.on_scene(i, o.kind_name, {missing.begin(), missing.end()},
                        {unexpected.begin(), unexpected.end()});
     }
     ++report.scenes;
-  }
+  };
+  RunInOrder(static_cast<int>(indices.size()), options.jobs, work, take);
   for (Tally* t : {&accepted, &first}) {
     t->table.predicates = Table(t->scores);
     t->table.with_boundary = Table(t->with_boundary);

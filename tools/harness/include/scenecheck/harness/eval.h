@@ -155,9 +155,12 @@ struct RelationsEvalOptions {
   /// When set, each scene's frames (images, overlays), scene.yaml and report.json are
   /// written to out_dir/<kind>_<index>/ (see `run --out`).
   std::string out_dir;
+  /// Scenes drawn and run at once, each on a thread of its own; the report is the same
+  /// for any number. In [1, 64].
+  int jobs = 1;
   std::function<void(int, const std::string&, const std::vector<std::string>&,
                      const std::vector<std::string>&)>
-      on_scene;  ///< (index, kind, missing, unexpected) over the scored frames
+      on_scene;  ///< (index, kind, missing, unexpected) over the scored frames, in order
 };
 
 /// The scores of one set of scenes.

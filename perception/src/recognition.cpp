@@ -1096,7 +1096,7 @@ class Recogniser::DetectRun {
   // The model's box where the surface says: the centre from the median surface point and
   // the template's offset, turned with the line of sight. None when too few surface
   // points lie in it, or the model does not fit under the highest point seen of it.
-  std::optional<OrientedBox> Localise(const TemplateMeta& meta, int segment, RegionScratch* s,
+  std::optional<OrientedBox> Localise(const TemplateMeta& meta, RegionScratch* s,
                                       const char** why) const {
     const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
     const Eigen::Vector3d centre_C =
@@ -1112,9 +1112,8 @@ class Recogniser::DetectRun {
       return std::nullopt;
     }
     // Seen from above, the model must fit under the highest point seen of it.
-    if (internal::HeightExcess(s->points, box, segments.planes,
-                               segment >= 0 ? &segments.objects[segment].box_W : nullptr,
-                               min_height, &s->heights) > mp.max_height_excess_m) {
+    if (internal::HeightExcess(s->points, box, segments.planes, min_height, &s->heights) >
+        mp.max_height_excess_m) {
       *why = "taller than the room under its highest point";
       return std::nullopt;
     }
@@ -1189,8 +1188,7 @@ class Recogniser::DetectRun {
         continue;
       }
       const char* why = "";
-      const std::optional<OrientedBox> box =
-          Localise(meta, SegmentOf(ri, map.RectToSource(bb_c) & image), s, &why);
+      const std::optional<OrientedBox> box = Localise(meta, s, &why);
       if (!box) {
         reject(why);
         continue;

@@ -174,8 +174,8 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
 }
 
 double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& box,
-                    const std::vector<SupportPlane>& planes, const OrientedBox* segment_box,
-                    float min_height_m, std::vector<float>* heights) {
+                    const std::vector<SupportPlane>& planes, float min_height_m,
+                    std::vector<float>* heights) {
   constexpr double kNone = -std::numeric_limits<double>::infinity();
   constexpr std::size_t kTopRank = 2;
   if (p_W.size() <= kTopRank) return kNone;
@@ -201,7 +201,6 @@ double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& 
     const double z = plane.HeightAt(c.x(), c.y());
     if (z <= low + min_height_m) support = std::max(support, z);
   }
-  if (segment_box) support = std::max(support, segment_box->bottom_z());
   if (support == kNone) return kNone;
   return box.size_m.z() - (static_cast<double>(top) - support);
 }

@@ -71,18 +71,14 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
                         const MatchParams& params, BoxFitScratch* scratch,
                         double* inside_fraction);
 
-/// How much taller the box is than the room between what supports it and the highest of
-/// the points (its third highest, past a spike or two of noise). The support is the
-/// highest plane whose seen hull holds the box's centre and that lies under the points'
-/// lowest percentile by at most min_height_m, or the bottom of the segment the match
-/// was made on (segment_box, when known) where that is higher: segmentation found what
-/// the segment stands on, a plane or another segment (a plate resting on two blocks has
-/// the blocks' top under it, while the points in a model's box may be the blocks' too).
-/// Negative when there is room to spare; minus infinity when nothing is under the box or
-/// there are no points. heights: scratch.
+/// How much taller the box is than the room between the support plane under it and the
+/// highest of the points (its third highest, past a spike or two of noise): the highest
+/// plane whose seen hull holds the box's centre and that lies under the points' lowest
+/// percentile by at most min_height_m. Negative when there is room to spare; minus
+/// infinity when no plane is under the box or there are no points. heights: scratch.
 double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& box,
-                    const std::vector<SupportPlane>& planes, const OrientedBox* segment_box,
-                    float min_height_m, std::vector<float>* heights);
+                    const std::vector<SupportPlane>& planes, float min_height_m,
+                    std::vector<float>* heights);
 
 /// The rotation that turns the optical axis (0, 0, 1) onto the unit vector ray_C by the
 /// smallest angle: a template seen on the axis, moved to where the object is in the image.

@@ -77,6 +77,26 @@ TEST(EvalConsistencyTest, EveryCriterionRunsAndScoresItsCheckFrames) {
   EXPECT_EQ(h[0] + h[1] + h[2] + h[3], 3);
 }
 
+// Trials run on several threads come back in their order, each as one thread runs it.
+TEST(EvalConsistencyTest, TheReportIsTheSameForAnyNumberOfJobs) {
+  ConsistencyEvalOptions options;
+  options.trials = 2;
+  options.criteria = {"removed", "added"};
+  std::vector<std::string> order;
+  options.on_trial = [&](const ConsistencyTrial& t) {
+    order.push_back(t.criterion + std::to_string(t.trial));
+  };
+  const std::string one = ToJson(EvalConsistency(ProjectCatalog(), options));
+  EXPECT_EQ(order, (std::vector<std::string>{"removed0", "removed1", "added0", "added1"}));
+  order.clear();
+  options.jobs = 2;
+  const std::string two = ToJson(EvalConsistency(ProjectCatalog(), options));
+  EXPECT_EQ(two, one);
+  EXPECT_EQ(order, (std::vector<std::string>{"removed0", "removed1", "added0", "added1"}));
+  options.jobs = 0;
+  EXPECT_THROW(EvalConsistency(ProjectCatalog(), options), std::invalid_argument);
+}
+
 TEST(EvalConsistencyTest, UnknownCriterionIsAnError) {
   ConsistencyEvalOptions options;
   options.trials = 1;

@@ -7,7 +7,6 @@
 #include <iostream>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "commands.h"
@@ -330,12 +329,9 @@ CLI::App* AddConsistencyOptions(CLI::App* eval, EvalArgs<harness::ConsistencyEva
   co->add_option("--criteria", consistency->options.criteria,
                  "criteria to run (unknown added removed manipulation out_of_view touching)")
       ->check(CLI::IsMember(harness::ConsistencyCriteria()));
+  AddJobsOption(co, &consistency->options.jobs,
+                "trials run at once, one thread each; the report is the same for any number");
   return co;
-}
-
-// The machine's cores, within the 1-64 that --jobs allows.
-int DefaultJobs() {
-  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
 }
 
 // eval relations: its options into *relations.
@@ -369,11 +365,8 @@ CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOpt
       ->check(CLI::Range(0, 1000000));
   re->add_option("--out", relations->options.out_dir,
                  "write each scene's frames, overlays and report into DIR/<kind>_<index>/");
-  relations->options.jobs = DefaultJobs();
-  re->add_option("--jobs", relations->options.jobs,
-                 "scenes run at once, one thread each (1-64; default: the machine's cores); "
-                 "the report is the same for any number")
-      ->check(CLI::Range(1, 64));
+  AddJobsOption(re, &relations->options.jobs,
+                "scenes run at once, one thread each; the report is the same for any number");
   return re;
 }
 

@@ -70,8 +70,8 @@ Runner AddHuntCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--grammar", args->options.grammar, "broad (bridges, plates, ...) or paper")
       ->check(CLI::IsMember({"broad", "paper"}));
   cmd->add_flag("!--no-shrink", args->options.shrink, "keep found scenes as drawn");
-  cmd->add_option("--jobs", args->options.jobs,
-                  "threads that draw and run scenes ahead (1-64; shrinking runs on one)");
+  AddJobsOption(cmd, &args->options.jobs,
+                "threads that draw and run scenes ahead (shrinking runs on one)");
   cmd->add_option("--out", args->options.out_dir, "folder for the found scenes")->required();
   cmd->add_option("--json", args->json, "write the findings as JSON to this file");
   AddSetOption(cmd, &args->options.settings);

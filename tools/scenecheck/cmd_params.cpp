@@ -1,11 +1,13 @@
 // `scenecheck params`: every parameter of the stack that `--set` and a scene's `stack:`
 // section can change, with its default; and the `--set` option itself.
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.h"
@@ -25,6 +27,12 @@ CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string
                    text + "'";
           },
           "UINT64"));
+}
+
+void AddJobsOption(CLI::App* cmd, int* jobs, const std::string& help) {
+  *jobs = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+  cmd->add_option("--jobs", *jobs, help + " (1-64; default: the machine's cores)")
+      ->check(CLI::Range(1, 64));
 }
 
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings) {

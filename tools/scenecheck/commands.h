@@ -52,4 +52,7 @@ CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string
 /// assignment is checked while parsing (harness::SetParam), so a bad one is a parse error.
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings);
 
+/// Adds `--jobs N`, N in [1, 64], and sets *jobs to its default: the machine's cores.
+void AddJobsOption(CLI::App* cmd, int* jobs, const std::string& help);
+
 }  // namespace scenecheck::cli

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <stdexcept>
 
@@ -17,6 +18,7 @@
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
 #include "scenecheck/perception/output_file.h"
+#include "in_order.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -217,61 +219,84 @@ std::vector<int> ConsistencyReport::AgreementHistogram() const {
   return bins;
 }
 
+namespace {
+
+// Trial t of a criterion, run and scored at its check frames.
+ConsistencyTrial RunTrial(const sim::Catalog& catalog, const ConsistencyEvalOptions& options,
+                          const std::map<std::string, TypeTruth>& types,
+                          const std::string& criterion, int t) {
+  const SceneDescription scene = Trial(catalog, criterion, t, options.seed);
+  RunOptions run;
+  run.settings = options.settings;
+  std::string trial_dir;
+  if (!options.out_dir.empty()) {
+    trial_dir = options.out_dir + "/" + criterion + "_" + std::to_string(t);
+    RecordFramesTo(trial_dir, &run);
+  }
+  const RunResult result = RunScenario(scene, catalog, run);
+  if (!trial_dir.empty()) {
+    perception::WriteOutputFile(trial_dir + "/scene.yaml", sim::SceneToYaml(scene));
+    perception::WriteOutputFile(trial_dir + "/report.json", RunResultToJson(result));
+  }
+  ConsistencyTrial trial;
+  trial.criterion = criterion;
+  trial.trial = t;
+  trial.expectations_held = result.ok;
+  for (const ExpectRecord& e : result.expects) {
+    trial.missing.insert(trial.missing.end(), e.missing.begin(), e.missing.end());
+    trial.unexpected.insert(trial.unexpected.end(), e.unexpected.begin(), e.unexpected.end());
+  }
+  for (const FailureRecord& f : result.failures) {
+    trial.failures.push_back(f.kind + " at step " + std::to_string(f.step) + ": " + f.detail);
+  }
+  // The check frames: the last frame of each step an expectation follows.
+  trial.belief_equals_truth = true;
+  for (const ExpectRecord& e : result.expects) {
+    const FrameRecord* check = nullptr;
+    for (const FrameRecord& f : result.frames) {
+      if (f.step == e.after_step) check = &f;
+    }
+    if (check == nullptr) continue;
+    trial.agreement = std::min(trial.agreement, check->agreement);
+    trial.objects.Add(ScoreObjects(*check, types));
+    if (!BeliefEqualsTruth(*check, types)) trial.belief_equals_truth = false;
+    for (const auto& m : check->missing) trial.missing.push_back(m);
+    for (const auto& u : check->unexpected) trial.unexpected.push_back(u);
+  }
+  for (auto* v : {&trial.missing, &trial.unexpected}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  trial.passed = trial.expectations_held && trial.belief_equals_truth;
+  return trial;
+}
+
+}  // namespace
+
 ConsistencyReport EvalConsistency(const sim::Catalog& catalog,
                                   const ConsistencyEvalOptions& options) {
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("consistency: --jobs must be in [1, 64], got " +
+                                std::to_string(options.jobs));
+  }
   const std::vector<std::string>& criteria =
       options.criteria.empty() ? ConsistencyCriteria() : options.criteria;
   const std::map<std::string, TypeTruth> types = TypeTruths(catalog);
   ConsistencyReport report;
+  // The trials are independent: run on options.jobs threads, reported here in order.
+  std::vector<std::pair<std::string, int>> trials;
   for (const std::string& criterion : criteria) {
-    for (int t = 0; t < options.trials; ++t) {
-      const SceneDescription scene = Trial(catalog, criterion, t, options.seed);
-      RunOptions run;
-      run.settings = options.settings;
-      std::string trial_dir;
-      if (!options.out_dir.empty()) {
-        trial_dir = options.out_dir + "/" + criterion + "_" + std::to_string(t);
-        RecordFramesTo(trial_dir, &run);
-      }
-      const RunResult result = RunScenario(scene, catalog, run);
-      if (!trial_dir.empty()) {
-        perception::WriteOutputFile(trial_dir + "/scene.yaml", sim::SceneToYaml(scene));
-        perception::WriteOutputFile(trial_dir + "/report.json", RunResultToJson(result));
-      }
-      ConsistencyTrial trial;
-      trial.criterion = criterion;
-      trial.trial = t;
-      trial.expectations_held = result.ok;
-      for (const ExpectRecord& e : result.expects) {
-        trial.missing.insert(trial.missing.end(), e.missing.begin(), e.missing.end());
-        trial.unexpected.insert(trial.unexpected.end(), e.unexpected.begin(), e.unexpected.end());
-      }
-      for (const FailureRecord& f : result.failures) {
-        trial.failures.push_back(f.kind + " at step " + std::to_string(f.step) + ": " + f.detail);
-      }
-      // The check frames: the last frame of each step an expectation follows.
-      trial.belief_equals_truth = true;
-      for (const ExpectRecord& e : result.expects) {
-        const FrameRecord* check = nullptr;
-        for (const FrameRecord& f : result.frames) {
-          if (f.step == e.after_step) check = &f;
-        }
-        if (check == nullptr) continue;
-        trial.agreement = std::min(trial.agreement, check->agreement);
-        trial.objects.Add(ScoreObjects(*check, types));
-        if (!BeliefEqualsTruth(*check, types)) trial.belief_equals_truth = false;
-        for (const auto& m : check->missing) trial.missing.push_back(m);
-        for (const auto& u : check->unexpected) trial.unexpected.push_back(u);
-      }
-      for (auto* v : {&trial.missing, &trial.unexpected}) {
-        std::sort(v->begin(), v->end());
-        v->erase(std::unique(v->begin(), v->end()), v->end());
-      }
-      trial.passed = trial.expectations_held && trial.belief_equals_truth;
-      if (options.on_trial) options.on_trial(trial);
-      report.trials.push_back(std::move(trial));
-    }
+    for (int t = 0; t < options.trials; ++t) trials.emplace_back(criterion, t);
   }
+  const std::function<ConsistencyTrial(int)> work = [&](int k) {
+    const auto& [criterion, t] = trials[static_cast<std::size_t>(k)];
+    return RunTrial(catalog, options, types, criterion, t);
+  };
+  const std::function<void(int, ConsistencyTrial&)> take = [&](int, ConsistencyTrial& trial) {
+    if (options.on_trial) options.on_trial(trial);
+    report.trials.push_back(std::move(trial));
+  };
+  RunInOrder(static_cast<int>(trials.size()), options.jobs, work, take);
   return report;
 }
 

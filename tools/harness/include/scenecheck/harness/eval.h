@@ -89,7 +89,10 @@ struct ConsistencyEvalOptions {
   /// When set, every trial writes its frames, overlays and report.json into
   /// out_dir/<criterion>_<trial>/ (see `run --out`).
   std::string out_dir;
-  std::function<void(const ConsistencyTrial&)> on_trial;
+  /// Trials run at once, each on a thread of its own; the report is the same for any
+  /// number. In [1, 64].
+  int jobs = 1;
+  std::function<void(const ConsistencyTrial&)> on_trial;  ///< each trial, in order
 };
 
 struct ConsistencyReport {

@@ -97,6 +97,34 @@ TEST(EvalConsistencyTest, TheReportIsTheSameForAnyNumberOfJobs) {
   EXPECT_THROW(EvalConsistency(ProjectCatalog(), options), std::invalid_argument);
 }
 
+// Trials on several threads, each with its own camera and pipeline, come back in their
+// order and as one thread finds them (the times aside).
+TEST(EvalRecognitionTest, TheTablesAreTheSameForAnyNumberOfJobs) {
+  RecognitionEvalOptions options;
+  options.trials = 3;
+  options.types = {"red_block", "blue_pin"};
+  auto found = [](const RecognitionReport& r) {
+    std::vector<std::string> out;
+    for (const RecognitionTrial& t : r.trials) {
+      std::string line = t.truth + std::to_string(t.trial) + ":" + std::to_string(t.segments);
+      for (const std::string& type : t.linemod) line += " " + type;
+      line += " |";
+      for (const std::string& type : t.linemod_hs) line += " " + type;
+      out.push_back(line);
+    }
+    return out;
+  };
+  const RecognitionReport one = EvalRecognition(ProjectCatalog(), options);
+  options.jobs = 2;
+  const RecognitionReport two = EvalRecognition(ProjectCatalog(), options);
+  ASSERT_EQ(one.trials.size(), 6u);
+  EXPECT_EQ(found(two), found(one));
+  EXPECT_EQ(two.trials[0].truth, "red_block");
+  EXPECT_EQ(two.trials[5].truth, "blue_pin");
+  options.jobs = 65;
+  EXPECT_THROW(EvalRecognition(ProjectCatalog(), options), std::invalid_argument);
+}
+
 TEST(EvalConsistencyTest, UnknownCriterionIsAnError) {
   ConsistencyEvalOptions options;
   options.trials = 1;

@@ -383,6 +383,8 @@ CLI::App* AddRecognitionOptions(CLI::App* eval, EvalArgs<harness::RecognitionEva
       ->check(CLI::IsMember(harness::RecognitionLights()));
   rc->add_option("--types", recognition->options.types,
                  "objects to show (default: the paper's seven, then the blocks)");
+  AddJobsOption(rc, &recognition->options.jobs,
+                "trials run at once, one thread each; the tables are the same for any number");
   return rc;
 }
 

@@ -5,13 +5,18 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/stack_params.h"
@@ -21,6 +26,7 @@
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/world.h"
+#include "in_order.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -212,9 +218,63 @@ const std::vector<std::string>& RecognitionLights() {
   return lights;
 }
 
+namespace {
+
+// What a thread needs to run trials: a camera with its renderer, and the pipeline.
+struct TrialTools {
+  TrialTools(const sim::SensorModel& sensor, const perception::PipelineParams& params,
+             std::shared_ptr<const perception::Recogniser> recogniser)
+      : camera(sensor, sim::MakeOsMesaRenderer()), pipeline(params, std::move(recogniser)) {}
+  sim::RgbdCamera camera;
+  perception::Pipeline pipeline;
+  sim::CapturedFrame capture;
+};
+
+// Trial `trial` of object `type` (row `row` of the table): placed, rendered, perceived,
+// scored.
+RecognitionTrial RunTrial(const sim::Catalog& catalog, const RecognitionEvalOptions& options,
+                          const std::string& type, std::size_t row, int trial,
+                          const sim::SensorModel& sensor, const Eigen::Isometry3d (&X_WC)[2],
+                          TrialTools* tools) {
+  // Every draw of a trial from its own stream: a trial is the same whatever else runs.
+  std::seed_seq seq{static_cast<std::uint32_t>(options.seed),
+                    static_cast<std::uint32_t>(options.seed >> 32),
+                    static_cast<std::uint32_t>(row), static_cast<std::uint32_t>(trial)};
+  std::mt19937_64 rng(seq);
+  RecognitionTrial t;
+  t.truth = type;
+  t.trial = trial;
+  PlaceTrial(*catalog.Get(type).size_m, X_WC, sensor.K, &rng, &t);
+  sim::ObjectDesc object;
+  object.id = "obj";
+  object.type = t.truth;
+  object.xyz_m = t.xyz_m;
+  object.yaw_rad = t.yaw_rad;
+  const sim::SceneDescription scene = TrialScene(
+      t.on_ground, options.seed * 1000003ull + row * 1009ull + trial, object, catalog);
+  sim::World world(scene, catalog);
+  world.Settle();
+  tools->camera.Capture(world, 0, &tools->capture);
+  const perception::RgbdFrame frame = tools->capture.Frame(sensor.K);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const perception::PipelineResult perceived = tools->pipeline.Run(frame);
+  t.segments = static_cast<int>(perceived.segments.size());
+  t.detect_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ScoreTrial(perceived.recognised, world.Object("obj").p_W_center, &t);
+  return t;
+}
+
+}  // namespace
+
 RecognitionReport EvalRecognition(const sim::Catalog& catalog,
                                   const RecognitionEvalOptions& options) {
   if (options.trials < 1) throw std::invalid_argument("eval recognition: trials must be >= 1");
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("eval recognition: --jobs must be in [1, 64], got " +
+                                std::to_string(options.jobs));
+  }
   const auto& lights = RecognitionLights();
   if (std::find(lights.begin(), lights.end(), options.light) == lights.end()) {
     throw std::invalid_argument("eval recognition: light '" + options.light +
@@ -238,8 +298,6 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
   report.light = options.light;
   report.templates = recogniser->num_templates();
   const sim::SensorModel sensor = sim::SensorPreset("xtion");
-  perception::Pipeline pipeline(config.Perception(), recogniser);
-  double total_ms = 0.0;
 
   // The robot's camera, which the objects do not move.
   Eigen::Isometry3d X_WC[2];
@@ -248,52 +306,40 @@ RecognitionReport EvalRecognition(const sim::Catalog& catalog,
     X_WC[ground] = sim::World(empty, catalog).X_WC();
   }
 
-  // One camera and its renderer for every trial (a camera renders each world afresh).
-  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
-  if (options.light == "dim") {
-    camera.light().intensity *= kDimScale;
-    camera.light().ambient *= kDimScale;
-  } else if (options.light == "warm") {
-    camera.light().colour_rgb = kWarmRgb;
-  }
-  sim::CapturedFrame capture;
-  for (std::size_t row = 0; row < rows.size(); ++row) {
-    const sim::CatalogEntry& entry = catalog.Get(rows[row]);
-    for (int trial = 0; trial < options.trials; ++trial) {
-      // Every draw of a trial from its own stream: a trial is the same whatever else runs.
-      std::seed_seq seq{static_cast<std::uint32_t>(options.seed),
-                        static_cast<std::uint32_t>(options.seed >> 32),
-                        static_cast<std::uint32_t>(row), static_cast<std::uint32_t>(trial)};
-      std::mt19937_64 rng(seq);
-      RecognitionTrial t;
-      t.truth = rows[row];
-      t.trial = trial;
-      PlaceTrial(*entry.size_m, X_WC, sensor.K, &rng, &t);
-      sim::ObjectDesc object;
-      object.id = "obj";
-      object.type = t.truth;
-      object.xyz_m = t.xyz_m;
-      object.yaw_rad = t.yaw_rad;
-      const sim::SceneDescription scene = TrialScene(
-          t.on_ground, options.seed * 1000003ull + row * 1009ull + trial, object, catalog);
-      sim::World world(scene, catalog);
-      world.Settle();
-      camera.Capture(world, 0, &capture);
-      const perception::RgbdFrame frame = capture.Frame(sensor.K);
-
-      const auto t0 = std::chrono::steady_clock::now();
-      const perception::PipelineResult perceived = pipeline.Run(frame);
-      t.segments = static_cast<int>(perceived.segments.size());
-      const std::vector<perception::Detection>& found = perceived.recognised;
-      t.detect_ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      total_ms += t.detect_ms;
-
-      ScoreTrial(found, world.Object("obj").p_W_center, &t);
-      if (options.on_trial) options.on_trial(t);
-      report.trials.push_back(std::move(t));
+  // One camera and its renderer, and one pipeline, for every trial a thread runs (a
+  // camera renders each world afresh).
+  std::mutex tools_mutex;
+  std::map<std::thread::id, std::unique_ptr<TrialTools>> tools;
+  auto tools_here = [&]() -> TrialTools& {
+    std::lock_guard<std::mutex> lock(tools_mutex);
+    std::unique_ptr<TrialTools>& t = tools[std::this_thread::get_id()];
+    if (!t) {
+      t = std::make_unique<TrialTools>(sensor, config.Perception(), recogniser);
+      if (options.light == "dim") {
+        t->camera.light().intensity *= kDimScale;
+        t->camera.light().ambient *= kDimScale;
+      } else if (options.light == "warm") {
+        t->camera.light().colour_rgb = kWarmRgb;
+      }
     }
+    return *t;
+  };
+  std::vector<std::pair<std::size_t, int>> trials;  // (row, trial)
+  for (std::size_t row = 0; row < rows.size(); ++row) {
+    for (int trial = 0; trial < options.trials; ++trial) trials.emplace_back(row, trial);
   }
+  // The trials are independent: run on options.jobs threads, reported here in order.
+  const std::function<RecognitionTrial(int)> work = [&](int k) {
+    const auto [row, trial] = trials[static_cast<std::size_t>(k)];
+    return RunTrial(catalog, options, rows[row], row, trial, sensor, X_WC, &tools_here());
+  };
+  double total_ms = 0.0;
+  const std::function<void(int, RecognitionTrial&)> take = [&](int, RecognitionTrial& t) {
+    total_ms += t.detect_ms;
+    if (options.on_trial) options.on_trial(t);
+    report.trials.push_back(std::move(t));
+  };
+  RunInOrder(static_cast<int>(trials.size()), options.jobs, work, take);
   report.linemod = Confusion(rows, report.trials, false);
   report.linemod_hs = Confusion(rows, report.trials, true);
   report.mean_detect_ms = report.trials.empty() ? 0.0 : total_ms / report.trials.size();

@@ -239,7 +239,10 @@ struct RecognitionEvalOptions {
   std::uint64_t seed = 1;
   std::string light = "normal";    ///< normal | dim (half the light) | warm (about 3500 K)
   std::vector<std::string> types;  ///< rows; empty: the paper's seven, then the blocks
-  std::function<void(const RecognitionTrial&)> on_trial;
+  /// Trials run at once, each on a thread of its own with its own camera and pipeline;
+  /// the report is the same for any number but for the times. In [1, 64].
+  int jobs = 1;
+  std::function<void(const RecognitionTrial&)> on_trial;  ///< each trial, in order
 };
 
 struct RecognitionReport {

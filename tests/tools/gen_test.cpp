@@ -26,6 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using Json = nlohmann::json;
 
 using scenecheck::testing::Files;
@@ -227,6 +228,49 @@ TEST_F(GenTest, TwoShardsEqualOneRun) {
   for (const auto& [path, bytes] : Files(only)) {
     EXPECT_EQ(path.rfind("train/000001/", 0), 0u) << path;
     EXPECT_TRUE(x.at(path) == bytes) << path;
+  }
+}
+
+// Slurm's job array variables, set for one scope (the CLI inherits them) and removed.
+class SlurmArrayTask {
+ public:
+  explicit SlurmArrayTask(const std::map<std::string, std::string>& vars) : vars_(vars) {
+    for (const auto& [k, v] : vars_) ::setenv(k.c_str(), v.c_str(), 1);
+  }
+  ~SlurmArrayTask() {
+    for (const auto& [k, v] : vars_) ::unsetenv(k.c_str());
+  }
+
+ private:
+  std::map<std::string, std::string> vars_;
+};
+
+TEST_F(GenTest, ASlurmArrayTaskIsTheShardWhenNoneIsGiven) {
+  ASSERT_EQ(Gen(dir_ / "one").status, 0);
+  const auto x = Files(dir_ / "one");
+  {
+    // Task 5 of an array 4-5: the second of two shards.
+    SlurmArrayTask task({{"SLURM_ARRAY_TASK_ID", "5"}, {"SLURM_ARRAY_TASK_MIN", "4"},
+                         {"SLURM_ARRAY_TASK_COUNT", "2"}});
+    const Outcome o = Gen(dir_ / "slurm");
+    ASSERT_EQ(o.status, 0) << o.err;
+    EXPECT_THAT(o.out, HasSubstr("gen: shard 1/2 from the Slurm job array"));
+    const auto files = Files(dir_ / "slurm");
+    EXPECT_FALSE(files.empty());
+    for (const auto& [path, bytes] : files) {
+      EXPECT_EQ(path.rfind("train/000001/", 0), 0u) << path;
+      EXPECT_TRUE(x.at(path) == bytes) << path;
+    }
+    // --shard given wins over the scheduler's.
+    const Outcome given = Gen(dir_ / "given", "--shard 0/1");
+    ASSERT_EQ(given.status, 0) << given.err;
+    EXPECT_THAT(given.out, Not(HasSubstr("from the Slurm job array")));
+    EXPECT_EQ(Files(dir_ / "given").size(), x.size());
+  }
+  {
+    SlurmArrayTask task({{"SLURM_ARRAY_TASK_ID", "2"}, {"SLURM_ARRAY_TASK_COUNT", "2"}});
+    ExpectBadInput(scene_.string() + " --frames 2 --out " + (dir_ / "never").string(),
+                   "SLURM_ARRAY_TASK_ID=2 is not one of the array's 2 tasks", dir_ / "never");
   }
 }
 

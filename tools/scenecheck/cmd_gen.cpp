@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "commands.h"
@@ -66,12 +68,20 @@ void DrawProgress(const gen::GenProgress& p) {
 struct GenArgs {
   gen::GenOptions options;
   std::string shard = "0/1";
+  bool shard_given = false;
   std::uint64_t seed = 0;
   bool seed_given = false;
 };
 
 int Gen(GenArgs& args, const std::string& catalog_path) {
   args.options.shard = gen::ParseShard(args.shard);
+  if (!args.shard_given) {
+    if (const std::optional<gen::Shard> s = gen::ShardFromSlurm(std::getenv)) {
+      args.options.shard = *s;
+      std::cout << "gen: shard " << s->index << '/' << s->count
+                << " from the Slurm job array (SLURM_ARRAY_TASK_ID)" << std::endl;
+    }
+  }
   if (args.seed_given) args.options.seed = args.seed;
   const sim::Catalog catalog = sim::Catalog::Load(catalog_path);
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
@@ -101,8 +111,10 @@ Runner AddGenCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--out", o.out_dir, "output directory (BOP layout)")->required();
   cmd->add_option("--shard", args->shard,
                   "I/N: write only BOP scenes with scene_id % N == I; the N shards together "
-                  "write exactly the files of one run")
-      ->capture_default_str();
+                  "write exactly the files of one run (default: the task of a Slurm job array, "
+                  "else 0/1)")
+      ->capture_default_str()
+      ->each([args](const std::string&) { args->shard_given = true; });
   AddSeedOption(cmd, &args->seed,
                   "seed of every random draw (default: the scene's seed; 0 for a generator)")
       ->each([args](const std::string&) { args->seed_given = true; });

@@ -606,6 +606,36 @@ Shard ParseShard(const std::string& text) {
   return s;
 }
 
+std::optional<Shard> ShardFromSlurm(const std::function<const char*(const char*)>& env) {
+  const char* id = env("SLURM_ARRAY_TASK_ID");
+  const char* count = env("SLURM_ARRAY_TASK_COUNT");
+  if (id == nullptr || count == nullptr) return std::nullopt;
+  auto number = [&](const char* name, const char* fallback) {
+    const char* v = env(name);
+    const std::string text = v ? v : fallback;
+    if (text.empty() || text.size() > 9 ||
+        text.find_first_not_of("0123456789") != std::string::npos) {
+      throw std::invalid_argument(std::string(name) + "='" + text + "': expected a whole number");
+    }
+    return std::stoi(text);
+  };
+  const int task = number("SLURM_ARRAY_TASK_ID", "");
+  const int tasks = number("SLURM_ARRAY_TASK_COUNT", "");
+  const int min = number("SLURM_ARRAY_TASK_MIN", "0");
+  const int step = number("SLURM_ARRAY_TASK_STEP", "1");
+  if (tasks < 1 || step < 1 || task < min || (task - min) % step != 0 ||
+      (task - min) / step >= tasks) {
+    throw std::invalid_argument("SLURM_ARRAY_TASK_ID=" + std::to_string(task) +
+                                " is not one of the array's " + std::to_string(tasks) +
+                                " tasks (SLURM_ARRAY_TASK_MIN=" + std::to_string(min) +
+                                ", SLURM_ARRAY_TASK_STEP=" + std::to_string(step) + ")");
+  }
+  Shard s;
+  s.index = (task - min) / step;
+  s.count = tasks;
+  return s;
+}
+
 void ViewParams::Validate() const {
   if (!(distance_min_m > 0.0 && distance_max_m >= distance_min_m)) {
     throw std::invalid_argument("view: need 0 < distance_min_m <= distance_max_m");

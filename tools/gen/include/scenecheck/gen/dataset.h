@@ -30,6 +30,14 @@ struct Shard {
 /// Parses "I/N" (0 <= I < N). Throws std::invalid_argument naming the text and the form.
 Shard ParseShard(const std::string& text);
 
+/// The shard a Slurm job array gives this process, read through env (getenv's contract:
+/// null when unset): task (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN) /
+/// SLURM_ARRAY_TASK_STEP of SLURM_ARRAY_TASK_COUNT (MIN 0 and STEP 1 when unset). None
+/// when SLURM_ARRAY_TASK_ID or SLURM_ARRAY_TASK_COUNT is unset. Throws
+/// std::invalid_argument naming the variables when they are not whole numbers or the
+/// task lies outside the array.
+std::optional<Shard> ShardFromSlurm(const std::function<const char*(const char*)>& env);
+
 /// Where the camera looks from. Per frame: an eye at a random azimuth around the target,
 /// a horizontal distance and a height above it, looking at the target (+ jitter), level.
 struct ViewParams {

@@ -671,6 +671,102 @@ void GenOptions::Validate() const {
   view.Validate();
 }
 
+namespace {
+
+// The output folder, created and writable, and not one another run wrote.
+void PrepareOutput(const fs::path& out, const std::string& out_dir, const Json& key) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    throw std::runtime_error("--out '" + out_dir + "': exists and is not a directory");
+  }
+  fs::create_directories(out, ec);
+  if (ec) {
+    throw std::runtime_error("--out '" + out_dir + "': cannot create the directory (" +
+                             ec.message() + ")");
+  }
+  const fs::path probe = out / ".scenecheck_probe";
+  try {
+    WriteAtomic(probe, "", 0);
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error("--out '" + out_dir + "': directory is not writable");
+  }
+  fs::remove(probe, ec);
+  if (fs::exists(out / "scenecheck.json", ec)) {
+    RequireSameRun(out / "scenecheck.json", ReadJson(out / "scenecheck.json").value("run", Json()),
+                   key);
+  }
+}
+
+// The BOP obj_id of a type: its place in model_types from 1, 0 for a type without a model.
+int ObjIdOf(const std::vector<std::string>& model_types, const std::string& type) {
+  const auto it = std::find(model_types.begin(), model_types.end(), type);
+  return it == model_types.end() ? 0 : static_cast<int>(it - model_types.begin()) + 1;
+}
+
+// The scene's objects as scene_facts.json lists them.
+Json ObjectsJson(const SceneTruth& truth, const std::vector<std::string>& model_types) {
+  Json objects = Json::array();
+  for (const sim::ObjectState& obj : truth.world->Objects()) {
+    const int id = ObjIdOf(model_types, obj.type);
+    Json j{{"id", obj.id},
+           {"type", obj.type},
+           {"obj_id", id > 0 ? Json(id) : Json()},
+           {"instance", obj.instance},
+           {"size_m", Vector(obj.size_m)},
+           {"R_WO", Matrix(obj.X_WO.linear())},
+           {"t_WO_m", Vector(obj.X_WO.translation())}};
+    if (obj.colour) j["colour"] = {(*obj.colour)[0], (*obj.colour)[1], (*obj.colour)[2]};
+    objects.push_back(j);
+  }
+  return objects;
+}
+
+// One rendered frame's truth: the BOP poses of the modelled objects (*gt) and the masks
+// the slot writes for them, and the frame's facts and visibility (*frame_facts).
+void AnnotateFrame(const Eigen::Isometry3d& X_CW, const SceneTruth& truth,
+                   const std::vector<std::string>& model_types, Slot* slot, Json* gt,
+                   Json* frame_facts) {
+  const sim::CapturedFrame& f = slot->frame;
+  *gt = Json::array();
+  Json visible = Json::array(), visib = Json::object();
+  slot->masks.clear();
+  for (std::size_t i = 0; i < f.objects.size(); ++i) {
+    const sim::ObjectState& obj = f.objects[i];
+    const sim::ObjectVisibility& v = f.visibility[i];
+    visib[obj.id] = v.visib_fract;
+    if (v.px_count_visib > 0) visible.push_back(obj.id);
+    const int id = ObjIdOf(model_types, obj.type);
+    if (id == 0) continue;  // parametric objects have no model: not annotated
+    const Eigen::Isometry3d X_CO = X_CW * obj.X_WO;
+    slot->masks.push_back({static_cast<int>(gt->size()), i, obj.instance, v.bbox_visib});
+    gt->push_back(Json{{"cam_R_m2c", Matrix(X_CO.linear())},
+                       {"cam_t_m2c", Vector(X_CO.translation(), 1000.0)},
+                       {"obj_id", id}});
+  }
+  *frame_facts = Json{{"facts", truth.facts}, {"visible", visible}, {"visib_fract", visib}};
+}
+
+// scene_facts.json: the run, the scene as drawn, its facts and stability, per frame.
+Json SceneFactsJson(const Json& key, const SceneTruth& truth, const Json& objects,
+                    const Json& frames_facts) {
+  return Json{{"run", key},
+              {"scene",
+               {{"name", truth.desc.name},
+                {"seed", truth.desc.seed},
+                {"support", truth.desc.support == sim::Support::kTable ? "table" : "ground"},
+                {"light",
+                 {{"intensity", truth.light.intensity},
+                  {"ambient", truth.light.ambient},
+                  {"temperature_k", truth.light.temperature_k},
+                  {"direction", Vector(truth.light.direction_W)}}},
+                {"objects", objects}}},
+              {"facts", truth.facts},
+              {"stability", truth.stability},
+              {"frames", frames_facts}};
+}
+
+}  // namespace
+
 GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
                   const std::function<void(const GenProgress&)>& on_progress) {
   const auto t0 = Clock::now();
@@ -692,27 +788,7 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
   // 2. The output folder.
   const fs::path out(o.out_dir);
   std::error_code ec;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
-    throw std::runtime_error("--out '" + o.out_dir + "': exists and is not a directory");
-  }
-  {
-    fs::create_directories(out, ec);
-    if (ec) {
-      throw std::runtime_error("--out '" + o.out_dir + "': cannot create the directory (" +
-                               ec.message() + ")");
-    }
-    const fs::path probe = out / ".scenecheck_probe";
-    try {
-      WriteAtomic(probe, "", 0);
-    } catch (const std::runtime_error&) {
-      throw std::runtime_error("--out '" + o.out_dir + "': directory is not writable");
-    }
-    fs::remove(probe, ec);
-  }
-  if (fs::exists(out / "scenecheck.json", ec)) {
-    RequireSameRun(out / "scenecheck.json", ReadJson(out / "scenecheck.json").value("run", Json()),
-                   key);
-  }
+  PrepareOutput(out, o.out_dir, key);
   const fs::path split_dir = out / o.split;
   std::vector<SceneState> states;
   for (int s : owned) states.push_back(Inspect(ScenePaths(split_dir / Id6(s)), key, frames_in(s)));
@@ -738,10 +814,6 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
 
   const double depth_scale = DepthScale(*src.sensor);
   const std::vector<std::string> model_types = ModelTypes(catalog);
-  auto obj_id = [&](const std::string& type) -> int {
-    const auto it = std::find(model_types.begin(), model_types.end(), type);
-    return it == model_types.end() ? 0 : static_cast<int>(it - model_types.begin()) + 1;
-  };
   const perception::CameraIntrinsics& K = src.sensor->K;
   const Json cam_K = Json::array({K.fx(), 0.0, K.cx(), 0.0, K.fy(), K.cy(), 0.0, 0.0, 1.0});
 
@@ -789,18 +861,7 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
       if (!resume) WriteJson(p.dir / kPartialFile, Json{{"run", key}});
 
       Json frames_facts = Json::object();
-      Json objects = Json::array();
-      for (const sim::ObjectState& obj : truth.world->Objects()) {
-        Json j{{"id", obj.id},
-               {"type", obj.type},
-               {"obj_id", obj_id(obj.type) > 0 ? Json(obj_id(obj.type)) : Json()},
-               {"instance", obj.instance},
-               {"size_m", Vector(obj.size_m)},
-               {"R_WO", Matrix(obj.X_WO.linear())},
-               {"t_WO_m", Vector(obj.X_WO.translation())}};
-        if (obj.colour) j["colour"] = {(*obj.colour)[0], (*obj.colour)[1], (*obj.colour)[2]};
-        objects.push_back(j);
-      }
+      const Json objects = ObjectsJson(truth, model_types);
 
       for (int im = 0; im < n; ++im) {
         const std::int64_t g = static_cast<std::int64_t>(s) * o.frames_per_scene + im;
@@ -808,33 +869,13 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
         const Eigen::Isometry3d X_WC = ViewFor(o.view, truth, src.seed, g);
         camera->Render(*truth.world, X_WC, static_cast<int>(g), &slot->frame);
         ++stats.frames_rendered;
-        const sim::CapturedFrame& f = slot->frame;
-        const Eigen::Isometry3d X_CW = X_WC.inverse();
         const std::string im_key = std::to_string(im);
-
+        const Eigen::Isometry3d X_CW = X_WC.inverse();
         scene->camera[im_key] = Json{{"cam_K", cam_K},
                                      {"cam_R_w2c", Matrix(X_CW.linear())},
                                      {"cam_t_w2c", Vector(X_CW.translation(), 1000.0)},
                                      {"depth_scale", depth_scale}};
-        Json gt = Json::array(), visible = Json::array();
-        Json visib = Json::object();
-        slot->masks.clear();
-        for (std::size_t i = 0; i < f.objects.size(); ++i) {
-          const sim::ObjectState& obj = f.objects[i];
-          const sim::ObjectVisibility& v = f.visibility[i];
-          visib[obj.id] = v.visib_fract;
-          if (v.px_count_visib > 0) visible.push_back(obj.id);
-          const int id = obj_id(obj.type);
-          if (id == 0) continue;  // parametric objects have no model: not annotated
-          const Eigen::Isometry3d X_CO = X_CW * obj.X_WO;
-          slot->masks.push_back({static_cast<int>(gt.size()), i, obj.instance, v.bbox_visib});
-          gt.push_back(Json{{"cam_R_m2c", Matrix(X_CO.linear())},
-                            {"cam_t_m2c", Vector(X_CO.translation(), 1000.0)},
-                            {"obj_id", id}});
-        }
-        scene->gt[im_key] = gt;
-        frames_facts[im_key] =
-            Json{{"facts", truth.facts}, {"visible", visible}, {"visib_fract", visib}};
+        AnnotateFrame(X_CW, truth, model_types, slot, &scene->gt[im_key], &frames_facts[im_key]);
 
         // A resumed scene keeps the frames it already has (their names are final only
         // once complete).
@@ -853,21 +894,7 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
         report(false);
       }
 
-      scene->facts =
-          Json{{"run", key},
-               {"scene",
-                {{"name", truth.desc.name},
-                 {"seed", truth.desc.seed},
-                 {"support", truth.desc.support == sim::Support::kTable ? "table" : "ground"},
-                 {"light",
-                  {{"intensity", truth.light.intensity},
-                   {"ambient", truth.light.ambient},
-                   {"temperature_k", truth.light.temperature_k},
-                   {"direction", Vector(truth.light.direction_W)}}},
-                 {"objects", objects}}},
-               {"facts", truth.facts},
-               {"stability", truth.stability},
-               {"frames", frames_facts}};
+      scene->facts = SceneFactsJson(key, truth, objects, frames_facts);
       if (scene->pending.fetch_sub(1) == 1) scene->Finish();
     }
     pipeline.Drain();

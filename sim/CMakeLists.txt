@@ -2,6 +2,7 @@
 # Bullet, OSMesa and assimp stay inside src/ (linked PRIVATE).
 add_library(scenecheck_sim
   src/mesh.cpp            # assimp
+  src/texture.cpp         # procedural surfaces, texture files
   src/renderer_osmesa.cpp # OSMesa / GL
   src/catalog.cpp
   src/scene.cpp
@@ -21,5 +22,5 @@ add_library(scenecheck::sim ALIAS scenecheck_sim)
 target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)
 target_link_libraries(scenecheck_sim
   PUBLIC scenecheck::perception_types Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
+  PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "scenecheck/sim/mesh.h"
+#include "scenecheck/sim/texture.h"
 
 namespace {
 
@@ -106,10 +107,14 @@ std::vector<std::pair<std::string, TriangleMesh>> Catalog() {
   meshes.emplace_back("beach_ball", MakeBeachBall());
   // Very dark grey rather than black, so that shading still shows its faces.
   meshes.emplace_back("black_box", sim::MakeBox({0.20, 0.15, 0.10}, {40, 40, 40}));
-  meshes.emplace_back("striped_box",
-                      sim::MakeStripedBox({0.30, 0.20, 0.15}, 0.05, {235, 230, 215}, {40, 90, 170}));
-  // unknown_box objects scale this to their size and override its colour.
-  meshes.emplace_back("unit_box", sim::MakeBox({1.0, 1.0, 1.0}, {255, 255, 255}));
+  // The striped box's stripes are its texture (striped_box.png beside the PLY).
+  const Eigen::Vector3d striped(0.30, 0.20, 0.15);
+  sim::TriangleMesh striped_box = sim::MakeAtlasBox(striped);
+  striped_box.texture = sim::MakeStripeAtlas(striped, 0.05, {235, 230, 215}, {40, 90, 170});
+  meshes.emplace_back("striped_box", std::move(striped_box));
+  // unknown_box objects scale this to their size and override its colour, or paint it
+  // with a print laid out as the box atlas.
+  meshes.emplace_back("unit_box", sim::MakeAtlasBox({1.0, 1.0, 1.0}));
   // unknown_cylinder objects likewise (upright; size [diameter, diameter, height]).
   meshes.emplace_back("unit_cylinder", sim::MakeCylinder(1.0, 1.0, {255, 255, 255}));
   return meshes;

@@ -72,6 +72,7 @@ std::uint64_t Fingerprint(const TriangleMesh& m) {
   add(m.normals.data(), m.normals.size() * sizeof(m.normals[0]));
   add(m.colours.data(), m.colours.size() * sizeof(m.colours[0]));
   add(m.triangles.data(), m.triangles.size() * sizeof(m.triangles[0]));
+  add(m.uvs.data(), m.uvs.size() * sizeof(m.uvs[0]));
   return h;
 }
 
@@ -128,18 +129,28 @@ void RgbdCamera::Render(const World& world, const Eigen::Isometry3d& X_WC, int i
                         CapturedFrame* out) {
   const std::vector<Visual> visuals = world.Visuals();
   items_.clear();
+  ++captures_;
   for (const Visual& v : visuals) {
     const std::uint64_t key = Fingerprint(*v.mesh);
     auto it = mesh_ids_.find(key);
-    if (it == mesh_ids_.end()) it = mesh_ids_.emplace(key, renderer_->AddMesh(*v.mesh)).first;
+    if (it == mesh_ids_.end()) {
+      // The camera uploads textures itself (TextureId), so that it can free them.
+      TriangleMesh shape = *v.mesh;
+      shape.texture.reset();
+      it = mesh_ids_.emplace(key, renderer_->AddMesh(shape)).first;
+    }
     RenderItem item;
     item.mesh = it->second;
     item.X_WO = v.X_WO;
     item.scale = v.scale;
     item.colour = v.colour;
+    const Texture* texture = v.texture ? v.texture.get() : v.mesh->texture.get();
+    if (texture != nullptr) item.texture = TextureId(*texture);
+    item.gloss = v.gloss;
     item.instance = v.instance;
     items_.push_back(item);
   }
+  ReleaseUnusedTextures();
   out->X_WC = X_WC;
   out->K = model_.K;
   out->index = index;
@@ -157,6 +168,30 @@ void RgbdCamera::Render(const World& world, const Eigen::Isometry3d& X_WC, int i
   out->facts = facts_;
   out->visibility =
       ComputeVisibility(visuals, out->objects, model_.K, X_WC, out->images.instance, &rasterizer_);
+}
+
+int RgbdCamera::TextureId(const Texture& texture) {
+  auto t = textures_.find(texture.hash);
+  if (t == textures_.end()) {
+    t = textures_.emplace(texture.hash, UploadedTexture{renderer_->AddTexture(texture), 0}).first;
+  }
+  t->second.last_capture = captures_;
+  return t->second.id;
+}
+
+void RgbdCamera::ReleaseUnusedTextures() {
+  // Scenes come and go (an eval draws hundreds, each with its own prints and surfaces):
+  // past a few dozen, the textures the current capture does not draw are freed.
+  constexpr std::size_t kKeep = 32;
+  if (textures_.size() <= kKeep) return;
+  for (auto t = textures_.begin(); t != textures_.end();) {
+    if (t->second.last_capture != captures_) {
+      renderer_->ReleaseTexture(t->second.id);
+      t = textures_.erase(t);
+    } else {
+      ++t;
+    }
+  }
 }
 
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {

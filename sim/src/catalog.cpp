@@ -34,7 +34,8 @@ Catalog Catalog::Load(const std::string& path) {
       const std::string type = kv.first.Scalar();
       const YAML::Node e = kv.second;
       yaml::OnlyKeys(path, e,
-                     {"mesh", "colour", "size", "mass", "density", "friction", "rolling_friction"},
+                     {"mesh", "colour", "size", "mass", "density", "friction", "rolling_friction",
+                      "gloss"},
                      "catalog type '" + type + "'");
       CatalogEntry entry;
       entry.type = type;
@@ -55,6 +56,10 @@ Catalog Catalog::Load(const std::string& path) {
       if (e["density"]) entry.density_kg_m3 = yaml::Number(path, e, "density");
       if (e["friction"]) entry.friction = yaml::Number(path, e, "friction");
       if (e["rolling_friction"]) entry.rolling_friction = yaml::Number(path, e, "rolling_friction");
+      if (e["gloss"]) entry.gloss = yaml::Number(path, e, "gloss");
+      if (!(entry.gloss >= 0.0 && entry.gloss <= 1.0)) {
+        yaml::Fail(path, e["gloss"], "type '" + type + "': 'gloss' must be in [0, 1]");
+      }
       if (!(entry.mass_kg > 0.0) && !(entry.density_kg_m3 > 0.0)) {
         yaml::Fail(path, e, "type '" + type + "': needs a positive 'mass' or 'density'");
       }

@@ -21,6 +21,7 @@
 #include <assimp/scene.h>
 
 #include "scenecheck/perception/output_file.h"
+#include "scenecheck/sim/texture.h"
 
 namespace scenecheck::sim {
 namespace {
@@ -103,7 +104,7 @@ void CheckSize(const Eigen::Vector3d& size_m, const char* what) {
 // Appends an assimp mesh's vertices and triangles, transformed by the node's accumulated
 // transform.
 void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X,
-                  TriangleMesh* out) {
+                  TriangleMesh* out, std::string* texture_file) {
   aiMatrix3x3 N(X);  // normals transform with the inverse transpose
   N.Inverse().Transpose();
   Rgb material_colour{128, 128, 128};
@@ -113,7 +114,19 @@ void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X,
                            &diffuse) == AI_SUCCESS) {
       material_colour = {ToByte(diffuse.r), ToByte(diffuse.g), ToByte(diffuse.b)};
     }
+    aiString map;
+    if (scene.mMaterials[in.mMaterialIndex]->GetTexture(aiTextureType_DIFFUSE, 0, &map) ==
+            AI_SUCCESS &&
+        map.length > 0) {
+      if (!texture_file->empty() && *texture_file != map.C_Str()) {
+        throw std::runtime_error("more than one texture (" + *texture_file + ", " +
+                                 map.C_Str() + "); one per mesh file is supported");
+      }
+      *texture_file = map.C_Str();
+    }
   }
+  const bool has_uvs = in.HasTextureCoords(0);
+  if (has_uvs || !out->uvs.empty()) out->uvs.resize(out->positions.size(), Eigen::Vector2f::Zero());
   const auto base = static_cast<std::uint32_t>(out->positions.size());
   for (unsigned i = 0; i < in.mNumVertices; ++i) {
     const aiVector3D p = X * in.mVertices[i];
@@ -125,6 +138,11 @@ void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X,
       if (n.squaredNorm() > 0.0f) n.normalize();
     }
     out->normals.push_back(n);
+    if (has_uvs) {
+      out->uvs.emplace_back(in.mTextureCoords[0][i].x, in.mTextureCoords[0][i].y);
+    } else if (!out->uvs.empty()) {
+      out->uvs.emplace_back(0.0f, 0.0f);
+    }
     if (in.HasVertexColors(0)) {
       const aiColor4D& c = in.mColors[0][i];
       out->colours.push_back({ToByte(c.r), ToByte(c.g), ToByte(c.b)});
@@ -141,13 +159,13 @@ void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X,
 }
 
 void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X_parent,
-                TriangleMesh* out) {
+                TriangleMesh* out, std::string* texture_file) {
   const aiMatrix4x4 X = X_parent * node.mTransformation;
   for (unsigned i = 0; i < node.mNumMeshes; ++i) {
-    AppendAiMesh(scene, *scene.mMeshes[node.mMeshes[i]], X, out);
+    AppendAiMesh(scene, *scene.mMeshes[node.mMeshes[i]], X, out, texture_file);
   }
   for (unsigned i = 0; i < node.mNumChildren; ++i) {
-    AppendNode(scene, *node.mChildren[i], X, out);
+    AppendNode(scene, *node.mChildren[i], X, out, texture_file);
   }
 }
 
@@ -250,7 +268,8 @@ std::string RequiredPlyProperties(const std::vector<PlyElement>& elements) {
 // The PLY header up to `end` (where end_header stands): its elements and format. Returns
 // what is wrong with it, empty when nothing.
 std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
-                          std::vector<PlyElement>* out_elements, std::string* out_format) {
+                          std::vector<PlyElement>* out_elements, std::string* out_format,
+                          std::string* texture_file) {
   std::vector<PlyElement>& elements = *out_elements;
   std::string& format = *out_format;
   for (std::size_t i = 0; i < end; ++i) {
@@ -264,11 +283,20 @@ std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
   while (line_start < end) {
     std::size_t line_end = bytes.find('\n', line_start);
     if (line_end == std::string::npos || line_end > end) line_end = end;
-    const std::vector<std::string> w = Words(bytes.substr(line_start, line_end - line_start));
+    const std::string line = bytes.substr(line_start, line_end - line_start);
+    const std::vector<std::string> w = Words(line);
     line_start = line_end + 1;
     ++line_number;
     if (line_number == 1) {
       if (w.size() != 1 || w[0] != "ply") return "not a PLY file";
+      continue;
+    }
+    if (w.size() >= 3 && w[0] == "comment" && w[1] == "TextureFile") {
+      // The name is the rest of the line: it may hold spaces.
+      std::string name = line.substr(line.find("TextureFile") + 11);
+      name.erase(0, name.find_first_not_of(" \t"));
+      name.erase(name.find_last_not_of(" \t\r") + 1);
+      *texture_file = name;
       continue;
     }
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
@@ -310,7 +338,7 @@ std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
 }
 
 // Where a vertex property's value goes in the mesh.
-enum class VertexRole { kNone, kX, kY, kZ, kNx, kNy, kNz, kRed, kGreen, kBlue };
+enum class VertexRole { kNone, kX, kY, kZ, kNx, kNy, kNz, kRed, kGreen, kBlue, kU, kV };
 
 VertexRole RoleOf(const std::string& name) {
   static const std::pair<const char*, VertexRole> roles[] = {
@@ -319,7 +347,8 @@ VertexRole RoleOf(const std::string& name) {
       {"red", VertexRole::kRed},   {"green", VertexRole::kGreen}, {"blue", VertexRole::kBlue},
       {"r", VertexRole::kRed},     {"g", VertexRole::kGreen},     {"b", VertexRole::kBlue},
       {"diffuse_red", VertexRole::kRed}, {"diffuse_green", VertexRole::kGreen},
-      {"diffuse_blue", VertexRole::kBlue}};
+      {"diffuse_blue", VertexRole::kBlue}, {"texture_u", VertexRole::kU},
+      {"texture_v", VertexRole::kV}, {"s", VertexRole::kU}, {"t", VertexRole::kV}};
   for (const auto& [n, role] : roles) {
     if (name == n) return role;
   }
@@ -342,6 +371,8 @@ void StoreVertexValue(VertexRole role, bool integer, double v, std::size_t i, Tr
     case VertexRole::kRed: colour(0); break;
     case VertexRole::kGreen: colour(1); break;
     case VertexRole::kBlue: colour(2); break;
+    case VertexRole::kU: m->uvs[i].x() = static_cast<float>(v); break;
+    case VertexRole::kV: m->uvs[i].y() = static_cast<float>(v); break;
     case VertexRole::kNone: break;
   }
 }
@@ -376,11 +407,15 @@ std::string AsciiBodyProblem(const std::string& bytes, std::size_t body) {
 // read). Every value takes a byte or more: a count beyond the body is a lie, not an
 // allocation.
 std::string PrepareVertices(const std::vector<PlyElement>& elements, std::size_t body_bytes,
-                            TriangleMesh* mesh, long long* vertex_count, bool* has_normals) {
+                            TriangleMesh* mesh, long long* vertex_count, bool* has_normals,
+                            bool* has_uvs) {
   for (const PlyElement& e : elements) {
     if (e.name != "vertex") continue;
     *vertex_count = e.count;
-    for (const PlyProperty& p : e.properties) *has_normals |= RoleOf(p.name) == VertexRole::kNx;
+    for (const PlyProperty& p : e.properties) {
+      *has_normals |= RoleOf(p.name) == VertexRole::kNx;
+      *has_uvs |= RoleOf(p.name) == VertexRole::kU;
+    }
   }
   if (*vertex_count > static_cast<long long>(body_bytes)) {
     return "PLY header: " + std::to_string(*vertex_count) + " vertices in a body of " +
@@ -390,6 +425,7 @@ std::string PrepareVertices(const std::vector<PlyElement>& elements, std::size_t
   mesh->positions.assign(nv, Eigen::Vector3f::Zero());
   mesh->normals.assign(nv, Eigen::Vector3f::UnitZ());
   mesh->colours.assign(nv, Rgb{128, 128, 128});
+  if (*has_uvs) mesh->uvs.assign(nv, Eigen::Vector2f::Zero());
   return "";
 }
 
@@ -449,9 +485,9 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
     return "PLY header: unknown format '" + format + "'";
   }
   long long vertex_count = 0;
-  bool has_normals = false;
-  const std::string problem =
-      PrepareVertices(elements, bytes.size() - body, mesh, &vertex_count, &has_normals);
+  bool has_normals = false, has_uvs = false;
+  const std::string problem = PrepareVertices(elements, bytes.size() - body, mesh,
+                                              &vertex_count, &has_normals, &has_uvs);
   if (!problem.empty()) return problem;
   std::vector<std::uint32_t> polygon;
   if (ascii) {
@@ -502,7 +538,7 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
   return "";
 }
 
-std::string ReadPly(const std::string& bytes, TriangleMesh* mesh) {
+std::string ReadPly(const std::string& bytes, TriangleMesh* mesh, std::string* texture_file) {
   const std::size_t end = bytes.find("end_header");
   if (end == std::string::npos) return "PLY header has no end_header";
   std::size_t body = bytes.find('\n', end);
@@ -515,7 +551,7 @@ std::string ReadPly(const std::string& bytes, TriangleMesh* mesh) {
   }
   std::vector<PlyElement> elements;
   std::string format;
-  const std::string header = ReadPlyHeader(bytes, end, &elements, &format);
+  const std::string header = ReadPlyHeader(bytes, end, &elements, &format, texture_file);
   if (!header.empty()) return header;
   return ReadPlyBody(bytes, body, elements, format, mesh);
 }
@@ -542,6 +578,14 @@ void TriangleMesh::Validate() const {
         std::to_string(positions.size()) + " positions, " + std::to_string(normals.size()) +
         " normals, " + std::to_string(colours.size()) + " colours");
   }
+  if (!uvs.empty() && uvs.size() != positions.size()) {
+    throw std::invalid_argument("triangle mesh: expected no texture coordinates or one per vertex, got " +
+                                std::to_string(uvs.size()) + " for " +
+                                std::to_string(positions.size()) + " vertices");
+  }
+  if (texture && uvs.empty()) {
+    throw std::invalid_argument("triangle mesh: a texture needs texture coordinates");
+  }
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     for (std::uint32_t index : triangles[t]) {
       if (index >= positions.size()) {
@@ -554,6 +598,18 @@ void TriangleMesh::Validate() const {
 }
 
 void TriangleMesh::Append(const TriangleMesh& other) {
+  if (texture && other.texture && texture->hash != other.texture->hash) {
+    throw std::invalid_argument("triangle mesh: cannot join meshes with different textures");
+  }
+  if (!texture) texture = other.texture;
+  if (!uvs.empty() || !other.uvs.empty()) {
+    uvs.resize(positions.size(), Eigen::Vector2f::Zero());
+    if (other.uvs.empty()) {
+      uvs.resize(positions.size() + other.positions.size(), Eigen::Vector2f::Zero());
+    } else {
+      uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
+    }
+  }
   const auto base = static_cast<std::uint32_t>(positions.size());
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
   normals.insert(normals.end(), other.normals.begin(), other.normals.end());
@@ -565,7 +621,7 @@ void TriangleMesh::Append(const TriangleMesh& other) {
 namespace {
 
 // A mesh file in any other format assimp reads. Throws std::runtime_error(reason).
-TriangleMesh ReadWithAssimp(const std::string& path) {
+TriangleMesh ReadWithAssimp(const std::string& path, std::string* texture_file) {
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
   if (scene == nullptr) throw std::runtime_error(importer.GetErrorString());
@@ -582,7 +638,7 @@ TriangleMesh ReadWithAssimp(const std::string& path) {
       aiProcess_GenSmoothNormals);
   if (scene == nullptr) throw std::runtime_error(importer.GetErrorString());
   TriangleMesh mesh;
-  AppendNode(*scene, *scene->mRootNode, aiMatrix4x4(), &mesh);
+  AppendNode(*scene, *scene->mRootNode, aiMatrix4x4(), &mesh, texture_file);
   return mesh;
 }
 
@@ -606,17 +662,25 @@ TriangleMesh LoadMesh(const std::string& path) {
     for (char& ch : *s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   }
   TriangleMesh mesh;
+  std::string texture_file;
   if (ext == ".ply" || magic == "ply") {
-    const std::string problem = ReadPly(bytes, &mesh);
+    const std::string problem = ReadPly(bytes, &mesh, &texture_file);
     if (!problem.empty()) throw fail(problem);
   } else {
     try {
-      mesh = ReadWithAssimp(path);
+      mesh = ReadWithAssimp(path, &texture_file);
     } catch (const std::runtime_error& e) {
       throw fail(e.what());
     }
   }
   if (mesh.triangles.empty()) throw fail("no triangles");
+  if (!texture_file.empty()) {
+    if (mesh.uvs.empty()) throw fail("texture " + texture_file + " but no texture coordinates");
+    const std::filesystem::path texture_path(texture_file);
+    mesh.texture = LoadTexture(texture_path.is_absolute()
+                                   ? texture_file
+                                   : (std::filesystem::path(path).parent_path() / texture_path).string());
+  }
   try {
     mesh.Validate();
   } catch (const std::invalid_argument& e) {
@@ -634,10 +698,17 @@ void WritePly(const TriangleMesh& mesh, const std::string& path, double scale) {
   std::string text;
   text.reserve(64 * mesh.positions.size() + 16 * mesh.triangles.size() + 512);
   text += "ply\nformat ascii 1.0\n";
+  if (mesh.texture) {
+    const std::string texture_name = std::filesystem::path(path).stem().string() + ".png";
+    WriteTexturePng(*mesh.texture,
+                    (std::filesystem::path(path).parent_path() / texture_name).string());
+    text += "comment TextureFile " + texture_name + "\n";
+  }
   text += "element vertex " + std::to_string(mesh.positions.size()) + "\n";
   text += "property float x\nproperty float y\nproperty float z\n";
   text += "property float nx\nproperty float ny\nproperty float nz\n";
   text += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (!mesh.uvs.empty()) text += "property float texture_u\nproperty float texture_v\n";
   text += "element face " + std::to_string(mesh.triangles.size()) + "\n";
   text += "property list uchar uint vertex_indices\nend_header\n";
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
@@ -651,8 +722,14 @@ void WritePly(const TriangleMesh& mesh, const std::string& path, double scale) {
       text += ' ';
     }
     const Rgb& c = mesh.colours[i];
-    text += std::to_string(c[0]) + ' ' + std::to_string(c[1]) + ' ' + std::to_string(c[2]) +
-            '\n';
+    text += std::to_string(c[0]) + ' ' + std::to_string(c[1]) + ' ' + std::to_string(c[2]);
+    if (!mesh.uvs.empty()) {
+      for (int k = 0; k < 2; ++k) {
+        text += ' ';
+        AppendNumber(mesh.uvs[i][k], &text);
+      }
+    }
+    text += '\n';
   }
   for (const auto& t : mesh.triangles) {
     text += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' +
@@ -672,6 +749,70 @@ TriangleMesh MakeBox(const Eigen::Vector3d& size_m, const Rgb& colour) {
     }
   }
   return mesh;
+}
+
+BoxFaceAxes AxesOf(BoxFace face) {
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
+                        z = Eigen::Vector3d::UnitZ();
+  switch (face) {
+    case BoxFace::kMinusX: return {-y, z, -x};
+    case BoxFace::kPlusX: return {y, z, x};
+    case BoxFace::kMinusY: return {x, z, -y};
+    case BoxFace::kPlusY: return {-x, z, y};
+    case BoxFace::kBottom: return {x, -y, -z};
+    case BoxFace::kTop: return {x, y, z};
+  }
+  throw std::invalid_argument("AxesOf: unknown box face");
+}
+
+namespace {
+
+// A box whose faces get texture coordinates from uv(face, a, b): a, b in [0, 1] along the
+// face's right and up axes.
+template <typename Uv>
+TriangleMesh TexturedBox(const Eigen::Vector3d& size_m, const Uv& uv) {
+  TriangleMesh mesh;
+  const Eigen::Vector3d centre(0.0, 0.0, 0.5 * size_m.z());
+  for (int f = 0; f < 6; ++f) {
+    const BoxFaceAxes axes = AxesOf(static_cast<BoxFace>(f));
+    const double half_r = 0.5 * std::abs(axes.right.dot(size_m));
+    const double half_u = 0.5 * std::abs(axes.up.dot(size_m));
+    const Eigen::Vector3d face_centre =
+        centre + 0.5 * std::abs(axes.normal.dot(size_m)) * axes.normal;
+    const double a[4] = {0, 1, 1, 0}, b[4] = {0, 0, 1, 1};
+    Eigen::Vector3f corners[4];
+    for (int k = 0; k < 4; ++k) {
+      corners[k] = (face_centre + (2.0 * a[k] - 1.0) * half_r * axes.right +
+                    (2.0 * b[k] - 1.0) * half_u * axes.up)
+                       .cast<float>();
+    }
+    AddQuad(corners[0], corners[1], corners[2], corners[3], axes.normal.cast<float>(),
+            Rgb{255, 255, 255}, &mesh);
+    for (int k = 0; k < 4; ++k) {
+      mesh.uvs.push_back(uv(f, a[k], b[k], 2.0 * half_r, 2.0 * half_u).template cast<float>());
+    }
+  }
+  return mesh;
+}
+
+}  // namespace
+
+TriangleMesh MakeTiledBox(const Eigen::Vector3d& size_m, double tile_m) {
+  CheckSize(size_m, "MakeTiledBox");
+  if (!(tile_m > 0.0)) throw std::invalid_argument("MakeTiledBox: tile_m must be positive");
+  return TexturedBox(size_m, [tile_m](int, double a, double b, double width, double height) {
+    return Eigen::Vector2d(a * width / tile_m, b * height / tile_m);
+  });
+}
+
+TriangleMesh MakeAtlasBox(const Eigen::Vector3d& size_m) {
+  CheckSize(size_m, "MakeAtlasBox");
+  return TexturedBox(size_m, [](int f, double a, double b, double, double) {
+    const double m = kBoxAtlasMargin;
+    const double x_image = (f % 3 + m + a * (1.0 - 2.0 * m)) / 3.0;
+    const double y_from_top = (f / 3 + m + (1.0 - b) * (1.0 - 2.0 * m)) / 2.0;
+    return Eigen::Vector2d(x_image, 1.0 - y_from_top);
+  });
 }
 
 TriangleMesh MakeStripedBox(const Eigen::Vector3d& size_m, double stripe_m, const Rgb& a,

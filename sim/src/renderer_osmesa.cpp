@@ -28,7 +28,9 @@ constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_O;
 layout(location = 1) in vec3 normal_O;
 layout(location = 2) in vec3 vertex_colour;
+layout(location = 3) in vec2 uv_O;
 uniform mat4 clip_from_object;  // projection * X_CO * scale
+uniform mat4 world_from_object; // X_WO * scale
 uniform mat3 normal_to_world;   // R_WO * scale^-1: normals under a non-uniform scale
 uniform bool use_override;
 uniform vec3 override_colour;
@@ -36,32 +38,68 @@ uniform vec3 towards_light_W;  // unit
 uniform float diffuse;
 uniform float ambient;
 uniform vec3 light_rgb;
-out vec3 bgr;
+out vec3 bgr;         // albedo * shade, for surfaces without a texture
+out vec3 shade;       // light colour * (ambient + intensity * lambert)
+out vec2 uv;
+out vec3 normal_W;
+out vec3 position_W;
 void main() {
   gl_Position = clip_from_object * vec4(position_O, 1.0);
   // Lambert: albedo * light colour * (ambient + intensity * max(0, n . l)).
-  float lambert = max(dot(normalize(normal_to_world * normal_O), towards_light_W), 0.0);
+  normal_W = normalize(normal_to_world * normal_O);
+  float lambert = max(dot(normal_W, towards_light_W), 0.0);
   vec3 albedo = use_override ? override_colour : vertex_colour;
+  shade = light_rgb * (ambient + diffuse * lambert);
   bgr = (albedo * light_rgb * (ambient + diffuse * lambert)).bgr;
+  uv = uv_O;
+  position_W = (world_from_object * vec4(position_O, 1.0)).xyz;
 }
 )";
 
+// Textured surfaces take their albedo from the texture (v up, image rows top-down);
+// glossy ones add a Blinn-Phong highlight of the light's colour. Without either, the
+// colour is the vertex shader's, untouched.
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 bgr;
+in vec3 shade;
+in vec2 uv;
+in vec3 normal_W;
+in vec3 position_W;
 uniform uint instance;
+uniform bool use_texture;
+uniform sampler2D albedo_map;
+uniform float gloss;
+uniform float shininess;
+uniform vec3 eye_W;
+uniform vec3 towards_light_W;
+uniform vec3 light_rgb;
+uniform float diffuse;
 layout(location = 0) out vec4 out_bgra;
 layout(location = 1) out uint out_instance;
 void main() {
-  out_bgra = vec4(bgr, 1.0);  // stored as BGR so the readback is a plain copy
+  vec3 colour = bgr;  // stored as BGR so the readback is a plain copy
+  if (use_texture) colour = (texture(albedo_map, vec2(uv.x, 1.0 - uv.y)).rgb * shade).bgr;
+  if (gloss > 0.0) {
+    vec3 n = normalize(normal_W);
+    vec3 v = normalize(eye_W - position_W);
+    if (dot(n, v) < 0.0) n = -n;  // two-sided surfaces: the side the camera sees
+    float lit = dot(n, towards_light_W);
+    if (lit > 0.0) {
+      vec3 h = normalize(towards_light_W + v);
+      colour += (gloss * diffuse * light_rgb * pow(max(dot(n, h), 0.0), shininess)).bgr;
+    }
+  }
+  out_bgra = vec4(colour, 1.0);
   out_instance = instance;
 }
 )";
 
-// Interleaved vertex as uploaded: 28 bytes.
+// Interleaved vertex as uploaded: 36 bytes.
 struct GpuVertex {
   float position[3];
   float normal[3];
   std::uint8_t colour[4];
+  float uv[2];
 };
 
 struct GpuMesh {
@@ -70,6 +108,8 @@ struct GpuMesh {
   GLuint indices = 0;
   GLsizei index_count = 0;
   bool cull_back_faces = false;  // closed and outward-wound: back faces are never seen
+  bool has_uvs = false;
+  int texture = -1;  // the mesh's own texture (index into the renderer's), -1: none
 };
 
 // True when the mesh is a closed surface wound counter-clockwise seen from outside:
@@ -194,6 +234,7 @@ class OsMesaRenderer final : public Renderer {
       glDeleteBuffers(1, &m.vertices);
       glDeleteBuffers(1, &m.indices);
     }
+    if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     glDeleteRenderbuffers(3, renderbuffers_);
     glDeleteFramebuffers(1, &framebuffer_);
     glDeleteProgram(program_);
@@ -210,9 +251,13 @@ class OsMesaRenderer final : public Renderer {
         vertices[i].colour[k] = mesh.colours[i][k];
       }
       vertices[i].colour[3] = 255;
+      vertices[i].uv[0] = mesh.uvs.empty() ? 0.0f : mesh.uvs[i].x();
+      vertices[i].uv[1] = mesh.uvs.empty() ? 0.0f : mesh.uvs[i].y();
     }
     GpuMesh gpu;
     gpu.cull_back_faces = IsClosedOutward(mesh);
+    gpu.has_uvs = !mesh.uvs.empty();
+    if (mesh.texture) gpu.texture = AddTexture(*mesh.texture);
     gpu.index_count = static_cast<GLsizei>(3 * mesh.triangles.size());
     glGenVertexArrays(1, &gpu.vao);
     glBindVertexArray(gpu.vao);
@@ -235,10 +280,47 @@ class OsMesaRenderer final : public Renderer {
     glEnableVertexAttribArray(2);
     glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, stride,
                           reinterpret_cast<const void*>(offsetof(GpuVertex, colour)));
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(offsetof(GpuVertex, uv)));
     glBindVertexArray(0);
     CheckGl("AddMesh");
     meshes_.push_back(gpu);
     return static_cast<int>(meshes_.size()) - 1;
+  }
+
+  int AddTexture(const Texture& texture) override {
+    if (texture.width <= 0 || texture.height <= 0 ||
+        texture.rgb.size() != static_cast<std::size_t>(texture.width) * texture.height * 3) {
+      throw std::invalid_argument("AddTexture: a texture needs width x height x 3 bytes");
+    }
+    context_.MakeCurrent();
+    GLuint name = 0;
+    glGenTextures(1, &name);
+    glBindTexture(GL_TEXTURE_2D, name);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    // Row 0 of the image goes to t = 0; the shader looks up (u, 1 - v).
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, texture.width, texture.height, 0, GL_RGB,
+                 GL_UNSIGNED_BYTE, texture.rgb.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    CheckGl("AddTexture");
+    textures_.push_back(name);
+    return static_cast<int>(textures_.size()) - 1;
+  }
+
+  void ReleaseTexture(int id) override {
+    if (id < 0 || id >= static_cast<int>(textures_.size())) {
+      throw std::invalid_argument("ReleaseTexture: unknown texture " + std::to_string(id));
+    }
+    context_.MakeCurrent();
+    GLuint& name = textures_[static_cast<std::size_t>(id)];
+    if (name != 0) glDeleteTextures(1, &name);
+    name = 0;
   }
 
   void Render(const std::vector<RenderItem>& items, const perception::CameraIntrinsics& K,
@@ -263,6 +345,11 @@ class OsMesaRenderer final : public Renderer {
     glUniform1f(loc_.ambient, static_cast<float>(light.ambient));
     glUniform3f(loc_.light_rgb, static_cast<float>(light.colour_rgb.x()),
                 static_cast<float>(light.colour_rgb.y()), static_cast<float>(light.colour_rgb.z()));
+    glUniform3f(loc_.eye, static_cast<float>(X_WC.translation().x()),
+                static_cast<float>(X_WC.translation().y()),
+                static_cast<float>(X_WC.translation().z()));
+    glUniform1i(loc_.albedo_map, 0);
+    glActiveTexture(GL_TEXTURE0);
 
     const Eigen::Matrix4d clip_from_C = Projection(K);
     const Eigen::Isometry3d X_CW = X_WC.inverse();
@@ -277,8 +364,18 @@ class OsMesaRenderer final : public Renderer {
       const Eigen::Matrix3f normal_to_world =
           (item.X_WO.linear() * item.scale.cwiseInverse().asDiagonal()).cast<float>();
       const Eigen::Matrix4f clip_from_O_f = clip_from_O.cast<float>();
+      const Eigen::Matrix4f world_from_O_f =
+          (item.X_WO.matrix() *
+           Eigen::Vector4d(item.scale.x(), item.scale.y(), item.scale.z(), 1.0).asDiagonal())
+              .cast<float>();
       // Eigen's default storage is column-major, as GL expects.
       glUniformMatrix4fv(loc_.clip_from_object, 1, GL_FALSE, clip_from_O_f.data());
+      glUniformMatrix4fv(loc_.world_from_object, 1, GL_FALSE, world_from_O_f.data());
+      const int texture = item.texture >= 0 ? item.texture : mesh.texture;
+      glUniform1i(loc_.use_texture, texture >= 0 ? 1 : 0);
+      if (texture >= 0) glBindTexture(GL_TEXTURE_2D, textures_[static_cast<std::size_t>(texture)]);
+      glUniform1f(loc_.gloss, static_cast<float>(item.gloss));
+      glUniform1f(loc_.shininess, static_cast<float>(item.shininess));
       glUniformMatrix3fv(loc_.normal_to_world, 1, GL_FALSE, normal_to_world.data());
       glUniform1i(loc_.use_override, item.colour.has_value() ? 1 : 0);
       if (item.colour) {
@@ -294,6 +391,7 @@ class OsMesaRenderer final : public Renderer {
       glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
     }
     glBindVertexArray(0);
+    glBindTexture(GL_TEXTURE_2D, 0);
 
     ReadBack(width, height, out);
     CheckGl("Render");
@@ -303,6 +401,8 @@ class OsMesaRenderer final : public Renderer {
   struct Uniforms {
     GLint clip_from_object = -1, normal_to_world = -1, use_override = -1, override_colour = -1;
     GLint towards_light = -1, diffuse = -1, ambient = -1, light_rgb = -1, instance = -1;
+    GLint world_from_object = -1, use_texture = -1, albedo_map = -1, gloss = -1, shininess = -1;
+    GLint eye = -1;
   };
 
   static OsMesaParams Checked(const OsMesaParams& params) {
@@ -339,6 +439,12 @@ class OsMesaRenderer final : public Renderer {
     loc_.ambient = glGetUniformLocation(program_, "ambient");
     loc_.light_rgb = glGetUniformLocation(program_, "light_rgb");
     loc_.instance = glGetUniformLocation(program_, "instance");
+    loc_.world_from_object = glGetUniformLocation(program_, "world_from_object");
+    loc_.use_texture = glGetUniformLocation(program_, "use_texture");
+    loc_.albedo_map = glGetUniformLocation(program_, "albedo_map");
+    loc_.gloss = glGetUniformLocation(program_, "gloss");
+    loc_.shininess = glGetUniformLocation(program_, "shininess");
+    loc_.eye = glGetUniformLocation(program_, "eye_W");
   }
 
   void CheckInputs(const std::vector<RenderItem>& items, const Light& light,
@@ -358,6 +464,17 @@ class OsMesaRenderer final : public Renderer {
       if (!(items[i].scale.minCoeff() > 0.0)) {
         throw std::invalid_argument("Render: item " + std::to_string(i) +
                                     " needs a positive scale on every axis");
+      }
+      if (items[i].texture >= static_cast<int>(textures_.size()) ||
+          (items[i].texture >= 0 && (textures_[static_cast<std::size_t>(items[i].texture)] == 0 ||
+                                     !meshes_[static_cast<std::size_t>(items[i].mesh)].has_uvs))) {
+        throw std::invalid_argument("Render: item " + std::to_string(i) + " names texture " +
+                                    std::to_string(items[i].texture) +
+                                    ", which is unknown or released, or its mesh has no texture coordinates");
+      }
+      if (!(items[i].gloss >= 0.0 && items[i].gloss <= 1.0) || !(items[i].shininess >= 1.0)) {
+        throw std::invalid_argument("Render: item " + std::to_string(i) +
+                                    " needs gloss in [0, 1] and shininess >= 1");
       }
     }
   }
@@ -444,6 +561,7 @@ class OsMesaRenderer final : public Renderer {
   GLuint renderbuffers_[3] = {0, 0, 0};  // colour, instance, depth
   int fb_width_ = 0, fb_height_ = 0;
   std::vector<GpuMesh> meshes_;
+  std::vector<GLuint> textures_;
 };
 
 }  // namespace

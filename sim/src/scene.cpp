@@ -47,8 +47,29 @@ class IdSet {
   std::set<std::string> ever_;
 };
 
+// An object's `print` and `gloss`.
+void ParseLook(const std::string& file, const YAML::Node& n, ObjectDesc* o) {
+  if (const YAML::Node p = n["print"]) {
+    if (o->type != "unknown_box") Fail(file, p, "object '" + o->id + "': 'print' is for unknown_box");
+    const std::string text = p.IsScalar() ? p.Scalar() : "";
+    if (text == "true" || text == "false") {
+      o->print = text == "true";
+    } else {
+      o->print = true;
+      o->print_seed = yaml::Unsigned64(file, n, "print");
+    }
+  }
+  if (n["gloss"]) {
+    o->gloss = yaml::Number(file, n, "gloss");
+    if (!(*o->gloss >= 0.0 && *o->gloss <= 1.0)) {
+      Fail(file, n["gloss"], "object '" + o->id + "': 'gloss' must be in [0, 1]");
+    }
+  }
+}
+
 ObjectDesc ParseObject(const std::string& file, const YAML::Node& n, const Catalog& catalog) {
-  yaml::OnlyKeys(file, n, {"id", "type", "xyz", "on", "offset", "yaw_deg", "size", "colour"},
+  yaml::OnlyKeys(file, n,
+                 {"id", "type", "xyz", "on", "offset", "yaw_deg", "size", "colour", "print", "gloss"},
                  "an object");
   ObjectDesc o;
   o.line = yaml::Line(n);
@@ -87,6 +108,7 @@ ObjectDesc ParseObject(const std::string& file, const YAML::Node& n, const Catal
   } else if (n["size"] || n["colour"]) {
     Fail(file, n, "object '" + o.id + "': 'size' and 'colour' are only for parametric types");
   }
+  ParseLook(file, n, &o);
   return o;
 }
 
@@ -387,6 +409,60 @@ SensorModel SensorOf(const RobotDesc& robot) {
 
 namespace {
 
+// A surface's `surface` and `colour` keys in map (the others are the caller's).
+void ParseSurface(const std::string& file, const YAML::Node& map, const std::string& what,
+                  SurfaceDesc* out) {
+  if (map["surface"]) {
+    const std::string name = yaml::String(file, map, "surface");
+    const std::optional<SurfaceKind> kind = SurfaceKindNamed(name);
+    if (!kind) {
+      std::string names;
+      for (SurfaceKind k : SurfaceKinds()) names += std::string(names.empty() ? "" : ", ") + NameOf(k);
+      Fail(file, map["surface"], what + ": unknown surface '" + name + "', expected one of " + names);
+    }
+    out->kind = *kind;
+  }
+  if (map["colour"]) {
+    const Eigen::Vector3d c = Vec3(file, map, "colour");
+    if ((c.array() < 0.0).any() || (c.array() > 255.0).any()) {
+      Fail(file, map["colour"], what + ": 'colour' must be RGB in 0-255");
+    }
+    out->colour = Rgb{static_cast<std::uint8_t>(std::lround(c.x())),
+                      static_cast<std::uint8_t>(std::lround(c.y())),
+                      static_cast<std::uint8_t>(std::lround(c.z()))};
+  }
+}
+
+// `floor` and `room`.
+void ParseSurroundings(const std::string& file, const YAML::Node& root, SceneDescription* scene) {
+  if (const YAML::Node f = root["floor"]) {
+    if (!f.IsMap()) Fail(file, f, "'floor' must be a mapping {surface, colour}");
+    yaml::OnlyKeys(file, f, {"surface", "colour"}, "'floor'");
+    ParseSurface(file, f, "'floor'", &scene->floor);
+  }
+  if (const YAML::Node r = root["room"]) {
+    if (!r.IsMap()) Fail(file, r, "'room' must be a mapping {walls, height, surface, colour}");
+    yaml::OnlyKeys(file, r, {"walls", "height", "surface", "colour"}, "'room'");
+    RoomDesc room;
+    if (r["walls"]) room.walls_m = yaml::Numbers(file, r, "walls", 4);
+    if (!(room.walls_m.cwiseAbs().maxCoeff() <= SceneLimits::kWorldRadiusM)) {
+      Fail(file, r["walls"], "'room': 'walls' must lie within " +
+                                 std::to_string(static_cast<int>(SceneLimits::kWorldRadiusM)) +
+                                 " m of the origin");
+    }
+    if (!(room.walls_m[0] < room.walls_m[1] && room.walls_m[2] < room.walls_m[3])) {
+      Fail(file, r["walls"], "'room': 'walls' must be [x_min, x_max, y_min, y_max] with min < max");
+    }
+    if (r["height"]) room.height_m = yaml::Number(file, r, "height");
+    if (!(room.height_m > 0.0 && room.height_m <= 10.0)) {
+      Fail(file, r["height"], "'room': 'height' must be in (0, 10] m");
+    }
+    ParseSurface(file, r, "'room'", &room.surface);
+    scene->room = room;
+    scene->lines.room = yaml::Line(r);
+  }
+}
+
 // `support` and `table`.
 void ParseSupport(const std::string& file, const YAML::Node& root, SceneDescription* out) {
   SceneDescription& scene = *out;
@@ -395,9 +471,10 @@ void ParseSupport(const std::string& file, const YAML::Node& root, SceneDescript
     scene.support = Support::kTable;
     TableDesc table;
     if (const YAML::Node t = root["table"]) {
-      yaml::OnlyKeys(file, t, {"size", "xyz"}, "'table'");
+      yaml::OnlyKeys(file, t, {"size", "xyz", "surface", "colour"}, "'table'");
       if (t["size"]) table.size_m = Vec3(file, t, "size");
       if (t["xyz"]) table.xyz_m = Vec3(file, t, "xyz");
+      ParseSurface(file, t, "'table'", &table.surface);
       if ((table.size_m.array() <= 0.0).any()) Fail(file, t["size"], "'size' must be positive");
     }
     scene.table = table;
@@ -497,8 +574,8 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
   const YAML::Node root = yaml::LoadText(text, file);
   if (!root.IsMap()) Fail(file, root, "a scene must be a YAML mapping");
   yaml::OnlyKeys(file, root,
-                 {"name", "seed", "support", "table", "robot", "light", "objects", "steps",
-                  "expect", "stack"},
+                 {"name", "seed", "support", "table", "floor", "room", "robot", "light", "objects",
+                  "steps", "expect", "stack"},
                  "the scene");
   SceneDescription scene;
   scene.path = file;
@@ -512,6 +589,7 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
     scene.seed = yaml::Unsigned64(file, root, "seed");
   }
   ParseSupport(file, root, &scene);
+  ParseSurroundings(file, root, &scene);
   if (const YAML::Node r = root["robot"]) ParseRobot(file, r, presets, &scene.robot);
 
   if (!scene.robot.sensor) {
@@ -603,7 +681,15 @@ std::string ObjectYaml(const ObjectDesc& o) {
   if (o.xyz_m) s += ", xyz: " + List(*o.xyz_m);
   if (o.on) s += ", on: " + *o.on + ", offset: " + List(o.offset_m);
   if (o.yaw_rad != 0.0) s += ", yaw_deg: " + Num(o.yaw_rad * kRadToDeg);
+  if (o.print) s += ", print: " + (o.print_seed ? std::to_string(*o.print_seed) : std::string("true"));
+  if (o.gloss) s += ", gloss: " + Num(*o.gloss);
   return s + "}";
+}
+
+std::string SurfaceYaml(const SurfaceDesc& d) {
+  const Rgb& c = d.colour;
+  return std::string("surface: ") + NameOf(d.kind) + ", colour: [" + std::to_string(c[0]) +
+         ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + "]";
 }
 
 std::string LightYaml(const LightDesc& l, bool direction) {
@@ -666,9 +752,21 @@ std::string SceneToYaml(const SceneDescription& scene) {
   y << "name: " << scene.name << "\nseed: " << scene.seed << "\n";
   if (scene.support == Support::kTable && scene.table) {
     y << "support: table\ntable: {size: " << List(scene.table->size_m)
-      << ", xyz: " << List(scene.table->xyz_m) << "}\n";
+      << ", xyz: " << List(scene.table->xyz_m);
+    if (scene.table->surface.kind != TableDesc{}.surface.kind ||
+        scene.table->surface.colour != TableDesc{}.surface.colour) {
+      y << ", " << SurfaceYaml(scene.table->surface);
+    }
+    y << "}\n";
   } else {
     y << "support: ground\n";
+  }
+  if (scene.floor.kind != SurfaceDesc{}.kind || scene.floor.colour != SurfaceDesc{}.colour) {
+    y << "floor: {" << SurfaceYaml(scene.floor) << "}\n";
+  }
+  if (scene.room) {
+    y << "room: {walls: " << List(scene.room->walls_m) << ", height: " << Num(scene.room->height_m)
+      << ", " << SurfaceYaml(scene.room->surface) << "}\n";
   }
   const RobotDesc& r = scene.robot;
   y << "robot:\n  camera: " << r.camera << "\n  mount: {xyz: " << List(r.mount_xyz_m)

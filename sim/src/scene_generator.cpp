@@ -10,6 +10,7 @@
 
 #include "scenecheck/sim/mesh.h"
 #include "scenecheck/sim/random.h"
+#include "scenecheck/sim/scene_grammar.h"
 #include "scenecheck/perception/one_line.h"
 
 namespace scenecheck::sim {
@@ -243,6 +244,12 @@ SceneGeneratorParams ParseGeneratorSpec(const std::string& spec) {
                                     "': 'support' must be "
                                     "table or ground, got '" +
                                     value + "'");
+    } else if (key == "looks") {
+      if (value != "plain" && value != "real") {
+        throw std::invalid_argument("generator spec '" + spec +
+                                    "': 'looks' must be plain or real, got '" + value + "'");
+      }
+      p.looks = value;
     } else if (key == "camera") {
       if (value.empty())
         throw std::invalid_argument("generator spec '" + spec + "': empty 'camera'");
@@ -250,7 +257,7 @@ SceneGeneratorParams ParseGeneratorSpec(const std::string& spec) {
     } else {
       throw std::invalid_argument("generator spec '" + spec + "': unknown key '" + key +
                                   "' (expected kind, objects, towers, near, unknown, tower_min, "
-                                  "tower_max, support or camera)");
+                                  "tower_max, support, camera or looks)");
     }
   }
   try {
@@ -578,6 +585,7 @@ SceneDescription GenerateScene(const SceneGeneratorParams& params, const Catalog
   }
   std::sort(scene.objects.begin(), scene.objects.end(),
             [](const ObjectDesc& a, const ObjectDesc& b) { return a.id < b.id; });
+  if (params.looks == "real") DrawLooks(LookParams{}, seed, &scene);
   return scene;
 }
 

@@ -228,6 +228,7 @@ void SceneGrammarParams::Validate() const {
         temperature_max_k <= 40000.0)) {
     bad("temperatures must satisfy 1000 <= min <= max <= 40000 K");
   }
+  looks.Validate();
 }
 
 SceneDescription GenerateGrammarScene(const SceneGrammarParams& params, const Catalog& catalog,
@@ -320,7 +321,90 @@ SceneDescription GenerateGrammarScene(const SceneGrammarParams& params, const Ca
   scene.light.intensity *= s;
   scene.light.ambient *= s;
   scene.light.temperature_k = rng.Uniform(params.temperature_min_k, params.temperature_max_k);
+  DrawLooks(params.looks, seed, &scene);
   return scene;
+}
+
+LookParams LookParams::Plain() {
+  LookParams p;
+  p.textured_share = p.room_share = p.print_share = p.gloss_share = 0.0;
+  p.light_direction = false;
+  return p;
+}
+
+void LookParams::Validate() const {
+  const std::pair<const char*, double> shares[] = {{"textured_share", textured_share},
+                                                   {"room_share", room_share},
+                                                   {"print_share", print_share},
+                                                   {"gloss_share", gloss_share}};
+  for (const auto& [name, share] : shares) {
+    if (!(share >= 0.0 && share <= 1.0)) {
+      throw std::invalid_argument(std::string("looks: ") + name + " must be in [0, 1]");
+    }
+  }
+}
+
+namespace {
+
+// Surfaces people put boxes on and walk on, in colours such surfaces have.
+struct Palette {
+  SurfaceKind kind;
+  Rgb colour;
+};
+const std::vector<Palette> kTableTops = {
+    {SurfaceKind::kWood, {180, 140, 95}},     {SurfaceKind::kWood, {120, 85, 60}},
+    {SurfaceKind::kWood, {205, 165, 120}},    {SurfaceKind::kLaminate, {225, 225, 220}},
+    {SurfaceKind::kLaminate, {165, 165, 160}}, {SurfaceKind::kLaminate, {200, 185, 160}},
+    {SurfaceKind::kLaminate, {70, 70, 72}}};
+const std::vector<Palette> kFloors = {
+    {SurfaceKind::kTiles, {200, 195, 185}},  {SurfaceKind::kTiles, {150, 150, 150}},
+    {SurfaceKind::kParquet, {170, 120, 80}}, {SurfaceKind::kParquet, {195, 155, 105}},
+    {SurfaceKind::kCarpet, {110, 110, 120}}, {SurfaceKind::kCarpet, {140, 95, 75}}};
+const std::vector<Rgb> kWalls = {{232, 230, 222}, {215, 210, 195}, {200, 210, 215}, {225, 215, 200}};
+
+template <typename T>
+const T& PickFrom(const std::vector<T>& v, Rng* rng) {
+  return v[static_cast<std::size_t>(rng->UniformInt(0, static_cast<int>(v.size()) - 1))];
+}
+
+}  // namespace
+
+void DrawLooks(const LookParams& params, std::uint64_t seed, SceneDescription* scene) {
+  params.Validate();
+  Rng rng(SeedFor(seed, 1, RandomPurpose::kSurfaces));
+  if (rng.Uniform() < params.textured_share) {
+    const Palette floor = PickFrom(kFloors, &rng);
+    scene->floor = {floor.kind, floor.colour};
+    const Palette top = PickFrom(kTableTops, &rng);
+    if (scene->table) scene->table->surface = {top.kind, top.colour};
+  }
+  if (rng.Uniform() < params.room_share) {
+    // Walls 0.6-2.5 m behind what the camera looks at, 0.8-2 m behind the robot,
+    // 1.5-3 m to each side.
+    double far_x = scene->robot.base_xy_m.x() + 2.0;
+    for (const ObjectDesc& o : scene->objects) {
+      if (o.xyz_m) far_x = std::max(far_x, o.xyz_m->x() + 0.3);
+    }
+    if (scene->table) far_x = std::max(far_x, scene->table->xyz_m.x() + 0.5 * scene->table->size_m.x());
+    RoomDesc room;
+    const double y = scene->robot.base_xy_m.y();
+    room.walls_m = {scene->robot.base_xy_m.x() - rng.Uniform(0.8, 2.0), far_x + rng.Uniform(0.6, 2.5),
+                    y - rng.Uniform(1.5, 3.0), y + rng.Uniform(1.5, 3.0)};
+    room.height_m = rng.Uniform(2.4, 3.0);
+    room.surface = {SurfaceKind::kPaint, PickFrom(kWalls, &rng)};
+    scene->room = room;
+  }
+  for (ObjectDesc& o : scene->objects) {
+    if (o.type == "unknown_box" && rng.Uniform() < params.print_share) o.print = true;
+    if (rng.Uniform() < params.gloss_share) o.gloss = rng.Uniform(0.1, 0.6);
+  }
+  if (params.light_direction) {
+    const double azimuth = rng.Uniform(-M_PI, M_PI);
+    const double elevation = rng.Uniform(30.0, 80.0) * kDegToRad;
+    scene->light.direction_W = Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                               std::cos(elevation) * std::sin(azimuth),
+                                               std::sin(elevation));
+  }
 }
 
 }  // namespace scenecheck::sim

@@ -11,6 +11,9 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include "scenecheck/sim/random.h"
+#include "scenecheck/sim/texture.h"
+
 namespace scenecheck::sim {
 namespace {
 
@@ -160,6 +163,8 @@ struct Body {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_O = Eigen::Vector3d::Zero();  ///< centre of mass in O
   std::optional<Rgb> colour;
+  std::shared_ptr<const Texture> texture;  ///< a print, replacing the mesh's look
+  double gloss = 0.0;
   std::uint16_t instance = 0;
   bool in_world = false;
   std::unique_ptr<btCollisionShape> shape;
@@ -205,6 +210,8 @@ struct World::Impl {
 
   std::map<std::string, std::unique_ptr<TriangleMesh>> meshes;  // by path or key
   std::vector<std::unique_ptr<Body>> bodies;  // table and ground first, then objects
+  std::vector<Visual> scenery;                // drawn only: the room's walls
+  bool drawn = true;  // false for the stability oracle's copies: no textures to make
   std::uint16_t next_instance = 1;
 
   std::int64_t steps = 0;
@@ -255,6 +262,43 @@ struct World::Impl {
     return it->second.get();
   }
 
+  /// A box of the given size with a surface's look: a flat colour, or a tile of its
+  /// texture (drawn from the scene seed and `which`) repeating at its physical size.
+  const TriangleMesh* SurfaceMesh(const std::string& key, const Eigen::Vector3d& size_m,
+                                  const SurfaceDesc& surface, int which) {
+    return Mesh(key, [&] {
+      if (surface.kind == SurfaceKind::kPlain || !drawn) return MakeBox(size_m, surface.colour);
+      TriangleMesh mesh = MakeTiledBox(size_m, TileMetres(surface.kind));
+      mesh.texture = MakeSurfaceTile(surface.kind, surface.colour,
+                                     SeedFor(scene.seed, which, RandomPurpose::kSurfaces));
+      return mesh;
+    });
+  }
+
+  /// The room's walls (scenery: drawn, never simulated), along the rectangle, 5 cm thick,
+  /// outside it.
+  void BuildRoom() {
+    if (!scene.room) return;
+    const RoomDesc& r = *scene.room;
+    const double t = 0.05, x0 = r.walls_m[0], x1 = r.walls_m[1], y0 = r.walls_m[2],
+                 y1 = r.walls_m[3];
+    const double lx = x1 - x0 + 2 * t, ly = y1 - y0 + 2 * t;
+    const struct {
+      Eigen::Vector3d size, bottom_centre;
+    } walls[4] = {
+        {{t, ly, r.height_m}, {x1 + 0.5 * t, 0.5 * (y0 + y1), 0.0}},
+        {{t, ly, r.height_m}, {x0 - 0.5 * t, 0.5 * (y0 + y1), 0.0}},
+        {{lx, t, r.height_m}, {0.5 * (x0 + x1), y1 + 0.5 * t, 0.0}},
+        {{lx, t, r.height_m}, {0.5 * (x0 + x1), y0 - 0.5 * t, 0.0}},
+    };
+    for (int k = 0; k < 4; ++k) {
+      Visual v;
+      v.mesh = SurfaceMesh("builtin:wall" + std::to_string(k), walls[k].size, r.surface, 3 + k);
+      v.X_WO = PoseXyzYaw(walls[k].bottom_centre, 0.0);
+      scenery.push_back(v);
+    }
+  }
+
   Body& AddStatic(BodyKind kind, std::unique_ptr<btCollisionShape> shape,
                   const Eigen::Isometry3d& X_WB, double friction) {
     auto b = std::make_unique<Body>();
@@ -276,9 +320,7 @@ struct World::Impl {
     auto& ground = AddStatic(BodyKind::kGround,
                              std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0),
                              Eigen::Isometry3d::Identity(), 0.8);
-    ground.mesh = Mesh("builtin:ground", [] {
-      return MakeBox(Eigen::Vector3d(20.0, 20.0, 0.01), Rgb{150, 140, 125});
-    });
+    ground.mesh = SurfaceMesh("builtin:ground", Eigen::Vector3d(20.0, 20.0, 0.01), scene.floor, 1);
     ground.size_m = Eigen::Vector3d(20.0, 20.0, 0.01);
     ground.com_O = Eigen::Vector3d(0, 0, 0.01);  // draw the slab just below z = 0
     if (scene.table) {
@@ -298,7 +340,7 @@ struct World::Impl {
       const Eigen::Isometry3d X_WB =
           PoseXyzYaw(t.xyz_m + Eigen::Vector3d(0, 0, 0.5 * t.size_m.z()), 0.0);
       auto& table = AddStatic(BodyKind::kTable, std::move(shape), X_WB, 0.6);
-      table.mesh = Mesh("builtin:table", [&] { return MakeBox(t.size_m, Rgb{185, 160, 120}); });
+      table.mesh = SurfaceMesh("builtin:table", t.size_m, t.surface, 2);
       table.size_m = t.size_m;
       table.com_O = Eigen::Vector3d(0, 0, 0.5 * t.size_m.z());
     }
@@ -334,6 +376,8 @@ struct World::Impl {
       b->scale = desc.size_m->cwiseQuotient(bounds.sizes());
       b->colour = desc.colour;
     }
+    b->gloss = desc.gloss.value_or(entry.gloss);
+    if (desc.print && drawn) b->texture = PrintOf(desc, entry, *b->mesh);
     b->size_m = bounds.sizes().cwiseProduct(b->scale);
     b->com_O = Centroid(*b->mesh).cwiseProduct(b->scale);
     b->instance = next_instance++;
@@ -373,6 +417,23 @@ struct World::Impl {
     b->in_world = true;
     bodies.push_back(std::move(b));
     return *bodies.back();
+  }
+
+  /// The print of a printed unknown box: its own seed, else one drawn from the scene
+  /// seed and the object's id.
+  std::shared_ptr<const Texture> PrintOf(const ObjectDesc& desc, const CatalogEntry& entry,
+                                         const TriangleMesh& mesh) const {
+    if (mesh.uvs.empty()) {
+      throw std::runtime_error(scene.path + ":" + std::to_string(desc.line) + ": object '" +
+                               desc.id + "': 'print' needs texture coordinates in " +
+                               entry.mesh_path + " (a box atlas, see MakeAtlasBox)");
+    }
+    std::uint64_t id_hash = 1469598103934665603ULL;  // FNV-1a: the same in every build
+    for (const char c : desc.id) id_hash = (id_hash ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
+    const std::uint64_t seed =
+        desc.print_seed ? *desc.print_seed
+                        : SeedFor(scene.seed, static_cast<std::int64_t>(id_hash), RandomPurpose::kSurfaces);
+    return MakePrintAtlas(*desc.size_m, *desc.colour, seed);
   }
 
   /// Pose for an object described by xyz or `on: id` (+ offset in the support's frame).
@@ -526,6 +587,7 @@ struct World::Impl {
 World::World(const SceneDescription& scene, const Catalog& catalog, WorldParams params)
     : impl_(std::make_unique<Impl>(scene, catalog, params)) {
   impl_->BuildSupport();
+  impl_->BuildRoom();
   for (const ObjectDesc& d : impl_->scene.objects) {
     impl_->AddObject(d, impl_->InitialPose(d));
   }
@@ -605,10 +667,13 @@ std::vector<Visual> World::Visuals() const {
     v.mesh = b->mesh;
     v.scale = b->scale;
     v.colour = b->colour;
+    v.texture = b->texture;
+    v.gloss = b->gloss;
     v.instance = b->instance;
     v.X_WO = b->X_WO();
     out.push_back(v);
   }
+  out.insert(out.end(), impl_->scenery.begin(), impl_->scenery.end());
   return out;
 }
 
@@ -876,6 +941,7 @@ StabilityTruth World::Stability(const std::string& top, const std::string& botto
   // Forward simulation of a copy: every object as it is now (the held one excluded,
   // so nothing touches the stack), simulated for the horizon.
   Impl copy(me.scene, *me.catalog, me.params);
+  copy.drawn = false;
   copy.BuildSupport();
   for (const auto& b : me.bodies) {
     if (b->kind != BodyKind::kObject || !b->in_world) continue;

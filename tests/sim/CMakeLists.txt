@@ -1,6 +1,6 @@
 # Rendering and meshes (OSMesa, assimp).
 scenecheck_add_test(sim_render_tests
-  SOURCES mesh_test.cpp renderer_test.cpp
+  SOURCES mesh_test.cpp renderer_test.cpp renderer_texture_test.cpp texture_test.cpp
   LIBS scenecheck::sim opencv_imgproc yaml-cpp)
 # Scenes, catalog, Bullet world and the ground-truth oracle.
 scenecheck_add_test(sim_world_tests
@@ -8,5 +8,5 @@ scenecheck_add_test(sim_world_tests
   LIBS scenecheck::sim)
 # The sensor model (depth and colour noise, presets), visibility truth, the scene generator.
 scenecheck_add_test(sim_sensor_tests
-  SOURCES sensor_test.cpp ground_truth_test.cpp scene_generator_test.cpp
+  SOURCES sensor_test.cpp ground_truth_test.cpp scene_generator_test.cpp surroundings_test.cpp
   LIBS scenecheck::sim opencv_imgproc)

@@ -246,6 +246,60 @@ TEST(SceneGeneratorTest, SpecParsesKeysAndNamesBadOnes) {
   EXPECT_THAT(error("random:objects=3,towers=2"), HasSubstr("cannot make 2 towers"));
   EXPECT_THAT(error("random:kind=free,towers=1"), HasSubstr("kind 'free'"));
   EXPECT_THAT(error("random:objects"), HasSubstr("expected key=value"));
+  EXPECT_EQ(ParseGeneratorSpec("random:looks=real").looks, "real");
+  EXPECT_THAT(error("random:looks=shiny"), HasSubstr("'looks' must be plain or real"));
+}
+
+// The grammar's looks come from their own stream: the layout is the same with or without
+// them, and each share is what it says.
+TEST(SceneGeneratorTest, LooksChangeNoLayoutAndFollowTheirShares) {
+  SceneGrammarParams real, plain, all;
+  plain.looks = LookParams::Plain();
+  all.looks.textured_share = all.looks.room_share = all.looks.print_share = 1.0;
+  int printed = 0, unknown_boxes = 0, rooms = 0, textured = 0, glossy = 0, objects = 0, scenes = 0;
+  for (std::uint64_t seed = 1; seed <= 60; ++seed) {
+    SceneDescription r, p, a;
+    try {
+      r = GenerateGrammarScene(real, testing::ProjectCatalog(), seed, "g");
+      p = GenerateGrammarScene(plain, testing::ProjectCatalog(), seed, "g");
+      a = GenerateGrammarScene(all, testing::ProjectCatalog(), seed, "g");
+    } catch (const std::runtime_error&) {
+      continue;
+    }
+    ++scenes;
+    ASSERT_EQ(r.objects.size(), p.objects.size());
+    for (std::size_t i = 0; i < r.objects.size(); ++i) {
+      EXPECT_EQ(r.objects[i].xyz_m.has_value(), p.objects[i].xyz_m.has_value());
+      if (r.objects[i].xyz_m) EXPECT_EQ(*r.objects[i].xyz_m, *p.objects[i].xyz_m) << "seed " << seed;
+      EXPECT_FALSE(p.objects[i].print || p.objects[i].gloss) << "plain has neither";
+      if (a.objects[i].type == "unknown_box") EXPECT_TRUE(a.objects[i].print) << "share 1";
+      ++objects;
+      glossy += r.objects[i].gloss.has_value();
+      if (r.objects[i].type == "unknown_box") {
+        ++unknown_boxes;
+        printed += r.objects[i].print;
+      }
+    }
+    EXPECT_EQ(r.robot.mount_xyz_m, p.robot.mount_xyz_m);
+    EXPECT_FALSE(p.room.has_value());
+    EXPECT_EQ(p.floor.kind, SurfaceKind::kPlain);
+    ASSERT_TRUE(a.room.has_value());
+    // The room holds the robot and every object.
+    const Eigen::Vector4d& w = a.room->walls_m;
+    EXPECT_LT(w[0], a.robot.base_xy_m.x());
+    for (const ObjectDesc& o : a.objects) {
+      if (o.xyz_m) EXPECT_LT(o.xyz_m->x(), w[1] - 0.5) << "seed " << seed;
+    }
+    rooms += r.room.has_value();
+    textured += r.floor.kind != SurfaceKind::kPlain;
+    EXPECT_NO_THROW(ValidateScene(a, testing::ProjectCatalog()));
+  }
+  // Defaults: 3 in 4 scenes with a room and textures, half the boxes printed, 30 % gloss.
+  ASSERT_GT(scenes, 40);
+  EXPECT_NEAR(rooms / double(scenes), 0.75, 0.15);
+  EXPECT_NEAR(textured / double(scenes), 0.75, 0.15);
+  EXPECT_NEAR(printed / double(unknown_boxes), 0.5, 0.15);
+  EXPECT_NEAR(glossy / double(objects), 0.3, 0.1);
 }
 
 TEST(SceneGeneratorTest, CrowdedSurfaceIsAClearError) {

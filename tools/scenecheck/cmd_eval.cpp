@@ -126,7 +126,10 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
     std::cout << "\n";
   };
   const harness::RelationsReport report = harness::EvalRelations(catalog, options);
-  std::cout << "\nprotocol: " << report.scenes << " scenes (" << options.mix << " mix), seed "
+  const std::string looks =
+      !options.looks.empty() ? options.looks : (options.mix == "broad" ? "real" : "plain");
+  std::cout << "\nprotocol: " << report.scenes << " scenes (" << options.mix << " mix, " << looks
+            << " looks), seed "
             << options.seed << "; frames " << options.settle_frames + 1 << "-" << options.frames
             << " of each scored (the KB settles for " << options.settle_frames
             << "); a draw is replaced when an object is under "
@@ -352,6 +355,10 @@ CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOpt
                  "paper (towers, near pairs, free objects) or broad (the scene grammar: bridges, "
                  "pyramids, plates, mixed known/unknown, unknown solids, free objects)")
       ->check(CLI::IsMember({"paper", "broad"}));
+  re->add_option("--looks", relations->options.looks,
+                 "plain (flat colours) or real (textured table and floor, walls, printed boxes, "
+                 "gloss, a drawn light direction); default plain for the paper mix, real for broad")
+      ->check(CLI::IsMember({"plain", "real"}));
   re->add_option("--settle-frames", relations->options.settle_frames,
                  "frames the KB is given before every later frame is scored")
       ->check(CLI::Range(0, 999));

@@ -36,6 +36,9 @@ constexpr char kInputHelp[] =
     "  tower_min=N, tower_max=N     blocks per tower (default 2, 3)\n"
     "  support=table|ground         where they stand (default table)\n"
     "  camera=PRESET                camera preset of sim/cameras.yaml (default xtion)\n"
+    "  looks=plain|real             flat colours, or textured table and floor, walls, printed\n"
+    "                               boxes, gloss, a drawn light direction (default: plain for\n"
+    "                               towers..mixed, real for the grammar's kinds)\n"
     "e.g. random:kind=towers,objects=8. Each BOP scene is a new random scene.";
 
 /// "1:05" / "1:02:03".

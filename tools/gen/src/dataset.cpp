@@ -131,6 +131,7 @@ sim::SceneDescription SceneFor(const Source& src, const sim::Catalog& catalog, i
   sim::SceneGrammarParams g;
   if (src.params.grammar != "broad") g.first_motif = src.params.grammar;
   g.camera = src.params.camera;
+  if (src.params.looks == "plain") g.looks = sim::LookParams::Plain();
   // A draw whose motifs do not fit apart is drawn again, from the next seed of the chain.
   std::uint64_t s = seed;
   for (int attempt = 0; attempt < 100; ++attempt, s = sim::Mix64(s)) {

@@ -134,8 +134,10 @@ std::optional<sim::SceneDescription> DrawScene(const RelationsEvalOptions& optio
   params.table.size_m = Eigen::Vector3d(1.0, 0.8, 0.72);
   params.table.xyz_m = Eigen::Vector3d(1.3, 0.0, 0.0);
   params.edge_margin_m = 0.08;
+  params.looks = options.looks;
   sim::SceneGrammarParams grammar;
   grammar.first_motif = kind_name;
+  if (options.looks == "plain") grammar.looks = sim::LookParams::Plain();
   sim::SceneDescription scene;
   try {
     const std::uint64_t seed = sim::SeedFor(options.seed + 0x1000003ULL * attempt, i,

@@ -341,6 +341,9 @@ std::string CacheKey(const sim::Catalog& catalog, const TrainingParams& params) 
     d.Add(e.colour.value_or(""));
     d.Add(Num(e.size_m->x()) + "," + Num(e.size_m->y()) + "," + Num(e.size_m->z()));
     d.Add(ReadBytes(e.mesh_path));
+    // A textured mesh looks like its texture: that file is an input too.
+    const sim::TriangleMesh mesh = sim::LoadMesh(e.mesh_path);
+    if (mesh.texture) d.Add(std::to_string(mesh.texture->hash));
   }
   return d.Hex();
 }

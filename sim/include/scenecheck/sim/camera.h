@@ -106,6 +106,16 @@ class RgbdCamera {
   // once it is gone (the next World may reuse the addresses), and the renderer cannot
   // forget a mesh, so each distinct mesh is uploaded once for the camera's life.
   std::unordered_map<std::uint64_t, int> mesh_ids_;
+  // Textures by content (Texture::hash), with the capture that last drew them; unlike
+  // meshes, these are freed once unused (see ReleaseUnusedTextures).
+  struct UploadedTexture {
+    int id = -1;
+    std::uint64_t last_capture = 0;
+  };
+  std::unordered_map<std::uint64_t, UploadedTexture> textures_;
+  std::uint64_t captures_ = 0;
+  int TextureId(const Texture& texture);
+  void ReleaseUnusedTextures();
   std::vector<RenderItem> items_;  // reused per frame
   // TrueFacts of the last capture and the object states it was computed for: a world
   // that has not moved has the same facts (and a contact query costs ~2 ms).

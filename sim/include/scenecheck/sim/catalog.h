@@ -22,6 +22,7 @@ struct CatalogEntry {
   double density_kg_m3 = 0.0;
   double friction = 0.6;
   double rolling_friction = 0.0;
+  double gloss = 0.0;                 ///< specular reflectance in [0, 1] (0: matte)
   /// Parametric types (unknown_box) take size and colour from the scene.
   bool parametric() const { return !size_m.has_value(); }
 };

@@ -20,6 +20,7 @@ enum class RandomPurpose : std::uint64_t {
   kLight = 5,        ///< per generated scene: illumination
   kDepthHoles = 6,   ///< per frame: where a depth_holes fault drops the readings
   kHuntEvents = 7,   ///< per hunted scene: the steps drawn before its last look
+  kSurfaces = 8,     ///< per scene: the textures of its table, floor, walls and prints
 };
 
 /// SplitMix64's output function: a bijective 64-bit mix with full avalanche.

@@ -31,6 +31,12 @@ struct RenderItem {
   Eigen::Vector3d scale = Eigen::Vector3d::Ones(); ///< per-axis scale in O
   std::optional<Rgb> colour;                      ///< overrides the mesh's vertex colours
   std::uint16_t instance = 0;                     ///< written to the instance image; 0 = none
+  /// A texture of Renderer::AddTexture that replaces the mesh's own (or its colours); the
+  /// mesh must have texture coordinates. -1: the mesh's own texture, if any.
+  int texture = -1;
+  /// Specular reflectance in [0, 1] (0: matte) and the highlight's Blinn-Phong exponent.
+  double gloss = 0.0;
+  double shininess = 40.0;
 };
 
 /// The images of one render, all K.width() x K.height(), rows top-down.
@@ -51,10 +57,18 @@ class Renderer {
   /// from inside it); any other mesh is drawn two-sided. Throws std::invalid_argument
   /// for an invalid mesh (TriangleMesh::Validate).
   virtual int AddMesh(const TriangleMesh& mesh) = 0;
+  /// Uploads a texture once (mipmapped, repeating); returns its id for
+  /// RenderItem::texture. A mesh's own texture is uploaded by AddMesh.
+  virtual int AddTexture(const Texture& texture) = 0;
+  /// Frees a texture of AddTexture; its id must not be drawn with again. Throws
+  /// std::invalid_argument for an id never given out.
+  virtual void ReleaseTexture(int id) = 0;
   /// Draws items seen from X_WC (optical frame: x right, y down, z forward) with
   /// intrinsics K. Reuses out's buffers when their size and type already fit.
-  /// Colour = albedo (vertex colour or RenderItem::colour) * Light::colour_rgb *
-  /// (ambient + intensity * max(0, n . l)), background black. Depth is geometric (the
+  /// Colour = albedo (the texture, else RenderItem::colour, else the vertex colour) *
+  /// Light::colour_rgb * (ambient + intensity * max(0, n . l)), plus for glossy items
+  /// gloss * intensity * Light::colour_rgb * max(0, n . h)^shininess (Blinn-Phong, h the
+  /// half vector of light and view), background black. Depth is geometric (the
   /// sensor's range and noise are the camera model's business). Throws
   /// std::invalid_argument for an unknown mesh id, a non-positive scale or a bad light.
   virtual void Render(const std::vector<RenderItem>& items,

@@ -12,16 +12,36 @@
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/mesh.h"
 #include "scenecheck/sim/sensor.h"
+#include "scenecheck/sim/texture.h"
 
 namespace scenecheck::sim {
 
 enum class Support { kTable, kGround };
 
+/// What a surface looks like (YAML `surface: wood, colour: [r, g, b]`): a procedural
+/// texture of that kind (sim/texture.h) in that base colour, at its physical size,
+/// drawn from the scene seed. Plain is the flat colour alone.
+struct SurfaceDesc {
+  SurfaceKind kind = SurfaceKind::kPlain;
+  Rgb colour{150, 140, 125};
+};
+
 /// The table: a box standing on the ground. xyz is the centre of its bottom face.
 struct TableDesc {
   Eigen::Vector3d size_m{1.0, 0.8, 0.72};
   Eigen::Vector3d xyz_m{1.3, 0.0, 0.0};
+  SurfaceDesc surface{SurfaceKind::kPlain, Rgb{185, 160, 120}};
   double top_z() const { return xyz_m.z() + size_m.z(); }
+};
+
+/// Walls around the scene (YAML `room: {walls: [x_min, x_max, y_min, y_max], height,
+/// surface, colour}`): four upright slabs standing on the ground along the rectangle, seen
+/// by the camera as a room's background. They are scenery: drawn, not simulated, not
+/// objects of the scene's truth.
+struct RoomDesc {
+  Eigen::Vector4d walls_m{-1.5, 4.0, -2.5, 2.5};  ///< x_min, x_max, y_min, y_max
+  double height_m = 2.6;
+  SurfaceDesc surface{SurfaceKind::kPaint, Rgb{205, 200, 190}};
 };
 
 /// The robot: a base on the ground carrying a camera on a mount.
@@ -58,6 +78,12 @@ struct ObjectDesc {
   double yaw_rad = 0.0;
   std::optional<Eigen::Vector3d> size_m;  ///< unknown_box only
   std::optional<Rgb> colour;              ///< unknown_box only (RGB 0-255)
+  /// unknown_box only: printed packaging over its colour (sim::MakePrintAtlas). YAML
+  /// `print: true` draws the print from the scene seed and the id, `print: N` from N.
+  bool print = false;
+  std::optional<std::uint64_t> print_seed;
+  /// Specular reflectance in [0, 1] (YAML `gloss`); empty: the catalog type's.
+  std::optional<double> gloss;
   int line = 0;                           ///< line in the scene file
 };
 
@@ -161,6 +187,8 @@ struct SceneDescription {
   std::uint64_t seed = 0;
   Support support = Support::kTable;
   std::optional<TableDesc> table;  ///< present when support is table
+  SurfaceDesc floor;               ///< YAML `floor: {surface, colour}`
+  std::optional<RoomDesc> room;    ///< YAML `room`; none: nothing beyond the floor
   RobotDesc robot;
   LightDesc light;  ///< the light at the start
   std::vector<ObjectDesc> objects;
@@ -169,7 +197,7 @@ struct SceneDescription {
   std::vector<StackSetting> stack;  ///< `stack:` section, in file order
   /// Lines of the top-level keys in the file, for messages (0: not written there).
   struct Lines {
-    int name = 0, table = 0, robot = 0, light = 0, steps = 0;
+    int name = 0, table = 0, robot = 0, light = 0, steps = 0, room = 0;
   } lines;
 
   const ObjectDesc* FindObject(const std::string& id) const;

@@ -67,6 +67,10 @@ struct SceneGeneratorParams {
   Eigen::Vector3d unknown_size_max_m{0.12, 0.12, 0.15};
 
   std::string camera = "xtion";  ///< sensor preset of the scene's robot
+  /// "real": textured surfaces, a room, prints, gloss and a drawn light direction
+  /// (sim::DrawLooks with its default shares); "plain": flat colours. Empty: plain for
+  /// the kinds above, real for the grammar's.
+  std::string looks;
 
   /// Scenes of the grammar (sim/scene_grammar.h) instead: "broad" (its every motif) or a
   /// motif that each scene starts with (bridge, pyramid, plate, unknown; the grammar's

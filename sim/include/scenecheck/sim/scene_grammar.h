@@ -8,6 +8,8 @@
 //   mixed    a known object on an unknown box, or an unknown box on a known object
 //   unknown  an unknown box or upright cylinder from 2 to 30 cm
 //   free     a catalog object standing alone (pins and balls among blocks)
+// and looking as a room does (LookParams): textured table tops and floors, walls behind,
+// printed boxes, glossy objects, a light from a drawn direction.
 // Every draw is seeded; the same (params, seed) gives the same scene.
 
 #include <cstdint>
@@ -18,6 +20,26 @@
 #include "scenecheck/sim/scene.h"
 
 namespace scenecheck::sim {
+
+/// How often a scene looks like what a real camera sees rather than flat colours. The
+/// looks come from a stream of their own (RandomPurpose::kSurfaces), so a scene's
+/// layout is the same whatever they are.
+struct LookParams {
+  double textured_share = 0.75;  ///< scenes whose table and floor carry a texture
+  double room_share = 0.75;      ///< scenes with walls around them
+  double print_share = 0.5;      ///< unknown boxes with printed packaging
+  double gloss_share = 0.3;      ///< objects with a specular highlight (gloss 0.1-0.6)
+  bool light_direction = true;   ///< the light from a drawn direction (30-80 deg up)
+  /// Flat colours, no room, no prints, no gloss, the default light direction.
+  static LookParams Plain();
+  /// Throws std::invalid_argument naming the first share outside [0, 1].
+  void Validate() const;
+};
+
+/// Draws the looks of a scene from (params, seed) into it: table and floor surfaces,
+/// the room around the table (or the robot and the motifs on the ground), prints on
+/// unknown boxes, gloss, the light's direction.
+void DrawLooks(const LookParams& params, std::uint64_t seed, SceneDescription* scene);
 
 struct SceneGrammarParams {
   /// Motifs to draw from (names above); empty: all of them, evenly.
@@ -33,6 +55,7 @@ struct SceneGrammarParams {
   double light_min = 0.4, light_max = 1.5;            ///< scales intensity and ambient
   double temperature_min_k = 3000.0, temperature_max_k = 8000.0;  ///< warm to cool
   std::string camera = "xtion";
+  LookParams looks;
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;
 };

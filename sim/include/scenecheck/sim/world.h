@@ -64,7 +64,11 @@ struct Visual {
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   std::optional<Rgb> colour;
-  std::uint16_t instance = 0;  ///< 0 for the table and the ground
+  /// Replaces the mesh's own texture or colours (a printed box's print); needs the mesh
+  /// to have texture coordinates.
+  std::shared_ptr<const Texture> texture;
+  double gloss = 0.0;          ///< specular reflectance in [0, 1]
+  std::uint16_t instance = 0;  ///< 0 for the table, the ground and the room's walls
 };
 
 /// How the oracle judges the stability of a stack by simulating it forward.

@@ -136,6 +136,10 @@ struct RelationsEvalOptions {
   /// the scene grammar (sim/scene_grammar.h), scene i starting with motif i mod 6
   /// (bridge, pyramid, plate, mixed, unknown, free) and up to two more drawn.
   std::string mix = "paper";
+  /// "plain" (flat colours) or "real" (textured table and floor, walls, printed boxes,
+  /// gloss, a drawn light direction: sim::DrawLooks). Empty: plain for the paper mix,
+  /// real for broad.
+  std::string looks;
   int scenes = 30;
   std::uint64_t seed = 1;
   int frames = 15;  ///< frames observed per scene

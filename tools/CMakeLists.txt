@@ -17,6 +17,7 @@ add_library(scenecheck_harness
   harness/src/pcd.cpp
   harness/src/recording_files.cpp
   harness/src/eval_segmentation.cpp
+  harness/src/eval_realism.cpp
   harness/src/scoring.cpp
   harness/src/hunt.cpp
   harness/src/stack_params.cpp
@@ -46,6 +47,7 @@ add_executable(scenecheck
   scenecheck/cmd_gen.cpp
   scenecheck/cmd_run.cpp
   scenecheck/cmd_eval.cpp
+  scenecheck/cmd_realism.cpp
   scenecheck/cmd_interpret.cpp
   scenecheck/cmd_train.cpp
   scenecheck/cmd_hunt.cpp

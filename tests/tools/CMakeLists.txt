@@ -30,7 +30,7 @@ add_dependencies(gen_tests scenecheck)
 # The evaluations on small, physically decided cases (whole stack, a few seconds).
 scenecheck_add_test(eval_tests
   SOURCES eval_test.cpp acting_test.cpp scoring_test.cpp faults_test.cpp hunt_test.cpp
-          support_physics_test.cpp recordings_test.cpp
+          support_physics_test.cpp recordings_test.cpp realism_test.cpp
   LIBS scenecheck::harness)
 target_compile_definitions(eval_tests PRIVATE
   SCENECHECK_REGRESSIONS="${SCENECHECK_SOURCE_DIR}/scenes/regressions")

@@ -62,3 +62,33 @@ INSTANTIATE_TEST_SUITE_P(Corpus, BadSceneTest, ::testing::ValuesIn(CorpusFiles()
                          });
 
 }  // namespace
+
+namespace {
+
+// A catalog mesh whose texture is missing or not an image: the run stops before any
+// output, in one line naming the texture file.
+class BadTextureTest : public scenecheck::testing::CliFixture {};
+
+TEST_F(BadTextureTest, AMissingOrUnreadableTextureStopsTheRunInOneLine) {
+  const fs::path meshes = dir_ / "meshes";
+  fs::copy(fs::path(SCENECHECK_SOURCE_DIR) / "meshes", meshes);
+  const fs::path texture = meshes / "striped_box.png";
+  const std::string scene =
+      (fs::path(SCENECHECK_SOURCE_DIR) / "scenes/black_box_and_striped_template.yaml").string();
+  const fs::path json = dir_ / "r.json", out = dir_ / "out";
+  for (const char* what : {"no such file", "not an image"}) {
+    fs::remove(texture);
+    if (std::string(what) == "not an image") std::ofstream(texture) << "no PNG here";
+    const scenecheck::testing::Outcome o =
+        Cli("run --quiet " + scene + " --json " + json.string() + " --out " + out.string(),
+            {{"SCENECHECK_MESHES", meshes.string()}});
+    EXPECT_EQ(o.status, 2) << o.out << o.err;
+    EXPECT_THAT(o.err, StartsWith("scenecheck: " + texture.string() + ": cannot read texture: " + what))
+        << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    EXPECT_FALSE(fs::exists(json));
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+}  // namespace

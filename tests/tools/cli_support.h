@@ -55,11 +55,14 @@ class CliFixture : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  /// Runs `scenecheck ARGS` (a shell command line) and captures stdout and stderr.
-  Outcome Cli(const std::string& args) const {
+  /// Runs `scenecheck ARGS` (a shell command line) and captures stdout and stderr; env
+  /// is set for that run only.
+  Outcome Cli(const std::string& args, const std::map<std::string, std::string>& env = {}) const {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(SCENECHECK_CLI) + " " + args + " >" + out.string() +
-                            " 2>" + err.string();
+    std::string vars;
+    for (const auto& [name, value] : env) vars += name + "='" + value + "' ";
+    const std::string cmd = vars + std::string(SCENECHECK_CLI) + " " + args + " >" +
+                            out.string() + " 2>" + err.string();
     const int raw = std::system(cmd.c_str());
     Outcome o;
     o.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

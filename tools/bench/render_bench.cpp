@@ -1,5 +1,6 @@
 // Time per RGB-D frame (colour + depth + instance readback) of the OSMesa renderer for a
-// table scene with ten catalog objects.
+// table scene with ten catalog objects and two unknown boxes: flat colours, the same
+// scene textured (tiled floor, wooden table, printed boxes), and with walls around it.
 
 #include <string>
 #include <vector>
@@ -8,6 +9,7 @@
 
 #include "scenecheck/sim/mesh.h"
 #include "scenecheck/sim/renderer.h"
+#include "scenecheck/sim/texture.h"
 
 namespace {
 
@@ -31,16 +33,25 @@ Eigen::Isometry3d Camera() {
   return X_WC;
 }
 
-void BM_RenderTableScene(benchmark::State& state) {
-  auto renderer = sim::MakeOsMesaRenderer();
+// The scene: ground, table and ten catalog objects plus two unknown boxes. Textured:
+// the same geometry with a tiled floor, a wooden table top and printed boxes (the
+// striped box has its texture either way); room: walls around it as well.
+std::vector<sim::RenderItem> TableScene(sim::Renderer* renderer, bool textured, bool room) {
   const std::string dir = std::string(SCENECHECK_SOURCE_DIR) + "/meshes/";
   auto mesh = [&](const char* name) { return renderer->AddMesh(sim::LoadMesh(dir + name)); };
+  auto surface = [&](const Eigen::Vector3d& size, sim::SurfaceKind kind, const sim::Rgb& colour) {
+    if (!textured) return renderer->AddMesh(sim::MakeBox(size, colour));
+    sim::TriangleMesh m = sim::MakeTiledBox(size, sim::TileMetres(kind));
+    m.texture = sim::MakeSurfaceTile(kind, colour, 7);
+    return renderer->AddMesh(m);
+  };
   const Eigen::Vector3d one = Eigen::Vector3d::Ones();
   const double top = 0.72;
+  const int unit_box = mesh("unit_box.ply");
   std::vector<sim::RenderItem> items = {
-      {renderer->AddMesh(sim::MakeBox({20.0, 20.0, 0.01}, {120, 120, 110})),
-       At(0, 0, -0.01, 0), one, std::nullopt, 1},
-      {renderer->AddMesh(sim::MakeBox({1.0, 0.8, top}, {150, 110, 70})), At(1.3, 0, 0, 0), one,
+      {surface({20.0, 20.0, 0.01}, sim::SurfaceKind::kTiles, {180, 175, 165}), At(0, 0, -0.01, 0),
+       one, std::nullopt, 1},
+      {surface({1.0, 0.8, top}, sim::SurfaceKind::kWood, {150, 110, 70}), At(1.3, 0, 0, 0), one,
        std::nullopt, 2},
       {mesh("red_block.ply"), At(1.2, 0.05, top, 0.2), one, std::nullopt, 3},
       {mesh("blue_block.ply"), At(1.2, 0.05, top + 0.06, 0.3), one, std::nullopt, 4},
@@ -52,7 +63,27 @@ void BM_RenderTableScene(benchmark::State& state) {
       {mesh("beach_ball.ply"), At(1.6, 0.0, top, 0.4), one, std::nullopt, 10},
       {mesh("black_box.ply"), At(1.35, 0.05, top, -0.3), one, std::nullopt, 11},
       {mesh("striped_box.ply"), At(1.0, -0.05, top, 0.1), one, std::nullopt, 12},
+      {unit_box, At(1.0, 0.3, top, 0.5), {0.2, 0.12, 0.15}, sim::Rgb{220, 215, 200}, 13},
+      {unit_box, At(1.65, -0.3, top, -0.2), {0.15, 0.15, 0.25}, sim::Rgb{180, 40, 40}, 14},
   };
+  if (textured) {
+    items[12].texture = renderer->AddTexture(*sim::MakePrintAtlas(items[12].scale, {220, 215, 200}, 1));
+    items[13].texture = renderer->AddTexture(*sim::MakePrintAtlas(items[13].scale, {180, 40, 40}, 2));
+  }
+  if (room) {
+    const sim::Rgb paint{215, 210, 200};
+    items.push_back({surface({0.05, 5.0, 2.6}, sim::SurfaceKind::kPaint, paint), At(3.5, 0, 0, 0), one, std::nullopt, 0});
+    items.push_back({surface({5.0, 0.05, 2.6}, sim::SurfaceKind::kPaint, paint), At(1.0, 2.5, 0, 0), one, std::nullopt, 0});
+    items.push_back({surface({5.0, 0.05, 2.6}, sim::SurfaceKind::kPaint, paint), At(1.0, -2.5, 0, 0), one, std::nullopt, 0});
+  }
+  return items;
+}
+
+// state.range: width, height, textured (0/1), room (0/1).
+void BM_RenderTableScene(benchmark::State& state) {
+  auto renderer = sim::MakeOsMesaRenderer();
+  const std::vector<sim::RenderItem> items =
+      TableScene(renderer.get(), state.range(2) != 0, state.range(3) != 0);
   const CameraIntrinsics K(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                            570.3 * state.range(0) / 640.0, 570.3 * state.range(0) / 640.0,
                            0.5 * (state.range(0) - 1), 0.5 * (state.range(1) - 1), 0.35, 3.5);
@@ -64,8 +95,14 @@ void BM_RenderTableScene(benchmark::State& state) {
     renderer->Render(items, K, X_WC, light, &out);
     benchmark::DoNotOptimize(out.depth.data);
   }
-  state.counters["objects"] = 10;
+  state.counters["objects"] = 12;
 }
-BENCHMARK(BM_RenderTableScene)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderTableScene)
+    ->ArgNames({"w", "h", "textured", "room"})
+    ->Args({640, 480, 0, 0})
+    ->Args({640, 480, 1, 0})
+    ->Args({640, 480, 1, 1})
+    ->Args({320, 240, 0, 0})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -454,8 +454,10 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* mu = AddMutantsOptions(eval, mutants.get());
   auto segmentation = std::make_shared<SegmentationArgs>();
   CLI::App* sg = AddSegmentationOptions(eval, segmentation.get());
+  const Runner realism = AddRealismOptions(eval);
 
   return [=, &globals]() -> int {
+    if (const int status = realism(); status >= 0) return status;
     if (sg->parsed()) return RunSegmentation(*segmentation, globals);
     if (mu->parsed()) return RunMutants(*mutants, globals);
     if (rc->parsed()) return RunRecognition(*recognition, globals);

@@ -33,6 +33,9 @@ Runner AddGenCommand(CLI::App& app, const Globals& globals);
 Runner AddTrainCommand(CLI::App& app, const Globals& globals);
 Runner AddHuntCommand(CLI::App& app, const Globals& globals);
 Runner AddParamsCommand(CLI::App& app, const Globals& globals);
+/// `eval realism` (cmd_realism.cpp), registered by AddEvalCommand; the runner returns
+/// -1 when it was not the subcommand parsed.
+Runner AddRealismOptions(CLI::App* eval);
 
 /// `--range MIN MAX` and `--sensor NAME` of a subcommand that reads recordings.
 struct RangeArgs {

@@ -100,17 +100,23 @@ void Score(const PcdCloud& cloud, const perception::RgbdFrame& frame, const std:
     if (parts >= 2) ++scene->over;
   }
   scene->mean_share = scene->objects > 0 ? share_sum / scene->objects : 0.0;
+  std::set<int> merged;  // objects a segment holds together with another
   for (int s = 0; s < n_segments; ++s) {
-    int on_objects = 0, holds = 0;
+    int on_objects = 0;
+    std::vector<int> holds;
     for (const auto& [k, n] : object_points) {
       const auto it = shared.find({s, k});
       const int c = it == shared.end() ? 0 : it->second;
       on_objects += c;
-      if (c >= part_share * n) ++holds;
+      if (c >= part_share * n) holds.push_back(k);
     }
-    if (holds >= 2) ++scene->under;
+    if (holds.size() >= 2) {
+      ++scene->under;
+      merged.insert(holds.begin(), holds.end());
+    }
     if (2 * on_objects < segment_points[s]) ++scene->spurious;
   }
+  scene->under_objects = static_cast<int>(merged.size());
 }
 
 // Quantile q of v (sorts it).
@@ -325,6 +331,9 @@ int Sum(const std::vector<SegmentationScene>& scenes, F f) {
 int SegmentationReport::objects() const {
   return Sum(scenes, [](auto& s) { return s.objects; });
 }
+int SegmentationReport::under_objects() const {
+  return Sum(scenes, [](auto& s) { return s.under_objects; });
+}
 int SegmentationReport::found() const {
   return Sum(scenes, [](auto& s) { return s.found; });
 }
@@ -346,12 +355,46 @@ FactCounts SegmentationReport::on_table() const {
 }
 FactCounts SegmentationReport::clear() const { return Total(scenes, &SegmentationScene::clear); }
 
+SegmentationScene ScoreCloud(const PcdCloud& cloud, const std::string& file,
+                             const SegmentationEvalOptions& options, perception::Pipeline* pipeline,
+                             int index) {
+  if (cloud.label.empty()) throw std::runtime_error(file + ": no label field to score against");
+  perception::CameraPoseParams pose_params;
+  pose_params.camera_height_m = options.camera_height_m;
+  const perception::CameraIntrinsics K =
+      IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, file);
+  SegmentationScene scene;
+  scene.file = file;
+  perception::RgbdFrame frame = FrameOf(cloud, K, Eigen::Isometry3d::Identity(), 0.0, index);
+  // Readings outside the sensor's range are none (as a driver would report them).
+  cv::Mat depth = frame.depth().clone();
+  depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
+  const auto pose = perception::EstimateCameraPose(depth, K, pose_params);
+  if (pose) {
+    scene.pose_found = true;
+    scene.drop_m = pose->drop_m;
+    scene.tilt_deg = pose->tilt_rad * 180.0 / 3.14159265358979323846;
+    scene.support_is_floor = pose->support_is_floor;
+  }
+  frame = perception::RgbdFrame(frame.rgb(), depth, K,
+                                pose ? pose->X_WC : Eigen::Isometry3d::Identity(), 0.0, index);
+  const auto t0 = std::chrono::steady_clock::now();
+  const perception::PipelineResult r = pipeline->Run(frame);
+  scene.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const std::vector<int> owner = SegmentPixels(frame, r.segments);
+  Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
+  if (!options.out_dir.empty()) {
+    WritePng((fs::path(options.out_dir) / (fs::path(file).stem().string() + ".png")).string(),
+             DrawSegments(cloud, frame, owner, options.merge_parts));
+  }
+  if (options.facts && pose) ScoreFacts(cloud, frame, options, &scene);
+  return scene;
+}
+
 SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
                                     const std::function<void(const SegmentationScene&)>& on_scene) {
   StackConfig config;
   for (const std::string& s : options.settings) SetParam(&config, s);
-  perception::CameraPoseParams pose_params;
-  pose_params.camera_height_m = options.camera_height_m;
   perception::Pipeline pipeline(config.Perception());  // segmentation: no recogniser
   if (!options.out_dir.empty()) {
     std::error_code ec;
@@ -362,39 +405,9 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
   SegmentationReport report;
   int index = 0;
   for (const std::string& file : PcdFilesIn(options.path)) {
-    const PcdCloud cloud = ReadPcd(file);
-    if (cloud.label.empty()) throw std::runtime_error(file + ": no label field to score against");
-    const perception::CameraIntrinsics K =
-        IntrinsicsOf(cloud, options.min_range_m, options.max_range_m, file);
-    SegmentationScene scene;
-    scene.file = file;
-    perception::RgbdFrame frame = FrameOf(cloud, K, Eigen::Isometry3d::Identity(), 0.0, index);
-    // Readings outside the sensor's range are none (as a driver would report them).
-    cv::Mat depth = frame.depth().clone();
-    depth.setTo(0.0f, (depth < options.min_range_m) | (depth > options.max_range_m));
-    const auto pose = perception::EstimateCameraPose(depth, K, pose_params);
-    if (pose) {
-      scene.pose_found = true;
-      scene.drop_m = pose->drop_m;
-      scene.tilt_deg = pose->tilt_rad * 180.0 / 3.14159265358979323846;
-      scene.support_is_floor = pose->support_is_floor;
-    }
-    frame = perception::RgbdFrame(frame.rgb(), depth, K,
-                                  pose ? pose->X_WC : Eigen::Isometry3d::Identity(), 0.0, index);
-    const auto t0 = std::chrono::steady_clock::now();
-    const perception::PipelineResult r = pipeline.Run(frame);
-    scene.ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const std::vector<int> owner = SegmentPixels(frame, r.segments);
-    Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
-    if (!options.out_dir.empty()) {
-      WritePng((fs::path(options.out_dir) / (fs::path(file).stem().string() + ".png")).string(),
-               DrawSegments(cloud, frame, owner, options.merge_parts));
-    }
-    if (options.facts && pose) ScoreFacts(cloud, frame, options, &scene);
+    SegmentationScene scene = ScoreCloud(ReadPcd(file), file, options, &pipeline, index++);
     if (on_scene) on_scene(scene);
     report.scenes.push_back(std::move(scene));
-    ++index;
   }
   return report;
 }
@@ -405,6 +418,7 @@ std::string ToJson(const SegmentationReport& r) {
   doc["found"] = r.found();
   doc["over_segmented"] = r.over();
   doc["under_segmented"] = r.under();
+  doc["under_segmented_objects"] = r.under_objects();
   doc["spurious"] = r.spurious();
   doc["segments"] = r.segments();
   nlohmann::json scenes = nlohmann::json::array();
@@ -414,6 +428,7 @@ std::string ToJson(const SegmentationReport& r) {
                       {"found", s.found},
                       {"over_segmented", s.over},
                       {"under_segmented", s.under},
+                      {"under_segmented_objects", s.under_objects},
                       {"spurious", s.spurious},
                       {"segments", s.segments},
                       {"mean_share", s.mean_share},

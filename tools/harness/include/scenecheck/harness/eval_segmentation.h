@@ -14,7 +14,13 @@
 #include <string>
 #include <vector>
 
+namespace scenecheck::perception {
+class Pipeline;
+}  // namespace scenecheck::perception
+
 namespace scenecheck::harness {
+
+struct PcdCloud;
 
 struct SegmentationEvalOptions {
   std::string path;          ///< one PCD file or a folder of them (*.pcd, sorted)
@@ -52,6 +58,7 @@ struct SegmentationScene {
   int found = 0;     ///< best segment holds >= 50 % of the object and is >= 50 % it
   int over = 0;      ///< objects split into two or more segments
   int under = 0;     ///< segments that hold two or more objects
+  int under_objects = 0;  ///< objects such a segment holds (with another object)
   int spurious = 0;  ///< segments of which under half the points are on any object
   int segments = 0;
   double mean_share = 0.0;  ///< mean over objects of the best segment's share of it
@@ -71,6 +78,7 @@ struct SegmentationReport {
   int found() const;
   int over() const;
   int under() const;
+  int under_objects() const;
   int spurious() const;
   int segments() const;
   FactCounts on() const;
@@ -85,5 +93,11 @@ SegmentationReport EvalSegmentation(
     const std::function<void(const SegmentationScene&)>& on_scene = {});
 
 std::string ToJson(const SegmentationReport& report);
+
+/// Scores one labelled cloud (named `file` in messages) as EvalSegmentation scores each
+/// file, with the given pipeline; `index` is the frame's index.
+SegmentationScene ScoreCloud(const PcdCloud& cloud, const std::string& file,
+                             const SegmentationEvalOptions& options, perception::Pipeline* pipeline,
+                             int index);
 
 }  // namespace scenecheck::harness

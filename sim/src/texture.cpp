@@ -4,11 +4,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <stdexcept>
-#include <utility>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+#include <utility>
 
 #include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/random.h"
@@ -19,7 +18,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::uint64_t HashOf(int width, int height, const std::vector<std::uint8_t>& rgb) {
-  std::uint64_t h = Mix64((static_cast<std::uint64_t>(width) << 32) ^ static_cast<std::uint32_t>(height));
+  std::uint64_t h =
+      Mix64((static_cast<std::uint64_t>(width) << 32) ^ static_cast<std::uint32_t>(height));
   std::size_t i = 0;
   for (; i + 8 <= rgb.size(); i += 8) {
     std::uint64_t w;
@@ -67,10 +67,13 @@ double Fbm(double s, double t, int cells, int octaves, std::uint64_t seed) {
   return sum / total;
 }
 
-std::uint8_t Clamp8(double v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L)); }
+std::uint8_t Clamp8(double v) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+}
 
 Rgb Scaled(const Rgb& base, double factor, double add = 0.0) {
-  return {Clamp8(base[0] * factor + add), Clamp8(base[1] * factor + add), Clamp8(base[2] * factor + add)};
+  return {Clamp8(base[0] * factor + add), Clamp8(base[1] * factor + add),
+          Clamp8(base[2] * factor + add)};
 }
 
 // Wood grain along s: rings (whole numbers of them across t, so the tile repeats) warped
@@ -85,8 +88,10 @@ Rgb WoodAt(const Rgb& base, double s, double t, std::uint64_t seed, int rings) {
 
 Rgb SurfaceAt(SurfaceKind kind, const Rgb& base, double s, double t, std::uint64_t seed) {
   switch (kind) {
-    case SurfaceKind::kPlain: return base;
-    case SurfaceKind::kWood: return WoodAt(base, s, t, seed, 24);
+    case SurfaceKind::kPlain:
+      return base;
+    case SurfaceKind::kWood:
+      return WoodAt(base, s, t, seed, 24);
     case SurfaceKind::kLaminate:
       return Scaled(base, 0.96 + 0.05 * Fbm(s, t, 3, 2, seed) + 0.04 * Fbm(s, t, 128, 1, seed + 5));
     case SurfaceKind::kTiles: {
@@ -113,7 +118,8 @@ Rgb SurfaceAt(SurfaceKind kind, const Rgb& base, double s, double t, std::uint64
       return Scaled(grain, tone);
     }
     case SurfaceKind::kCarpet:
-      return Scaled(base, 0.88 + 0.24 * Fbm(s, t, 96, 2, seed) + 0.08 * (Fbm(s, t, 4, 2, seed + 9) - 0.5));
+      return Scaled(
+          base, 0.88 + 0.24 * Fbm(s, t, 96, 2, seed) + 0.08 * (Fbm(s, t, 4, 2, seed + 9) - 0.5));
     case SurfaceKind::kPaint:
       return Scaled(base, 0.98 + 0.03 * Fbm(s, t, 8, 3, seed));
   }
@@ -160,12 +166,30 @@ Rgb HueColour(double hue_deg, double value) {
   const double x = 1.0 - std::abs(std::fmod(h, 2.0) - 1.0);
   double r = 0, g = 0, b = 0;
   switch (static_cast<int>(h)) {
-    case 0: r = 1; g = x; break;
-    case 1: r = x; g = 1; break;
-    case 2: g = 1; b = x; break;
-    case 3: g = x; b = 1; break;
-    case 4: r = x; b = 1; break;
-    default: r = 1; b = x; break;
+    case 0:
+      r = 1;
+      g = x;
+      break;
+    case 1:
+      r = x;
+      g = 1;
+      break;
+    case 2:
+      g = 1;
+      b = x;
+      break;
+    case 3:
+      g = x;
+      b = 1;
+      break;
+    case 4:
+      r = x;
+      b = 1;
+      break;
+    default:
+      r = 1;
+      b = x;
+      break;
   }
   return {Clamp8(255 * value * r), Clamp8(255 * value * g), Clamp8(255 * value * b)};
 }
@@ -307,7 +331,8 @@ void WriteTexturePng(const Texture& texture, const std::string& path) {
     }
   }
   std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", bgr, png)) throw std::runtime_error(path + ": cannot write: PNG encoding failed");
+  if (!cv::imencode(".png", bgr, png))
+    throw std::runtime_error(path + ": cannot write: PNG encoding failed");
   perception::WriteOutputFile(path, std::string(png.begin(), png.end()));
 }
 
@@ -320,33 +345,46 @@ std::optional<SurfaceKind> SurfaceKindNamed(const std::string& name) {
 
 const char* NameOf(SurfaceKind kind) {
   switch (kind) {
-    case SurfaceKind::kPlain: return "plain";
-    case SurfaceKind::kWood: return "wood";
-    case SurfaceKind::kLaminate: return "laminate";
-    case SurfaceKind::kTiles: return "tiles";
-    case SurfaceKind::kParquet: return "parquet";
-    case SurfaceKind::kCarpet: return "carpet";
-    case SurfaceKind::kPaint: return "paint";
+    case SurfaceKind::kPlain:
+      return "plain";
+    case SurfaceKind::kWood:
+      return "wood";
+    case SurfaceKind::kLaminate:
+      return "laminate";
+    case SurfaceKind::kTiles:
+      return "tiles";
+    case SurfaceKind::kParquet:
+      return "parquet";
+    case SurfaceKind::kCarpet:
+      return "carpet";
+    case SurfaceKind::kPaint:
+      return "paint";
   }
   return "plain";
 }
 
 const std::vector<SurfaceKind>& SurfaceKinds() {
   static const std::vector<SurfaceKind> kinds = {
-      SurfaceKind::kPlain, SurfaceKind::kWood,   SurfaceKind::kLaminate, SurfaceKind::kTiles,
+      SurfaceKind::kPlain,   SurfaceKind::kWood,   SurfaceKind::kLaminate, SurfaceKind::kTiles,
       SurfaceKind::kParquet, SurfaceKind::kCarpet, SurfaceKind::kPaint};
   return kinds;
 }
 
 double TileMetres(SurfaceKind kind) {
   switch (kind) {
-    case SurfaceKind::kWood: return 0.6;
-    case SurfaceKind::kLaminate: return 0.5;
-    case SurfaceKind::kTiles: return 0.6;
-    case SurfaceKind::kParquet: return 0.8;
-    case SurfaceKind::kCarpet: return 0.4;
+    case SurfaceKind::kWood:
+      return 0.6;
+    case SurfaceKind::kLaminate:
+      return 0.5;
+    case SurfaceKind::kTiles:
+      return 0.6;
+    case SurfaceKind::kParquet:
+      return 0.8;
+    case SurfaceKind::kCarpet:
+      return 0.4;
     case SurfaceKind::kPaint:
-    case SurfaceKind::kPlain: return 1.0;
+    case SurfaceKind::kPlain:
+      return 1.0;
   }
   return 1.0;
 }
@@ -375,8 +413,8 @@ std::shared_ptr<const Texture> MakePrintAtlas(const Eigen::Vector3d& size_m, con
   std::vector<std::vector<PrintShape>> faces;
   for (int f = 0; f < 6; ++f) {
     const BoxFaceAxes axes = AxesOf(static_cast<BoxFace>(f));
-    faces.push_back(DrawPrint(std::abs(axes.right.dot(size_m)), std::abs(axes.up.dot(size_m)),
-                              base, &rng));
+    faces.push_back(
+        DrawPrint(std::abs(axes.right.dot(size_m)), std::abs(axes.up.dot(size_m)), base, &rng));
   }
   return PaintAtlas(size_m, CellPixels(size_m, 0.0015),
                     [&](BoxFace f, double r, double u, double, double) {
@@ -387,17 +425,16 @@ std::shared_ptr<const Texture> MakePrintAtlas(const Eigen::Vector3d& size_m, con
 std::shared_ptr<const Texture> MakeStripeAtlas(const Eigen::Vector3d& size_m, double stripe_m,
                                                const Rgb& a, const Rgb& b) {
   if (!(stripe_m > 0.0)) throw std::invalid_argument("MakeStripeAtlas: stripe_m must be positive");
-  return PaintAtlas(size_m, CellPixels(size_m, 0.001),
-                    [&](BoxFace f, double r, double u, double, double) {
-                      const BoxFaceAxes axes = AxesOf(f);
-                      const Eigen::Vector3d p = r * axes.right + u * axes.up;
-                      // +-x faces striped along y, the others along x, from the -x / -y edge.
-                      const bool along_y = f == BoxFace::kMinusX || f == BoxFace::kPlusX;
-                      const double from_edge =
-                          along_y ? p.y() + 0.5 * size_m.y() : p.x() + 0.5 * size_m.x();
-                      const auto k = static_cast<long long>(std::floor(from_edge / stripe_m));
-                      return k % 2 == 0 ? a : b;
-                    });
+  return PaintAtlas(
+      size_m, CellPixels(size_m, 0.001), [&](BoxFace f, double r, double u, double, double) {
+        const BoxFaceAxes axes = AxesOf(f);
+        const Eigen::Vector3d p = r * axes.right + u * axes.up;
+        // +-x faces striped along y, the others along x, from the -x / -y edge.
+        const bool along_y = f == BoxFace::kMinusX || f == BoxFace::kPlusX;
+        const double from_edge = along_y ? p.y() + 0.5 * size_m.y() : p.x() + 0.5 * size_m.x();
+        const auto k = static_cast<long long>(std::floor(from_edge / stripe_m));
+        return k % 2 == 0 ? a : b;
+      });
 }
 
 }  // namespace scenecheck::sim

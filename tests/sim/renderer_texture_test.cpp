@@ -1,12 +1,12 @@
 // Textures and specular highlights of the OSMesa renderer, against the shading model
 // written out by hand.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/renderer.h"
@@ -30,8 +30,10 @@ cv::Vec3b Shaded(const Rgb& albedo, const Light& light, double n_dot_l) {
   return bgr;
 }
 
-void ExpectNear(const cv::Vec3b& actual, const cv::Vec3b& expected, int tolerance, const char* what) {
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(actual[c], expected[c], tolerance) << what << " channel " << c;
+void ExpectNear(const cv::Vec3b& actual, const cv::Vec3b& expected, int tolerance,
+                const char* what) {
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(actual[c], expected[c], tolerance) << what << " channel " << c;
 }
 
 // A 0.2 m atlas box seen face-on along +x from 0.9 m: the camera sees its -x face, whose
@@ -127,7 +129,8 @@ TEST(OsMesaRendererTexture, AGlossySurfaceAddsTheLightsHighlightWhereItMirrorsIt
   light.intensity = 0.6;
   light.colour_rgb = {1.0, 1.0, 1.0};
   auto draw = [&](double gloss) {
-    RenderItem item{sphere, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Ones(), std::nullopt, 1};
+    RenderItem item{sphere, Eigen::Isometry3d::Identity(), Eigen::Vector3d::Ones(), std::nullopt,
+                    1};
     item.gloss = gloss;
     item.shininess = 40.0;
     RenderOutput out;
@@ -143,7 +146,7 @@ TEST(OsMesaRendererTexture, AGlossySurfaceAddsTheLightsHighlightWhereItMirrorsIt
   // Where the normal is 60 degrees off the light, n . h is about 0.5: 0.5^40 adds nothing.
   // That point lies 0.1 sin 60 deg to the side, at depth 1 - 0.1 cos 60 deg.
   const int rim = 320 + static_cast<int>(std::lround(0.1 * std::sin(M_PI / 3) * 525.0 /
-                                                      (1.0 - 0.1 * std::cos(M_PI / 3))));
+                                                     (1.0 - 0.1 * std::cos(M_PI / 3))));
   const cv::Vec3b mr = matte.bgr.at<cv::Vec3b>(240, rim), gr = glossy.bgr.at<cv::Vec3b>(240, rim);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(gr[c], mr[c], 1) << "rim channel " << c;
   EXPECT_THROW(draw(1.5), std::invalid_argument);

@@ -1,13 +1,13 @@
 // What a scene looks like beyond its objects' shapes: surfaces of the table and floor,
 // the room's walls, printed boxes and glossy objects, from the scene file to the render.
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/renderer.h"
@@ -36,7 +36,9 @@ objects:
   - {id: g, type: purple_ball, xyz: [1.1, -0.25, 0.72], gloss: 0.6}
 )";
 
-SceneDescription Parse(const std::string& text) { return ParseScene(text, "room.yaml", ProjectCatalog()); }
+SceneDescription Parse(const std::string& text) {
+  return ParseScene(text, "room.yaml", ProjectCatalog());
+}
 
 std::string Replaced(std::string text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);
@@ -65,7 +67,8 @@ TEST(SceneLooks, ParsesSurfacesRoomPrintsAndGlossAndWritesThemBack) {
   EXPECT_EQ(back.floor.colour, s.floor.colour);
   EXPECT_EQ(back.objects[1].print_seed, 17u);
   // A scene that sets none of it writes none of it.
-  const SceneDescription bare = testing::TableScene("  - {id: a, type: red_block, xyz: [1.2, 0, 0.72]}\n");
+  const SceneDescription bare =
+      testing::TableScene("  - {id: a, type: red_block, xyz: [1.2, 0, 0.72]}\n");
   EXPECT_EQ(SceneToYaml(bare).find("surface"), std::string::npos);
   EXPECT_EQ(SceneToYaml(bare).find("room"), std::string::npos);
 }
@@ -74,8 +77,10 @@ TEST(SceneLooks, BadLooksAreRefusedWithTheirLine) {
   const struct {
     std::string from, to, message;
   } cases[] = {
-      {"surface: wood", "surface: marble", "room.yaml:4: 'table': unknown surface 'marble', expected one of plain, wood"},
-      {"walls: [-1.5, 3.5", "walls: [3.5, -1.5", "room.yaml:6: 'room': 'walls' must be [x_min, x_max, y_min, y_max]"},
+      {"surface: wood", "surface: marble",
+       "room.yaml:4: 'table': unknown surface 'marble', expected one of plain, wood"},
+      {"walls: [-1.5, 3.5", "walls: [3.5, -1.5",
+       "room.yaml:6: 'room': 'walls' must be [x_min, x_max, y_min, y_max]"},
       {"height: 2.6", "height: -1", "'room': 'height' must be in (0, 10] m"},
       {"gloss: 0.6", "gloss: 1.5", "room.yaml:13: object 'g': 'gloss' must be in [0, 1]"},
       {"xyz: [1.1, -0.25, 0.72], gloss", "xyz: [1.1, -0.25, 0.72], print: true, gloss",

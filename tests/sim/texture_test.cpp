@@ -1,5 +1,7 @@
 #include "scenecheck/sim/texture.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -9,9 +11,6 @@
 #include <set>
 #include <stdexcept>
 #include <string>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "scenecheck/sim/mesh.h"
 
@@ -24,7 +23,8 @@ using ::testing::HasSubstr;
 
 class TempDir {
  public:
-  TempDir() : path_(fs::temp_directory_path() / ("scenecheck_texture_" + std::to_string(::getpid()))) {
+  TempDir()
+      : path_(fs::temp_directory_path() / ("scenecheck_texture_" + std::to_string(::getpid()))) {
     fs::create_directories(path_);
   }
   ~TempDir() { fs::remove_all(path_); }
@@ -86,7 +86,8 @@ TEST(SurfaceTile, IsDrawnFromItsSeedAndShowsItsKind) {
       continue;
     }
     // Paint is nearly flat; the others vary a lot.
-    EXPECT_GT(colours.size(), kind == SurfaceKind::kPaint ? 5u : 20u) << NameOf(kind) << " has texture";
+    EXPECT_GT(colours.size(), kind == SurfaceKind::kPaint ? 5u : 20u)
+        << NameOf(kind) << " has texture";
     EXPECT_NE(MakeSurfaceTile(kind, base, 2, 64)->hash, a->hash) << NameOf(kind);
   }
   EXPECT_THROW(MakeSurfaceTile(SurfaceKind::kWood, base, 1, 4), std::invalid_argument);
@@ -151,9 +152,12 @@ TEST(PrintAtlas, ShowsSeveralHuesOverItsBaseAndIsDrawnFromItsSeed) {
       if (hi - lo < 80) continue;
       ++coloured;
       double h = 0.0;
-      if (hi == c[0]) h = 60.0 * std::fmod((c[1] - c[2]) / double(hi - lo) + 6.0, 6.0);
-      else if (hi == c[1]) h = 60.0 * ((c[2] - c[0]) / double(hi - lo) + 2.0);
-      else h = 60.0 * ((c[0] - c[1]) / double(hi - lo) + 4.0);
+      if (hi == c[0])
+        h = 60.0 * std::fmod((c[1] - c[2]) / double(hi - lo) + 6.0, 6.0);
+      else if (hi == c[1])
+        h = 60.0 * ((c[2] - c[0]) / double(hi - lo) + 2.0);
+      else
+        h = 60.0 * ((c[0] - c[1]) / double(hi - lo) + 4.0);
       hues.insert(static_cast<int>(h / 30.0));
     }
   }

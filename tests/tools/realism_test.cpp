@@ -2,8 +2,8 @@
 // mOSD-like clouds it draws, and a whole comparison of simulated frames against
 // themselves written as recordings.
 
-#include "scenecheck/harness/eval_realism.h"
-
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -13,8 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
+#include "scenecheck/harness/eval_realism.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -100,12 +99,14 @@ TEST(SimulatedMosdCloud, IsCroppedToTheTableAndLabelledInTheMosdScheme) {
     EXPECT_GE(objects.size(), 2u) << "scene " << index;
   }
   // Drawn from its seed.
-  const PcdCloud a = SimulatedMosdCloud(5, 3, view, "kinect_v1"), b = SimulatedMosdCloud(5, 3, view, "kinect_v1");
+  const PcdCloud a = SimulatedMosdCloud(5, 3, view, "kinect_v1"),
+                 b = SimulatedMosdCloud(5, 3, view, "kinect_v1");
   EXPECT_EQ(a.label, b.label);
 }
 
 TEST(EvalRealism, SimulatedFramesGivenAsRecordingsFitTheirCameraAndMatchThemselves) {
-  const fs::path dir = fs::temp_directory_path() / ("scenecheck_realism_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("scenecheck_realism_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   MosdCamera view;
   view.above_support_m = 0.65;

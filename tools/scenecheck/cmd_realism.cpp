@@ -18,15 +18,15 @@ struct RealismArgs {
   std::string json;
 };
 
-const char* const kHueNames[harness::kHueBins] = {"red",  "orange", "yellow", "lime",   "green",
-                                                  "teal", "cyan",   "azure",  "blue",   "violet",
-                                                  "magenta", "rose", "grey"};
+const char* const kHueNames[harness::kHueBins] = {"red",     "orange", "yellow", "lime", "green",
+                                                  "teal",    "cyan",   "azure",  "blue", "violet",
+                                                  "magenta", "rose",   "grey"};
 
 void PrintHues(const char* what, const std::array<long long, harness::kHueBins>& real,
                const std::array<long long, harness::kHueBins>& sim) {
   const auto r = harness::Shares(real), s = harness::Shares(sim);
-  std::cout << "hue of " << what << " points (share %; intersection "
-            << std::setprecision(2) << harness::Intersection(real, sim) << ")\n      ";
+  std::cout << "hue of " << what << " points (share %; intersection " << std::setprecision(2)
+            << harness::Intersection(real, sim) << ")\n      ";
   for (const char* name : kHueNames) std::cout << std::setw(8) << name;
   std::cout << "\n" << std::setprecision(1);
   for (const auto& [side, shares] : {std::make_pair("real", r), std::make_pair("sim", s)}) {
@@ -46,12 +46,14 @@ int RunRealism(const RealismArgs& args) {
             << r.view.above_support_m << " m above the table, pitched " << std::setprecision(1)
             << r.view.pitch_deg << " deg down, the table's colour: the recordings' medians)\n";
   std::cout << std::left << std::setw(44) << "" << std::right << std::setw(9) << "real"
-            << std::setw(9) << "sim" << "\n";
+            << std::setw(9) << "sim"
+            << "\n";
   auto row = [](const std::string& name, double real, double sim, int precision) {
     std::cout << std::left << std::setw(44) << name << std::right << std::setprecision(precision)
               << std::setw(9) << real << std::setw(9) << sim << "\n";
   };
-  row("valid depth (% of the grid)", 100.0 * r.real.stats.ValidShare(), 100.0 * r.sim.stats.ValidShare(), 1);
+  row("valid depth (% of the grid)", 100.0 * r.real.stats.ValidShare(),
+      100.0 * r.sim.stats.ValidShare(), 1);
   for (std::size_t b = 0; b + 1 < harness::kNoiseBinEdgesM.size(); ++b) {
     std::ostringstream name;
     name << std::fixed << std::setprecision(2) << "depth noise (mm), table at "
@@ -79,12 +81,14 @@ int RunRealism(const RealismArgs& args) {
 
 std::function<int()> AddRealismOptions(CLI::App* eval) {
   auto args = std::make_shared<RealismArgs>();
-  CLI::App* cmd = eval->add_subcommand(
-      "realism", "simulated mOSD-like frames against labelled real recordings: image "
-                 "statistics and segmentation, side by side");
+  CLI::App* cmd =
+      eval->add_subcommand("realism",
+                           "simulated mOSD-like frames against labelled real recordings: image "
+                           "statistics and segmentation, side by side");
   cmd->add_option("path", args->options.real_path, "a labelled PCD file or a folder of them")
       ->required();
-  cmd->add_option("--scenes", args->options.sim_scenes, "simulated scenes")->check(CLI::Range(1, 10000));
+  cmd->add_option("--scenes", args->options.sim_scenes, "simulated scenes")
+      ->check(CLI::Range(1, 10000));
   AddSeedOption(cmd, &args->options.seed, "seed of the simulated scenes");
   cmd->add_option("--sensor", args->options.sensor, "camera preset of the simulated frames");
   cmd->add_flag("--merge-parts", args->options.merge_parts,

@@ -1,16 +1,15 @@
 #include "scenecheck/harness/eval_realism.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <map>
-#include <optional>
-#include <stdexcept>
-
-#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <stdexcept>
 
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/perception/pipeline.h"
@@ -35,9 +34,12 @@ int HueBin(const std::array<std::uint8_t, 3>& rgb) {
   if (hi < 0.15 * 255 || hi - lo < 0.2 * hi) return kHueBins - 1;  // grey
   const double d = hi - lo;
   double h = 0.0;
-  if (hi == rgb[0]) h = std::fmod((rgb[1] - rgb[2]) / d + 6.0, 6.0);
-  else if (hi == rgb[1]) h = (rgb[2] - rgb[0]) / d + 2.0;
-  else h = (rgb[0] - rgb[1]) / d + 4.0;
+  if (hi == rgb[0])
+    h = std::fmod((rgb[1] - rgb[2]) / d + 6.0, 6.0);
+  else if (hi == rgb[1])
+    h = (rgb[2] - rgb[0]) / d + 2.0;
+  else
+    h = (rgb[0] - rgb[1]) / d + 4.0;
   return std::min(11, static_cast<int>(h * 2.0));  // 60 degrees a unit: two bins each
 }
 
@@ -81,7 +83,8 @@ void CloudStats::Add(const PcdCloud& c) {
       double rms = 0.0, depth = 0.0;
       if (!PatchNoise(c, u, v, &rms, &depth)) continue;
       for (std::size_t b = 0; b + 1 < kNoiseBinEdgesM.size(); ++b) {
-        if (depth >= kNoiseBinEdgesM[b] && depth < kNoiseBinEdgesM[b + 1]) patch_rms_m[b].push_back(rms);
+        if (depth >= kNoiseBinEdgesM[b] && depth < kNoiseBinEdgesM[b + 1])
+          patch_rms_m[b].push_back(rms);
       }
     }
   }
@@ -111,7 +114,9 @@ double Intersection(const std::array<long long, kHueBins>& a,
 }
 
 double RealismSide::over_share() const {
-  return segmentation.objects() > 0 ? static_cast<double>(segmentation.over()) / segmentation.objects() : 0.0;
+  return segmentation.objects() > 0
+             ? static_cast<double>(segmentation.over()) / segmentation.objects()
+             : 0.0;
 }
 double RealismSide::under_share() const {
   return segmentation.objects() > 0
@@ -119,8 +124,9 @@ double RealismSide::under_share() const {
              : 0.0;
 }
 double RealismSide::found_share() const {
-  return segmentation.objects() > 0 ? static_cast<double>(segmentation.found()) / segmentation.objects()
-                                    : 0.0;
+  return segmentation.objects() > 0
+             ? static_cast<double>(segmentation.found()) / segmentation.objects()
+             : 0.0;
 }
 
 namespace {
@@ -132,8 +138,10 @@ namespace {
 enum class MosdKind { kBoxes, kStacked, kOccluded, kCylinders };
 MosdKind KindOf(int index) {
   const int i = index % 45;
-  return i < 17 ? MosdKind::kBoxes : i < 25 ? MosdKind::kStacked : i < 33 ? MosdKind::kOccluded
-                                                                           : MosdKind::kCylinders;
+  return i < 17   ? MosdKind::kBoxes
+         : i < 25 ? MosdKind::kStacked
+         : i < 33 ? MosdKind::kOccluded
+                  : MosdKind::kCylinders;
 }
 
 // Draws the objects of one scene around (cx, cy) on the table top at height top.
@@ -144,10 +152,14 @@ class MosdDrawer {
 
   void Draw(MosdKind kind, std::vector<sim::ObjectDesc>* out) {
     out_ = out;
-    if (kind == MosdKind::kBoxes) Row(rng_.UniformInt(2, 3));
-    else if (kind == MosdKind::kStacked) Stacked();
-    else if (kind == MosdKind::kOccluded) Occluded();
-    else Cylinders();
+    if (kind == MosdKind::kBoxes)
+      Row(rng_.UniformInt(2, 3));
+    else if (kind == MosdKind::kStacked)
+      Stacked();
+    else if (kind == MosdKind::kOccluded)
+      Occluded();
+    else
+      Cylinders();
   }
 
  private:
@@ -163,11 +175,12 @@ class MosdDrawer {
   }
   // A colour of the recordings' objects when there are any, else of common packaging.
   sim::Rgb PackagingColour() {
-    static const std::vector<sim::Rgb> packaging = {{235, 230, 215}, {200, 40, 40},  {40, 90, 170},
-                                                    {240, 200, 40},  {40, 140, 70},  {30, 30, 35},
-                                                    {245, 245, 245}, {160, 100, 60}, {230, 120, 30}};
+    static const std::vector<sim::Rgb> packaging = {
+        {235, 230, 215}, {200, 40, 40},   {40, 90, 170},  {240, 200, 40}, {40, 140, 70},
+        {30, 30, 35},    {245, 245, 245}, {160, 100, 60}, {230, 120, 30}};
     const std::vector<sim::Rgb>& colours = palette_.empty() ? packaging : palette_;
-    return colours[static_cast<std::size_t>(rng_.UniformInt(0, static_cast<int>(colours.size()) - 1))];
+    return colours[static_cast<std::size_t>(
+        rng_.UniformInt(0, static_cast<int>(colours.size()) - 1))];
   }
   Eigen::Vector3d BoxSize() {
     return {rng_.Uniform(0.06, 0.22), rng_.Uniform(0.05, 0.16), rng_.Uniform(0.05, 0.25)};
@@ -185,38 +198,46 @@ class MosdDrawer {
     double y = centre_.y() - 0.5 * width;
     for (int k = 0; k < n; ++k) {
       y += gaps[k];
-      out_->push_back(Box(sizes[k], {centre_.x() + rng_.Uniform(-0.03, 0.03), y + 0.5 * sizes[k].y()}));
+      out_->push_back(
+          Box(sizes[k], {centre_.x() + rng_.Uniform(-0.03, 0.03), y + 0.5 * sizes[k].y()}));
       y += sizes[k].y();
     }
   }
   // A box on a box, sometimes a third on top, and a box beside them.
   void Stacked() {
-    const Eigen::Vector3d base(rng_.Uniform(0.12, 0.24), rng_.Uniform(0.10, 0.18), rng_.Uniform(0.05, 0.15));
+    const Eigen::Vector3d base(rng_.Uniform(0.12, 0.24), rng_.Uniform(0.10, 0.18),
+                               rng_.Uniform(0.05, 0.15));
     out_->push_back(Box(base, centre_));
     const std::string under = out_->back().id;
-    sim::ObjectDesc top = Box({rng_.Uniform(0.06, base.x()), rng_.Uniform(0.05, base.y()),
-                               rng_.Uniform(0.04, 0.15)}, centre_);
+    sim::ObjectDesc top =
+        Box({rng_.Uniform(0.06, base.x()), rng_.Uniform(0.05, base.y()), rng_.Uniform(0.04, 0.15)},
+            centre_);
     top.xyz_m.reset();
     top.on = under;
     top.offset_m = {rng_.Uniform(-0.3, 0.3) * (base.x() - top.size_m->x()),
                     rng_.Uniform(-0.3, 0.3) * (base.y() - top.size_m->y())};
     out_->push_back(top);
     if (rng_.Uniform() < 0.3 && top.size_m->x() > 0.08 && top.size_m->y() > 0.07) {
-      sim::ObjectDesc third = Box({rng_.Uniform(0.05, top.size_m->x()), rng_.Uniform(0.04, top.size_m->y()),
-                                   rng_.Uniform(0.03, 0.1)}, centre_);
+      sim::ObjectDesc third = Box({rng_.Uniform(0.05, top.size_m->x()),
+                                   rng_.Uniform(0.04, top.size_m->y()), rng_.Uniform(0.03, 0.1)},
+                                  centre_);
       third.xyz_m.reset();
       third.on = top.id;
       out_->push_back(third);
     }
-    if (rng_.Uniform() < 0.5) out_->push_back(Box(BoxSize(), centre_ + Eigen::Vector2d(0.0, 0.5 * base.y() + 0.13)));
+    if (rng_.Uniform() < 0.5)
+      out_->push_back(Box(BoxSize(), centre_ + Eigen::Vector2d(0.0, 0.5 * base.y() + 0.13)));
   }
-  // A tall box in front of another object, which it hides in part.
+  // A tall, narrow box in front of a wider, lower object, which it hides in part: where
+  // it hides a whole band of it, the camera sees the object in two parts.
   void Occluded() {
-    const Eigen::Vector3d front(rng_.Uniform(0.06, 0.12), rng_.Uniform(0.08, 0.16), rng_.Uniform(0.15, 0.25));
+    const Eigen::Vector3d front(rng_.Uniform(0.05, 0.1), rng_.Uniform(0.05, 0.12),
+                                rng_.Uniform(0.15, 0.28));
     out_->push_back(Box(front, centre_ - Eigen::Vector2d(0.1, 0.0)));
-    const Eigen::Vector2d behind = centre_ + Eigen::Vector2d(0.12, rng_.Uniform(-0.08, 0.08));
-    if (rng_.Uniform() < 0.5) {
-      out_->push_back(Box({rng_.Uniform(0.08, 0.2), rng_.Uniform(0.1, 0.22), rng_.Uniform(0.08, 0.2)}, behind));
+    const Eigen::Vector2d behind = centre_ + Eigen::Vector2d(0.1, rng_.Uniform(-0.05, 0.05));
+    if (rng_.Uniform() < 0.6) {
+      out_->push_back(
+          Box({rng_.Uniform(0.06, 0.14), rng_.Uniform(0.16, 0.3), rng_.Uniform(0.05, 0.15)}, behind));
     } else {
       out_->push_back(Cylinder(behind));
     }
@@ -225,41 +246,31 @@ class MosdDrawer {
     sim::ObjectDesc o;
     o.id = "o" + std::to_string(out_->size() + 2);
     o.type = "unknown_cylinder";
-    const double d = rng_.Uniform(0.05, 0.11);
-    o.size_m = Eigen::Vector3d(d, d, rng_.Uniform(0.07, 0.22));
+    const double d = rng_.Uniform(0.05, 0.16);  // mugs and cans to bowls and pots
+    o.size_m = Eigen::Vector3d(d, d, rng_.Uniform(0.05, 0.2));
     o.colour = PackagingColour();
     if (rng_.Uniform() < 0.4) o.gloss = rng_.Uniform(0.2, 0.6);  // cans and mugs shine
     o.xyz_m = Eigen::Vector3d(xy.x(), xy.y(), top_);
     return o;
   }
-  // Cans, cups and tubes in a cluster of one or two rows: each 0-3 cm from its neighbour
-  // (a third of them touching), the back row as close behind the front one.
+  // Two to five cans, cups and bowls standing apart (3-12 cm between them), in an area
+  // of 35 x 45 cm, as mOSD's cylindric scenes stand.
   void Cylinders() {
-    const int rows = rng_.UniformInt(1, 2);
-    double row_x = centre_.x(), last_row_radius = 0.0;
-    for (int r = 0; r < rows; ++r) {
-      const int n = rng_.UniformInt(2, 4);
-      std::vector<sim::ObjectDesc> row;
-      double y = 0.0, last_radius = 0.0;
-      for (int k = 0; k < n; ++k) {
-        sim::ObjectDesc c = Cylinder(centre_);
-        const double radius = 0.5 * c.size_m->x();
-        if (k > 0) y += last_radius + radius + (rng_.Uniform() < 0.33 ? 0.001 : rng_.Uniform(0.005, 0.03));
-        c.xyz_m->y() = y;
-        last_radius = radius;
-        row.push_back(c);
+    const int n = rng_.UniformInt(2, 5);
+    std::vector<sim::ObjectDesc> placed;
+    for (int attempt = 0; attempt < 200 && static_cast<int>(placed.size()) < n; ++attempt) {
+      sim::ObjectDesc c = Cylinder(centre_ + Eigen::Vector2d(rng_.Uniform(-0.175, 0.175),
+                                                             rng_.Uniform(-0.225, 0.225)));
+      const double gap = rng_.Uniform(0.03, 0.12);
+      bool apart = true;
+      for (const sim::ObjectDesc& o : placed) {
+        const double reach = 0.5 * (o.size_m->x() + c.size_m->x()) + gap;
+        apart = apart && (o.xyz_m->head<2>() - c.xyz_m->head<2>()).norm() > reach;
       }
-      const double shift = centre_.y() - 0.5 * y + (r == 1 ? rng_.Uniform(-0.04, 0.04) : 0.0);
-      double row_radius = 0.0;
-      for (const sim::ObjectDesc& c : row) row_radius = std::max(row_radius, 0.5 * c.size_m->x());
-      if (r > 0) row_x += last_row_radius + row_radius + (rng_.Uniform() < 0.33 ? 0.001 : rng_.Uniform(0.005, 0.03));
-      last_row_radius = row_radius;
-      for (sim::ObjectDesc& c : row) {
-        c.xyz_m->y() += shift;
-        c.xyz_m->x() = row_x;
-        c.id = "o" + std::to_string(out_->size() + 2);
-        out_->push_back(c);
-      }
+      if (!apart) continue;
+      c.id = "o" + std::to_string(out_->size() + 2);
+      out_->push_back(c);
+      placed.push_back(c);
     }
   }
 
@@ -312,7 +323,8 @@ std::vector<std::uint32_t> PartLabels(const cv::Mat& instance, const cv::Mat& de
     const int n = cv::connectedComponentsWithStats(mask, parts, stats, centroids, 8);
     std::vector<std::pair<int, int>> by_size;  // (-area, component)
     for (int c = 1; c < n; ++c) {
-      if (stats.at<int>(c, cv::CC_STAT_AREA) >= 30) by_size.push_back({-stats.at<int>(c, cv::CC_STAT_AREA), c});
+      if (stats.at<int>(c, cv::CC_STAT_AREA) >= 30)
+        by_size.push_back({-stats.at<int>(c, cv::CC_STAT_AREA), c});
     }
     std::sort(by_size.begin(), by_size.end());
     for (std::size_t j = 0; j < by_size.size() && j < 10; ++j) {
@@ -362,7 +374,8 @@ PcdCloud SimulatedMosdCloud(std::uint64_t seed, int index, const MosdCamera& vie
       if (label == 0 && z > 0.0f) {
         // The table top only: mOSD's clouds are cropped to it and what stands on it.
         const Eigen::Vector3d p_W = f.X_WC * p_C;
-        const bool on_top = std::abs(p_W.z() - top) < 0.02 && (p_W.head<2>().array() >= lo.array()).all() &&
+        const bool on_top = std::abs(p_W.z() - top) < 0.02 &&
+                            (p_W.head<2>().array() >= lo.array()).all() &&
                             (p_W.head<2>().array() <= hi.array()).all();
         if (on_top) label = 1;
       }
@@ -397,8 +410,9 @@ void FitColours(const std::string& path, MosdCamera* view) {
     std::map<std::uint32_t, std::array<std::vector<std::uint8_t>, 3>> objects;
     for (std::size_t i = 0; i < c.xyz.size(); ++i) {
       if (!(c.xyz[i].z() > 0.0f)) continue;
-      auto* channels = IsSupport(c.label[i]) ? (i % 7 == 0 ? &support : nullptr)
-                       : IsObject(c.label[i]) ? &objects[c.label[i] / 10] : nullptr;
+      auto* channels = IsSupport(c.label[i])  ? (i % 7 == 0 ? &support : nullptr)
+                       : IsObject(c.label[i]) ? &objects[c.label[i] / 10]
+                                              : nullptr;
       if (channels == nullptr) continue;
       for (int k = 0; k < 3; ++k) (*channels)[k].push_back(c.rgb[i][k]);
     }
@@ -443,12 +457,14 @@ RealismReport EvalRealism(const RealismOptions& options) {
   if (!options.out_dir.empty()) {
     std::error_code ec;
     fs::create_directories(options.out_dir, ec);
-    if (ec) throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
+    if (ec)
+      throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
   }
   for (int i = 0; i < options.sim_scenes; ++i) {
     const PcdCloud cloud = SimulatedMosdCloud(options.seed, i, report.view, options.sensor);
     const std::string name = "sim_" + std::to_string(i);
-    if (!options.out_dir.empty()) WritePcd((fs::path(options.out_dir) / (name + ".pcd")).string(), cloud);
+    if (!options.out_dir.empty())
+      WritePcd((fs::path(options.out_dir) / (name + ".pcd")).string(), cloud);
     report.sim.stats.Add(cloud);
     report.sim.segmentation.scenes.push_back(ScoreCloud(cloud, name, seg, &pipeline, index++));
   }
@@ -459,8 +475,10 @@ std::string ToJson(const RealismReport& r) {
   auto side = [](const RealismSide& s) {
     nlohmann::json noise = nlohmann::json::array();
     for (std::size_t b = 0; b + 1 < kNoiseBinEdgesM.size(); ++b) {
-      noise.push_back({{"from_m", kNoiseBinEdgesM[b]}, {"to_m", kNoiseBinEdgesM[b + 1]},
-                       {"patches", s.stats.patch_rms_m[b].size()}, {"rms_m", s.stats.NoiseM(b)}});
+      noise.push_back({{"from_m", kNoiseBinEdgesM[b]},
+                       {"to_m", kNoiseBinEdgesM[b + 1]},
+                       {"patches", s.stats.patch_rms_m[b].size()},
+                       {"rms_m", s.stats.NoiseM(b)}});
     }
     return nlohmann::json{{"frames", s.segmentation.scenes.size()},
                           {"valid_share", s.stats.ValidShare()},
@@ -474,14 +492,16 @@ std::string ToJson(const RealismReport& r) {
                           {"spurious", s.segmentation.spurious()},
                           {"segments", s.segmentation.segments()}};
   };
-  nlohmann::json doc{{"real", side(r.real)},
-                     {"sim", side(r.sim)},
-                     {"camera_above_support_m", r.view.above_support_m},
-                     {"camera_pitch_deg", r.view.pitch_deg},
-                     {"table_rgb", r.view.table_rgb ? nlohmann::json(*r.view.table_rgb) : nlohmann::json()},
-                     {"object_colours", r.view.object_palette.size()},
-                     {"object_hue_intersection", Intersection(r.real.stats.object_hue, r.sim.stats.object_hue)},
-                     {"support_hue_intersection", Intersection(r.real.stats.support_hue, r.sim.stats.support_hue)}};
+  nlohmann::json doc{
+      {"real", side(r.real)},
+      {"sim", side(r.sim)},
+      {"camera_above_support_m", r.view.above_support_m},
+      {"camera_pitch_deg", r.view.pitch_deg},
+      {"table_rgb", r.view.table_rgb ? nlohmann::json(*r.view.table_rgb) : nlohmann::json()},
+      {"object_colours", r.view.object_palette.size()},
+      {"object_hue_intersection", Intersection(r.real.stats.object_hue, r.sim.stats.object_hue)},
+      {"support_hue_intersection",
+       Intersection(r.real.stats.support_hue, r.sim.stats.support_hue)}};
   return doc.dump(1) + "\n";
 }
 

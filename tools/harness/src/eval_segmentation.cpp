@@ -380,7 +380,8 @@ SegmentationScene ScoreCloud(const PcdCloud& cloud, const std::string& file,
                                 pose ? pose->X_WC : Eigen::Isometry3d::Identity(), 0.0, index);
   const auto t0 = std::chrono::steady_clock::now();
   const perception::PipelineResult r = pipeline->Run(frame);
-  scene.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  scene.ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   const std::vector<int> owner = SegmentPixels(frame, r.segments);
   Score(cloud, frame, owner, static_cast<int>(r.segments.size()), options, &scene);
   if (!options.out_dir.empty()) {

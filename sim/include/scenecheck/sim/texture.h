@@ -5,13 +5,12 @@
 // MakeAtlasBox). Every texture is drawn from a seed: the same inputs give the same
 // pixels in any process.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "scenecheck/sim/mesh.h"
 

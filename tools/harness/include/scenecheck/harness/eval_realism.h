@@ -23,12 +23,12 @@ namespace scenecheck::harness {
 using Rgb = std::array<std::uint8_t, 3>;
 
 struct RealismOptions {
-  std::string real_path;             ///< labelled PCD file or folder (eval segmentation's input)
-  int sim_scenes = 45;               ///< simulated scenes (the learn set's groups in turn)
-  std::uint64_t seed = 1;            ///< of the simulated scenes
-  std::string sensor = "kinect_v1";  ///< camera preset of the simulated frames
-  bool merge_parts = false;          ///< score objects rather than their parts
-  std::vector<std::string> settings; ///< stack parameters, "group.name=value"
+  std::string real_path;              ///< labelled PCD file or folder (eval segmentation's input)
+  int sim_scenes = 45;                ///< simulated scenes (the learn set's groups in turn)
+  std::uint64_t seed = 1;             ///< of the simulated scenes
+  std::string sensor = "kinect_v1";   ///< camera preset of the simulated frames
+  bool merge_parts = false;           ///< score objects rather than their parts
+  std::vector<std::string> settings;  ///< stack parameters, "group.name=value"
   /// When set: the simulated clouds as DIR/sim_<i>.pcd (labelled, cropped), so that
   /// `eval segmentation DIR` and any other tool can read them.
   std::string out_dir;

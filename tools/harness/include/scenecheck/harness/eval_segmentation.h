@@ -54,12 +54,12 @@ struct FactCounts {
 
 struct SegmentationScene {
   std::string file;
-  int objects = 0;   ///< labelled objects with points in range
-  int found = 0;     ///< best segment holds >= 50 % of the object and is >= 50 % it
-  int over = 0;      ///< objects split into two or more segments
-  int under = 0;     ///< segments that hold two or more objects
+  int objects = 0;        ///< labelled objects with points in range
+  int found = 0;          ///< best segment holds >= 50 % of the object and is >= 50 % it
+  int over = 0;           ///< objects split into two or more segments
+  int under = 0;          ///< segments that hold two or more objects
   int under_objects = 0;  ///< objects such a segment holds (with another object)
-  int spurious = 0;  ///< segments of which under half the points are on any object
+  int spurious = 0;       ///< segments of which under half the points are on any object
   int segments = 0;
   double mean_share = 0.0;  ///< mean over objects of the best segment's share of it
   bool pose_found = false;

@@ -135,6 +135,19 @@ TEST(EvalRealism, SimulatedFramesGivenAsRecordingsFitTheirCameraAndMatchThemselv
   EXPECT_NEAR(r.sim.stats.ValidShare(), r.real.stats.ValidShare(), 0.05);
 }
 
+TEST(MosdGroupOf, FollowsTheLearnSetsOrderForRecordingsAndSimulatedScenes) {
+  EXPECT_EQ(MosdGroupOf("/data/learn0.pcd"), "boxes");
+  EXPECT_EQ(MosdGroupOf("learn16.pcd"), "boxes");
+  EXPECT_EQ(MosdGroupOf("learn17.pcd"), "stacked");
+  EXPECT_EQ(MosdGroupOf("learn32"), "occluded");
+  EXPECT_EQ(MosdGroupOf("learn44.pcd"), "cylindric");
+  EXPECT_EQ(MosdGroupOf("sim_45"), "boxes") << "the simulated scenes repeat the order";
+  EXPECT_EQ(MosdGroupOf("sim_20"), "stacked");
+  EXPECT_EQ(MosdGroupOf("test3.pcd"), "") << "the test set is ordered otherwise";
+  EXPECT_EQ(MosdGroupOf("learn.pcd"), "");
+  EXPECT_EQ(MosdGroupOf("learn2b.pcd"), "");
+}
+
 TEST(EvalRealism, AMissingRecordingFolderIsNamed) {
   RealismOptions options;
   options.real_path = "/nonexistent/recordings";

@@ -1,7 +1,9 @@
 // `scenecheck eval realism DIR`: simulated mOSD-like frames against real recordings of
 // the same kind, side by side (harness/eval_realism.h).
 
+#include <array>
 #include <iomanip>
+#include <map>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -33,6 +35,51 @@ void PrintHues(const char* what, const std::array<long long, harness::kHueBins>&
     std::cout << std::left << std::setw(6) << side << std::right;
     for (double v : shares) std::cout << std::setw(8) << 100.0 * v;
     std::cout << "\n";
+  }
+}
+
+// Per group of mOSD's learn set: the frames' labelled parts (objects), and the shares
+// over- and under-segmented, real against simulated.
+void PrintGroups(const harness::RealismReport& r) {
+  struct Counts {
+    int objects = 0, over = 0, under = 0;
+  };
+  std::map<std::string, std::array<Counts, 2>> groups;
+  for (int side = 0; side < 2; ++side) {
+    const harness::RealismSide& s = side == 0 ? r.real : r.sim;
+    for (const harness::SegmentationScene& scene : s.segmentation.scenes) {
+      const std::string group = harness::MosdGroupOf(scene.file);
+      if (group.empty()) continue;
+      Counts& c = groups[group][side];
+      c.objects += scene.objects;
+      c.over += scene.over;
+      c.under += scene.under_objects;
+    }
+  }
+  if (groups.empty()) return;
+  auto pct = [](int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; };
+  std::cout << "per group of the learn set (real / sim): labelled, over-segmented %, "
+               "under-segmented %\n";
+  // Boxes alone, apart and stacked, as a group of their own too.
+  if (groups.count("boxes") && groups.count("stacked")) {
+    for (int side = 0; side < 2; ++side) {
+      Counts& c = groups["boxes+stacked"][side];
+      for (const char* g : {"boxes", "stacked"}) {
+        c.objects += groups[g][side].objects;
+        c.over += groups[g][side].over;
+        c.under += groups[g][side].under;
+      }
+    }
+  }
+  for (const char* name : {"boxes", "stacked", "occluded", "cylindric", "boxes+stacked"}) {
+    const auto it = groups.find(name);
+    if (it == groups.end()) continue;
+    const Counts &a = it->second[0], &b = it->second[1];
+    std::cout << "  " << std::left << std::setw(14) << name << std::right << std::setw(4)
+              << a.objects << " / " << std::left << std::setw(4) << b.objects << std::right
+              << std::setprecision(1) << std::setw(8) << pct(a.over, a.objects) << " / "
+              << std::left << std::setw(6) << pct(b.over, b.objects) << std::right << std::setw(8)
+              << pct(a.under, a.objects) << " / " << pct(b.under, b.objects) << "\n";
   }
 }
 
@@ -68,6 +115,7 @@ int RunRealism(const RealismArgs& args) {
   row("  under-segmented (% in a segment with another)", 100.0 * r.real.under_share(),
       100.0 * r.sim.under_share(), 1);
   row("  spurious segments", r.real.segmentation.spurious(), r.sim.segmentation.spurious(), 0);
+  PrintGroups(r);
   PrintHues("object", r.real.stats.object_hue, r.sim.stats.object_hue);
   PrintHues("table", r.real.stats.support_hue, r.sim.stats.support_hue);
   std::cout << std::setprecision(1) << "gap sim - real: over-segmented "

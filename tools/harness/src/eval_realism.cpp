@@ -144,6 +144,16 @@ MosdKind KindOf(int index) {
                   : MosdKind::kCylinders;
 }
 
+const char* GroupName(MosdKind kind) {
+  switch (kind) {
+    case MosdKind::kBoxes: return "boxes";
+    case MosdKind::kStacked: return "stacked";
+    case MosdKind::kOccluded: return "occluded";
+    case MosdKind::kCylinders: return "cylindric";
+  }
+  return "";
+}
+
 // Draws the objects of one scene around (cx, cy) on the table top at height top.
 class MosdDrawer {
  public:
@@ -424,6 +434,17 @@ void FitColours(const std::string& path, MosdCamera* view) {
 }
 
 }  // namespace
+
+std::string MosdGroupOf(const std::string& name) {
+  const std::string stem = fs::path(name).stem().string();
+  for (const std::string prefix : {"learn", "sim_"}) {
+    if (stem.rfind(prefix, 0) != 0 || stem.size() == prefix.size()) continue;
+    const std::string digits = stem.substr(prefix.size());
+    if (digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 6) return "";
+    return GroupName(KindOf(std::stoi(digits)));
+  }
+  return "";
+}
 
 RealismReport EvalRealism(const RealismOptions& options) {
   StackConfig config;

@@ -97,6 +97,11 @@ struct RealismReport {
 PcdCloud SimulatedMosdCloud(std::uint64_t seed, int index, const MosdCamera& view,
                             const std::string& sensor);
 
+/// The group of mOSD's learn set a frame belongs to, by its name: "learnN" or "sim_N"
+/// (the simulated scenes follow the learn set's order): "boxes", "stacked", "occluded" or
+/// "cylindric"; empty for any other name.
+std::string MosdGroupOf(const std::string& name);
+
 /// Runs the comparison. Throws std::runtime_error naming the path when the recordings
 /// are missing, malformed or unlabelled, or the output folder cannot be made.
 RealismReport EvalRealism(const RealismOptions& options);

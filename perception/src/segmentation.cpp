@@ -183,6 +183,14 @@ struct Segmenter::Workspace {
   ExtentRaster extent;
 
   ObjectCloud objects;
+  // Surfaces beyond every support's extent or above the object band (walls, furniture):
+  // per grid cell its connected piece, -1 elsewhere; and each piece's cells.
+  std::vector<int> structure_of_cell;
+  std::vector<std::uint8_t> structure_high;  // per cell: above the object band of its plane
+  std::vector<int> structure_cells;
+  std::vector<std::uint8_t> structure_rises;  // per piece: holds cells above the band
+  std::vector<int> structure_queue;
+  std::vector<int> cluster_structures;
   std::vector<int> cluster_of_point;
   std::vector<PointSet> clusters;
   std::vector<PointSet> parts;
@@ -779,9 +787,12 @@ void RasteriseExtents(const std::vector<SupportPlane>& planes, double margin,
 // height and the height noise at their range.
 void CollectObjectPoints(const RgbdFrame& frame, const ExtentRaster& extent,
                          const std::vector<PlaneF>& planes, const SegmentParams& p, GridCloud* grid,
-                         ObjectCloud* objects) {
+                         ObjectCloud* objects, std::vector<int>* structure_of_cell,
+                         std::vector<std::uint8_t>* structure_high) {
   objects->points.clear();
   objects->index_of_cell.assign(grid->p_W.size(), -1);
+  structure_of_cell->assign(grid->p_W.size(), -1);
+  structure_high->assign(grid->p_W.size(), 0);
   const float min_height = static_cast<float>(p.min_height_above_plane_m);
   const float max_height = static_cast<float>(p.max_object_size_m);
   const float sigmas = static_cast<float>(p.noise_sigmas);
@@ -794,10 +805,14 @@ void CollectObjectPoints(const RgbdFrame& frame, const ExtentRaster& extent,
       if (!grid->valid[cell]) continue;
       const Eigen::Vector3f& q = grid->p_W[cell];
       const int k = extent.PlaneUnder(q);
-      if (k < 0) continue;
-      const float h = planes[k].SignedDistance(q);
+      const float h = k < 0 ? 0.0f : planes[k].SignedDistance(q);
+      if (k < 0 || h > max_height) {
+        (*structure_of_cell)[cell] = 0;  // labelled into pieces by LabelStructures
+        (*structure_high)[cell] = k >= 0;
+        continue;
+      }
       const float sigma = grid->height_sigma_m[cell];
-      if (h <= min_height || h <= sigmas * sigma || h > max_height) continue;
+      if (h <= min_height || h <= sigmas * sigma) continue;
       ObjectPoint o;
       o.p_W = q;
       o.cell = cell;
@@ -817,6 +832,76 @@ void CollectObjectPoints(const RgbdFrame& frame, const ExtentRaster& extent,
       objects->points.push_back(o);
     }
   }
+}
+
+// The pieces of structure (cells marked 0 by CollectObjectPoints): connected 8-neighbours
+// on the grid, within the clustering tolerance or the step a surface seen at a grazing
+// angle makes. *cells gets each piece's size, *rises whether it reaches above the band.
+void LabelStructures(const GridCloud& grid, const internal::Connectivity& connected,
+                     const std::vector<std::uint8_t>& high, std::vector<int>* piece_of_cell,
+                     std::vector<int>* cells, std::vector<std::uint8_t>* rises,
+                     std::vector<int>* queue) {
+  cells->clear();
+  rises->clear();
+  for (std::size_t seed = 0; seed < piece_of_cell->size(); ++seed) {
+    if ((*piece_of_cell)[seed] != 0) continue;
+    const int id = static_cast<int>(cells->size()) + 1;
+    queue->assign(1, static_cast<int>(seed));
+    (*piece_of_cell)[seed] = id;
+    for (std::size_t q = 0; q < queue->size(); ++q) {
+      const int cell = (*queue)[q];
+      const int r0 = cell / grid.cols, c0 = cell % grid.cols;
+      const Eigen::Vector3f& a = grid.p_W[cell];
+      const float step = std::max(connected.tolerance_m,
+                                  2.5f * connected.pixel_angle_rad * (a - connected.camera_W).norm());
+      for (int r = std::max(0, r0 - 1); r <= std::min(grid.rows - 1, r0 + 1); ++r) {
+        for (int c = std::max(0, c0 - 1); c <= std::min(grid.cols - 1, c0 + 1); ++c) {
+          const int j = grid.Cell(r, c);
+          if ((*piece_of_cell)[j] != 0 || (grid.p_W[j] - a).squaredNorm() > step * step) continue;
+          (*piece_of_cell)[j] = id;
+          queue->push_back(j);
+        }
+      }
+    }
+    cells->push_back(static_cast<int>(queue->size()));
+    bool up = false;
+    for (int cell : *queue) up = up || high[cell] != 0;
+    rises->push_back(up);
+  }
+}
+
+// True when the cluster is part of structure, a wall or furniture, met along its edge:
+// structure that rises above the object band (what is taller than max_object_size_m is no
+// object), or that continues beyond every support's extent with more of it there than the
+// cluster holds (a solid that rests on a support lies over it; a box overhanging a table
+// edge is mostly over the table).
+bool ContinuesBeyondSupport(const PointSet& cluster, const GridCloud& grid, const ObjectCloud& objects,
+                            const std::vector<int>& piece_of_cell, const std::vector<int>& piece_cells,
+                            const std::vector<std::uint8_t>& piece_rises,
+                            std::vector<int>* touched) {
+  if (piece_cells.empty()) return false;
+  touched->clear();
+  const float tolerance = objects.connected.tolerance_m;
+  for (int i : cluster) {
+    const int cell = objects.points[i].cell;
+    const int r0 = cell / grid.cols, c0 = cell % grid.cols;
+    for (int r = std::max(0, r0 - 1); r <= std::min(grid.rows - 1, r0 + 1); ++r) {
+      for (int c = std::max(0, c0 - 1); c <= std::min(grid.cols - 1, c0 + 1); ++c) {
+        const int j = grid.Cell(r, c);
+        const int piece = piece_of_cell[j];
+        if (piece <= 0 || (grid.p_W[j] - objects.points[i].p_W).squaredNorm() > tolerance * tolerance) {
+          continue;
+        }
+        if (std::find(touched->begin(), touched->end(), piece) == touched->end()) touched->push_back(piece);
+      }
+    }
+  }
+  std::size_t beyond = 0;
+  for (int piece : *touched) {
+    if (piece_rises[piece - 1]) return true;
+    beyond += static_cast<std::size_t>(piece_cells[piece - 1]);
+  }
+  return beyond > cluster.size();
 }
 
 // Euclidean clustering (paper: "segmented using Euclidean clustering") as connected
@@ -866,8 +951,11 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   if (result.planes.empty()) return result;
 
   RasteriseExtents(result.planes, p.plane_extent_margin_m, &ws.extent);
-  CollectObjectPoints(frame, ws.extent, ws.planes, p, &ws.grid, &objects);
+  CollectObjectPoints(frame, ws.extent, ws.planes, p, &ws.grid, &objects, &ws.structure_of_cell,
+                      &ws.structure_high);
   if (objects.points.empty()) return result;
+  LabelStructures(ws.grid, connected, ws.structure_high, &ws.structure_of_cell,
+                  &ws.structure_cells, &ws.structure_rises, &ws.structure_queue);
 
   Cluster(ws.grid, objects, &ws.cluster_of_point, &ws.clusters);
 
@@ -885,6 +973,10 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
       area_m2 += (objects.points[i].p_W - connected.camera_W).squaredNorm() * pixel_m_per_m2;
     }
     if (area_m2 < p.min_cluster_area_m2) continue;
+    if (p.drop_structure && ContinuesBeyondSupport(cluster, ws.grid, objects, ws.structure_of_cell, ws.structure_cells,
+                               ws.structure_rises, &ws.cluster_structures)) {
+      continue;
+    }
     internal::SplitCluster(cluster, ws.grid, objects, ws.planes, p, &ws.split, &ws.parts);
   }
   // Fitted together: a part may rest on a part of another cluster when what joins them

@@ -342,6 +342,31 @@ TEST(SegmentTest, ADarkCubeWhoseShadedSideReadsGreyStaysOneDetection) {
   ExpectBoxNear(result.objects[0], cube, 0.01, 0.01);
 }
 
+TEST(SegmentTest, ACabinetAndAWallBehindTheTableAreNoObjects) {
+  // A 1.8 m cabinet on the floor behind and beside the table, and a wall behind it all:
+  // the floor's extent reaches their feet, so the lowest 0.8 m of each stand over the
+  // floor like objects. They rise past the object band (and the wall runs on beyond the
+  // floor's extent): structure, not objects. The cube on the table is the one object.
+  TestScene scene = TableScene();
+  const BoxShape cube = Cube(1.25, 0.1, kTableTopZ, kRed);
+  BoxShape cabinet;
+  cabinet.bottom_center_W = Eigen::Vector3d(2.2, -0.55, 0.0);
+  cabinet.size_m = Eigen::Vector3d(0.4, 0.4, 1.8);
+  cabinet.colours = {raycast::Rgb{150, 150, 140}};
+  BoxShape wall;
+  wall.bottom_center_W = Eigen::Vector3d(2.9, 0.0, 0.0);
+  wall.size_m = Eigen::Vector3d(0.05, 6.0, 2.6);
+  wall.colours = {raycast::Rgb{210, 205, 195}};
+  for (const BoxShape& b : {cube, cabinet, wall}) scene.boxes.push_back(b);
+  const RgbdFrame frame = RenderScene(scene);
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 1u);
+  ExpectBoxNear(result.objects[0], cube, 0.01, 0.01);
+  SegmentParams keep;
+  keep.drop_structure = false;
+  EXPECT_GT(Segment(frame, keep).objects.size(), 1u) << "without the rule the cabinet is one";
+}
+
 TEST(SegmentTest, TouchingCubesOneBehindTheOtherGiveTwoDetections) {
   // Seen from the robot, the back block shows only its top (and, off-axis, a side
   // face) behind the front block's top: its bottom is hidden, so it stands on the table.

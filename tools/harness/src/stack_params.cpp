@@ -30,6 +30,7 @@ const std::vector<Field<perception::SegmentParams>>& SegFields() {
       {"min_cluster_area_m2", &perception::SegmentParams::min_cluster_area_m2},
       {"min_object_size_m", &perception::SegmentParams::min_object_size_m},
       {"max_object_size_m", &perception::SegmentParams::max_object_size_m},
+      {"drop_structure", &perception::SegmentParams::drop_structure},
       {"max_gap_to_support_m", &perception::SegmentParams::max_gap_to_support_m},
       {"support_gap_fraction", &perception::SegmentParams::support_gap_fraction},
       {"split_by_colour", &perception::SegmentParams::split_by_colour},

@@ -34,6 +34,10 @@ struct SegmentParams {
                                             ///< gives 27 of them at stride 2)
   double min_object_size_m = 0.02;          ///< largest box side at least this
   double max_object_size_m = 0.8;           ///< largest box side at most this
+  /// Drop a cluster that continues into structure: surfaces above the object band (taller
+  /// than max_object_size_m) or beyond every support's extent, with more of them there
+  /// than the cluster holds (walls, cabinets, a room's corner beside the floor).
+  bool drop_structure = true;
   double max_gap_to_support_m = 0.03;       ///< a cluster's bottom must be this close to a plane
   double support_gap_fraction = 0.15;       ///< ... or this fraction of its height above it
                                             ///< (a ball's bottom curves out of view)

@@ -65,7 +65,7 @@ std::uint64_t Fingerprint(const TriangleMesh& m) {
       h = Mix64(h ^ w);
     }
     std::uint64_t tail = 0;
-    std::memcpy(&tail, p + i, bytes - i);
+    if (bytes > i) std::memcpy(&tail, p + i, bytes - i);  // never from a null (empty) array
     h = Mix64(h ^ tail ^ (static_cast<std::uint64_t>(bytes) << 56));
   };
   add(m.positions.data(), m.positions.size() * sizeof(m.positions[0]));

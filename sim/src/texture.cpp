@@ -27,7 +27,7 @@ std::uint64_t HashOf(int width, int height, const std::vector<std::uint8_t>& rgb
     h = Mix64(h ^ w);
   }
   std::uint64_t tail = 0;
-  std::memcpy(&tail, rgb.data() + i, rgb.size() - i);
+  if (rgb.size() > i) std::memcpy(&tail, rgb.data() + i, rgb.size() - i);
   return Mix64(h ^ tail ^ rgb.size());
 }
 

@@ -270,9 +270,13 @@ TEST(SceneGeneratorTest, LooksChangeNoLayoutAndFollowTheirShares) {
     ASSERT_EQ(r.objects.size(), p.objects.size());
     for (std::size_t i = 0; i < r.objects.size(); ++i) {
       EXPECT_EQ(r.objects[i].xyz_m.has_value(), p.objects[i].xyz_m.has_value());
-      if (r.objects[i].xyz_m) EXPECT_EQ(*r.objects[i].xyz_m, *p.objects[i].xyz_m) << "seed " << seed;
+      if (r.objects[i].xyz_m) {
+        EXPECT_EQ(*r.objects[i].xyz_m, *p.objects[i].xyz_m) << "seed " << seed;
+      }
       EXPECT_FALSE(p.objects[i].print || p.objects[i].gloss) << "plain has neither";
-      if (a.objects[i].type == "unknown_box") EXPECT_TRUE(a.objects[i].print) << "share 1";
+      if (a.objects[i].type == "unknown_box") {
+        EXPECT_TRUE(a.objects[i].print) << "share 1";
+      }
       ++objects;
       glossy += r.objects[i].gloss.has_value();
       if (r.objects[i].type == "unknown_box") {
@@ -288,7 +292,9 @@ TEST(SceneGeneratorTest, LooksChangeNoLayoutAndFollowTheirShares) {
     const Eigen::Vector4d& w = a.room->walls_m;
     EXPECT_LT(w[0], a.robot.base_xy_m.x());
     for (const ObjectDesc& o : a.objects) {
-      if (o.xyz_m) EXPECT_LT(o.xyz_m->x(), w[1] - 0.5) << "seed " << seed;
+      if (o.xyz_m) {
+        EXPECT_LT(o.xyz_m->x(), w[1] - 0.5) << "seed " << seed;
+      }
     }
     rooms += r.room.has_value();
     textured += r.floor.kind != SurfaceKind::kPlain;

@@ -766,6 +766,89 @@ Json SceneFactsJson(const Json& key, const SceneTruth& truth, const Json& object
               {"frames", frames_facts}};
 }
 
+// The truth of scene owned[k]: settled ahead while the previous scene was written, or
+// now. Starts settling the next unfinished scene beside this one's frames: a scene's truth
+// depends on its description alone, so where it is computed does not matter.
+std::unique_ptr<SceneTruth> GeneratedTruth(const Source& src, const sim::Catalog& catalog,
+                                           const std::vector<int>& owned,
+                                           const std::vector<SceneState>& states, std::size_t k,
+                                           std::future<std::unique_ptr<SceneTruth>>* next) {
+  std::unique_ptr<SceneTruth> truth = next->valid() ? next->get() : Settle(src, catalog, owned[k]);
+  std::size_t j = k + 1;
+  while (j < owned.size() && states[j] == SceneState::kFinished) ++j;
+  if (j < owned.size()) {
+    *next = std::async(std::launch::async, [&src, &catalog, s_next = owned[j]] {
+      return Settle(src, catalog, s_next);
+    });
+  }
+  return truth;
+}
+
+// The folders of a BOP scene about to be written, cleared of a killed run's temporary
+// files; a new scene is marked partial until its last file is written.
+std::shared_ptr<SceneWrite> BeginScene(const fs::path& dir, int frames, bool resume,
+                                       const Json& key) {
+  auto scene = std::make_shared<SceneWrite>(dir, frames);
+  const ScenePaths& p = scene->paths;
+  for (const fs::path& d : {p.rgb, p.depth, p.mask}) {
+    CreateDirectories(d);
+    RemoveStaleTemps(d);
+  }
+  RemoveStaleTemps(p.dir);
+  if (!resume) WriteJson(p.dir / kPartialFile, Json{{"run", key}});
+  return scene;
+}
+
+// What the frames of one BOP scene share while each is rendered, annotated and handed
+// to the pipeline.
+struct SceneFrames {
+  const GenOptions& o;
+  const Source& src;
+  const SceneTruth& truth;
+  const std::vector<std::string>& model_types;
+  const Json& cam_K;
+  double depth_scale;
+  bool resume;
+  sim::RgbdCamera* camera;
+  Pipeline* pipeline;
+  std::shared_ptr<SceneWrite> scene;
+  Json frames_facts = Json::object();
+
+  // Frame im of scene s: rendered here, its sensor model and files on the pipeline's
+  // workers.
+  void Frame(int s, int im, GenStats* stats) {
+    std::error_code ec;
+    const ScenePaths& p = scene->paths;
+    const std::int64_t g = static_cast<std::int64_t>(s) * o.frames_per_scene + im;
+    Slot* slot = pipeline->Acquire();
+    const Eigen::Isometry3d X_WC = ViewFor(o.view, truth, src.seed, g);
+    camera->Render(*truth.world, X_WC, static_cast<int>(g), &slot->frame);
+    ++stats->frames_rendered;
+    const std::string im_key = std::to_string(im);
+    const Eigen::Isometry3d X_CW = X_WC.inverse();
+    scene->camera[im_key] = Json{{"cam_K", cam_K},
+                                 {"cam_R_w2c", Matrix(X_CW.linear())},
+                                 {"cam_t_w2c", Vector(X_CW.translation(), 1000.0)},
+                                 {"depth_scale", depth_scale}};
+    AnnotateFrame(X_CW, truth, model_types, slot, &scene->gt[im_key], &frames_facts[im_key]);
+
+    // A resumed scene keeps the frames it already has (their names are final only once
+    // complete).
+    bool done = resume && fs::exists(p.Rgb(im), ec) && fs::exists(p.Depth(im), ec);
+    for (std::size_t m = 0; done && m < slot->masks.size(); ++m) {
+      done = fs::exists(p.Mask(im, slot->masks[m].gt), ec);
+    }
+    // Resumed frames still go through the sensor, for px_count_valid.
+    slot->scene = scene;
+    slot->im_id = im;
+    slot->write = !done;
+    slot->depth_scale = depth_scale;
+    scene->pending.fetch_add(1);
+    if (!done) ++stats->frames_written;
+    pipeline->Submit(slot);
+  }
+};
+
 }  // namespace
 
 GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
@@ -788,7 +871,6 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
 
   // 2. The output folder.
   const fs::path out(o.out_dir);
-  std::error_code ec;
   PrepareOutput(out, o.out_dir, key);
   const fs::path split_dir = out / o.split;
   std::vector<SceneState> states;
@@ -836,66 +918,21 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
         camera = std::make_unique<sim::RgbdCamera>(*src.sensor, sim::MakeOsMesaRenderer());
       std::unique_ptr<SceneTruth> generated;
       if (!src.generator && !file_truth) file_truth = Settle(src, catalog, s);
-      if (src.generator) {
-        // The next unfinished scene's physics runs beside this scene's frames; a scene's
-        // truth depends on its description alone, so where it is computed does not matter.
-        generated = next.valid() ? next.get() : Settle(src, catalog, s);
-        std::size_t j = k + 1;
-        while (j < owned.size() && states[j] == SceneState::kFinished) ++j;
-        if (j < owned.size()) {
-          next = std::async(std::launch::async, [&src, &catalog, s_next = owned[j]] {
-            return Settle(src, catalog, s_next);
-          });
-        }
-      }
+      if (src.generator) generated = GeneratedTruth(src, catalog, owned, states, k, &next);
       const SceneTruth& truth = src.generator ? *generated : *file_truth;
       camera->SetLight(truth.light);
 
-      auto scene = std::make_shared<SceneWrite>(split_dir / Id6(s), n);
-      const ScenePaths& p = scene->paths;
-      for (const fs::path& d : {p.rgb, p.depth, p.mask}) {
-        CreateDirectories(d);
-        RemoveStaleTemps(d);
-      }
-      RemoveStaleTemps(p.dir);
       const bool resume = states[k] == SceneState::kPartial;
-      if (!resume) WriteJson(p.dir / kPartialFile, Json{{"run", key}});
-
-      Json frames_facts = Json::object();
-      const Json objects = ObjectsJson(truth, model_types);
-
+      SceneFrames frames{o,      src,          truth,     model_types,
+                         cam_K,  depth_scale,  resume,    camera.get(),
+                         &pipeline, BeginScene(split_dir / Id6(s), n, resume, key)};
       for (int im = 0; im < n; ++im) {
-        const std::int64_t g = static_cast<std::int64_t>(s) * o.frames_per_scene + im;
-        Slot* slot = pipeline.Acquire();
-        const Eigen::Isometry3d X_WC = ViewFor(o.view, truth, src.seed, g);
-        camera->Render(*truth.world, X_WC, static_cast<int>(g), &slot->frame);
-        ++stats.frames_rendered;
-        const std::string im_key = std::to_string(im);
-        const Eigen::Isometry3d X_CW = X_WC.inverse();
-        scene->camera[im_key] = Json{{"cam_K", cam_K},
-                                     {"cam_R_w2c", Matrix(X_CW.linear())},
-                                     {"cam_t_w2c", Vector(X_CW.translation(), 1000.0)},
-                                     {"depth_scale", depth_scale}};
-        AnnotateFrame(X_CW, truth, model_types, slot, &scene->gt[im_key], &frames_facts[im_key]);
-
-        // A resumed scene keeps the frames it already has (their names are final only
-        // once complete).
-        bool done = resume && fs::exists(p.Rgb(im), ec) && fs::exists(p.Depth(im), ec);
-        for (std::size_t m = 0; done && m < slot->masks.size(); ++m) {
-          done = fs::exists(p.Mask(im, slot->masks[m].gt), ec);
-        }
-        // Resumed frames still go through the sensor, for px_count_valid.
-        slot->scene = scene;
-        slot->im_id = im;
-        slot->write = !done;
-        slot->depth_scale = depth_scale;
-        scene->pending.fetch_add(1);
-        if (!done) ++stats.frames_written;
-        pipeline.Submit(slot);
+        frames.Frame(s, im, &stats);
         report(false);
       }
-
-      scene->facts = SceneFactsJson(key, truth, objects, frames_facts);
+      const std::shared_ptr<SceneWrite>& scene = frames.scene;
+      scene->facts =
+          SceneFactsJson(key, truth, ObjectsJson(truth, model_types), frames.frames_facts);
       if (scene->pending.fetch_sub(1) == 1) scene->Finish();
     }
     pipeline.Drain();

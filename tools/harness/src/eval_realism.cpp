@@ -354,15 +354,20 @@ std::vector<std::uint32_t> PartLabels(const cv::Mat& instance, const cv::Mat& de
 
 PcdCloud SimulatedMosdCloud(std::uint64_t seed, int index, const MosdCamera& view,
                             const std::string& sensor) {
+  sim::RgbdCamera camera(sim::SensorPreset(sensor), sim::MakeOsMesaRenderer());
+  return SimulatedMosdCloud(seed, index, view, sensor, &camera);
+}
+
+PcdCloud SimulatedMosdCloud(std::uint64_t seed, int index, const MosdCamera& view,
+                            const std::string& sensor, sim::RgbdCamera* camera) {
   static const sim::Catalog catalog = sim::Catalog::Load(sim::Catalog::DefaultPath());
   sim::SceneDescription scene = MosdScene(seed, index, view, sensor);
   sim::ValidateScene(scene, catalog);
   sim::World world(scene, catalog);
   world.Settle();
-  sim::RgbdCamera camera(*scene.robot.sensor, sim::MakeOsMesaRenderer());
-  camera.SetLight(scene.light);
+  camera->SetLight(scene.light);
   sim::CapturedFrame f;
-  camera.Capture(world, 0, &f);
+  camera->Capture(world, 0, &f);
   const perception::CameraIntrinsics& K = *f.K;
   const std::vector<std::uint32_t> parts = PartLabels(f.images.instance, f.images.depth);
   PcdCloud c;
@@ -410,28 +415,34 @@ Rgb MedianColour(std::array<std::vector<std::uint8_t>, 3>* channels) {
   return rgb;
 }
 
-// The colours the recordings show: the median of the support's points, and of each
-// labelled object's (objects of 200 points or more).
-void FitColours(const std::string& path, MosdCamera* view) {
-  std::array<std::vector<std::uint8_t>, 3> support;
-  for (const std::string& file : PcdFilesIn(path)) {
-    const PcdCloud c = ReadPcd(file);
-    if (c.label.empty()) continue;
+// The colours the recordings show, gathered cloud by cloud: the median of the support's
+// points (every 7th), and of each labelled object's (objects of 200 points or more).
+class ColourFit {
+ public:
+  void Add(const PcdCloud& c) {
+    if (c.label.empty()) return;
     std::map<std::uint32_t, std::array<std::vector<std::uint8_t>, 3>> objects;
     for (std::size_t i = 0; i < c.xyz.size(); ++i) {
       if (!(c.xyz[i].z() > 0.0f)) continue;
-      auto* channels = IsSupport(c.label[i])  ? (i % 7 == 0 ? &support : nullptr)
+      auto* channels = IsSupport(c.label[i])  ? (i % 7 == 0 ? &support_ : nullptr)
                        : IsObject(c.label[i]) ? &objects[c.label[i] / 10]
                                               : nullptr;
       if (channels == nullptr) continue;
       for (int k = 0; k < 3; ++k) (*channels)[k].push_back(c.rgb[i][k]);
     }
     for (auto& [k, channels] : objects) {
-      if (channels[0].size() >= 200) view->object_palette.push_back(MedianColour(&channels));
+      if (channels[0].size() >= 200) palette_.push_back(MedianColour(&channels));
     }
   }
-  if (!support[0].empty()) view->table_rgb = MedianColour(&support);
-}
+  void Into(MosdCamera* view) {
+    view->object_palette = palette_;
+    if (!support_[0].empty()) view->table_rgb = MedianColour(&support_);
+  }
+
+ private:
+  std::array<std::vector<std::uint8_t>, 3> support_;
+  std::vector<Rgb> palette_;
+};
 
 }  // namespace
 
@@ -453,12 +464,20 @@ RealismReport EvalRealism(const RealismOptions& options) {
   SegmentationEvalOptions seg;
   seg.merge_parts = options.merge_parts;
   seg.facts = false;
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    if (ec)
+      throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
+  }
   RealismReport report;
   std::vector<double> drops, pitches;
+  ColourFit colours;
   int index = 0;
   for (const std::string& file : PcdFilesIn(options.real_path)) {
     const PcdCloud cloud = ReadPcd(file);
     report.real.stats.Add(cloud);
+    colours.Add(cloud);
     SegmentationScene scene = ScoreCloud(cloud, file, seg, &pipeline, index++);
     if (scene.pose_found && !scene.support_is_floor) {
       drops.push_back(scene.drop_m);
@@ -474,15 +493,11 @@ RealismReport EvalRealism(const RealismOptions& options) {
   };
   report.view.above_support_m = median(drops, 0.6);
   report.view.pitch_deg = median(pitches, 45.0);
-  FitColours(options.real_path, &report.view);
-  if (!options.out_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(options.out_dir, ec);
-    if (ec)
-      throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
-  }
+  colours.Into(&report.view);
+  // One camera for every simulated scene: its renderer, shaders and meshes are made once.
+  sim::RgbdCamera camera(sim::SensorPreset(options.sensor), sim::MakeOsMesaRenderer());
   for (int i = 0; i < options.sim_scenes; ++i) {
-    const PcdCloud cloud = SimulatedMosdCloud(options.seed, i, report.view, options.sensor);
+    const PcdCloud cloud = SimulatedMosdCloud(options.seed, i, report.view, options.sensor, &camera);
     const std::string name = "sim_" + std::to_string(i);
     if (!options.out_dir.empty())
       WritePcd((fs::path(options.out_dir) / (name + ".pcd")).string(), cloud);

@@ -18,6 +18,10 @@
 #include "scenecheck/harness/eval_segmentation.h"
 #include "scenecheck/harness/pcd.h"
 
+namespace scenecheck::sim {
+class RgbdCamera;
+}  // namespace scenecheck::sim
+
 namespace scenecheck::harness {
 
 using Rgb = std::array<std::uint8_t, 3>;
@@ -96,6 +100,9 @@ struct RealismReport {
 /// seen from `view` with the given sensor preset.
 PcdCloud SimulatedMosdCloud(std::uint64_t seed, int index, const MosdCamera& view,
                             const std::string& sensor);
+/// The same with a camera of that sensor preset, reused from scene to scene.
+PcdCloud SimulatedMosdCloud(std::uint64_t seed, int index, const MosdCamera& view,
+                            const std::string& sensor, sim::RgbdCamera* camera);
 
 /// The group of mOSD's learn set a frame belongs to, by its name: "learnN" or "sim_N"
 /// (the simulated scenes follow the learn set's order): "boxes", "stacked", "occluded" or

@@ -5,7 +5,10 @@ find_package(CLI11 REQUIRED)
 add_library(scenecheck_harness
   harness/src/scenario.cpp
   harness/src/matching.cpp
-  harness/src/stack_under_test.cpp
+  harness/src/paper_stack.cpp
+  harness/src/stack.cpp
+  harness/src/stack_protocol.cpp
+  harness/src/external_stack.cpp
   harness/src/report.cpp
   harness/src/overlay.cpp
   harness/src/eval_stability.cpp
@@ -27,7 +30,7 @@ add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
 target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
-  PRIVATE nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+  PRIVATE scenecheck::gen nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
 # Synthetic datasets in the BOP layout (`scenecheck gen`): sim truth only, no kb.
 find_package(ZLIB REQUIRED)

@@ -12,6 +12,8 @@ packages=(
   libpcl-dev libassimp-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the example Python stack (examples/python_stack) and the report's browser test
+  python3 python3-numpy python3-opencv chromium
   # fuzzing (the `fuzz` preset: clang with libFuzzer and the sanitizers' runtime)
   clang libclang-rt-14-dev
 )

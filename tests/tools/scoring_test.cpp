@@ -2,7 +2,7 @@
 // colours, and identity switches over time, on hand-made frames whose answer is known.
 
 #include "scenecheck/harness/scoring.h"
-#include "stack_under_test.h"
+#include "paper_stack.h"
 #include "project_catalog.h"
 
 #include <gtest/gtest.h>

@@ -454,6 +454,7 @@ Runner AddEvalCommand(CLI::App& app, const Globals& globals) {
   CLI::App* mu = AddMutantsOptions(eval, mutants.get());
   auto segmentation = std::make_shared<SegmentationArgs>();
   CLI::App* sg = AddSegmentationOptions(eval, segmentation.get());
+  for (CLI::App* runs_a_stack : {st, co, re, sg}) AddStackOptions(runs_a_stack, globals);
   const Runner realism = AddRealismOptions(eval);
 
   return [=, &globals]() -> int {

@@ -75,6 +75,7 @@ Runner AddHuntCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--out", args->options.out_dir, "folder for the found scenes")->required();
   cmd->add_option("--json", args->json, "write the findings as JSON to this file");
   AddSetOption(cmd, &args->options.settings);
+  AddStackOptions(cmd, globals);
   return [args, cmd, &globals]() -> int {
     if (!cmd->parsed()) return -1;
     return RunHunt(*args, globals);

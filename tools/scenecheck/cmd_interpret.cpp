@@ -144,7 +144,7 @@ int RunInterpret(const InterpretArgs& args) {
 
 }  // namespace
 
-Runner AddInterpretCommand(CLI::App& app, const Globals&) {
+Runner AddInterpretCommand(CLI::App& app, const Globals& globals) {
   auto args = std::make_shared<InterpretArgs>();
   CLI::App* cmd = app.add_subcommand(
       "interpret", "run perception + KB on recorded RGB-D frames (BOP layout), no simulator");
@@ -176,6 +176,7 @@ Runner AddInterpretCommand(CLI::App& app, const Globals&) {
                   "for a recording of one frame, else 1)")
       ->check(CLI::Range(1, 1000));
   AddSetOption(cmd, &args->settings);
+  AddStackOptions(cmd, globals);
   return [args, cmd]() -> int {
     if (!cmd->parsed()) return -1;
     return RunInterpret(*args);

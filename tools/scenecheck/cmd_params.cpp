@@ -35,6 +35,15 @@ void AddJobsOption(CLI::App* cmd, int* jobs, const std::string& help) {
       ->check(CLI::Range(1, 64));
 }
 
+void AddStackOptions(CLI::App* cmd, const Globals& globals) {
+  cmd->add_option("--stack-cmd", globals.stack->command,
+                  "test this program instead of the built-in stack: it is started with "
+                  "/bin/sh -c and speaks docs/stack-protocol.md over its stdin and stdout");
+  cmd->add_option("--stack-timeout", globals.stack->timeout_s,
+                  "seconds the program may take to answer a frame (default 10)")
+      ->check(CLI::PositiveNumber);
+}
+
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings) {
   cmd->add_option("--set", *settings,
                   "set a parameter of the stack, group.name=value (repeatable; the names and "

@@ -150,7 +150,8 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
     std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
               << ", render " << result.timing.render_ms << ", segment "
               << result.timing.segment_ms << ", recognise " << result.timing.recognise_ms
-              << ", kb " << result.timing.kb_ms << '\n';
+              << ", kb " << result.timing.kb_ms << ", stack " << result.timing.stack_ms
+              << " (protocol " << result.timing.protocol_ms << ")\n";
   }
   if (!args.json.empty() || !args.out_dir.empty()) {
     const std::string json = harness::RunResultToJson(result);
@@ -179,6 +180,7 @@ Runner AddRunCommand(CLI::App& app, const Globals& globals) {
                   "frames observed before the first step")
       ->check(CLI::NonNegativeNumber);
   AddSetOption(cmd, &args->settings);
+  AddStackOptions(cmd, globals);
   return [args, cmd, &globals]() -> int {
     if (!cmd->parsed()) return -1;
     return Run(*args, globals.catalog_path);

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,11 +18,19 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitCheckFailed = 1;
 inline constexpr int kExitBadInput = 2;
 
+/// `--stack-cmd CMD` and `--stack-timeout S`: the stack under test is a program.
+struct StackArgs {
+  std::string command;  ///< empty: the paper's stack
+  double timeout_s = 10.0;
+};
+
 /// Options every subcommand shares.
 struct Globals {
   std::string catalog_path;  ///< meshes/catalog.yaml
   std::string cache_dir;     ///< template cache; empty: harness::DefaultCacheDir()
   bool no_recognition = false;  ///< the stack runs segmentation alone
+  /// Set by the subcommands that run a stack (AddStackOptions); main applies it.
+  std::shared_ptr<StackArgs> stack = std::make_shared<StackArgs>();
 };
 
 using Runner = std::function<int()>;
@@ -54,6 +63,9 @@ CLI::Option* AddSeedOption(CLI::App* cmd, std::uint64_t* seed, const std::string
 /// Adds `--set group.name=value` (repeatable) to a subcommand that runs the stack; each
 /// assignment is checked while parsing (harness::SetParam), so a bad one is a parse error.
 void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings);
+
+/// Adds `--stack-cmd CMD` and `--stack-timeout S` to a subcommand that runs a stack.
+void AddStackOptions(CLI::App* cmd, const Globals& globals);
 
 /// Adds `--jobs N`, N in [1, 64], and sets *jobs to its default: the machine's cores.
 void AddJobsOption(CLI::App* cmd, int* jobs, const std::string& help);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/training.h"
 #include "scenecheck/sim/catalog.h"
 
@@ -114,6 +115,12 @@ int main(int argc, char** argv) {
     recognition.catalog_path = globals.catalog_path;
     recognition.cache_dir = globals.cache_dir;
     scenecheck::harness::ConfigureRecognition(recognition);
+    if (!globals.stack->command.empty()) {
+      scenecheck::harness::ExternalStackOptions stack;
+      stack.command = globals.stack->command;
+      stack.timeout_s = globals.stack->timeout_s;
+      scenecheck::harness::SetProcessStack(scenecheck::harness::ExternalStackFactory(stack));
+    }
     for (const Runner& run : runners) {
       const int status = run();
       if (status >= 0) return status;

@@ -20,7 +20,7 @@
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/perception/pipeline.h"
-#include "stack_under_test.h"
+#include "paper_stack.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -266,13 +266,16 @@ void ScoreFacts(const PcdCloud& cloud, const perception::RgbdFrame& frame,
   std::vector<perception::SupportPlane> planes;
   std::vector<sim::ObjectState> states;
   LabelledWorld(cloud, frame, &labelled, &planes, &states);
-  StackUnderTest::Options stack_options;
-  stack_options.recognition = options.recognition;
-  for (const std::string& s : options.settings) SetParam(&stack_options.config, s);
-  const kb::Relations truth = kb::ComputeRelations(labelled, planes, stack_options.config.rel);
+  StackContext context;
+  context.scene = scene->file;
+  context.recognition = options.recognition;
+  context.settings = options.settings;
+  for (const std::string& s : options.settings) SetParam(&context.config, s);
+  const kb::Relations truth = kb::ComputeRelations(labelled, planes, context.config.rel);
   scene->true_facts = kb::ToFacts(truth, [](int k) { return "o" + std::to_string(k); });
 
-  StackUnderTest stack(stack_options);
+  const std::unique_ptr<Stack> stack_owner = MakeProcessStack(context);
+  Stack& stack = *stack_owner;
   for (int r = 0; r < kSingleFrameRepeat; ++r) {
     stack.Update(
         perception::RgbdFrame(frame.rgb(), frame.depth(), frame.K(), frame.X_WC(), r / 30.0, r),

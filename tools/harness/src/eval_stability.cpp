@@ -8,7 +8,7 @@
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/world.h"
-#include "stack_under_test.h"
+#include "paper_stack.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -89,7 +89,12 @@ StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOp
         const sim::SceneDescription scene = PairScene(pair, axis, offset, catalog);
         sim::World world(scene, catalog);
         sim::RgbdCamera camera(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer());
-        StackUnderTest stack(StackUnderTest::Options{true, config});
+        StackContext context;
+        context.scene = scene.name;
+        context.config = config;
+        context.settings = options.settings;
+        const std::unique_ptr<Stack> stack_owner = MakeProcessStack(context);
+        Stack& stack = *stack_owner;
         sim::CapturedFrame capture;
         // The stack is observed as released, before the physics acts on it: the
         // prediction must come before the outcome.

@@ -16,7 +16,7 @@
 #include "scenecheck/harness/report.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
-#include "stack_under_test.h"
+#include "paper_stack.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -50,7 +50,16 @@ void WriteFrameViews(const InterpretOptions& options, const FrameRecord& rec, co
   WritePng((out / "map" / name.str()).string(), DrawTopDownMap(rec, X_WC));
 }
 
-void RecordTiming(const StackUnderTest& stack, InterpretedScene* scene) {
+std::unique_ptr<Stack> MakeStackFor(const std::string& recording, const InterpretOptions& options) {
+  StackContext context;
+  context.scene = recording;
+  context.recognition = options.recognition;
+  context.settings = options.settings;
+  for (const std::string& setting : options.settings) SetParam(&context.config, setting);
+  return MakeProcessStack(context);
+}
+
+void RecordTiming(const Stack& stack, InterpretedScene* scene) {
   scene->segment_ms.push_back(stack.last_timing().segment_ms);
   scene->recognise_ms.push_back(stack.last_timing().recognise_ms);
   scene->kb_ms.push_back(stack.last_timing().kb_ms);
@@ -118,10 +127,8 @@ InterpretedScene InterpretScene(const std::string& scene_dir, const InterpretOpt
     scene.has_truth = true;
   }
 
-  StackUnderTest::Options stack_options;
-  stack_options.recognition = options.recognition;
-  for (const std::string& setting : options.settings) SetParam(&stack_options.config, setting);
-  StackUnderTest stack(stack_options);
+  const std::unique_ptr<Stack> stack_owner = MakeStackFor(scene_dir, options);
+  Stack& stack = *stack_owner;
   sim::CapturedFrame capture;  // carries the true objects for the record, when known
   capture.objects = truth_objects;
   for (const int id : ids) {
@@ -253,10 +260,8 @@ template <typename Frames, typename Intrinsics>
 InterpretedScene InterpretSequence(const std::string& path, std::size_t n, Frames&& frames,
                                    Intrinsics&& intrinsics_of, const InterpretOptions& options,
                                    double camera_height_m, std::string* pose_note) {
-  StackUnderTest::Options stack_options;
-  stack_options.recognition = options.recognition;
-  for (const std::string& setting : options.settings) SetParam(&stack_options.config, setting);
-  StackUnderTest stack(stack_options);
+  const std::unique_ptr<Stack> stack_owner = MakeStackFor(path, options);
+  Stack& stack = *stack_owner;
   InterpretedScene scene;
   scene.dir = path;
   scene.pose_estimated = true;

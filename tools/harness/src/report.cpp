@@ -111,7 +111,8 @@ std::string RunResultToJson(const RunResult& r) {
   doc["timing_ms_per_frame"] = {
       {"physics", r.timing.physics_ms}, {"render", r.timing.render_ms},
       {"segment", r.timing.segment_ms}, {"recognise", r.timing.recognise_ms},
-      {"kb", r.timing.kb_ms},           {"frames", r.timing.frames}};
+      {"kb", r.timing.kb_ms},           {"stack", r.timing.stack_ms},
+      {"protocol", r.timing.protocol_ms}, {"frames", r.timing.frames}};
   return doc.dump(1) + "\n";
 }
 

@@ -7,7 +7,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "stack_under_test.h"
+#include "paper_stack.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
 #include "scenecheck/perception/segmentation.h"
@@ -37,6 +37,14 @@ constexpr double kStackCheckDelayS = 0.3;
 
 std::string PredicateOf(const std::string& fact) { return fact.substr(0, fact.find('(')); }
 
+std::unique_ptr<Stack> MakeStackFor(const sim::SceneDescription& scene, const RunOptions& opts) {
+  StackContext context;
+  context.scene = scene.path.empty() ? scene.name : scene.path;
+  context.config = ConfigFor(scene, opts.settings);
+  context.settings = opts.settings;
+  return opts.stack ? opts.stack(context) : MakeProcessStack(context);
+}
+
 class Runner {
  public:
   Runner(const sim::SceneDescription& scene, const sim::Catalog& catalog, const RunOptions& opts)
@@ -44,7 +52,7 @@ class Runner {
         opts_(opts),
         world_(scene, catalog),
         camera_(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer()),
-        stack_(StackUnderTest::Options{true, ConfigFor(scene, opts.settings)}) {
+        stack_(MakeStackFor(scene, opts)) {
     camera_.SetLight(scene.light);
     result_.scene = scene.name;
   }
@@ -67,8 +75,8 @@ class Runner {
       Evaluate(index);
     }
     std::vector<int> ids;
-    for (const auto& b : stack_.believed()) ids.push_back(b.id);
-    result_.pddl = kb::ToPddl(stack_.relations(), ids, naming_.AsFunction(), scene_.name);
+    for (const auto& b : stack_->believed()) ids.push_back(b.id);
+    result_.pddl = kb::ToPddl(stack_->relations(), ids, naming_.AsFunction(), scene_.name);
     MatchFailures();
     result_.ok = std::all_of(result_.expects.begin(), result_.expects.end(),
                              [](const ExpectRecord& e) { return e.ok; }) &&
@@ -81,6 +89,8 @@ class Runner {
       result_.timing.segment_ms /= n;
       result_.timing.recognise_ms /= n;
       result_.timing.kb_ms /= n;
+      result_.timing.stack_ms /= n;
+      result_.timing.protocol_ms /= n;
     }
     return std::move(result_);
   }
@@ -110,7 +120,7 @@ class Runner {
         Observe(index, after);
         break;
       case K::kStack:
-        Stack(index, step);
+        StackOnto(index, step);
         Observe(index, after);
         break;
       case K::kPlace:
@@ -217,7 +227,7 @@ class Runner {
 
   /// The KB object the operator points at for scene id `id`, or nothing.
   const kb::ObjectBelief* Pointed(const std::string& id) {
-    const std::vector<kb::ObjectBelief>& believed = stack_.believed();
+    const std::vector<kb::ObjectBelief>& believed = stack_->believed();
     if (auto it = pointed_.find(id); it != pointed_.end()) {
       for (const auto& b : believed) {
         if (b.id == it->second) return &b;
@@ -235,7 +245,7 @@ class Runner {
 
   /// The KB's belief of what the gripper holds, if any.
   const kb::ObjectBelief* HeldBelief() const {
-    for (const auto& b : stack_.believed()) {
+    for (const auto& b : stack_->believed()) {
       if (b.held) return &b;
     }
     return nullptr;
@@ -299,7 +309,7 @@ class Runner {
     return false;
   }
 
-  void Stack(int index, const sim::Step& step) {
+  void StackOnto(int index, const sim::Step& step) {
     if (!HandFull(index, step, "StackFailure")) return;
     const kb::ObjectBelief* onto = Pointed(step.onto);
     if (onto == nullptr) {
@@ -349,7 +359,7 @@ class Runner {
       if (b == nullptr) {
         throw std::runtime_error("belief shift: the KB believes in no object '" + s.object + "'");
       }
-      stack_.Displace(b->id, s.delta_m);
+      stack_->Displace(b->id, s.delta_m);
     }
   }
 
@@ -401,21 +411,23 @@ class Runner {
     // then where it carries its load.
     gripper.p_W = believed_from_true_ * arm_p_W_.value_or(world_.gripper_p_W());
     arm_p_W_.reset();
-    stack_.Update(frame, gripper);
-    result_.timing.segment_ms += stack_.last_timing().segment_ms;
-    result_.timing.recognise_ms += stack_.last_timing().recognise_ms;
-    result_.timing.kb_ms += stack_.last_timing().kb_ms;
+    stack_->Update(frame, gripper);
+    result_.timing.segment_ms += stack_->last_timing().segment_ms;
+    result_.timing.recognise_ms += stack_->last_timing().recognise_ms;
+    result_.timing.kb_ms += stack_->last_timing().kb_ms;
+    result_.timing.stack_ms += stack_->last_timing().total_ms;
+    result_.timing.protocol_ms += stack_->last_timing().protocol_ms;
     ++result_.timing.frames;
 
     // Name KB objects after the true objects they match (the harness alone sees both).
-    naming_ = Naming(stack_.believed(), InBelievedFrame(capture_.objects));
+    naming_ = Naming(stack_->believed(), InBelievedFrame(capture_.objects));
     std::vector<std::string> truth = capture_.facts;
     AddTrueStability(&truth);
     // near has no physical definition: eq. 9 itself is the truth, on the true shapes.
     for (std::string& f : sim::TrueNearFacts(capture_.objects, truth)) truth.push_back(std::move(f));
     std::sort(truth.begin(), truth.end());
     FrameRecord rec =
-        MakeFrameRecord(step, stack_, naming_, capture_, std::move(truth), world_.time_s());
+        MakeFrameRecord(step, *stack_, naming_, capture_, std::move(truth), world_.time_s());
     last_believed_ = rec.believed;
     last_missing_ = rec.missing;
     last_unexpected_ = rec.unexpected;
@@ -545,7 +557,7 @@ class Runner {
   const RunOptions& opts_;
   sim::World world_;
   sim::RgbdCamera camera_;
-  StackUnderTest stack_;
+  std::unique_ptr<Stack> stack_;
   Naming naming_{{}, {}};
   sim::CapturedFrame capture_;
   int frame_index_ = 0;

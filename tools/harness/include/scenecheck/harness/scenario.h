@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/perception/camera.h"
 #include "scenecheck/sim/camera.h"
@@ -125,6 +126,8 @@ struct StageTiming {
   double segment_ms = 0.0;
   double recognise_ms = 0.0;
   double kb_ms = 0.0;
+  double stack_ms = 0.0;     ///< the stack's whole update (any stack)
+  double protocol_ms = 0.0;  ///< of stack_ms, an external stack's protocol overhead
   int frames = 0;
 };
 
@@ -161,6 +164,9 @@ struct RunOptions {
   /// Stack parameters, "group.name=value" (see stack_params.h), applied after the
   /// scene's own `stack:` section, so they win over it.
   std::vector<std::string> settings;
+  /// The stack under test; empty: the process's (MakeProcessStack, the paper's unless
+  /// `--stack-cmd` chose another).
+  StackFactory stack;
 };
 
 /// The stack's parameters for a scene: defaults, then the scene's `stack:` section, then

@@ -1,7 +1,8 @@
 #pragma once
-// The stack under test as the robot runs it on each frame: perception's pipeline
+// The paper's stack as the robot runs it on each frame: perception's pipeline
 // (segmentation, and recognition where enabled) feeding the KB, then the spatial
 // predicates. Nothing here sees the simulator's truth; the harness compares afterwards.
+// Also the naming of any stack's objects after the true ones, and the frame record.
 
 #include <map>
 #include <memory>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "scenecheck/harness/scenario.h"
+#include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
@@ -18,14 +20,10 @@
 
 namespace scenecheck::harness {
 
-class StackUnderTest {
+/// The paper's stack (see stack.h): perception::Pipeline, kb::WorldModel (eq. 2-5, 7),
+/// kb::ComputeRelations (eq. 6, 8, 9).
+class PaperStack : public Stack {
  public:
-  struct Timing {
-    double segment_ms = 0.0;
-    double recognise_ms = 0.0;
-    double kb_ms = 0.0;
-  };
-
   struct Options {
     /// LINE-MOD + H-S recognition (the process's recogniser, see ProcessRecogniser());
     /// off: segmentation alone feeds the KB.
@@ -34,23 +32,14 @@ class StackUnderTest {
     StackConfig config;
   };
 
-  StackUnderTest() : StackUnderTest(Options{}) {}
-  explicit StackUnderTest(const Options& options);
+  PaperStack() : PaperStack(Options{}) {}
+  explicit PaperStack(const Options& options);
 
-  /// Perceives one frame and updates the KB and the believed relations.
-  void Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper);
-  /// Moves the KB's belief of object kb_id (an injected belief error) and recomputes
-  /// the relations.
-  void Displace(int kb_id, const Eigen::Vector3d& delta_W);
+  void Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) override;
+  void Displace(int kb_id, const Eigen::Vector3d& delta_W) override;
+  const Belief& belief() const override { return belief_; }
 
-  const std::vector<kb::ObjectBelief>& believed() const { return believed_; }
-  const kb::Relations& relations() const { return relations_; }
   const kb::WorldModel& model() const { return model_; }
-  const Timing& last_timing() const { return timing_; }
-  /// Every detection of the last frame, as the KB received it.
-  const std::vector<perception::Detection>& last_detections() const {
-    return perceived_.detections;
-  }
   /// Every stage's output of the last frame, rejections included.
   const perception::PipelineResult& last_perception() const { return perceived_; }
 
@@ -59,9 +48,7 @@ class StackUnderTest {
   perception::PipelineResult perceived_;
   kb::WorldModel model_;
   kb::RelationParams relation_params_;
-  std::vector<kb::ObjectBelief> believed_;
-  kb::Relations relations_;
-  Timing timing_;
+  Belief belief_;
 };
 
 /// KB objects named after the true objects they match by position; the rest "kb<id>".
@@ -79,7 +66,7 @@ class Naming {
 
 /// The record of one frame: believed facts and objects (named), the true facts and
 /// objects, and their comparison. `truth_facts` are the oracle's facts for the frame.
-FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming& naming,
+FrameRecord MakeFrameRecord(int step, const Stack& stack, const Naming& naming,
                             const sim::CapturedFrame& capture, std::vector<std::string> truth_facts,
                             double t_s);
 

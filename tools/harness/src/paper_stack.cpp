@@ -1,4 +1,4 @@
-#include "stack_under_test.h"
+#include "paper_stack.h"
 
 #include <algorithm>
 #include <chrono>
@@ -45,17 +45,18 @@ kb::WorldModelParams KbParams(const StackConfig& config) {
 
 }  // namespace
 
-StackUnderTest::StackUnderTest(const Options& options)
+PaperStack::PaperStack(const Options& options)
     : pipeline_(options.config.Perception(), options.recognition ? ProcessRecogniser() : nullptr),
       model_(KbParams(options.config)),
       relation_params_(options.config.rel) {
   relation_params_.Validate();
 }
 
-void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) {
+void PaperStack::Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) {
+  const auto t_start = Clock::now();
   perceived_ = pipeline_.Run(frame);
-  timing_.segment_ms = perceived_.segment_ms;
-  timing_.recognise_ms = perceived_.recognise_ms;
+  belief_.timing.segment_ms = perceived_.segment_ms;
+  belief_.timing.recognise_ms = perceived_.recognise_ms;
 
   const auto t0 = Clock::now();
   kb::Observation obs;
@@ -66,15 +67,24 @@ void StackUnderTest::Update(const perception::RgbdFrame& frame, const kb::Grippe
   obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
   obs.gripper = gripper;
   model_.Update(obs);
-  believed_ = model_.Believed();
-  relations_ = kb::ComputeRelations(believed_, model_.planes(), relation_params_);
-  timing_.kb_ms = MsSince(t0);
+  belief_.objects = model_.Believed();
+  belief_.relations = kb::ComputeRelations(belief_.objects, model_.planes(), relation_params_);
+  belief_.detections = perceived_.detections;
+  belief_.rejections = perceived_.rejections;
+  belief_.timing.kb_ms = MsSince(t0);
+  belief_.timing.total_ms = MsSince(t_start);
 }
 
-void StackUnderTest::Displace(int kb_id, const Eigen::Vector3d& delta_W) {
+void PaperStack::Displace(int kb_id, const Eigen::Vector3d& delta_W) {
   model_.Displace(kb_id, delta_W);
-  believed_ = model_.Believed();
-  relations_ = kb::ComputeRelations(believed_, model_.planes(), relation_params_);
+  belief_.objects = model_.Believed();
+  belief_.relations = kb::ComputeRelations(belief_.objects, model_.planes(), relation_params_);
+}
+
+StackFactory PaperStackFactory() {
+  return [](const StackContext& context) -> std::unique_ptr<Stack> {
+    return std::make_unique<PaperStack>(PaperStack::Options{context.recognition, context.config});
+  };
 }
 
 Naming::Naming(const std::vector<kb::ObjectBelief>& believed,
@@ -100,7 +110,7 @@ std::string Naming::operator()(int kb_id) const {
   return it != names_.end() ? it->second : "kb" + std::to_string(kb_id);
 }
 
-FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming& naming,
+FrameRecord MakeFrameRecord(int step, const Stack& stack, const Naming& naming,
                             const sim::CapturedFrame& capture, std::vector<std::string> truth_facts,
                             double t_s) {
   FrameRecord rec;
@@ -136,7 +146,7 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
     }
     rec.truth_objects.push_back(std::move(r));
   }
-  for (const perception::Detection& d : stack.last_detections()) {
+  for (const perception::Detection& d : stack.belief().detections) {
     DetectionRecord r;
     r.source = std::string(perception::ToString(d.source));
     r.type = d.type;
@@ -151,7 +161,7 @@ FrameRecord MakeFrameRecord(int step, const StackUnderTest& stack, const Naming&
     r.match = d.from.match;
     rec.detections.push_back(std::move(r));
   }
-  for (const perception::Rejection& x : stack.last_perception().rejections) {
+  for (const perception::Rejection& x : stack.belief().rejections) {
     RejectionRecord r;
     r.stage = x.stage;
     r.reason = x.reason;

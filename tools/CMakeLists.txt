@@ -10,6 +10,7 @@ add_library(scenecheck_harness
   harness/src/stack_protocol.cpp
   harness/src/external_stack.cpp
   harness/src/report.cpp
+  harness/src/html_report.cpp
   harness/src/overlay.cpp
   harness/src/eval_stability.cpp
   harness/src/training.cpp

@@ -16,7 +16,8 @@ endforeach()
 # The command line's contract (exit codes, one-line errors, JSON keys) and the module rules.
 scenecheck_add_test(tools_tests
   SOURCES cli_test.cpp layout_test.cpp bad_input_test.cpp external_stack_test.cpp
-  LIBS nlohmann_json::nlohmann_json)
+          report_test.cpp
+  LIBS nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(tools_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(tools_tests scenecheck)
 
@@ -31,6 +32,7 @@ add_dependencies(gen_tests scenecheck)
 scenecheck_add_test(eval_tests
   SOURCES eval_test.cpp acting_test.cpp scoring_test.cpp faults_test.cpp hunt_test.cpp
           support_physics_test.cpp recordings_test.cpp realism_test.cpp stack_protocol_test.cpp
+          html_report_test.cpp
   LIBS scenecheck::harness nlohmann_json::nlohmann_json)
 target_compile_definitions(eval_tests PRIVATE
   SCENECHECK_REGRESSIONS="${SCENECHECK_SOURCE_DIR}/scenes/regressions")

@@ -388,7 +388,7 @@ TEST_F(CliTest, OutFolderIsWholeOrAbsent) {
   Write("other/notes.txt", "mine");
   o = Cli("run --quiet " + good.string() + " --out " + other.string());
   EXPECT_EQ(o.status, 2);
-  EXPECT_THAT(o.err, HasSubstr("exists and is not an earlier run's output folder"));
+  EXPECT_THAT(o.err, HasSubstr("exists and is not an earlier output folder (no report.json)"));
   EXPECT_EQ(Slurp(other / "notes.txt"), "mine");
 }
 

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "output_folder.h"
+#include "scenecheck/harness/html_report.h"
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/eval_segmentation.h"
 #include "scenecheck/harness/interpret.h"
@@ -26,6 +28,7 @@ namespace {
 template <typename Options>
 struct EvalArgs {
   std::string json;
+  std::string report_dir;  ///< `--report DIR` (eval relations)
   Options options;
 };
 
@@ -117,8 +120,12 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::RelationsEvalOptions options = args.options;
-  options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
-                        const std::vector<std::string>& unexpected) {
+  OutputFolder report_dir(args.report_dir, "index.html");
+  std::vector<harness::ReportScene> scenes;
+  options.on_scene = [&scenes](int i, const std::string& kind,
+                               const std::vector<std::string>& missing,
+                               const std::vector<std::string>& unexpected) {
+    scenes.push_back({i, kind, missing, unexpected});
     std::cout << "scene " << std::setw(3) << i << " (" << kind << ")";
     if (missing.empty() && unexpected.empty()) std::cout << "  all facts agree";
     for (const auto& m : missing) std::cout << "  missing " << m;
@@ -175,6 +182,11 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   objects("kept draws", report.accepted);
   objects("first draws", report.first_draw);
   if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
+  if (!args.report_dir.empty()) {
+    harness::WriteRelationsReport(report_dir.staging(), report, options, scenes);
+    report_dir.Commit();
+    std::cout << "report: " << args.report_dir << "/index.html\n";
+  }
   return all ? kExitOk : kExitCheckFailed;
 }
 
@@ -342,6 +354,8 @@ CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOpt
   CLI::App* re = eval->add_subcommand(
       "relations", "the paper's Table 3: precision, recall and F of each spatial predicate");
   re->add_option("--json", relations->json, "write the report as JSON to this file");
+  re->add_option("--report", relations->report_dir,
+                 "write the tables and every scene's wrong facts as DIR/index.html");
   AddSetOption(re, &relations->options.settings);
   re->add_option("--scenes", relations->options.scenes, "generated scenes (thirds: on, near, none)")
       ->check(CLI::Range(3, 100000));

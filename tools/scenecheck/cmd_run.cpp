@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -13,6 +14,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "output_folder.h"
+#include "scenecheck/harness/html_report.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/sim/catalog.h"
@@ -32,55 +35,11 @@ struct RunArgs {
   std::string scene;
   std::string json;
   std::string out_dir;
+  std::string report_dir;
   bool quiet = false;
   bool timing = false;
   int initial_frames = 0;
   std::vector<std::string> settings;
-};
-
-/// `--out DIR`, written whole or not at all: frames go to a staging folder beside DIR,
-/// which replaces DIR when the run completes and is removed when it does not (bad input
-/// found mid-run). DIR may exist only as an earlier run's output (with its report.json)
-/// or empty: anything else is refused before the run.
-class OutputFolder {
- public:
-  explicit OutputFolder(const std::string& dir) : final_(dir) {
-    if (dir.empty()) return;
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::exists(final_, ec)) {
-      const bool earlier_run = fs::is_regular_file(final_ / "report.json", ec);
-      if (!fs::is_directory(final_, ec) || (!earlier_run && !fs::is_empty(final_, ec))) {
-        throw std::runtime_error(dir + ": exists and is not an earlier run's output folder "
-                                       "(no report.json): give a new or empty folder");
-      }
-    }
-    const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
-    staging_ = parent / ("." + final_.filename().string() + ".partial-" +
-                         std::to_string(::getpid()));
-    fs::remove_all(staging_, ec);
-  }
-  ~OutputFolder() {
-    std::error_code ec;
-    if (!staging_.empty()) std::filesystem::remove_all(staging_, ec);
-  }
-  OutputFolder(const OutputFolder&) = delete;
-  OutputFolder& operator=(const OutputFolder&) = delete;
-
-  std::string staging() const { return staging_.string(); }
-  /// The staged folder becomes DIR.
-  void Commit() {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::remove_all(final_, ec);
-    fs::rename(staging_, final_, ec);
-    if (ec) throw std::runtime_error(final_.string() + ": cannot write: " + ec.message());
-    staging_.clear();
-  }
-
- private:
-  std::filesystem::path final_;
-  std::filesystem::path staging_;
 };
 
 int Run(const RunArgs& args, const std::string& catalog_path) {
@@ -115,8 +74,15 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
     if (!args.quiet) harness::PrintFrame(std::cout, f);
     kept.assign(1, f);
   };
-  OutputFolder out(args.out_dir);
+  OutputFolder out(args.out_dir, "report.json");
   if (!args.out_dir.empty()) harness::RecordFramesTo(out.staging(), &options);
+  OutputFolder report_dir(args.report_dir, "index.html");
+  std::unique_ptr<harness::RunReport> report;
+  if (!args.report_dir.empty()) {
+    report = std::make_unique<harness::RunReport>(report_dir.staging(),
+                                                  harness::ConfigFor(scene, args.settings).kb);
+    report->Attach(&options);
+  }
   const harness::RunResult result = harness::RunScenario(scene, catalog, options);
   close_step();
 
@@ -161,6 +127,16 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
       out.Commit();
     }
   }
+  if (report) {
+    const auto t0 = std::chrono::steady_clock::now();
+    report->Write(result, "scenecheck run " + scene.name);
+    report_dir.Commit();
+    const double page_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "report: " << args.report_dir << "/index.html (" << result.frames.size()
+              << " frames; frame images " << std::setprecision(0) << report->images_ms()
+              << " ms, page " << page_ms << " ms)\n";
+  }
   return result.ok ? kExitOk : kExitCheckFailed;
 }
 
@@ -174,6 +150,9 @@ Runner AddRunCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--out", args->out_dir,
                   "write rgb/, depth/ (uint16 mm), instance/, overlay/ images per frame and "
                   "report.json into this folder");
+  cmd->add_option("--report", args->report_dir,
+                  "write a report to look at into this folder: index.html (opens from disk) "
+                  "with each frame's overlay, the KB's map, confidences and facts over time");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
   cmd->add_flag("--timing", args->timing, "print mean ms per frame of each stage");
   cmd->add_option("--initial-frames", args->initial_frames,

@@ -68,9 +68,15 @@ find_library(LZ4_LIBRARY lz4 REQUIRED)  # flann (behind pcl::search::KdTree) wan
 set(SCENECHECK_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(perception)
+if(SCENECHECK_SANITIZE)
+  # Every target depends on perception_types: whatever links the (installed) libraries
+  # links the sanitizers' runtime with them.
+  target_link_options(scenecheck_perception_types INTERFACE -fsanitize=address,undefined)
+endif()
 add_subdirectory(kb)
 add_subdirectory(sim)
 add_subdirectory(tools)
+include(cmake/install.cmake)
 
 if(SCENECHECK_FUZZ)
   enable_testing()

@@ -11,7 +11,8 @@ add_library(scenecheck_perception_types
   src/view_model.cpp   # solids drawn from the camera and compared with the depth
 )
 add_library(scenecheck::perception_types ALIAS scenecheck_perception_types)
-target_include_directories(scenecheck_perception_types PUBLIC include)
+target_include_directories(scenecheck_perception_types PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(scenecheck_perception_types PUBLIC Eigen3::Eigen opencv_core)
 
 # scenecheck::perception: RgbdFrame in, Detections out. Never depends on sim/.
@@ -26,7 +27,8 @@ add_library(scenecheck_perception
   src/recognition_geometry.cpp  # canonical resampling, histograms, boxes of known size
 )
 add_library(scenecheck::perception ALIAS scenecheck_perception)
-target_include_directories(scenecheck_perception PUBLIC include PRIVATE src)
+target_include_directories(scenecheck_perception PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(scenecheck_perception
   PUBLIC scenecheck::perception_types
   PRIVATE opencv_imgproc opencv_rgbd ${PCL_PART_LIBRARIES} ${LZ4_LIBRARY})

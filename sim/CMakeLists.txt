@@ -19,7 +19,8 @@ add_library(scenecheck_sim
   src/sensor_faults.cpp
 )
 add_library(scenecheck::sim ALIAS scenecheck_sim)
-target_include_directories(scenecheck_sim PUBLIC include PRIVATE src)
+target_include_directories(scenecheck_sim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(scenecheck_sim
   PUBLIC scenecheck::perception_types Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)

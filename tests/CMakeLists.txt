@@ -26,3 +26,11 @@ add_subdirectory(perception)
 add_subdirectory(kb)
 add_subdirectory(sim)
 add_subdirectory(tools)
+
+# The installed package: this build installed into a scratch prefix, and the out-of-tree
+# examples/gtest_scenario configured, built and run against it (label install, ~40 s).
+add_test(NAME install.gtest_scenario
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${SCENECHECK_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
+          -P ${SCENECHECK_SOURCE_DIR}/tests/install_check.cmake)
+set_tests_properties(install.gtest_scenario PROPERTIES LABELS install)

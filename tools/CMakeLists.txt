@@ -28,7 +28,9 @@ add_library(scenecheck_harness
   harness/src/mutants.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
-target_include_directories(scenecheck_harness PUBLIC harness/include PRIVATE harness/src)
+target_include_directories(scenecheck_harness PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/harness/include> $<INSTALL_INTERFACE:include>
+  PRIVATE harness/src)
 target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
   PRIVATE scenecheck::gen nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
@@ -41,7 +43,9 @@ add_library(scenecheck_gen
   gen/src/png.cpp         # zlib
 )
 add_library(scenecheck::gen ALIAS scenecheck_gen)
-target_include_directories(scenecheck_gen PUBLIC gen/include PRIVATE gen/src)
+target_include_directories(scenecheck_gen PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/gen/include> $<INSTALL_INTERFACE:include>
+  PRIVATE gen/src)
 target_link_libraries(scenecheck_gen
   PUBLIC scenecheck::sim opencv_core
   PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
@@ -59,6 +63,16 @@ add_executable(scenecheck
   scenecheck/cmd_range.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
+
+# GoogleTest matchers for scenario tests (header only): scenecheck::testing.
+find_package(GTest QUIET)
+if(GTest_FOUND)
+  add_library(scenecheck_testing INTERFACE)
+  add_library(scenecheck::testing ALIAS scenecheck_testing)
+  target_include_directories(scenecheck_testing INTERFACE
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/testing/include> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(scenecheck_testing INTERFACE scenecheck::harness GTest::gmock)
+endif()
 
 # Generates the catalog's meshes into a folder: `make_meshes meshes/`.
 add_executable(make_meshes make_meshes.cpp)

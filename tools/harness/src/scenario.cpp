@@ -2,12 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <optional>
+#include <sstream>
 #include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>
 
 #include "paper_stack.h"
+#include "scenecheck/harness/session.h"
+#include "scenecheck/harness/training.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
 #include "scenecheck/perception/segmentation.h"
@@ -58,22 +63,42 @@ class Runner {
   }
 
   RunResult Run() {
+    Begin();
+    while (Next()) {
+    }
+    return Finish();
+  }
+
+  /// The scene settles and the robot takes its first look.
+  void Begin() {
     world_.Settle();
     if (opts_.initial_frames > 0) Observe(0, opts_.initial_frames);
-    for (std::size_t i = 0; i < scene_.steps.size(); ++i) {
-      const int index = static_cast<int>(i) + 1;
-      const sim::Step& step = scene_.steps[i];
-      if (opts_.on_step) opts_.on_step(index, step);
-      try {
-        ShiftBeliefs(index);
-        Execute(index, step);
-      } catch (const std::runtime_error& e) {
-        throw std::runtime_error(scene_.path + ":" + std::to_string(step.line) + ": step " +
-                                 std::to_string(index) + " (" + sim::ToString(step.kind) +
-                                 "): " + e.what());
-      }
-      Evaluate(index);
+  }
+
+  int steps_done() const { return next_step_; }
+  const RunResult& partial() const { return result_; }
+
+  /// Runs the next step and its expectations; false when every step has run.
+  bool Next() {
+    if (next_step_ >= static_cast<int>(scene_.steps.size())) return false;
+    const int index = ++next_step_;
+    const sim::Step& step = scene_.steps[static_cast<std::size_t>(index - 1)];
+    if (opts_.on_step) opts_.on_step(index, step);
+    try {
+      ShiftBeliefs(index);
+      Execute(index, step);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(scene_.path + ":" + std::to_string(step.line) + ": step " +
+                               std::to_string(index) + " (" + sim::ToString(step.kind) +
+                               "): " + e.what());
     }
+    Evaluate(index);
+    return true;
+  }
+
+  /// The result once every step has run: the final PDDL, failures matched with the
+  /// expectations, mean timings.
+  RunResult Finish() {
     std::vector<int> ids;
     for (const auto& b : stack_->believed()) ids.push_back(b.id);
     result_.pddl = kb::ToPddl(stack_->relations(), ids, naming_.AsFunction(), scene_.name);
@@ -83,14 +108,12 @@ class Runner {
                  std::all_of(result_.failures.begin(), result_.failures.end(),
                              [](const FailureRecord& f) { return f.expected; });
     if (result_.timing.frames > 0) {
-      const double n = result_.timing.frames;
-      result_.timing.render_ms /= n;
-      result_.timing.physics_ms /= n;
-      result_.timing.segment_ms /= n;
-      result_.timing.recognise_ms /= n;
-      result_.timing.kb_ms /= n;
-      result_.timing.stack_ms /= n;
-      result_.timing.protocol_ms /= n;
+      StageTiming& t = result_.timing;
+      const double n = t.frames;
+      for (double* ms : {&t.render_ms, &t.physics_ms, &t.segment_ms, &t.recognise_ms, &t.kb_ms,
+                         &t.stack_ms, &t.protocol_ms}) {
+        *ms /= n;
+      }
     }
     return std::move(result_);
   }
@@ -558,6 +581,7 @@ class Runner {
   sim::World world_;
   sim::RgbdCamera camera_;
   std::unique_ptr<Stack> stack_;
+  int next_step_ = 0;  ///< steps run so far
   Naming naming_{{}, {}};
   sim::CapturedFrame capture_;
   int frame_index_ = 0;
@@ -602,6 +626,100 @@ RunResult RunScenario(const sim::SceneDescription& scene, const sim::Catalog& ca
                       const RunOptions& options) {
   Runner runner(scene, catalog, options);
   return runner.Run();
+}
+
+// --- Session ----------------------------------------------------------------------------
+
+namespace {
+
+std::string CatalogPath(const std::string& data_dir) {
+  return data_dir.empty() ? sim::Catalog::DefaultPath() : data_dir + "/meshes/catalog.yaml";
+}
+
+std::string CamerasPath(const std::string& data_dir) {
+  return data_dir.empty() ? sim::SensorPresets::DefaultPath() : data_dir + "/sim/cameras.yaml";
+}
+
+/// The process's recogniser is loaded from the session's catalog; sessions of the same
+/// catalog share it (configuring anew would load it again).
+void UseCatalogForRecognition(const SessionOptions& options) {
+  RecognitionConfig config = RecognitionConfiguration();
+  const std::string catalog = CatalogPath(options.data_dir);
+  const std::string current =
+      config.catalog_path.empty() ? sim::Catalog::DefaultPath() : config.catalog_path;
+  if (config.enabled == options.recognition && current == catalog) return;
+  config.enabled = options.recognition;
+  config.catalog_path = catalog;
+  ConfigureRecognition(config);
+}
+
+}  // namespace
+
+sim::Catalog LoadCatalog(const std::string& data_dir) {
+  return sim::Catalog::Load(CatalogPath(data_dir));
+}
+
+struct Session::Impl {
+  Impl(sim::SceneDescription s, sim::Catalog c, SessionOptions o)
+      : options(std::move(o)),
+        catalog(std::move(c)),
+        scene(std::move(s)),
+        runner(scene, catalog, options.run) {
+    runner.Begin();
+  }
+  SessionOptions options;
+  sim::Catalog catalog;
+  sim::SceneDescription scene;
+  Runner runner;
+  std::optional<RunResult> result;
+};
+
+Session::Session(const std::string& scene_file, SessionOptions options) {
+  UseCatalogForRecognition(options);
+  sim::Catalog catalog = LoadCatalog(options.data_dir);
+  const std::string text = [&] {
+    std::ifstream in(scene_file);
+    if (!in) throw std::runtime_error(scene_file + ": cannot read the scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }();
+  sim::SceneDescription scene = sim::ParseScene(
+      text, scene_file, catalog, sim::SensorPresets::Load(CamerasPath(options.data_dir)));
+  options.run.keep_frames = true;
+  impl_ = std::make_unique<Impl>(std::move(scene), std::move(catalog), std::move(options));
+}
+
+Session::Session(sim::SceneDescription scene, SessionOptions options) {
+  UseCatalogForRecognition(options);
+  sim::Catalog catalog = LoadCatalog(options.data_dir);
+  if (!scene.robot.sensor) {
+    scene.robot.sensor = sim::SensorPresets::Load(CamerasPath(options.data_dir)).Get(scene.robot.camera);
+  }
+  sim::ValidateScene(scene, catalog);
+  options.run.keep_frames = true;
+  impl_ = std::make_unique<Impl>(std::move(scene), std::move(catalog), std::move(options));
+}
+
+Session::~Session() = default;
+
+const sim::SceneDescription& Session::scene() const { return impl_->scene; }
+int Session::steps() const { return static_cast<int>(impl_->scene.steps.size()); }
+int Session::steps_done() const { return impl_->runner.steps_done(); }
+
+bool Session::Step() { return !impl_->result && impl_->runner.Next(); }
+
+const std::vector<FrameRecord>& Session::frames() const {
+  return impl_->result ? impl_->result->frames : impl_->runner.partial().frames;
+}
+
+const RunResult& Session::Finish() {
+  if (!impl_->result) {
+    while (impl_->runner.Next()) {
+    }
+    impl_->result = impl_->runner.Finish();
+  }
+  return *impl_->result;
 }
 
 }  // namespace scenecheck::harness

@@ -25,6 +25,10 @@ foreach(f lib/cmake/scenecheck/scenecheckConfig.cmake include/scenecheck/harness
     message(FATAL_ERROR "install_check: ${prefix}/${f} was not installed")
   endif()
 endforeach()
+# The installed command reads the installed data.
+run("installed scenecheck run" ${CMAKE_COMMAND} -E env --unset=SCENECHECK_MESHES
+    --unset=SCENECHECK_CAMERAS ${prefix}/bin/scenecheck run --quiet
+    ${prefix}/share/scenecheck/scenes/stack_failure.yaml)
 run("configure examples/gtest_scenario" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/gtest_scenario
     -B ${WORK_DIR}/build -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix})
 run("build examples/gtest_scenario" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)

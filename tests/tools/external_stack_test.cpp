@@ -52,6 +52,15 @@ TEST_F(ExternalStackTest, ThePythonExampleRunsTheStackFailureSceneAndIsScored) {
   EXPECT_GT(run["timing_ms_per_frame"]["protocol"].get<double>(), 0.0);
 }
 
+TEST_F(ExternalStackTest, AStackThatBelievesNothingFailsTheSceneNotTheRun) {
+  const Outcome o = Cli("run --quiet " + kSource + "/scenes/stack_failure.yaml --stack-cmd "
+                        "'/usr/bin/python3 " + kSource + "/tests/tools/stacks/believes_nothing.py'");
+  EXPECT_EQ(o.status, 1) << o.out << o.err;  // a check failed: not bad input
+  EXPECT_NE(o.out.find("result: FAIL, 1 of 5 expects hold"), std::string::npos) << o.out;
+  // Nothing believed to point at: the pick is a failed action with the KB's empty state.
+  EXPECT_NE(o.out.find("GraspFailure <= handempty"), std::string::npos) << o.out;
+}
+
 TEST_F(ExternalStackTest, AStackThatCrashesEndsTheRunNamingTheFrame) {
   const fs::path out = dir_ / "out";
   const Outcome o = Cli("run --quiet " + kSource + "/scenes/stack_failure.yaml " +
@@ -93,6 +102,23 @@ TEST_F(ExternalStackTest, ACommandThatIsNoProgramIsBadInput) {
                         "--stack-cmd '/nonexistent/stack --fast'");
   EXPECT_EQ(o.status, 2) << o.out << o.err;
   EXPECT_NE(o.err.find("stack '/nonexistent/stack --fast': hello:"), std::string::npos) << o.err;
+}
+
+TEST_F(ExternalStackTest, TheHuntFindsWhatAnExternalStackGetsWrong) {
+  const fs::path out = dir_ / "found", json = dir_ / "hunt.json";
+  const Outcome o = Cli("hunt --scenes 2 --no-shrink --jobs 1 --out " + out.string() +
+                        " --json " + json.string() + " --stack-cmd '/usr/bin/python3 " +
+                        kSource + "/tests/tools/stacks/believes_nothing.py'");
+  ASSERT_TRUE(o.status == 0 || o.status == 1) << o.out << o.err;
+  const nlohmann::json hunt = nlohmann::json::parse(Slurp(json));
+  ASSERT_FALSE(hunt["findings"].empty());
+  // A stack that believes nothing misses every true fact: every finding is a missing one,
+  // and each is kept as a scene.
+  for (const auto& f : hunt["findings"]) {
+    const std::string signature = f["signature"];
+    EXPECT_EQ(signature.rfind("missing-", 0), 0u) << signature;
+    EXPECT_TRUE(fs::exists(out / signature / "scene.yaml")) << signature;
+  }
 }
 
 TEST_F(ExternalStackTest, EvalRelationsScoresTheExternalStack) {

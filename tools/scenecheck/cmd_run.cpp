@@ -42,6 +42,45 @@ struct RunArgs {
   std::vector<std::string> settings;
 };
 
+/// Each expectation, each failed action with the KB's state before it (eq. 1), the
+/// result line and, with --timing, the mean time per frame of each stage.
+void PrintSummary(const harness::RunResult& result, const sim::SceneDescription& scene,
+                  bool timing) {
+  double agreement = 0.0;
+  for (const auto& f : result.frames) agreement += f.agreement;
+  if (!result.frames.empty()) agreement /= static_cast<double>(result.frames.size());
+  int held = 0;
+  for (const auto& e : result.expects) {
+    const sim::Expectation& spec = scene.expects[e.index];
+    std::cout << "expect " << e.index + 1 << " (line " << e.line << ", "
+              << (spec.at_end ? std::string("at end") : "after step " + std::to_string(e.after_step))
+              << "): " << (e.ok ? "ok" : "FAILED");
+    for (const auto& m : e.missing) std::cout << "  missing " << m;
+    for (const auto& u : e.unexpected) std::cout << "  unexpected " << u;
+    for (const auto& k : e.not_failed) std::cout << "  no " << k;
+    std::cout << '\n';
+    held += e.ok ? 1 : 0;
+  }
+  for (const auto& f : result.failures) {
+    std::cout << "failure at step " << f.step << ": " << f.kind << " <= ";
+    for (std::size_t i = 0; i < f.context.size(); ++i) {
+      std::cout << (i ? " ^ " : "") << f.context[i];
+    }
+    std::cout << "  (" << f.detail << (f.expected ? "; expected" : "; NOT EXPECTED") << ")\n";
+  }
+  std::cout << "result: " << (result.ok ? "PASS" : "FAIL") << ", " << held << " of "
+            << result.expects.size() << " expects hold, mean agreement with truth "
+            << std::fixed << std::setprecision(1) << 100.0 * agreement << "% over "
+            << result.frames.size() << " frames\n";
+  if (timing) {
+    std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
+              << ", render " << result.timing.render_ms << ", segment "
+              << result.timing.segment_ms << ", recognise " << result.timing.recognise_ms
+              << ", kb " << result.timing.kb_ms << ", stack " << result.timing.stack_ms
+              << " (protocol " << result.timing.protocol_ms << ")\n";
+  }
+}
+
 int Run(const RunArgs& args, const std::string& catalog_path) {
   const sim::Catalog catalog = sim::Catalog::Load(catalog_path);
   const sim::SceneDescription scene = sim::LoadScene(args.scene, catalog);
@@ -86,39 +125,7 @@ int Run(const RunArgs& args, const std::string& catalog_path) {
   const harness::RunResult result = harness::RunScenario(scene, catalog, options);
   close_step();
 
-  double agreement = 0.0;
-  for (const auto& f : result.frames) agreement += f.agreement;
-  if (!result.frames.empty()) agreement /= static_cast<double>(result.frames.size());
-  int held = 0;
-  for (const auto& e : result.expects) {
-    const sim::Expectation& spec = scene.expects[e.index];
-    std::cout << "expect " << e.index + 1 << " (line " << e.line << ", "
-              << (spec.at_end ? std::string("at end") : "after step " + std::to_string(e.after_step))
-              << "): " << (e.ok ? "ok" : "FAILED");
-    for (const auto& m : e.missing) std::cout << "  missing " << m;
-    for (const auto& u : e.unexpected) std::cout << "  unexpected " << u;
-    for (const auto& k : e.not_failed) std::cout << "  no " << k;
-    std::cout << '\n';
-    held += e.ok ? 1 : 0;
-  }
-  for (const auto& f : result.failures) {
-    std::cout << "failure at step " << f.step << ": " << f.kind << " <= ";
-    for (std::size_t i = 0; i < f.context.size(); ++i) {
-      std::cout << (i ? " ^ " : "") << f.context[i];
-    }
-    std::cout << "  (" << f.detail << (f.expected ? "; expected" : "; NOT EXPECTED") << ")\n";
-  }
-  std::cout << "result: " << (result.ok ? "PASS" : "FAIL") << ", " << held << " of "
-            << result.expects.size() << " expects hold, mean agreement with truth "
-            << std::fixed << std::setprecision(1) << 100.0 * agreement << "% over "
-            << result.frames.size() << " frames\n";
-  if (args.timing) {
-    std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
-              << ", render " << result.timing.render_ms << ", segment "
-              << result.timing.segment_ms << ", recognise " << result.timing.recognise_ms
-              << ", kb " << result.timing.kb_ms << ", stack " << result.timing.stack_ms
-              << " (protocol " << result.timing.protocol_ms << ")\n";
-  }
+  PrintSummary(result, scene, args.timing);
   if (!args.json.empty() || !args.out_dir.empty()) {
     const std::string json = harness::RunResultToJson(result);
     if (!args.json.empty()) perception::WriteOutputFile(args.json, json);

@@ -18,6 +18,19 @@
 
 namespace {
 
+/// An installed scenecheck (bin/scenecheck beside share/scenecheck/) reads the installed
+/// catalog and camera presets unless $SCENECHECK_MESHES or $SCENECHECK_CAMERAS say
+/// otherwise; a build in the source tree reads the tree's.
+void UseInstalledData() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return;
+  const std::filesystem::path data = exe.parent_path().parent_path() / "share" / "scenecheck";
+  if (!std::filesystem::is_regular_file(data / "meshes" / "catalog.yaml", ec)) return;
+  ::setenv("SCENECHECK_MESHES", (data / "meshes").c_str(), /*overwrite=*/0);
+  ::setenv("SCENECHECK_CAMERAS", (data / "sim" / "cameras.yaml").c_str(), 0);
+}
+
 /// One line on stderr, whatever the message holds.
 int BadInput(const std::string& what) {
   std::string line = what;
@@ -72,6 +85,7 @@ std::string NonFiniteNumber(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace scenecheck::cli;
+  UseInstalledData();
   CLI::App app{"scenecheck: simulation-backed tests of robot scene interpretation"};
   app.require_subcommand(1);
   Globals globals;

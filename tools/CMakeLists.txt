@@ -26,11 +26,13 @@ add_library(scenecheck_harness
   harness/src/hunt.cpp
   harness/src/stack_params.cpp
   harness/src/mutants.cpp
+  harness/src/merge.cpp
 )
 add_library(scenecheck::harness ALIAS scenecheck_harness)
 target_include_directories(scenecheck_harness PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/harness/include> $<INSTALL_INTERFACE:include>
   PRIVATE harness/src)
+target_compile_definitions(scenecheck_harness PRIVATE SCENECHECK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
   PRIVATE scenecheck::gen nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
@@ -61,6 +63,7 @@ add_executable(scenecheck
   scenecheck/cmd_hunt.cpp
   scenecheck/cmd_params.cpp
   scenecheck/cmd_range.cpp
+  scenecheck/cmd_merge.cpp
 )
 target_link_libraries(scenecheck PRIVATE scenecheck::harness scenecheck::gen CLI11::CLI11)
 

@@ -16,7 +16,7 @@ endforeach()
 # The command line's contract (exit codes, one-line errors, JSON keys) and the module rules.
 scenecheck_add_test(tools_tests
   SOURCES cli_test.cpp layout_test.cpp bad_input_test.cpp external_stack_test.cpp
-          report_test.cpp
+          report_test.cpp merge_test.cpp
   LIBS nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(tools_tests PRIVATE SCENECHECK_CLI="$<TARGET_FILE:scenecheck>")
 add_dependencies(tools_tests scenecheck)

@@ -29,6 +29,7 @@ template <typename Options>
 struct EvalArgs {
   std::string json;
   std::string report_dir;  ///< `--report DIR` (eval relations)
+  ShardArgs shard;         ///< `--shard I/N` (eval relations)
   Options options;
 };
 
@@ -120,12 +121,10 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::RelationsEvalOptions options = args.options;
+  ResolveShard(args.shard, "eval relations", &options.shard_index, &options.shard_count);
   OutputFolder report_dir(args.report_dir, "index.html");
-  std::vector<harness::ReportScene> scenes;
-  options.on_scene = [&scenes](int i, const std::string& kind,
-                               const std::vector<std::string>& missing,
-                               const std::vector<std::string>& unexpected) {
-    scenes.push_back({i, kind, missing, unexpected});
+  options.on_scene = [](int i, const std::string& kind, const std::vector<std::string>& missing,
+                        const std::vector<std::string>& unexpected) {
     std::cout << "scene " << std::setw(3) << i << " (" << kind << ")";
     if (missing.empty() && unexpected.empty()) std::cout << "  all facts agree";
     for (const auto& m : missing) std::cout << "  missing " << m;
@@ -136,7 +135,12 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   const std::string looks =
       !options.looks.empty() ? options.looks : (options.mix == "broad" ? "real" : "plain");
   std::cout << "\nprotocol: " << report.scenes << " scenes (" << options.mix << " mix, " << looks
-            << " looks), seed "
+            << " looks";
+  if (options.shard_count > 1) {
+    std::cout << "; shard " << options.shard_index << '/' << options.shard_count << " of "
+              << options.scenes;
+  }
+  std::cout << "), seed "
             << options.seed << "; frames " << options.settle_frames + 1 << "-" << options.frames
             << " of each scored (the KB settles for " << options.settle_frames
             << "); a draw is replaced when an object is under "
@@ -183,7 +187,7 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
   objects("first draws", report.first_draw);
   if (!args.json.empty()) perception::WriteOutputFile(args.json, harness::ToJson(report));
   if (!args.report_dir.empty()) {
-    harness::WriteRelationsReport(report_dir.staging(), report, options, scenes);
+    harness::WriteRelationsReport(report_dir.staging(), report);
     report_dir.Commit();
     std::cout << "report: " << args.report_dir << "/index.html\n";
   }
@@ -354,6 +358,7 @@ CLI::App* AddRelationsOptions(CLI::App* eval, EvalArgs<harness::RelationsEvalOpt
   CLI::App* re = eval->add_subcommand(
       "relations", "the paper's Table 3: precision, recall and F of each spatial predicate");
   re->add_option("--json", relations->json, "write the report as JSON to this file");
+  AddShardOption(re, &relations->shard, "the scenes");
   re->add_option("--report", relations->report_dir,
                  "write the tables and every scene's wrong facts as DIR/index.html");
   AddSetOption(re, &relations->options.settings);

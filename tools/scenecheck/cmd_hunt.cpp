@@ -19,6 +19,7 @@ namespace {
 
 struct HuntArgs {
   std::string json;
+  ShardArgs shard;
   harness::HuntOptions options;
 };
 
@@ -27,6 +28,7 @@ int RunHunt(const HuntArgs& args, const Globals& globals) {
   if (!args.json.empty()) perception::CheckOutputFile(args.json);
   const sim::Catalog catalog = sim::Catalog::Load(globals.catalog_path);
   harness::HuntOptions options = args.options;
+  ResolveShard(args.shard, "hunt", &options.shard_index, &options.shard_count);
   const bool terminal = ::isatty(STDERR_FILENO) == 1;
   if (terminal) {
     options.on_progress = [&](int scenes, int signatures) {
@@ -76,6 +78,7 @@ Runner AddHuntCommand(CLI::App& app, const Globals& globals) {
   cmd->add_option("--json", args->json, "write the findings as JSON to this file");
   AddSetOption(cmd, &args->options.settings);
   AddStackOptions(cmd, globals);
+  AddShardOption(cmd, &args->shard, "the drawn scenes");
   return [args, cmd, &globals]() -> int {
     if (!cmd->parsed()) return -1;
     return RunHunt(*args, globals);

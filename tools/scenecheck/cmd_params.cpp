@@ -2,6 +2,8 @@
 // section can change, with its default; and the `--set` option itself.
 
 #include <algorithm>
+#include <cstdlib>
+#include <optional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "scenecheck/gen/dataset.h"
 #include "scenecheck/harness/stack_params.h"
 
 namespace scenecheck::cli {
@@ -33,6 +36,27 @@ void AddJobsOption(CLI::App* cmd, int* jobs, const std::string& help) {
   *jobs = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
   cmd->add_option("--jobs", *jobs, help + " (1-64; default: the machine's cores)")
       ->check(CLI::Range(1, 64));
+}
+
+void AddShardOption(CLI::App* cmd, ShardArgs* args, const std::string& what) {
+  cmd->add_option("--shard", args->text,
+                  "I/N: run only " + what + " i with i % N == I; `scenecheck merge` joins the "
+                  "N shards' --json into one run's (default: the task of a Slurm job array, "
+                  "else 0/1)")
+      ->each([args](const std::string&) { args->given = true; });
+}
+
+void ResolveShard(const ShardArgs& args, const std::string& command, int* index, int* count) {
+  gen::Shard shard = gen::ParseShard(args.text);
+  if (!args.given) {
+    if (const std::optional<gen::Shard> s = gen::ShardFromSlurm(std::getenv)) {
+      shard = *s;
+      std::cout << command << ": shard " << s->index << '/' << s->count
+                << " from the Slurm job array (SLURM_ARRAY_TASK_ID)" << std::endl;
+    }
+  }
+  *index = shard.index;
+  *count = shard.count;
 }
 
 void AddStackOptions(CLI::App* cmd, const Globals& globals) {

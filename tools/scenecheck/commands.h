@@ -42,6 +42,7 @@ Runner AddGenCommand(CLI::App& app, const Globals& globals);
 Runner AddTrainCommand(CLI::App& app, const Globals& globals);
 Runner AddHuntCommand(CLI::App& app, const Globals& globals);
 Runner AddParamsCommand(CLI::App& app, const Globals& globals);
+Runner AddMergeCommand(CLI::App& app, const Globals& globals);
 /// `eval realism` (cmd_realism.cpp), registered by AddEvalCommand; the runner returns
 /// -1 when it was not the subcommand parsed.
 Runner AddRealismOptions(CLI::App* eval);
@@ -66,6 +67,17 @@ void AddSetOption(CLI::App* cmd, std::vector<std::string>* settings);
 
 /// Adds `--stack-cmd CMD` and `--stack-timeout S` to a subcommand that runs a stack.
 void AddStackOptions(CLI::App* cmd, const Globals& globals);
+
+/// `--shard I/N` of eval relations and hunt (gen has its own).
+struct ShardArgs {
+  std::string text = "0/1";
+  bool given = false;
+};
+void AddShardOption(CLI::App* cmd, ShardArgs* args, const std::string& what);
+/// The shard: --shard when given, else a Slurm job array's task (said on stdout, as
+/// "<command>: shard I/N from the Slurm job array"), else 0/1. Throws
+/// std::invalid_argument for a malformed --shard or a task outside its array.
+void ResolveShard(const ShardArgs& args, const std::string& command, int* index, int* count);
 
 /// Adds `--jobs N`, N in [1, 64], and sets *jobs to its default: the machine's cores.
 void AddJobsOption(CLI::App* cmd, int* jobs, const std::string& help);

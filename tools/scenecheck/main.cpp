@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
   runners.push_back(AddTrainCommand(app, globals));
   runners.push_back(AddHuntCommand(app, globals));
   runners.push_back(AddParamsCommand(app, globals));
+  runners.push_back(AddMergeCommand(app, globals));
 
   if (const std::string unknown = UnknownSubcommand(app, argc, argv); !unknown.empty()) {
     return BadInput(unknown + " (see 'scenecheck --help')");
@@ -133,7 +134,8 @@ int main(int argc, char** argv) {
       scenecheck::harness::ExternalStackOptions stack;
       stack.command = globals.stack->command;
       stack.timeout_s = globals.stack->timeout_s;
-      scenecheck::harness::SetProcessStack(scenecheck::harness::ExternalStackFactory(stack));
+      scenecheck::harness::SetProcessStack(scenecheck::harness::ExternalStackFactory(stack),
+                                           stack.command);
     }
     for (const Runner& run : runners) {
       const int status = run();

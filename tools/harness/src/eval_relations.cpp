@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenecheck/harness/eval.h"
+#include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/sim/ground_truth.h"
@@ -98,6 +99,12 @@ void CheckRelationsOptions(const RelationsEvalOptions& options) {
   if (options.jobs < 1 || options.jobs > 64) {
     throw std::invalid_argument("relations: --jobs must be in [1, 64], got " +
                                 std::to_string(options.jobs));
+  }
+  if (options.shard_count < 1 || options.shard_index < 0 ||
+      options.shard_index >= options.shard_count) {
+    throw std::invalid_argument("relations: shard " + std::to_string(options.shard_index) + "/" +
+                                std::to_string(options.shard_count) +
+                                " is not I/N with 0 <= I < N");
   }
 }
 
@@ -237,9 +244,14 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
   CheckRelationsOptions(options);
   const std::map<std::string, TypeTruth> types = TypeTruths(catalog);
   RelationsReport report;
+  report.options = options;
+  report.options.on_scene = nullptr;
+  if (report.options.looks.empty()) report.options.looks = options.mix == "broad" ? "real" : "plain";
+  report.stack = ProcessStackName();
   Tally accepted, first;
   std::vector<int> indices;
   for (int i = 0; i < options.scenes; ++i) {
+    if (i % options.shard_count != options.shard_index) continue;
     if (options.only < 0 || i == options.only) indices.push_back(i);
   }
   // The scenes are independent: drawn and run on options.jobs threads, scored here in
@@ -264,9 +276,11 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
         report.boundary_near += in ? 1 : 0;
       }
     }
+    report.scene_results.push_back(
+        {i, o.kind_name, {missing.begin(), missing.end()}, {unexpected.begin(), unexpected.end()}});
     if (options.on_scene) {
-      options.on_scene(i, o.kind_name, {missing.begin(), missing.end()},
-                       {unexpected.begin(), unexpected.end()});
+      const RelationsScene& r = report.scene_results.back();
+      options.on_scene(i, o.kind_name, r.missing, r.unexpected);
     }
     ++report.scenes;
   };
@@ -317,6 +331,31 @@ nlohmann::json TableJson(const RelationsTable& t) {
 
 std::string ToJson(const RelationsReport& report) {
   nlohmann::json doc;
+  const RelationsEvalOptions& o = report.options;
+  doc["run"] = {{"command", "eval relations"},
+                {"version", SCENECHECK_VERSION},
+                {"stack", report.stack},
+                {"mix", o.mix},
+                {"looks", o.looks},
+                {"scenes", o.scenes},
+                {"seed", o.seed},
+                {"frames", o.frames},
+                {"settle_frames", o.settle_frames},
+                {"objects", o.objects},
+                {"only", o.only},
+                {"min_visible", o.min_visible_fraction},
+                {"min_depth_points", o.min_depth_points},
+                {"near_band_m", o.near_band_m},
+                {"settings", o.settings},
+                {"shard", {{"index", o.shard_index}, {"count", o.shard_count}}}};
+  nlohmann::json scenes = nlohmann::json::array();
+  for (const RelationsScene& r : report.scene_results) {
+    scenes.push_back({{"index", r.index},
+                      {"kind", r.kind},
+                      {"missing", r.missing},
+                      {"unexpected", r.unexpected}});
+  }
+  doc["scene_results"] = scenes;
   doc["scenes"] = report.scenes;
   doc["redrawn"] = {{"colour", report.redrawn_colour}, {"depth", report.redrawn_depth}};
   doc["boundary_near"] = report.boundary_near;

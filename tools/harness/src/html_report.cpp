@@ -483,15 +483,18 @@ void RunReport::Write(const RunResult& r, const std::string& title) const {
   WritePage(dir_, s.str());
 }
 
-void WriteRelationsReport(const std::string& dir, const RelationsReport& report,
-                          const RelationsEvalOptions& options,
-                          const std::vector<ReportScene>& scenes) {
+void WriteRelationsReport(const std::string& dir, const RelationsReport& report) {
+  const RelationsEvalOptions& options = report.options;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create the report folder: " + ec.message());
   std::ostringstream s;
   s << Head("eval relations: " + options.mix + " mix, " + std::to_string(report.scenes) +
-            " scenes, seed " + std::to_string(options.seed))
+            " scenes, seed " + std::to_string(options.seed) +
+            (options.shard_count > 1 ? ", shard " + std::to_string(options.shard_index) + "/" +
+                                           std::to_string(options.shard_count)
+                                     : std::string()) +
+            (report.stack == "paper" ? std::string() : ", stack " + report.stack))
     << "<p>Every frame after the first " << options.settle_frames << " of " << options.frames
     << " is scored; " << report.redrawn() << " draws were replaced (an object all but hidden)."
     << "</p>\n";
@@ -519,7 +522,7 @@ void WriteRelationsReport(const std::string& dir, const RelationsReport& report,
     << Escape(options.mix) << " --scenes " << options.scenes << " --seed " << options.seed
     << " --only N --out DIR</code>.</p><table id=\"scenes\"><tr><th>N</th><th>kind</th>"
        "<th>missing (true, not believed)</th><th>unexpected (believed, not true)</th></tr>\n";
-  for (const ReportScene& sc : scenes) {
+  for (const RelationsScene& sc : report.scene_results) {
     const bool ok = sc.missing.empty() && sc.unexpected.empty();
     s << "<tr><td class=\"num\">" << sc.index << "</td><td>" << Escape(sc.kind) << "</td><td>"
       << (ok ? "<span class=\"pass\">all right</span>" : Joined(sc.missing)) << "</td><td>"

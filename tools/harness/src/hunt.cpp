@@ -1,4 +1,5 @@
 #include "scenecheck/harness/hunt.h"
+#include "scenecheck/harness/stack.h"
 
 #include <algorithm>
 #include <atomic>
@@ -413,6 +414,11 @@ struct DrawnRun {
   std::exception_ptr error;                    // anything else: rethrown to the caller
 };
 
+/// The hunt's number of this shard's k-th scene.
+int GlobalIndex(const HuntOptions& options, int k) {
+  return options.shard_index + k * options.shard_count;
+}
+
 // Draws and runs scenes 0, 1, ... on `jobs` threads, at most 2 x jobs ahead of the one
 // the caller takes, so that the caller sees them in order whatever finished first.
 class DrawPool {
@@ -463,7 +469,8 @@ class DrawPool {
       }
       DrawnRun r;
       try {
-        r.scene = HuntScene(catalog_, options_.grammar, options_.seed, k, options_.settle_frames);
+        r.scene = HuntScene(catalog_, options_.grammar, options_.seed, GlobalIndex(options_, k),
+                            options_.settle_frames);
         if (r.scene) r.outcome = RunOnce(*r.scene, catalog_, false, options_.settings);
       } catch (const std::runtime_error&) {
         // an event the world does not allow (see AddEvents)
@@ -501,6 +508,12 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   if (options.jobs < 1 || options.jobs > 64) {
     throw std::invalid_argument("hunt: --jobs must be in [1, 64], got " + std::to_string(options.jobs));
   }
+  if (options.shard_count < 1 || options.shard_index < 0 ||
+      options.shard_index >= options.shard_count) {
+    throw std::invalid_argument("hunt: shard " + std::to_string(options.shard_index) + "/" +
+                                std::to_string(options.shard_count) +
+                                " is not I/N with 0 <= I < N");
+  }
   {
     StackConfig check;  // bad settings are bad input before anything runs
     for (const std::string& s : options.settings) SetParam(&check, s);
@@ -512,12 +525,16 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   HuntReport report;
+  report.options = options;
+  report.options.on_progress = nullptr;
+  report.stack = ProcessStackName();
   std::map<std::string, std::size_t> index;  // signature -> findings[i]
   // A count of scenes makes the hunt reproducible; else the budget ends it. Scenes are
   // drawn and run ahead on the pool's threads and taken here in order; shrinking runs on
   // this thread while the pool draws on.
   DrawPool pool(catalog, options, [&](int k) {
-    return options.max_scenes >= 0 ? k < options.max_scenes : elapsed() < options.budget_s;
+    return options.max_scenes >= 0 ? GlobalIndex(options, k) < options.max_scenes
+                                   : elapsed() < options.budget_s;
   });
   for (int k = 0;; ++k) {
     if (options.max_scenes < 0 && elapsed() >= options.budget_s) break;
@@ -536,7 +553,7 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       f.signature = sig;
       f.times_seen = 1;
       f.first_found_s = elapsed();
-      f.first_scene = k;
+      f.first_scene = GlobalIndex(options, k);
       // The budget covers shrinking too: past it, a finding keeps the simplifications
       // taken so far (a count of scenes has no deadline: the same findings every run).
       const bool timed = options.max_scenes < 0;
@@ -561,7 +578,7 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       }
       f.shrunk.expects = {FailingExpectation(f.shrunk, sig, f.facts)};
       f.scene_yaml = "# Found by `scenecheck hunt --seed " + std::to_string(options.seed) +
-                     "` (scene " + std::to_string(k) + "), shrunk: " + sig + "\n" +
+                     "` (scene " + std::to_string(f.first_scene) + "), shrunk: " + sig + "\n" +
                      sim::SceneToYaml(f.shrunk);
       if (!options.out_dir.empty()) {
         const std::string dir = options.out_dir + "/" + sig;
@@ -581,6 +598,18 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
 
 std::string ToJson(const HuntReport& report) {
   nlohmann::json doc;
+  const HuntOptions& o = report.options;
+  doc["run"] = {{"command", "hunt"},
+                {"version", SCENECHECK_VERSION},
+                {"stack", report.stack},
+                {"grammar", o.grammar},
+                {"seed", o.seed},
+                {"scenes", o.max_scenes},
+                {"budget_s", o.max_scenes >= 0 ? 0.0 : o.budget_s},
+                {"settle_frames", o.settle_frames},
+                {"shrink", o.shrink},
+                {"settings", o.settings},
+                {"shard", {{"index", o.shard_index}, {"count", o.shard_count}}}};
   doc["scenes"] = report.scenes;
   doc["elapsed_s"] = report.elapsed_s;
   nlohmann::json findings = nlohmann::json::array();

@@ -16,11 +16,22 @@ StackFactory& ProcessStackFactory() {
   return factory;
 }
 
+std::string& ProcessStackNameRef() {
+  static std::string name = "paper";
+  return name;
+}
+
 }  // namespace
 
-void SetProcessStack(StackFactory factory) {
+void SetProcessStack(StackFactory factory, std::string name) {
   const std::lock_guard<std::mutex> lock(ProcessStackMutex());
+  ProcessStackNameRef() = factory ? std::move(name) : "paper";
   ProcessStackFactory() = factory ? std::move(factory) : PaperStackFactory();
+}
+
+std::string ProcessStackName() {
+  const std::lock_guard<std::mutex> lock(ProcessStackMutex());
+  return ProcessStackNameRef();
 }
 
 std::unique_ptr<Stack> MakeProcessStack(const StackContext& context) {

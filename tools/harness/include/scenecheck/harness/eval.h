@@ -148,6 +148,11 @@ struct RelationsEvalOptions {
   int settle_frames = 10;
   int objects = 5;  ///< objects per scene (paper mix)
   int only = -1;    ///< >= 0: run only this scene of the set (the others are skipped)
+  /// This process runs the scenes i with i % shard_count == shard_index (all of them by
+  /// default). The shards' JSON reports merge into the whole set's (`scenecheck merge`),
+  /// byte for byte the report of one process.
+  int shard_index = 0;
+  int shard_count = 1;
   /// A drawn scene is drawn again only when an object is all but hidden at the last
   /// frame: under this share of its silhouette visible in colour (BOP visib_fract) ...
   double min_visible_fraction = 0.01;
@@ -183,7 +188,21 @@ struct RelationsTable {
   int identity_switches = 0;  ///< over the scored frames of every scene
 };
 
+/// One scene of the set as the report lists it: its kind and the facts it got wrong
+/// over its scored frames.
+struct RelationsScene {
+  int index = 0;
+  std::string kind;
+  std::vector<std::string> missing;     ///< true, not believed
+  std::vector<std::string> unexpected;  ///< believed, not true
+};
+
 struct RelationsReport {
+  /// The options that drew and scored the set (the report's "run", which shards must
+  /// share to be merged), and the stack that ran (ProcessStackName()).
+  RelationsEvalOptions options;
+  std::string stack;
+  std::vector<RelationsScene> scene_results;  ///< every scene run, by index
   int scenes = 0;
   int redrawn_colour = 0;  ///< draws replaced: an object under min_visible_fraction in colour
   int redrawn_depth = 0;   ///< ... or under min_depth_points depth readings

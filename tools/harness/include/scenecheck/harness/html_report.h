@@ -40,18 +40,8 @@ class RunReport {
   double images_ms_ = 0.0;
 };
 
-/// One scene of an evaluation as its report lists it.
-struct ReportScene {
-  int index = 0;
-  std::string kind;
-  std::vector<std::string> missing;     ///< over its scored frames
-  std::vector<std::string> unexpected;
-};
-
 /// `eval relations --report DIR`: dir/index.html with the accepted and first-draw tables
 /// and every scene with its wrong facts.
-void WriteRelationsReport(const std::string& dir, const RelationsReport& report,
-                          const RelationsEvalOptions& options,
-                          const std::vector<ReportScene>& scenes);
+void WriteRelationsReport(const std::string& dir, const RelationsReport& report);
 
 }  // namespace scenecheck::harness

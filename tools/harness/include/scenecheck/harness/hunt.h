@@ -40,6 +40,10 @@ struct HuntOptions {
   /// Threads that draw and run scenes ahead (shrinking is on one). With a count of scenes
   /// the findings do not depend on it; their times do.
   int jobs = 1;
+  /// This process draws the scenes i with i % shard_count == shard_index (numbered as in
+  /// the whole hunt); `scenecheck merge` joins the shards' JSON into the whole hunt's.
+  int shard_index = 0;
+  int shard_count = 1;
   /// Stack parameters, "group.name=value" (harness/stack_params.h), for every run.
   std::vector<std::string> settings;
   std::string out_dir;         ///< DIR/<signature>/scene.yaml, overlay.png; DIR/summary.json
@@ -60,6 +64,8 @@ struct HuntFinding {
 };
 
 struct HuntReport {
+  HuntOptions options;  ///< what the hunt ran with (the JSON's "run"; no callbacks)
+  std::string stack;    ///< ProcessStackName()
   int scenes = 0;
   double elapsed_s = 0.0;
   std::vector<HuntFinding> findings;  ///< in the order first found

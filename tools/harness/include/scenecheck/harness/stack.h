@@ -86,7 +86,9 @@ StackFactory ExternalStackFactory(const ExternalStackOptions& options);
 
 /// The stack every run of this process uses unless its options name one: the paper's,
 /// until SetProcessStack chose another (the CLI's `--stack-cmd`).
-void SetProcessStack(StackFactory factory);
+/// `name` says which in reports ("paper", or the command).
+void SetProcessStack(StackFactory factory, std::string name);
 std::unique_ptr<Stack> MakeProcessStack(const StackContext& context);
+std::string ProcessStackName();
 
 }  // namespace scenecheck::harness

@@ -231,6 +231,33 @@ TEST_F(GenTest, TwoShardsEqualOneRun) {
   }
 }
 
+TEST_F(GenTest, TwoProcessesIntoOneFolderShareTheWorkAndWriteOneRunsFiles) {
+  const fs::path one = dir_ / "one", shared = dir_ / "shared";
+  const std::string args = scene_.string() + " --frames 40 --scene-frames 2 --out ";
+  ASSERT_EQ(GenCli(args + one.string()).status, 0);
+  // Two unsharded runs at once: each BOP scene is written by the one that locks it first.
+  const std::string gen = std::string(SCENECHECK_CLI) + " gen " + args + shared.string();
+  const std::string both = "(" + gen + " >" + (dir_ / "a.txt").string() + " 2>&1 & " + gen +
+                           " >" + (dir_ / "b.txt").string() + " 2>&1 & wait %1 && wait %2)";
+  ASSERT_EQ(std::system(("/bin/sh -c '" + both + "'").c_str()), 0)
+      << Slurp(dir_ / "a.txt") << Slurp(dir_ / "b.txt");
+  const std::string a = Slurp(dir_ / "a.txt"), b = Slurp(dir_ / "b.txt");
+  EXPECT_THAT(a, HasSubstr("40 frames in 20 scenes")) << a;
+  EXPECT_THAT(b, HasSubstr("40 frames in 20 scenes")) << b;
+  // Every frame written once: what one wrote, the other found there.
+  auto written = [](const std::string& out) {
+    const std::size_t at = out.find("scenes (");
+    return at == std::string::npos ? -1 : std::stoi(out.substr(at + 8));
+  };
+  EXPECT_EQ(written(a) + written(b), 40) << a << b;
+  const auto x = Files(one), y = Files(shared);
+  ASSERT_EQ(x.size(), y.size());
+  for (const auto& [path, bytes] : x) {
+    ASSERT_TRUE(y.count(path)) << path;
+    EXPECT_TRUE(y.at(path) == bytes) << path;
+  }
+}
+
 // Slurm's job array variables, set for one scope (the CLI inherits them) and removed.
 class SlurmArrayTask {
  public:

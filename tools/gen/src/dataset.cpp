@@ -25,6 +25,11 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include "scenecheck/gen/png.h"
 #include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/camera.h"
@@ -87,14 +92,56 @@ void WriteJson(const fs::path& path, const Json& j) {
 }
 
 /// Removes temporary files a killed run left in `dir` (not recursive).
+/// Removes the temporary files a killed run left (any name holding ".tmp"), but those of
+/// a live process (".tmp-<pid>-...": another gen writing beside this one) stay.
 void RemoveStaleTemps(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.find(".tmp") != std::string::npos) fs::remove(e.path(), ec);
+    if (name.find(".tmp") == std::string::npos) continue;
+    const std::size_t at = name.find(".tmp-");
+    const long pid = at == std::string::npos ? 0 : std::strtol(name.c_str() + at + 5, nullptr, 10);
+    const bool alive = pid > 0 && (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM);
+    if (!alive) fs::remove(e.path(), ec);
   }
 }
+
+/// An exclusive lock on a file (flock), held while the object lives: two gen processes
+/// writing into one --out never write the same BOP scene (or the dataset files) at once.
+class FileLock {
+ public:
+  /// wait: block until the lock is free; else hold it only if free now (held() says).
+  FileLock(const fs::path& path, bool wait) {
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      throw std::runtime_error(path.string() + ": cannot create the lock file: " +
+                               std::strerror(errno));
+    }
+    int rc;
+    do {
+      rc = ::flock(fd_, LOCK_EX | (wait ? 0 : LOCK_NB));
+    } while (rc != 0 && errno == EINTR);
+    if (rc != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      if (errno != EWOULDBLOCK) {
+        throw std::runtime_error(path.string() + ": cannot lock: " + std::strerror(errno));
+      }
+    }
+  }
+  ~FileLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+constexpr const char* kLockFile = ".gen.lock";
 
 Json Matrix(const Eigen::Matrix3d& R) {
   Json j = Json::array();
@@ -253,6 +300,7 @@ struct SceneWrite {
   /// worker that applies the sensor (each frame's own element: no lock needed).
   std::vector<std::vector<sim::ObjectVisibility>> visibility;
   std::atomic<int> pending{1};  // frame jobs in flight + 1 held by the render thread
+  std::unique_ptr<FileLock> lock;  // this process writes the scene; released when written
 
   void Finish() const {
     Json gt_info = Json::object();
@@ -769,15 +817,33 @@ Json SceneFactsJson(const Json& key, const SceneTruth& truth, const Json& object
 // The truth of scene owned[k]: settled ahead while the previous scene was written, or
 // now. Starts settling the next unfinished scene beside this one's frames: a scene's truth
 // depends on its description alone, so where it is computed does not matter.
+/// A generated scene's truth settling ahead on another thread, and which scene it is.
+struct Prefetch {
+  int scene = -1;
+  std::future<std::unique_ptr<SceneTruth>> truth;
+};
+
+// The truth of the generated scene owned[order[i]]: the one settled ahead if it is that
+// scene, else settled now. Starts settling the next unfinished scene of `order` beside
+// this one's frames: a scene's truth depends on its description alone, so where it is
+// computed does not matter.
 std::unique_ptr<SceneTruth> GeneratedTruth(const Source& src, const sim::Catalog& catalog,
                                            const std::vector<int>& owned,
-                                           const std::vector<SceneState>& states, std::size_t k,
-                                           std::future<std::unique_ptr<SceneTruth>>* next) {
-  std::unique_ptr<SceneTruth> truth = next->valid() ? next->get() : Settle(src, catalog, owned[k]);
-  std::size_t j = k + 1;
-  while (j < owned.size() && states[j] == SceneState::kFinished) ++j;
-  if (j < owned.size()) {
-    *next = std::async(std::launch::async, [&src, &catalog, s_next = owned[j]] {
+                                           const std::vector<SceneState>& states,
+                                           const std::vector<std::size_t>& order, std::size_t i,
+                                           Prefetch* next) {
+  const int s = owned[order[i]];
+  std::unique_ptr<SceneTruth> truth;
+  if (next->truth.valid()) {
+    std::unique_ptr<SceneTruth> ahead = next->truth.get();
+    if (next->scene == s) truth = std::move(ahead);
+  }
+  if (!truth) truth = Settle(src, catalog, s);
+  std::size_t j = i + 1;
+  while (j < order.size() && states[order[j]] == SceneState::kFinished) ++j;
+  if (j < order.size()) {
+    next->scene = owned[order[j]];
+    next->truth = std::async(std::launch::async, [&src, &catalog, s_next = next->scene] {
       return Settle(src, catalog, s_next);
     });
   }
@@ -787,8 +853,9 @@ std::unique_ptr<SceneTruth> GeneratedTruth(const Source& src, const sim::Catalog
 // The folders of a BOP scene about to be written, cleared of a killed run's temporary
 // files; a new scene is marked partial until its last file is written.
 std::shared_ptr<SceneWrite> BeginScene(const fs::path& dir, int frames, bool resume,
-                                       const Json& key) {
+                                       const Json& key, std::unique_ptr<FileLock> lock) {
   auto scene = std::make_shared<SceneWrite>(dir, frames);
+  scene->lock = std::move(lock);
   const ScenePaths& p = scene->paths;
   for (const fs::path& d : {p.rgb, p.depth, p.mask}) {
     CreateDirectories(d);
@@ -893,7 +960,10 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
   };
   report(true);
 
-  if (o.shard.index == 0) WriteDatasetFiles(out, o, src, catalog, key);
+  if (o.shard.index == 0) {
+    const FileLock lock(out / kLockFile, /*wait=*/true);  // another shard-0 process may write them
+    WriteDatasetFiles(out, o, src, catalog, key);
+  }
 
   const double depth_scale = DepthScale(*src.sensor);
   const std::vector<std::string> model_types = ModelTypes(catalog);
@@ -902,38 +972,63 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
 
   std::unique_ptr<sim::RgbdCamera> camera;
   std::unique_ptr<SceneTruth> file_truth;         // a scene file's world: the same in every scene
-  std::future<std::unique_ptr<SceneTruth>> next;  // a generated scene, settling ahead
+  Prefetch next;                                  // a generated scene, settling ahead
   {
     Pipeline pipeline(o.workers, *src.sensor, o.png_level, &frames_done);
-    for (std::size_t k = 0; k < owned.size(); ++k) {
-      const int s = owned[k];
-      const int n = frames_in(s);
-      if (states[k] == SceneState::kFinished) {
-        ++stats.scenes_skipped;
-        frames_done += n;
-        report(false);
-        continue;
-      }
-      if (!camera)
-        camera = std::make_unique<sim::RgbdCamera>(*src.sensor, sim::MakeOsMesaRenderer());
-      std::unique_ptr<SceneTruth> generated;
-      if (!src.generator && !file_truth) file_truth = Settle(src, catalog, s);
-      if (src.generator) generated = GeneratedTruth(src, catalog, owned, states, k, &next);
-      const SceneTruth& truth = src.generator ? *generated : *file_truth;
-      camera->SetLight(truth.light);
+    auto skip = [&](std::size_t k) {
+      ++stats.scenes_skipped;
+      frames_done += frames_in(owned[k]);
+      report(false);
+    };
+    // Another gen process writing into the same folder holds the lock of the scene it
+    // writes: this one writes the others first, then waits for those and takes what is
+    // left of them (nothing, once the other has finished them).
+    std::vector<std::size_t> order(owned.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    for (const bool wait : {false, true}) {
+      std::vector<std::size_t> locked_elsewhere;
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        const std::size_t k = order[i];
+        const int s = owned[k];
+        const int n = frames_in(s);
+        if (states[k] == SceneState::kFinished) {
+          skip(k);
+          continue;
+        }
+        const fs::path dir = split_dir / Id6(s);
+        CreateDirectories(dir);
+        auto lock = std::make_unique<FileLock>(dir / kLockFile, wait);
+        if (!lock->held()) {
+          locked_elsewhere.push_back(k);
+          continue;
+        }
+        states[k] = Inspect(ScenePaths(dir), key, n);  // as the other process left it
+        if (states[k] == SceneState::kFinished) {
+          skip(k);
+          continue;
+        }
+        if (!camera)
+          camera = std::make_unique<sim::RgbdCamera>(*src.sensor, sim::MakeOsMesaRenderer());
+        std::unique_ptr<SceneTruth> generated;
+        if (!src.generator && !file_truth) file_truth = Settle(src, catalog, s);
+        if (src.generator) generated = GeneratedTruth(src, catalog, owned, states, order, i, &next);
+        const SceneTruth& truth = src.generator ? *generated : *file_truth;
+        camera->SetLight(truth.light);
 
-      const bool resume = states[k] == SceneState::kPartial;
-      SceneFrames frames{o,      src,          truth,     model_types,
-                         cam_K,  depth_scale,  resume,    camera.get(),
-                         &pipeline, BeginScene(split_dir / Id6(s), n, resume, key)};
-      for (int im = 0; im < n; ++im) {
-        frames.Frame(s, im, &stats);
-        report(false);
+        const bool resume = states[k] == SceneState::kPartial;
+        SceneFrames frames{o,         src,         truth,  model_types,  cam_K,
+                           depth_scale, resume,    camera.get(), &pipeline,
+                           BeginScene(dir, n, resume, key, std::move(lock))};
+        for (int im = 0; im < n; ++im) {
+          frames.Frame(s, im, &stats);
+          report(false);
+        }
+        const std::shared_ptr<SceneWrite>& scene = frames.scene;
+        scene->facts =
+            SceneFactsJson(key, truth, ObjectsJson(truth, model_types), frames.frames_facts);
+        if (scene->pending.fetch_sub(1) == 1) scene->Finish();
       }
-      const std::shared_ptr<SceneWrite>& scene = frames.scene;
-      scene->facts =
-          SceneFactsJson(key, truth, ObjectsJson(truth, model_types), frames.frames_facts);
-      if (scene->pending.fetch_sub(1) == 1) scene->Finish();
+      order = std::move(locked_elsewhere);
     }
     pipeline.Drain();
   }

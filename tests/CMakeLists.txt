@@ -34,3 +34,11 @@ add_test(NAME install.gtest_scenario
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
           -P ${SCENECHECK_SOURCE_DIR}/tests/install_check.cmake)
 set_tests_properties(install.gtest_scenario PROPERTIES LABELS install)
+
+# A one-node Slurm on localhost runs 4-task arrays of gen and eval relations; their
+# outputs must equal one process's byte for byte (label slurm, ~30 s; root and
+# slurm-wlm + munge from install-deps).
+add_test(NAME slurm.arrays_equal_one_process
+  COMMAND ${SCENECHECK_SOURCE_DIR}/tests/slurm_check.sh $<TARGET_FILE:scenecheck>
+          ${SCENECHECK_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/slurm_check)
+set_tests_properties(slurm.arrays_equal_one_process PROPERTIES LABELS slurm)

@@ -14,6 +14,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # the example Python stack (examples/python_stack) and the report's browser test
   python3 python3-numpy python3-opencv chromium
+  # the one-node Slurm of the `slurm` test (tools/cluster/local-slurm.sh)
+  slurm-wlm munge
   # fuzzing (the `fuzz` preset: clang with libFuzzer and the sanitizers' runtime)
   clang libclang-rt-14-dev
 )

@@ -25,3 +25,5 @@ target_link_libraries(scenecheck_sim
   PUBLIC scenecheck::perception_types Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
+# The sensor model runs on every pixel of every frame: its loops are written to vectorise.
+set_source_files_properties(src/sensor.cpp PROPERTIES COMPILE_OPTIONS "-O3")

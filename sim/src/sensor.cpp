@@ -109,9 +109,9 @@ void DepthSensor::MarkValid(const cv::Mat& exact) {
   valid_.create(H, W, CV_8UC1);
   const auto bf = static_cast<float>(bf_);
   for (int v = 0; v < H; ++v) {
-    const float* z = exact.ptr<float>(v);
-    float* d = disparity_.ptr<float>(v);
-    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    const float* __restrict z = exact.ptr<float>(v);
+    float* __restrict d = disparity_.ptr<float>(v);
+    std::uint8_t* __restrict ok = valid_.ptr<std::uint8_t>(v);
     for (int u = 0; u < W; ++u) {
       const bool hit = z[u] > 0.0f;
       d[u] = hit ? bf / z[u] : 0.0f;
@@ -132,10 +132,10 @@ void DepthSensor::DropSilhouettes() {
   // counts as no jump.
   const auto jump = static_cast<float>(params_.edge_disparity_px);
   for (int v = 0; v < H; ++v) {
-    const float* d = disparity_.ptr<float>(v);
-    const float* up = disparity_.ptr<float>(v > 0 ? v - 1 : v);
-    const float* down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
-    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    const float* __restrict d = disparity_.ptr<float>(v);
+    const float* __restrict up = disparity_.ptr<float>(v > 0 ? v - 1 : v);
+    const float* __restrict down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
+    std::uint8_t* __restrict ok = valid_.ptr<std::uint8_t>(v);
     auto edge_at = [&](int u, int l, int r) {
       const float c = d[u];
       const float m = std::max(std::max(std::abs(c - d[l]), std::abs(c - d[r])),
@@ -146,8 +146,12 @@ void DepthSensor::DropSilhouettes() {
       if (edge_at(0, 0, 1)) ok[0] = 0;
       if (edge_at(W - 1, W - 2, W - 1)) ok[W - 1] = 0;
     }
+    // Branch-free, so that the compiler vectorises the row.
     for (int u = 1; u + 1 < W; ++u) {
-      if (edge_at(u, u - 1, u + 1)) ok[u] = 0;
+      const float c = d[u];
+      const float m = std::max(std::max(std::abs(c - d[u - 1]), std::abs(c - d[u + 1])),
+                               std::max(std::abs(c - up[u]), std::abs(c - down[u])));
+      ok[u] = static_cast<std::uint8_t>(ok[u] & static_cast<std::uint8_t>(!(m > jump)));
     }
   }
 }
@@ -186,20 +190,24 @@ void DepthSensor::DropGrazing() {
   const auto cos2_min = static_cast<float>(c * c);
   const auto fx = static_cast<float>(K_.fx()), fy = static_cast<float>(K_.fy());
   auto smaller = [](float a, float b) { return std::abs(a) < std::abs(b) ? a : b; };
+  const float* __restrict ray_x = ray_x_.data();
   for (int v = 1; v + 1 < H; ++v) {
-    const float* d = disparity_.ptr<float>(v);
-    const float* up = disparity_.ptr<float>(v - 1);
-    const float* down = disparity_.ptr<float>(v + 1);
-    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    // Restricted: the validity bytes could alias the disparities, which keeps the
+    // compiler from vectorising the row.
+    const float* __restrict d = disparity_.ptr<float>(v);
+    const float* __restrict up = disparity_.ptr<float>(v - 1);
+    const float* __restrict down = disparity_.ptr<float>(v + 1);
+    std::uint8_t* __restrict ok = valid_.ptr<std::uint8_t>(v);
     const float ry = ray_y_[v];
     for (int u = 1; u + 1 < W; ++u) {
       const float du = smaller(d[u + 1] - d[u], d[u] - d[u - 1]);
       const float dv = smaller(down[u] - d[u], d[u] - up[u]);
-      const float rx = ray_x_[u];
+      const float rx = ray_x[u];
       const float mx = fx * du, my = fy * dv, mz = d[u] - mx * rx - my * ry;
       const float m2 = mx * mx + my * my + mz * mz;
       const float r2 = rx * rx + ry * ry + 1.0f;
-      if (d[u] * d[u] < cos2_min * m2 * r2) ok[u] = 0;
+      ok[u] = static_cast<std::uint8_t>(
+          ok[u] & static_cast<std::uint8_t>(!(d[u] * d[u] < cos2_min * m2 * r2)));
     }
   }
 }

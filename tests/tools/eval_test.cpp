@@ -47,6 +47,26 @@ TEST(EvalStabilityTest, CentredStaysAndFarPastTippingFalls) {
   EXPECT_EQ(report.outside_band(), 16);
 }
 
+TEST(EvalStabilityTest, TwoJobsGiveTheReportOfOne) {
+  StabilityEvalOptions options;
+  options.offsets_per_axis = 3;
+  options.frames = 2;
+  const std::string one = ToJson(EvalStability(ProjectCatalog(), options));
+  options.jobs = 2;
+  std::vector<std::string> order;  // the cases reach on_case in their order
+  options.on_case = [&](const StabilityCase& c) {
+    order.push_back(c.pair + c.axis + std::to_string(c.offset_m));
+  };
+  const StabilityReport two = EvalStability(ProjectCatalog(), options);
+  EXPECT_EQ(ToJson(two), one);
+  ASSERT_EQ(order.size(), two.cases.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    EXPECT_EQ(order[i], two.cases[i].pair + two.cases[i].axis + std::to_string(two.cases[i].offset_m));
+  }
+  options.jobs = 0;
+  EXPECT_THROW(EvalStability(ProjectCatalog(), options), std::invalid_argument);
+}
+
 TEST(EvalConsistencyTest, RemovedAndOutOfViewTrialsPass) {
   ConsistencyEvalOptions options;
   options.trials = 1;

@@ -5,6 +5,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <string>
@@ -143,6 +144,25 @@ TEST(HuntTest, BadOptionsAreRefusedBeforeAnythingRuns) {
   EXPECT_THROW(Hunt(ProjectCatalog(), options), std::invalid_argument);
   MutantsOptions m;
   m.only = {"no-such-mutant"};
+  EXPECT_THROW(EvalMutants(ProjectCatalog(), m), std::invalid_argument);
+}
+
+TEST(HuntTest, MutantsOnTwoJobsGiveTheReportOfOne) {
+  MutantsOptions m;
+  m.only = {"eq8-threshold-0.9", "support-gap-2mm"};
+  m.scenes_each = 2;
+  m.max_shrink_runs = 4;
+  auto without_times = [](std::string json) {
+    nlohmann::json doc = nlohmann::json::parse(json);
+    for (auto& mutant : doc["mutants"]) mutant.erase("seconds");
+    return doc;
+  };
+  const nlohmann::json one = without_times(ToJson(EvalMutants(ProjectCatalog(), m)));
+  m.jobs = 2;
+  EXPECT_EQ(without_times(ToJson(EvalMutants(ProjectCatalog(), m))), one);
+  ASSERT_EQ(one["mutants"].size(), 2u);
+  EXPECT_EQ(one["mutants"][0]["name"], "eq8-threshold-0.9");  // in their order
+  m.jobs = 0;
   EXPECT_THROW(EvalMutants(ProjectCatalog(), m), std::invalid_argument);
 }
 

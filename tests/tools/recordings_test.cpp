@@ -436,6 +436,25 @@ TEST(SegmentationEvalTest, SeparateObjectsAreFoundWholeAndAMislabelledOneIsNot) 
   EXPECT_THROW(EvalSegmentation(options), std::runtime_error);
 }
 
+TEST(SegmentationEvalTest, TwoJobsScoreAsOne) {
+  const Recorded a = Record("  - {id: a, type: red_block, xyz: [1.2, -0.1, 0.72]}\n");
+  const Recorded b = Record(
+      "  - {id: a, type: green_block, xyz: [1.2, 0.1, 0.72]}\n"
+      "  - {id: b, type: blue_block, on: a}\n");
+  SegmentationEvalOptions options = LabelledFolder("two_jobs", a.cloud);
+  WritePcd((fs::path(options.path) / "scene1.pcd").string(), b.cloud);
+  WritePcd((fs::path(options.path) / "scene2.pcd").string(), a.cloud);
+  SegmentationReport one = EvalSegmentation(options);
+  options.jobs = 2;
+  SegmentationReport two = EvalSegmentation(options);
+  ASSERT_EQ(one.scenes.size(), 3u);
+  for (SegmentationReport* r : {&one, &two}) {
+    for (SegmentationScene& s : r->scenes) s.ms = 0.0;  // times differ, nothing else
+  }
+  EXPECT_EQ(ToJson(two), ToJson(one));
+  EXPECT_EQ(one.scenes[1].objects, 2);
+}
+
 TEST(SegmentationEvalTest, FactsOfTheLabelledObjectsRestEachOnWhatIsBeneathIt) {
   // A block on a box: the camera sees neither bottom, yet the labelled objects' facts say
   // the box is on the table and the block on the box, and the stack believes the same.

@@ -331,6 +331,8 @@ CLI::App* AddStabilityOptions(CLI::App* eval, EvalArgs<harness::StabilityEvalOpt
       ->check(CLI::Range(2, 200));
   st->add_option("--frames", stability->options.frames, "frames observed per case")
       ->check(CLI::Range(1, 100));
+  AddJobsOption(st, &stability->options.jobs,
+                "cases run at once, one thread each; the report is the same for any number");
   return st;
 }
 
@@ -425,6 +427,9 @@ CLI::App* AddMutantsOptions(CLI::App* eval, EvalArgs<harness::MutantsOptions>* m
                  "try exactly this many drawn scenes per mutant instead (reproducible)")
       ->check(CLI::NonNegativeNumber);
   AddSeedOption(mu, &mutants->options.seed, "seed of the drawn scenes");
+  AddJobsOption(mu, &mutants->options.jobs,
+                "mutants hunted at once, one thread each (with --scenes-each, the same report "
+                "for any number)");
   mu->add_option("--grammar", mutants->options.grammar, "broad or paper")
       ->check(CLI::IsMember({"broad", "paper"}));
   mu->add_option("--only", mutants->options.only, "run only these mutants (by name)");
@@ -447,6 +452,8 @@ CLI::App* AddSegmentationOptions(CLI::App* eval, SegmentationArgs* segmentation)
       "score the segments only, not the stack's facts");
   sg->add_option("--out", segmentation->options.out_dir,
                  "write DIR/<file>.png per scene: segments in colour, labelled outlines in white");
+  AddJobsOption(sg, &segmentation->options.jobs,
+                "recordings scored at once, one thread each; the same report for any number");
   sg->add_flag("--merge-parts", segmentation->options.merge_parts,
                "score whole objects: the labelled parts of one object (10k..10k+9) as one");
   sg->add_option("--camera-height", segmentation->options.camera_height_m,

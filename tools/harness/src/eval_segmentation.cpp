@@ -20,6 +20,7 @@
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/perception/pipeline.h"
+#include "in_order.h"
 #include "paper_stack.h"
 
 namespace scenecheck::harness {
@@ -406,13 +407,26 @@ SegmentationReport EvalSegmentation(const SegmentationEvalOptions& options,
     if (ec)
       throw std::runtime_error(options.out_dir + ": cannot create output folder: " + ec.message());
   }
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("segmentation: --jobs must be in [1, 64], got " +
+                                std::to_string(options.jobs));
+  }
   SegmentationReport report;
-  int index = 0;
-  for (const std::string& file : PcdFilesIn(options.path)) {
-    SegmentationScene scene = ScoreCloud(ReadPcd(file), file, options, &pipeline, index++);
+  // The recordings are independent: read and scored on options.jobs threads (a pipeline
+  // each), taken in order, so that the report is the same for any number of jobs (but
+  // the times per frame).
+  const std::vector<std::string> files = PcdFilesIn(options.path);
+  const std::function<SegmentationScene(int)> work = [&](int i) {
+    const std::string& file = files[static_cast<std::size_t>(i)];
+    if (options.jobs <= 1) return ScoreCloud(ReadPcd(file), file, options, &pipeline, i);
+    perception::Pipeline own(config.Perception());
+    return ScoreCloud(ReadPcd(file), file, options, &own, i);
+  };
+  const std::function<void(int, SegmentationScene&)> take = [&](int, SegmentationScene& scene) {
     if (on_scene) on_scene(scene);
     report.scenes.push_back(std::move(scene));
-  }
+  };
+  RunInOrder(static_cast<int>(files.size()), options.jobs, work, take);
   return report;
 }
 

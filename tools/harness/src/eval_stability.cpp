@@ -8,6 +8,7 @@
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/world.h"
+#include "in_order.h"
 #include "paper_stack.h"
 
 namespace scenecheck::harness {
@@ -75,55 +76,82 @@ int StabilityReport::outside_band_agree() const {
   }));
 }
 
+/// One case: the pair with its top offset along `axis`, perceived as released, its eq. 8
+/// prediction against what the physics does.
+StabilityCase RunCase(const sim::Catalog& catalog, const StabilityEvalOptions& options,
+                      const StackConfig& config, const PairSpec& pair, char axis,
+                      double offset, double tipping) {
+  const sim::SceneDescription scene = PairScene(pair, axis, offset, catalog);
+  sim::World world(scene, catalog);
+  sim::RgbdCamera camera(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer());
+  StackContext context;
+  context.scene = scene.name;
+  context.config = config;
+  context.settings = options.settings;
+  const std::unique_ptr<Stack> stack = MakeProcessStack(context);
+  sim::CapturedFrame capture;
+  // The stack is observed as released, before the physics acts on it: the prediction
+  // must come before the outcome.
+  for (int f = 0; f < options.frames; ++f) {
+    camera.Capture(world, f, &capture);
+    stack->Update(capture.Frame(camera.model().K), kb::GripperState{});
+  }
+  const Naming naming(stack->believed(), capture.objects);
+  StabilityCase c;
+  c.pair = pair.name;
+  c.axis = axis;
+  c.offset_m = offset;
+  c.tipping_m = tipping;
+  c.in_band = std::abs(offset - tipping) <= options.band_m;
+  for (const kb::OnRelation& on : stack->relations().on) {
+    if (naming(on.top) == "top" && naming(on.bottom) == "bottom") {
+      c.perceived_on = true;
+      c.stability = on.stability;
+      c.predicted_stable = on.stable;
+    }
+  }
+  const sim::StabilityTruth truth = world.Stability("top", "bottom");
+  c.physics_stable = truth.stable;
+  c.oracle_consistent = truth.agree();
+  return c;
+}
+
 StabilityReport EvalStability(const sim::Catalog& catalog, const StabilityEvalOptions& options) {
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("stability: --jobs must be in [1, 64], got " +
+                                std::to_string(options.jobs));
+  }
   StabilityReport report;
   StackConfig config;
   for (const std::string& setting : options.settings) SetParam(&config, setting);
   report.threshold = config.rel.stable_min_stability;
-  for (const PairSpec& pair : Pairs()) {
+  // Every case is a world, a camera and a stack of its own: run on options.jobs threads,
+  // taken in order, so that the report is the same for any number of jobs.
+  struct CaseSpec {
+    const PairSpec* pair;
+    char axis;
+    double offset_m, tipping_m;
+  };
+  std::vector<CaseSpec> specs;
+  const std::vector<PairSpec> pairs = Pairs();
+  for (const PairSpec& pair : pairs) {
     for (const char axis : {'x', 'y'}) {
       const double tipping = axis == 'x' ? pair.bottom_half_x_m : pair.bottom_half_y_m;
       for (int k = 0; k < options.offsets_per_axis; ++k) {
-        const double offset =
-            1.5 * tipping * k / std::max(1, options.offsets_per_axis - 1);
-        const sim::SceneDescription scene = PairScene(pair, axis, offset, catalog);
-        sim::World world(scene, catalog);
-        sim::RgbdCamera camera(sim::SensorOf(scene.robot), sim::MakeOsMesaRenderer());
-        StackContext context;
-        context.scene = scene.name;
-        context.config = config;
-        context.settings = options.settings;
-        const std::unique_ptr<Stack> stack_owner = MakeProcessStack(context);
-        Stack& stack = *stack_owner;
-        sim::CapturedFrame capture;
-        // The stack is observed as released, before the physics acts on it: the
-        // prediction must come before the outcome.
-        for (int f = 0; f < options.frames; ++f) {
-          camera.Capture(world, f, &capture);
-          stack.Update(capture.Frame(camera.model().K), kb::GripperState{});
-        }
-        const Naming naming(stack.believed(), capture.objects);
-        StabilityCase c;
-        c.pair = pair.name;
-        c.axis = axis;
-        c.offset_m = offset;
-        c.tipping_m = tipping;
-        c.in_band = std::abs(offset - tipping) <= options.band_m;
-        for (const kb::OnRelation& on : stack.relations().on) {
-          if (naming(on.top) == "top" && naming(on.bottom) == "bottom") {
-            c.perceived_on = true;
-            c.stability = on.stability;
-            c.predicted_stable = on.stable;
-          }
-        }
-        const sim::StabilityTruth truth = world.Stability("top", "bottom");
-        c.physics_stable = truth.stable;
-        c.oracle_consistent = truth.agree();
-        if (options.on_case) options.on_case(c);
-        report.cases.push_back(c);
+        specs.push_back({&pair, axis, 1.5 * tipping * k / std::max(1, options.offsets_per_axis - 1),
+                         tipping});
       }
     }
   }
+  const std::function<StabilityCase(int)> work = [&](int i) {
+    const CaseSpec& spec = specs[static_cast<std::size_t>(i)];
+    return RunCase(catalog, options, config, *spec.pair, spec.axis, spec.offset_m, spec.tipping_m);
+  };
+  const std::function<void(int, StabilityCase&)> take = [&](int, StabilityCase& c) {
+    if (options.on_case) options.on_case(c);
+    report.cases.push_back(c);
+  };
+  RunInOrder(static_cast<int>(specs.size()), options.jobs, work, take);
   for (int t = 0; t <= 18; ++t) {
     const double threshold = 0.05 * t;
     int n = 0, agree = 0;

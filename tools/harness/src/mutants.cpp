@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -12,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "in_order.h"
 #include "scenecheck/harness/hunt.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
@@ -170,49 +172,78 @@ void TryKill(const sim::SceneDescription& scene, const Mutant& m, const FailureL
 
 }  // namespace
 
+namespace {
+
+/// The unmutated stack's failures per drawn scene, shared by every mutant (and thread).
+class PlainFailures {
+ public:
+  const FailureList& Of(int k, const sim::SceneDescription& scene, const sim::Catalog& catalog) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (const auto it = runs_.find(k); it != runs_.end()) return it->second;
+    }
+    FailureList run = RunFailures(scene, catalog, std::vector<std::string>{});  // unlocked
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return runs_.emplace(k, std::move(run)).first->second;  // a twin computed meanwhile wins
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<int, FailureList> runs_;  // node-based: references stay valid
+};
+
+MutantResult HuntMutant(const Mutant& m, const sim::Catalog& catalog,
+                        const MutantsOptions& options, PlainFailures* plain) {
+  MutantResult r;
+  r.mutant = m;
+  const auto start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  const std::vector<std::string> mutant = m.Settings();
+  for (int k = 0; !r.killed; ++k) {
+    if (options.scenes_each >= 0 ? k >= options.scenes_each : elapsed() >= options.budget_each_s) {
+      break;
+    }
+    const std::optional<sim::SceneDescription> scene =
+        HuntScene(catalog, options.grammar, options.seed, k, options.settle_frames);
+    if (!scene) continue;
+    ++r.scenes;
+    const FailureList mutated = RunFailures(*scene, catalog, mutant);
+    if (!mutated.empty()) TryKill(*scene, m, mutated, plain->Of(k, *scene, catalog), catalog, options, &r);
+    if (options.on_progress && options.jobs <= 1) options.on_progress(r.scenes);
+  }
+  r.seconds = elapsed();
+  if (r.killed && !options.out_dir.empty()) {
+    const std::string dir = options.out_dir + "/" + m.name;
+    std::filesystem::create_directories(dir);
+    r.scene_path = dir + "/scene.yaml";
+    perception::WriteOutputFile(r.scene_path, r.scene_yaml);
+  }
+  return r;
+}
+
+}  // namespace
+
 MutantsReport EvalMutants(const sim::Catalog& catalog, const MutantsOptions& options,
                           const std::function<void(const MutantResult&)>& on_mutant) {
+  if (options.jobs < 1 || options.jobs > 64) {
+    throw std::invalid_argument("mutants: --jobs must be in [1, 64], got " +
+                                std::to_string(options.jobs));
+  }
   const std::vector<Mutant> chosen = ChosenMutants(options);
   if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
-
-  // The unmutated stack's failures per drawn scene, shared by every mutant.
-  std::map<int, FailureList> plain;
-  auto scene_k = [&](int k) {
-    return HuntScene(catalog, options.grammar, options.seed, k, options.settle_frames);
-  };
-
+  PlainFailures plain;
   MutantsReport report;
-  for (const Mutant& m : chosen) {
-    MutantResult r;
-    r.mutant = m;
-    const auto start = Clock::now();
-    auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-    const std::vector<std::string> mutant = m.Settings();
-    for (int k = 0; !r.killed; ++k) {
-      if (options.scenes_each >= 0 ? k >= options.scenes_each
-                                   : elapsed() >= options.budget_each_s) {
-        break;
-      }
-      const std::optional<sim::SceneDescription> scene = scene_k(k);
-      if (!scene) continue;
-      ++r.scenes;
-      const FailureList mutated = RunFailures(*scene, catalog, mutant);
-      if (!mutated.empty()) {
-        if (!plain.count(k)) plain[k] = RunFailures(*scene, catalog, std::vector<std::string>{});
-        TryKill(*scene, m, mutated, plain[k], catalog, options, &r);
-      }
-      if (options.on_progress) options.on_progress(r.scenes);
-    }
-    r.seconds = elapsed();
-    if (r.killed && !options.out_dir.empty()) {
-      const std::string dir = options.out_dir + "/" + m.name;
-      std::filesystem::create_directories(dir);
-      r.scene_path = dir + "/scene.yaml";
-      perception::WriteOutputFile(r.scene_path, r.scene_yaml);
-    }
+  // Mutants are hunted on options.jobs threads and reported in their order. With
+  // --scenes-each the report is the same for any number of jobs; with a time budget each
+  // mutant gets its budget on a core shared with the others.
+  const std::function<MutantResult(int)> work = [&](int i) {
+    return HuntMutant(chosen[static_cast<std::size_t>(i)], catalog, options, &plain);
+  };
+  const std::function<void(int, MutantResult&)> take = [&](int, MutantResult& r) {
     if (on_mutant) on_mutant(r);
     report.mutants.push_back(std::move(r));
-  }
+  };
+  RunInOrder(static_cast<int>(chosen.size()), options.jobs, work, take);
   return report;
 }
 

@@ -37,7 +37,9 @@ struct StabilityEvalOptions {
   int frames = 6;             ///< frames observed before the physics is let go
   double band_m = 0.005;      ///< cases this close to the tipping point are reported apart
   int offsets_per_axis = 13;  ///< from centred to 1.5 x the tipping offset
-  std::function<void(const StabilityCase&)> on_case;
+  /// Cases run at once, one thread each; the report is the same for any number. [1, 64].
+  int jobs = 1;
+  std::function<void(const StabilityCase&)> on_case;  ///< in order, on the caller's thread
 };
 
 struct StabilityReport {

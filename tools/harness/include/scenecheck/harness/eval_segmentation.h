@@ -39,6 +39,9 @@ struct SegmentationEvalOptions {
   /// support when its lowest point is within 3 cm of it; eq. 6's predicates on them).
   bool facts = true;
   bool recognition = true;  ///< the stack's LINE-MOD + H-S (the process's recogniser)
+  /// Recordings scored at once, one thread each; the report is the same for any number
+  /// but its times. [1, 64].
+  int jobs = 1;
   /// When set, DIR/<file stem>.png per scene: the segments in colours over the dimmed
   /// image, the labelled objects' outlines in white.
   std::string out_dir;

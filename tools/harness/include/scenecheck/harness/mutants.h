@@ -38,7 +38,9 @@ struct MutantsOptions {
   int max_shrink_runs = 40;      ///< scenes run while shrinking a killing scene, at most
   std::vector<std::string> only; ///< mutant names to run; empty: all
   std::string out_dir;           ///< DIR/<mutant>/scene.yaml for each kill
-  std::function<void(int scenes)> on_progress;  ///< after each scene of the running mutant
+  /// Mutants hunted at once, one thread each, reported in their order. [1, 64].
+  int jobs = 1;
+  std::function<void(int scenes)> on_progress;  ///< after each scene of the running mutant (jobs 1)
 };
 
 struct MutantResult {

@@ -4,6 +4,7 @@ add_library(scenecheck_sim
   src/mesh.cpp            # assimp
   src/texture.cpp         # procedural surfaces, texture files
   src/renderer_osmesa.cpp # OSMesa / GL
+  src/renderer_floor.cpp  # OSMesa / GL: the benchmarks' floor
   src/catalog.cpp
   src/scene.cpp
   src/scene_check.cpp     # ValidateScene

@@ -16,6 +16,8 @@
 // osmesa.h brings in GL/gl.h; libOSMesa exports the GL 3.3 entry points themselves.
 #include <GL/glext.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "scenecheck/sim/renderer.h"
 
 namespace scenecheck::sim {
@@ -90,6 +92,20 @@ void main() {
     }
   }
   out_bgra = vec4(colour, 1.0);
+  out_instance = instance;
+}
+)";
+
+// Surfaces without texture or gloss (most of them): the vertex shader's colour alone.
+// The same output as kFragmentShader for them, with one varying to interpolate instead
+// of five (llvmpipe's fragment cost is mostly interpolation).
+constexpr const char* kPlainFragmentShader = R"(#version 330 core
+in vec3 bgr;
+uniform uint instance;
+layout(location = 0) out vec4 out_bgra;
+layout(location = 1) out uint out_instance;
+void main() {
+  out_bgra = vec4(bgr, 1.0);
   out_instance = instance;
 }
 )";
@@ -212,7 +228,8 @@ void CheckGl(const char* what) {
 class OsMesaRenderer final : public Renderer {
  public:
   explicit OsMesaRenderer(const OsMesaParams& params) : params_(Checked(params)) {
-    BuildProgram();
+    full_ = BuildProgram(kFragmentShader);
+    plain_ = BuildProgram(kPlainFragmentShader);
     glGenFramebuffers(1, &framebuffer_);
     glGenRenderbuffers(3, renderbuffers_);
     glDisable(GL_DITHER);  // exact, repeatable colours
@@ -237,7 +254,8 @@ class OsMesaRenderer final : public Renderer {
     if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     glDeleteRenderbuffers(3, renderbuffers_);
     glDeleteFramebuffers(1, &framebuffer_);
-    glDeleteProgram(program_);
+    glDeleteProgram(full_.id);
+    glDeleteProgram(plain_.id);
   }
 
   int AddMesh(const TriangleMesh& mesh) override {
@@ -337,18 +355,9 @@ class OsMesaRenderer final : public Renderer {
     glClearBufferuiv(GL_COLOR, 1, no_instance);
     glClearBufferfv(GL_DEPTH, 0, &far_depth);
 
-    glUseProgram(program_);
-    const Eigen::Vector3d towards_light_W = light.direction_W.normalized();
-    glUniform3f(loc_.towards_light, static_cast<float>(towards_light_W.x()),
-                static_cast<float>(towards_light_W.y()), static_cast<float>(towards_light_W.z()));
-    glUniform1f(loc_.diffuse, static_cast<float>(light.intensity));
-    glUniform1f(loc_.ambient, static_cast<float>(light.ambient));
-    glUniform3f(loc_.light_rgb, static_cast<float>(light.colour_rgb.x()),
-                static_cast<float>(light.colour_rgb.y()), static_cast<float>(light.colour_rgb.z()));
-    glUniform3f(loc_.eye, static_cast<float>(X_WC.translation().x()),
-                static_cast<float>(X_WC.translation().y()),
-                static_cast<float>(X_WC.translation().z()));
-    glUniform1i(loc_.albedo_map, 0);
+    SetFrameUniforms(plain_, light, X_WC);
+    SetFrameUniforms(full_, light, X_WC);
+    const Program* in_use = &full_;
     glActiveTexture(GL_TEXTURE0);
 
     const Eigen::Matrix4d clip_from_C = Projection(K);
@@ -368,21 +377,27 @@ class OsMesaRenderer final : public Renderer {
           (item.X_WO.matrix() *
            Eigen::Vector4d(item.scale.x(), item.scale.y(), item.scale.z(), 1.0).asDiagonal())
               .cast<float>();
-      // Eigen's default storage is column-major, as GL expects.
-      glUniformMatrix4fv(loc_.clip_from_object, 1, GL_FALSE, clip_from_O_f.data());
-      glUniformMatrix4fv(loc_.world_from_object, 1, GL_FALSE, world_from_O_f.data());
       const int texture = item.texture >= 0 ? item.texture : mesh.texture;
-      glUniform1i(loc_.use_texture, texture >= 0 ? 1 : 0);
+      const Program& program = texture >= 0 || item.gloss > 0.0 ? full_ : plain_;
+      if (&program != in_use) {
+        in_use = &program;
+        glUseProgram(program.id);
+      }
+      const Uniforms& loc = program.loc;
+      // Eigen's default storage is column-major, as GL expects.
+      glUniformMatrix4fv(loc.clip_from_object, 1, GL_FALSE, clip_from_O_f.data());
+      glUniformMatrix4fv(loc.world_from_object, 1, GL_FALSE, world_from_O_f.data());
+      glUniform1i(loc.use_texture, texture >= 0 ? 1 : 0);
       if (texture >= 0) glBindTexture(GL_TEXTURE_2D, textures_[static_cast<std::size_t>(texture)]);
-      glUniform1f(loc_.gloss, static_cast<float>(item.gloss));
-      glUniform1f(loc_.shininess, static_cast<float>(item.shininess));
-      glUniformMatrix3fv(loc_.normal_to_world, 1, GL_FALSE, normal_to_world.data());
-      glUniform1i(loc_.use_override, item.colour.has_value() ? 1 : 0);
+      glUniform1f(loc.gloss, static_cast<float>(item.gloss));
+      glUniform1f(loc.shininess, static_cast<float>(item.shininess));
+      glUniformMatrix3fv(loc.normal_to_world, 1, GL_FALSE, normal_to_world.data());
+      glUniform1i(loc.use_override, item.colour.has_value() ? 1 : 0);
       if (item.colour) {
-        glUniform3f(loc_.override_colour, (*item.colour)[0] / 255.0f,
+        glUniform3f(loc.override_colour, (*item.colour)[0] / 255.0f,
                     (*item.colour)[1] / 255.0f, (*item.colour)[2] / 255.0f);
       }
-      glUniform1ui(loc_.instance, item.instance);
+      glUniform1ui(loc.instance, item.instance);
       if (mesh.cull_back_faces != culling) {
         culling = mesh.cull_back_faces;
         culling ? glEnable(GL_CULL_FACE) : glDisable(GL_CULL_FACE);
@@ -404,6 +419,11 @@ class OsMesaRenderer final : public Renderer {
     GLint world_from_object = -1, use_texture = -1, albedo_map = -1, gloss = -1, shininess = -1;
     GLint eye = -1;
   };
+  struct Program {
+    GLuint id = 0;
+    Uniforms loc;
+  };
+
 
   static OsMesaParams Checked(const OsMesaParams& params) {
     if (!(params.near_m > 0.0) || !(params.near_m < params.far_m)) {
@@ -414,37 +434,58 @@ class OsMesaRenderer final : public Renderer {
     return params;
   }
 
-  void BuildProgram() {
+  Program BuildProgram(const char* fragment_source) {
     const GLuint vs = CompileShader(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
+    const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, fragment_source);
+    Program p;
+    p.id = glCreateProgram();
+    glAttachShader(p.id, vs);
+    glAttachShader(p.id, fs);
+    glLinkProgram(p.id);
     glDeleteShader(vs);
     glDeleteShader(fs);
     GLint ok = GL_FALSE;
-    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
+    glGetProgramiv(p.id, GL_LINK_STATUS, &ok);
     if (ok != GL_TRUE) {
       char log[2048] = {};
-      glGetProgramInfoLog(program_, sizeof(log), nullptr, log);
+      glGetProgramInfoLog(p.id, sizeof(log), nullptr, log);
       throw std::runtime_error(std::string("OSMesa renderer: shaders do not link: ") + log);
     }
-    loc_.clip_from_object = glGetUniformLocation(program_, "clip_from_object");
-    loc_.normal_to_world = glGetUniformLocation(program_, "normal_to_world");
-    loc_.use_override = glGetUniformLocation(program_, "use_override");
-    loc_.override_colour = glGetUniformLocation(program_, "override_colour");
-    loc_.towards_light = glGetUniformLocation(program_, "towards_light_W");
-    loc_.diffuse = glGetUniformLocation(program_, "diffuse");
-    loc_.ambient = glGetUniformLocation(program_, "ambient");
-    loc_.light_rgb = glGetUniformLocation(program_, "light_rgb");
-    loc_.instance = glGetUniformLocation(program_, "instance");
-    loc_.world_from_object = glGetUniformLocation(program_, "world_from_object");
-    loc_.use_texture = glGetUniformLocation(program_, "use_texture");
-    loc_.albedo_map = glGetUniformLocation(program_, "albedo_map");
-    loc_.gloss = glGetUniformLocation(program_, "gloss");
-    loc_.shininess = glGetUniformLocation(program_, "shininess");
-    loc_.eye = glGetUniformLocation(program_, "eye_W");
+    // A uniform the program does not use has location -1: setting it does nothing.
+    Uniforms& loc = p.loc;
+    loc.clip_from_object = glGetUniformLocation(p.id, "clip_from_object");
+    loc.normal_to_world = glGetUniformLocation(p.id, "normal_to_world");
+    loc.use_override = glGetUniformLocation(p.id, "use_override");
+    loc.override_colour = glGetUniformLocation(p.id, "override_colour");
+    loc.towards_light = glGetUniformLocation(p.id, "towards_light_W");
+    loc.diffuse = glGetUniformLocation(p.id, "diffuse");
+    loc.ambient = glGetUniformLocation(p.id, "ambient");
+    loc.light_rgb = glGetUniformLocation(p.id, "light_rgb");
+    loc.instance = glGetUniformLocation(p.id, "instance");
+    loc.world_from_object = glGetUniformLocation(p.id, "world_from_object");
+    loc.use_texture = glGetUniformLocation(p.id, "use_texture");
+    loc.albedo_map = glGetUniformLocation(p.id, "albedo_map");
+    loc.gloss = glGetUniformLocation(p.id, "gloss");
+    loc.shininess = glGetUniformLocation(p.id, "shininess");
+    loc.eye = glGetUniformLocation(p.id, "eye_W");
+    return p;
+  }
+
+  /// The uniforms of a frame: the light and the eye.
+  static void SetFrameUniforms(const Program& p, const Light& light,
+                               const Eigen::Isometry3d& X_WC) {
+    glUseProgram(p.id);
+    const Eigen::Vector3d towards_light_W = light.direction_W.normalized();
+    glUniform3f(p.loc.towards_light, static_cast<float>(towards_light_W.x()),
+                static_cast<float>(towards_light_W.y()), static_cast<float>(towards_light_W.z()));
+    glUniform1f(p.loc.diffuse, static_cast<float>(light.intensity));
+    glUniform1f(p.loc.ambient, static_cast<float>(light.ambient));
+    glUniform3f(p.loc.light_rgb, static_cast<float>(light.colour_rgb.x()),
+                static_cast<float>(light.colour_rgb.y()), static_cast<float>(light.colour_rgb.z()));
+    glUniform3f(p.loc.eye, static_cast<float>(X_WC.translation().x()),
+                static_cast<float>(X_WC.translation().y()),
+                static_cast<float>(X_WC.translation().z()));
+    glUniform1i(p.loc.albedo_map, 0);
   }
 
   void CheckInputs(const std::vector<RenderItem>& items, const Light& light,
@@ -535,8 +576,12 @@ class OsMesaRenderer final : public Renderer {
       if (buffer != GL_NONE) glReadBuffer(buffer);
       glReadPixels(0, 0, width, height, format, type, image.data);
     };
-    // The shader stored B, G, R in the R, G, B channels.
-    read(out->bgr, GL_COLOR_ATTACHMENT0, GL_RGB, GL_UNSIGNED_BYTE);
+    // The shader stored B, G, R in the R, G, B channels. Read as the attachment's own
+    // RGBA (Mesa's copy; RGB takes its per-pixel conversion path, 3x slower), then the
+    // alpha dropped.
+    rgba_.create(height, width, CV_8UC4);
+    read(rgba_, GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE);
+    cv::cvtColor(rgba_, out->bgr, cv::COLOR_RGBA2RGB);
     read(out->instance, GL_COLOR_ATTACHMENT1, GL_RED_INTEGER, GL_UNSIGNED_SHORT);
     read(out->depth, GL_NONE, GL_DEPTH_COMPONENT, GL_FLOAT);
     glPixelStorei(GL_PACK_ROW_LENGTH, 0);
@@ -555,8 +600,9 @@ class OsMesaRenderer final : public Renderer {
 
   OsMesaParams params_;
   OsMesaContext context_;  // declared first among GL owners: destroyed after them
-  GLuint program_ = 0;
-  Uniforms loc_;
+  cv::Mat rgba_;   // the colour attachment as read back
+  Program full_;   // textures and gloss
+  Program plain_;  // neither
   GLuint framebuffer_ = 0;
   GLuint renderbuffers_[3] = {0, 0, 0};  // colour, instance, depth
   int fb_width_ = 0, fb_height_ = 0;

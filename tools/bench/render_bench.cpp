@@ -1,6 +1,8 @@
 // Time per RGB-D frame (colour + depth + instance readback) of the OSMesa renderer for a
 // table scene with ten catalog objects and two unknown boxes: flat colours, the same
-// scene textured (tiled floor, wooden table, printed boxes), and with walls around it.
+// scene textured (tiled floor, wooden table, printed boxes), and with walls around it;
+// and first the floor: the same triangles drawn by a bare OSMesa program (vertex colours,
+// colour and depth read back, nothing else), in the same run.
 
 #include <string>
 #include <vector>
@@ -79,9 +81,10 @@ std::vector<sim::RenderItem> TableScene(sim::Renderer* renderer, bool textured, 
   return items;
 }
 
-// state.range: width, height, textured (0/1), room (0/1).
-void BM_RenderTableScene(benchmark::State& state) {
-  auto renderer = sim::MakeOsMesaRenderer();
+// state.range: width, height, textured (0/1), room (0/1); renderer: sim's (0) or the
+// floor (1: plain OSMesa, vertex colours and depth only; see MakeFloorRenderer).
+void RenderTableScene(benchmark::State& state, bool floor) {
+  auto renderer = floor ? sim::MakeFloorRenderer() : sim::MakeOsMesaRenderer();
   const std::vector<sim::RenderItem> items =
       TableScene(renderer.get(), state.range(2) != 0, state.range(3) != 0);
   const CameraIntrinsics K(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
@@ -97,6 +100,12 @@ void BM_RenderTableScene(benchmark::State& state) {
   }
   state.counters["objects"] = 12;
 }
+void BM_RenderTableScene(benchmark::State& state) { RenderTableScene(state, false); }
+void BM_RenderFloor(benchmark::State& state) { RenderTableScene(state, true); }
+BENCHMARK(BM_RenderFloor)
+    ->ArgNames({"w", "h", "textured", "room"})
+    ->Args({640, 480, 0, 0})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderTableScene)
     ->ArgNames({"w", "h", "textured", "room"})
     ->Args({640, 480, 0, 0})

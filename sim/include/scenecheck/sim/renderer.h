@@ -85,4 +85,11 @@ struct OsMesaParams {
 /// Creates the OSMesa backend. Throws std::runtime_error when no context can be made.
 std::unique_ptr<Renderer> MakeOsMesaRenderer(const OsMesaParams& params = {});
 
+/// For benchmarks only: the floor of any OSMesa renderer of these scenes. It draws the
+/// meshes' vertex colours with a pass-through shader, back faces culled, and reads colour
+/// (bgr holds RGBA, rows bottom-up) and the raw depth buffer (window depth, not metres)
+/// back; no light, textures, instance image or conversion. render_bench compares the renderer
+/// above with it.
+std::unique_ptr<Renderer> MakeFloorRenderer();
+
 }  // namespace scenecheck::sim

@@ -59,6 +59,19 @@ TEST(PngEncoderTest, ImagesDecodeExactlyAtEveryLevel) {
   EXPECT_LT(packed.Encode(image).size(), image.total() * 3 * 3 / 4);
 }
 
+TEST(PngEncoderTest, ZlibsFastStrategiesDecodeToTheSameImages) {
+  for (const auto fast : {PngEncoder::Fast::kZlibHuffmanOnly, PngEncoder::Fast::kZlibRle}) {
+    PngEncoder zlib(1, fast), own(1);
+    for (int type : {CV_8UC3, CV_16UC1}) {
+      const cv::Mat image = Noisy(type, 11);
+      const std::vector<std::uint8_t> a = zlib.Encode(image);
+      EXPECT_TRUE(Same(image, Decode(a))) << "type " << type;
+      // Another deflate stream of the same rows.
+      EXPECT_NE(a, own.Encode(image)) << "type " << type;
+    }
+  }
+}
+
 TEST(PngEncoderTest, SkewedHistogramsStayWithinDeflatesCodeLengths) {
   // Byte k appears fib(k) times: an unrestricted Huffman tree would be 24 levels deep,
   // deflate allows 15.

@@ -165,4 +165,25 @@ BENCHMARK(BM_Png)
     ->ArgsProduct({{0, 1, 2}, {0, 1, 6}})
     ->Unit(benchmark::kMillisecond);
 
+// Level 1 three ways: the project's Huffman block (what gen uses), zlib's Z_HUFFMAN_ONLY
+// and zlib's Z_RLE; the same filtered rows, the same output format.
+void BM_PngFast(benchmark::State& state) {
+  Fixture& f = World();
+  sim::CapturedFrame frame;
+  f.camera.Capture(f.world, f.world.X_WC(), 0, &frame);
+  cv::Mat depth_mm;
+  frame.images.depth.convertTo(depth_mm, CV_16UC1, 10000.0);
+  const auto fast = static_cast<gen::PngEncoder::Fast>(state.range(1));
+  gen::PngEncoder png(1, fast);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    bytes = png.Encode(state.range(0) == 0 ? frame.images.bgr : depth_mm).size();
+  }
+  state.counters["KB"] = static_cast<double>(bytes) / 1024.0;
+}
+BENCHMARK(BM_PngFast)
+    ->ArgNames({"image", "deflate"})  // image 0 rgb, 1 depth; deflate 0 own, 1 zlib huffman, 2 zlib rle
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace

@@ -57,13 +57,21 @@ struct PngEncoder::Stream {
   Stream& operator=(const Stream&) = delete;
 };
 
-PngEncoder::PngEncoder(int level) : level_(level) {
+PngEncoder::PngEncoder(int level) : PngEncoder(level, Fast::kOwnHuffman) {}
+
+PngEncoder::PngEncoder(int level, Fast fast)
+    : level_(level), own_huffman_(level >= 1 && level <= 5 && fast == Fast::kOwnHuffman) {
   if (level < 0 || level > 9) {
     throw std::invalid_argument("PNG compression level " + std::to_string(level) +
                                 ": expected 0 to 9");
   }
-  // zlib serves level 0 (stored) and 6-9 (size over speed); 1-5 use HuffmanIdat.
-  image_ = std::make_unique<Stream>(level, Z_DEFAULT_STRATEGY);
+  // zlib serves level 0 (stored) and 6-9 (size over speed); 1-5 use HuffmanIdat unless
+  // zlib's fast strategies are asked for.
+  const bool fast_level = level >= 1 && level <= 5;
+  const int strategy = !fast_level || fast == Fast::kOwnHuffman ? Z_DEFAULT_STRATEGY
+                       : fast == Fast::kZlibRle                 ? Z_RLE
+                                                                : Z_HUFFMAN_ONLY;
+  image_ = std::make_unique<Stream>(level, strategy);
 }
 
 PngEncoder::~PngEncoder() = default;
@@ -370,7 +378,7 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
     }
   }
 
-  if (level_ >= 1 && level_ <= 5) {
+  if (own_huffman_) {
     // Fast levels: our literal-only Huffman block.
     out_.clear();
     out_.insert(out_.end(), kSignature, kSignature + 8);
@@ -392,7 +400,7 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
     Chunk(&out_, "IEND", nullptr, 0);
     return out_;
   }
-  // Stored (0) and the thorough levels (6-9): zlib.
+  // Stored (0), the thorough levels (6-9) and zlib's fast strategies: zlib.
   Begin(w, h, bit_depth, colour_type, raw_bytes);
   Row(filtered_.data(), raw_bytes);
   End();

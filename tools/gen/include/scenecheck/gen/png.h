@@ -21,6 +21,11 @@ class PngEncoder {
   /// zlib's full search (a few % smaller again, several times slower). Throws
   /// std::invalid_argument outside 0..9.
   explicit PngEncoder(int level);
+  /// What deflates at levels 1-5: the project's literal-only Huffman block (the default),
+  /// or zlib with its Z_HUFFMAN_ONLY or Z_RLE strategy (for the benchmark that compares
+  /// them; see README).
+  enum class Fast { kOwnHuffman, kZlibHuffmanOnly, kZlibRle };
+  PngEncoder(int level, Fast fast);
   ~PngEncoder();
   PngEncoder(const PngEncoder&) = delete;
   PngEncoder& operator=(const PngEncoder&) = delete;
@@ -47,6 +52,7 @@ class PngEncoder {
   void HuffmanIdat(const std::uint8_t* data, std::size_t n);  // appends the zlib stream
 
   int level_;
+  bool own_huffman_;  ///< levels 1-5 with Fast::kOwnHuffman
   std::unique_ptr<Stream> image_;
   std::vector<std::uint8_t> out_;
   std::vector<std::uint8_t> row_, prev_, filtered_;

@@ -8,10 +8,7 @@
 #include <string>
 #include <vector>
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
-#include <GL/glext.h>
-
+#include "renderer_gl.h"
 #include "scenecheck/sim/renderer.h"
 
 namespace scenecheck::sim {
@@ -34,16 +31,6 @@ out vec4 colour;
 void main() { colour = v_colour; }
 )";
 
-GLuint Compile(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) throw std::runtime_error("floor renderer: a shader does not compile");
-  return shader;
-}
-
 struct Mesh {
   GLuint vao = 0, vertices = 0, indices = 0;
   GLsizei index_count = 0;
@@ -52,15 +39,9 @@ struct Mesh {
 class FloorRenderer final : public Renderer {
  public:
   FloorRenderer() {
-    const int core[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS,
-                        0, OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                        OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    context_ = OSMesaCreateContextAttribs(core, nullptr);
-    if (context_ == nullptr) throw std::runtime_error("floor renderer: no GL 3.3 core context");
-    Bind(1, 1);
     program_ = glCreateProgram();
-    glAttachShader(program_, Compile(GL_VERTEX_SHADER, kVertex));
-    glAttachShader(program_, Compile(GL_FRAGMENT_SHADER, kFragment));
+    glAttachShader(program_, gl::CompileShader(GL_VERTEX_SHADER, kVertex));
+    glAttachShader(program_, gl::CompileShader(GL_FRAGMENT_SHADER, kFragment));
     glLinkProgram(program_);
     clip_from_object_ = glGetUniformLocation(program_, "clip_from_object");
     glEnable(GL_DEPTH_TEST);
@@ -69,13 +50,10 @@ class FloorRenderer final : public Renderer {
     glGenFramebuffers(1, &framebuffer_);
     glGenRenderbuffers(2, renderbuffers_);
   }
-  ~FloorRenderer() override {
-    if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
-    OSMesaDestroyContext(context_);
-  }
 
   int AddMesh(const TriangleMesh& mesh) override {
     mesh.Validate();
+    context_.MakeCurrent();
     struct Vertex {
       float position[3];
       std::uint8_t colour[4];
@@ -116,6 +94,7 @@ class FloorRenderer final : public Renderer {
 
   void Render(const std::vector<RenderItem>& items, const perception::CameraIntrinsics& K,
               const Eigen::Isometry3d& X_WC, const Light&, RenderOutput* out) override {
+    context_.MakeCurrent();
     const int w = K.width(), h = K.height();
     out->bgr.create(h, w, CV_8UC4);  // RGBA, rows bottom-up
     out->depth.create(h, w, CV_32FC1);
@@ -135,17 +114,9 @@ class FloorRenderer final : public Renderer {
     glViewport(0, 0, w, h);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glUseProgram(program_);
-    // The same projection as sim's renderer (see renderer_osmesa.cpp), so that the same
-    // pixels are covered.
-    const double n = 0.05, f = 30.0;  // OsMesaParams defaults
-    Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
-    P(0, 0) = 2.0 * K.fx() / w;
-    P(0, 2) = 2.0 * (K.cx() + 0.5) / w - 1.0;
-    P(1, 1) = 2.0 * K.fy() / h;
-    P(1, 2) = 2.0 * (K.cy() + 0.5) / h - 1.0;
-    P(2, 2) = (f + n) / (f - n);
-    P(2, 3) = -2.0 * f * n / (f - n);
-    P(3, 2) = 1.0;
+    // The same projection as sim's renderer, so that the same pixels are covered.
+    const OsMesaParams defaults;
+    const Eigen::Matrix4d P = gl::GlProjection(K, defaults.near_m, defaults.far_m);
     const Eigen::Isometry3d X_CW = X_WC.inverse();
     for (const RenderItem& item : items) {
       const Mesh& m = meshes_.at(static_cast<std::size_t>(item.mesh));
@@ -162,14 +133,7 @@ class FloorRenderer final : public Renderer {
   }
 
  private:
-  void Bind(int w, int h) {
-    if (!OSMesaMakeCurrent(context_, tiny_, GL_UNSIGNED_BYTE, w, h)) {
-      throw std::runtime_error("floor renderer: cannot make the context current");
-    }
-  }
-
-  OSMesaContext context_ = nullptr;
-  std::uint8_t tiny_[4] = {0, 0, 0, 0};
+  gl::OsMesaContext context_;  // first: current before any GL call below
   GLuint program_ = 0;
   GLint clip_from_object_ = -1;
   GLuint framebuffer_ = 0;

@@ -11,10 +11,7 @@
 #include <utility>
 #include <vector>
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
-// osmesa.h brings in GL/gl.h; libOSMesa exports the GL 3.3 entry points themselves.
-#include <GL/glext.h>
+#include "renderer_gl.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -22,6 +19,9 @@
 
 namespace scenecheck::sim {
 namespace {
+
+using gl::CompileShader;
+using gl::OsMesaContext;
 
 // One draw call fills colour (attachment 0) and instance id (attachment 1, an integer
 // target: no blending, filtering or antialiasing can touch it) together, so the instance
@@ -159,61 +159,6 @@ bool IsClosedOutward(const TriangleMesh& mesh) {
     if (twin == edges.end() || twin->second != 1) return false;
   }
   return volume > 0.0;
-}
-
-// The OSMesa context and the (tiny) default buffer it must be bound with; all real
-// drawing goes to framebuffer objects. One owner, released on destruction.
-class OsMesaContext {
- public:
-  OsMesaContext() {
-    const int core[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS,
-                        0, OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                        OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-    context_ = OSMesaCreateContextAttribs(core, nullptr);
-    if (context_ == nullptr) {
-      throw std::runtime_error("OSMesa renderer: cannot create a GL 3.3 core context");
-    }
-    try {
-      MakeCurrent();
-    } catch (...) {
-      OSMesaDestroyContext(context_);
-      throw;
-    }
-  }
-  ~OsMesaContext() {
-    // Unbind first: the thread must not keep a dangling current context.
-    if (OSMesaGetCurrentContext() == context_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
-    OSMesaDestroyContext(context_);
-  }
-  OsMesaContext(const OsMesaContext&) = delete;
-  OsMesaContext& operator=(const OsMesaContext&) = delete;
-
-  /// Binds the context to the calling thread (cheap when it already is).
-  void MakeCurrent() {
-    if (OSMesaGetCurrentContext() == context_) return;
-    if (!OSMesaMakeCurrent(context_, buffer_, GL_UNSIGNED_BYTE, 1, 1)) {
-      throw std::runtime_error("OSMesa renderer: cannot make the context current");
-    }
-  }
-
- private:
-  OSMesaContext context_ = nullptr;
-  std::uint8_t buffer_[4] = {0, 0, 0, 0};
-};
-
-GLuint CompileShader(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    char log[2048] = {};
-    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-    glDeleteShader(shader);
-    throw std::runtime_error(std::string("OSMesa renderer: shader does not compile: ") + log);
-  }
-  return shader;
 }
 
 void CheckGl(const char* what) {
@@ -528,16 +473,7 @@ class OsMesaRenderer final : public Renderer {
   // rotated by diag(1, -1, -1), followed by a flip of window y.) clip w = z_C, and window
   // depth d runs from 0 at near to 1 at far: z_C = f n / (f - d (f - n)), see ReadBack.
   Eigen::Matrix4d Projection(const perception::CameraIntrinsics& K) const {
-    const double w = K.width(), h = K.height(), n = params_.near_m, f = params_.far_m;
-    Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
-    P(0, 0) = 2.0 * K.fx() / w;
-    P(0, 2) = 2.0 * (K.cx() + 0.5) / w - 1.0;
-    P(1, 1) = 2.0 * K.fy() / h;
-    P(1, 2) = 2.0 * (K.cy() + 0.5) / h - 1.0;
-    P(2, 2) = (f + n) / (f - n);
-    P(2, 3) = -2.0 * f * n / (f - n);
-    P(3, 2) = 1.0;
-    return P;
+    return gl::GlProjection(K, params_.near_m, params_.far_m);
   }
 
   void EnsureFramebuffer(int width, int height) {

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenecheck/harness/eval.h"
+#include "report_json.h"
 #include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/report.h"
 #include "scenecheck/harness/scenario.h"
@@ -296,34 +297,13 @@ RelationsReport EvalRelations(const sim::Catalog& catalog, const RelationsEvalOp
 
 namespace {
 
-nlohmann::json ScoresJson(const std::vector<std::pair<std::string, PredicateScore>>& scores) {
-  nlohmann::json out = nlohmann::json::object();
-  for (const auto& [name, s] : scores) {
-    out[name] = {{"tp", s.tp},
-                 {"fp", s.fp},
-                 {"fn", s.fn},
-                 {"precision", s.precision()},
-                 {"recall", s.recall()},
-                 {"f1", s.f1()}};
-  }
-  return out;
-}
-
 nlohmann::json TableJson(const RelationsTable& t) {
   const ObjectTally& o = t.objects;
   return {{"scenes", t.scenes},
           {"frames", t.frames},
           {"predicates", ScoresJson(t.predicates)},
           {"predicates_with_boundary", ScoresJson(t.with_boundary)},
-          {"objects",
-           {{"truth", o.truth},
-            {"matched", o.matched},
-            {"missing", o.missing},
-            {"ghosts", o.ghosts},
-            {"duplicates", o.duplicates},
-            {"type_right", o.type_right},
-            {"colour_right", o.colour_right},
-            {"typed_accuracy", o.typed_accuracy()}}},
+          {"objects", TallyJson(o)},
           {"identity_switches", t.identity_switches}};
 }
 

@@ -11,8 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "scenecheck/harness/eval.h"
-#include "scenecheck/harness/scoring.h"
+#include "report_json.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -95,16 +94,15 @@ std::vector<Shard> CheckShards(std::vector<Shard> shards) {
 }
 
 json Scores(const json& tp_fp_fn_by_name) {
-  json out = json::object();
+  std::vector<std::pair<std::string, PredicateScore>> scores;
   for (const auto& [name, v] : tp_fp_fn_by_name.items()) {
     PredicateScore s;
     s.tp = v.value("tp", 0);
     s.fp = v.value("fp", 0);
     s.fn = v.value("fn", 0);
-    out[name] = {{"tp", s.tp},           {"fp", s.fp},         {"fn", s.fn},
-                 {"precision", s.precision()}, {"recall", s.recall()}, {"f1", s.f1()}};
+    scores.emplace_back(name, s);
   }
-  return out;
+  return ScoresJson(scores);
 }
 
 void AddCounts(const json& from, json* into) {
@@ -139,15 +137,7 @@ json MergeTables(const std::vector<Shard>& shards, const char* key) {
           {"frames", frames},
           {"predicates", Scores(predicates)},
           {"predicates_with_boundary", Scores(with_boundary)},
-          {"objects",
-           {{"truth", o.truth},
-            {"matched", o.matched},
-            {"missing", o.missing},
-            {"ghosts", o.ghosts},
-            {"duplicates", o.duplicates},
-            {"type_right", o.type_right},
-            {"colour_right", o.colour_right},
-            {"typed_accuracy", o.typed_accuracy()}}},
+          {"objects", TallyJson(o)},
           {"identity_switches", switches}};
 }
 

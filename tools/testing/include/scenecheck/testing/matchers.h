@@ -112,38 +112,51 @@ class TraceMatcher {
 
 }  // namespace internal
 
-/// The fact is believed in the last frame, or in the frame a modifier names.
-class Believes : public internal::TraceMatcher<Believes> {
- public:
-  explicit Believes(std::string fact) : fact_(std::move(fact)), span_(FrameSpan::Last()) {}
-  /// ... in the last frame of step `step` (1-based; 0 is the first look).
-  Believes AfterStep(int step) const { return With(FrameSpan::EndOfStep(step)); }
-  /// ... in every frame of step `step`.
-  Believes DuringStep(int step) const {
-    return With(FrameSpan::Steps(step, step, "every frame of step " + std::to_string(step)));
-  }
+namespace internal {
 
-  bool HoldsIn(const harness::FrameRecord& f) const { return internal::BelievedIn(f, fact_); }
+/// A fact believed in every frame of a span; Derived adds the modifiers that name it.
+template <typename Derived>
+class FactMatcher : public TraceMatcher<Derived> {
+ public:
+  FactMatcher(std::string fact, FrameSpan span) : fact_(std::move(fact)), span_(std::move(span)) {}
+
+  bool HoldsIn(const harness::FrameRecord& f) const { return BelievedIn(f, fact_); }
   const FrameSpan& span() const { return span_; }
   void DescribeTo(std::ostream* os) const { *os << "believes " << fact_ << " in " << span_.words(); }
   void DescribeNegationTo(std::ostream* os) const {
     *os << "does not believe " << fact_ << " in " << span_.words();
   }
 
- private:
-  Believes With(FrameSpan span) const {
-    Believes b = *this;
-    b.span_ = std::move(span);
-    return b;
+ protected:
+  Derived With(FrameSpan span) const {
+    Derived d = static_cast<const Derived&>(*this);
+    d.span_ = std::move(span);
+    return d;
   }
+
+ private:
   std::string fact_;
   FrameSpan span_;
 };
 
-/// The fact is believed in every frame of the trace, or of the steps a modifier names.
-class HoldsThroughout : public internal::TraceMatcher<HoldsThroughout> {
+}  // namespace internal
+
+/// The fact is believed in the last frame, or in the frame a modifier names.
+class Believes : public internal::FactMatcher<Believes> {
  public:
-  explicit HoldsThroughout(std::string fact) : fact_(std::move(fact)), span_(FrameSpan::All()) {}
+  explicit Believes(std::string fact) : FactMatcher(std::move(fact), FrameSpan::Last()) {}
+  /// ... in the last frame of step `step` (1-based; 0 is the first look).
+  Believes AfterStep(int step) const { return With(FrameSpan::EndOfStep(step)); }
+  /// ... in every frame of step `step`.
+  Believes DuringStep(int step) const {
+    return With(FrameSpan::Steps(step, step, "every frame of step " + std::to_string(step)));
+  }
+};
+
+/// The fact is believed in every frame of the trace, or of the steps a modifier names.
+class HoldsThroughout : public internal::FactMatcher<HoldsThroughout> {
+ public:
+  explicit HoldsThroughout(std::string fact) : FactMatcher(std::move(fact), FrameSpan::All()) {}
   HoldsThroughout FromStep(int step) const {
     return With(FrameSpan::Steps(step, INT_MAX, "every frame from step " + std::to_string(step)));
   }
@@ -151,22 +164,6 @@ class HoldsThroughout : public internal::TraceMatcher<HoldsThroughout> {
     return With(FrameSpan::Steps(first, last, "every frame of steps " + std::to_string(first) +
                                                   "-" + std::to_string(last)));
   }
-
-  bool HoldsIn(const harness::FrameRecord& f) const { return internal::BelievedIn(f, fact_); }
-  const FrameSpan& span() const { return span_; }
-  void DescribeTo(std::ostream* os) const { *os << "believes " << fact_ << " in " << span_.words(); }
-  void DescribeNegationTo(std::ostream* os) const {
-    *os << "does not believe " << fact_ << " in " << span_.words();
-  }
-
- private:
-  HoldsThroughout With(FrameSpan span) const {
-    HoldsThroughout h = *this;
-    h.span_ = std::move(span);
-    return h;
-  }
-  std::string fact_;
-  FrameSpan span_;
 };
 
 /// From frame `frame` (FrameRecord::frame) on, every compared fact believed is true and

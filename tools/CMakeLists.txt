@@ -6,6 +6,7 @@ add_library(scenecheck_harness
   harness/src/scenario.cpp
   harness/src/matching.cpp
   harness/src/paper_stack.cpp
+  harness/src/frame_record.cpp
   harness/src/stack.cpp
   harness/src/stack_protocol.cpp
   harness/src/external_stack.cpp

@@ -2,7 +2,7 @@
 // colours, and identity switches over time, on hand-made frames whose answer is known.
 
 #include "scenecheck/harness/scoring.h"
-#include "paper_stack.h"
+#include "frame_record.h"
 #include "project_catalog.h"
 
 #include <gtest/gtest.h>

@@ -21,7 +21,7 @@
 #include "scenecheck/perception/camera_pose.h"
 #include "scenecheck/perception/pipeline.h"
 #include "in_order.h"
-#include "paper_stack.h"
+#include "frame_record.h"
 
 namespace scenecheck::harness {
 namespace {

@@ -9,7 +9,7 @@
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/world.h"
 #include "in_order.h"
-#include "paper_stack.h"
+#include "frame_record.h"
 
 namespace scenecheck::harness {
 namespace {

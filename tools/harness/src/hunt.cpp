@@ -496,9 +496,8 @@ class DrawPool {
   std::vector<std::thread> threads_;
 };
 
-}  // namespace
-
-HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
+/// Bad options are bad input before anything runs.
+void CheckHuntOptions(const HuntOptions& options) {
   if (!(options.budget_s > 0.0)) throw std::invalid_argument("hunt: --budget must be > 0 seconds");
   if (options.grammar != "broad" && options.grammar != "paper") {
     throw std::invalid_argument("hunt: --grammar must be broad or paper, got '" + options.grammar +
@@ -518,6 +517,12 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
     StackConfig check;  // bad settings are bad input before anything runs
     for (const std::string& s : options.settings) SetParam(&check, s);
   }
+}
+
+}  // namespace
+
+HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
+  CheckHuntOptions(options);
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
     perception::CheckOutputFile(options.out_dir + "/summary.json");

@@ -16,7 +16,7 @@
 #include "scenecheck/harness/report.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/perception/camera_pose.h"
-#include "paper_stack.h"
+#include "frame_record.h"
 
 namespace scenecheck::harness {
 namespace {

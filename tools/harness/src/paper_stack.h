@@ -2,21 +2,17 @@
 // The paper's stack as the robot runs it on each frame: perception's pipeline
 // (segmentation, and recognition where enabled) feeding the KB, then the spatial
 // predicates. Nothing here sees the simulator's truth; the harness compares afterwards.
-// Also the naming of any stack's objects after the true ones, and the frame record.
 
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "scenecheck/harness/scenario.h"
 #include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/stack_params.h"
 #include "scenecheck/kb/relations.h"
 #include "scenecheck/kb/world_model.h"
 #include "scenecheck/perception/pipeline.h"
 #include "scenecheck/perception/rgbd_frame.h"
-#include "scenecheck/sim/camera.h"
 
 namespace scenecheck::harness {
 
@@ -50,24 +46,5 @@ class PaperStack : public Stack {
   kb::RelationParams relation_params_;
   Belief belief_;
 };
-
-/// KB objects named after the true objects they match by position; the rest "kb<id>".
-class Naming {
- public:
-  Naming(const std::vector<kb::ObjectBelief>& believed, const std::vector<sim::ObjectState>& truth);
-  std::string operator()(int kb_id) const;
-  std::function<std::string(int)> AsFunction() const {
-    return [this](int id) { return (*this)(id); };
-  }
-
- private:
-  std::map<int, std::string> names_;
-};
-
-/// The record of one frame: believed facts and objects (named), the true facts and
-/// objects, and their comparison. `truth_facts` are the oracle's facts for the frame.
-FrameRecord MakeFrameRecord(int step, const Stack& stack, const Naming& naming,
-                            const sim::CapturedFrame& capture, std::vector<std::string> truth_facts,
-                            double t_s);
 
 }  // namespace scenecheck::harness

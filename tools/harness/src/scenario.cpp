@@ -10,7 +10,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "paper_stack.h"
+#include "frame_record.h"
 #include "scenecheck/harness/session.h"
 #include "scenecheck/harness/training.h"
 #include "scenecheck/kb/relations.h"

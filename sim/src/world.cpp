@@ -907,39 +907,46 @@ bool World::bumping() const { return impl_->jolt.has_value(); }
 
 StabilityTruth World::Stability(const std::string& top, const std::string& bottom,
                                 const StabilityParams& sp) const {
-  Impl& me = *impl_;
-  const Body& t = me.Get(top);
-  const Body& u = me.Get(bottom);
-  StabilityTruth truth;
+  return Stabilities({{top, bottom}}, sp).front();
+}
 
+std::vector<StabilityTruth> World::Stabilities(
+    const std::vector<std::pair<std::string, std::string>>& on, const StabilityParams& sp) const {
+  Impl& me = *impl_;
+  std::vector<StabilityTruth> truths(on.size());
+  if (on.empty()) return truths;
   // Analytic: the centre of mass of the top and of everything it carries must lie over
   // the region where the top's footprint meets the bottom's.
   const auto contacts = me.Contacts();
-  std::vector<const Body*> load{&t};
-  for (std::size_t i = 0; i < load.size(); ++i) {
-    if (auto it = contacts.on.find(load[i]); it != contacts.on.end()) {
-      for (const Body* above : it->second) {
-        if (above->kind == BodyKind::kObject &&
-            std::find(load.begin(), load.end(), above) == load.end()) {
-          load.push_back(above);
+  for (std::size_t k = 0; k < on.size(); ++k) {
+    const Body& t = me.Get(on[k].first);
+    const Body& u = me.Get(on[k].second);
+    std::vector<const Body*> load{&t};
+    for (std::size_t i = 0; i < load.size(); ++i) {
+      if (auto it = contacts.on.find(load[i]); it != contacts.on.end()) {
+        for (const Body* above : it->second) {
+          if (above->kind == BodyKind::kObject &&
+              std::find(load.begin(), load.end(), above) == load.end()) {
+            load.push_back(above);
+          }
         }
       }
     }
+    double mass = 0.0;
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    for (const Body* b : load) {
+      const double m = 1.0 / b->body->getInvMass();
+      mass += m;
+      com += m * FromBt(b->body->getCenterOfMassPosition());
+    }
+    com /= mass;
+    const Polygon support = Clip(Footprint(t.X_WO(), t.size_m), Footprint(u.X_WO(), u.size_m));
+    truths[k].com_margin_m = SignedDistance(support, com.head<2>());
+    truths[k].analytic_stable = truths[k].com_margin_m > 0.0;
   }
-  double mass = 0.0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();
-  for (const Body* b : load) {
-    const double m = 1.0 / b->body->getInvMass();
-    mass += m;
-    com += m * FromBt(b->body->getCenterOfMassPosition());
-  }
-  com /= mass;
-  const Polygon support = Clip(Footprint(t.X_WO(), t.size_m), Footprint(u.X_WO(), u.size_m));
-  truth.com_margin_m = SignedDistance(support, com.head<2>());
-  truth.analytic_stable = truth.com_margin_m > 0.0;
 
   // Forward simulation of a copy: every object as it is now (the held one excluded,
-  // so nothing touches the stack), simulated for the horizon.
+  // so nothing touches the stack), simulated for the horizon once for all pairs.
   Impl copy(me.scene, *me.catalog, me.params);
   copy.drawn = false;
   copy.BuildSupport();
@@ -956,16 +963,21 @@ StabilityTruth World::Stability(const std::string& top, const std::string& botto
     c.body->setLinearVelocity(b->body->getLinearVelocity());
     c.body->setAngularVelocity(b->body->getAngularVelocity());
   }
-  const Body& ct = copy.Get(top);
-  const Eigen::Isometry3d X0 = ct.X_WO();
-  const Eigen::Vector3d p0 = X0 * Eigen::Vector3d(0, 0, 0.5 * ct.size_m.z());
+  std::vector<Eigen::Isometry3d> X0(on.size());
+  for (std::size_t k = 0; k < on.size(); ++k) X0[k] = copy.Get(on[k].first).X_WO();
   const auto n = static_cast<std::int64_t>(std::llround(sp.horizon_s / me.params.step_s));
   for (std::int64_t i = 0; i < n; ++i) copy.Step();
-  const Eigen::Isometry3d X1 = ct.X_WO();
-  truth.moved_m = (X1 * Eigen::Vector3d(0, 0, 0.5 * ct.size_m.z()) - p0).norm();
-  truth.tilt_rad = std::acos(std::clamp(X0.linear().col(2).dot(X1.linear().col(2)), -1.0, 1.0));
-  truth.stable = truth.moved_m <= sp.max_move_m && truth.tilt_rad <= sp.max_tilt_rad;
-  return truth;
+  for (std::size_t k = 0; k < on.size(); ++k) {
+    const Body& ct = copy.Get(on[k].first);
+    const Eigen::Vector3d top0 = X0[k] * Eigen::Vector3d(0, 0, 0.5 * ct.size_m.z());
+    const Eigen::Isometry3d X1 = ct.X_WO();
+    StabilityTruth& truth = truths[k];
+    truth.moved_m = (X1 * Eigen::Vector3d(0, 0, 0.5 * ct.size_m.z()) - top0).norm();
+    truth.tilt_rad =
+        std::acos(std::clamp(X0[k].linear().col(2).dot(X1.linear().col(2)), -1.0, 1.0));
+    truth.stable = truth.moved_m <= sp.max_move_m && truth.tilt_rad <= sp.max_tilt_rad;
+  }
+  return truths;
 }
 
 std::vector<std::string> World::TrueFacts() const {

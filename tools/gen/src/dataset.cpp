@@ -225,15 +225,22 @@ std::unique_ptr<SceneTruth> Settle(const Source& src, const sim::Catalog& catalo
   t->facts = t->world->TrueFacts();
   const std::vector<sim::ObjectState> objects = t->world->Objects();
   for (const auto& n : sim::TrueNearFacts(objects, t->facts)) t->facts.push_back(n);
-  std::vector<std::string> stable;
+  std::vector<std::string> on_facts;
+  std::vector<std::pair<std::string, std::string>> on;
   for (const auto& f : t->facts) {
     if (f.rfind("on(", 0) != 0) continue;
     const auto comma = f.find(',');
-    const std::string top = f.substr(3, comma - 3);
-    const std::string bottom = f.substr(comma + 1, f.size() - comma - 2);
-    const sim::StabilityTruth s = t->world->Stability(top, bottom);
+    on.emplace_back(f.substr(3, comma - 3), f.substr(comma + 1, f.size() - comma - 2));
+    on_facts.push_back(f);
+  }
+  // One forward simulation judges every stack of the scene.
+  const std::vector<sim::StabilityTruth> truths = t->world->Stabilities(on);
+  std::vector<std::string> stable;
+  for (std::size_t k = 0; k < on.size(); ++k) {
+    const sim::StabilityTruth& s = truths[k];
+    const auto& [top, bottom] = on[k];
     if (s.stable) stable.push_back("stable(" + top + "," + bottom + ")");
-    t->stability.push_back(Json{{"on", f},
+    t->stability.push_back(Json{{"on", on_facts[k]},
                                 {"stable", s.stable},
                                 {"analytic_stable", s.analytic_stable},
                                 {"moved_m", s.moved_m},

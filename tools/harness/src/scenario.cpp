@@ -492,8 +492,8 @@ class Runner {
       stability_poses_.clear();
       for (const auto& o : capture_.objects) stability_poses_.emplace_back(o.id, o.p_W_center);
       stability_verdicts_.clear();
-      for (const auto& [top, bottom] : on) {
-        stability_verdicts_.push_back(world_.Stability(top, bottom).stable);
+      for (const sim::StabilityTruth& s : world_.Stabilities(on)) {
+        stability_verdicts_.push_back(s.stable);
       }
     }
     for (std::size_t i = 0; i < on.size(); ++i) {

@@ -186,6 +186,12 @@ class World {
   /// Throws std::out_of_range for unknown ids.
   StabilityTruth Stability(const std::string& top, const std::string& bottom,
                            const StabilityParams& params = {}) const;
+  /// The same for several on(top, bottom) pairs, in their order, from one forward
+  /// simulation (it copies the whole world, so every pair's verdict is the one Stability
+  /// gives alone).
+  std::vector<StabilityTruth> Stabilities(
+      const std::vector<std::pair<std::string, std::string>>& on,
+      const StabilityParams& params = {}) const;
 
   /// Ground truth from Bullet's contacts: on(a,b), on_table(a) / on_ground(a), clear(a),
   /// holding(a) / handempty. Sorted strings with scene ids.

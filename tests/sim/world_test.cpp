@@ -273,5 +273,36 @@ TEST(StabilityTest, OffsetShortOfTheEdgeStaysStable) {
   EXPECT_NEAR(s.com_margin_m, 0.01, 0.001);
 }
 
+TEST(StabilityTest, AllPairsFromOneSimulationGiveEachPairsOwnVerdict) {
+  // A stable tower of two on c, and a block past its tipping point on d.
+  const SceneDescription scene = ParseScene(R"(name: two_stacks
+support: table
+table: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}
+objects:
+  - {id: c, type: green_block, xyz: [1.2, -0.2, 0.72]}
+  - {id: b, type: blue_block, on: c}
+  - {id: a, type: red_block, on: b, offset: [0.01, 0.0]}
+  - {id: d, type: yellow_block, xyz: [1.2, 0.2, 0.72]}
+  - {id: e, type: red_block, on: d, offset: [0.04, 0.0]}
+)",
+                                            "inline.yaml", testing::ProjectCatalog());
+  World world(scene, testing::ProjectCatalog());
+  const std::vector<std::pair<std::string, std::string>> on = {
+      {"a", "b"}, {"b", "c"}, {"e", "d"}};
+  const std::vector<StabilityTruth> all = world.Stabilities(on);
+  ASSERT_EQ(all.size(), 3u);
+  for (std::size_t k = 0; k < on.size(); ++k) {
+    const StabilityTruth one = world.Stability(on[k].first, on[k].second);
+    EXPECT_EQ(all[k].stable, one.stable) << k;
+    EXPECT_EQ(all[k].moved_m, one.moved_m) << k;  // the same simulation, bit for bit
+    EXPECT_EQ(all[k].tilt_rad, one.tilt_rad) << k;
+    EXPECT_EQ(all[k].com_margin_m, one.com_margin_m) << k;
+  }
+  EXPECT_TRUE(all[0].stable);
+  EXPECT_TRUE(all[1].stable);
+  EXPECT_FALSE(all[2].stable);
+  EXPECT_TRUE(world.Stabilities({}).empty());
+}
+
 }  // namespace
 }  // namespace scenecheck::sim

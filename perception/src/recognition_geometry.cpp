@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -22,6 +23,48 @@ float Quantile(std::vector<float>& v, double q) {
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
+
+/// The index Quantile reads for q of n values.
+std::size_t QuantileRank(std::size_t n, double q) {
+  return std::min(n - 1, static_cast<std::size_t>(q * (n - 1) + 0.5));
+}
+
+/// The k-th smallest and the m-th largest (0-based) of a stream, kept in two bounded
+/// heaps: the same order statistics as nth_element's, in one pass with one comparison
+/// per value and heap for the (many) values that change neither.
+class Extremes {
+ public:
+  Extremes(std::size_t k, std::size_t m, std::vector<float>* low, std::vector<float>* high)
+      : k_(k), m_(m), low_(*low), high_(*high) {
+    low_.clear();
+    high_.clear();
+  }
+  void Add(float x) {
+    if (low_.size() <= k_) {
+      low_.push_back(x);
+      std::push_heap(low_.begin(), low_.end());  // max-heap of the k + 1 smallest
+    } else if (x < low_.front()) {
+      std::pop_heap(low_.begin(), low_.end());
+      low_.back() = x;
+      std::push_heap(low_.begin(), low_.end());
+    }
+    if (high_.size() <= m_) {
+      high_.push_back(x);
+      std::push_heap(high_.begin(), high_.end(), std::greater<float>());  // min-heap
+    } else if (x > high_.front()) {
+      std::pop_heap(high_.begin(), high_.end(), std::greater<float>());
+      high_.back() = x;
+      std::push_heap(high_.begin(), high_.end(), std::greater<float>());
+    }
+  }
+  float kth_smallest() const { return low_.front(); }
+  float mth_largest() const { return high_.front(); }
+
+ private:
+  std::size_t k_, m_;
+  std::vector<float>& low_;
+  std::vector<float>& high_;
+};
 
 }  // namespace
 
@@ -123,17 +166,20 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
                         const Eigen::Vector3d& size_m, double yaw0_rad, bool symmetric,
                         const MatchParams& params, BoxFitScratch* s, double* inside_fraction) {
   const std::size_t n = p_W.size();
-  s->a.resize(n);
-  s->b.resize(n);
   const double q = params.extreme_fraction;
+  // The footprint's extents between the q and 1 - q quantiles along the yawed axes. The
+  // ranks are Quantile's: the k-th smallest and the (n - 1 - k_hi)-th largest.
   auto footprint = [&](double yaw) {
     const float c = static_cast<float>(std::cos(yaw)), sn = static_cast<float>(std::sin(yaw));
+    const std::size_t k_lo = QuantileRank(n, q), k_hi = QuantileRank(n, 1.0 - q);
+    Extremes a(k_lo, n - 1 - k_hi, &s->a_low, &s->a_high);
+    Extremes b(k_lo, n - 1 - k_hi, &s->b_low, &s->b_high);
     for (std::size_t i = 0; i < n; ++i) {
-      s->a[i] = c * p_W[i].x() + sn * p_W[i].y();
-      s->b[i] = -sn * p_W[i].x() + c * p_W[i].y();
+      a.Add(c * p_W[i].x() + sn * p_W[i].y());
+      b.Add(-sn * p_W[i].x() + c * p_W[i].y());
     }
-    return static_cast<double>(Quantile(s->a, 1.0 - q) - Quantile(s->a, q)) *
-           (Quantile(s->b, 1.0 - q) - Quantile(s->b, q));
+    return static_cast<double>(a.mth_largest() - a.kth_smallest()) *
+           (b.mth_largest() - b.kth_smallest());
   };
 
   double yaw = symmetric ? 0.0 : yaw0_rad;

@@ -59,6 +59,7 @@ inline int NumBins(const TemplateParams& p) { return p.hue_bins * p.saturation_b
 /// Scratch for FitKnownBox: no allocation per match once warmed up.
 struct BoxFitScratch {
   std::vector<float> a, b, z;
+  std::vector<float> a_low, a_high, b_low, b_high;  // FitKnownBox's bounded heaps
 };
 
 /// The box of an upright object of known size (x, y in its own frame, z) centred at

@@ -923,55 +923,16 @@ struct SceneFrames {
   }
 };
 
-}  // namespace
-
-GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
-                  const std::function<void(const GenProgress&)>& on_progress) {
-  const auto t0 = Clock::now();
-  o.Validate();
-
-  // 1. The input, in full, before anything is written.
-  const Source src = ResolveInput(o, catalog);
-  const Json key = RunKey(o, src);
-  const int scenes = (o.frames + o.frames_per_scene - 1) / o.frames_per_scene;
-  std::vector<int> owned;
-  for (int s = o.shard.index; s < scenes; s += o.shard.count) owned.push_back(s);
-  auto frames_in = [&](int s) {
-    return std::min(o.frames_per_scene, o.frames - s * o.frames_per_scene);
-  };
-  if (src.generator) {
-    for (int s : owned) SceneFor(src, catalog, s);  // a crowded layout fails here, not later
-  }
-
-  // 2. The output folder.
-  const fs::path out(o.out_dir);
-  PrepareOutput(out, o.out_dir, key);
-  const fs::path split_dir = out / o.split;
-  std::vector<SceneState> states;
-  for (int s : owned) states.push_back(Inspect(ScenePaths(split_dir / Id6(s)), key, frames_in(s)));
-
-  // 3. Write.
-  GenStats stats;
-  stats.scenes_total = static_cast<int>(owned.size());
-  for (int s : owned) stats.frames_total += frames_in(s);
-  std::atomic<int> frames_done{0};
-  auto last_report = Clock::now() - std::chrono::seconds(1);
-  auto report = [&](bool force) {
-    if (!on_progress) return;
-    const auto now = Clock::now();
-    if (!force && std::chrono::duration<double>(now - last_report).count() < kProgressPeriodS)
-      return;
-    last_report = now;
-    on_progress(
-        {frames_done.load(), stats.frames_total, std::chrono::duration<double>(now - t0).count()});
-  };
-  report(true);
-
-  if (o.shard.index == 0) {
-    const FileLock lock(out / kLockFile, /*wait=*/true);  // another shard-0 process may write them
-    WriteDatasetFiles(out, o, src, catalog, key);
-  }
-
+// 3. The owned scenes not finished yet: rendered here, their sensor model and files on
+// the pipeline's workers; states says what each was found to be, and is updated.
+void WriteScenes(const GenOptions& o, const Source& src, const sim::Catalog& catalog,
+                 const Json& key, const fs::path& split_dir, const std::vector<int>& owned,
+                 const std::function<int(int)>& frames_in, std::vector<SceneState>* states_io,
+                 std::atomic<int>* frames_done_io, GenStats* stats_io,
+                 const std::function<void(bool)>& report) {
+  std::vector<SceneState>& states = *states_io;
+  std::atomic<int>& frames_done = *frames_done_io;
+  GenStats& stats = *stats_io;
   const double depth_scale = DepthScale(*src.sensor);
   const std::vector<std::string> model_types = ModelTypes(catalog);
   const perception::CameraIntrinsics& K = src.sensor->K;
@@ -1039,6 +1000,59 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
     }
     pipeline.Drain();
   }
+}
+
+}  // namespace
+
+GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
+                  const std::function<void(const GenProgress&)>& on_progress) {
+  const auto t0 = Clock::now();
+  o.Validate();
+
+  // 1. The input, in full, before anything is written.
+  const Source src = ResolveInput(o, catalog);
+  const Json key = RunKey(o, src);
+  const int scenes = (o.frames + o.frames_per_scene - 1) / o.frames_per_scene;
+  std::vector<int> owned;
+  for (int s = o.shard.index; s < scenes; s += o.shard.count) owned.push_back(s);
+  auto frames_in = [&](int s) {
+    return std::min(o.frames_per_scene, o.frames - s * o.frames_per_scene);
+  };
+  if (src.generator) {
+    for (int s : owned) SceneFor(src, catalog, s);  // a crowded layout fails here, not later
+  }
+
+  // 2. The output folder.
+  const fs::path out(o.out_dir);
+  PrepareOutput(out, o.out_dir, key);
+  const fs::path split_dir = out / o.split;
+  std::vector<SceneState> states;
+  for (int s : owned) states.push_back(Inspect(ScenePaths(split_dir / Id6(s)), key, frames_in(s)));
+
+  // 3. Write.
+  GenStats stats;
+  stats.scenes_total = static_cast<int>(owned.size());
+  for (int s : owned) stats.frames_total += frames_in(s);
+  std::atomic<int> frames_done{0};
+  auto last_report = Clock::now() - std::chrono::seconds(1);
+  auto report = [&](bool force) {
+    if (!on_progress) return;
+    const auto now = Clock::now();
+    if (!force && std::chrono::duration<double>(now - last_report).count() < kProgressPeriodS)
+      return;
+    last_report = now;
+    on_progress(
+        {frames_done.load(), stats.frames_total, std::chrono::duration<double>(now - t0).count()});
+  };
+  report(true);
+
+  if (o.shard.index == 0) {
+    const FileLock lock(out / kLockFile, /*wait=*/true);  // another shard-0 process may write them
+    WriteDatasetFiles(out, o, src, catalog, key);
+  }
+
+  WriteScenes(o, src, catalog, key, split_dir, owned, frames_in, &states, &frames_done, &stats,
+              report);
   report(true);
   stats.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return stats;

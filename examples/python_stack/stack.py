@@ -210,6 +210,13 @@ def overlaps(a, b):
     return kind > 1e-5
 
 
+def world_extent(o):
+    """The box's extent along the world axes (its yaw turns the footprint)."""
+    c, s = abs(math.cos(o["yaw"])), abs(math.sin(o["yaw"]))
+    return np.array([c * o["size"][0] + s * o["size"][1], s * o["size"][0] + c * o["size"][1],
+                     o["size"][2]])
+
+
 def facts_of(objects, planes, held):
     facts, covered, on_pairs = [], set(), set()
     bottom = {i: o["center"][2] - 0.5 * o["size"][2] for i, o in objects.items()}
@@ -236,12 +243,8 @@ def facts_of(objects, planes, held):
             facts.append("clear(%d)" % a)
     for i, a in enumerate(free):
         for b in free[i + 1:]:
-            ext = lambda o: np.array([abs(math.cos(o["yaw"])) * o["size"][0] +
-                                      abs(math.sin(o["yaw"])) * o["size"][1],
-                                      abs(math.sin(o["yaw"])) * o["size"][0] +
-                                      abs(math.cos(o["yaw"])) * o["size"][1], o["size"][2]])
             d = np.abs(objects[a]["center"] - objects[b]["center"])
-            if np.all(d <= ext(objects[a]) + ext(objects[b])) and \
+            if np.all(d <= world_extent(objects[a]) + world_extent(objects[b])) and \
                     (min(a, b), max(a, b)) not in on_pairs:
                 facts.append("near(%d,%d)" % (a, b))
     facts.append("holding(%d)" % held if held is not None else "handempty")

@@ -650,6 +650,11 @@ SceneDescription LoadScene(const std::string& path, const Catalog& catalog) {
   return ParseScene(yaml::ReadFile(path), path, catalog);
 }
 
+SceneDescription LoadScene(const std::string& path, const Catalog& catalog,
+                           const SensorPresets& presets) {
+  return ParseScene(yaml::ReadFile(path), path, catalog, presets);
+}
+
 }  // namespace scenecheck::sim
 
 namespace scenecheck::sim {

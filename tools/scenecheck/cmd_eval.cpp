@@ -132,8 +132,7 @@ int RunRelations(const EvalArgs<harness::RelationsEvalOptions>& args, const Glob
     std::cout << "\n";
   };
   const harness::RelationsReport report = harness::EvalRelations(catalog, options);
-  const std::string looks =
-      !options.looks.empty() ? options.looks : (options.mix == "broad" ? "real" : "plain");
+  const std::string& looks = report.options.looks;  // resolved by EvalRelations
   std::cout << "\nprotocol: " << report.scenes << " scenes (" << options.mix << " mix, " << looks
             << " looks";
   if (options.shard_count > 1) {

@@ -33,23 +33,23 @@ PaperStack::PaperStack(const Options& options)
 
 void PaperStack::Update(const perception::RgbdFrame& frame, const kb::GripperState& gripper) {
   const auto t_start = Clock::now();
-  perceived_ = pipeline_.Run(frame);
-  belief_.timing.segment_ms = perceived_.segment_ms;
-  belief_.timing.recognise_ms = perceived_.recognise_ms;
+  perception::PipelineResult perceived = pipeline_.Run(frame);
+  belief_.timing.segment_ms = perceived.segment_ms;
+  belief_.timing.recognise_ms = perceived.recognise_ms;
 
   const auto t0 = Clock::now();
   kb::Observation obs;
   obs.frame = frame.index();
   obs.stamp_s = frame.stamp_s();
-  obs.detections = perceived_.detections;
-  obs.planes = perceived_.planes;
+  obs.detections = perceived.detections;
+  obs.planes = std::move(perceived.planes);
   obs.view = kb::View{frame.K(), frame.X_WC(), frame.depth()};
   obs.gripper = gripper;
   model_.Update(obs);
   belief_.objects = model_.Believed();
   belief_.relations = kb::ComputeRelations(belief_.objects, model_.planes(), relation_params_);
-  belief_.detections = perceived_.detections;
-  belief_.rejections = perceived_.rejections;
+  belief_.detections = std::move(perceived.detections);
+  belief_.rejections = std::move(perceived.rejections);
   belief_.timing.kb_ms = MsSince(t0);
   belief_.timing.total_ms = MsSince(t_start);
 }

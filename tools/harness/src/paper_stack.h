@@ -35,13 +35,8 @@ class PaperStack : public Stack {
   void Displace(int kb_id, const Eigen::Vector3d& delta_W) override;
   const Belief& belief() const override { return belief_; }
 
-  const kb::WorldModel& model() const { return model_; }
-  /// Every stage's output of the last frame, rejections included.
-  const perception::PipelineResult& last_perception() const { return perceived_; }
-
  private:
   perception::Pipeline pipeline_;  // its recogniser shared by the process
-  perception::PipelineResult perceived_;
   kb::WorldModel model_;
   kb::RelationParams relation_params_;
   Belief belief_;

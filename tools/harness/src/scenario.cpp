@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <cmath>
 #include <map>
 #include <set>
@@ -677,15 +675,8 @@ struct Session::Impl {
 Session::Session(const std::string& scene_file, SessionOptions options) {
   UseCatalogForRecognition(options);
   sim::Catalog catalog = LoadCatalog(options.data_dir);
-  const std::string text = [&] {
-    std::ifstream in(scene_file);
-    if (!in) throw std::runtime_error(scene_file + ": cannot read the scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }();
-  sim::SceneDescription scene = sim::ParseScene(
-      text, scene_file, catalog, sim::SensorPresets::Load(CamerasPath(options.data_dir)));
+  sim::SceneDescription scene = sim::LoadScene(
+      scene_file, catalog, sim::SensorPresets::Load(CamerasPath(options.data_dir)));
   options.run.keep_frames = true;
   impl_ = std::make_unique<Impl>(std::move(scene), std::move(catalog), std::move(options));
 }

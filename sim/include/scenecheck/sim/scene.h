@@ -207,6 +207,9 @@ struct SceneDescription {
 /// for malformed YAML, unknown keys' values, unknown types, unknown or duplicate ids.
 /// Camera presets come from SensorPresets::DefaultPath().
 SceneDescription LoadScene(const std::string& path, const Catalog& catalog);
+/// The same with the camera presets given.
+SceneDescription LoadScene(const std::string& path, const Catalog& catalog,
+                           const SensorPresets& presets);
 /// The same from text; `path` is only used in messages.
 SceneDescription ParseScene(const std::string& yaml_text, const std::string& path,
                             const Catalog& catalog);

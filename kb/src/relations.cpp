@@ -124,30 +124,34 @@ void ValidateInputs(const std::vector<ObjectBelief>& objects,
   }
 }
 
-// Eq. 6 pairwise: the objects k that i rests on. Of the objects whose top meets i's bottom
-// within on_max_gap_m over overlapping footprints, a rigid bottom face touches only the
-// highest: those whose top is within on_support_tie_m of the highest such top.
-std::vector<std::vector<int>> FindSupports(const std::vector<ObjectBelief>& objects,
-                                           const RelationParams& params) {
+// Eq. 6 pairwise, per object i: the objects its bottom meets within on_max_gap_m over
+// overlapping footprints. A rigid bottom face touches the highest of them: `on` holds
+// those whose top is within on_support_tie_m of the highest such top, `lower` the rest.
+struct Supports {
+  std::vector<std::vector<int>> on, lower;
+};
+
+Supports FindSupports(const std::vector<ObjectBelief>& objects, const RelationParams& params) {
   const std::size_t n = objects.size();
-  std::vector<std::vector<int>> supports(n);
+  Supports s;
+  s.on.resize(n);
+  s.lower.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (objects[i].held) continue;
     double highest = -std::numeric_limits<double>::infinity();
-    std::vector<int>& under = supports[i];
+    std::vector<int> meets;
     for (std::size_t k = 0; k < n; ++k) {
       if (k == i || objects[k].held) continue;
       if (!OnGap(objects[i].box_W, objects[k].box_W, params)) continue;
-      under.push_back(static_cast<int>(k));
+      meets.push_back(static_cast<int>(k));
       highest = std::max(highest, objects[k].box_W.top_z());
     }
-    under.erase(std::remove_if(under.begin(), under.end(),
-                               [&](int k) {
-                                 return objects[k].box_W.top_z() < highest - params.on_support_tie_m;
-                               }),
-                under.end());
+    for (int k : meets) {
+      const bool tied = objects[k].box_W.top_z() >= highest - params.on_support_tie_m;
+      (tied ? s.on : s.lower)[i].push_back(k);
+    }
   }
-  return supports;
+  return s;
 }
 
 // What an object weighs on and where: weights are volumes (one density for every object,
@@ -192,12 +196,37 @@ std::vector<double> LoadShares(const std::vector<Eigen::Vector2d>& c, const Eige
   return share;
 }
 
+// Where the supports of a box hold it: the contact regions' centroids, and the stability
+// of the load (RegionStability over the convex hull of the contacts).
+struct Stance {
+  std::vector<Eigen::Vector2d> centroids;
+  double stability = 0.0;
+};
+
+Stance StanceOn(const std::vector<ObjectBelief>& objects, const OrientedBox& box,
+                const std::vector<int>& supports, const Load& load) {
+  Stance stance;
+  std::vector<ConvexPolygon> contacts;
+  for (int k : supports) {
+    contacts.push_back(IntersectConvex(Footprint(box), Footprint(objects[k].box_W)));
+    stance.centroids.push_back(contacts.back().empty()
+                                   ? objects[k].box_W.center_W.head<2>().eval()
+                                   : Centroid(contacts.back()));
+  }
+  stance.stability = RegionStability(box, ConvexHullOf(contacts), load.point_W);
+  return stance;
+}
+
 // The on relations with their stability. Objects are taken from the highest centre down
 // (an on relation always points down), each with its own weight at its centre plus what
 // rests on it; its centre of pressure must lie over the convex hull of its contact
 // regions, and its weight passes to its supports at their contact regions.
-std::vector<OnRelation> OnRelations(const std::vector<ObjectBelief>& objects,
-                                    const std::vector<std::vector<int>>& supports,
+// Beyond the paper: a still scene is at rest. An object that the supports its bottom
+// touches would not hold (stability under stable_min_stability) rests on the lower ones
+// its bottom meets too (supports->lower, within on_max_gap_m: box tops estimated a
+// centimetre apart that are one contact), when they hold it together; supports->on then
+// takes them.
+std::vector<OnRelation> OnRelations(const std::vector<ObjectBelief>& objects, Supports* supports,
                                     const RelationParams& params) {
   const std::size_t n = objects.size();
   std::vector<std::size_t> order(n);
@@ -208,7 +237,8 @@ std::vector<OnRelation> OnRelations(const std::vector<ObjectBelief>& objects,
   std::vector<Load> carried(n);
   std::vector<OnRelation> on;
   for (std::size_t i : order) {
-    if (supports[i].empty()) continue;
+    std::vector<int>& under = supports->on[i];
+    if (under.empty()) continue;
     const OrientedBox& box = objects[i].box_W;
     const double own = std::max(box.size_m.prod(), 0.0);
     Load total;
@@ -217,18 +247,21 @@ std::vector<OnRelation> OnRelations(const std::vector<ObjectBelief>& objects,
                         ? ((own * box.center_W.head<2>() +
                             carried[i].weight * carried[i].point_W) / total.weight).eval()
                         : box.center_W.head<2>();
-    std::vector<ConvexPolygon> contacts;
-    std::vector<Eigen::Vector2d> centroids;
-    for (int k : supports[i]) {
-      contacts.push_back(IntersectConvex(Footprint(box), Footprint(objects[k].box_W)));
-      centroids.push_back(contacts.back().empty() ? objects[k].box_W.center_W.head<2>().eval()
-                                                  : Centroid(contacts.back()));
+    Stance stance = StanceOn(objects, box, under, total);
+    if (stance.stability < params.stable_min_stability && !supports->lower[i].empty()) {
+      std::vector<int> all = under;
+      all.insert(all.end(), supports->lower[i].begin(), supports->lower[i].end());
+      Stance wider = StanceOn(objects, box, all, total);
+      if (wider.stability >= params.stable_min_stability) {
+        under = std::move(all);
+        stance = std::move(wider);
+      }
     }
-    const ConvexPolygon region = ConvexHullOf(contacts);
-    const double stability = RegionStability(box, region, total.point_W);
+    const double stability = stance.stability;
+    const std::vector<Eigen::Vector2d>& centroids = stance.centroids;
     const std::vector<double> share = LoadShares(centroids, total.point_W);
-    for (std::size_t s = 0; s < supports[i].size(); ++s) {
-      const int k = supports[i][s];
+    for (std::size_t s = 0; s < under.size(); ++s) {
+      const int k = under[s];
       OnRelation rel;
       rel.top = objects[i].id;
       rel.bottom = objects[k].id;
@@ -237,7 +270,7 @@ std::vector<OnRelation> OnRelations(const std::vector<ObjectBelief>& objects,
       rel.stable = stability >= params.stable_min_stability;
       on.push_back(rel);
       // One support carries the load where it acts; several carry it at their contacts.
-      const Eigen::Vector2d at = supports[i].size() == 1 ? total.point_W : centroids[s];
+      const Eigen::Vector2d at = under.size() == 1 ? total.point_W : centroids[s];
       Load& into = carried[k];
       const double w = share[s] * total.weight;
       if (into.weight + w > 0.0) {
@@ -312,9 +345,9 @@ Relations ComputeRelations(const std::vector<ObjectBelief>& objects,
                            const std::vector<SupportPlane>& planes, const RelationParams& params) {
   ValidateInputs(objects, planes, params);
   Relations r;
-  const std::vector<std::vector<int>> supports = FindSupports(objects, params);
-  r.on = OnRelations(objects, supports, params);
-  PlaneSupports(objects, supports, planes, params, &r);
+  Supports supports = FindSupports(objects, params);
+  r.on = OnRelations(objects, &supports, params);
+  PlaneSupports(objects, supports.on, planes, params, &r);
   std::unordered_set<int> covered;
   for (const OnRelation& on : r.on) covered.insert(on.bottom);
   for (const ObjectBelief& o : objects) {

@@ -370,6 +370,7 @@ void WorldModelParams::Validate() const {
   RequireAtLeast("view_inset_m", view_inset_m, 0.0);
   RequireAtLeast("view_share_margin_m", view_share_margin_m, 0.0);
   RequireIn("see_through_min_fraction", see_through_min_fraction, 0.0, 1.0);
+  RequireIn("hold_up_max_through_fraction", hold_up_max_through_fraction, 0.0, 1.0);
   Require(see_through_min_fraction > 0.0,
           "WorldModelParams.see_through_min_fraction must be > 0, got 0");
   RequireIn("explained_min_fraction", explained_min_fraction, 1e-6, 1.0);
@@ -730,6 +731,83 @@ void MergeDuplicates(std::vector<ObjectBelief>* objects, const WorldModelParams&
 
 }  // namespace
 
+// Whether the relations r hold object id up: on a plane, or stably on its supports.
+bool HeldUp(const Relations& r, int id) {
+  const auto has = [id](const std::vector<int>& v) {
+    return std::find(v.begin(), v.end(), id) != v.end();
+  };
+  if (has(r.on_table) || has(r.on_ground) || has(r.held)) return true;
+  return std::any_of(r.on.begin(), r.on.end(),
+                     [id](const OnRelation& on) { return on.top == id && on.stable; });
+}
+
+// The object under box whose top may reach up to box's bottom: lower than it by more than
+// the relations' gap, under its footprint, not at its model's extent; that top raised,
+// when the camera does not see through the space between (HoldUp).
+std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std::size_t k,
+                                       const OrientedBox& box, const View& view,
+                                       const WorldModelParams& params,
+                                       perception::ViewModel* view_model) {
+  const ObjectBelief& under = all[k];
+  const OrientedBox& low = under.box_W;
+  if (under.held || UsesModelExtent(under, params)) return std::nullopt;
+  if (!(low.top_z() < box.bottom_z() - params.relations.on_max_gap_m)) return std::nullopt;
+  if (MinWidth(IntersectConvex(Footprint(box), Footprint(low))) <=
+      params.relations.on_min_overlap_m) {
+    return std::nullopt;
+  }
+  OrientedBox between = low;
+  between.size_m.z() = box.bottom_z() - low.top_z();
+  between.center_W.z() = low.top_z() + 0.5 * between.size_m.z();
+  std::vector<OrientedBox> solids = BoxesOf(all);
+  solids.push_back(between);
+  const perception::SolidView& seen =
+      view_model->Compare(solids, view.K, view.X_WC, view.depth).solids.back();
+  if (seen.read() > 0 && seen.ThroughShare() >= params.hold_up_max_through_fraction) {
+    return std::nullopt;
+  }
+  OrientedBox raised = low;
+  raised.size_m.z() = box.bottom_z() - low.bottom_z();
+  raised.center_W.z() = low.bottom_z() + 0.5 * raised.size_m.z();
+  return raised;
+}
+
+// Beyond the paper: a still scene is at rest (a fall lasts a few frames), so every object
+// the KB believes is held up by something. One that no plane holds and its supports would
+// not (ComputeRelations) rests on what is under it where the camera cannot see: the
+// objects under it whose tops may reach its bottom (RaisedUnder) are raised to it, and
+// kept so when they then hold it. Highest objects first. Needs the frame's depth.
+void HoldUp(std::vector<ObjectBelief>* objects, const std::vector<SupportPlane>& planes,
+            const View& view, const WorldModelParams& params, perception::ViewModel* view_model) {
+  if (view.depth.empty() || !(params.hold_up_max_through_fraction > 0.0)) return;
+  std::vector<ObjectBelief>& all = *objects;
+  std::vector<std::size_t> order(all.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return all[a].box_W.center_W.z() > all[b].box_W.center_W.z();
+  });
+  Relations r = ComputeRelations(all, planes, params.relations);
+  for (std::size_t i : order) {
+    if (all[i].held || HeldUp(r, all[i].id)) continue;
+    std::vector<std::pair<std::size_t, OrientedBox>> before;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (k == i) continue;
+      const std::optional<OrientedBox> raised =
+          RaisedUnder(all, k, all[i].box_W, view, params, view_model);
+      if (!raised) continue;
+      before.emplace_back(k, all[k].box_W);
+      all[k].box_W = *raised;
+    }
+    if (before.empty()) continue;
+    Relations now = ComputeRelations(all, planes, params.relations);
+    if (HeldUp(now, all[i].id)) {
+      r = std::move(now);
+    } else {
+      for (const auto& [k, box] : before) all[k].box_W = box;
+    }
+  }
+}
+
 void WorldModel::FusePlanes(const std::vector<SupportPlane>& observed_planes) {
   // Support planes: an observed plane joins the fused plane nearest in height (running
   // mean of normal and height) or starts a new one.
@@ -842,6 +920,7 @@ void WorldModel::Update(const Observation& obs) {
   // Nothing removed, added or merged since DecayUnseen drew them: its comparison holds.
   const bool as_drawn = decayed_none && before_merge == drawn && objects_.size() == drawn;
   DropExplained(&objects_, obs.view, params_, as_drawn, &view_model_);
+  HoldUp(&objects_, planes_, obs.view, params_, &view_model_);
 }
 
 }  // namespace scenecheck::kb

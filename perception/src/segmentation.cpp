@@ -113,6 +113,8 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(noise_sigmas) && noise_sigmas >= 0.0, "noise_sigmas", ">= 0", noise_sigmas);
   Require(std::isfinite(min_split_part_height_m) && min_split_part_height_m > 0.0,
           "min_split_part_height_m", "> 0", min_split_part_height_m);
+  Require(std::isfinite(min_split_base_height_m) && min_split_base_height_m > 0.0,
+          "min_split_base_height_m", "> 0", min_split_base_height_m);
   Require(min_part_points >= 1, "min_part_points", ">= 1", min_part_points);
   Require(colour_min_saturation >= 0.0 && colour_min_saturation <= 1.0, "colour_min_saturation",
           "in [0, 1]", colour_min_saturation);
@@ -194,6 +196,7 @@ struct Segmenter::Workspace {
   std::vector<int> cluster_of_point;
   std::vector<PointSet> clusters;
   std::vector<PointSet> parts;
+  std::vector<std::uint8_t> part_weak;  // per part: of a cluster under min_cluster_area_m2
   internal::SplitScratch split;
 };
 
@@ -961,9 +964,12 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
 
   ws.split.BeginFrame(objects.points.size());
   ws.parts.clear();
+  ws.part_weak.clear();
   // A cluster must show enough surface, not enough points: a strided pixel at range r
   // covers (stride r / f)^2 of a surface facing the camera, so the same block gives a
-  // quarter of the points at twice the range.
+  // quarter of the points at twice the range. One that shows less is weak: noise, unless
+  // a seen object that nothing else holds up rests on it (a block under a box that hides
+  // all but its front strip).
   const double pixel_m_per_m2 =
       (p.pixel_stride / frame.K().fx()) * (p.pixel_stride / frame.K().fy());
   for (const PointSet& cluster : ws.clusters) {
@@ -972,16 +978,17 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
     for (int i : cluster) {
       area_m2 += (objects.points[i].p_W - connected.camera_W).squaredNorm() * pixel_m_per_m2;
     }
-    if (area_m2 < p.min_cluster_area_m2) continue;
     if (p.drop_structure && ContinuesBeyondSupport(cluster, ws.grid, objects, ws.structure_of_cell, ws.structure_cells,
                                ws.structure_rises, &ws.cluster_structures)) {
       continue;
     }
     internal::SplitCluster(cluster, ws.grid, objects, ws.planes, p, &ws.split, &ws.parts);
+    ws.part_weak.resize(ws.parts.size(), area_m2 < p.min_cluster_area_m2 ? 1 : 0);
   }
   // Fitted together: a part may rest on a part of another cluster when what joins them
   // is hidden (an upper block overhanging towards the camera).
-  internal::FitParts(ws.parts, ws.grid, objects, ws.planes, frame, p, &ws.split, &result.objects);
+  internal::FitParts(ws.parts, ws.part_weak, ws.grid, objects, ws.planes, frame, p, &ws.split,
+                     &result.objects);
   internal::MergeInterpenetrating(frame, p, &result.objects);
   internal::MergeOccludedParts(frame, p, &result.objects);
   for (std::size_t i = 0; i < result.objects.size(); ++i) {

@@ -98,6 +98,7 @@ struct Part {
   // the surface (the far edge seen) or in pixels without one (too oblique to read).
   int far_edge_seen = 0, far_edge_unread = 0;
   bool rests = false;
+  bool weak = false;  // too little surface seen to be an object unless something rests on it
   bool bottom_hidden = false;
   float rest_z = -std::numeric_limits<float>::infinity();      // highest support under it
   float supports_z = -std::numeric_limits<float>::infinity();  // highest part resting on it
@@ -120,16 +121,20 @@ class Fitter {
         R_(frame.X_WC().rotation().cast<float>()),
         t_(frame.X_WC().translation().cast<float>()) {}
 
-  void Run(const std::vector<PointSet>& sets, std::vector<Detection>* out) {
+  void Run(const std::vector<PointSet>& sets, const std::vector<std::uint8_t>& weak,
+           std::vector<Detection>* out) {
     std::vector<Part> parts(sets.size());
     for (std::size_t k = 0; k < sets.size(); ++k) {
       parts[k].members = &sets[k];
       parts[k].id = s_.Mark(sets[k]);
+      parts[k].weak = weak[k] != 0;
       Summarise(&parts[k]);
     }
     // Support, strongest evidence first: the plane right under the part; a part it
-    // stands on; the plane, when the part's bottom is hidden behind something in front.
-    FindRests(&parts);
+    // stands on; a weak part it stands on (what else holds it up: objects do not float);
+    // the plane, when the part's bottom is hidden behind something in front.
+    FindRests(false, &parts);
+    FindRests(true, &parts);
     for (Part& part : parts) {
       if (part.on_plane || part.rests) continue;
       int hider_plane = -1;
@@ -158,6 +163,7 @@ class Fitter {
   // a sheet of another plane, floating, or of no object's size.
   std::optional<Detection> Fit(const Part& part) const {
     if (static_cast<int>(part.members->size()) < p_.min_part_points) return std::nullopt;
+    if (part.weak && part.on.empty()) return std::nullopt;
     if (OnAnotherPlane(part)) return std::nullopt;
     float bottom;
     if (part.on_plane) {
@@ -328,16 +334,17 @@ class Fitter {
   // Part u rests on part l when u's lowest points are at l's top (CanRestOn) and some of
   // l's points lie under u's xy extent. Tested on all pairs of the frame, not only on
   // touching ones: an upper block set back or overhanging hides the top it stands on and
-  // the seam, and may even be a cluster of its own.
-  void FindRests(std::vector<Part>* parts) const {
+  // the seam, and may even be a cluster of its own. Weak parts neither rest on others nor
+  // hold them; with on_weak, they hold the parts that rest on nothing else.
+  void FindRests(bool on_weak, std::vector<Part>* parts) const {
     const int n = static_cast<int>(parts->size());
     const Eigen::Vector2f cam_xy = t_.head<2>();
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
-      if (up.on_plane) continue;
+      if (up.on_plane || up.weak || (on_weak && up.rests)) continue;
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
-        if (l == u || !CanRestOn(up, low)) continue;
+        if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;
         // When l's top is not seen, or only a sliver of it at its front edge (a top at a
         // grazing angle that the sensor does not read), l may reach back from its
         // visible front as far as it is wide (as CompleteDepth assumes).
@@ -725,10 +732,11 @@ class Fitter {
 
 }  // namespace
 
-void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const ObjectCloud& objects,
+void FitParts(const std::vector<PointSet>& parts, const std::vector<std::uint8_t>& weak,
+              const GridCloud& grid, const ObjectCloud& objects,
               const std::vector<PlaneF>& planes, const RgbdFrame& frame,
               const SegmentParams& params, SplitScratch* scratch, std::vector<Detection>* out) {
-  Fitter(grid, objects, planes, frame, params, scratch).Run(parts, out);
+  Fitter(grid, objects, planes, frame, params, scratch).Run(parts, weak, out);
 }
 
 }  // namespace scenecheck::perception::internal

@@ -262,8 +262,11 @@ void SplitCluster(const PointSet& cluster, const GridCloud& grid, const ObjectCl
 
 /// Fits one Detection per part of the frame (gravity-aligned box, pixel ROI, mean
 /// colour) and appends those that pass the size and support filters to *out. All the
-/// frame's parts at once: a part may rest on one split from another cluster.
-void FitParts(const std::vector<PointSet>& parts, const GridCloud& grid, const ObjectCloud& objects,
+/// frame's parts at once: a part may rest on one split from another cluster. A weak part
+/// (weak[k] != 0: too little surface seen to be an object by itself) is fitted only when a
+/// part that would otherwise float rests on it.
+void FitParts(const std::vector<PointSet>& parts, const std::vector<std::uint8_t>& weak,
+              const GridCloud& grid, const ObjectCloud& objects,
               const std::vector<PlaneF>& planes, const RgbdFrame& frame,
               const SegmentParams& params, SplitScratch* scratch, std::vector<Detection>* out);
 

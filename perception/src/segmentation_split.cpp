@@ -642,6 +642,23 @@ class Splitter {
   // at h: below its rim are the lower object's top and front, off that line, or
   // something else altogether. Only walls tell: where the surface above the rim slopes
   // more than kMaxWallSlope (a ball, a pin), or too few rim points can tell, -1.
+  // Whether the grid cell holds a reading of a support plane (not an object point: within
+  // its object threshold of a plane) where a wall through p_W with this slope (xy per z)
+  // reaches down to it, within kContinuationXyM.
+  bool MeetsPlaneAt(const Eigen::Vector3f& p_W, const Eigen::Vector2f& slope, int cell) const {
+    const Eigen::Vector3f& q = grid_.p_W[cell];
+    const float threshold = std::max(static_cast<float>(p_.min_height_above_plane_m),
+                                     static_cast<float>(p_.noise_sigmas) * grid_.height_sigma_m[cell]);
+    for (const PlaneF& plane : planes_) {
+      if (std::abs(plane.SignedDistance(q)) > threshold) continue;
+      const Eigen::Vector2f predicted = p_W.head<2>() + slope * (p_W.z() - q.z());
+      if ((q.head<2>() - predicted).squaredNorm() <= kContinuationXyM * kContinuationXyM) {
+        return true;
+      }
+    }
+    return false;
+  }
+
   double Continuation(const PointSet& piece, int id, float h) const {
     int seen = 0, walls = 0, continued = 0;
     const float xy2 = kContinuationXyM * kContinuationXyM;
@@ -656,6 +673,7 @@ class Splitter {
       const ObjectPoint& o = objects_.points[i];
       const float z = o.p_W.z();
       if (z <= h + kCutToleranceM || z > h + kCutToleranceM + kRimHeightM) continue;
+      if (o.up_facing) continue;  // the layer's own surface, lifted by noise: no wall
       const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
       const ObjectPoint* above = nullptr;
       for (int r = r0 - 1; r >= r0 - kColumnRows && !above; --r) {
@@ -667,13 +685,23 @@ class Splitter {
       if (slope.squaredNorm() > kMaxWallSlope * kMaxWallSlope) continue;
       // Below the rim: the piece's point, or (what makes the rim an edge) a reading of
       // something else first. Pixels without a reading tell nothing.
+      // A reading of the support plane itself where the wall, extended down, meets it
+      // continues the wall to its foot: the wall stands on the plane, not on the layer.
+      // The up-facing layer itself below the rim ends the wall there (a block on a plate
+      // whose front face is too thin to show below the block).
       const ObjectPoint* below = nullptr;
-      bool other = false;
+      bool other = false, to_plane = false;
       for (int r = r0 + 1; r <= r0 + kColumnRows && r < grid_.rows && !below && !other; ++r) {
         const int cell = grid_.Cell(r, c0);
         if (!grid_.valid[cell]) continue;
         const int j = objects_.index_of_cell[cell];
         if (j < 0 || s_.member[j] != id) {
+          other = true;
+          if (j < 0) to_plane = MeetsPlaneAt(o.p_W, slope, cell);
+          break;
+        }
+        const ObjectPoint& q = objects_.points[j];
+        if (q.up_facing && q.p_W.z() <= h + kCutToleranceM && q.p_W.z() >= h - kBelowM) {
           other = true;
           break;
         }
@@ -681,6 +709,7 @@ class Splitter {
       }
       if (!below && !other) continue;
       ++walls;
+      if (to_plane) ++continued;
       if (!below) continue;
       const Eigen::Vector2f predicted = o.p_W.head<2>() + slope * (z - below->p_W.z());
       continued += (below->p_W.head<2>() - predicted).squaredNorm() <= xy2;
@@ -742,7 +771,7 @@ class Splitter {
       while (end < up_z.size() && up_z[end] - up_z[end - 1] <= kLayerGapM) ++end;
       const float h = up_z[(begin + end) / 2];
       if (static_cast<int>(end - begin) >= p_.surface_min_patch_points &&
-          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_split_part_height_m) {
+          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_split_base_height_m) {
         candidates.push_back(h);
       }
       begin = end;

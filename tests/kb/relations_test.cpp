@@ -233,15 +233,44 @@ TEST(OnRelation, NeedsFootprintsToOverlapNotJustTouch) {
 }
 
 TEST(OnRelation, PicksTheSupportWithTheSmallestGap) {
-  // A 20 cm plank (bottom at 7 cm) over a 6 cm cube (gap 1 cm) and a 7 cm tall box (gap 0).
-  const OrientedBox plank = Box({0, 0, 0.08}, {0.20, 0.06, 0.02});
-  const OrientedBox cube = Box(-0.07, 0, 0.03);
+  // A 20 cm plank (bottom at 7 cm) over a 6 cm cube (gap 1 cm) and a 7 cm tall box (gap 0),
+  // its centre (x = 0.05) over the tall box's contact (x in [0.04, 0.10]): it stands on the
+  // tall box alone, and a flat bottom on it does not touch the cube.
+  const OrientedBox plank = Box({0.05, 0, 0.08}, {0.20, 0.06, 0.02});
+  const OrientedBox cube = Box(-0.02, 0, 0.03);
   const OrientedBox tall = Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07});
   const Relations r =
       ComputeRelations({Object(1, cube), Object(2, tall), Object(3, plank)}, {}, RelationParams{});
   ASSERT_EQ(r.on.size(), 1u);
   EXPECT_EQ(r.on[0].top, 3);
   EXPECT_EQ(r.on[0].bottom, 2);
+  EXPECT_TRUE(r.on[0].stable);
+}
+
+TEST(OnRelation, WhatTheHighestSupportCannotHoldRestsOnTheLowerOneToo) {
+  // The plank centred between the two (x = 0): on the tall box alone its centre would lie
+  // 4 cm past the contact and it would tip; a still plank rests on the cube 1 cm lower too
+  // (box tops a centimetre apart within on_max_gap_m are one contact), and stands on both.
+  const OrientedBox plank = Box({0, 0, 0.08}, {0.20, 0.06, 0.02});
+  const OrientedBox cube = Box(-0.07, 0, 0.03);
+  const OrientedBox tall = Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07});
+  const Relations r =
+      ComputeRelations({Object(1, cube), Object(2, tall), Object(3, plank)}, {}, RelationParams{});
+  ASSERT_EQ(r.on.size(), 2u);
+  EXPECT_EQ(r.on[0].bottom, 1);
+  EXPECT_EQ(r.on[1].bottom, 2);
+  for (const OnRelation& on : r.on) {
+    EXPECT_EQ(on.top, 3);
+    EXPECT_TRUE(on.stable);
+  }
+  // Beyond on_max_gap_m the cube is no contact: on the tall box alone, unstable.
+  RelationParams tight;
+  tight.on_max_gap_m = 0.005;
+  const Relations apart =
+      ComputeRelations({Object(1, cube), Object(2, tall), Object(3, plank)}, {}, tight);
+  ASSERT_EQ(apart.on.size(), 1u);
+  EXPECT_EQ(apart.on[0].bottom, 2);
+  EXPECT_FALSE(apart.on[0].stable);
 }
 
 TEST(OnRelation, ABridgeRestsOnBothSupports) {
@@ -319,10 +348,10 @@ TEST(OnRelation, WhatAnObjectCarriesMovesItsCentreOfPressure) {
 }
 
 TEST(OnRelation, ALowerSupportWithinTheTieToleranceCountsToo) {
-  // The plank of PicksTheSupportWithTheSmallestGap over a cube whose top is 5 mm below the
-  // tall box's (within on_support_tie_m = 8 mm): on both.
-  const OrientedBox plank = Box({0, 0, 0.08}, {0.20, 0.06, 0.02});
-  const OrientedBox lower = Box({-0.07, 0, 0.0325}, {0.06, 0.06, 0.065});
+  // The plank of PicksTheSupportWithTheSmallestGap (standing on the tall box alone) over a
+  // cube whose top is 5 mm below the tall box's (within on_support_tie_m = 8 mm): on both.
+  const OrientedBox plank = Box({0.05, 0, 0.08}, {0.20, 0.06, 0.02});
+  const OrientedBox lower = Box({-0.02, 0, 0.0325}, {0.06, 0.06, 0.065});
   const OrientedBox tall = Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07});
   RelationParams params;
   EXPECT_EQ(ComputeRelations({Object(1, lower), Object(2, tall), Object(3, plank)}, {}, params)

@@ -71,6 +71,13 @@ struct WorldModelParams {
   /// does not keep it under the object believed on it (a phantom under a plate).
   double see_through_min_fraction = 0.5;
   int see_through_min_cells = 4;
+  /// A still scene is at rest: an object that no plane and none of its supports would
+  /// hold rests on what lies under it where the camera cannot see. An object under its
+  /// footprint whose top is lower than its bottom by more than RelationParams::on_max_gap_m
+  /// (and whose box is not its model's extent) is raised to that bottom when the camera
+  /// sees through under this fraction of the space between (cells with a reading), and
+  /// when the object is held up then. In [0, 1]; 0: never.
+  double hold_up_max_through_fraction = 0.2;
   /// A belief whose seen cells (at least explained_min_cells of them) another belief's
   /// surface explains as well, at this fraction or more, while that one explains more
   /// of the image, is no evidence of an object of its own (a piece of a plate read apart,

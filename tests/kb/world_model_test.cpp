@@ -9,6 +9,8 @@
 #include <initializer_list>
 #include <stdexcept>
 
+#include "scenecheck/kb/relations.h"
+
 namespace scenecheck::kb {
 namespace {
 
@@ -996,6 +998,81 @@ TEST(WorldModelValidation, RejectsBadParametersAndObservations) {
   v.depth = cv::Mat(480, 640, CV_16UC1, cv::Scalar(1000));
   EXPECT_THROW(kb.Update(Frame(0, {}, v)), std::invalid_argument);
   EXPECT_TRUE(kb.objects().empty());
+}
+
+// --- a still scene is at rest (HoldUp) -------------------------------------------------------
+
+OrientedBox Solid(double x, double y, double bottom_z, double sx, double sy, double sz) {
+  OrientedBox b;
+  b.center_W = Eigen::Vector3d(x, y, bottom_z + 0.5 * sz);
+  b.size_m = Eigen::Vector3d(sx, sy, sz);
+  return b;
+}
+
+// The depth image (metres along the optical axis, every pixel) of a world of solids, drawn
+// by the view model's z-buffer at a stride of 1; 0 where no solid is.
+cv::Mat DepthOf(const std::vector<OrientedBox>& world, const View& v) {
+  perception::ViewModelParams p;
+  p.stride_px = 1;
+  perception::ViewModel model(p);
+  return model.Compare(world, v.K, v.X_WC, cv::Mat()).depth.clone();
+}
+
+TEST(WorldModelHoldUp, ASupportWhoseTopIsHiddenReachesUpToWhatItCarries) {
+  // A 24 x 6 x 2 cm plank 10 cm above a floor slab, across two 6 cm wide supports 10 cm
+  // tall at y = +-0.09, seen from 1 m up at 45 deg. Segmentation read the left support
+  // only 2 cm tall (the rest of it hidden in that frame). On the right support
+  // alone the plank's centre lies 6 cm past the contact: it would tip. A still scene is
+  // at rest, so the KB raises the short support to the plank, where the camera sees its
+  // surface, and the plank rests on both, stable.
+  const Eigen::Isometry3d X_WC =
+      CameraPose({0.0, 0.0, 1.0}) *
+      Eigen::Isometry3d(Eigen::AngleAxisd(-45.0 * kDeg, Eigen::Vector3d::UnitX()));
+  View v = TestView(X_WC);
+  const OrientedBox floor = Solid(1.0, 0.0, -0.05, 2.0, 2.0, 0.05);
+  const OrientedBox plank = Solid(1.0, 0.0, 0.10, 0.06, 0.24, 0.02);
+  const OrientedBox right = Solid(1.0, -0.09, 0.0, 0.06, 0.06, 0.10);
+  const OrientedBox left = Solid(1.0, 0.09, 0.0, 0.06, 0.06, 0.10);
+  OrientedBox left_read = Solid(1.0, 0.09, 0.0, 0.06, 0.06, 0.02);
+  std::vector<SupportPlane> planes(1);  // the floor at z = 0
+  auto run = [&](const std::vector<OrientedBox>& world) {
+    v.depth = DepthOf(world, v);
+    Observation obs = Frame(0, {Segment(plank), Segment(right), Segment(left_read)}, v);
+    obs.planes = planes;
+    WorldModel kb;
+    kb.Update(obs);
+    return kb;
+  };
+  const WorldModel held = run({floor, plank, right, left});
+  ASSERT_EQ(held.objects().size(), 3u);
+  const OrientedBox& raised = held.objects()[2].box_W;
+  EXPECT_NEAR(raised.top_z(), 0.10, 1e-9);
+  EXPECT_NEAR(raised.bottom_z(), 0.0, 1e-9);
+  const Relations r = ComputeRelations(held.objects(), held.planes(), RelationParams{});
+  ASSERT_EQ(r.on.size(), 2u);
+  for (const OnRelation& on : r.on) EXPECT_TRUE(on.stable);
+
+  // Where the camera sees through the space between (the support really is 2 cm tall, and
+  // its top lies farther along the rays than that space by more than the view model's 5
+  // cm margin; a plank so placed would be falling), nothing is raised: on the right
+  // alone, unstable. (A gap under that margin cannot be told from a surface by the
+  // depth: there the model raises.)
+  const WorldModel falling = run({floor, plank, right, left_read});
+  ASSERT_EQ(falling.objects().size(), 3u);
+  EXPECT_NEAR(falling.objects()[2].box_W.top_z(), 0.02, 1e-9);
+  const Relations f = ComputeRelations(falling.objects(), falling.planes(), RelationParams{});
+  ASSERT_EQ(f.on.size(), 1u);
+  EXPECT_FALSE(f.on[0].stable);
+
+  // hold_up_max_through_fraction = 0 turns the model off.
+  WorldModelParams off;
+  off.hold_up_max_through_fraction = 0.0;
+  WorldModel kb(off);
+  v.depth = DepthOf({floor, plank, right, left}, v);
+  Observation obs = Frame(0, {Segment(plank), Segment(right), Segment(left_read)}, v);
+  obs.planes = planes;
+  kb.Update(obs);
+  EXPECT_NEAR(kb.objects()[2].box_W.top_z(), 0.02, 1e-9);
 }
 
 }  // namespace

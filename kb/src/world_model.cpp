@@ -741,11 +741,16 @@ bool HeldUp(const Relations& r, int id) {
                      [id](const OnRelation& on) { return on.top == id && on.stable; });
 }
 
+// Fixed: the space a support is raised through is free when no other belief takes more than
+// this share of it (box errors of a few mm take less; another object in it, far more).
+constexpr double kRaiseMaxTaken = 0.1;
+
 // The object under box whose top may reach up to box's bottom: lower than it by more than
 // the relations' gap, under its footprint, not at its model's extent; that top raised,
-// when the camera does not see through the space between (HoldUp).
-std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std::size_t k,
-                                       const OrientedBox& box, const View& view,
+// when no other belief fills the space between and the camera does not see through it
+// (HoldUp). i: the index of box's object.
+std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std::size_t i,
+                                       std::size_t k, const OrientedBox& box, const View& view,
                                        const WorldModelParams& params,
                                        perception::ViewModel* view_model) {
   const ObjectBelief& under = all[k];
@@ -759,6 +764,11 @@ std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std
   OrientedBox between = low;
   between.size_m.z() = box.bottom_z() - low.top_z();
   between.center_W.z() = low.top_z() + 0.5 * between.size_m.z();
+  const double volume = between.size_m.prod();
+  for (std::size_t j = 0; j < all.size(); ++j) {
+    if (j == i || j == k) continue;
+    if (IntersectionVolume(between, all[j].box_W) > kRaiseMaxTaken * volume) return std::nullopt;
+  }
   std::vector<OrientedBox> solids = BoxesOf(all);
   solids.push_back(between);
   const perception::SolidView& seen =
@@ -793,7 +803,7 @@ void HoldUp(std::vector<ObjectBelief>* objects, const std::vector<SupportPlane>&
     for (std::size_t k = 0; k < all.size(); ++k) {
       if (k == i) continue;
       const std::optional<OrientedBox> raised =
-          RaisedUnder(all, k, all[i].box_W, view, params, view_model);
+          RaisedUnder(all, i, k, all[i].box_W, view, params, view_model);
       if (!raised) continue;
       before.emplace_back(k, all[k].box_W);
       all[k].box_W = *raised;

@@ -113,8 +113,8 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(noise_sigmas) && noise_sigmas >= 0.0, "noise_sigmas", ">= 0", noise_sigmas);
   Require(std::isfinite(min_split_part_height_m) && min_split_part_height_m > 0.0,
           "min_split_part_height_m", "> 0", min_split_part_height_m);
-  Require(std::isfinite(min_split_base_height_m) && min_split_base_height_m > 0.0,
-          "min_split_base_height_m", "> 0", min_split_base_height_m);
+  Require(std::isfinite(min_plate_height_m) && min_plate_height_m > 0.0,
+          "min_plate_height_m", "> 0", min_plate_height_m);
   Require(min_part_points >= 1, "min_part_points", ">= 1", min_part_points);
   Require(colour_min_saturation >= 0.0 && colour_min_saturation <= 1.0, "colour_min_saturation",
           "in [0, 1]", colour_min_saturation);

@@ -46,7 +46,7 @@ const std::vector<Field<perception::SegmentParams>>& SegFields() {
       {"depth_sigma_per_m2", &perception::SegmentParams::depth_sigma_per_m2},
       {"noise_sigmas", &perception::SegmentParams::noise_sigmas},
       {"min_split_part_height_m", &perception::SegmentParams::min_split_part_height_m},
-      {"min_split_base_height_m", &perception::SegmentParams::min_split_base_height_m},
+      {"min_plate_height_m", &perception::SegmentParams::min_plate_height_m},
       {"min_part_points", &perception::SegmentParams::min_part_points},
       {"colour_min_saturation", &perception::SegmentParams::colour_min_saturation},
       {"colour_min_value", &perception::SegmentParams::colour_min_value},

@@ -72,8 +72,9 @@ struct SegmentParams {
   // Splitting touching objects.
   double min_split_part_height_m = 0.02;   ///< both parts of a horizontal cut at least this tall
   /// ... but the part below a cut at an up-facing surface where the walls above end (a
-  /// plate under a block): at least this tall
-  double min_split_base_height_m = 0.01;
+  /// plate under a block) at least this tall (a stack of two colours keeps the former:
+  /// a shaded band at an object's foot is no plate)
+  double min_plate_height_m = 0.01;
   int min_part_points = 12;                ///< smaller parts of a split cluster are dropped
   double colour_min_saturation = 0.25;     ///< below this (HSV S in [0, 1]) a pixel is grey
   double colour_min_value = 0.12;          ///< below this (HSV V in [0, 1]) a pixel is dark grey

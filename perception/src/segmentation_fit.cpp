@@ -51,9 +51,6 @@ constexpr int kMaxUnknownPx = 2;
 constexpr float kRestXyM = 0.02f;
 // A foot (kLowBandM) over another part's extent lies within this of it (BehindNotOn).
 constexpr float kOverExtentM = 0.01f;
-// A part within the support gap of its plane stands on a plate under it when at least
-// this share of its foot lies over the plate's extent (FootOver).
-constexpr double kFootOverFraction = 0.7;
 // Samples along the reach of a part whose top is not seen (FindRests).
 constexpr int kReachSteps = 4;
 
@@ -167,6 +164,7 @@ class Fitter {
   std::optional<Detection> Fit(const Part& part) const {
     if (static_cast<int>(part.members->size()) < p_.min_part_points) return std::nullopt;
     if (part.weak && part.on.empty()) return std::nullopt;
+    if (OnAnotherPlane(part)) return std::nullopt;
     float bottom;
     if (part.on_plane) {
       bottom = part.plane_z;
@@ -337,27 +335,16 @@ class Fitter {
   // l's points lie under u's xy extent. Tested on all pairs of the frame, not only on
   // touching ones: an upper block set back or overhanging hides the top it stands on and
   // the seam, and may even be a cluster of its own. Weak parts neither rest on others nor
-  // hold them; with on_weak, they hold the parts that rest on nothing else. A part whose
-  // foot is within the support gap of its plane stands on a plate between them instead
-  // when its foot lies over the plate (FootOver) and the plate's top is seen: solids do
-  // not pass through each other.
+  // hold them; with on_weak, they hold the parts that rest on nothing else.
   void FindRests(bool on_weak, std::vector<Part>* parts) const {
     const int n = static_cast<int>(parts->size());
     const Eigen::Vector2f cam_xy = t_.head<2>();
     for (int u = 0; u < n; ++u) {
-      Part& up = (*parts)[u];
-      if (up.weak || (on_weak && (up.rests || up.on_plane))) continue;
+      const Part& up = (*parts)[u];
+      if (up.on_plane || up.weak || (on_weak && up.rests)) continue;
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
         if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;
-        if (up.on_plane) {
-          if (low.has_top_patch && low.max_z - up.plane_z >= p_.min_plate_height_m &&
-              FootOver(up, low)) {
-            up.on_plane = false;
-            Rest(u, l, parts);
-          }
-          continue;
-        }
         // When l's top is not seen, or only a sliver of it at its front edge (a top at a
         // grazing angle that the sensor does not read), l may reach back from its
         // visible front as far as it is wide (as CompleteDepth assumes).
@@ -408,21 +395,6 @@ class Fitter {
   // another touches its top, and some of its foot is seen there, however it overhangs),
   // and what lies just under them in the image is nearer (l hides u's foot). A pin
   // behind a box shows only its upper half, whose lowest points are at the box's top.
-  // Whether at least kFootOverFraction of u's lowest points (kLowBandM) lie over l's xy
-  // extent (within kOverExtentM).
-  bool FootOver(const Part& up, const Part& low) const {
-    int foot = 0, over = 0;
-    for (int i : *up.members) {
-      const ObjectPoint& o = objects_.points[i];
-      if (o.p_W.z() > up.min_z + kLowBandM) continue;
-      ++foot;
-      const Eigen::Vector2f q = o.p_W.head<2>();
-      over += (q.array() >= low.xy_min.array() - kOverExtentM).all() &&
-              (q.array() <= low.xy_max.array() + kOverExtentM).all();
-    }
-    return foot > 0 && over >= kFootOverFraction * foot;
-  }
-
   bool BehindNotOn(const Part& up, const Part& low) const {
     for (int i : *up.members) {
       const ObjectPoint& o = objects_.points[i];

@@ -789,14 +789,6 @@ class Splitter {
       parts->push_back(std::move(piece));
       return;
     }
-    // What is too wide to be an object (a table's side, furniture) is not cut into
-    // object-sized pieces; fitting drops it whole.
-    Eigen::Vector2f lo, hi;
-    XyBounds(piece, &lo, &hi);
-    if ((hi - lo).maxCoeff() > p_.max_object_size_m) {
-      parts->push_back(std::move(piece));
-      return;
-    }
     float min_z = std::numeric_limits<float>::infinity();
     std::vector<float> up_z, all_z;
     all_z.reserve(piece.size());
@@ -814,25 +806,14 @@ class Splitter {
     const float bottom = Bottom(piece, min_z, [&](int j) { return s_.member[j] == id; });
     std::sort(up_z.begin(), up_z.end());
 
-    // Horizontal layers of up-facing points, highest first. A layer level with a support
-    // plane is that support seen past its hull (a table's near edge over the floor), not
-    // an object's top.
-    Eigen::Vector2f centre = Eigen::Vector2f::Zero();
-    for (int i : piece) centre += objects_.points[i].p_W.head<2>();
-    centre /= static_cast<float>(piece.size());
-    const auto level_with_plane = [&](float h) {
-      return std::any_of(planes_.begin(), planes_.end(), [&](const PlaneF& plane) {
-        return std::abs(plane.HeightAt(centre.x(), centre.y()) - h) <= p_.plane_distance_m;
-      });
-    };
+    // Horizontal layers of up-facing points, highest first.
     std::vector<float> candidates;
     for (std::size_t begin = 0; begin < up_z.size();) {
       std::size_t end = begin + 1;
       while (end < up_z.size() && up_z[end] - up_z[end - 1] <= kLayerGapM) ++end;
       const float h = up_z[(begin + end) / 2];
       if (static_cast<int>(end - begin) >= p_.surface_min_patch_points &&
-          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_plate_height_m &&
-          !level_with_plane(h)) {
+          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_plate_height_m) {
         candidates.push_back(h);
       }
       begin = end;

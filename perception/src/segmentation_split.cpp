@@ -13,7 +13,6 @@
 #include <functional>
 #include <limits>
 #include <numeric>
-#include <optional>
 #include <vector>
 
 #include "segmentation_internal.h"
@@ -27,10 +26,6 @@ constexpr int kWindow = 2;
 constexpr float kLayerGapM = 0.005f;
 // Points of the cut band belong to the lower part only when up-facing (its top surface).
 constexpr float kCutToleranceM = 0.004f;
-// An underside (UndersideHeight): the plane read below a wall's lower edge at least this
-// much farther from the camera than the edge, at kUndersideMinPoints edges or more.
-constexpr float kUndersideBehindM = 0.03f;
-constexpr int kUndersideMinPoints = 8;
 // The rim of the part above a cut: its lowest points, this tall.
 constexpr float kRimHeightM = 0.015f;
 // A rim point continues down when the piece's point below it in its column lies within
@@ -651,54 +646,17 @@ class Splitter {
   // its object threshold of a plane) where a wall through p_W with this slope (xy per z)
   // reaches down to it, within kContinuationXyM.
   bool MeetsPlaneAt(const Eigen::Vector3f& p_W, const Eigen::Vector2f& slope, int cell) const {
-    if (!OnAPlane(cell)) return false;
-    const Eigen::Vector3f& q = grid_.p_W[cell];
-    const Eigen::Vector2f predicted = p_W.head<2>() + slope * (p_W.z() - q.z());
-    return (q.head<2>() - predicted).squaredNorm() <= kContinuationXyM * kContinuationXyM;
-  }
-
-  // The height of an underside the camera sees below: the lower edges of the piece's
-  // walls under which, in the image, the support plane is read farther away than the edge
-  // (by kUndersideBehindM; a wall standing on the plane meets it at its foot instead), at
-  // least min_plate_height_m above the plane. The top of a bridge across two supports,
-  // whose tops it hides: under its middle the camera sees the table behind. The median
-  // of those edges when at least kUndersideMinPoints of them agree within kLayerGapM.
-  std::optional<float> UndersideHeight(const PointSet& piece, int id) const {
-    std::vector<float> edges;
-    const Eigen::Vector3f& camera = objects_.connected.camera_W;
-    for (int i : piece) {
-      const ObjectPoint& o = objects_.points[i];
-      if (o.up_facing || planes_[o.plane].SignedDistance(o.p_W) < p_.min_plate_height_m) continue;
-      const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
-      for (int r = r0 + 1; r <= r0 + kColumnRows && r < grid_.rows; ++r) {
-        const int cell = grid_.Cell(r, c0);
-        if (!grid_.valid[cell]) continue;
-        const int j = objects_.index_of_cell[cell];
-        if (j >= 0 && s_.member[j] == id) break;  // the piece goes on below: no edge
-        if (j < 0 && OnAPlane(cell) &&
-            (grid_.p_W[cell] - camera).norm() > (o.p_W - camera).norm() + kUndersideBehindM) {
-          edges.push_back(o.p_W.z());
-        }
-        break;
-      }
-    }
-    if (static_cast<int>(edges.size()) < kUndersideMinPoints) return std::nullopt;
-    std::nth_element(edges.begin(), edges.begin() + edges.size() / 2, edges.end());
-    const float h = edges[edges.size() / 2];
-    const auto agree = std::count_if(edges.begin(), edges.end(),
-                                     [h](float z) { return std::abs(z - h) <= kLayerGapM; });
-    if (agree < kUndersideMinPoints) return std::nullopt;
-    return h;
-  }
-
-  // Whether the grid cell's reading lies on a support plane (within its object threshold).
-  bool OnAPlane(int cell) const {
     const Eigen::Vector3f& q = grid_.p_W[cell];
     const float threshold = std::max(static_cast<float>(p_.min_height_above_plane_m),
                                      static_cast<float>(p_.noise_sigmas) * grid_.height_sigma_m[cell]);
-    return std::any_of(planes_.begin(), planes_.end(), [&](const PlaneF& plane) {
-      return std::abs(plane.SignedDistance(q)) <= threshold;
-    });
+    for (const PlaneF& plane : planes_) {
+      if (std::abs(plane.SignedDistance(q)) > threshold) continue;
+      const Eigen::Vector2f predicted = p_W.head<2>() + slope * (p_W.z() - q.z());
+      if ((q.head<2>() - predicted).squaredNorm() <= kContinuationXyM * kContinuationXyM) {
+        return true;
+      }
+    }
+    return false;
   }
 
   double Continuation(const PointSet& piece, int id, float h) const {
@@ -828,28 +786,13 @@ class Splitter {
       seams.assign(1, h);
       break;
     }
-    // An underside seen from below its edge is a cut by itself: what lies under it, but
-    // for its own lower edge, is another object (what it stands on).
-    bool underside = false;
-    if (seams.empty()) {
-      const std::optional<float> u = UndersideHeight(piece, id);
-      if (u && max_z - *u >= p_.min_plate_height_m && *u - bottom >= p_.min_split_part_height_m) {
-        seams.assign(1, *u - kCutToleranceM);
-        underside = true;
-      }
-    }
     if (!seams.empty()) {
       const float h = seams.front();
       PointSet lower, upper;
       for (int i : piece) {
         const ObjectPoint& o = objects_.points[i];
-        const bool in_lower =
-            o.p_W.z() < h || (!underside && o.up_facing && o.p_W.z() <= h + kCutToleranceM);
+        const bool in_lower = o.p_W.z() < h || (o.up_facing && o.p_W.z() <= h + kCutToleranceM);
         (in_lower ? lower : upper).push_back(i);
-      }
-      if (underside && static_cast<int>(lower.size()) < 2 * p_.min_part_points) {
-        parts->push_back(std::move(piece));
-        return;
       }
       for (PointSet* side : {&lower, &upper}) {
         std::vector<PointSet> comps;

@@ -232,15 +232,17 @@ TEST(OnRelation, NeedsFootprintsToOverlapNotJustTouch) {
   EXPECT_FALSE(OnGap(Box(0.1, 0, 0.09), Box(0, 0, 0.03), params).has_value());    // DC
 }
 
+// A 20 cm plank (id 3, bottom at 7 cm, centred at x = plank_x) over a 6 cm cube (id 1,
+// at x = cube_x: gap 1 cm) and a 7 cm tall box (id 2, at x = 0.07: gap 0).
+std::vector<ObjectBelief> PlankOverCubeAndTallBox(double plank_x, double cube_x) {
+  return {Object(1, Box(cube_x, 0, 0.03)), Object(2, Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07})),
+          Object(3, Box({plank_x, 0, 0.08}, {0.20, 0.06, 0.02}))};
+}
+
 TEST(OnRelation, PicksTheSupportWithTheSmallestGap) {
-  // A 20 cm plank (bottom at 7 cm) over a 6 cm cube (gap 1 cm) and a 7 cm tall box (gap 0),
-  // its centre (x = 0.05) over the tall box's contact (x in [0.04, 0.10]): it stands on the
-  // tall box alone, and a flat bottom on it does not touch the cube.
-  const OrientedBox plank = Box({0.05, 0, 0.08}, {0.20, 0.06, 0.02});
-  const OrientedBox cube = Box(-0.02, 0, 0.03);
-  const OrientedBox tall = Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07});
-  const Relations r =
-      ComputeRelations({Object(1, cube), Object(2, tall), Object(3, plank)}, {}, RelationParams{});
+  // The plank's centre (x = 0.05) over the tall box's contact (x in [0.04, 0.10]): it
+  // stands on the tall box alone, and a flat bottom on it does not touch the cube.
+  const Relations r = ComputeRelations(PlankOverCubeAndTallBox(0.05, -0.02), {}, RelationParams{});
   ASSERT_EQ(r.on.size(), 1u);
   EXPECT_EQ(r.on[0].top, 3);
   EXPECT_EQ(r.on[0].bottom, 2);
@@ -251,11 +253,8 @@ TEST(OnRelation, WhatTheHighestSupportCannotHoldRestsOnTheLowerOneToo) {
   // The plank centred between the two (x = 0): on the tall box alone its centre would lie
   // 4 cm past the contact and it would tip; a still plank rests on the cube 1 cm lower too
   // (box tops a centimetre apart within on_max_gap_m are one contact), and stands on both.
-  const OrientedBox plank = Box({0, 0, 0.08}, {0.20, 0.06, 0.02});
-  const OrientedBox cube = Box(-0.07, 0, 0.03);
-  const OrientedBox tall = Box({0.07, 0, 0.035}, {0.06, 0.06, 0.07});
-  const Relations r =
-      ComputeRelations({Object(1, cube), Object(2, tall), Object(3, plank)}, {}, RelationParams{});
+  const std::vector<ObjectBelief> objects = PlankOverCubeAndTallBox(0.0, -0.07);
+  const Relations r = ComputeRelations(objects, {}, RelationParams{});
   ASSERT_EQ(r.on.size(), 2u);
   EXPECT_EQ(r.on[0].bottom, 1);
   EXPECT_EQ(r.on[1].bottom, 2);
@@ -266,8 +265,7 @@ TEST(OnRelation, WhatTheHighestSupportCannotHoldRestsOnTheLowerOneToo) {
   // Beyond on_max_gap_m the cube is no contact: on the tall box alone, unstable.
   RelationParams tight;
   tight.on_max_gap_m = 0.005;
-  const Relations apart =
-      ComputeRelations({Object(1, cube), Object(2, tall), Object(3, plank)}, {}, tight);
+  const Relations apart = ComputeRelations(objects, {}, tight);
   ASSERT_EQ(apart.on.size(), 1u);
   EXPECT_EQ(apart.on[0].bottom, 2);
   EXPECT_FALSE(apart.on[0].stable);

@@ -27,6 +27,14 @@ void Compare(FrameRecord* rec) {
   rec->agreement = both.empty() ? 1.0 : common / static_cast<double>(both.size());
 }
 
+// The box fields that object and detection records share.
+template <typename Record>
+void SetBox(const perception::OrientedBox& box_W, Record* r) {
+  r->xyz_m = box_W.center_W;
+  r->size_m = box_W.size_m;
+  r->yaw_rad = box_W.yaw_rad;
+}
+
 }  // namespace
 
 Naming::Naming(const std::vector<kb::ObjectBelief>& believed,
@@ -68,9 +76,7 @@ FrameRecord MakeFrameRecord(int step, const Stack& stack, const Naming& naming,
     o.type = b.type;
     o.colour = b.colour;
     o.confidence = b.confidence;
-    o.xyz_m = b.box_W.center_W;
-    o.size_m = b.box_W.size_m;
-    o.yaw_rad = b.box_W.yaw_rad;
+    SetBox(b.box_W, &o);
     rec.objects.push_back(std::move(o));
   }
   for (const sim::ObjectState& t : capture.objects) {
@@ -94,9 +100,7 @@ FrameRecord MakeFrameRecord(int step, const Stack& stack, const Naming& naming,
     r.type = d.type;
     r.colour = d.colour;
     r.similarity = d.similarity;
-    r.xyz_m = d.box_W.center_W;
-    r.size_m = d.box_W.size_m;
-    r.yaw_rad = d.box_W.yaw_rad;
+    SetBox(d.box_W, &r);
     r.points = d.num_points;
     r.roi_px = {d.roi.x, d.roi.y, d.roi.width, d.roi.height};
     r.segment = d.from.segment;

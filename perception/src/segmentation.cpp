@@ -141,6 +141,8 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(occluded_merge_max_gap_m) && occluded_merge_max_gap_m >= 0.0,
           "occluded_merge_max_gap_m", ">= 0", occluded_merge_max_gap_m);
   Require(occluded_merge_colour >= 0, "occluded_merge_colour", ">= 0", occluded_merge_colour);
+  Require(std::isfinite(occluded_merge_printed_spread) && occluded_merge_printed_spread >= 0.0,
+          "occluded_merge_printed_spread", ">= 0", occluded_merge_printed_spread);
   Require(std::isfinite(occluded_merge_hidden_m) && occluded_merge_hidden_m >= 0.0,
           "occluded_merge_hidden_m", ">= 0", occluded_merge_hidden_m);
   Require(interpenetration_fraction > 0.0 && interpenetration_fraction <= 1.0,
@@ -990,7 +992,10 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   internal::FitParts(ws.parts, ws.part_weak, ws.grid, objects, ws.planes, frame, p, &ws.split,
                      &result.objects);
   internal::MergeInterpenetrating(frame, p, &result.objects);
-  internal::MergeOccludedParts(frame, p, &result.objects);
+  // A part between two that were joined lies in the joined box: it is a piece of them.
+  if (internal::MergeOccludedParts(frame, p, &result.objects)) {
+    internal::MergeInterpenetrating(frame, p, &result.objects);
+  }
   for (std::size_t i = 0; i < result.objects.size(); ++i) {
     result.objects[i].from.segment = static_cast<int>(i);
   }

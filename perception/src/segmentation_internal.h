@@ -272,9 +272,10 @@ void FitParts(const std::vector<PointSet>& parts, const std::vector<std::uint8_t
 
 /// Joins detections that are two parts of one object split in the image by something
 /// nearer (segmentation_merge.cpp): same support and top, aligned footprints and one
-/// colour (SegmentParams::occluded_merge_*), and the space between them hidden from the
-/// camera in the frame's depth. The joined box spans both, in the first one's yaw.
-void MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
+/// colour or both printed (SegmentParams::occluded_merge_*), and the space between them
+/// hidden from the camera in the frame's depth. The joined box spans both, in the first
+/// one's yaw. Returns whether any were joined.
+bool MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
                         std::vector<Detection>* objects);
 
 /// Joins detections one of which has most of its seen points inside the other's box

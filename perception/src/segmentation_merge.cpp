@@ -1,15 +1,16 @@
 // Parts of one object that something nearer splits in the image (a box behind a pin shows
 // a piece on either side of it) are clusters of their own: nothing joins them in the
 // point cloud. They are joined again when they look like one object cut in two (same
-// support and top, aligned footprints, one colour) and the space between them is hidden
-// from the camera: where the depth image could have shown it empty, it shows something
-// nearer.
+// support and top, aligned footprints, one colour or both printed) and the space between
+// them is hidden from the camera: where the joined object would be seen, the depth image
+// shows it or something in front of it, never what lies behind it.
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 
+#include "scenecheck/perception/view_model.h"
 #include "segmentation_internal.h"
 
 namespace scenecheck::perception::internal {
@@ -26,6 +27,10 @@ constexpr int kSampleStridePx = 2;
 // table or the background, not something nearer than the parts).
 constexpr int kMinGapSamples = 3;
 constexpr double kMaxSeenFraction = 0.1;
+// The colour spread of a part is read from its pixels at least this bright (the sum of
+// R, G and B: chromaticity is noise in the dark), and only from this many of them.
+constexpr int kMinChromaBrightness = 150;
+constexpr int kMinChromaSamples = 20;
 
 struct Interval {
   double lo = std::numeric_limits<double>::infinity();
@@ -81,6 +86,47 @@ Detection Union(const Detection& a, const Detection& b, const OrientedBox& box) 
   return out;
 }
 
+// How much a part's colour varies, shade aside: the standard deviation of the rg
+// chromaticity (r = R / (R + G + B), the same for g) of its bright pixels, those of its
+// region whose points lie in its box. 0 when too few pixels are bright.
+double ChromaSpread(const Detection& d, const RgbdFrame& frame) {
+  const cv::Rect roi = d.roi & cv::Rect(0, 0, frame.depth().cols, frame.depth().rows);
+  double sum[2] = {0, 0}, sum_sq = 0.0;
+  int n = 0;
+  for (int v = roi.y; v < roi.y + roi.height; v += kSampleStridePx) {
+    for (int u = roi.x; u < roi.x + roi.width; u += kSampleStridePx) {
+      const float z = frame.depth().at<float>(v, u);
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      const cv::Vec3b c = frame.rgb().at<cv::Vec3b>(v, u);
+      const int brightness = c[0] + c[1] + c[2];
+      if (brightness < kMinChromaBrightness) continue;
+      if (!d.box_W.Contains(frame.X_WC() * frame.K().Backproject(u, v, z), 0.005)) continue;
+      for (int k = 0; k < 2; ++k) {
+        const double x = static_cast<double>(c[2 - k]) / brightness;  // BGR: r, then g
+        sum[k] += x;
+        sum_sq += x * x;
+      }
+      ++n;
+    }
+  }
+  if (n < kMinChromaSamples) return 0.0;
+  const double mean_sq = (sum[0] * sum[0] + sum[1] * sum[1]) / (static_cast<double>(n) * n);
+  return std::sqrt(std::max(0.0, sum_sq / n - mean_sq));
+}
+
+// Whether a and b may be of one colour: their mean colours agree, or both are printed,
+// where two pieces of one print may show any two of its colours.
+bool ColoursMayAgree(const Detection& a, const Detection& b, const RgbdFrame& frame,
+                     const SegmentParams& p) {
+  bool agree = true;
+  for (int ch = 0; ch < 3; ++ch) {
+    agree = agree && std::abs(static_cast<int>(a.mean_rgb[ch]) -
+                              static_cast<int>(b.mean_rgb[ch])) <= p.occluded_merge_colour;
+  }
+  return agree || (ChromaSpread(a, frame) >= p.occluded_merge_printed_spread &&
+                   ChromaSpread(b, frame) >= p.occluded_merge_printed_spread);
+}
+
 // The two parts joined (box in a's yaw), when they may be one object; none otherwise.
 std::optional<Detection> Joined(const Detection& a, const Detection& b, const RgbdFrame& frame,
                                 const SegmentParams& p) {
@@ -92,12 +138,6 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
   }
   if (std::abs(std::remainder(A.yaw_rad - B.yaw_rad, kQuarterTurnRad)) > p.occluded_merge_yaw_rad) {
     return std::nullopt;
-  }
-  for (int ch = 0; ch < 3; ++ch) {
-    if (std::abs(static_cast<int>(a.mean_rgb[ch]) - static_cast<int>(b.mean_rgb[ch])) >
-        p.occluded_merge_colour) {
-      return std::nullopt;
-    }
   }
   bool too_large = false;
   const OrientedBox box = UnionBox(A, B, p.max_object_size_m, &too_large);
@@ -120,8 +160,11 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
     }
   }
   if (gap_px * near_z / frame.K().fx() > p.occluded_merge_max_gap_m) return std::nullopt;
+  if (!ColoursMayAgree(a, b, frame, p)) return std::nullopt;
 
-  // The space between them in the image: does something nearer hide it?
+  // The space between them in the image, where the joined object would be seen: does the
+  // camera see through it? A reading no farther than the joined box's near surface is
+  // something in front of it (an occluder, or what rests on it) or the object itself.
   const cv::Mat& depth = frame.depth();
   const int col0 = std::min(ra.x + ra.width, rb.x + rb.width), col1 = std::max(ra.x, rb.x);
   int hidden = 0, seen = 0;
@@ -129,11 +172,9 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
     for (int col = col0; col < col1; col += kSampleStridePx) {
       const float z = depth.at<float>(row, col);
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
-      if (z < near_z - p.occluded_merge_hidden_m) {
-        ++hidden;
-      } else {
-        ++seen;
-      }
+      const double entry = EntryDepth(box, frame.K(), frame.X_WC(), col, row);
+      if (entry < 0.0) continue;  // the joined object is not there
+      (z <= entry + p.occluded_merge_hidden_m ? hidden : seen)++;
     }
   }
   const int n = hidden + seen;
@@ -224,10 +265,11 @@ void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,
   }
 }
 
-void MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
+bool MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
                         std::vector<Detection>* objects) {
-  if (!params.merge_occluded_parts) return;
+  if (!params.merge_occluded_parts) return false;
   std::vector<Detection>& d = *objects;
+  const std::size_t before = d.size();
   bool merged = true;
   while (merged) {
     merged = false;
@@ -241,6 +283,7 @@ void MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
       }
     }
   }
+  return d.size() < before;
 }
 
 }  // namespace scenecheck::perception::internal

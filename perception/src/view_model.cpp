@@ -197,6 +197,15 @@ void ViewModelParams::Validate() const {
 
 ViewModel::ViewModel(ViewModelParams params) : params_(params) { params_.Validate(); }
 
+double EntryDepth(const OrientedBox& box, const CameraIntrinsics& K, const Eigen::Isometry3d& X_WC,
+                  double u, double v) {
+  const Eigen::Matrix3d R_BW =
+      Eigen::AngleAxisd(-box.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d o_B = R_BW * (X_WC.translation() - box.center_W);
+  const Eigen::Vector3d d_B = R_BW * (X_WC.linear() * K.Backproject(u, v, 1.0));
+  return Entry(o_B, d_B, 0.5 * box.size_m.cwiseMax(0.0));
+}
+
 const ViewComparison& ViewModel::Compare(const std::vector<OrientedBox>& solids,
                                          const CameraIntrinsics& K, const Eigen::Isometry3d& X_WC,
                                          const cv::Mat& observed_depth) {

@@ -464,6 +464,50 @@ TEST(SegmentTest, BoxSplitInTheImageByANearerPostIsOneDetection) {
   ExpectBoxNear(Nearest(result.objects, BoxCentre(post)), post, 0.015, 0.015);
 }
 
+// A 12 x 24 x 10 cm box at (1.45, 0) behind a 4 x 4 x 30 cm post, its halves (y < 0 and
+// y > 0) given their own colours, striped when several: a print whose two visible pieces
+// show different colours.
+TestScene BoxHalvesBehindAPost(std::vector<raycast::Rgb> left, std::vector<raycast::Rgb> right) {
+  TestScene scene = TableScene();
+  for (int side : {-1, 1}) {
+    BoxShape half;
+    half.bottom_center_W = Eigen::Vector3d(1.45, side * 0.06, kTableTopZ);
+    half.size_m = Eigen::Vector3d(0.12, 0.12, 0.10);
+    half.colours = side < 0 ? left : right;
+    half.stripe_m = half.colours.size() > 1 ? 0.015 : 0.0;
+    scene.boxes.push_back(half);
+  }
+  BoxShape post;
+  post.bottom_center_W = Eigen::Vector3d(1.20, 0.0, kTableTopZ);
+  post.size_m = Eigen::Vector3d(0.04, 0.04, 0.30);
+  post.colours = {raycast::Rgb{240, 240, 240}};
+  scene.boxes.push_back(post);
+  return scene;
+}
+
+TEST(SegmentTest, APrintedBoxSplitByANearerPostIsOneDetectionThoughItsPiecesDifferInColour) {
+  // Red and yellow stripes on one side of the post, green and blue on the other: the
+  // pieces' mean colours differ by far more than occluded_merge_colour, but a print's
+  // pieces may show any of its colours.
+  const RgbdFrame frame = RenderScene(BoxHalvesBehindAPost({kRed, kYellow}, {kGreen, kBlue}));
+  SegmentParams colours_agree;
+  colours_agree.occluded_merge_printed_spread = 1.0;
+  EXPECT_EQ(Segment(frame, colours_agree).objects.size(), 3u);
+
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 2u);
+  const Detection& d = Nearest(result.objects, Eigen::Vector3d(1.45, 0.0, kTableTopZ + 0.05));
+  EXPECT_NEAR(SortedFootprint(d.box_W.size_m).y(), 0.24, 0.015);
+  EXPECT_NEAR(d.box_W.center_W.y(), 0.0, 0.01);
+}
+
+TEST(SegmentTest, PiecesOfTwoColoursEachUniformBehindAPostStayTwo) {
+  // The same geometry, a blue half and a red one: colours that do not vary within a
+  // piece say that the pieces are two objects.
+  const SegmentResult result = Segment(RenderScene(BoxHalvesBehindAPost({kBlue}, {kRed})));
+  EXPECT_EQ(result.objects.size(), 3u);
+}
+
 TEST(SegmentTest, AnOpenTrayIsOneObjectThoughItsInsideAndOutsideMeetOnlyAtItsRim) {
   // A 16 x 20 x 9 cm tray with 4 mm walls, open at the top: the camera sees the inside
   // of its far wall above its near wall, and the two meet only along the thin side rims.

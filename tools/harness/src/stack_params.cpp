@@ -64,6 +64,8 @@ const std::vector<Field<perception::SegmentParams>>& SegFields() {
       {"occluded_merge_yaw_rad", &perception::SegmentParams::occluded_merge_yaw_rad},
       {"occluded_merge_max_gap_m", &perception::SegmentParams::occluded_merge_max_gap_m},
       {"occluded_merge_colour", &perception::SegmentParams::occluded_merge_colour},
+      {"occluded_merge_printed_spread",
+       &perception::SegmentParams::occluded_merge_printed_spread},
       {"occluded_merge_hidden_m", &perception::SegmentParams::occluded_merge_hidden_m},
       {"merge_interpenetrating", &perception::SegmentParams::merge_interpenetrating},
       {"interpenetration_fraction", &perception::SegmentParams::interpenetration_fraction},

@@ -95,13 +95,17 @@ struct SegmentParams {
   /// pin) are joined: bottoms and tops within occluded_merge_height_m, footprints aligned
   /// within occluded_merge_yaw_rad (modulo a quarter turn) and at most
   /// occluded_merge_max_gap_m apart, mean colours within occluded_merge_colour per
-  /// channel, and the space between them hidden: the depth image nearer than it by
-  /// occluded_merge_hidden_m wherever it was read.
+  /// channel unless both parts are printed (the rg chromaticity of their bright pixels
+  /// varies by at least occluded_merge_printed_spread, a standard deviation: two pieces
+  /// of one print show different colours; 1 or more: colours always agree), and the space
+  /// between them hidden: where the joined box would be seen, the depth image is no
+  /// farther than its near surface plus occluded_merge_hidden_m (in front of it, or on it).
   bool merge_occluded_parts = true;
   double occluded_merge_height_m = 0.015;
   double occluded_merge_yaw_rad = 0.17;
   double occluded_merge_max_gap_m = 0.12;
   int occluded_merge_colour = 30;
+  double occluded_merge_printed_spread = 0.03;
   double occluded_merge_hidden_m = 0.03;
   /// Two solids share no volume: of two segments, when at least interpenetration_fraction
   /// of the seen points of one lie inside the other's box (interpenetration_depth_m in

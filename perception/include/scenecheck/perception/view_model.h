@@ -72,6 +72,12 @@ struct ViewComparison {
   std::vector<SolidView> solids;  ///< one per input solid, in input order
 };
 
+/// The depth (m, along the optical axis) at which the ray of pixel (u, v) enters box, the
+/// first surface of it the camera would see there; negative when the ray misses the box
+/// (or starts inside it). For a few rays; Compare draws whole silhouettes.
+double EntryDepth(const OrientedBox& box, const CameraIntrinsics& K, const Eigen::Isometry3d& X_WC,
+                  double u, double v);
+
 /// Draws solids and compares them with an observed depth image. Keeps its scratch
 /// images between calls (one per thread).
 class ViewModel {

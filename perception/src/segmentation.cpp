@@ -141,8 +141,8 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(occluded_merge_max_gap_m) && occluded_merge_max_gap_m >= 0.0,
           "occluded_merge_max_gap_m", ">= 0", occluded_merge_max_gap_m);
   Require(occluded_merge_colour >= 0, "occluded_merge_colour", ">= 0", occluded_merge_colour);
-  Require(std::isfinite(occluded_merge_printed_spread) && occluded_merge_printed_spread >= 0.0,
-          "occluded_merge_printed_spread", ">= 0", occluded_merge_printed_spread);
+  Require(std::isfinite(printed_chroma_spread) && printed_chroma_spread >= 0.0,
+          "printed_chroma_spread", ">= 0", printed_chroma_spread);
   Require(std::isfinite(occluded_merge_hidden_m) && occluded_merge_hidden_m >= 0.0,
           "occluded_merge_hidden_m", ">= 0", occluded_merge_hidden_m);
   Require(interpenetration_fraction > 0.0 && interpenetration_fraction <= 1.0,

@@ -218,6 +218,9 @@ class Fitter {
       det.mean_rgb[2 - ch] = static_cast<std::uint8_t>(std::lround(part.sum_bgr[ch] / n));
     }
     det.num_points = static_cast<int>(part.members->size());
+    ChromaSpread chroma;
+    for (int i : *part.members) chroma.Add(objects_.points[i].bgr);
+    det.chroma_spread = chroma.Spread();
     det.depth_completed = completed;
     return det;
   }

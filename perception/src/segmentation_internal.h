@@ -19,6 +19,35 @@
 
 namespace scenecheck::perception::internal {
 
+/// How much a surface's colour varies, shade aside: the standard deviation of the rg
+/// chromaticity of its bright pixels (SegmentParams::printed_chroma_spread).
+class ChromaSpread {
+ public:
+  void Add(const std::array<std::uint8_t, 3>& bgr) { Add(bgr[0], bgr[1], bgr[2]); }
+  void Add(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
+    const int brightness = b + g + r;
+    if (brightness < kMinBrightness) return;  // chromaticity is noise in the dark
+    const double x = static_cast<double>(r) / brightness, y = static_cast<double>(g) / brightness;
+    sum_[0] += x;
+    sum_[1] += y;
+    sum_sq_ += x * x + y * y;
+    ++n_;
+  }
+  /// 0 when fewer than kMinSamples pixels were bright: too few to call it printed.
+  double Spread() const {
+    if (n_ < kMinSamples) return 0.0;
+    const double n = static_cast<double>(n_);
+    return std::sqrt(std::max(0.0, sum_sq_ / n - (sum_[0] * sum_[0] + sum_[1] * sum_[1]) / (n * n)));
+  }
+
+ private:
+  static constexpr int kMinBrightness = 150;  // R + G + B
+  static constexpr int kMinSamples = 20;
+  double sum_[2] = {0.0, 0.0};
+  double sum_sq_ = 0.0;
+  int n_ = 0;
+};
+
 /// The frame's depth on the strided pixel grid, back-projected into W. Cell (r, c) is
 /// full-resolution pixel (u, v) = (c * stride, r * stride).
 struct GridCloud {

@@ -27,10 +27,6 @@ constexpr int kSampleStridePx = 2;
 // table or the background, not something nearer than the parts).
 constexpr int kMinGapSamples = 3;
 constexpr double kMaxSeenFraction = 0.1;
-// The colour spread of a part is read from its pixels at least this bright (the sum of
-// R, G and B: chromaticity is noise in the dark), and only from this many of them.
-constexpr int kMinChromaBrightness = 150;
-constexpr int kMinChromaSamples = 20;
 
 struct Interval {
   double lo = std::numeric_limits<double>::infinity();
@@ -82,49 +78,21 @@ Detection Union(const Detection& a, const Detection& b, const OrientedBox& box) 
         std::lround((na * static_cast<double>(a.mean_rgb[ch]) + nb * b.mean_rgb[ch]) / (na + nb)));
   }
   out.num_points = a.num_points + b.num_points;
+  out.chroma_spread = std::max(a.chroma_spread, b.chroma_spread);  // printed if either was
   out.depth_completed = a.depth_completed && b.depth_completed;
   return out;
 }
 
-// How much a part's colour varies, shade aside: the standard deviation of the rg
-// chromaticity (r = R / (R + G + B), the same for g) of its bright pixels, those of its
-// region whose points lie in its box. 0 when too few pixels are bright.
-double ChromaSpread(const Detection& d, const RgbdFrame& frame) {
-  const cv::Rect roi = d.roi & cv::Rect(0, 0, frame.depth().cols, frame.depth().rows);
-  double sum[2] = {0, 0}, sum_sq = 0.0;
-  int n = 0;
-  for (int v = roi.y; v < roi.y + roi.height; v += kSampleStridePx) {
-    for (int u = roi.x; u < roi.x + roi.width; u += kSampleStridePx) {
-      const float z = frame.depth().at<float>(v, u);
-      if (!(z > 0.0f) || !std::isfinite(z)) continue;
-      const cv::Vec3b c = frame.rgb().at<cv::Vec3b>(v, u);
-      const int brightness = c[0] + c[1] + c[2];
-      if (brightness < kMinChromaBrightness) continue;
-      if (!d.box_W.Contains(frame.X_WC() * frame.K().Backproject(u, v, z), 0.005)) continue;
-      for (int k = 0; k < 2; ++k) {
-        const double x = static_cast<double>(c[2 - k]) / brightness;  // BGR: r, then g
-        sum[k] += x;
-        sum_sq += x * x;
-      }
-      ++n;
-    }
-  }
-  if (n < kMinChromaSamples) return 0.0;
-  const double mean_sq = (sum[0] * sum[0] + sum[1] * sum[1]) / (static_cast<double>(n) * n);
-  return std::sqrt(std::max(0.0, sum_sq / n - mean_sq));
-}
-
 // Whether a and b may be of one colour: their mean colours agree, or both are printed,
 // where two pieces of one print may show any two of its colours.
-bool ColoursMayAgree(const Detection& a, const Detection& b, const RgbdFrame& frame,
-                     const SegmentParams& p) {
+bool ColoursMayAgree(const Detection& a, const Detection& b, const SegmentParams& p) {
   bool agree = true;
   for (int ch = 0; ch < 3; ++ch) {
     agree = agree && std::abs(static_cast<int>(a.mean_rgb[ch]) -
                               static_cast<int>(b.mean_rgb[ch])) <= p.occluded_merge_colour;
   }
-  return agree || (ChromaSpread(a, frame) >= p.occluded_merge_printed_spread &&
-                   ChromaSpread(b, frame) >= p.occluded_merge_printed_spread);
+  return agree || (a.chroma_spread >= p.printed_chroma_spread &&
+                   b.chroma_spread >= p.printed_chroma_spread);
 }
 
 // The two parts joined (box in a's yaw), when they may be one object; none otherwise.
@@ -160,7 +128,7 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
     }
   }
   if (gap_px * near_z / frame.K().fx() > p.occluded_merge_max_gap_m) return std::nullopt;
-  if (!ColoursMayAgree(a, b, frame, p)) return std::nullopt;
+  if (!ColoursMayAgree(a, b, p)) return std::nullopt;
 
   // The space between them in the image, where the joined object would be seen: does the
   // camera see through it? A reading no farther than the joined box's near surface is

@@ -1,13 +1,15 @@
 // Splitting of touching objects that Euclidean clustering merges (the paper's
 // segmentation "only fails in detecting objects when they touch each other"):
 //  1. colour regions (region growing on hue, grey pixels by value) are cut apart where
-//     one stands on the other across a roughly horizontal boundary; regions that meet
+//     one stands on the other across a roughly horizontal boundary (not across a print
+//     whose walls go on down past it); regions that meet
 //     side by side stay one object (stripes, gores), except a pair of exactly two
 //     colours (two touching blocks);
 //  2. each piece is cut at an up-facing surface below its top when the walls above it
 //     do not continue down past it (an offset stack, a small block on a big one), or
 //     where its walls turn (one block on another of the same colour at another yaw).
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -58,6 +60,10 @@ constexpr float kMaxWallSlope = 0.35f;
 constexpr double kStackedFraction = 0.9;
 // The hues of a region in shadow agree at least this much (Region::HueCoherence).
 constexpr double kShadedHueCoherence = 0.8;
+// A face that goes on across a colour boundary has its ends there within this of each
+// other on both sides, read at these quantiles of the bands along the boundary.
+constexpr float kFaceEndsM = 0.015f;
+constexpr double kFaceEndQuantile = 0.02;
 // A boundary of fewer points than this says too little about its course.
 constexpr std::size_t kMinBoundaryPoints = 8;
 // Heights of stacked regions may overlap by this much at a level seam (noise, sampling).
@@ -303,6 +309,72 @@ class Splitter {
            h - low.bottom_z >= p_.min_split_part_height_m;
   }
 
+  // Whether one face goes on across a stacking boundary: the walls above it go on down
+  // past it (Continuation; walls that cannot tell say no), and the face's ends line up:
+  // along the boundary, the bands of the two regions next to it (kRimHeightM each) span
+  // the same stretch, within kFaceEndsM at either end (a box shifted sideways on another
+  // shows one plane in front, but a step at its ends).
+  bool WallsContinueAcross(const Region& a, const Region& b, const Boundary& bd, int id) const {
+    const bool a_up = a.MeanZ() > b.MeanZ();
+    const Region& up = a_up ? a : b;
+    const Region& low = a_up ? b : a;
+    const float h = bd.z50;
+    if (Continuation(up.members, id, h) < p_.surface_max_continuation) return false;
+    // The boundary's direction: the major axis of its points in xy.
+    Eigen::Vector2f mean = Eigen::Vector2f::Zero();
+    for (int i : bd.points) mean += objects_.points[i].p_W.head<2>();
+    mean /= static_cast<float>(bd.points.size());
+    Eigen::Matrix2f cov = Eigen::Matrix2f::Zero();
+    for (int i : bd.points) {
+      const Eigen::Vector2f d = objects_.points[i].p_W.head<2>() - mean;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2f> eig(cov);
+    const Eigen::Vector2f along = eig.eigenvectors().col(1);
+    float ends[2][2];
+    for (int side = 0; side < 2; ++side) {
+      const Region& r = side == 0 ? up : low;
+      std::vector<float>& t = s_.heights;
+      t.clear();
+      for (int i : r.members) {
+        const Eigen::Vector3f& q = objects_.points[i].p_W;
+        const float dz = side == 0 ? q.z() - h : h - q.z();
+        if (dz >= 0.0f && dz <= kRimHeightM) t.push_back(along.dot(q.head<2>()));
+      }
+      if (t.size() < kMinBoundaryPoints) return true;  // too little to see its ends
+      ends[side][0] = Percentile(&t, kFaceEndQuantile);
+      ends[side][1] = Percentile(&t, 1.0 - kFaceEndQuantile);
+    }
+    return std::abs(ends[0][0] - ends[1][0]) <= kFaceEndsM &&
+           std::abs(ends[0][1] - ends[1][1]) <= kFaceEndsM;
+  }
+
+  // Stacking boundaries that run across a print rather than between two objects: the
+  // regions on both sides are printed (SegmentParams::printed_chroma_spread: region
+  // growing leaves a print's fine detail, text and pictures, in the regions around it)
+  // and the walls go on down past the boundary. Joins them in parent.
+  void JoinAcrossPrints(const std::vector<Region>& kept, const std::vector<Boundary>& boundary,
+                        const std::vector<std::pair<int, int>>& stacked, int id,
+                        std::vector<int>* parent) const {
+    const int n = static_cast<int>(kept.size());
+    std::vector<std::int8_t> printed(n, -1);  // -1: not yet known
+    auto is_printed = [&](int k) {
+      if (printed[k] < 0) {
+        ChromaSpread spread;
+        for (int i : kept[k].members) spread.Add(objects_.points[i].bgr);
+        printed[k] = spread.Spread() >= p_.printed_chroma_spread;
+      }
+      return printed[k] == 1;
+    };
+    for (const auto& [a, b] : stacked) {
+      if (!is_printed(a) || !is_printed(b)) continue;
+      if (!WallsContinueAcross(kept[a], kept[b], boundary[static_cast<std::size_t>(a) * n + b], id)) {
+        continue;
+      }
+      (*parent)[Find(parent, a)] = Find(parent, b);
+    }
+  }
+
   // Two regions meeting side by side that look like two objects: each tall enough, the
   // boundary runs down their sides (vertical) or across their tops (the top of one block
   // seen behind another), and each is wide enough along the line between them.
@@ -436,15 +508,20 @@ class Splitter {
     // Regions that meet without one standing on the other are one object.
     std::vector<int> parent(n);
     std::iota(parent.begin(), parent.end(), 0);
+    std::vector<std::pair<int, int>> stacked;
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
         Boundary& bd = boundary[static_cast<std::size_t>(a) * n + b];
         if (bd.points.size() < 2) continue;
         Summarise(&bd);
-        if (Stacked(kept[a], kept[b], bd)) continue;
+        if (Stacked(kept[a], kept[b], bd)) {
+          stacked.emplace_back(a, b);
+          continue;
+        }
         parent[Find(&parent, a)] = Find(&parent, b);
       }
     }
+    if (!stacked.empty()) JoinAcrossPrints(kept, boundary, stacked, id, &parent);
 
     std::vector<std::vector<int>> groups(n);
     for (int k = 0; k < n; ++k) groups[Find(&parent, k)].push_back(k);

@@ -281,6 +281,51 @@ TEST(SegmentTest, StripedBoxStaysOneDetection) {
   }
 }
 
+// A printed box as two bands, each its own print (red with white and yellow specks
+// below, green with white and blue specks above), the upper shifted by `offset` on the
+// lower: with no shift it is one box whose print changes at 8 cm, with one it is a
+// printed box on another.
+TestScene PrintedBands(const Eigen::Vector2d& offset) {
+  TestScene scene = TableScene();
+  BoxShape lower;
+  lower.bottom_center_W = Eigen::Vector3d(1.35, 0.0, kTableTopZ);
+  lower.size_m = Eigen::Vector3d(0.12, 0.16, 0.08);
+  lower.colours = {kRed, {250, 250, 250}, kYellow};
+  lower.speckle_m = 0.01;
+  lower.speckle_share = 0.2;
+  BoxShape upper = lower;
+  upper.bottom_center_W = Eigen::Vector3d(1.35 + offset.x(), offset.y(), kTableTopZ + 0.08);
+  upper.size_m.z() = 0.06;
+  upper.colours = {kGreen, {250, 250, 250}, kBlue};
+  scene.boxes.push_back(lower);
+  scene.boxes.push_back(upper);
+  return scene;
+}
+
+TEST(SegmentTest, APrintWhoseColoursChangeAcrossAFaceIsNoStack) {
+  const RgbdFrame frame = RenderScene(PrintedBands(Eigen::Vector2d::Zero()));
+  SegmentParams nothing_printed;
+  nothing_printed.printed_chroma_spread = 1.0;
+  EXPECT_EQ(Segment(frame, nothing_printed).objects.size(), 2u);
+
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_NEAR(result.objects[0].box_W.bottom_z(), kTableTopZ, 0.005);
+  EXPECT_NEAR(result.objects[0].box_W.top_z(), kTableTopZ + 0.14, 0.005);
+}
+
+TEST(SegmentTest, APrintedBoxOnAnotherStaysTwoWhereItsFaceDoesNotGoOn) {
+  // Shifted 3 cm towards the camera, the upper box's walls end at the lower one's top;
+  // shifted 3 cm sideways, its front face is in the lower one's plane, but its ends are not.
+  for (const Eigen::Vector2d& offset : {Eigen::Vector2d(-0.03, 0.0), Eigen::Vector2d(0.0, 0.03)}) {
+    SCOPED_TRACE("offset " + std::to_string(offset.x()) + ", " + std::to_string(offset.y()));
+    const std::vector<Detection> objects = ByHeight(Segment(RenderScene(PrintedBands(offset))).objects);
+    ASSERT_EQ(objects.size(), 2u);
+    EXPECT_NEAR(objects[0].box_W.top_z(), kTableTopZ + 0.08, 0.01);
+    EXPECT_NEAR(objects[1].box_W.bottom_z(), kTableTopZ + 0.08, 0.01);
+  }
+}
+
 TEST(SegmentTest, VerticallyStripedCubeStaysOneDetection) {
   TestScene scene = TableScene();
   BoxShape box = Cube(1.25, 0.0, kTableTopZ, kRed);
@@ -491,7 +536,7 @@ TEST(SegmentTest, APrintedBoxSplitByANearerPostIsOneDetectionThoughItsPiecesDiff
   // pieces may show any of its colours.
   const RgbdFrame frame = RenderScene(BoxHalvesBehindAPost({kRed, kYellow}, {kGreen, kBlue}));
   SegmentParams colours_agree;
-  colours_agree.occluded_merge_printed_spread = 1.0;
+  colours_agree.printed_chroma_spread = 1.0;
   EXPECT_EQ(Segment(frame, colours_agree).objects.size(), 3u);
 
   const SegmentResult result = Segment(frame);

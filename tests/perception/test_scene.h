@@ -37,6 +37,11 @@ struct BoxShape {
   double yaw_rad = 0.0;
   std::vector<Rgb> colours{kRed};
   double stripe_m = 0.0;
+  /// A print instead (speckle_m > 0, more than one colour): colours[0] with square
+  /// specks of this size, a speckle_share of them in the other colours, drawn by a hash
+  /// of the speck's place on its face (fine detail: text, pictures).
+  double speckle_m = 0.0;
+  double speckle_share = 0.0;
 };
 
 /// A sphere; with several colours, gores by azimuth about world z (colours[k] from
@@ -84,7 +89,24 @@ struct Hit {
   Rgb colour{0, 0, 0};
 };
 
+inline Rgb SpeckleColour(const BoxShape& box, int face_axis, const Eigen::Vector3d& p_local) {
+  std::uint32_t h = 2166136261u;  // FNV-1a over the speck's cell on its face
+  for (int a = 0; a < 3; ++a) {
+    if (a == face_axis) continue;
+    const auto cell = static_cast<std::int32_t>(
+        std::floor((p_local[a] + 0.5 * box.size_m[a]) / box.speckle_m));
+    h = (h ^ static_cast<std::uint32_t>(cell)) * 16777619u;
+  }
+  h = (h ^ static_cast<std::uint32_t>(face_axis)) * 16777619u;
+  h ^= h >> 15;
+  h *= 2246822519u;
+  h ^= h >> 13;
+  if ((h % 1000u) >= box.speckle_share * 1000.0) return box.colours.front();
+  return box.colours[1 + (h >> 10) % (box.colours.size() - 1)];
+}
+
 inline Rgb StripeColour(const BoxShape& box, int face_axis, const Eigen::Vector3d& p_local) {
+  if (box.colours.size() >= 2 && box.speckle_m > 0.0) return SpeckleColour(box, face_axis, p_local);
   if (box.colours.size() < 2 || !(box.stripe_m > 0.0)) return box.colours.front();
   // x faces stripe along local y; y faces and the top/bottom along local x.
   const int along = face_axis == 0 ? 1 : 0;

@@ -58,6 +58,10 @@ struct Detection {
   OrientedBox box_W;                              ///< 3D extent of the visible points, world frame
   std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};  ///< mean colour of the object's pixels
   int num_points = 0;                             ///< depth points behind the detection
+  /// How much its colour varies, shade aside: the standard deviation of the rg
+  /// chromaticity of its bright pixels (segments only; 0 when unknown). At
+  /// SegmentParams::printed_chroma_spread or more it is printed.
+  double chroma_spread = 0.0;
   /// Segmentation did not see how deep the object is (its top hidden, only its front in
   /// view) and took it as deep as it is wide: the footprint (x, y) is partly a guess.
   bool depth_completed = false;

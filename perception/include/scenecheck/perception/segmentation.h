@@ -91,13 +91,19 @@ struct SegmentParams {
   bool complete_hidden_depth = true;       ///< an object whose top is hidden (not seen, or
                                            ///< under another) and whose footprint is thin
                                            ///< is taken as deep as it is wide
+  /// A surface is printed when the rg chromaticity (r = R / (R + G + B), likewise g) of
+  /// its bright pixels varies by at least this, a standard deviation (a block's one
+  /// colour under shade and sensor noise: 0.005-0.02; packaging: 0.03-0.2). A print's
+  /// colours say nothing of where one object ends: a colour boundary across it is a
+  /// stack only where the walls above do not continue below, and two pieces of it split
+  /// by something nearer may differ in colour. 1 or more: no surface is printed.
+  double printed_chroma_spread = 0.03;
   /// Two parts of one object split in the image by something nearer (a box behind a
   /// pin) are joined: bottoms and tops within occluded_merge_height_m, footprints aligned
   /// within occluded_merge_yaw_rad (modulo a quarter turn) and at most
   /// occluded_merge_max_gap_m apart, mean colours within occluded_merge_colour per
-  /// channel unless both parts are printed (the rg chromaticity of their bright pixels
-  /// varies by at least occluded_merge_printed_spread, a standard deviation: two pieces
-  /// of one print show different colours; 1 or more: colours always agree), and the space
+  /// channel unless both parts are printed (printed_chroma_spread: two pieces of one
+  /// print show different colours), and the space
   /// between them hidden: where the joined box would be seen, the depth image is no
   /// farther than its near surface plus occluded_merge_hidden_m (in front of it, or on it).
   bool merge_occluded_parts = true;
@@ -105,7 +111,6 @@ struct SegmentParams {
   double occluded_merge_yaw_rad = 0.17;
   double occluded_merge_max_gap_m = 0.12;
   int occluded_merge_colour = 30;
-  double occluded_merge_printed_spread = 0.03;
   double occluded_merge_hidden_m = 0.03;
   /// Two solids share no volume: of two segments, when at least interpenetration_fraction
   /// of the seen points of one lie inside the other's box (interpenetration_depth_m in

@@ -574,8 +574,14 @@ std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
           m.colours.ptr<float>()[colour_bin] < params.min_colour_share) {
         continue;
       }
+      // As wide as the model too: a copy's longer side is the model's, give or take the
+      // footprint tolerance (a real box 12 cm across and twice a 20 cm box's height is
+      // no stack of those boxes).
       const int n = static_cast<int>(std::lround(h / mh));
-      if (n >= 2 && n <= params.max_copies && std::abs(h - n * mh) <= tol_h) copies = n;
+      if (n >= 2 && n <= params.max_copies && std::abs(h - n * mh) <= tol_h &&
+          fp.y() >= mf.y() - tol_f) {
+        copies = n;
+      }
     }
     if (seg.source != Source::kSegmentation || one_object || copies < 2) {
       out.push_back(seg);

@@ -456,6 +456,16 @@ TEST_F(StackedCopiesTest, OneCopyOrAWiderSegmentOrABodyOfRevolutionIsNotSplit) {
   EXPECT_EQ(SplitStackedCopies(*frame_, {tower_}, balls).size(), 1u);
 }
 
+TEST_F(StackedCopiesTest, ASegmentNarrowerThanTheModelIsNoStackOfIt) {
+  // A red 20 x 15 x 6 cm model: the tower is twice its height, of its colour and no
+  // larger, but its 6 cm is far short of the model's 20 cm: no copy of it is there.
+  std::vector<ModelShape> models = {
+      {"red_plank", Eigen::Vector3d(0.15, 0.20, 0.06), false, ModelColours(rc::kRed)}};
+  EXPECT_EQ(SplitStackedCopies(*frame_, {tower_}, models).size(), 1u);
+  models[0].size_m = Eigen::Vector3d(0.06, 0.09, 0.06);  // within the tolerance of 4 cm
+  EXPECT_EQ(SplitStackedCopies(*frame_, {tower_}, models).size(), 2u);
+}
+
 TEST(StackedCopiesParamsTest, BadParametersThrow) {
   const RgbdFrame frame = rc::Render(rc::TestScene{}, rc::XtionIntrinsics(), rc::RobotCameraPose());
   StackedCopiesParams p;

@@ -272,7 +272,8 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
 struct StackedCopiesParams {
   double height_tolerance_m = 0.015;  ///< |height - n * model height| at most this
   /// The footprint's diagonal at most the model's plus this (a segment's footprint grows
-  /// with the depth noise: 1.5-2.5 cm on a 6 cm block at 1.6 m).
+  /// with the depth noise: 1.5-2.5 cm on a 6 cm block at 1.6 m), its longer side at least
+  /// the model's less this.
   double footprint_tolerance_m = 0.04;
   /// The segment's mean colour falls in a bin of the model's histogram that holds at
   /// least this fraction of its largest bin.
@@ -286,7 +287,8 @@ struct StackedCopiesParams {
 /// Copies of one modelled box stacked square (two green blocks): colour does not split
 /// them, and when they are aligned neither do their walls. A segment whose height is
 /// n >= 2 times a flat-topped model's (within tolerance), whose footprint is no larger
-/// than that model's (diagonals), whose mean colour is one the model shows, and that no
+/// than that model's (diagonals) and as long (longer sides), whose mean colour is one
+/// the model shows, and that no
 /// model explains as one object (height and footprint both) becomes n segments of equal
 /// height, one above the other; each ROI is its box projected into the frame, within the
 /// segment's. `binning` gives the histograms' bins (the recogniser's template_params()).

@@ -1,10 +1,9 @@
 // Splitting of touching objects that Euclidean clustering merges (the paper's
 // segmentation "only fails in detecting objects when they touch each other"):
 //  1. colour regions (region growing on hue, grey pixels by value) are cut apart where
-//     one stands on the other across a roughly horizontal boundary (not across a print
-//     whose walls go on down past it); regions that meet
-//     side by side stay one object (stripes, gores), except a pair of exactly two
-//     colours (two touching blocks);
+//     one stands on the other across a roughly horizontal boundary (not where one
+//     printed face goes on across it); regions that meet side by side stay one object
+//     (stripes, gores), except a pair of exactly two colours (two touching blocks);
 //  2. each piece is cut at an up-facing surface below its top when the walls above it
 //     do not continue down past it (an offset stack, a small block on a big one), or
 //     where its walls turn (one block on another of the same colour at another yaw).
@@ -352,7 +351,7 @@ class Splitter {
   // Stacking boundaries that run across a print rather than between two objects: the
   // regions on both sides are printed (SegmentParams::printed_chroma_spread: region
   // growing leaves a print's fine detail, text and pictures, in the regions around it)
-  // and the walls go on down past the boundary. Joins them in parent.
+  // and one face goes on across the boundary (WallsContinueAcross). Joins them in parent.
   void JoinAcrossPrints(const std::vector<Region>& kept, const std::vector<Boundary>& boundary,
                         const std::vector<std::pair<int, int>>& stacked, int id,
                         std::vector<int>* parent) const {

@@ -574,7 +574,7 @@ std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
           m.colours.ptr<float>()[colour_bin] < params.min_colour_share) {
         continue;
       }
-      // As wide as the model too: a copy's longer side is the model's, give or take the
+      // As long as the model too: a copy's longer side is the model's, give or take the
       // footprint tolerance (a real box 12 cm across and twice a 20 cm box's height is
       // no stack of those boxes).
       const int n = static_cast<int>(std::lround(h / mh));

@@ -106,6 +106,7 @@ struct Part {
   std::vector<cv::Point2f> footprint;
   int u0 = 0, v0 = 0, u1 = 0, v1 = 0;
   double sum_bgr[3] = {0, 0, 0};
+  ChromaSpread chroma;
 };
 
 class Fitter {
@@ -218,9 +219,7 @@ class Fitter {
       det.mean_rgb[2 - ch] = static_cast<std::uint8_t>(std::lround(part.sum_bgr[ch] / n));
     }
     det.num_points = static_cast<int>(part.members->size());
-    ChromaSpread chroma;
-    for (int i : *part.members) chroma.Add(objects_.points[i].bgr);
-    det.chroma_spread = chroma.Spread();
+    det.chroma_spread = part.chroma.Spread();
     det.depth_completed = completed;
     return det;
   }
@@ -262,6 +261,7 @@ class Fitter {
       part->xy_max = part->xy_max.cwiseMax(o.p_W.head<2>());
       ++votes[o.plane];
       for (int ch = 0; ch < 3; ++ch) part->sum_bgr[ch] += o.bgr[ch];
+      part->chroma.Add(o.bgr);
     }
     part->mean_z = static_cast<float>(sum_z / m.size());
     part->centroid /= static_cast<float>(m.size());

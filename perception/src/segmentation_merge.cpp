@@ -135,12 +135,13 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
   // something in front of it (an occluder, or what rests on it) or the object itself.
   const cv::Mat& depth = frame.depth();
   const int col0 = std::min(ra.x + ra.width, rb.x + rb.width), col1 = std::max(ra.x, rb.x);
+  const BoxRays joined(box, frame.X_WC());
   int hidden = 0, seen = 0;
   for (int row = row0; row < row1; row += kSampleStridePx) {
     for (int col = col0; col < col1; col += kSampleStridePx) {
       const float z = depth.at<float>(row, col);
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
-      const double entry = EntryDepth(box, frame.K(), frame.X_WC(), col, row);
+      const double entry = joined.EntryDepth(frame.K(), col, row);
       if (entry < 0.0) continue;  // the joined object is not there
       (z <= entry + p.occluded_merge_hidden_m ? hidden : seen)++;
     }

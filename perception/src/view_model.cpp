@@ -13,11 +13,9 @@ constexpr int kMaxStridePx = 64;
 // A ray this close to parallel with a slab never crosses it.
 constexpr double kParallelEpsilon = 1e-12;
 
-// One solid as the rays see it: the camera centre and the ray map in the box's frame.
+// One solid as the rays see it: the box in the rays' terms, its inset, and its cells.
 struct SolidRays {
-  Eigen::Matrix3d R_BC;  // ray directions from C to the box frame
-  Eigen::Vector3d o_B;   // the camera centre in the box frame
-  Eigen::Vector3d half;  // half extents
+  BoxRays box;
   Eigen::Vector3d inset_half;
   cv::Rect cells;  // the cells its silhouette may cover
 };
@@ -72,12 +70,9 @@ SolidRays RaysOf(const OrientedBox& box, const Eigen::Isometry3d& X_WC,
                  const Eigen::Isometry3d& X_CW, const CameraIntrinsics& K, const ViewModelParams& p,
                  int cols, int rows) {
   SolidRays r;
-  const Eigen::Matrix3d R_WB =
-      Eigen::AngleAxisd(box.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  r.R_BC = R_WB.transpose() * X_WC.linear();
-  r.o_B = R_WB.transpose() * (X_WC.translation() - box.center_W);
-  r.half = 0.5 * box.size_m.cwiseMax(0.0);
-  for (int a = 0; a < 3; ++a) r.inset_half[a] = r.half[a] - std::min(p.inset_m, 0.25 * r.half[a]);
+  r.box = BoxRays(box, X_WC);
+  const Eigen::Vector3d& half = r.box.half;
+  for (int a = 0; a < 3; ++a) r.inset_half[a] = half[a] - std::min(p.inset_m, 0.25 * half[a]);
   r.cells = CellsOf(box, X_CW, K, p.stride_px, cols, rows);
   return r;
 }
@@ -100,7 +95,7 @@ void DrawNearest(const std::vector<SolidRays>& rays, const CameraIntrinsics& K, 
       const double v = CellPixel(y, stride, K.height());
       for (int x = r.cells.x; x < r.cells.x + r.cells.width; ++x) {
         const Eigen::Vector3d d_C = K.Backproject(CellPixel(x, stride, K.width()), v, 1.0);
-        const float t = static_cast<float>(Entry(r.o_B, r.R_BC * d_C, r.half));
+        const float t = static_cast<float>(Entry(r.box.o_B, r.box.R_BC * d_C, r.box.half));
         if (t < 0.0f) continue;
         if (label[x] < 0 || t < depth[x]) {
           depth2[x] = depth[x];
@@ -140,9 +135,9 @@ SolidView CompareSolid(int i, const SolidRays& r, const CameraIntrinsics& K,
     const int* label2 = model.label2.ptr<int>(y);
     for (int x = r.cells.x; x < r.cells.x + r.cells.width; ++x) {
       const int pu = CellPixel(x, stride, K.width());
-      const Eigen::Vector3d d_B = r.R_BC * K.Backproject(pu, pv, 1.0);
-      if (Entry(r.o_B, d_B, r.inset_half) < 0.0) continue;
-      const double t = Entry(r.o_B, d_B, r.half);
+      const Eigen::Vector3d d_B = r.box.R_BC * K.Backproject(pu, pv, 1.0);
+      if (Entry(r.box.o_B, d_B, r.inset_half) < 0.0) continue;
+      const double t = Entry(r.box.o_B, d_B, r.box.half);
       if (t < K.min_range_m() || t > K.max_range_m()) continue;
       ++s.cells;
       const float z = observed_depth.empty() ? 0.0f : observed_depth.at<float>(pv, pu);
@@ -197,13 +192,16 @@ void ViewModelParams::Validate() const {
 
 ViewModel::ViewModel(ViewModelParams params) : params_(params) { params_.Validate(); }
 
-double EntryDepth(const OrientedBox& box, const CameraIntrinsics& K, const Eigen::Isometry3d& X_WC,
-                  double u, double v) {
-  const Eigen::Matrix3d R_BW =
-      Eigen::AngleAxisd(-box.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Vector3d o_B = R_BW * (X_WC.translation() - box.center_W);
-  const Eigen::Vector3d d_B = R_BW * (X_WC.linear() * K.Backproject(u, v, 1.0));
-  return Entry(o_B, d_B, 0.5 * box.size_m.cwiseMax(0.0));
+BoxRays::BoxRays(const OrientedBox& box, const Eigen::Isometry3d& X_WC) {
+  const Eigen::Matrix3d R_WB =
+      Eigen::AngleAxisd(box.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  R_BC = R_WB.transpose() * X_WC.linear();
+  o_B = R_WB.transpose() * (X_WC.translation() - box.center_W);
+  half = 0.5 * box.size_m.cwiseMax(0.0);
+}
+
+double BoxRays::EntryDepth(const CameraIntrinsics& K, double u, double v) const {
+  return Entry(o_B, R_BC * K.Backproject(u, v, 1.0), half);
 }
 
 const ViewComparison& ViewModel::Compare(const std::vector<OrientedBox>& solids,

@@ -38,21 +38,21 @@ OrientedBox Cube(double x, double side, double yaw_rad = 0.0) {
 
 cv::Mat Depth(float z_m) { return cv::Mat(480, 640, CV_32FC1, cv::Scalar(z_m)); }
 
-TEST(ViewModelTest, EntryDepthIsWhereARayFirstMeetsTheBox) {
+TEST(ViewModelTest, BoxRaysEntryDepthIsWhereARayFirstMeetsTheBox) {
   const CameraIntrinsics K = Xtion();
   // The principal point's ray meets the front face of a 20 cm cube centred 2 m ahead.
-  EXPECT_NEAR(EntryDepth(Cube(2.0, 0.2), K, LookingAlongX(), 319.5, 239.5), 1.9, 1e-9);
+  EXPECT_NEAR(BoxRays(Cube(2.0, 0.2), LookingAlongX()).EntryDepth(K, 319.5, 239.5), 1.9, 1e-9);
   // Turned 45 degrees, it meets the vertical edge nearest the camera: 0.1 * sqrt(2) nearer
   // than the centre.
-  EXPECT_NEAR(EntryDepth(Cube(2.0, 0.2, 45 * kDeg), K, LookingAlongX(), 319.5, 239.5),
+  EXPECT_NEAR(BoxRays(Cube(2.0, 0.2, 45 * kDeg), LookingAlongX()).EntryDepth(K, 319.5, 239.5),
               2.0 - 0.1 * std::sqrt(2.0), 1e-9);
   // A pixel 40 px right of the centre looks at y_W = -40 / 570.3 * z: at the front face
   // 13.3 cm to the side, past the cube's 10 cm half width.
-  EXPECT_LT(EntryDepth(Cube(2.0, 0.2), K, LookingAlongX(), 359.5, 239.5), 0.0);
+  EXPECT_LT(BoxRays(Cube(2.0, 0.2), LookingAlongX()).EntryDepth(K, 359.5, 239.5), 0.0);
   // 20 px right: 6.7 cm to the side at the front face, inside it.
-  EXPECT_NEAR(EntryDepth(Cube(2.0, 0.2), K, LookingAlongX(), 339.5, 239.5), 1.9, 1e-9);
+  EXPECT_NEAR(BoxRays(Cube(2.0, 0.2), LookingAlongX()).EntryDepth(K, 339.5, 239.5), 1.9, 1e-9);
   // From inside the box nothing is entered.
-  EXPECT_LT(EntryDepth(Cube(0.0, 0.2), K, LookingAlongX(), 319.5, 239.5), 0.0);
+  EXPECT_LT(BoxRays(Cube(0.0, 0.2), LookingAlongX()).EntryDepth(K, 319.5, 239.5), 0.0);
 }
 
 TEST(ViewModelTest, DrawsTheNearestFaceAtItsDepth) {

@@ -103,9 +103,9 @@ struct SegmentParams {
   /// within occluded_merge_yaw_rad (modulo a quarter turn) and at most
   /// occluded_merge_max_gap_m apart, mean colours within occluded_merge_colour per
   /// channel unless both parts are printed (printed_chroma_spread: two pieces of one
-  /// print show different colours), and the space
-  /// between them hidden: where the joined box would be seen, the depth image is no
-  /// farther than its near surface plus occluded_merge_hidden_m (in front of it, or on it).
+  /// print show different colours), and the space between them hidden: where the joined
+  /// box would be seen, the depth image is no farther than its near surface plus
+  /// occluded_merge_hidden_m (something in front of it, or it).
   bool merge_occluded_parts = true;
   double occluded_merge_height_m = 0.015;
   double occluded_merge_yaw_rad = 0.17;

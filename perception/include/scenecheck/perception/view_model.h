@@ -72,11 +72,21 @@ struct ViewComparison {
   std::vector<SolidView> solids;  ///< one per input solid, in input order
 };
 
-/// The depth (m, along the optical axis) at which the ray of pixel (u, v) enters box, the
-/// first surface of it the camera would see there; negative when the ray misses the box
-/// (or starts inside it). For a few rays; Compare draws whole silhouettes.
-double EntryDepth(const OrientedBox& box, const CameraIntrinsics& K, const Eigen::Isometry3d& X_WC,
-                  double u, double v);
+/// One box as a camera's rays meet it: the camera centre and the rays' directions in the
+/// box's frame, computed once for any number of rays (ViewModel::Compare draws whole
+/// silhouettes with it; a caller may ask of a few pixels).
+struct BoxRays {
+  BoxRays() = default;
+  BoxRays(const OrientedBox& box, const Eigen::Isometry3d& X_WC);
+  /// The depth (m, along the optical axis) at which the ray of pixel (u, v) enters the
+  /// box, the first surface of it the camera would see there; negative when the ray
+  /// misses the box (or starts inside it).
+  double EntryDepth(const CameraIntrinsics& K, double u, double v) const;
+
+  Eigen::Matrix3d R_BC = Eigen::Matrix3d::Identity();  ///< ray directions, C to the box frame
+  Eigen::Vector3d o_B = Eigen::Vector3d::Zero();       ///< the camera centre in the box frame
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();      ///< half extents
+};
 
 /// Draws solids and compares them with an observed depth image. Keeps its scratch
 /// images between calls (one per thread).

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <vector>
@@ -72,6 +73,24 @@ constexpr std::size_t kFootprintSearchPoints = 250;
 // long (1 when all agree, about 0 when spread round, as on a ball).
 constexpr int kWallMinPoints = 20;
 constexpr double kWallAgreement = 0.6;
+
+// Round walls (RoundWalls): at least kWallMinPoints vertical points whose normals turn
+// through an arc (their mean direction at most kRoundMaxResultant long: about 60 deg of
+// a cylinder or more), meeting about one axis (the least-squares point of their normal
+// lines, with the smaller eigenvalue of its normal matrix at least kRoundMinSpread per
+// point), each normal pointing away from it (the mean cosine of a normal and the
+// direction from the axis at least kRoundMinRadialCos: 0.97-0.99 on real cans, cups and
+// bowls, 0.8 on a cube, whose faces' normals do not turn with the position), their
+// distances from it spreading by at most kRoundMaxRadiusSpread of it (a bowl tapers).
+constexpr double kRoundMaxResultant = 0.95;
+constexpr double kRoundMinSpread = 0.05;
+constexpr double kRoundMinRadialCos = 0.95;
+constexpr double kRoundMaxRadiusSpread = 0.25;
+// The disc is at most this much wider than the part's footprint seen across the line of
+// sight (a seen arc of about 100 deg or more): a flatter arc says too little of its axis.
+constexpr double kRoundMaxWidening = 1.5;
+// Gauss-Newton steps of the circle fit to the walls' positions that places the axis.
+constexpr int kCircleSteps = 3;
 
 /// A gravity-aligned rectangle in the xy plane of W.
 struct Footprint2 {
@@ -185,7 +204,17 @@ class Fitter {
     // Its top hidden (not seen, or under a part resting on it), a part shows only its
     // faces towards the camera.
     bool completed = false;
-    if (p_.complete_hidden_depth) {
+    const std::optional<RoundWalls> round = RoundWallsOf(part);
+    if (round) {
+      // The disc's square: the walls' circle tells the footprint better than the points'
+      // extent, which misses the sides that the sensor reads at grazing angles and the
+      // back, and takes in a speck of noise at the front. Square to the world axes: a
+      // disc's extent along them (eq. 9) is its diameter whatever its yaw.
+      // The inside of a hollow object lies in it: the object reaches at least as far.
+      center = round->axis_W;
+      size_x = size_y = 2.0 * round->radius_m;
+      yaw = 0.0;
+    } else if (p_.complete_hidden_depth) {
       const Eigen::Vector2d e1(std::cos(yaw), std::sin(yaw));
       const Eigen::Vector2d e2(-e1.y(), e1.x());
       const Eigen::Vector2d& thin_axis = size_x < size_y ? e1 : e2;
@@ -221,6 +250,7 @@ class Fitter {
     det.num_points = static_cast<int>(part.members->size());
     det.chroma_spread = part.chroma.Spread();
     det.depth_completed = completed;
+    det.round = round;
     return det;
   }
 
@@ -568,6 +598,130 @@ class Fitter {
     }
     if (n < kWallMinPoints || std::hypot(c, s) < kWallAgreement * n) return std::nullopt;
     return 0.25 * std::atan2(s, c);
+  }
+
+  // The axis that a part's round walls (a can, a cup, a bowl, a ball) curve about, and
+  // their radius; none for flat walls (a box: WallYaw), too few, or an arc too flat to
+  // tell its axis. Each wall normal lies in a plane through the axis: the axis is the
+  // point nearest to all the normals' lines, p + t n, in least squares. The normals point
+  // away from it on the outside of a solid, towards it on the inside of a hollow one.
+  std::optional<RoundWalls> RoundWallsOf(const Part& part) const {
+    if (WallYaw(part)) return std::nullopt;
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero(), mean_n = Eigen::Vector2d::Zero();
+    int n = 0;
+    for (int i : *part.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.vertical) continue;
+      const Eigen::Vector2d normal = TowardsCamera(o);
+      const Eigen::Matrix2d across = Eigen::Matrix2d::Identity() - normal * normal.transpose();
+      A += across;
+      b += across * o.p_W.head<2>().cast<double>();
+      mean_n += normal;
+      ++n;
+    }
+    if (n < kWallMinPoints || mean_n.norm() > kRoundMaxResultant * n) return std::nullopt;
+    // A 2 x 2 symmetric matrix: its smaller eigenvalue and its inverse by hand.
+    const double a = A(0, 0), c = A(1, 1), off = A(0, 1);
+    const double smaller = 0.5 * (a + c - std::hypot(a - c, 2.0 * off));
+    if (smaller < kRoundMinSpread * n) return std::nullopt;
+    const double det = a * c - off * off;
+    RoundWalls walls;
+    walls.axis_W = Eigen::Vector2d(c * b.x() - off * b.y(), a * b.y() - off * b.x()) / det;
+    double radial_cos = 0.0;
+    std::vector<double> wall_r;
+    wall_r.reserve(static_cast<std::size_t>(n));
+    for (int i : *part.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.vertical) continue;
+      const Eigen::Vector2d normal = TowardsCamera(o);
+      const Eigen::Vector2d out = o.p_W.head<2>().cast<double>() - walls.axis_W;
+      radial_cos += normal.dot(out) / std::max(out.norm(), 1e-6);
+      wall_r.push_back(out.norm());
+    }
+    if (std::abs(radial_cos) < kRoundMinRadialCos * n) return std::nullopt;
+    walls.inside = radial_cos < 0.0;
+    auto quantile = [](std::vector<double>* v, double q) {
+      const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v->size() - 1));
+      std::nth_element(v->begin(), v->begin() + k, v->end());
+      return (*v)[static_cast<std::size_t>(k)];
+    };
+    const double r10 = quantile(&wall_r, 0.1), r90 = quantile(&wall_r, 0.9);
+    if (r90 - r10 > kRoundMaxRadiusSpread * r90) return std::nullopt;
+    // Its back is as far from the axis as its front: a surface of revolution. The
+    // normals found the axis; the walls' positions, which the sensor reads more finely,
+    // place it (a circle fitted to them).
+    walls.radius_m = quantile(&wall_r, 0.5);
+    FitCircle(part, &walls);
+    // Seen across the line of sight, the part is about as wide as the disc.
+    const Eigen::Vector2d sight = (walls.axis_W - t_.head<2>().cast<double>()).normalized();
+    const Eigen::Vector2d across(-sight.y(), sight.x());
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int i : *part.members) {
+      const double x = across.dot(objects_.points[i].p_W.head<2>().cast<double>());
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    if (!(2.0 * walls.radius_m <= kRoundMaxWidening * (hi - lo))) return std::nullopt;
+    if (2.0 * walls.radius_m > p_.max_object_size_m) return std::nullopt;
+    return walls;
+  }
+
+  // The circle nearest the part's wall points: the algebraic fit (x^2 + y^2 + D x + E y
+  // + F = 0 in least squares, one linear solve), then Gauss-Newton steps on the
+  // distances to it. Keeps `walls` when the points do not determine a circle.
+  void FitCircle(const Part& part, RoundWalls* walls) const {
+    std::vector<Eigen::Vector2d> xy;
+    for (int i : *part.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (o.vertical) xy.push_back(o.p_W.head<2>().cast<double>());
+    }
+    // Relative to the normals' axis, for the conditioning of the sums.
+    const Eigen::Vector2d origin = walls->axis_W;
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector2d& q : xy) {
+      const Eigen::Vector2d p = q - origin;
+      const Eigen::Vector3d row(p.x(), p.y(), 1.0);
+      M += row * row.transpose();
+      rhs -= p.squaredNorm() * row;
+    }
+    const Eigen::LDLT<Eigen::Matrix3d> algebraic(M);
+    if (algebraic.info() != Eigen::Success) return;
+    const Eigen::Vector3d def = algebraic.solve(rhs);
+    Eigen::Vector2d c(-0.5 * def.x(), -0.5 * def.y());
+    double r2 = c.squaredNorm() - def.z();
+    if (!(r2 > 0.0) || !c.allFinite()) return;
+    double r = std::sqrt(r2);
+    for (int step = 0; step < kCircleSteps; ++step) {
+      Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+      for (const Eigen::Vector2d& q : xy) {
+        const Eigen::Vector2d p = q - origin - c;
+        const double d = p.norm();
+        if (d < 1e-9) continue;
+        const Eigen::Vector3d J(-p.x() / d, -p.y() / d, -1.0);
+        JtJ += J * J.transpose();
+        Jtr += J * (d - r);
+      }
+      const Eigen::LDLT<Eigen::Matrix3d> normal(JtJ);
+      if (normal.info() != Eigen::Success) break;
+      const Eigen::Vector3d delta = normal.solve(-Jtr);
+      if (!delta.allFinite()) break;
+      c += delta.head<2>();
+      r += delta.z();
+    }
+    if (!(r > 0.0) || !c.allFinite()) return;
+    walls->axis_W = origin + c;
+    walls->radius_m = r;
+  }
+
+  // A wall point's normal about +z, turned to face the camera (the grid's normals have
+  // no side).
+  Eigen::Vector2d TowardsCamera(const ObjectPoint& o) const {
+    const Eigen::Vector2d n(std::cos(o.wall_yaw_rad), std::sin(o.wall_yaw_rad));
+    const Eigen::Vector2d to_camera = (t_.head<2>() - o.p_W.head<2>()).cast<double>();
+    return n.dot(to_camera) >= 0.0 ? n : Eigen::Vector2d(-n);
   }
 
   // A part whose top is hidden (under another part, or too oblique for the sensor)

@@ -27,6 +27,8 @@ constexpr int kSampleStridePx = 2;
 // table or the background, not something nearer than the parts).
 constexpr int kMinGapSamples = 3;
 constexpr double kMaxSeenFraction = 0.1;
+// Round walls whose axes are this share of the larger radius apart are about one axis.
+constexpr double kConcentricShare = 0.3;
 
 struct Interval {
   double lo = std::numeric_limits<double>::infinity();
@@ -80,6 +82,8 @@ Detection Union(const Detection& a, const Detection& b, const OrientedBox& box) 
   out.num_points = a.num_points + b.num_points;
   out.chroma_spread = std::max(a.chroma_spread, b.chroma_spread);  // printed if either was
   out.depth_completed = a.depth_completed && b.depth_completed;
+  // The walls of the whole: its outside's, where one part shows it.
+  if (!out.round || (out.round->inside && b.round && !b.round->inside)) out.round = b.round;
   return out;
 }
 
@@ -204,6 +208,20 @@ OrientedBox BoxOfSeen(const std::vector<Eigen::Vector3d>& points, const Oriented
                       std::max(a.top_z(), b.top_z()));
 }
 
+// Whether a and b are walls of one solid of revolution: both round about one vertical
+// axis (within kConcentricShare of the larger radius) and side by side in height (they
+// overlap by half the shorter at least). Two solids cannot share an axis at one height;
+// the inside of a cup and its outer wall, cut apart by the depth jump at its front rim,
+// do.
+bool Concentric(const Detection& a, const Detection& b) {
+  if (!a.round || !b.round) return false;
+  const double apart = (a.round->axis_W - b.round->axis_W).norm();
+  if (apart > kConcentricShare * std::max(a.round->radius_m, b.round->radius_m)) return false;
+  const double overlap = std::min(a.box_W.top_z(), b.box_W.top_z()) -
+                         std::max(a.box_W.bottom_z(), b.box_W.bottom_z());
+  return overlap >= 0.5 * std::min(a.box_W.size_m.z(), b.box_W.size_m.z());
+}
+
 void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,
                            std::vector<Detection>* objects) {
   if (!params.merge_interpenetrating) return;
@@ -215,14 +233,22 @@ void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,
     merged = false;
     for (std::size_t i = 0; i < d.size() && !merged; ++i) {
       for (std::size_t k = i + 1; k < d.size() && !merged; ++k) {
-        if (!MostlyInside(seen[k], d[i].box_W, params) &&
-            !MostlyInside(seen[i], d[k].box_W, params)) {
-          continue;
-        }
         std::vector<Eigen::Vector3d> both = seen[i];
         both.insert(both.end(), seen[k].begin(), seen[k].end());
-        const OrientedBox box = BoxOfSeen(both, d[i].box_W, d[k].box_W);
-        if (box.size_m.head<2>().maxCoeff() > params.max_object_size_m) continue;
+        OrientedBox box;
+        if (Concentric(d[i], d[k])) {
+          // The discs' squares: the walls tell the footprint, and the seen points of
+          // neither reach round the back.
+          bool too_large = false;
+          box = UnionBox(d[i].box_W, d[k].box_W, params.max_object_size_m, &too_large);
+          if (too_large) continue;
+        } else if (MostlyInside(seen[k], d[i].box_W, params) ||
+                   MostlyInside(seen[i], d[k].box_W, params)) {
+          box = BoxOfSeen(both, d[i].box_W, d[k].box_W);
+          if (box.size_m.head<2>().maxCoeff() > params.max_object_size_m) continue;
+        } else {
+          continue;
+        }
         d[i] = Union(d[i], d[k], box);
         d[i].depth_completed = false;
         seen[i] = std::move(both);

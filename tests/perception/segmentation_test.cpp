@@ -584,6 +584,60 @@ TEST(SegmentTest, AnOpenTrayIsOneObjectThoughItsInsideAndOutsideMeetOnlyAtItsRim
   EXPECT_NEAR(SortedFootprint(d.box_W.size_m).y(), ly, 0.02);
 }
 
+TEST(SegmentTest, AnOpenCupIsOneObjectThoughItsFrontRimHidesTheInsideFromTheOutside) {
+  // A cup 9 cm across and 9 cm tall with 3 mm walls: over its front rim the camera sees
+  // the inside of its far wall, 2-4 cm farther than the rim, a cluster of its own. The
+  // outer wall curves about the cup's axis: its footprint is that disc, which holds the
+  // inside.
+  TestScene scene = TableScene();
+  raycast::CylinderShape cup;
+  cup.bottom_center_W = Eigen::Vector3d(1.2, 0.05, kTableTopZ);
+  cup.radius_m = 0.045;
+  cup.inner_radius_m = 0.042;
+  cup.height_m = 0.09;
+  cup.colour = kYellow;
+  scene.cylinders.push_back(cup);
+  RenderOptions options;
+  options.max_incidence_deg = 80.0;
+  const RgbdFrame frame = RenderScene(scene, options);
+
+  SegmentParams apart;
+  apart.merge_interpenetrating = false;
+  EXPECT_GE(Segment(frame, apart).objects.size(), 2u);
+
+  const SegmentResult result = Segment(frame);
+  ASSERT_EQ(result.objects.size(), 1u);
+  const OrientedBox& got = result.objects[0].box_W;
+  EXPECT_LT((got.center_W.head<2>() - cup.bottom_center_W.head<2>()).norm(), 0.01);
+  EXPECT_NEAR(got.size_m.x(), 0.09, 0.01);
+  EXPECT_NEAR(got.size_m.y(), 0.09, 0.01);
+  EXPECT_NEAR(got.top_z(), kTableTopZ + 0.09, 0.005);
+}
+
+TEST(SegmentTest, ACansFootprintIsTheDiscItsWallCurvesAbout) {
+  // A can 10 cm across: the sensor loses its sides at grazing angles and sees nothing
+  // of its back, but its wall's curvature tells where its axis is and how far the back
+  // reaches. The box is square to the world axes: a disc's extent along them, as eq. 9
+  // measures it, is its diameter at any yaw.
+  TestScene scene = TableScene();
+  raycast::CylinderShape can;
+  can.bottom_center_W = Eigen::Vector3d(1.25, -0.08, kTableTopZ);
+  can.radius_m = 0.05;
+  can.height_m = 0.14;
+  can.colour = kBlue;
+  scene.cylinders.push_back(can);
+  RenderOptions options;
+  options.max_incidence_deg = 75.0;
+  options.depth_sigma_per_m2 = 0.0015;
+  const SegmentResult result = Segment(RenderScene(scene, options));
+  ASSERT_EQ(result.objects.size(), 1u);
+  const OrientedBox& got = result.objects[0].box_W;
+  EXPECT_LT((got.center_W.head<2>() - can.bottom_center_W.head<2>()).norm(), 0.003);
+  EXPECT_NEAR(got.size_m.x(), 0.1, 0.0025);
+  EXPECT_NEAR(got.size_m.y(), 0.1, 0.0025);
+  EXPECT_NEAR(got.yaw_rad, 0.0, 1e-9);
+}
+
 TEST(SegmentTest, BlocksOfOneColourWithTheGapBetweenThemInViewStayTwo) {
   // Equal blocks of one colour 8 cm apart: alike in every way the merge looks at, but
   // the table is seen between them.

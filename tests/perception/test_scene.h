@@ -1,5 +1,6 @@
 #pragma once
-// An analytic ray-caster for perception tests: boxes and spheres on a floor, rendered
+// An analytic ray-caster for perception tests: boxes, spheres and upright cylinders
+// (solid, or open cups) on a floor, rendered
 // into depth (CV_32FC1 m along the optical axis) and colour (CV_8UC3 BGR) exactly at
 // pixel centres, so the ground truth of every test is geometry, not another renderer.
 // Header-only, so that the segmentation benchmark renders the same scenes.
@@ -55,6 +56,18 @@ struct SphereShape {
   Rgb cap_colour{250, 250, 250};
 };
 
+/// An upright cylinder standing on its bottom: solid (inner_radius_m 0) with a flat top,
+/// or an open cup whose wall is radius_m - inner_radius_m thick and whose inside floor is
+/// floor_thickness_m above its bottom.
+struct CylinderShape {
+  Eigen::Vector3d bottom_center_W = Eigen::Vector3d::Zero();
+  double radius_m = 0.04;
+  double height_m = 0.1;
+  double inner_radius_m = 0.0;
+  double floor_thickness_m = 0.005;
+  Rgb colour = kRed;
+};
+
 /// What the ray-caster draws. The floor is the plane z = floor_z_m.
 struct TestScene {
   bool floor = true;
@@ -62,6 +75,7 @@ struct TestScene {
   Rgb floor_colour = kFloorGrey;
   std::vector<BoxShape> boxes;
   std::vector<SphereShape> spheres;
+  std::vector<CylinderShape> cylinders;
 };
 
 /// Render options: depth noise sigma = depth_sigma_per_m2 * depth^2, Gaussian, seeded;
@@ -173,6 +187,57 @@ inline void IntersectSphere(const SphereShape& sphere, const Eigen::Vector3d& o_
   hit->colour = sphere.colours[k];
 }
 
+// The nearer hit of the ray with the vertical cylinder of radius r about the axis (c),
+// heights lo..hi: the entering root (outside == true) or the leaving one (a surface seen
+// from inside). Its normal points towards the ray's side.
+inline void IntersectTube(const Eigen::Vector2d& c, double r, double lo, double hi, bool outside,
+                          const Eigen::Vector3d& o_W, const Eigen::Vector3d& d_W,
+                          const Rgb& colour, Hit* hit) {
+  const Eigen::Vector2d oc = o_W.head<2>() - c;
+  const Eigen::Vector2d d = d_W.head<2>();
+  const double a = d.squaredNorm();
+  if (a < 1e-18) return;
+  const double b = 2.0 * oc.dot(d);
+  const double disc = b * b - 4.0 * a * (oc.squaredNorm() - r * r);
+  if (disc < 0.0) return;
+  const double t = (-b + (outside ? -1.0 : 1.0) * std::sqrt(disc)) / (2.0 * a);
+  const double z = o_W.z() + t * d_W.z();
+  if (t <= 1e-9 || t >= hit->t || z < lo || z > hi) return;
+  const Eigen::Vector2d radial = (oc + t * d) / r;
+  hit->t = t;
+  hit->n_W = (outside ? 1.0 : -1.0) * Eigen::Vector3d(radial.x(), radial.y(), 0.0);
+  hit->colour = colour;
+}
+
+// The ray's hit with the horizontal annulus rho_in <= rho <= rho_out about c at height z.
+inline void IntersectAnnulus(const Eigen::Vector2d& c, double rho_in, double rho_out, double z,
+                             const Eigen::Vector3d& o_W, const Eigen::Vector3d& d_W,
+                             const Rgb& colour, Hit* hit) {
+  if (std::abs(d_W.z()) < 1e-12) return;
+  const double t = (z - o_W.z()) / d_W.z();
+  if (t <= 1e-9 || t >= hit->t) return;
+  const double rho = (o_W.head<2>() + t * d_W.head<2>() - c).norm();
+  if (rho < rho_in || rho > rho_out) return;
+  hit->t = t;
+  hit->n_W = Eigen::Vector3d(0.0, 0.0, d_W.z() < 0.0 ? 1.0 : -1.0);
+  hit->colour = colour;
+}
+
+// The nearest of the cylinder's surfaces: the outer wall, the top (the rim of a cup),
+// and a cup's inner wall, seen from inside, and its inside floor.
+inline void IntersectCylinder(const CylinderShape& cyl, const Eigen::Vector3d& o_W,
+                              const Eigen::Vector3d& d_W, Hit* hit) {
+  const Eigen::Vector2d c = cyl.bottom_center_W.head<2>();
+  const double z0 = cyl.bottom_center_W.z(), top = z0 + cyl.height_m;
+  IntersectTube(c, cyl.radius_m, z0, top, true, o_W, d_W, cyl.colour, hit);
+  IntersectAnnulus(c, cyl.inner_radius_m, cyl.radius_m, top, o_W, d_W, cyl.colour, hit);
+  if (cyl.inner_radius_m > 0.0) {
+    const double floor_z = z0 + cyl.floor_thickness_m;
+    IntersectTube(c, cyl.inner_radius_m, floor_z, top, false, o_W, d_W, cyl.colour, hit);
+    IntersectAnnulus(c, 0.0, cyl.inner_radius_m, floor_z, o_W, d_W, cyl.colour, hit);
+  }
+}
+
 }  // namespace detail
 
 /// The paper's robot sensor: 640x480, 58 x 45 deg field of view, 0.8 - 3.5 m.
@@ -253,6 +318,9 @@ inline RgbdFrame Render(const TestScene& scene, const CameraIntrinsics& K,
       for (const BoxShape& box : scene.boxes) detail::IntersectBox(box, o_W, d_W, &hit);
       for (const SphereShape& sphere : scene.spheres) {
         detail::IntersectSphere(sphere, o_W, d_W, &hit);
+      }
+      for (const CylinderShape& cyl : scene.cylinders) {
+        detail::IntersectCylinder(cyl, o_W, d_W, &hit);
       }
       if (!std::isfinite(hit.t)) continue;
       const double cos_incidence = std::abs(hit.n_W.dot(d_W)) / d_W.norm();

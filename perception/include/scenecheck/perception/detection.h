@@ -48,6 +48,14 @@ struct Provenance {
   int match = -1;
 };
 
+/// Walls that segmentation saw curve about a vertical axis (a can, a cup, a bowl, a ball):
+/// a solid of revolution, whose footprint is the disc about that axis.
+struct RoundWalls {
+  Eigen::Vector2d axis_W = Eigen::Vector2d::Zero();  ///< where the axis is, in W's xy
+  double radius_m = 0.0;                             ///< of the walls about it
+  bool inside = false;  ///< the walls face the axis: the inside of a hollow object
+};
+
 /// One detection in one frame. Value type; crosses the perception -> kb boundary.
 struct Detection {
   Source source = Source::kSegmentation;
@@ -65,6 +73,8 @@ struct Detection {
   /// Segmentation did not see how deep the object is (its top hidden, only its front in
   /// view) and took it as deep as it is wide: the footprint (x, y) is partly a guess.
   bool depth_completed = false;
+  /// Its walls are round (segments only): the footprint is their disc's square.
+  std::optional<RoundWalls> round;
   Provenance from;
 };
 

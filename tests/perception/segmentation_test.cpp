@@ -56,6 +56,18 @@ Eigen::Vector3d SortedFootprint(const Eigen::Vector3d& size_m) {
   return {std::min(size_m.x(), size_m.y()), std::max(size_m.x(), size_m.y()), size_m.z()};
 }
 
+// The frame's one detection has a square footprint `diameter` wide about `axis` (a
+// round object's), within the tolerances, and its top at top_z.
+void ExpectOneRoundObject(const SegmentResult& result, const Eigen::Vector2d& axis,
+                          double diameter, double top_z, double centre_tol, double size_tol) {
+  ASSERT_EQ(result.objects.size(), 1u);
+  const OrientedBox& got = result.objects[0].box_W;
+  EXPECT_LT((got.center_W.head<2>() - axis).norm(), centre_tol);
+  EXPECT_NEAR(got.size_m.x(), diameter, size_tol);
+  EXPECT_NEAR(got.size_m.y(), diameter, size_tol);
+  EXPECT_NEAR(got.top_z(), top_z, 0.005);
+}
+
 std::vector<Detection> ByHeight(std::vector<Detection> objects) {
   std::sort(objects.begin(), objects.end(), [](const Detection& a, const Detection& b) {
     return a.box_W.center_W.z() < b.box_W.center_W.z();
@@ -644,13 +656,8 @@ TEST(SegmentTest, AnOpenCupIsOneObjectThoughItsFrontRimHidesTheInsideFromTheOuts
   apart.merge_interpenetrating = false;
   EXPECT_GE(Segment(frame, apart).objects.size(), 2u);
 
-  const SegmentResult result = Segment(frame);
-  ASSERT_EQ(result.objects.size(), 1u);
-  const OrientedBox& got = result.objects[0].box_W;
-  EXPECT_LT((got.center_W.head<2>() - cup.bottom_center_W.head<2>()).norm(), 0.01);
-  EXPECT_NEAR(got.size_m.x(), 0.09, 0.01);
-  EXPECT_NEAR(got.size_m.y(), 0.09, 0.01);
-  EXPECT_NEAR(got.top_z(), kTableTopZ + 0.09, 0.005);
+  ExpectOneRoundObject(Segment(frame), cup.bottom_center_W.head<2>(), 0.09, kTableTopZ + 0.09,
+                       0.01, 0.01);
 }
 
 TEST(SegmentTest, ACansFootprintIsTheDiscItsWallCurvesAbout) {
@@ -669,12 +676,9 @@ TEST(SegmentTest, ACansFootprintIsTheDiscItsWallCurvesAbout) {
   options.max_incidence_deg = 75.0;
   options.depth_sigma_per_m2 = 0.0015;
   const SegmentResult result = Segment(RenderScene(scene, options));
-  ASSERT_EQ(result.objects.size(), 1u);
-  const OrientedBox& got = result.objects[0].box_W;
-  EXPECT_LT((got.center_W.head<2>() - can.bottom_center_W.head<2>()).norm(), 0.003);
-  EXPECT_NEAR(got.size_m.x(), 0.1, 0.0025);
-  EXPECT_NEAR(got.size_m.y(), 0.1, 0.0025);
-  EXPECT_NEAR(got.yaw_rad, 0.0, 1e-9);
+  ExpectOneRoundObject(result, can.bottom_center_W.head<2>(), 0.1, kTableTopZ + 0.14, 0.003,
+                       0.0025);
+  EXPECT_NEAR(result.objects.at(0).box_W.yaw_rad, 0.0, 1e-9);
 }
 
 TEST(SegmentTest, BlocksOfOneColourWithTheGapBetweenThemInViewStayTwo) {
@@ -881,13 +885,8 @@ TEST(SegmentTest, BallIsAsDeepAsItIsWide) {
   ball.center_W = Eigen::Vector3d(1.25, 0.1, kTableTopZ + 0.05);
   ball.colours = {{130, 50, 170}};
   scene.spheres.push_back(ball);
-  const SegmentResult result = Segment(RenderScene(scene));
-  ASSERT_EQ(result.objects.size(), 1u);
-  const OrientedBox& got = result.objects[0].box_W;
-  EXPECT_LT((got.center_W.head<2>() - ball.center_W.head<2>()).norm(), 0.012);
-  EXPECT_NEAR(got.size_m.x(), 0.1, 0.012);
-  EXPECT_NEAR(got.size_m.y(), 0.1, 0.012);
-  EXPECT_NEAR(got.top_z(), kTableTopZ + 0.1, 0.005);
+  ExpectOneRoundObject(Segment(RenderScene(scene)), ball.center_W.head<2>(), 0.1,
+                       kTableTopZ + 0.1, 0.012, 0.012);
 }
 
 TEST(SegmentTest, NoisyDepthStillGivesAccurateBoxes) {

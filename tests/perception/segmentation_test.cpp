@@ -498,23 +498,17 @@ TEST(SegmentTest, ASliverTooSmallForAnObjectHoldsNothingUp) {
   // box cannot rest on what perception does not take for an object; its foot is hidden
   // behind the green box, so it reaches down to the table behind it.
   TestScene scene = TableScene();
-  BoxShape near_box;
-  near_box.bottom_center_W = Eigen::Vector3d(1.12, 0.0, kTableTopZ);
-  near_box.size_m = Eigen::Vector3d(0.14, 0.2, 0.15);
-  near_box.colours = {kGreen};
+  const BoxShape near_box =
+      raycast::Box({1.12, 0.0, kTableTopZ}, {0.14, 0.2, 0.15}, kGreen);
   // The sight line over the green box's far top edge meets the blue box's front face at
   // this height (camera at the origin, 1.05 m up).
   const double edge_x = 1.19, edge_z = kTableTopZ + 0.15, face_x = 1.27;
   const double hidden_to = edge_z + (edge_z - raycast::kCameraHeightM) / edge_x * (face_x - edge_x);
-  BoxShape hidden_box;
-  hidden_box.bottom_center_W = Eigen::Vector3d(1.30, 0.0, kTableTopZ);
-  hidden_box.size_m = Eigen::Vector3d(0.06, 0.03, hidden_to + 0.008 - kTableTopZ);
-  hidden_box.colours = {kBlue};
-  BoxShape top_box;
-  top_box.bottom_center_W =
-      Eigen::Vector3d(1.30, 0.0, kTableTopZ + hidden_box.size_m.z());
-  top_box.size_m = Eigen::Vector3d(0.06, 0.06, 0.06);
-  top_box.colours = {kRed};
+  const double hidden_height = hidden_to + 0.008 - kTableTopZ;
+  const BoxShape hidden_box =
+      raycast::Box({1.30, 0.0, kTableTopZ}, {0.06, 0.03, hidden_height}, kBlue);
+  const BoxShape top_box =
+      raycast::Box({1.30, 0.0, kTableTopZ + hidden_height}, {0.06, 0.06, 0.06}, kRed);
   scene.boxes.push_back(near_box);
   scene.boxes.push_back(hidden_box);
   scene.boxes.push_back(top_box);
@@ -641,12 +635,8 @@ TEST(SegmentTest, AnOpenCupIsOneObjectThoughItsFrontRimHidesTheInsideFromTheOuts
   // outer wall curves about the cup's axis: its footprint is that disc, which holds the
   // inside.
   TestScene scene = TableScene();
-  raycast::CylinderShape cup;
-  cup.bottom_center_W = Eigen::Vector3d(1.2, 0.05, kTableTopZ);
-  cup.radius_m = 0.045;
-  cup.inner_radius_m = 0.042;
-  cup.height_m = 0.09;
-  cup.colour = kYellow;
+  const raycast::CylinderShape cup =
+      raycast::Cylinder({1.2, 0.05, kTableTopZ}, 0.045, 0.09, kYellow, 0.042);
   scene.cylinders.push_back(cup);
   RenderOptions options;
   options.max_incidence_deg = 80.0;
@@ -666,11 +656,8 @@ TEST(SegmentTest, ACansFootprintIsTheDiscItsWallCurvesAbout) {
   // reaches. The box is square to the world axes: a disc's extent along them, as eq. 9
   // measures it, is its diameter at any yaw.
   TestScene scene = TableScene();
-  raycast::CylinderShape can;
-  can.bottom_center_W = Eigen::Vector3d(1.25, -0.08, kTableTopZ);
-  can.radius_m = 0.05;
-  can.height_m = 0.14;
-  can.colour = kBlue;
+  const raycast::CylinderShape can =
+      raycast::Cylinder({1.25, -0.08, kTableTopZ}, 0.05, 0.14, kBlue);
   scene.cylinders.push_back(can);
   RenderOptions options;
   options.max_incidence_deg = 75.0;

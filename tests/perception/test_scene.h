@@ -286,6 +286,28 @@ inline BoxShape Cube(double x, double y, double z_bottom, const Rgb& colour, dou
   return cube;
 }
 
+/// A box of one colour standing with its bottom's centre at bottom_center_W.
+inline BoxShape Box(const Eigen::Vector3d& bottom_center_W, const Eigen::Vector3d& size_m,
+                    const Rgb& colour) {
+  BoxShape box;
+  box.bottom_center_W = bottom_center_W;
+  box.size_m = size_m;
+  box.colours = {colour};
+  return box;
+}
+
+/// An upright cylinder of one colour; a cup when inner_radius_m > 0.
+inline CylinderShape Cylinder(const Eigen::Vector3d& bottom_center_W, double radius_m,
+                              double height_m, const Rgb& colour, double inner_radius_m = 0.0) {
+  CylinderShape cyl;
+  cyl.bottom_center_W = bottom_center_W;
+  cyl.radius_m = radius_m;
+  cyl.height_m = height_m;
+  cyl.colour = colour;
+  cyl.inner_radius_m = inner_radius_m;
+  return cyl;
+}
+
 /// A scene with the floor and the table.
 inline TestScene TableScene() {
   TestScene scene;

@@ -182,7 +182,7 @@ class Fitter {
   // completed away from the camera where its depth is hidden. None for a part too small,
   // a sheet of another plane, floating, or of no object's size.
   std::optional<Detection> Fit(const Part& part) const {
-    if (TooFewPoints(part)) return std::nullopt;
+    if (static_cast<int>(part.members->size()) < p_.min_part_points) return std::nullopt;
     if (part.weak && part.on.empty()) return std::nullopt;
     if (OnAnotherPlane(part)) return std::nullopt;
     float bottom;
@@ -374,10 +374,10 @@ class Fitter {
     const Eigen::Vector2f cam_xy = t_.head<2>();
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
-      if (up.on_plane || up.weak || (on_weak && up.rests) || TooFewPoints(up)) continue;
+      if (up.on_plane || up.weak || (on_weak && up.rests)) continue;
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
-        if (l == u || low.weak != on_weak || TooFewPoints(low) || !CanRestOn(up, low)) continue;
+        if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;
         // When l's top is not seen, or only a sliver of it at its front edge (a top at a
         // grazing angle that the sensor does not read), l may reach back from its
         // visible front as far as it is wide (as CompleteDepth assumes).
@@ -398,14 +398,6 @@ class Fitter {
         if (under) Rest(u, l, parts);
       }
     }
-  }
-
-  // A part of fewer points than an object has (SegmentParams::min_part_points) is no
-  // object (Fit): it holds nothing up, nor rests on anything. The rim of a box's foot,
-  // cut off as a sliver a few millimetres tall, held the box 9 cm above the table, its
-  // foot hidden behind a nearer box.
-  bool TooFewPoints(const Part& part) const {
-    return static_cast<int>(part.members->size()) < p_.min_part_points;
   }
 
   // Whether the part's top surface is seen reaching back from its front: along the line

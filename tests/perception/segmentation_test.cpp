@@ -491,39 +491,6 @@ TEST(SegmentTest, BoxPartlyHiddenBehindABlockStandsOnTheTable) {
   ExpectBoxNear(Nearest(result.objects, BoxCentre(block)), block, 0.01, 0.01);
 }
 
-TEST(SegmentTest, ASliverTooSmallForAnObjectHoldsNothingUp) {
-  // A red box on a blue one, the blue one hidden behind a nearer green box but for a band
-  // a few millimetres tall above the green top: fewer points than an object has (as the
-  // rim of a real box's foot, cut off as a sliver, was). The red
-  // box cannot rest on what perception does not take for an object; its foot is hidden
-  // behind the green box, so it reaches down to the table behind it.
-  TestScene scene = TableScene();
-  const BoxShape near_box =
-      raycast::Box({1.12, 0.0, kTableTopZ}, {0.14, 0.2, 0.15}, kGreen);
-  // The sight line over the green box's far top edge meets the blue box's front face at
-  // this height (camera at the origin, 1.05 m up).
-  const double edge_x = 1.19, edge_z = kTableTopZ + 0.15, face_x = 1.27;
-  const double hidden_to = edge_z + (edge_z - raycast::kCameraHeightM) / edge_x * (face_x - edge_x);
-  const double hidden_height = hidden_to + 0.008 - kTableTopZ;
-  const BoxShape hidden_box =
-      raycast::Box({1.30, 0.0, kTableTopZ}, {0.06, 0.03, hidden_height}, kBlue);
-  const BoxShape top_box =
-      raycast::Box({1.30, 0.0, kTableTopZ + hidden_height}, {0.06, 0.06, 0.06}, kRed);
-  scene.boxes.push_back(near_box);
-  scene.boxes.push_back(hidden_box);
-  scene.boxes.push_back(top_box);
-  // The band is cut from the red box by colour, though it is short of a block's height,
-  // and is too few points for an object.
-  SegmentParams params;
-  params.min_split_part_height_m = 0.002;
-  params.min_part_points = 40;
-  const SegmentResult result = Segment(RenderScene(scene), params);
-  ASSERT_EQ(result.objects.size(), 2u);
-  const Detection& d = Nearest(result.objects, BoxCentre(top_box));
-  EXPECT_NEAR(d.box_W.bottom_z(), kTableTopZ, 0.01);
-  EXPECT_NEAR(d.box_W.top_z(), top_box.bottom_center_W.z() + 0.06, 0.01);
-}
-
 TEST(SegmentTest, BoxSplitInTheImageByANearerPostIsOneDetection) {
   // A 24 x 12 x 10 cm box with a 4 x 4 x 30 cm post 25 cm in front of its middle: the
   // post hides a band of it, so the box shows a piece on either side, two clusters.

@@ -233,21 +233,23 @@ void MergeInterpenetrating(const RgbdFrame& frame, const SegmentParams& params,
     merged = false;
     for (std::size_t i = 0; i < d.size() && !merged; ++i) {
       for (std::size_t k = i + 1; k < d.size() && !merged; ++k) {
+        const bool concentric = Concentric(d[i], d[k]);
+        if (!concentric && !MostlyInside(seen[k], d[i].box_W, params) &&
+            !MostlyInside(seen[i], d[k].box_W, params)) {
+          continue;
+        }
         std::vector<Eigen::Vector3d> both = seen[i];
         both.insert(both.end(), seen[k].begin(), seen[k].end());
         OrientedBox box;
-        if (Concentric(d[i], d[k])) {
+        if (concentric) {
           // The discs' squares: the walls tell the footprint, and the seen points of
           // neither reach round the back.
           bool too_large = false;
           box = UnionBox(d[i].box_W, d[k].box_W, params.max_object_size_m, &too_large);
           if (too_large) continue;
-        } else if (MostlyInside(seen[k], d[i].box_W, params) ||
-                   MostlyInside(seen[i], d[k].box_W, params)) {
+        } else {
           box = BoxOfSeen(both, d[i].box_W, d[k].box_W);
           if (box.size_m.head<2>().maxCoeff() > params.max_object_size_m) continue;
-        } else {
-          continue;
         }
         d[i] = Union(d[i], d[k], box);
         d[i].depth_completed = false;

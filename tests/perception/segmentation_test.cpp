@@ -633,6 +633,25 @@ TEST(SegmentTest, ACansFootprintIsTheDiscItsWallCurvesAbout) {
   ExpectOneRoundObject(result, can.bottom_center_W.head<2>(), 0.1, kTableTopZ + 0.14, 0.003,
                        0.0025);
   EXPECT_NEAR(result.objects.at(0).box_W.yaw_rad, 0.0, 1e-9);
+  ASSERT_TRUE(result.objects.at(0).round.has_value());
+  EXPECT_FALSE(result.objects.at(0).round->inside);
+  EXPECT_NEAR(result.objects.at(0).round->radius_m, 0.05, 0.002);
+}
+
+TEST(SegmentTest, ABlockSeenAtItsCornerHasNoRoundWalls) {
+  // Two faces of a cube at 30 and 120 deg, with depth noise: their normals differ, but
+  // they are those of flat faces (WallYaw), not normals that turn with the position
+  // about an axis; the block keeps its yaw and its own footprint.
+  TestScene scene = TableScene();
+  const BoxShape cube = Cube(1.25, 0.05, kTableTopZ, kGreen, 30.0 * M_PI / 180.0);
+  scene.boxes.push_back(cube);
+  RenderOptions options;
+  options.depth_sigma_per_m2 = 0.0015;
+  const SegmentResult result = Segment(RenderScene(scene, options));
+  ASSERT_EQ(result.objects.size(), 1u);
+  EXPECT_FALSE(result.objects[0].round.has_value());
+  ExpectBoxNear(result.objects[0], cube, 0.015, 0.015);  // as NoisyDepthStillGivesAccurateBoxes
+  EXPECT_NEAR(result.objects[0].box_W.yaw_rad, 30.0 * M_PI / 180.0, 3.0 * M_PI / 180.0);
 }
 
 TEST(SegmentTest, BlocksOfOneColourWithTheGapBetweenThemInViewStayTwo) {

@@ -10,24 +10,13 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "order_statistics.h"
 #include "recognition_internal.h"
 #include "scenecheck/perception/recognition.h"
 
 namespace scenecheck::perception {
 namespace internal {
 namespace {
-
-// The q-quantile of v (0 <= q <= 1); v is reordered. v must not be empty.
-float Quantile(std::vector<float>& v, double q) {
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-/// The index Quantile reads for q of n values.
-std::size_t QuantileRank(std::size_t n, double q) {
-  return std::min(n - 1, static_cast<std::size_t>(q * (n - 1) + 0.5));
-}
 
 /// The k-th smallest and the m-th largest (0-based) of a stream, kept in two bounded
 /// heaps: the same order statistics as nth_element's, in one pass with one comparison

@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "order_statistics.h"
 #include "segmentation_internal.h"
 
 namespace scenecheck::perception::internal {
@@ -209,8 +210,8 @@ class Fitter {
       // The disc's square: the walls' circle tells the footprint better than the points'
       // extent, which misses the sides that the sensor reads at grazing angles and the
       // back, and takes in a speck of noise at the front. Square to the world axes: a
-      // disc's extent along them (eq. 9) is its diameter whatever its yaw.
-      // The inside of a hollow object lies in it: the object reaches at least as far.
+      // disc's extent along them (eq. 9) is its diameter whatever its yaw. (The inside
+      // of a hollow object lies in it: the object reaches at least as far.)
       center = round->axis_W;
       size_x = size_y = 2.0 * round->radius_m;
       yaw = 0.0;
@@ -607,19 +608,22 @@ class Fitter {
   // away from it on the outside of a solid, towards it on the inside of a hollow one.
   std::optional<RoundWalls> RoundWallsOf(const Part& part) const {
     if (WallYaw(part)) return std::nullopt;
+    // The wall points, and their normals turned to face the camera.
+    std::vector<Eigen::Vector2d> xy, normals;
     Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
     Eigen::Vector2d b = Eigen::Vector2d::Zero(), mean_n = Eigen::Vector2d::Zero();
-    int n = 0;
     for (int i : *part.members) {
       const ObjectPoint& o = objects_.points[i];
       if (!o.vertical) continue;
-      const Eigen::Vector2d normal = TowardsCamera(o);
-      const Eigen::Matrix2d across = Eigen::Matrix2d::Identity() - normal * normal.transpose();
+      xy.push_back(o.p_W.head<2>().cast<double>());
+      normals.push_back(TowardsCamera(o));
+      const Eigen::Matrix2d across =
+          Eigen::Matrix2d::Identity() - normals.back() * normals.back().transpose();
       A += across;
-      b += across * o.p_W.head<2>().cast<double>();
-      mean_n += normal;
-      ++n;
+      b += across * xy.back();
+      mean_n += normals.back();
     }
+    const int n = static_cast<int>(xy.size());
     if (n < kWallMinPoints || mean_n.norm() > kRoundMaxResultant * n) return std::nullopt;
     // A 2 x 2 symmetric matrix: its smaller eigenvalue and its inverse by hand.
     const double a = A(0, 0), c = A(1, 1), off = A(0, 1);
@@ -629,30 +633,21 @@ class Fitter {
     RoundWalls walls;
     walls.axis_W = Eigen::Vector2d(c * b.x() - off * b.y(), a * b.y() - off * b.x()) / det;
     double radial_cos = 0.0;
-    std::vector<double> wall_r;
-    wall_r.reserve(static_cast<std::size_t>(n));
-    for (int i : *part.members) {
-      const ObjectPoint& o = objects_.points[i];
-      if (!o.vertical) continue;
-      const Eigen::Vector2d normal = TowardsCamera(o);
-      const Eigen::Vector2d out = o.p_W.head<2>().cast<double>() - walls.axis_W;
-      radial_cos += normal.dot(out) / std::max(out.norm(), 1e-6);
-      wall_r.push_back(out.norm());
+    std::vector<double> wall_r(xy.size());
+    for (std::size_t k = 0; k < xy.size(); ++k) {
+      const Eigen::Vector2d out = xy[k] - walls.axis_W;
+      wall_r[k] = out.norm();
+      radial_cos += normals[k].dot(out) / std::max(wall_r[k], 1e-6);
     }
     if (std::abs(radial_cos) < kRoundMinRadialCos * n) return std::nullopt;
     walls.inside = radial_cos < 0.0;
-    auto quantile = [](std::vector<double>* v, double q) {
-      const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(v->size() - 1));
-      std::nth_element(v->begin(), v->begin() + k, v->end());
-      return (*v)[static_cast<std::size_t>(k)];
-    };
-    const double r10 = quantile(&wall_r, 0.1), r90 = quantile(&wall_r, 0.9);
+    const double r10 = Quantile(wall_r, 0.1), r90 = Quantile(wall_r, 0.9);
     if (r90 - r10 > kRoundMaxRadiusSpread * r90) return std::nullopt;
     // Its back is as far from the axis as its front: a surface of revolution. The
     // normals found the axis; the walls' positions, which the sensor reads more finely,
     // place it (a circle fitted to them).
-    walls.radius_m = quantile(&wall_r, 0.5);
-    FitCircle(part, &walls);
+    walls.radius_m = Quantile(wall_r, 0.5);
+    FitCircle(xy, &walls);
     // Seen across the line of sight, the part is about as wide as the disc.
     const Eigen::Vector2d sight = (walls.axis_W - t_.head<2>().cast<double>()).normalized();
     const Eigen::Vector2d across(-sight.y(), sight.x());
@@ -667,15 +662,10 @@ class Fitter {
     return walls;
   }
 
-  // The circle nearest the part's wall points: the algebraic fit (x^2 + y^2 + D x + E y
-  // + F = 0 in least squares, one linear solve), then Gauss-Newton steps on the
-  // distances to it. Keeps `walls` when the points do not determine a circle.
-  void FitCircle(const Part& part, RoundWalls* walls) const {
-    std::vector<Eigen::Vector2d> xy;
-    for (int i : *part.members) {
-      const ObjectPoint& o = objects_.points[i];
-      if (o.vertical) xy.push_back(o.p_W.head<2>().cast<double>());
-    }
+  // The circle nearest the wall points xy: the algebraic fit (x^2 + y^2 + D x + E y + F
+  // = 0 in least squares, one linear solve), then Gauss-Newton steps on the distances to
+  // it. Keeps `walls` when the points do not determine a circle.
+  static void FitCircle(const std::vector<Eigen::Vector2d>& xy, RoundWalls* walls) {
     // Relative to the normals' axis, for the conditioning of the sums.
     const Eigen::Vector2d origin = walls->axis_W;
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();

@@ -290,7 +290,8 @@ struct StackedCopiesParams {
 /// than that model's (diagonals) and as long (longer sides), whose mean colour is one
 /// the model shows, and that no model explains as one object (height and footprint both)
 /// becomes n segments of equal height, one above the other; each ROI is its box
-/// projected into the frame, within the segment's. `binning` gives the histograms' bins (the recogniser's template_params()).
+/// projected into the frame, within the segment's. `binning` gives the histograms' bins
+/// (the recogniser's template_params()).
 /// Other detections pass unchanged.
 std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
                                           const std::vector<Detection>& segments,

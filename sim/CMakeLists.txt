@@ -12,6 +12,7 @@ add_library(scenecheck_sim
   src/world.cpp           # Bullet
   src/camera.cpp
   src/sensor.cpp          # depth and colour sensor model
+  src/sensor_rows.cpp     # its per-pixel work, row by row
   src/sensor_yaml.cpp     # camera presets (sim/cameras.yaml)
   src/random.cpp
   src/ground_truth.cpp
@@ -27,4 +28,4 @@ target_link_libraries(scenecheck_sim
   PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
 # The sensor model runs on every pixel of every frame: its loops are written to vectorise.
-set_source_files_properties(src/sensor.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/sensor.cpp src/sensor_rows.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -272,7 +272,11 @@ void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
   const Eigen::Vector3d w_prev(w_prev_xy, w_prev_xy, c_prev);
   Eigen::Vector3d center = w_prev.cwiseProduct(prev.center_W);
   Eigen::Vector3d size = w_prev.cwiseProduct(prev.size_m);
-  double yaw = w_prev_xy * prev.yaw_rad;
+  // Yaw has a quarter-turn symmetry (a box turned by 90 deg is the same box), so its mean
+  // is the circular mean of 4 yaw: a view whose fit came out 45 deg off (a corner, a
+  // sliver) cancels against the others instead of pulling the mean halfway to it.
+  Eigen::Vector2d yaw4 =
+      w_prev_xy * Eigen::Vector2d(std::cos(4.0 * prev.yaw_rad), std::sin(4.0 * prev.yaw_rad));
   Eigen::Vector3d denom = w_prev;
   for (int j = 0; j < perception::kNumSources; ++j) {
     if (h.detection[j] < 0) continue;
@@ -282,13 +286,19 @@ void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
     const Eigen::Vector3d w(w_xy, w_xy, h.weight[j]);
     center += w.cwiseProduct(b.center_W);
     size += w.cwiseProduct(b.size_m);
-    yaw += w_xy * b.yaw_rad;
+    yaw4 += w_xy * Eigen::Vector2d(std::cos(4.0 * b.yaw_rad), std::sin(4.0 * b.yaw_rad));
     denom += w;
   }
   OrientedBox fused;
   fused.center_W = center.cwiseQuotient(denom);
   fused.size_m = size.cwiseQuotient(denom);
-  fused.yaw_rad = yaw / denom.x();
+  // The mean's turn nearest the reference, which the sides were aligned to; no mean when
+  // the views cancel out exactly.
+  fused.yaw_rad = prev.yaw_rad;
+  if (yaw4.norm() > 1e-12) {
+    const double mean = 0.25 * std::atan2(yaw4.y(), yaw4.x());
+    fused.yaw_rad = mean + kQuarterTurnRad * std::round((ref_yaw - mean) / kQuarterTurnRad);
+  }
   belief.box_W = NormalizeYaw(fused);
 }
 

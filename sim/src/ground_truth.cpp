@@ -191,17 +191,21 @@ std::vector<ObjectVisibility> ComputeVisibility(const std::vector<Visual>& visua
 
 void CountValidPixels(const cv::Mat& instance, const cv::Mat& depth,
                       std::vector<ObjectVisibility>* visibility) {
-  std::uint16_t max_instance = 0;
-  for (const auto& o : *visibility) max_instance = std::max(max_instance, o.instance);
-  std::vector<int> count(static_cast<std::size_t>(max_instance) + 1, 0);
-  for (int v = 0; v < instance.rows; ++v) {
-    const auto* id = instance.ptr<std::uint16_t>(v);
-    const float* z = depth.ptr<float>(v);
-    for (int u = 0; u < instance.cols; ++u) {
-      if (id[u] != 0 && id[u] <= max_instance && z[u] > 0.0f) ++count[id[u]];
+  // Only inside each object's visible box (ComputeVisibility's), which holds all of its
+  // visible pixels: small objects cost little, and the row loop vectorises.
+  const cv::Rect image(0, 0, instance.cols, instance.rows);
+  for (auto& o : *visibility) {
+    o.px_count_valid = 0;
+    if (o.instance == 0 || o.px_count_visib == 0) continue;
+    const cv::Rect b = o.bbox_visib & image;
+    int count = 0;
+    for (int v = b.y; v < b.y + b.height; ++v) {
+      const auto* id = instance.ptr<std::uint16_t>(v) + b.x;
+      const float* z = depth.ptr<float>(v) + b.x;
+      for (int u = 0; u < b.width; ++u) count += static_cast<int>((id[u] == o.instance) & (z[u] > 0.0f));
     }
+    o.px_count_valid = count;
   }
-  for (auto& o : *visibility) o.px_count_valid = o.instance > 0 ? count[o.instance] : 0;
 }
 
 Eigen::Vector3d WorldBoxSize(const ObjectState& object) {

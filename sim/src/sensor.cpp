@@ -1,6 +1,8 @@
 // The structured-light depth model and the colour noise.
 #include "scenecheck/sim/sensor.h"
 
+#include "sensor_rows.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -58,26 +60,35 @@ DepthSensor::DepthSensor(const perception::CameraIntrinsics& K, const DepthNoise
       levels_(bf_ / params.disparity_step_px),
       normal_(12) {
   params_.Validate();
-  jitter_.resize(std::size_t{1} << normal_.bits());
+  // Lateral jitter: the rounded N(0, lateral_sigma_px) quantiles of 10 bits, per axis,
+  // plus the pad, as offsets into the padded source (dy_ times its row stride).
+  const NormalTable jitter(10);
+  std::vector<int> px(std::size_t{1} << jitter.bits());
   pad_ = 0;
-  for (std::size_t k = 0; k < jitter_.size(); ++k) {
-    const double px = std::round(params_.lateral_sigma_px * normal_[k]);
-    jitter_[k] = static_cast<std::int8_t>(std::clamp(px, -127.0, 127.0));
-    pad_ = std::max(pad_, std::abs(static_cast<int>(jitter_[k])));
+  for (std::size_t k = 0; k < px.size(); ++k) {
+    px[k] = static_cast<int>(std::clamp(std::round(params_.lateral_sigma_px * jitter[k]), -127.0, 127.0));
+    pad_ = std::max(pad_, std::abs(px[k]));
   }
   if (!params_.lateral) pad_ = 0;
+  const int stride = K.width() + 2 * pad_;
+  for (const int o : px) {
+    dx_.push_back(pad_ + o);
+    dy_.push_back((pad_ + o) * stride);
+  }
   // Disparity levels k = 1 .. down to the nearest depth the tables cover.
   const auto levels = static_cast<int>(std::ceil(levels_ / kMinDepthM));
-  level_m_.resize(static_cast<std::size_t>(levels) + 1);
-  level_m_[0] = 0.0f;  // unused: k >= 1
-  for (int k = 1; k <= levels; ++k)
-    level_m_[static_cast<std::size_t>(k)] = static_cast<float>(levels_ / k);
+  max_level_ = levels;
   // The Gaussian part in disparity steps: dq/dz = -q / z, so sigma_q = sigma_z q^2 / (b f / s).
   sigma_steps_.resize(4 * static_cast<std::size_t>(levels) + 1);
   for (std::size_t i = 0; i < sigma_steps_.size(); ++i) {
     const double q = (static_cast<double>(i) + 0.5) / 4.0;
     sigma_steps_[i] = static_cast<float>(GaussianSigma(levels_ / q) * q * q / levels_);
   }
+  const auto W = static_cast<std::size_t>(K.width());
+  draws_.resize(W);
+  read_.resize(W);
+  noise_.resize(W);  // stays 0 without axial noise
+  ok_.resize(W);
   ray_x_.resize(static_cast<std::size_t>(K.width()));
   ray_y_.resize(static_cast<std::size_t>(K.height()));
   for (int u = 0; u < K.width(); ++u) ray_x_[u] = static_cast<float>((u - K.cx()) / K.fx());
@@ -103,127 +114,32 @@ double DepthSensor::Quantised(double z_m) const {
   return levels_ / k;
 }
 
+// What the sensor can read at each pixel (rows::Readable), as disparity steps, padded by
+// the jitter's reach on every side (borders replicated) so that the reads need no clamping.
 void DepthSensor::MarkValid(const cv::Mat& exact) {
   const int W = exact.cols, H = exact.rows;
-  disparity_.create(H, W, CV_32FC1);
-  valid_.create(H, W, CV_8UC1);
-  const auto bf = static_cast<float>(bf_);
-  for (int v = 0; v < H; ++v) {
-    const float* __restrict z = exact.ptr<float>(v);
-    float* __restrict d = disparity_.ptr<float>(v);
-    std::uint8_t* __restrict ok = valid_.ptr<std::uint8_t>(v);
-    for (int u = 0; u < W; ++u) {
-      const bool hit = z[u] > 0.0f;
-      d[u] = hit ? bf / z[u] : 0.0f;
-      ok[u] = hit ? 1 : 0;
-    }
-  }
-
-  if (params_.silhouettes) DropSilhouettes();
-  if (params_.shadow) DropShadows();
-  if (params_.grazing && W > 2 && H > 2) DropGrazing();
-  PadSource();
-}
-
-void DepthSensor::DropSilhouettes() {
-  const int W = disparity_.cols, H = disparity_.rows;
-  // Both sides of a jump lose their reading: the correlation window of a structured-
-  // light sensor straddles the edge and matches neither surface. Outside the image
-  // counts as no jump.
-  const auto jump = static_cast<float>(params_.edge_disparity_px);
-  for (int v = 0; v < H; ++v) {
-    const float* __restrict d = disparity_.ptr<float>(v);
-    const float* __restrict up = disparity_.ptr<float>(v > 0 ? v - 1 : v);
-    const float* __restrict down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
-    std::uint8_t* __restrict ok = valid_.ptr<std::uint8_t>(v);
-    auto edge_at = [&](int u, int l, int r) {
-      const float c = d[u];
-      const float m = std::max(std::max(std::abs(c - d[l]), std::abs(c - d[r])),
-                               std::max(std::abs(c - up[u]), std::abs(c - down[u])));
-      return m > jump;
-    };
-    if (W > 1) {
-      if (edge_at(0, 0, 1)) ok[0] = 0;
-      if (edge_at(W - 1, W - 2, W - 1)) ok[W - 1] = 0;
-    }
-    // Branch-free, so that the compiler vectorises the row.
-    for (int u = 1; u + 1 < W; ++u) {
-      const float c = d[u];
-      const float m = std::max(std::max(std::abs(c - d[u - 1]), std::abs(c - d[u + 1])),
-                               std::max(std::abs(c - up[u]), std::abs(c - down[u])));
-      ok[u] = static_cast<std::uint8_t>(ok[u] & static_cast<std::uint8_t>(!(m > jump)));
-    }
-  }
-}
-
-void DepthSensor::DropShadows() {
-  const int W = disparity_.cols, H = disparity_.rows;
-  // The projector sits at +x (baseline b): a surface point of pixel u and disparity d
-  // is lit through projector column u - d. Scanning a row from the right, a point is in
-  // the shadow of something nearer when a pixel to its right already used a projector
-  // column at or left of its own: the shadow falls left of an object, d_near - d_far
-  // pixels wide.
-  for (int v = 0; v < H; ++v) {
-    const float* d = disparity_.ptr<float>(v);
-    std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
-    float min_column = std::numeric_limits<float>::infinity();
-    for (int u = W - 1; u >= 0; --u) {
-      if (d[u] == 0.0f) continue;
-      const float column = static_cast<float>(u) - d[u];
-      if (column >= min_column) {
-        ok[u] = 0;
-      } else {
-        min_column = column;
-      }
-    }
-  }
-}
-
-void DepthSensor::DropGrazing() {
-  const int W = disparity_.cols, H = disparity_.rows;
-  // On a plane n . P = c the disparity is affine in the pixel, d = (b f / c) n . r with
-  // r = ((u - cx) / fx, (v - cy) / fy, 1), so m = (fx d_u, fy d_v, d - fx d_u r_x -
-  // fy d_v r_y) is parallel to n and m . r = d: cos(incidence) = d / (|m| |r|). The
-  // derivatives are one-sided, towards the neighbour of smaller change, so that an edge
-  // does not bend the normal. Image borders keep their reading.
-  const double c = std::cos(params_.max_incidence_deg * kDegToRad);
-  const auto cos2_min = static_cast<float>(c * c);
-  const auto fx = static_cast<float>(K_.fx()), fy = static_cast<float>(K_.fy());
-  auto smaller = [](float a, float b) { return std::abs(a) < std::abs(b) ? a : b; };
-  const float* __restrict ray_x = ray_x_.data();
-  for (int v = 1; v + 1 < H; ++v) {
-    // Restricted: the validity bytes could alias the disparities, which keeps the
-    // compiler from vectorising the row.
-    const float* __restrict d = disparity_.ptr<float>(v);
-    const float* __restrict up = disparity_.ptr<float>(v - 1);
-    const float* __restrict down = disparity_.ptr<float>(v + 1);
-    std::uint8_t* __restrict ok = valid_.ptr<std::uint8_t>(v);
-    const float ry = ray_y_[v];
-    for (int u = 1; u + 1 < W; ++u) {
-      const float du = smaller(d[u + 1] - d[u], d[u] - d[u - 1]);
-      const float dv = smaller(down[u] - d[u], d[u] - up[u]);
-      const float rx = ray_x[u];
-      const float mx = fx * du, my = fy * dv, mz = d[u] - mx * rx - my * ry;
-      const float m2 = mx * mx + my * my + mz * mz;
-      const float r2 = rx * rx + ry * ry + 1.0f;
-      ok[u] = static_cast<std::uint8_t>(
-          ok[u] & static_cast<std::uint8_t>(!(d[u] * d[u] < cos2_min * m2 * r2)));
-    }
-  }
-}
-
-// What the sensor can read at each pixel, padded by the jitter's reach on every side
-// (borders replicated), so that the per-pixel loop needs no clamping.
-void DepthSensor::PadSource() {
-  const int W = disparity_.cols, H = disparity_.rows;
   const int J = pad_;
-  const auto steps_per_px = static_cast<float>(1.0 / params_.disparity_step_px);
+  disparity_.create(H, W, CV_32FC1);
   source_.create(H + 2 * J, W + 2 * J, CV_32FC1);
+  const auto bf = static_cast<float>(bf_);
+  for (int v = 0; v < H; ++v) rows::Disparity(exact.ptr<float>(v), W, bf, disparity_.ptr<float>(v));
+  rows::ValidParams p;
+  if (params_.silhouettes) p.edge_px = static_cast<float>(params_.edge_disparity_px);
+  if (params_.grazing) {
+    const double c = std::cos(params_.max_incidence_deg * kDegToRad);
+    p.cos2_min = static_cast<float>(c * c);
+  }
+  p.shadow = params_.shadow;
+  p.fx = static_cast<float>(K_.fx());
+  p.fy = static_cast<float>(K_.fy());
+  p.steps_per_px = static_cast<float>(1.0 / params_.disparity_step_px);
   for (int v = 0; v < H; ++v) {
-    const std::uint8_t* ok = valid_.ptr<std::uint8_t>(v);
+    // Outside the image counts as no jump: the top and bottom rows are their own neighbours.
+    const float* up = disparity_.ptr<float>(v > 0 ? v - 1 : v);
+    const float* down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
     float* s = source_.ptr<float>(v + J) + J;
-    const float* d = disparity_.ptr<float>(v);
-    for (int u = 0; u < W; ++u) s[u] = ok[u] ? d[u] * steps_per_px : 0.0f;
+    rows::Readable(up, disparity_.ptr<float>(v), down, v == 0 || v + 1 == H, ray_x_.data(),
+                   ray_y_[static_cast<std::size_t>(v)], W, p, ok_.data(), s);
     for (int k = 1; k <= J; ++k) {
       s[-k] = s[0];
       s[W - 1 + k] = s[W - 1];
@@ -246,52 +162,27 @@ void DepthSensor::Apply(const cv::Mat& exact, std::uint64_t seed, cv::Mat* out) 
   const int W = exact.cols, H = exact.rows;
   out->create(H, W, CV_32FC1);
   MarkValid(exact);
-
+  // One 32-bit draw per pixel, a hash of (frame key + pixel index): pixel (u, v) gets the
+  // same noise for the same seed whatever the scene and in whichever order rows are done.
+  // Bits 0-9 and 10-19 pick the lateral jitter's column and row, bits 20-31 the normal
+  // quantile of the axial noise.
+  const auto key = static_cast<std::uint32_t>(seed ^ (seed >> 32));
   const bool lateral = pad_ > 0;
   const bool axial = params_.axial;
-  const bool quantise = params_.quantisation;
-  const bool range = params_.range;
-  const bool draw = lateral || axial;
-  const auto lo = static_cast<float>(K_.min_range_m());
-  const auto hi = static_cast<float>(K_.max_range_m());
-  const auto levels = static_cast<float>(levels_);
-  const auto last_level = static_cast<int>(level_m_.size()) - 1;
-  const std::size_t last_bin = sigma_steps_.size() - 1;
-  const auto stride = static_cast<std::ptrdiff_t>(source_.step1());
-  const int bits = normal_.bits();
-  const std::uint32_t mask = normal_.mask();
-  Rng rng(seed);
+  const float lo = params_.range ? static_cast<float>(K_.min_range_m()) : 0.0f;
+  const float hi = params_.range ? static_cast<float>(K_.max_range_m())
+                                 : std::numeric_limits<float>::max();
+  const auto last_bin = static_cast<std::uint32_t>(sigma_steps_.size() - 1);
+  if (source_.step1() != static_cast<std::size_t>(W + 2 * pad_)) {
+    throw std::logic_error("DepthSensor: the padded source is not continuous");
+  }
   for (int v = 0; v < H; ++v) {
-    const float* src = source_.ptr<float>(v + pad_) + pad_;
-    float* o = out->ptr<float>(v);
-    for (int u = 0; u < W; ++u) {
-      // One draw per pixel whatever the scene: pixel (u, v) gets the same noise for the
-      // same seed, independent of which other pixels hold readings.
-      const std::uint64_t r = draw ? rng.Next() : 0;
-      // The sensor measures disparity: noise and quantisation act on it (in steps).
-      float q = src[u];
-      if (lateral) {
-        q = src[u + jitter_[r & mask] + stride * jitter_[(r >> bits) & mask]];
-      }
-      if (q == 0.0f) {
-        o[u] = 0.0f;
-        continue;
-      }
-      if (axial) {
-        const auto bin = std::min(static_cast<std::size_t>(q * 4.0f), last_bin);
-        q += sigma_steps_[bin] * normal_[r >> (2 * bits)];
-      }
-      float z = 0.0f;
-      if (quantise) {
-        // The nearest level; below half a step there is no measurable disparity.
-        const int k = static_cast<int>(q + 0.5f);
-        z = k >= 1 ? level_m_[std::min(k, last_level)] : 0.0f;
-      } else if (q > 0.0f) {
-        z = levels / q;
-      }
-      if (range && (z < lo || z > hi)) z = 0.0f;
-      o[u] = z;
-    }
+    if (lateral || axial) rows::Draws(key + static_cast<std::uint32_t>(v * W), W, draws_.data());
+    rows::Read(source_.ptr<float>(v), draws_.data(), lateral ? dx_.data() : nullptr, dy_.data(),
+               sigma_steps_.data(), last_bin, axial ? normal_.data() : nullptr, W, read_.data(),
+               noise_.data());
+    rows::Depth(read_.data(), noise_.data(), params_.quantisation, static_cast<float>(levels_),
+                static_cast<float>(max_level_), lo, hi, W, out->ptr<float>(v));
   }
 }
 

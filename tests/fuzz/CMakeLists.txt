@@ -16,7 +16,7 @@ target_link_libraries(scenecheck_fuzz_readers
 
 set(S ${SCENECHECK_SOURCE_DIR})
 set(fuzz_targets scene catalog camera_presets generator_spec ply pcd scene_camera png)
-set(seeds_scene ${S}/scenes ${S}/scenes/regressions ${S}/tests/bad_inputs/scenes)
+set(seeds_scene ${S}/scenes ${S}/scenes/regressions ${S}/scenes/open ${S}/tests/bad_inputs/scenes)
 set(seeds_catalog ${S}/meshes/catalog.yaml)
 set(seeds_camera_presets ${S}/sim/cameras.yaml)
 set(seeds_generator_spec ${S}/tests/fuzz/seeds/generator_spec)

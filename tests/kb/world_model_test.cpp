@@ -345,6 +345,24 @@ TEST(WorldModelLocation, FusesSizeAndYawAcrossTheQuarterTurnWrap) {
   EXPECT_NEAR(fused.size_m.y(), 0.06, 1e-12);
 }
 
+// Yaw's mean is circular with a quarter-turn period: a view whose fit came out 45 deg off
+// (a corner, a sliver) cancels against the others instead of pulling the mean towards it
+// (a plain mean of 0.1, 0.1, 0.1 and 0.1 + pi/4 would be 0.1 + pi/16 or so).
+TEST(WorldModelLocation, AYawFortyFiveDegreesOffDoesNotPullTheMean) {
+  WorldModel kb;
+  OrientedBox a = Box(1.0, 0.0, 0.03);
+  a.size_m = Eigen::Vector3d(0.06, 0.06, 0.06);
+  a.yaw_rad = 0.1;
+  OrientedBox off = a;
+  off.yaw_rad = 0.1 + M_PI / 4.0;
+  kb.Update(Frame(0, {Segment(a)}));
+  kb.Update(Frame(1, {Segment(a)}));
+  kb.Update(Frame(2, {Segment(off)}));
+  kb.Update(Frame(3, {Segment(a)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(std::remainder(kb.objects()[0].box_W.yaw_rad - 0.1, M_PI / 2), 0.0, 1e-9);
+}
+
 // --- model extents (beyond the paper) -------------------------------------------------------
 
 // A far box whose top is read in some frames: seen, its footprint is 0.20 x 0.15 at yaw
@@ -376,7 +394,7 @@ OrientedBox FuseFarBox(double weight, std::initializer_list<bool> guessed) {
 }
 
 // At a weight under 1 the fused footprint keeps the seen shape; at 1 (a plain mean) the
-// guesses pull its yaw round.
+// guesses pull it towards their square.
 void ExpectSeenShape(const OrientedBox& b, double weight) {
   const double yaw_error = std::abs(std::remainder(b.yaw_rad - 0.35, M_PI / 2));
   if (weight < 1.0) {
@@ -384,7 +402,8 @@ void ExpectSeenShape(const OrientedBox& b, double weight) {
     EXPECT_LT(std::abs(b.size_m.head<2>().maxCoeff() - 0.20), 0.015) << b.size_m.transpose();
     EXPECT_LT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
   } else {
-    EXPECT_GT(yaw_error, 0.3) << b.yaw_rad;
+    // A plain mean: the guesses' square takes over the short side (0.15 -> 0.20).
+    EXPECT_GT(std::abs(b.size_m.head<2>().minCoeff() - 0.15), 0.03) << b.size_m.transpose();
   }
 }
 

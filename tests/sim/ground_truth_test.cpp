@@ -52,6 +52,26 @@ const ObjectVisibility& Of(const CapturedFrame& f, const std::string& id) {
   throw std::out_of_range(id);
 }
 
+TEST(VisibilityTest, ValidPixelsAreTheVisibleOnesWithAReading) {
+  // Two objects, each inside its visible box; readings missing in a stripe of each.
+  cv::Mat instance(48, 64, CV_16UC1, cv::Scalar(0));
+  cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(1.0f));
+  instance(cv::Rect(4, 4, 20, 10)).setTo(3);
+  instance(cv::Rect(30, 20, 30, 25)).setTo(7);
+  instance(cv::Rect(50, 30, 5, 5)).setTo(0);  // a hole of background in the second
+  depth(cv::Rect(0, 6, 64, 2)).setTo(0.0f);   // rows 6-7: no reading
+  depth(cv::Rect(40, 0, 3, 48)).setTo(0.0f);  // columns 40-42: none
+  std::vector<ObjectVisibility> vis(3);
+  vis[0].instance = 3, vis[0].px_count_visib = 200, vis[0].bbox_visib = cv::Rect(4, 4, 20, 10);
+  vis[1].instance = 7, vis[1].px_count_visib = 725, vis[1].bbox_visib = cv::Rect(30, 20, 30, 25);
+  vis[2].instance = 9;  // not in view
+  vis[2].px_count_valid = 5;
+  CountValidPixels(instance, depth, &vis);
+  EXPECT_EQ(vis[0].px_count_valid, 200 - 2 * 20);
+  EXPECT_EQ(vis[1].px_count_valid, 750 - 25 - 3 * 25);
+  EXPECT_EQ(vis[2].px_count_valid, 0);
+}
+
 TEST(VisibilityTest, FullyVisibleObjectHasVisibFractOne) {
   const SceneDescription scene = Scene(
       "  - {id: p, type: red_pin, xyz: [1.0, 0.0, 0.0], yaw_deg: 30}\n"

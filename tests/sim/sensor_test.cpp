@@ -303,6 +303,67 @@ TEST(DepthSensorTest, LateralJitterHasTheConfiguredSpread) {
   EXPECT_NEAR(mean, 0.0, 0.01);
 }
 
+TEST(DepthSensorTest, LateralJitterAlongRowsHasTheSameSpreadAndIsIndependentOfColumns) {
+  const CameraIntrinsics K = Xtion();
+  DepthNoiseParams p = AllOff();
+  p.lateral = true;
+  DepthSensor sensor(K, p);
+  // A ramp in u plus a steeper one in v: the offset read is du + 8 dv (slopes 1 and 8 mm
+  // per px), and both offsets lie in [-3, 3], so each is recovered exactly.
+  cv::Mat exact(K.height(), K.width(), CV_32FC1);
+  for (int v = 0; v < exact.rows; ++v) {
+    for (int u = 0; u < exact.cols; ++u) exact.at<float>(v, u) = static_cast<float>(1.0 + 1e-3 * u + 8e-3 * v);
+  }
+  cv::Mat out;
+  sensor.Apply(exact, 11, &out);
+  double su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
+  int n = 0;
+  for (int v = 20; v + 20 < out.rows; ++v) {
+    for (int u = 20; u + 20 < out.cols; ++u) {
+      const double mm = (out.at<float>(v, u) - exact.at<float>(v, u)) * 1e3;
+      const double dv = std::round(mm / 8.0), du = std::round(mm - 8.0 * dv);
+      su += du, sv += dv, suu += du * du, svv += dv * dv, suv += du * dv;
+      ++n;
+    }
+  }
+  const double var_u = suu / n - (su / n) * (su / n), var_v = svv / n - (sv / n) * (sv / n);
+  const double model = 0.8 * 0.8 + 1.0 / 12.0;
+  EXPECT_NEAR(var_v, model, 0.05 * model);
+  EXPECT_NEAR(var_u, model, 0.05 * model);
+  EXPECT_NEAR(sv / n, 0.0, 0.01);
+  const double corr = (suv / n - su / n * sv / n) / std::sqrt(var_u * var_v);
+  EXPECT_LT(std::abs(corr), 0.01);
+}
+
+TEST(DepthSensorTest, AxialNoiseIsIndependentFromPixelToPixelAndFrameToFrame) {
+  const CameraIntrinsics K = Xtion();
+  DepthNoiseParams p = AllOff();
+  p.axial = true;
+  DepthSensor sensor(K, p);
+  const double z = 1.5;
+  const cv::Mat exact = Plane(K, z);
+  cv::Mat a, b;
+  sensor.Apply(exact, SeedFor(1, 0, RandomPurpose::kDepthNoise), &a);
+  sensor.Apply(exact, SeedFor(1, 1, RandomPurpose::kDepthNoise), &b);
+  // Correlation of the noise with its right and lower neighbour, and with the next frame.
+  double s2 = 0, right = 0, below = 0, next = 0;
+  int n = 0;
+  for (int v = 0; v + 1 < a.rows; ++v) {
+    for (int u = 0; u + 1 < a.cols; ++u) {
+      const double e = a.at<float>(v, u) - z;
+      s2 += e * e;
+      right += e * (a.at<float>(v, u + 1) - z);
+      below += e * (a.at<float>(v + 1, u) - z);
+      next += e * (b.at<float>(v, u) - z);
+      ++n;
+    }
+  }
+  EXPECT_NEAR(std::sqrt(s2 / n), sensor.AxialSigma(z), 0.03 * sensor.AxialSigma(z));
+  EXPECT_LT(std::abs(right / s2), 0.01);
+  EXPECT_LT(std::abs(below / s2), 0.01);
+  EXPECT_LT(std::abs(next / s2), 0.01);
+}
+
 TEST(DepthSensorTest, SameSeedSameReadingOtherSeedOtherNoise) {
   const CameraIntrinsics K = Xtion();
   DepthSensor a(K, DepthNoiseParams{}), b(K, DepthNoiseParams{});

@@ -35,7 +35,8 @@ scenecheck_add_test(eval_tests
           html_report_test.cpp matchers_test.cpp
   LIBS scenecheck::harness scenecheck::testing nlohmann_json::nlohmann_json)
 target_compile_definitions(eval_tests PRIVATE
-  SCENECHECK_REGRESSIONS="${SCENECHECK_SOURCE_DIR}/scenes/regressions")
+  SCENECHECK_REGRESSIONS="${SCENECHECK_SOURCE_DIR}/scenes/regressions"
+  SCENECHECK_OPEN_SCENES="${SCENECHECK_SOURCE_DIR}/scenes/open")
 
 # Recognition with rendered views and the template cache.
 scenecheck_add_test(tools_recognition_tests

@@ -70,7 +70,8 @@ std::vector<ObjectVisibility> ComputeVisibility(const std::vector<Visual>& visua
                                                 SilhouetteRasterizer* rasterizer);
 
 /// Sets px_count_valid: visible pixels of each object with a reading in `depth`
-/// (CV_32FC1, 0 = none, the instance image's size).
+/// (CV_32FC1, 0 = none, the instance image's size), counted inside its bbox_visib (of
+/// ComputeVisibility on the same instance image).
 void CountValidPixels(const cv::Mat& instance, const cv::Mat& depth,
                       std::vector<ObjectVisibility>* visibility);
 

@@ -84,6 +84,8 @@ class NormalTable {
   std::uint32_t mask() const { return mask_; }
   /// The quantile for the low `bits` bits of r.
   float operator[](std::uint64_t r) const { return values_[r & mask_]; }
+  /// The 2^bits quantiles, for loops that index them directly.
+  const float* data() const { return values_.data(); }
 
  private:
   int bits_;

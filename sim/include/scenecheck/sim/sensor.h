@@ -119,26 +119,23 @@ class DepthSensor {
 
  private:
   double GaussianSigma(double z_m) const;  // the Gaussian part (see axial_sigma_a_m)
+  // The readable disparity (steps), padded, into source_.
   void MarkValid(const cv::Mat& exact);
-  // The steps of MarkValid: readings lost at silhouettes, in the projector's shadow and at
-  // grazing incidence; then the readable disparity, padded, into source_.
-  void DropSilhouettes();
-  void DropShadows();
-  void DropGrazing();
-  void PadSource();
 
   perception::CameraIntrinsics K_;
   DepthNoiseParams params_;
   double bf_;                         // baseline * focal (m px)
   double levels_;                     // b f / s: disparity in steps = levels_ / z
   NormalTable normal_;                // 12 bits: stays in L1 cache
-  std::vector<std::int8_t> jitter_;   // rounded N(0, lateral_sigma_px) offsets, 12 bits
+  std::vector<std::int32_t> dx_, dy_;  // rounded N(0, lateral_sigma_px) jitter + pad, 10 bits
   int pad_ = 0;                       // largest jitter (px); 0 without lateral jitter
-  std::vector<float> level_m_;        // depth of disparity level k: b f / (s k)
+  int max_level_ = 0;                 // disparity level of the nearest depth (kMinDepthM)
   std::vector<float> sigma_steps_;    // Gaussian sigma in disparity steps, per 1/4 step
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx, (v - cy) / fy
+  std::vector<std::uint32_t> draws_;  // row scratch: the pixels' random bits
+  std::vector<float> read_, noise_;   // row scratch: disparity read, axial noise (steps)
+  std::vector<std::uint8_t> ok_;      // row scratch: the reading survives
   cv::Mat disparity_;                 // scratch, CV_32FC1, px
-  cv::Mat valid_;                     // scratch, CV_8UC1: the exact reading survives edges
   cv::Mat source_;                    // scratch, CV_32FC1 padded by pad_: readable disparity
                                       // in steps, 0 where there is no reading
 };

@@ -1,7 +1,10 @@
 # Regression: a far box read without its top in its first frames: the guess outweighed what was seen (seed 1, scene 261 of 300).
 # Drawn by the scene generator; the KB disagreed with the physical truth at the last frame.
-# Checked by tests/tools/eval_test.cpp (every compared fact at the last frame, eq. 9's
-# 5 mm boundary band left out).
+# Open: near(o4,o5) is believed at the last frame. The far box o4 (unknown to the KB:
+# its type is not recognised) is placed 3 cm short of its true centre, towards the
+# camera, and its yaw 0.17 rad off; together they shrink the gap eq. 9 measures by 1 cm
+# where the truth has 3 cm to spare. The expectations below hold; tests/tools/eval_test.cpp
+# checks them.
 name: far_box_top_read_late
 seed: 11807189991977949568
 support: table

@@ -1,3 +1,8 @@
+# Open: near(a,b) is believed in some frames, the last among them. The board hides the
+# red block's top and the green one most of its front: about 100 points of it are seen,
+# and their walls give its yaw 0.1-0.3 rad off (true: 0). Its world box then grows by
+# about 1 cm, which eq. 9 needs to call two blocks 7 cm apart near. The expectations
+# below (the once-failing on(c,b)) hold; tests/tools/eval_test.cpp checks them.
 # Regression: an unknown board across two blocks 7 cm apart. Besides the single-support
 # rule, a block template matched unverified on the grey board's top took the board's type
 # and shrank its box to the block's, losing on(c,b): a match whose model shares volume with

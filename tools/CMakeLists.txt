@@ -51,7 +51,10 @@ target_include_directories(scenecheck_gen PUBLIC
   PRIVATE gen/src)
 target_link_libraries(scenecheck_gen
   PUBLIC scenecheck::sim opencv_core
-  PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+  PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads opencv_imgproc)
+# PNG encoding touches every byte of every image: its loops (filters, checksum) are
+# written to vectorise.
+set_source_files_properties(gen/src/png.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 
 add_executable(scenecheck
   scenecheck/main.cpp

@@ -2,6 +2,8 @@
 
 #include <zlib.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
@@ -144,6 +146,36 @@ class FastBits {
       fill_ -= 32;
     }
   }
+  /// The literals data[0..n), entry[b] = code | length << 16 for byte b. Three symbols per
+  /// flush: codes are at most 15 bits, so three fit on top of the at most 7 bits a flush
+  /// leaves, and a flush is one 8-byte store and no branch. Writes up to 8 bytes past the
+  /// data's end (the buffer's slack).
+  void PutLiterals(const std::uint8_t* data, std::size_t n, const std::uint32_t* entry) {
+    while (fill_ >= 8) {
+      *p_++ = static_cast<std::uint8_t>(acc_);
+      acc_ >>= 8;
+      fill_ -= 8;
+    }
+    std::uint8_t* p = p_;
+    std::uint64_t acc = acc_;
+    std::uint32_t fill = static_cast<std::uint32_t>(fill_);
+    std::size_t k = 0;
+    for (; k + 3 <= n; k += 3) {
+      for (int j = 0; j < 3; ++j) {
+        const std::uint32_t e = entry[data[k + static_cast<std::size_t>(j)]];
+        acc |= static_cast<std::uint64_t>(e & 0xffffu) << fill;
+        fill += e >> 16;
+      }
+      std::memcpy(p, &acc, 8);
+      p += fill >> 3;
+      acc >>= fill & ~7u;
+      fill &= 7u;
+    }
+    p_ = p;
+    acc_ = acc;
+    fill_ = static_cast<int>(fill);
+    for (; k < n; ++k) Put(entry[data[k]] & 0xffffu, static_cast<int>(entry[data[k]] >> 16));
+  }
   /// Flushes the last partial byte; returns the end of the data.
   std::uint8_t* Finish() {
     while (fill_ > 0) {
@@ -160,6 +192,28 @@ class FastBits {
   std::uint64_t acc_ = 0;
   int fill_ = 0;
 };
+
+/// Adler-32 (RFC 1950) of data[0..n), from the initial value 1. In blocks of 4096 bytes, in
+/// which the weighted sum sum (L - i) x_i stays under 2^32: plain sums the compiler
+/// vectorises, where zlib's adds byte by byte.
+__attribute__((target_clones("avx2", "default")))
+std::uint32_t Adler32(const std::uint8_t* __restrict data, std::size_t n) {
+  constexpr std::uint64_t kMod = 65521;
+  constexpr std::size_t kBlock = 4096;
+  std::uint64_t a = 1, b = 0;
+  for (std::size_t at = 0; at < n; at += kBlock) {
+    const std::size_t len = std::min(kBlock, n - at);
+    const std::uint8_t* x = data + at;
+    std::uint32_t s1 = 0, s2 = 0;
+    for (std::size_t i = 0; i < len; ++i) {
+      s1 += x[i];
+      s2 += static_cast<std::uint32_t>(len - i) * x[i];
+    }
+    b = (b + len * a + s2) % kMod;
+    a = (a + s1) % kMod;
+  }
+  return static_cast<std::uint32_t>(b << 16 | a);
+}
 
 /// Huffman code lengths (at most max_bits) for `freq`; symbols of frequency 0 get 0.
 /// Deterministic: ties break by symbol. When the tree is too deep the frequencies are
@@ -290,10 +344,11 @@ void PngEncoder::HuffmanIdat(const std::uint8_t* data, std::size_t n) {
   int hclen = 19;
   while (hclen > 4 && cl_len[static_cast<std::size_t>(kOrder[hclen - 1])] == 0) --hclen;
 
-  // Room for the worst case: 15 bits per byte plus the header.
-  const std::size_t at = out_.size();
-  out_.resize(at + 2 + 64 + (n * 15) / 8 + 16 + 4);
-  std::uint8_t* p = out_.data() + at;
+  // Room for the worst case, 15 bits per byte plus the header and the writer's slack, in
+  // a buffer kept from image to image (sizing out_ so would zero it every time).
+  const std::size_t room = 2 + 64 + (n * 15) / 8 + 16 + 4;
+  if (huffman_.size() < room) huffman_.resize(room);
+  std::uint8_t* p = huffman_.data();
   *p++ = 0x78;  // zlib: deflate, 32 KB window
   *p++ = 0x01;
   FastBits bits(p);
@@ -308,16 +363,17 @@ void PngEncoder::HuffmanIdat(const std::uint8_t* data, std::size_t n) {
   for (int l : all) {
     bits.Put(cl_code[static_cast<std::size_t>(l)], cl_len[static_cast<std::size_t>(l)]);
   }
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint8_t b = data[k];
-    bits.Put(lit_code[b], lit_len[b]);
+  std::uint32_t entry[256];
+  for (int b = 0; b < 256; ++b) {
+    const auto s = static_cast<std::size_t>(b);
+    entry[b] = lit_code[s] | static_cast<std::uint32_t>(lit_len[s]) << 16;
   }
+  bits.PutLiterals(data, n, entry);
   bits.Put(lit_code[256], lit_len[256]);
   p = bits.Finish();
-  const auto adler =
-      static_cast<std::uint32_t>(adler32(adler32(0L, nullptr, 0), data, static_cast<uInt>(n)));
+  const std::uint32_t adler = Adler32(data, n);
   for (int k = 3; k >= 0; --k) *p++ = static_cast<std::uint8_t>(adler >> (8 * k));
-  out_.resize(static_cast<std::size_t>(p - out_.data()));
+  out_.insert(out_.end(), huffman_.data(), p);
 }
 
 const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
@@ -347,15 +403,13 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
   filtered_.resize(raw_bytes);
   row_.resize(row_bytes);
   prev_.assign(row_bytes, 0);
+  // OpenCV's channel swap is vectorised; a loop over 3-byte pixels is not.
+  if (image.type() == CV_8UC3) cv::cvtColor(image, rgb_, cv::COLOR_BGR2RGB);
   for (int v = 0; v < h; ++v) {
     const std::uint8_t* src = image.ptr<std::uint8_t>(v);
     std::uint8_t* raw = row_.data();
     if (image.type() == CV_8UC3) {
-      for (int u = 0; u < w; ++u) {
-        raw[3 * u] = src[3 * u + 2];
-        raw[3 * u + 1] = src[3 * u + 1];
-        raw[3 * u + 2] = src[3 * u];
-      }
+      std::memcpy(raw, rgb_.ptr<std::uint8_t>(v), row_bytes);
     } else if (image.type() == CV_16UC1) {
       const auto* s16 = image.ptr<std::uint16_t>(v);
       for (int u = 0; u < w; ++u) {
@@ -368,9 +422,12 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
     std::uint8_t* f = filtered_.data() + static_cast<std::size_t>(v) * (row_bytes + 1);
     if (up) {
       f[0] = kFilterUp;
-      for (std::size_t i = 0; i < row_bytes; ++i) {
-        f[i + 1] = static_cast<std::uint8_t>(raw[i] - prev_[i]);
-      }
+      // Restricted local pointers: bytes may alias anything, the vectors' own pointers
+      // included, which would keep the compiler from vectorising the row.
+      std::uint8_t* __restrict out = f + 1;
+      const std::uint8_t* __restrict cur = raw;
+      const std::uint8_t* __restrict above = prev_.data();
+      for (std::size_t i = 0; i < row_bytes; ++i) out[i] = static_cast<std::uint8_t>(cur[i] - above[i]);
       prev_.swap(row_);
     } else {
       f[0] = kFilterNone;

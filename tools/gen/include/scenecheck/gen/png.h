@@ -56,6 +56,8 @@ class PngEncoder {
   std::unique_ptr<Stream> image_;
   std::vector<std::uint8_t> out_;
   std::vector<std::uint8_t> row_, prev_, filtered_;
+  cv::Mat rgb_;                         // a colour image in PNG's channel order
+  std::vector<std::uint8_t> huffman_;  // HuffmanIdat's output before it joins out_
 };
 
 }  // namespace scenecheck::gen

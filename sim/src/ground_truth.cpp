@@ -202,7 +202,8 @@ void CountValidPixels(const cv::Mat& instance, const cv::Mat& depth,
     for (int v = b.y; v < b.y + b.height; ++v) {
       const auto* id = instance.ptr<std::uint16_t>(v) + b.x;
       const float* z = depth.ptr<float>(v) + b.x;
-      for (int u = 0; u < b.width; ++u) count += static_cast<int>((id[u] == o.instance) & (z[u] > 0.0f));
+      for (int u = 0; u < b.width; ++u)
+        count += static_cast<int>((id[u] == o.instance) & (z[u] > 0.0f));
     }
     o.px_count_valid = count;
   }

@@ -1,12 +1,12 @@
 // The structured-light depth model and the colour noise.
 #include "scenecheck/sim/sensor.h"
 
-#include "sensor_rows.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+
+#include "sensor_rows.h"
 
 namespace scenecheck::sim {
 namespace {
@@ -66,7 +66,8 @@ DepthSensor::DepthSensor(const perception::CameraIntrinsics& K, const DepthNoise
   std::vector<int> px(std::size_t{1} << jitter.bits());
   pad_ = 0;
   for (std::size_t k = 0; k < px.size(); ++k) {
-    px[k] = static_cast<int>(std::clamp(std::round(params_.lateral_sigma_px * jitter[k]), -127.0, 127.0));
+    px[k] = static_cast<int>(
+        std::clamp(std::round(params_.lateral_sigma_px * jitter[k]), -127.0, 127.0));
     pad_ = std::max(pad_, std::abs(px[k]));
   }
   if (!params_.lateral) pad_ = 0;
@@ -170,8 +171,8 @@ void DepthSensor::Apply(const cv::Mat& exact, std::uint64_t seed, cv::Mat* out) 
   const bool lateral = pad_ > 0;
   const bool axial = params_.axial;
   const float lo = params_.range ? static_cast<float>(K_.min_range_m()) : 0.0f;
-  const float hi = params_.range ? static_cast<float>(K_.max_range_m())
-                                 : std::numeric_limits<float>::max();
+  const float hi =
+      params_.range ? static_cast<float>(K_.max_range_m()) : std::numeric_limits<float>::max();
   const auto last_bin = static_cast<std::uint32_t>(sigma_steps_.size() - 1);
   if (source_.step1() != static_cast<std::size_t>(W + 2 * pad_)) {
     throw std::logic_error("DepthSensor: the padded source is not continuous");

@@ -25,14 +25,15 @@ namespace {
 // so that an edge does not bend the normal. cos2_min = 0 tests nothing; jump = inf
 // neither.
 SCENECHECK_ROW_KERNEL
-void Interior(const float* __restrict up, const float* __restrict d,
-              const float* __restrict down, const float* __restrict ray_x, float ry, int W,
-              float jump, float cos2_min, float fx, float fy, std::uint8_t* __restrict ok) {
+void Interior(const float* __restrict up, const float* __restrict d, const float* __restrict down,
+              const float* __restrict ray_x, float ry, int W, float jump, float cos2_min, float fx,
+              float fy, std::uint8_t* __restrict ok) {
   auto smaller = [](float a, float b) { return std::abs(a) < std::abs(b) ? a : b; };
   for (int u = 1; u + 1 < W; ++u) {
     const float c = d[u];
     const float l = c - d[u - 1], r = d[u + 1] - c, t = c - up[u], b = down[u] - c;
-    const float m = std::max(std::max(std::abs(l), std::abs(r)), std::max(std::abs(t), std::abs(b)));
+    const float m =
+        std::max(std::max(std::abs(l), std::abs(r)), std::max(std::abs(t), std::abs(b)));
     const float du = smaller(r, l), dv = smaller(b, t);
     const float rx = ray_x[u];
     const float mx = fx * du, my = fy * dv, mz = c - mx * rx - my * ry;
@@ -51,8 +52,8 @@ void Columns(const float* __restrict d, int W, float* __restrict column) {
 }
 
 SCENECHECK_ROW_KERNEL
-void Source(const float* __restrict d, const std::uint8_t* __restrict ok, int W,
-            float steps_per_px, float* __restrict s) {
+void Source(const float* __restrict d, const std::uint8_t* __restrict ok, int W, float steps_per_px,
+            float* __restrict s) {
   for (int u = 0; u < W; ++u) s[u] = ok[u] ? d[u] * steps_per_px : 0.0f;
 }
 
@@ -68,7 +69,8 @@ void Readable(const float* up, const float* d, const float* down, bool border_ro
   // The end columns: a jump to up, down and the one neighbour (outside counts as none).
   auto edge_at = [&](int u, int n) {
     const float c = d[u];
-    const float m = std::max(std::max(std::abs(c - d[n]), std::abs(c - up[u])), std::abs(c - down[u]));
+    const float m =
+        std::max(std::max(std::abs(c - d[n]), std::abs(c - up[u])), std::abs(c - down[u]));
     return m > jump;
   };
   if (W > 1) {
@@ -105,10 +107,10 @@ void Draws(std::uint32_t first, int W, std::uint32_t* __restrict h) {
 
 // Lookups: emulated gathers (element by element into vector registers) cost more than
 // plain loads, so this one stays scalar.
-__attribute__((optimize("no-tree-vectorize")))
-void Read(const float* src, const std::uint32_t* __restrict h, const std::int32_t* dx,
-          const std::int32_t* dy, const float* sigma, std::uint32_t last_bin, const float* normal,
-          int W, float* __restrict read, float* __restrict noise) {
+__attribute__((optimize("no-tree-vectorize"))) void Read(
+    const float* src, const std::uint32_t* __restrict h, const std::int32_t* dx,
+    const std::int32_t* dy, const float* sigma, std::uint32_t last_bin, const float* normal, int W,
+    float* __restrict read, float* __restrict noise) {
   const bool lateral = dx != nullptr;
   const bool axial = normal != nullptr;
   for (int u = 0; u < W; ++u) {
@@ -123,8 +125,8 @@ void Read(const float* src, const std::uint32_t* __restrict h, const std::int32_
 }
 
 SCENECHECK_ROW_KERNEL
-void Depth(const float* __restrict read, const float* __restrict noise, bool quantise,
-           float levels, float max_level, float lo, float hi, int W, float* __restrict z) {
+void Depth(const float* __restrict read, const float* __restrict noise, bool quantise, float levels,
+           float max_level, float lo, float hi, int W, float* __restrict z) {
   if (quantise) {
     for (int u = 0; u < W; ++u) {
       // The nearest level (truncation is the floor here: below 0.5 the level is 0 either

@@ -50,9 +50,9 @@ void Draws(std::uint32_t first, int W, std::uint32_t* h);
 /// src the pixel's row of the padded source minus pad columns and pad rows, dx and dy
 /// the rounded jitter quantiles plus pad (dy times the row stride); src[u] when dx is
 /// null. When `normal` is non-null, noise[u] = sigma[min(4 read, last_bin)] normal[h >> 20].
-void Read(const float* src, const std::uint32_t* h, const std::int32_t* dx,
-          const std::int32_t* dy, const float* sigma, std::uint32_t last_bin, const float* normal,
-          int W, float* read, float* noise);
+void Read(const float* src, const std::uint32_t* h, const std::int32_t* dx, const std::int32_t* dy,
+          const float* sigma, std::uint32_t last_bin, const float* normal, int W, float* read,
+          float* noise);
 
 /// The depth of the read disparity plus noise (steps): rounded to a level when `quantise`
 /// (levels / k, k at most max_level; none below half a step), else levels / d; 0 where

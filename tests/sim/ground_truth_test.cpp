@@ -19,7 +19,6 @@ namespace {
 
 using perception::CameraIntrinsics;
 
-
 SceneDescription Scene(const std::string& objects) {
   const std::string text =
       "name: vis\nseed: 4\nsupport: ground\nrobot: {camera: ideal}\nobjects:\n" + objects;

@@ -51,6 +51,17 @@ cv::Mat Plane(const CameraIntrinsics& K, double z) {
   return cv::Mat(K.height(), K.width(), CV_32FC1, cv::Scalar(static_cast<float>(z)));
 }
 
+/// Depth z0 + per_u u + per_v v (m) at pixel (u, v).
+cv::Mat Ramp(const CameraIntrinsics& K, double z0, double per_u, double per_v) {
+  cv::Mat exact(K.height(), K.width(), CV_32FC1);
+  for (int v = 0; v < exact.rows; ++v) {
+    for (int u = 0; u < exact.cols; ++u) {
+      exact.at<float>(v, u) = static_cast<float>(z0 + per_u * u + per_v * v);
+    }
+  }
+  return exact;
+}
+
 struct Stats {
   double mean = 0.0, sd = 0.0;
   int n = 0, zeros = 0;
@@ -139,10 +150,7 @@ TEST(DepthSensorTest, QuantisationAloneTurnsARampIntoStairs) {
   p.quantisation = true;
   DepthSensor sensor(K, p);
   // Depth growing from 1.0 to 1.1 m across the image (a gentle slope, no grazing).
-  cv::Mat exact(K.height(), K.width(), CV_32FC1);
-  for (int v = 0; v < exact.rows; ++v) {
-    for (int u = 0; u < exact.cols; ++u) exact.at<float>(v, u) = 1.0f + 0.1f * u / exact.cols;
-  }
+  const cv::Mat exact = Ramp(K, 1.0, 0.1 / K.width(), 0.0);
   cv::Mat out;
   sensor.Apply(exact, 3, &out);
   std::set<float> row(out.ptr<float>(100), out.ptr<float>(100) + out.cols);
@@ -279,11 +287,7 @@ TEST(DepthSensorTest, LateralJitterHasTheConfiguredSpread) {
   DepthSensor sensor(K, p);
   // A ramp in u: a reading taken from column u + du shows du as a depth offset.
   const double slope = 1e-3;  // m per px
-  cv::Mat exact(K.height(), K.width(), CV_32FC1);
-  for (int v = 0; v < exact.rows; ++v) {
-    for (int u = 0; u < exact.cols; ++u)
-      exact.at<float>(v, u) = static_cast<float>(1.0 + slope * u);
-  }
+  const cv::Mat exact = Ramp(K, 1.0, slope, 0.0);
   cv::Mat out;
   sensor.Apply(exact, 5, &out);
   double sum = 0.0, sum2 = 0.0;
@@ -310,10 +314,7 @@ TEST(DepthSensorTest, LateralJitterAlongRowsHasTheSameSpreadAndIsIndependentOfCo
   DepthSensor sensor(K, p);
   // A ramp in u plus a steeper one in v: the offset read is du + 8 dv (slopes 1 and 8 mm
   // per px), and both offsets lie in [-3, 3], so each is recovered exactly.
-  cv::Mat exact(K.height(), K.width(), CV_32FC1);
-  for (int v = 0; v < exact.rows; ++v) {
-    for (int u = 0; u < exact.cols; ++u) exact.at<float>(v, u) = static_cast<float>(1.0 + 1e-3 * u + 8e-3 * v);
-  }
+  const cv::Mat exact = Ramp(K, 1.0, 1e-3, 8e-3);
   cv::Mat out;
   sensor.Apply(exact, 11, &out);
   double su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
@@ -568,7 +569,6 @@ steps:
 
 // ---------------------------------------------------------------------------------------
 // The camera end to end: renderer, sensor, truth.
-
 
 constexpr char kBlocks[] = R"yaml(name: blocks
 seed: 21

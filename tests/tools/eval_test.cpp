@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "project_catalog.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/sim/catalog.h"
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/scene.h"
-#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -61,7 +61,8 @@ TEST(EvalStabilityTest, TwoJobsGiveTheReportOfOne) {
   EXPECT_EQ(ToJson(two), one);
   ASSERT_EQ(order.size(), two.cases.size());
   for (std::size_t i = 0; i < order.size(); ++i) {
-    EXPECT_EQ(order[i], two.cases[i].pair + two.cases[i].axis + std::to_string(two.cases[i].offset_m));
+    EXPECT_EQ(order[i],
+              two.cases[i].pair + two.cases[i].axis + std::to_string(two.cases[i].offset_m));
   }
   options.jobs = 0;
   EXPECT_THROW(EvalStability(ProjectCatalog(), options), std::invalid_argument);

@@ -2,10 +2,9 @@
 
 #include <zlib.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cstring>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -196,8 +195,8 @@ class FastBits {
 /// Adler-32 (RFC 1950) of data[0..n), from the initial value 1. In blocks of 4096 bytes, in
 /// which the weighted sum sum (L - i) x_i stays under 2^32: plain sums the compiler
 /// vectorises, where zlib's adds byte by byte.
-__attribute__((target_clones("avx2", "default")))
-std::uint32_t Adler32(const std::uint8_t* __restrict data, std::size_t n) {
+__attribute__((target_clones("avx2", "default"))) std::uint32_t Adler32(
+    const std::uint8_t* __restrict data, std::size_t n) {
   constexpr std::uint64_t kMod = 65521;
   constexpr std::size_t kBlock = 4096;
   std::uint64_t a = 1, b = 0;
@@ -376,31 +375,13 @@ void PngEncoder::HuffmanIdat(const std::uint8_t* data, std::size_t n) {
   out_.insert(out_.end(), huffman_.data(), p);
 }
 
-const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
-  int bit_depth = 8, colour_type = kGrey;
-  std::size_t bytes_per_pixel = 1;
-  switch (image.type()) {
-    case CV_8UC1:
-      break;
-    case CV_8UC3:
-      colour_type = kRgb;
-      bytes_per_pixel = 3;
-      break;
-    case CV_16UC1:
-      bit_depth = 16;
-      bytes_per_pixel = 2;
-      break;
-    default:
-      throw std::invalid_argument("PNG encoder: expected CV_8UC1, CV_8UC3 or CV_16UC1 image");
-  }
+// The filtered image as PNG stores it, into filtered_: a filter byte per row, RGB order,
+// 16-bit samples big-endian, Up filter (none when storing: stored data gains nothing
+// from it).
+void PngEncoder::FilterRows(const cv::Mat& image, std::size_t row_bytes) {
   const int w = image.cols, h = image.rows;
-  const std::size_t row_bytes = bytes_per_pixel * static_cast<std::size_t>(w);
-  const std::size_t raw_bytes = (row_bytes + 1) * static_cast<std::size_t>(h);
-
-  // The filtered image as PNG stores it: a filter byte per row, RGB order, 16-bit samples
-  // big-endian, Up filter (none when storing: stored data gains nothing from it).
   const bool up = level_ > 0;
-  filtered_.resize(raw_bytes);
+  filtered_.resize((row_bytes + 1) * static_cast<std::size_t>(h));
   row_.resize(row_bytes);
   prev_.assign(row_bytes, 0);
   // OpenCV's channel swap is vectorised; a loop over 3-byte pixels is not.
@@ -427,13 +408,38 @@ const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
       std::uint8_t* __restrict out = f + 1;
       const std::uint8_t* __restrict cur = raw;
       const std::uint8_t* __restrict above = prev_.data();
-      for (std::size_t i = 0; i < row_bytes; ++i) out[i] = static_cast<std::uint8_t>(cur[i] - above[i]);
+      for (std::size_t i = 0; i < row_bytes; ++i)
+        out[i] = static_cast<std::uint8_t>(cur[i] - above[i]);
       prev_.swap(row_);
     } else {
       f[0] = kFilterNone;
       std::memcpy(f + 1, raw, row_bytes);
     }
   }
+}
+
+const std::vector<std::uint8_t>& PngEncoder::Encode(const cv::Mat& image) {
+  int bit_depth = 8, colour_type = kGrey;
+  std::size_t bytes_per_pixel = 1;
+  switch (image.type()) {
+    case CV_8UC1:
+      break;
+    case CV_8UC3:
+      colour_type = kRgb;
+      bytes_per_pixel = 3;
+      break;
+    case CV_16UC1:
+      bit_depth = 16;
+      bytes_per_pixel = 2;
+      break;
+    default:
+      throw std::invalid_argument("PNG encoder: expected CV_8UC1, CV_8UC3 or CV_16UC1 image");
+  }
+  const int w = image.cols, h = image.rows;
+  const std::size_t row_bytes = bytes_per_pixel * static_cast<std::size_t>(w);
+  const std::size_t raw_bytes = (row_bytes + 1) * static_cast<std::size_t>(h);
+
+  FilterRows(image, row_bytes);
 
   if (own_huffman_) {
     // Fast levels: our literal-only Huffman block.

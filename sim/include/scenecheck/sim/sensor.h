@@ -124,20 +124,20 @@ class DepthSensor {
 
   perception::CameraIntrinsics K_;
   DepthNoiseParams params_;
-  double bf_;                         // baseline * focal (m px)
-  double levels_;                     // b f / s: disparity in steps = levels_ / z
-  NormalTable normal_;                // 12 bits: stays in L1 cache
+  double bf_;                          // baseline * focal (m px)
+  double levels_;                      // b f / s: disparity in steps = levels_ / z
+  NormalTable normal_;                 // 12 bits: stays in L1 cache
   std::vector<std::int32_t> dx_, dy_;  // rounded N(0, lateral_sigma_px) jitter + pad, 10 bits
-  int pad_ = 0;                       // largest jitter (px); 0 without lateral jitter
-  int max_level_ = 0;                 // disparity level of the nearest depth (kMinDepthM)
-  std::vector<float> sigma_steps_;    // Gaussian sigma in disparity steps, per 1/4 step
-  std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx, (v - cy) / fy
-  std::vector<std::uint32_t> draws_;  // row scratch: the pixels' random bits
-  std::vector<float> read_, noise_;   // row scratch: disparity read, axial noise (steps)
-  std::vector<std::uint8_t> ok_;      // row scratch: the reading survives
-  cv::Mat disparity_;                 // scratch, CV_32FC1, px
-  cv::Mat source_;                    // scratch, CV_32FC1 padded by pad_: readable disparity
-                                      // in steps, 0 where there is no reading
+  int pad_ = 0;                        // largest jitter (px); 0 without lateral jitter
+  int max_level_ = 0;                  // disparity level of the nearest depth (kMinDepthM)
+  std::vector<float> sigma_steps_;     // Gaussian sigma in disparity steps, per 1/4 step
+  std::vector<float> ray_x_, ray_y_;   // (u - cx) / fx, (v - cy) / fy
+  std::vector<std::uint32_t> draws_;   // row scratch: the pixels' random bits
+  std::vector<float> read_, noise_;    // row scratch: disparity read, axial noise (steps)
+  std::vector<std::uint8_t> ok_;       // row scratch: the reading survives
+  cv::Mat disparity_;                  // scratch, CV_32FC1, px
+  cv::Mat source_;                     // scratch, CV_32FC1 padded by pad_: readable disparity
+                                       // in steps, 0 where there is no reading
 };
 
 /// The colour half of the sensor: per-pixel noise on the rendered (Lambert-shaded) image.

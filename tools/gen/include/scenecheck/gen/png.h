@@ -49,14 +49,15 @@ class PngEncoder {
   void Begin(int width, int height, int bit_depth, int colour_type, std::size_t raw_bytes);
   void Row(const std::uint8_t* filtered, std::size_t bytes);
   void End();
-  void HuffmanIdat(const std::uint8_t* data, std::size_t n);  // appends the zlib stream
+  void HuffmanIdat(const std::uint8_t* data, std::size_t n);     // appends the zlib stream
+  void FilterRows(const cv::Mat& image, std::size_t row_bytes);  // into filtered_
 
   int level_;
   bool own_huffman_;  ///< levels 1-5 with Fast::kOwnHuffman
   std::unique_ptr<Stream> image_;
   std::vector<std::uint8_t> out_;
   std::vector<std::uint8_t> row_, prev_, filtered_;
-  cv::Mat rgb_;                         // a colour image in PNG's channel order
+  cv::Mat rgb_;                        // a colour image in PNG's channel order
   std::vector<std::uint8_t> huffman_;  // HuffmanIdat's output before it joins out_
 };
 

@@ -29,3 +29,5 @@ target_link_libraries(scenecheck_sim
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
 # The sensor model runs on every pixel of every frame: its loops are written to vectorise.
 set_source_files_properties(src/sensor.cpp src/sensor_rows.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+# So does the renderer's read-back (window depth to metres).
+set_source_files_properties(src/renderer_osmesa.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

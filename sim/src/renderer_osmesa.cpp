@@ -525,11 +525,13 @@ class OsMesaRenderer final : public Renderer {
     // Window depth to metres along the optical axis; the cleared value 1 means no hit.
     const float n = static_cast<float>(params_.near_m), f = static_cast<float>(params_.far_m);
     const float fn = f * n, f_minus_n = f - n;
+    // Branch-free, so that the row vectorises: the divisor is at least n for d <= 1.
     for (int v = 0; v < height; ++v) {
-      float* row = out->depth.ptr<float>(v);
+      float* __restrict row = out->depth.ptr<float>(v);
       for (int u = 0; u < width; ++u) {
         const float d = row[u];
-        row[u] = d < 1.0f ? fn / (f - d * f_minus_n) : 0.0f;
+        const float z = fn / (f - d * f_minus_n);
+        row[u] = d < 1.0f ? z : 0.0f;
       }
     }
   }

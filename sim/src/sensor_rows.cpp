@@ -7,6 +7,14 @@
 
 // Each kernel is built for AVX2 and for the baseline; the loader picks one per machine.
 #define SCENECHECK_ROW_KERNEL __attribute__((target_clones("avx2", "default")))
+// A loop of look-ups that should stay scalar (GCC's attribute; clang takes a loop pragma).
+#if defined(__clang__)
+#define SCENECHECK_SCALAR_FUNCTION
+#define SCENECHECK_SCALAR_LOOP _Pragma("clang loop vectorize(disable)")
+#else
+#define SCENECHECK_SCALAR_FUNCTION __attribute__((optimize("no-tree-vectorize")))
+#define SCENECHECK_SCALAR_LOOP
+#endif
 
 namespace scenecheck::sim::rows {
 
@@ -107,12 +115,14 @@ void Draws(std::uint32_t first, int W, std::uint32_t* __restrict h) {
 
 // Lookups: emulated gathers (element by element into vector registers) cost more than
 // plain loads, so this one stays scalar.
-__attribute__((optimize("no-tree-vectorize"))) void Read(
-    const float* src, const std::uint32_t* __restrict h, const std::int32_t* dx,
-    const std::int32_t* dy, const float* sigma, std::uint32_t last_bin, const float* normal, int W,
-    float* __restrict read, float* __restrict noise) {
+SCENECHECK_SCALAR_FUNCTION void Read(const float* src, const std::uint32_t* __restrict h,
+                                     const std::int32_t* dx, const std::int32_t* dy,
+                                     const float* sigma, std::uint32_t last_bin,
+                                     const float* normal, int W, float* __restrict read,
+                                     float* __restrict noise) {
   const bool lateral = dx != nullptr;
   const bool axial = normal != nullptr;
+  SCENECHECK_SCALAR_LOOP
   for (int u = 0; u < W; ++u) {
     const std::uint32_t r = h[u];
     const float q = lateral ? src[u + dx[r & 1023u] + dy[(r >> 10) & 1023u]] : src[u];

@@ -1,9 +1,10 @@
 #pragma once
 // The simulated RGB-D sensor's model: presets (sim/cameras.yaml), and the depth and colour
 // effects of a Kinect-v1-class structured-light camera such as the paper's Asus Xtion Pro
-// Live. Each effect is a named switch with its constants; every random draw comes from a
-// stream seeded by (scene seed, frame index, purpose), so a frame's noise does not depend
-// on what was rendered before it.
+// Live. Each effect is a named switch with its constants; every random draw is a function
+// of (scene seed, frame index, purpose) (the depth noise: a hash of that seed and the
+// pixel's index; the colour noise: a stream seeded by it), so a frame's noise does not
+// depend on what was rendered before it.
 
 #include <cstdint>
 #include <map>
@@ -102,7 +103,8 @@ class DepthSensor {
 
   /// exact: CV_32FC1 metres along the optical axis, 0 where nothing was hit, K's size.
   /// out: the reading (CV_32FC1 m, 0 = no reading); must not share exact's pixels.
-  /// seed: SeedFor(scene seed, frame index, RandomPurpose::kDepthNoise).
+  /// seed: SeedFor(scene seed, frame index, RandomPurpose::kDepthNoise); pixel i draws
+  /// Hash32(key + i), key the seed's two halves xor-ed (sim/src/sensor_rows.h).
   /// Throws std::invalid_argument for a wrong type or size.
   void Apply(const cv::Mat& exact, std::uint64_t seed, cv::Mat* out);
 

@@ -58,11 +58,11 @@ DepthSensor::DepthSensor(const perception::CameraIntrinsics& K, const DepthNoise
       params_(params),
       bf_(params.baseline_m * params.disparity_focal_px),
       levels_(bf_ / params.disparity_step_px),
-      normal_(12) {
+      normal_(rows::kNormalBits) {
   params_.Validate();
   // Lateral jitter: the rounded N(0, lateral_sigma_px) quantiles of 10 bits, per axis,
   // plus the pad, as offsets into the padded source (dy_ times its row stride).
-  const NormalTable jitter(10);
+  const NormalTable jitter(rows::kJitterBits);
   std::vector<int> px(std::size_t{1} << jitter.bits());
   pad_ = 0;
   for (std::size_t k = 0; k < px.size(); ++k) {
@@ -90,7 +90,7 @@ DepthSensor::DepthSensor(const perception::CameraIntrinsics& K, const DepthNoise
   read_.resize(W);
   noise_.resize(W);  // stays 0 without axial noise
   ok_.resize(W);
-  ray_x_.resize(static_cast<std::size_t>(K.width()));
+  ray_x_.resize(W);
   ray_y_.resize(static_cast<std::size_t>(K.height()));
   for (int u = 0; u < K.width(); ++u) ray_x_[u] = static_cast<float>((u - K.cx()) / K.fx());
   for (int v = 0; v < K.height(); ++v) ray_y_[v] = static_cast<float>((v - K.cy()) / K.fy());
@@ -164,9 +164,8 @@ void DepthSensor::Apply(const cv::Mat& exact, std::uint64_t seed, cv::Mat* out) 
   out->create(H, W, CV_32FC1);
   MarkValid(exact);
   // One 32-bit draw per pixel, a hash of (frame key + pixel index): pixel (u, v) gets the
-  // same noise for the same seed whatever the scene and in whichever order rows are done.
-  // Bits 0-9 and 10-19 pick the lateral jitter's column and row, bits 20-31 the normal
-  // quantile of the axial noise.
+  // same noise for the same seed whatever the scene and in whichever order rows are done
+  // (its bits: rows::kJitterBits).
   const auto key = static_cast<std::uint32_t>(seed ^ (seed >> 32));
   const bool lateral = pad_ > 0;
   const bool axial = params_.axial;

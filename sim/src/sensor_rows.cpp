@@ -26,12 +26,12 @@ void Disparity(const float* __restrict z, int W, float bf, float* __restrict d) 
 namespace {
 
 // ok[u] &= no jump above `jump` to a 4-neighbour and no grazing incidence, for
-// 1 <= u < W - 1. On a plane n . P = c the disparity is affine in the pixel,
-// d = (b f / c) n . r with r = ((u - cx) / fx, (v - cy) / fy, 1), so m = (fx d_u, fy d_v,
-// d - fx d_u r_x - fy d_v r_y) is parallel to n and m . r = d: cos(incidence) =
-// d / (|m| |r|). The derivatives are one-sided, towards the neighbour of smaller change,
-// so that an edge does not bend the normal. cos2_min = 0 tests nothing; jump = inf
-// neither.
+// 1 <= u < W - 1. At a jump both sides lose their reading: the correlation window of a
+// structured-light sensor straddles the edge and matches neither surface. On a plane n . P = c the
+// disparity is affine in the pixel, d = (b f / c) n . r with r = ((u - cx) / fx, (v - cy) / fy, 1),
+// so m = (fx d_u, fy d_v, d - fx d_u r_x - fy d_v r_y) is parallel to n and m . r = d:
+// cos(incidence) = d / (|m| |r|). The derivatives are one-sided, towards the neighbour of smaller
+// change, so that an edge does not bend the normal. cos2_min = 0 tests nothing; jump = inf neither.
 SCENECHECK_ROW_KERNEL
 void Interior(const float* __restrict up, const float* __restrict d, const float* __restrict down,
               const float* __restrict ray_x, float ry, int W, float jump, float cos2_min, float fx,
@@ -125,11 +125,12 @@ SCENECHECK_SCALAR_FUNCTION void Read(const float* src, const std::uint32_t* __re
   SCENECHECK_SCALAR_LOOP
   for (int u = 0; u < W; ++u) {
     const std::uint32_t r = h[u];
-    const float q = lateral ? src[u + dx[r & 1023u] + dy[(r >> 10) & 1023u]] : src[u];
+    const float q =
+        lateral ? src[u + dx[r & kJitterMask] + dy[(r >> kJitterBits) & kJitterMask]] : src[u];
     read[u] = q;
     if (axial) {
       const std::uint32_t bin = std::min(static_cast<std::uint32_t>(q * 4.0f), last_bin);
-      noise[u] = sigma[bin] * normal[r >> 20];
+      noise[u] = sigma[bin] * normal[r >> (2 * kJitterBits)];
     }
   }
 }

@@ -20,6 +20,13 @@ inline std::uint32_t Hash32(std::uint32_t x) {
   return x;
 }
 
+/// The bits of a pixel's 32-bit draw: the lateral jitter's column and row take kJitterBits
+/// each (indices into quantile tables of 2^kJitterBits), the axial noise's normal quantile
+/// the rest.
+constexpr int kJitterBits = 10;
+constexpr int kNormalBits = 32 - 2 * kJitterBits;
+constexpr std::uint32_t kJitterMask = (1u << kJitterBits) - 1u;
+
 /// d = bf / z where z > 0, else 0.
 void Disparity(const float* z, int W, float bf, float* d);
 
@@ -46,10 +53,11 @@ void Readable(const float* up, const float* d, const float* down, bool border_ro
 /// h[u] = Hash32(first + u).
 void Draws(std::uint32_t first, int W, std::uint32_t* h);
 
-/// read[u] = src[u + dx[h & 1023] + dy[(h >> 10) & 1023]]: the jittered source pixel, with
-/// src the pixel's row of the padded source minus pad columns and pad rows, dx and dy
-/// the rounded jitter quantiles plus pad (dy times the row stride); src[u] when dx is
-/// null. When `normal` is non-null, noise[u] = sigma[min(4 read, last_bin)] normal[h >> 20].
+/// read[u] = src[u + dx[h & kJitterMask] + dy[(h >> kJitterBits) & kJitterMask]]: the
+/// jittered source pixel, with src the pixel's row of the padded source minus pad
+/// columns and pad rows, dx and dy the rounded jitter quantiles plus pad (dy times the
+/// row stride); src[u] when dx is null. When `normal` (2^kNormalBits quantiles) is non-null, noise[u] =
+/// sigma[min(4 read, last_bin)] normal[h >> 2 kJitterBits].
 void Read(const float* src, const std::uint32_t* h, const std::int32_t* dx, const std::int32_t* dy,
           const float* sigma, std::uint32_t last_bin, const float* normal, int W, float* read,
           float* noise);

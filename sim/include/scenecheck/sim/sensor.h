@@ -128,7 +128,7 @@ class DepthSensor {
   DepthNoiseParams params_;
   double bf_;                          // baseline * focal (m px)
   double levels_;                      // b f / s: disparity in steps = levels_ / z
-  NormalTable normal_;                 // 12 bits: stays in L1 cache
+  NormalTable normal_;                 // rows::kNormalBits (12): stays in L1 cache
   std::vector<std::int32_t> dx_, dy_;  // rounded N(0, lateral_sigma_px) jitter + pad, 10 bits
   int pad_ = 0;                        // largest jitter (px); 0 without lateral jitter
   int max_level_ = 0;                  // disparity level of the nearest depth (kMinDepthM)

@@ -82,23 +82,44 @@ int SilhouetteRasterizer::Rasterize(const TriangleMesh& mesh, const Eigen::Vecto
       tie[k] = (dy == 0.0 && dx > 0.0) || dy < 0.0;  // top or left edge
     }
     for (int j = j0; j <= j1; ++j) {
-      std::uint8_t* row = canvas_.ptr<std::uint8_t>(j);
       const double dj = j - j0;
-      for (int i = i0; i <= i1; ++i) {
+      auto inside = [&](int i) {
         const double di = i - i0;
-        bool inside = true;
-        for (int k = 0; k < 3 && inside; ++k) {
+        for (int k = 0; k < 3; ++k) {
           const double e = e0[k] + ex[k] * di + ey[k] * dj;
-          inside = e > 0.0 || (e == 0.0 && tie[k]);
+          if (!(e > 0.0 || (e == 0.0 && tie[k]))) return false;
         }
-        if (!inside || row[i] != 0) continue;
-        row[i] = 1;
-        ++count;
-        min_i = std::min(min_i, i);
-        max_i = std::max(max_i, i);
-        min_j = std::min(min_j, j);
-        max_j = std::max(max_j, j);
+        return true;
+      };
+      // Along a row each edge function is monotone in i (so is its rounding), so the
+      // pixels inside are one span: its ends solved for, then settled by the test itself.
+      double lo = i0, hi = i1;
+      for (int k = 0; k < 3; ++k) {
+        const double at0 = e0[k] + ey[k] * dj;  // E at i0
+        if (ex[k] > 0.0) lo = std::max(lo, i0 - at0 / ex[k]);
+        if (ex[k] < 0.0) hi = std::min(hi, i0 - at0 / ex[k]);
+        if (ex[k] == 0.0 && !(at0 > 0.0 || (at0 == 0.0 && tie[k]))) lo = hi + 2.0;
       }
+      if (!(lo <= hi + 1.0)) continue;  // empty (or NaN)
+      int a = std::clamp(static_cast<int>(std::ceil(lo)), i0, i1);
+      int b = std::clamp(static_cast<int>(std::floor(hi)), i0, i1);
+      while (a > i0 && inside(a - 1)) --a;
+      while (a <= i1 && !inside(a)) ++a;
+      if (a > i1) continue;
+      if (b < a) b = a;
+      while (b < i1 && inside(b + 1)) ++b;
+      while (b > a && !inside(b)) --b;
+      std::uint8_t* row = canvas_.ptr<std::uint8_t>(j);
+      int fresh = 0;
+      for (int i = a; i <= b; ++i) {
+        fresh += row[i] == 0 ? 1 : 0;
+        row[i] = 1;
+      }
+      count += fresh;
+      min_i = std::min(min_i, a);
+      max_i = std::max(max_i, b);
+      min_j = std::min(min_j, j);
+      max_j = std::max(max_j, j);
     }
   };
 

@@ -1,20 +1,20 @@
 // OSMesa (Mesa's llvmpipe, on the CPU) backend of sim::Renderer. The only translation
 // unit that sees GL or OSMesa headers.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "renderer_gl.h"
-
-#include <opencv2/imgproc.hpp>
-
 #include "scenecheck/sim/renderer.h"
 
 namespace scenecheck::sim {
@@ -22,6 +22,27 @@ namespace {
 
 using gl::CompileShader;
 using gl::OsMesaContext;
+
+/// The next mipmap level of a w x h RGB image: each texel the rounded mean of its 2 x 2
+/// block (of the 2 x 1, 1 x 2 or one texel left at an odd size's edge).
+void HalveRgb(const std::vector<std::uint8_t>& in, int w, int h, std::vector<std::uint8_t>* out) {
+  const int w2 = std::max(1, w / 2), h2 = std::max(1, h / 2);
+  out->resize(static_cast<std::size_t>(w2) * h2 * 3);
+  const auto at = [&](int x, int y, int c) {
+    return static_cast<int>(in[(static_cast<std::size_t>(y) * w + x) * 3 + c]);
+  };
+  for (int y = 0; y < h2; ++y) {
+    const int y0 = std::min(2 * y, h - 1), y1 = std::min(2 * y + 1, h - 1);
+    for (int x = 0; x < w2; ++x) {
+      const int x0 = std::min(2 * x, w - 1), x1 = std::min(2 * x + 1, w - 1);
+      for (int c = 0; c < 3; ++c) {
+        const int sum = at(x0, y0, c) + at(x1, y0, c) + at(x0, y1, c) + at(x1, y1, c);
+        (*out)[(static_cast<std::size_t>(y) * w2 + x) * 3 + c] =
+            static_cast<std::uint8_t>((sum + 2) / 4);
+      }
+    }
+  }
+}
 
 // One draw call fills colour (attachment 0) and instance id (attachment 1, an integer
 // target: no blending, filtering or antialiasing can touch it) together, so the instance
@@ -196,7 +217,8 @@ class OsMesaRenderer final : public Renderer {
       glDeleteBuffers(1, &m.vertices);
       glDeleteBuffers(1, &m.indices);
     }
-    if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
+    if (!textures_.empty())
+      glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     glDeleteRenderbuffers(3, renderbuffers_);
     glDeleteFramebuffers(1, &framebuffer_);
     glDeleteProgram(full_.id);
@@ -262,10 +284,19 @@ class OsMesaRenderer final : public Renderer {
     glGenTextures(1, &name);
     glBindTexture(GL_TEXTURE_2D, name);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    // Row 0 of the image goes to t = 0; the shader looks up (u, 1 - v).
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, texture.width, texture.height, 0, GL_RGB,
-                 GL_UNSIGNED_BYTE, texture.rgb.data());
-    glGenerateMipmap(GL_TEXTURE_2D);
+    // Row 0 of the image goes to t = 0; the shader looks up (u, 1 - v). The mipmaps are
+    // made here: glGenerateMipmap runs a blit whose shaders llvmpipe compiles at the
+    // first call, 75 ms of every process that draws a texture.
+    int w = texture.width, h = texture.height;
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, w, h, 0, GL_RGB, GL_UNSIGNED_BYTE, texture.rgb.data());
+    std::vector<std::uint8_t> level = texture.rgb, next;
+    for (int l = 1; w > 1 || h > 1; ++l) {
+      HalveRgb(level, w, h, &next);
+      w = std::max(1, w / 2);
+      h = std::max(1, h / 2);
+      glTexImage2D(GL_TEXTURE_2D, l, GL_RGB8, w, h, 0, GL_RGB, GL_UNSIGNED_BYTE, next.data());
+      level.swap(next);
+    }
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
@@ -339,8 +370,8 @@ class OsMesaRenderer final : public Renderer {
       glUniformMatrix3fv(loc.normal_to_world, 1, GL_FALSE, normal_to_world.data());
       glUniform1i(loc.use_override, item.colour.has_value() ? 1 : 0);
       if (item.colour) {
-        glUniform3f(loc.override_colour, (*item.colour)[0] / 255.0f,
-                    (*item.colour)[1] / 255.0f, (*item.colour)[2] / 255.0f);
+        glUniform3f(loc.override_colour, (*item.colour)[0] / 255.0f, (*item.colour)[1] / 255.0f,
+                    (*item.colour)[2] / 255.0f);
       }
       glUniform1ui(loc.instance, item.instance);
       if (mesh.cull_back_faces != culling) {
@@ -368,7 +399,6 @@ class OsMesaRenderer final : public Renderer {
     GLuint id = 0;
     Uniforms loc;
   };
-
 
   static OsMesaParams Checked(const OsMesaParams& params) {
     if (!(params.near_m > 0.0) || !(params.near_m < params.far_m)) {
@@ -454,9 +484,10 @@ class OsMesaRenderer final : public Renderer {
       if (items[i].texture >= static_cast<int>(textures_.size()) ||
           (items[i].texture >= 0 && (textures_[static_cast<std::size_t>(items[i].texture)] == 0 ||
                                      !meshes_[static_cast<std::size_t>(items[i].mesh)].has_uvs))) {
-        throw std::invalid_argument("Render: item " + std::to_string(i) + " names texture " +
-                                    std::to_string(items[i].texture) +
-                                    ", which is unknown or released, or its mesh has no texture coordinates");
+        throw std::invalid_argument(
+            "Render: item " + std::to_string(i) + " names texture " +
+            std::to_string(items[i].texture) +
+            ", which is unknown or released, or its mesh has no texture coordinates");
       }
       if (!(items[i].gloss >= 0.0 && items[i].gloss <= 1.0) || !(items[i].shininess >= 1.0)) {
         throw std::invalid_argument("Render: item " + std::to_string(i) +
@@ -480,13 +511,11 @@ class OsMesaRenderer final : public Renderer {
     if (width == fb_width_ && height == fb_height_) return;
     glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
     const GLenum formats[3] = {GL_RGBA8, GL_R16UI, GL_DEPTH_COMPONENT32F};
-    const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
-                                   GL_DEPTH_ATTACHMENT};
+    const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_DEPTH_ATTACHMENT};
     for (int i = 0; i < 3; ++i) {
       glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers_[i]);
       glRenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[i], GL_RENDERBUFFER,
-                                renderbuffers_[i]);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[i], GL_RENDERBUFFER, renderbuffers_[i]);
     }
     const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, draw);
@@ -538,9 +567,9 @@ class OsMesaRenderer final : public Renderer {
 
   OsMesaParams params_;
   OsMesaContext context_;  // declared first among GL owners: destroyed after them
-  cv::Mat rgba_;   // the colour attachment as read back
-  Program full_;   // textures and gloss
-  Program plain_;  // neither
+  cv::Mat rgba_;           // the colour attachment as read back
+  Program full_;           // textures and gloss
+  Program plain_;          // neither
   GLuint framebuffer_ = 0;
   GLuint renderbuffers_[3] = {0, 0, 0};  // colour, instance, depth
   int fb_width_ = 0, fb_height_ = 0;

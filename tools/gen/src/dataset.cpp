@@ -3,6 +3,11 @@
 
 #include "scenecheck/gen/dataset.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -24,11 +29,6 @@
 #include <stdexcept>
 #include <thread>
 #include <vector>
-
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include "scenecheck/gen/png.h"
 #include "scenecheck/perception/output_file.h"
@@ -82,8 +82,7 @@ std::string ReadText(const fs::path& p) {
 /// Whole or not at all: a reader (or a rerun) never sees a half-written file under the
 /// final name.
 void WriteAtomic(const fs::path& path, const void* data, std::size_t n) {
-  perception::WriteOutputFile(path.string(),
-                              std::string(static_cast<const char*>(data), n));
+  perception::WriteOutputFile(path.string(), std::string(static_cast<const char*>(data), n));
 }
 
 void WriteJson(const fs::path& path, const Json& j) {
@@ -115,8 +114,8 @@ class FileLock {
   FileLock(const fs::path& path, bool wait) {
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) {
-      throw std::runtime_error(path.string() + ": cannot create the lock file: " +
-                               std::strerror(errno));
+      throw std::runtime_error(path.string() +
+                               ": cannot create the lock file: " + std::strerror(errno));
     }
     int rc;
     do {
@@ -306,7 +305,7 @@ struct SceneWrite {
   /// Per frame, the annotated objects' visibility; px_count_valid is filled by the
   /// worker that applies the sensor (each frame's own element: no lock needed).
   std::vector<std::vector<sim::ObjectVisibility>> visibility;
-  std::atomic<int> pending{1};  // frame jobs in flight + 1 held by the render thread
+  std::atomic<int> pending{1};     // frame jobs in flight + 1 held by the render thread
   std::unique_ptr<FileLock> lock;  // this process writes the scene; released when written
 
   void Finish() const {
@@ -821,39 +820,37 @@ Json SceneFactsJson(const Json& key, const SceneTruth& truth, const Json& object
               {"frames", frames_facts}};
 }
 
-// The truth of scene owned[k]: settled ahead while the previous scene was written, or
-// now. Starts settling the next unfinished scene beside this one's frames: a scene's truth
-// depends on its description alone, so where it is computed does not matter.
-/// A generated scene's truth settling ahead on another thread, and which scene it is.
+/// A scene's truth settling ahead on another thread, and which scene it is: a scene's
+/// truth depends on its description alone, so where it is computed does not matter.
 struct Prefetch {
   int scene = -1;
   std::future<std::unique_ptr<SceneTruth>> truth;
+
+  void Start(const Source& src, const sim::Catalog& catalog, int s) {
+    scene = s;
+    truth = std::async(std::launch::async, [&src, &catalog, s] { return Settle(src, catalog, s); });
+  }
+  /// Scene s's truth: the one settled ahead if it is that scene, else settled now.
+  std::unique_ptr<SceneTruth> Take(const Source& src, const sim::Catalog& catalog, int s) {
+    if (truth.valid()) {
+      std::unique_ptr<SceneTruth> ahead = truth.get();
+      if (scene == s) return ahead;
+    }
+    return Settle(src, catalog, s);
+  }
 };
 
-// The truth of the generated scene owned[order[i]]: the one settled ahead if it is that
-// scene, else settled now. Starts settling the next unfinished scene of `order` beside
-// this one's frames: a scene's truth depends on its description alone, so where it is
-// computed does not matter.
+// The truth of the generated scene owned[order[i]], and the next unfinished scene of
+// `order` set settling beside this one's frames.
 std::unique_ptr<SceneTruth> GeneratedTruth(const Source& src, const sim::Catalog& catalog,
                                            const std::vector<int>& owned,
                                            const std::vector<SceneState>& states,
                                            const std::vector<std::size_t>& order, std::size_t i,
                                            Prefetch* next) {
-  const int s = owned[order[i]];
-  std::unique_ptr<SceneTruth> truth;
-  if (next->truth.valid()) {
-    std::unique_ptr<SceneTruth> ahead = next->truth.get();
-    if (next->scene == s) truth = std::move(ahead);
-  }
-  if (!truth) truth = Settle(src, catalog, s);
+  std::unique_ptr<SceneTruth> truth = next->Take(src, catalog, owned[order[i]]);
   std::size_t j = i + 1;
   while (j < order.size() && states[order[j]] == SceneState::kFinished) ++j;
-  if (j < order.size()) {
-    next->scene = owned[order[j]];
-    next->truth = std::async(std::launch::async, [&src, &catalog, s_next = next->scene] {
-      return Settle(src, catalog, s_next);
-    });
-  }
+  if (j < order.size()) next->Start(src, catalog, owned[order[j]]);
   return truth;
 }
 
@@ -929,7 +926,7 @@ void WriteScenes(const GenOptions& o, const Source& src, const sim::Catalog& cat
                  const Json& key, const fs::path& split_dir, const std::vector<int>& owned,
                  const std::function<int(int)>& frames_in, std::vector<SceneState>* states_io,
                  std::atomic<int>* frames_done_io, GenStats* stats_io,
-                 const std::function<void(bool)>& report) {
+                 const std::function<void(bool)>& report, std::future<void>* dataset_files) {
   std::vector<SceneState>& states = *states_io;
   std::atomic<int>& frames_done = *frames_done_io;
   GenStats& stats = *stats_io;
@@ -939,8 +936,15 @@ void WriteScenes(const GenOptions& o, const Source& src, const sim::Catalog& cat
   const Json cam_K = Json::array({K.fx(), 0.0, K.cx(), 0.0, K.fy(), K.cy(), 0.0, 0.0, 1.0});
 
   std::unique_ptr<sim::RgbdCamera> camera;
-  std::unique_ptr<SceneTruth> file_truth;         // a scene file's world: the same in every scene
-  Prefetch next;                                  // a generated scene, settling ahead
+  std::unique_ptr<SceneTruth> file_truth;  // a scene file's world: the same in every scene
+  Prefetch next;                           // a scene, settling ahead
+  // The first scene to write settles while the renderer starts and the dataset's files
+  // are written.
+  for (std::size_t k = 0; k < owned.size(); ++k) {
+    if (states[k] == SceneState::kFinished) continue;
+    next.Start(src, catalog, owned[k]);
+    break;
+  }
   {
     Pipeline pipeline(o.workers, *src.sensor, o.png_level, &frames_done);
     auto skip = [&](std::size_t k) {
@@ -978,15 +982,18 @@ void WriteScenes(const GenOptions& o, const Source& src, const sim::Catalog& cat
         if (!camera)
           camera = std::make_unique<sim::RgbdCamera>(*src.sensor, sim::MakeOsMesaRenderer());
         std::unique_ptr<SceneTruth> generated;
-        if (!src.generator && !file_truth) file_truth = Settle(src, catalog, s);
+        if (!src.generator && !file_truth) file_truth = next.Take(src, catalog, s);
         if (src.generator) generated = GeneratedTruth(src, catalog, owned, states, order, i, &next);
         const SceneTruth& truth = src.generator ? *generated : *file_truth;
         camera->SetLight(truth.light);
 
         const bool resume = states[k] == SceneState::kPartial;
-        SceneFrames frames{o,         src,         truth,  model_types,  cam_K,
-                           depth_scale, resume,    camera.get(), &pipeline,
-                           BeginScene(dir, n, resume, key, std::move(lock))};
+        if (dataset_files->valid()) dataset_files->get();  // its errors before any scene's files
+        SceneFrames frames{o,         src,
+                           truth,     model_types,
+                           cam_K,     depth_scale,
+                           resume,    camera.get(),
+                           &pipeline, BeginScene(dir, n, resume, key, std::move(lock))};
         for (int im = 0; im < n; ++im) {
           frames.Frame(s, im, &stats);
           report(false);
@@ -1046,13 +1053,18 @@ GenStats Generate(const GenOptions& o, const sim::Catalog& catalog,
   };
   report(true);
 
+  // The dataset's own files beside the first scene's start; another shard-0 process may
+  // write them too, hence the lock.
+  std::future<void> dataset_files;
   if (o.shard.index == 0) {
-    const FileLock lock(out / kLockFile, /*wait=*/true);  // another shard-0 process may write them
-    WriteDatasetFiles(out, o, src, catalog, key);
+    dataset_files = std::async(std::launch::async, [&] {
+      const FileLock lock(out / kLockFile, /*wait=*/true);
+      WriteDatasetFiles(out, o, src, catalog, key);
+    });
   }
-
   WriteScenes(o, src, catalog, key, split_dir, owned, frames_in, &states, &frames_done, &stats,
-              report);
+              report, &dataset_files);
+  if (dataset_files.valid()) dataset_files.get();
   report(true);
   stats.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return stats;

@@ -232,47 +232,43 @@ std::vector<int> CodeLengths(std::vector<std::uint64_t> freq, int max_bits) {
     }
   }
   std::vector<int> lengths(static_cast<std::size_t>(n), 0);
+  const std::size_t L = used.size();
+  std::vector<std::size_t> leaves(L);
+  std::vector<std::uint64_t> weight(2 * L - 1);
+  std::vector<std::size_t> parent(2 * L - 1);
+  std::vector<int> depth(2 * L - 1);
   for (;;) {
-    // Nodes: leaves first, then internal nodes; parent links give each leaf's depth.
-    struct Node {
-      std::uint64_t weight;
-      int order;  // tie-break
+    // Leaves 0..L-1 (in symbol order), internal nodes L.. in the order they are made.
+    // Two queues instead of a heap: the leaves sorted by (weight, id), and the internal
+    // nodes, made in that order already. Taking the smaller front by (weight, id) is
+    // what a min-heap of (weight, id) would pop.
+    for (std::size_t k = 0; k < L; ++k) {
+      weight[k] = freq[static_cast<std::size_t>(used[k])];
+      leaves[k] = k;
+    }
+    std::sort(leaves.begin(), leaves.end(), [&](std::size_t x, std::size_t y) {
+      return weight[x] != weight[y] ? weight[x] < weight[y] : x < y;
+    });
+    std::size_t next_leaf = 0, next_inner = L, made = L;
+    auto take = [&] {
+      const bool leaf =
+          next_leaf < L && (next_inner == made || weight[leaves[next_leaf]] <= weight[next_inner]);
+      return leaf ? leaves[next_leaf++] : next_inner++;
     };
-    std::vector<Node> nodes;
-    std::vector<int> parent;
-    using Item = std::pair<std::uint64_t, int>;  // (weight, order) for a min-heap
-    std::vector<Item> heap;
-    for (int s : used) {
-      nodes.push_back({freq[static_cast<std::size_t>(s)], static_cast<int>(nodes.size())});
-      parent.push_back(-1);
-      heap.emplace_back(nodes.back().weight, nodes.back().order);
+    for (; made < 2 * L - 1; ++made) {
+      const std::size_t x = take(), y = take();
+      weight[made] = weight[x] + weight[y];
+      parent[x] = parent[y] = made;
     }
-    auto greater = [](const Item& a, const Item& b) { return a > b; };
-    std::make_heap(heap.begin(), heap.end(), greater);
-    while (heap.size() > 1) {
-      std::pop_heap(heap.begin(), heap.end(), greater);
-      const Item a = heap.back();
-      heap.pop_back();
-      std::pop_heap(heap.begin(), heap.end(), greater);
-      const Item b = heap.back();
-      heap.pop_back();
-      const int id = static_cast<int>(nodes.size());
-      nodes.push_back({a.first + b.first, id});
-      parent.push_back(-1);
-      parent[static_cast<std::size_t>(a.second)] = id;
-      parent[static_cast<std::size_t>(b.second)] = id;
-      heap.emplace_back(a.first + b.first, id);
-      std::push_heap(heap.begin(), heap.end(), greater);
-    }
+    // A parent is made after its children: depths from the root down.
     int deepest = 0;
-    for (std::size_t k = 0; k < used.size(); ++k) {
-      int depth = 0;
-      for (int x = static_cast<int>(k); parent[static_cast<std::size_t>(x)] >= 0;
-           x = parent[static_cast<std::size_t>(x)]) {
-        ++depth;
+    depth[2 * L - 2] = 0;
+    for (std::size_t x = 2 * L - 2; x-- > 0;) {
+      depth[x] = depth[parent[x]] + 1;
+      if (x < L) {
+        lengths[static_cast<std::size_t>(used[x])] = depth[x];
+        deepest = std::max(deepest, depth[x]);
       }
-      lengths[static_cast<std::size_t>(used[k])] = depth;
-      deepest = std::max(deepest, depth);
     }
     if (deepest <= max_bits) return lengths;
     for (int s : used) {

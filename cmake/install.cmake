@@ -21,6 +21,7 @@ install(TARGETS ${scenecheck_install_targets} EXPORT scenecheckTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS scenecheck RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS scenecheck_imgcodecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/scenecheck)
 foreach(dir perception/include kb/include sim/include tools/harness/include tools/gen/include
             tools/testing/include)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

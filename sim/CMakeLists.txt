@@ -3,6 +3,7 @@
 add_library(scenecheck_sim
   src/mesh.cpp            # assimp
   src/texture.cpp         # procedural surfaces, texture files
+  src/image_file.cpp      # libpng; the imgcodecs plugin, loaded when needed
   src/renderer_osmesa.cpp # OSMesa / GL
   src/renderer_floor.cpp  # OSMesa / GL: the benchmarks' floor
   src/catalog.cpp
@@ -25,7 +26,19 @@ target_include_directories(scenecheck_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include> PRIVATE src)
 target_link_libraries(scenecheck_sim
   PUBLIC scenecheck::perception_types Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp)
+  PRIVATE opencv_imgproc yaml-cpp PkgConfig::BULLET PkgConfig::OSMESA assimp::assimp PNG::PNG
+          ${CMAKE_DL_LIBS})
+
+# OpenCV's imgcodecs links 139 shared libraries (0.1 s of a process's start): it is a
+# plugin, loaded by image_file.cpp at the first image that is not a PNG.
+add_library(scenecheck_imgcodecs MODULE src/imgcodecs_plugin.cpp)
+target_link_libraries(scenecheck_imgcodecs PRIVATE opencv_core opencv_imgcodecs)
+set_target_properties(scenecheck_imgcodecs PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib CXX_VISIBILITY_PRESET hidden)
+add_dependencies(scenecheck_sim scenecheck_imgcodecs)
+include(GNUInstallDirs)
+set_source_files_properties(src/image_file.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SCENECHECK_IMGCODECS_BUILD=\"$<TARGET_FILE:scenecheck_imgcodecs>\";SCENECHECK_IMGCODECS_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/scenecheck/$<TARGET_FILE_NAME:scenecheck_imgcodecs>\"")
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
 # The sensor model runs on every pixel of every frame: its loops are written to vectorise.
 set_source_files_properties(src/sensor.cpp src/sensor_rows.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -36,7 +36,7 @@ target_include_directories(scenecheck_harness PUBLIC
 target_compile_definitions(scenecheck_harness PRIVATE SCENECHECK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(scenecheck_harness
   PUBLIC scenecheck::sim scenecheck::kb scenecheck::perception
-  PRIVATE scenecheck::gen nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
+  PRIVATE scenecheck::gen nlohmann_json::nlohmann_json opencv_imgproc)
 
 # Synthetic datasets in the BOP layout (`scenecheck gen`): sim truth only, no kb.
 find_package(ZLIB REQUIRED)

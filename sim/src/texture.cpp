@@ -4,12 +4,14 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 #include <utility>
 
 #include "scenecheck/perception/output_file.h"
+#include "scenecheck/sim/image_file.h"
 #include "scenecheck/sim/random.h"
 
 namespace scenecheck::sim {
@@ -304,9 +306,14 @@ std::shared_ptr<const Texture> LoadTexture(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw std::runtime_error(path + ": cannot read texture: no such file");
   }
-  const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty()) {
-    throw std::runtime_error(path + ": cannot read texture: not an image OpenCV reads (PNG, JPEG)");
+  std::ifstream file(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  cv::Mat bgr;
+  try {
+    bgr = DecodeImage(bytes, ImageRead::kColour);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": cannot read texture: " + e.what() +
+                             " (expected an image OpenCV reads: PNG, JPEG)");
   }
   std::vector<std::uint8_t> rgb(static_cast<std::size_t>(bgr.cols) * bgr.rows * 3);
   for (int y = 0; y < bgr.rows; ++y) {
@@ -330,9 +337,7 @@ void WriteTexturePng(const Texture& texture, const std::string& path) {
       row[x] = cv::Vec3b(c[2], c[1], c[0]);
     }
   }
-  std::vector<std::uint8_t> png;
-  if (!cv::imencode(".png", bgr, png))
-    throw std::runtime_error(path + ": cannot write: PNG encoding failed");
+  const std::vector<std::uint8_t> png = EncodePng(bgr, 3);
   perception::WriteOutputFile(path, std::string(png.begin(), png.end()));
 }
 

@@ -88,6 +88,32 @@ TEST(OsMesaRendererTexture, TheTextureIsTheAlbedoWhereTheFaceShowsIt) {
   }
 }
 
+TEST(OsMesaRendererTexture, AMinifiedTextureShowsItsMeanNotItsAliases) {
+  // The face's cell, 256 texels of a one-texel red / blue checker, drawn about 117 pixels
+  // wide: each pixel covers 2.2 texels, so the mipmap of 2 x 2 means is sampled, which is
+  // the checker's mean colour everywhere. Without mipmaps the pixels alias to red, blue
+  // or any mix; with broken ones they are dark.
+  TexturedFace view;
+  const int cell = 256;
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(3 * cell * 2 * cell * 3));
+  for (int y = 0; y < 2 * cell; ++y) {
+    for (int x = 0; x < 3 * cell; ++x) {
+      Rgb c{0, 200, 0};
+      if (x < cell && y < cell) c = (x + y) % 2 == 0 ? Rgb{220, 30, 30} : Rgb{30, 30, 220};
+      std::copy(c.begin(), c.end(), rgb.begin() + 3 * (y * 3 * cell + x));
+    }
+  }
+  TriangleMesh box = MakeAtlasBox({0.2, 0.2, 0.2});
+  box.texture = MakeTexture(3 * cell, 2 * cell, std::move(rgb));
+  const RenderOutput out = view.Draw(view.renderer->AddMesh(box));
+  const cv::Vec3b mean = Shaded({125, 30, 125}, view.light, 1.0);
+  for (int v = 200; v <= 280; v += 8) {
+    for (int u = 280; u <= 360; u += 8) {
+      ExpectNear(out.bgr.at<cv::Vec3b>(v, u), mean, 3, "minified checker");
+    }
+  }
+}
+
 TEST(OsMesaRendererTexture, ATextureChangesNeitherDepthNorInstances) {
   TexturedFace view;
   TriangleMesh box = MakeAtlasBox({0.2, 0.2, 0.2});

@@ -33,7 +33,7 @@ scenecheck_add_test(eval_tests
   SOURCES eval_test.cpp acting_test.cpp scoring_test.cpp faults_test.cpp hunt_test.cpp
           support_physics_test.cpp recordings_test.cpp realism_test.cpp stack_protocol_test.cpp
           html_report_test.cpp matchers_test.cpp
-  LIBS scenecheck::harness scenecheck::testing nlohmann_json::nlohmann_json)
+  LIBS scenecheck::harness scenecheck::testing nlohmann_json::nlohmann_json opencv_imgcodecs)
 target_compile_definitions(eval_tests PRIVATE
   SCENECHECK_REGRESSIONS="${SCENECHECK_SOURCE_DIR}/scenes/regressions"
   SCENECHECK_OPEN_SCENES="${SCENECHECK_SOURCE_DIR}/scenes/open")

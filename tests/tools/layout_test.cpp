@@ -3,6 +3,10 @@
 // types; public headers never include PCL, Bullet, GL/OSMesa or assimp; each heavy
 // library stays in the translation units named here.
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -10,8 +14,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace {
 
@@ -66,7 +68,8 @@ std::string Where(const Include& i) {
 }
 
 TEST(LayoutTest, ScannerFindsViolationsInAFabricatedFile) {
-  std::istringstream text("#include <vector>\n  #include \"scenecheck/sim/world.h\"\n#include <pcl/point_types.h>\n");
+  std::istringstream text(
+      "#include <vector>\n  #include \"scenecheck/sim/world.h\"\n#include <pcl/point_types.h>\n");
   const auto inc = IncludesOf("x.cpp", text);
   ASSERT_EQ(inc.size(), 3u);
   EXPECT_FALSE(IsSim(inc[0].target));
@@ -88,10 +91,10 @@ TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
   // output-file writer), without PCL or LINE-MOD: segmentation,
   // recognition and the pipeline are not theirs to call.
   const std::set<std::string> light{
-      "scenecheck/perception/camera.h", "scenecheck/perception/rgbd_frame.h",
-      "scenecheck/perception/detection.h", "scenecheck/perception/support_plane.h",
+      "scenecheck/perception/camera.h",      "scenecheck/perception/rgbd_frame.h",
+      "scenecheck/perception/detection.h",   "scenecheck/perception/support_plane.h",
       "scenecheck/perception/output_file.h", "scenecheck/perception/one_line.h",
-      "scenecheck/perception/pddl_name.h", "scenecheck/perception/view_model.h"};
+      "scenecheck/perception/pddl_name.h",   "scenecheck/perception/view_model.h"};
   for (const char* dir : {"sim", "kb"}) {
     for (const Include& i : IncludesUnder(dir)) {
       if (i.target.rfind("scenecheck/perception/", 0) != 0) continue;
@@ -101,8 +104,8 @@ TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
 }
 
 TEST(LayoutTest, PublicHeadersIncludeNoHeavyLibrary) {
-  for (const char* dir : {"perception/include", "kb/include", "sim/include",
-                          "tools/harness/include"}) {
+  for (const char* dir :
+       {"perception/include", "kb/include", "sim/include", "tools/harness/include"}) {
     for (const Include& i : IncludesUnder(dir)) EXPECT_FALSE(IsHeavy(i.target)) << Where(i);
   }
 }
@@ -129,6 +132,20 @@ TEST(LayoutTest, HeavyLibrariesStayInTheirTranslationUnits) {
       }
     }
   }
+}
+
+TEST(LayoutTest, TheCommandDoesNotLinkImgcodecs) {
+  // imgcodecs is a plugin (sim/src/image_file.cpp): a process that reads and writes PNG
+  // only never loads it, nor the 139 libraries it links.
+  const std::string command = "ldd " + std::string(SCENECHECK_CLI) + " 2>&1";
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof(buf), pipe)) > 0;) out.append(buf, n);
+  ASSERT_EQ(::pclose(pipe), 0) << out;
+  EXPECT_THAT(out, ::testing::HasSubstr("libpng16"));
+  EXPECT_THAT(out, ::testing::Not(::testing::HasSubstr("imgcodecs")));
 }
 
 }  // namespace

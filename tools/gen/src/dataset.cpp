@@ -31,7 +31,6 @@
 #include <vector>
 
 #include "scenecheck/gen/png.h"
-#include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/random.h"
@@ -80,9 +79,32 @@ std::string ReadText(const fs::path& p) {
 }
 
 /// Whole or not at all: a reader (or a rerun) never sees a half-written file under the
-/// final name.
+/// final name. Written to a temporary name beside it (".tmp-<pid>-", which RemoveStaleTemps
+/// knows), then renamed over it: four system calls, for the twelve files of every frame in
+/// gen's own folders, where perception::WriteOutputFile would also follow links and tell
+/// devices from files.
 void WriteAtomic(const fs::path& path, const void* data, std::size_t n) {
-  perception::WriteOutputFile(path.string(), std::string(static_cast<const char*>(data), n));
+  const fs::path temp =
+      path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + path.filename().string());
+  auto fail = [&](const char* what) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(temp.c_str());
+    throw std::runtime_error(path.string() + ": cannot write: " + what + " (" + reason + ")");
+  };
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) fail("cannot open it");
+  const auto* p = static_cast<const char*>(data);
+  for (std::size_t done = 0; done < n;) {
+    const ssize_t k = ::write(fd, p + done, n - done);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) {
+      ::close(fd);
+      fail("write failed (disk full?)");
+    }
+    done += static_cast<std::size_t>(k);
+  }
+  if (::close(fd) != 0) fail("write failed (disk full?)");
+  if (::rename(temp.c_str(), path.c_str()) != 0) fail("cannot rename it into place");
 }
 
 void WriteJson(const fs::path& path, const Json& j) {
@@ -355,6 +377,14 @@ struct Worker {
   cv::Mat depth_u16;
 };
 
+/// d[u] = z[u] * per_unit rounded, at most 65535 (z >= 0). Vectorised.
+__attribute__((target_clones("avx2", "default"), optimize("tree-vectorize"))) void DepthUnits(
+    const float* __restrict z, int n, float per_unit, std::uint16_t* __restrict d) {
+  for (int u = 0; u < n; ++u) {
+    d[u] = static_cast<std::uint16_t>(static_cast<int>(std::min(65535.0f, z[u] * per_unit + 0.5f)));
+  }
+}
+
 void ProcessFrame(Slot& s, Worker& w) {
   w.sensor.Apply(&s.frame);
   std::vector<sim::ObjectVisibility>& vis = s.scene->visibility[static_cast<std::size_t>(s.im_id)];
@@ -369,11 +399,7 @@ void ProcessFrame(Slot& s, Worker& w) {
   w.depth_u16.create(z.rows, z.cols, CV_16UC1);
   const auto per_m = static_cast<float>(1000.0 / s.depth_scale);
   for (int v = 0; v < z.rows; ++v) {
-    const float* zr = z.ptr<float>(v);
-    auto* d = w.depth_u16.ptr<std::uint16_t>(v);
-    for (int u = 0; u < z.cols; ++u) {
-      d[u] = static_cast<std::uint16_t>(std::min(65535.0f, zr[u] * per_m + 0.5f));
-    }
+    DepthUnits(z.ptr<float>(v), z.cols, per_m, w.depth_u16.ptr<std::uint16_t>(v));
   }
   const auto& depth = w.png.Encode(w.depth_u16);
   WriteAtomic(p.Depth(s.im_id), depth.data(), depth.size());

@@ -3,19 +3,19 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <cmath>
-#include <cstdlib>
-#include <cstdio>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
-
 #include <Eigen/Core>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
 
 #include "scenecheck/perception/one_line.h"
+#include "scenecheck/sim/image_file.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -184,9 +184,9 @@ std::map<int, BopCamera> ReadBopCameras(const std::string& path) {
 
 void CheckCameraFitsImage(const BopCamera& c, const cv::Size& image, const std::string& where) {
   if (!(c.K[2] >= 0.0 && c.K[2] < image.width && c.K[5] >= 0.0 && c.K[5] < image.height)) {
-    Bad(where, "cam_K", "must have its principal point inside the " +
-                            std::to_string(image.width) + " x " + std::to_string(image.height) +
-                            " image");
+    Bad(where, "cam_K",
+        "must have its principal point inside the " + std::to_string(image.width) + " x " +
+            std::to_string(image.height) + " image");
   }
 }
 
@@ -222,12 +222,10 @@ SceneFactsFile ReadSceneFacts(const std::string& path) {
 
 cv::Mat DecodeImage(const std::string& bytes, int flags, const std::string& path,
                     const std::string& what) {
-  // No frame of an RGB-D sensor has 64 Mpx: a header that claims more is refused before
-  // the decoder allocates for it (OpenCV reads the limit once, at its first decode).
-  static const bool limited = ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "67108864", 0) == 0;
-  (void)limited;
-  // PNG, JPEG or TIFF, told by their signatures: OpenCV would otherwise try every decoder
-  // it has, and some (DICOM's) abort the process on a malformed file.
+  // No frame of an RGB-D sensor has 64 Mpx: sim::DecodeImage refuses a header that
+  // claims more before the decoder allocates for it. PNG, JPEG or TIFF, told by their signatures:
+  // OpenCV would otherwise try every decoder it has, and some (DICOM's) abort the process on a
+  // malformed file.
   const bool png = bytes.compare(0, 8, std::string("\x89PNG\r\n\x1a\n", 8)) == 0;
   const bool jpeg = bytes.compare(0, 3, "\xff\xd8\xff") == 0;
   const bool tiff = bytes.compare(0, 4, std::string("II*\0", 4)) == 0 ||
@@ -236,22 +234,22 @@ cv::Mat DecodeImage(const std::string& bytes, int flags, const std::string& path
     throw std::runtime_error(path + ": cannot read " + what + " (not a PNG, JPEG or TIFF file)");
   }
   cv::Mat image;
+  std::string reason;
   const std::string said = CapturingStderr([&] {
     const cv::utils::logging::LogLevel level =
         cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
     try {
-      const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1,
-                        const_cast<char*>(bytes.data()));
-      if (!bytes.empty()) image = cv::imdecode(buf, flags);
-    } catch (const cv::Exception&) {
+      image = sim::DecodeImage(
+          bytes, flags == cv::IMREAD_COLOR ? sim::ImageRead::kColour : sim::ImageRead::kUnchanged);
+    } catch (const std::runtime_error& e) {
+      reason = e.what();
       image.release();
     }
     cv::utils::logging::setLogLevel(level);
   });
   if (image.empty()) {
-    throw std::runtime_error(path + ": cannot read " + what +
-                             (said.empty() ? std::string(" (not an image OpenCV decodes)")
-                                           : " (" + said + ")"));
+    const std::string why = !said.empty() ? said : !reason.empty() ? reason : "not an image";
+    throw std::runtime_error(path + ": cannot read " + what + " (" + why + ")");
   }
   return image;
 }

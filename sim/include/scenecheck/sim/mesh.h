@@ -75,6 +75,9 @@ struct TriangleMesh {
 /// relative to its folder (PLY: `comment TextureFile name.png`, as BOP models have it;
 /// OBJ: the MTL's map_Kd). Throws std::runtime_error naming the file when it is missing
 /// or empty, and naming the texture when that is missing or not an image.
+/// A file read once is kept for the process (every world, its stability copies and the
+/// dataset writer load the same catalog), keyed by its path, size and modification time;
+/// its texture is shared. Thread-safe.
 TriangleMesh LoadMesh(const std::string& path);
 
 /// Writes binary-free ASCII PLY with normals and vertex colours, positions scaled by

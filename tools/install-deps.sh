@@ -10,6 +10,7 @@ packages=(
   # libraries
   libeigen3-dev libbullet-dev libosmesa6-dev libopencv-dev libopencv-contrib-dev
   libpcl-dev libassimp-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev zlib1g-dev
+  libpng-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # the example Python stack (examples/python_stack) and the report's browser test

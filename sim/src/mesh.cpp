@@ -1,12 +1,8 @@
 #include "scenecheck/sim/mesh.h"
 
-#include <assimp/material.h>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <assimp/Importer.hpp>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -21,6 +17,11 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+
+#include <assimp/Importer.hpp>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 
 #include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/texture.h"
@@ -105,8 +106,8 @@ void CheckSize(const Eigen::Vector3d& size_m, const char* what) {
 
 // Appends an assimp mesh's vertices and triangles, transformed by the node's accumulated
 // transform.
-void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X, TriangleMesh* out,
-                  std::string* texture_file) {
+void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X,
+                  TriangleMesh* out, std::string* texture_file) {
   aiMatrix3x3 N(X);  // normals transform with the inverse transpose
   N.Inverse().Transpose();
   Rgb material_colour{128, 128, 128};
@@ -121,8 +122,8 @@ void AppendAiMesh(const aiScene& scene, const aiMesh& in, const aiMatrix4x4& X, 
             AI_SUCCESS &&
         map.length > 0) {
       if (!texture_file->empty() && *texture_file != map.C_Str()) {
-        throw std::runtime_error("more than one texture (" + *texture_file + ", " + map.C_Str() +
-                                 "); one per mesh file is supported");
+        throw std::runtime_error("more than one texture (" + *texture_file + ", " +
+                                 map.C_Str() + "); one per mesh file is supported");
       }
       *texture_file = map.C_Str();
     }
@@ -215,8 +216,8 @@ std::vector<std::string> Words(const std::string& line) {
 }
 
 // Reads the body value of the given size at *pos (binary), advancing; false past the end.
-bool ReadBinary(const std::string& bytes, std::size_t* pos, int size, bool integer, bool big_endian,
-                double* value) {
+bool ReadBinary(const std::string& bytes, std::size_t* pos, int size, bool integer,
+                bool big_endian, double* value) {
   if (*pos + static_cast<std::size_t>(size) > bytes.size()) return false;
   unsigned char raw[8];
   std::memcpy(raw, bytes.data() + *pos, static_cast<std::size_t>(size));
@@ -343,25 +344,14 @@ std::string ReadPlyHeader(const std::string& bytes, std::size_t end,
 enum class VertexRole { kNone, kX, kY, kZ, kNx, kNy, kNz, kRed, kGreen, kBlue, kU, kV };
 
 VertexRole RoleOf(const std::string& name) {
-  static const std::pair<const char*, VertexRole> roles[] = {{"x", VertexRole::kX},
-                                                             {"y", VertexRole::kY},
-                                                             {"z", VertexRole::kZ},
-                                                             {"nx", VertexRole::kNx},
-                                                             {"ny", VertexRole::kNy},
-                                                             {"nz", VertexRole::kNz},
-                                                             {"red", VertexRole::kRed},
-                                                             {"green", VertexRole::kGreen},
-                                                             {"blue", VertexRole::kBlue},
-                                                             {"r", VertexRole::kRed},
-                                                             {"g", VertexRole::kGreen},
-                                                             {"b", VertexRole::kBlue},
-                                                             {"diffuse_red", VertexRole::kRed},
-                                                             {"diffuse_green", VertexRole::kGreen},
-                                                             {"diffuse_blue", VertexRole::kBlue},
-                                                             {"texture_u", VertexRole::kU},
-                                                             {"texture_v", VertexRole::kV},
-                                                             {"s", VertexRole::kU},
-                                                             {"t", VertexRole::kV}};
+  static const std::pair<const char*, VertexRole> roles[] = {
+      {"x", VertexRole::kX},       {"y", VertexRole::kY},         {"z", VertexRole::kZ},
+      {"nx", VertexRole::kNx},     {"ny", VertexRole::kNy},       {"nz", VertexRole::kNz},
+      {"red", VertexRole::kRed},   {"green", VertexRole::kGreen}, {"blue", VertexRole::kBlue},
+      {"r", VertexRole::kRed},     {"g", VertexRole::kGreen},     {"b", VertexRole::kBlue},
+      {"diffuse_red", VertexRole::kRed}, {"diffuse_green", VertexRole::kGreen},
+      {"diffuse_blue", VertexRole::kBlue}, {"texture_u", VertexRole::kU},
+      {"texture_v", VertexRole::kV}, {"s", VertexRole::kU}, {"t", VertexRole::kV}};
   for (const auto& [n, role] : roles) {
     if (name == n) return role;
   }
@@ -375,41 +365,18 @@ void StoreVertexValue(VertexRole role, bool integer, double v, std::size_t i, Tr
     m->colours[i][k] = static_cast<std::uint8_t>(std::lround(std::clamp(c, 0.0, 255.0)));
   };
   switch (role) {
-    case VertexRole::kX:
-      m->positions[i].x() = static_cast<float>(v);
-      break;
-    case VertexRole::kY:
-      m->positions[i].y() = static_cast<float>(v);
-      break;
-    case VertexRole::kZ:
-      m->positions[i].z() = static_cast<float>(v);
-      break;
-    case VertexRole::kNx:
-      m->normals[i].x() = static_cast<float>(v);
-      break;
-    case VertexRole::kNy:
-      m->normals[i].y() = static_cast<float>(v);
-      break;
-    case VertexRole::kNz:
-      m->normals[i].z() = static_cast<float>(v);
-      break;
-    case VertexRole::kRed:
-      colour(0);
-      break;
-    case VertexRole::kGreen:
-      colour(1);
-      break;
-    case VertexRole::kBlue:
-      colour(2);
-      break;
-    case VertexRole::kU:
-      m->uvs[i].x() = static_cast<float>(v);
-      break;
-    case VertexRole::kV:
-      m->uvs[i].y() = static_cast<float>(v);
-      break;
-    case VertexRole::kNone:
-      break;
+    case VertexRole::kX: m->positions[i].x() = static_cast<float>(v); break;
+    case VertexRole::kY: m->positions[i].y() = static_cast<float>(v); break;
+    case VertexRole::kZ: m->positions[i].z() = static_cast<float>(v); break;
+    case VertexRole::kNx: m->normals[i].x() = static_cast<float>(v); break;
+    case VertexRole::kNy: m->normals[i].y() = static_cast<float>(v); break;
+    case VertexRole::kNz: m->normals[i].z() = static_cast<float>(v); break;
+    case VertexRole::kRed: colour(0); break;
+    case VertexRole::kGreen: colour(1); break;
+    case VertexRole::kBlue: colour(2); break;
+    case VertexRole::kU: m->uvs[i].x() = static_cast<float>(v); break;
+    case VertexRole::kV: m->uvs[i].y() = static_cast<float>(v); break;
+    case VertexRole::kNone: break;
   }
 }
 
@@ -417,8 +384,8 @@ void StoreVertexValue(VertexRole role, bool integer, double v, std::size_t i, Tr
 void SmoothNormals(TriangleMesh* m) {
   std::fill(m->normals.begin(), m->normals.end(), Eigen::Vector3f::Zero());
   for (const auto& t : m->triangles) {
-    const Eigen::Vector3f n =
-        (m->positions[t[1]] - m->positions[t[0]]).cross(m->positions[t[2]] - m->positions[t[0]]);
+    const Eigen::Vector3f n = (m->positions[t[1]] - m->positions[t[0]])
+                                  .cross(m->positions[t[2]] - m->positions[t[0]]);
     for (const std::uint32_t v : t) m->normals[v] += n;
   }
   for (Eigen::Vector3f& n : m->normals) {
@@ -522,8 +489,8 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
   }
   long long vertex_count = 0;
   bool has_normals = false, has_uvs = false;
-  const std::string problem =
-      PrepareVertices(elements, bytes.size() - body, mesh, &vertex_count, &has_normals, &has_uvs);
+  const std::string problem = PrepareVertices(elements, bytes.size() - body, mesh,
+                                              &vertex_count, &has_normals, &has_uvs);
   if (!problem.empty()) return problem;
   std::vector<std::uint32_t> polygon;
   if (ascii) {
@@ -535,13 +502,12 @@ std::string ReadPlyBody(const std::string& bytes, std::size_t body,
     const bool faces = e.name == "face";
     const bool vertices = e.name == "vertex";
     for (long long row = 0; row < e.count; ++row) {
-      const std::string where = "PLY element '" + e.name + "' row " + std::to_string(row) + " of " +
-                                std::to_string(e.count) + ": ";
+      const std::string where = "PLY element '" + e.name + "' row " + std::to_string(row) +
+                                " of " + std::to_string(e.count) + ": ";
       if (ascii && !values.NextRow()) return where + "missing (truncated file?)";
       for (const PlyProperty& p : e.properties) {
         double value = 0.0;
-        if (!values.Next(p, p.list, &value))
-          return where + "missing or bad value (truncated file?)";
+        if (!values.Next(p, p.list, &value)) return where + "missing or bad value (truncated file?)";
         if (!p.list) {
           if (vertices) StoreVertexValue(RoleOf(p.name), p.integer, value, row, mesh);
           continue;
@@ -616,9 +582,9 @@ void TriangleMesh::Validate() const {
         " normals, " + std::to_string(colours.size()) + " colours");
   }
   if (!uvs.empty() && uvs.size() != positions.size()) {
-    throw std::invalid_argument(
-        "triangle mesh: expected no texture coordinates or one per vertex, got " +
-        std::to_string(uvs.size()) + " for " + std::to_string(positions.size()) + " vertices");
+    throw std::invalid_argument("triangle mesh: expected no texture coordinates or one per vertex, got " +
+                                std::to_string(uvs.size()) + " for " +
+                                std::to_string(positions.size()) + " vertices");
   }
   if (texture && uvs.empty()) {
     throw std::invalid_argument("triangle mesh: a texture needs texture coordinates");
@@ -652,8 +618,7 @@ void TriangleMesh::Append(const TriangleMesh& other) {
   normals.insert(normals.end(), other.normals.begin(), other.normals.end());
   colours.insert(colours.end(), other.colours.begin(), other.colours.end());
   triangles.reserve(triangles.size() + other.triangles.size());
-  for (const auto& t : other.triangles)
-    triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  for (const auto& t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
 }
 
 namespace {
@@ -670,8 +635,7 @@ TriangleMesh ReadWithAssimp(const std::string& path, std::string* texture_file) 
   // seams of a striped box, measured), so it runs only on files without vertex colours.
   // Normals are generated only where missing.
   bool coloured = false;
-  for (unsigned i = 0; i < scene->mNumMeshes; ++i)
-    coloured |= scene->mMeshes[i]->HasVertexColors(0);
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) coloured |= scene->mMeshes[i]->HasVertexColors(0);
   scene = importer.ApplyPostProcessing(
       (coloured ? 0u : static_cast<unsigned>(aiProcess_JoinIdenticalVertices)) |
       aiProcess_GenSmoothNormals);
@@ -718,10 +682,9 @@ TriangleMesh ReadMeshFile(const std::string& path) {
   if (!texture_file.empty()) {
     if (mesh.uvs.empty()) throw fail("texture " + texture_file + " but no texture coordinates");
     const std::filesystem::path texture_path(texture_file);
-    mesh.texture =
-        LoadTexture(texture_path.is_absolute()
-                        ? texture_file
-                        : (std::filesystem::path(path).parent_path() / texture_path).string());
+    mesh.texture = LoadTexture(texture_path.is_absolute()
+                                   ? texture_file
+                                   : (std::filesystem::path(path).parent_path() / texture_path).string());
   }
   try {
     mesh.Validate();
@@ -796,8 +759,8 @@ void WritePly(const TriangleMesh& mesh, const std::string& path, double scale) {
     text += '\n';
   }
   for (const auto& t : mesh.triangles) {
-    text += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' + std::to_string(t[2]) +
-            '\n';
+    text += "3 " + std::to_string(t[0]) + ' ' + std::to_string(t[1]) + ' ' +
+            std::to_string(t[2]) + '\n';
   }
 
   perception::WriteOutputFile(path, text);
@@ -819,18 +782,12 @@ BoxFaceAxes AxesOf(BoxFace face) {
   const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(),
                         z = Eigen::Vector3d::UnitZ();
   switch (face) {
-    case BoxFace::kMinusX:
-      return {-y, z, -x};
-    case BoxFace::kPlusX:
-      return {y, z, x};
-    case BoxFace::kMinusY:
-      return {x, z, -y};
-    case BoxFace::kPlusY:
-      return {-x, z, y};
-    case BoxFace::kBottom:
-      return {x, -y, -z};
-    case BoxFace::kTop:
-      return {x, y, z};
+    case BoxFace::kMinusX: return {-y, z, -x};
+    case BoxFace::kPlusX: return {y, z, x};
+    case BoxFace::kMinusY: return {x, z, -y};
+    case BoxFace::kPlusY: return {-x, z, y};
+    case BoxFace::kBottom: return {x, -y, -z};
+    case BoxFace::kTop: return {x, y, z};
   }
   throw std::invalid_argument("AxesOf: unknown box face");
 }
@@ -912,7 +869,8 @@ TriangleMesh MakeLathe(const std::vector<Eigen::Vector2d>& profile_rz, int segme
   }
   if (!(range > 0.0)) throw std::invalid_argument("MakeLathe: empty angle range");
   if (segments < (closed ? 3 : 1)) {
-    throw std::invalid_argument("MakeLathe: too few segments (" + std::to_string(segments) + ")");
+    throw std::invalid_argument("MakeLathe: too few segments (" + std::to_string(segments) +
+                                ")");
   }
   for (std::size_t i = 0; i < profile_rz.size(); ++i) {
     if (!(profile_rz[i].x() >= 0.0) || (i > 0 && profile_rz[i].y() < profile_rz[i - 1].y())) {
@@ -925,8 +883,8 @@ TriangleMesh MakeLathe(const std::vector<Eigen::Vector2d>& profile_rz, int segme
   const int columns = closed ? segments : segments + 1;
   std::vector<double> cos_a(columns), sin_a(columns);
   for (int j = 0; j < columns; ++j) {
-    const double a =
-        closed ? sweep.angle0_rad + kTwoPi * j / segments : sweep.angle0_rad + range * j / segments;
+    const double a = closed ? sweep.angle0_rad + kTwoPi * j / segments
+                            : sweep.angle0_rad + range * j / segments;
     cos_a[j] = std::cos(a);
     sin_a[j] = std::sin(a);
   }

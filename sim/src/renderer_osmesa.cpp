@@ -8,13 +8,15 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
-#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "renderer_gl.h"
+
+#include <opencv2/imgproc.hpp>
+
 #include "scenecheck/sim/renderer.h"
 
 namespace scenecheck::sim {
@@ -217,8 +219,7 @@ class OsMesaRenderer final : public Renderer {
       glDeleteBuffers(1, &m.vertices);
       glDeleteBuffers(1, &m.indices);
     }
-    if (!textures_.empty())
-      glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
+    if (!textures_.empty()) glDeleteTextures(static_cast<GLsizei>(textures_.size()), textures_.data());
     glDeleteRenderbuffers(3, renderbuffers_);
     glDeleteFramebuffers(1, &framebuffer_);
     glDeleteProgram(full_.id);
@@ -370,8 +371,8 @@ class OsMesaRenderer final : public Renderer {
       glUniformMatrix3fv(loc.normal_to_world, 1, GL_FALSE, normal_to_world.data());
       glUniform1i(loc.use_override, item.colour.has_value() ? 1 : 0);
       if (item.colour) {
-        glUniform3f(loc.override_colour, (*item.colour)[0] / 255.0f, (*item.colour)[1] / 255.0f,
-                    (*item.colour)[2] / 255.0f);
+        glUniform3f(loc.override_colour, (*item.colour)[0] / 255.0f,
+                    (*item.colour)[1] / 255.0f, (*item.colour)[2] / 255.0f);
       }
       glUniform1ui(loc.instance, item.instance);
       if (mesh.cull_back_faces != culling) {
@@ -399,6 +400,7 @@ class OsMesaRenderer final : public Renderer {
     GLuint id = 0;
     Uniforms loc;
   };
+
 
   static OsMesaParams Checked(const OsMesaParams& params) {
     if (!(params.near_m > 0.0) || !(params.near_m < params.far_m)) {
@@ -484,10 +486,9 @@ class OsMesaRenderer final : public Renderer {
       if (items[i].texture >= static_cast<int>(textures_.size()) ||
           (items[i].texture >= 0 && (textures_[static_cast<std::size_t>(items[i].texture)] == 0 ||
                                      !meshes_[static_cast<std::size_t>(items[i].mesh)].has_uvs))) {
-        throw std::invalid_argument(
-            "Render: item " + std::to_string(i) + " names texture " +
-            std::to_string(items[i].texture) +
-            ", which is unknown or released, or its mesh has no texture coordinates");
+        throw std::invalid_argument("Render: item " + std::to_string(i) + " names texture " +
+                                    std::to_string(items[i].texture) +
+                                    ", which is unknown or released, or its mesh has no texture coordinates");
       }
       if (!(items[i].gloss >= 0.0 && items[i].gloss <= 1.0) || !(items[i].shininess >= 1.0)) {
         throw std::invalid_argument("Render: item " + std::to_string(i) +
@@ -511,11 +512,13 @@ class OsMesaRenderer final : public Renderer {
     if (width == fb_width_ && height == fb_height_) return;
     glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
     const GLenum formats[3] = {GL_RGBA8, GL_R16UI, GL_DEPTH_COMPONENT32F};
-    const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_DEPTH_ATTACHMENT};
+    const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                   GL_DEPTH_ATTACHMENT};
     for (int i = 0; i < 3; ++i) {
       glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers_[i]);
       glRenderbufferStorage(GL_RENDERBUFFER, formats[i], width, height);
-      glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[i], GL_RENDERBUFFER, renderbuffers_[i]);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[i], GL_RENDERBUFFER,
+                                renderbuffers_[i]);
     }
     const GLenum draw[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, draw);
@@ -567,9 +570,9 @@ class OsMesaRenderer final : public Renderer {
 
   OsMesaParams params_;
   OsMesaContext context_;  // declared first among GL owners: destroyed after them
-  cv::Mat rgba_;           // the colour attachment as read back
-  Program full_;           // textures and gloss
-  Program plain_;          // neither
+  cv::Mat rgba_;   // the colour attachment as read back
+  Program full_;   // textures and gloss
+  Program plain_;  // neither
   GLuint framebuffer_ = 0;
   GLuint renderbuffers_[3] = {0, 0, 0};  // colour, instance, depth
   int fb_width_ = 0, fb_height_ = 0;

@@ -235,7 +235,13 @@ struct World::Impl {
   Impl(const SceneDescription& s, const Catalog& c, WorldParams p)
       : scene(s), catalog(&c), params(p) {
     params.Validate();
-    config = std::make_unique<btDefaultCollisionConfiguration>();
+    // Pools for 512 contact manifolds and collision algorithms, not Bullet's 4096: a
+    // scene has a few hundred at most (more are allocated one by one), and the default
+    // pools' zeroing took 10 ms of every world, twice a scene with its stability copy.
+    btDefaultCollisionConstructionInfo pools;
+    pools.m_defaultMaxPersistentManifoldPoolSize = 512;
+    pools.m_defaultMaxCollisionAlgorithmPoolSize = 512;
+    config = std::make_unique<btDefaultCollisionConfiguration>(pools);
     dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
     broadphase = std::make_unique<btDbvtBroadphase>();
     solver = std::make_unique<btSequentialImpulseConstraintSolver>();

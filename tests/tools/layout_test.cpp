@@ -3,10 +3,6 @@
 // types; public headers never include PCL, Bullet, GL/OSMesa or assimp; each heavy
 // library stays in the translation units named here.
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -15,6 +11,10 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
 namespace {
 
 namespace fs = std::filesystem;
@@ -68,8 +68,7 @@ std::string Where(const Include& i) {
 }
 
 TEST(LayoutTest, ScannerFindsViolationsInAFabricatedFile) {
-  std::istringstream text(
-      "#include <vector>\n  #include \"scenecheck/sim/world.h\"\n#include <pcl/point_types.h>\n");
+  std::istringstream text("#include <vector>\n  #include \"scenecheck/sim/world.h\"\n#include <pcl/point_types.h>\n");
   const auto inc = IncludesOf("x.cpp", text);
   ASSERT_EQ(inc.size(), 3u);
   EXPECT_FALSE(IsSim(inc[0].target));
@@ -91,10 +90,10 @@ TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
   // output-file writer), without PCL or LINE-MOD: segmentation,
   // recognition and the pipeline are not theirs to call.
   const std::set<std::string> light{
-      "scenecheck/perception/camera.h",      "scenecheck/perception/rgbd_frame.h",
-      "scenecheck/perception/detection.h",   "scenecheck/perception/support_plane.h",
+      "scenecheck/perception/camera.h", "scenecheck/perception/rgbd_frame.h",
+      "scenecheck/perception/detection.h", "scenecheck/perception/support_plane.h",
       "scenecheck/perception/output_file.h", "scenecheck/perception/one_line.h",
-      "scenecheck/perception/pddl_name.h",   "scenecheck/perception/view_model.h"};
+      "scenecheck/perception/pddl_name.h", "scenecheck/perception/view_model.h"};
   for (const char* dir : {"sim", "kb"}) {
     for (const Include& i : IncludesUnder(dir)) {
       if (i.target.rfind("scenecheck/perception/", 0) != 0) continue;
@@ -104,8 +103,8 @@ TEST(LayoutTest, SimAndKbSeeOnlyPerceptionsValueTypes) {
 }
 
 TEST(LayoutTest, PublicHeadersIncludeNoHeavyLibrary) {
-  for (const char* dir :
-       {"perception/include", "kb/include", "sim/include", "tools/harness/include"}) {
+  for (const char* dir : {"perception/include", "kb/include", "sim/include",
+                          "tools/harness/include"}) {
     for (const Include& i : IncludesUnder(dir)) EXPECT_FALSE(IsHeavy(i.target)) << Where(i);
   }
 }

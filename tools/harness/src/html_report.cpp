@@ -33,20 +33,11 @@ std::string Escape(const std::string& s) {
   out.reserve(s.size());
   for (const char c : s) {
     switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
     }
   }
   return out;
@@ -66,9 +57,9 @@ std::string FrameImage(int frame) {
 
 /// A colour per object name, the same in every picture of the page.
 std::string ColourOf(const std::string& name) {
-  static const char* kPalette[] = {"#e6194b", "#3cb44b", "#4363d8", "#f58231",
-                                   "#911eb4", "#42d4f4", "#f032e6", "#bfef45",
-                                   "#469990", "#9a6324", "#800000", "#808000"};
+  static const char* kPalette[] = {"#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4",
+                                   "#42d4f4", "#f032e6", "#bfef45", "#469990", "#9a6324",
+                                   "#800000", "#808000"};
   return kPalette[std::hash<std::string>{}(name) % (sizeof kPalette / sizeof *kPalette)];
 }
 
@@ -130,10 +121,8 @@ std::string FieldOfView(const MapFrame& m, const kb::View& view, const kb::World
   const Eigen::Vector3d c = view.X_WC.translation();
   const double e = p.fov_margin_px - 0.5;
   std::string polygon;
-  for (const auto& [u, v] : {std::pair{e, e},
-                             {K.width() - 1 - e, e},
-                             {K.width() - 1 - e, K.height() - 1 - e},
-                             {e, K.height() - 1 - e}}) {
+  for (const auto& [u, v] : {std::pair{e, e}, {K.width() - 1 - e, e},
+                             {K.width() - 1 - e, K.height() - 1 - e}, {e, K.height() - 1 - e}}) {
     const Eigen::Vector3d d =
         view.X_WC.linear() * Eigen::Vector3d((u - K.cx()) / K.fx(), (v - K.cy()) / K.fy(), 1.0);
     const double t = d.z() < -1e-6 ? (h - c.z()) / d.z() : -1.0;
@@ -191,7 +180,8 @@ std::string MapSvg(const MapFrame& m, const FrameRecord& f, const kb::View* view
                    const kb::WorldModelParams& fov, bool shown) {
   std::ostringstream s;
   s << "<svg class=\"map\" data-frame=\"" << f.frame << "\" width=\"" << Num(m.width())
-    << "\" height=\"" << Num(m.height()) << "\"" << (shown ? "" : " style=\"display:none\"") << ">";
+    << "\" height=\"" << Num(m.height()) << "\"" << (shown ? "" : " style=\"display:none\"")
+    << ">";
   double h = 0.0;
   int n = 0;
   for (const TruthRecord& t : f.truth_objects) h += t.xyz_m.z(), ++n;
@@ -212,8 +202,8 @@ std::string MapSvg(const MapFrame& m, const FrameRecord& f, const kb::View* view
       << Num(0.1 + 0.7 * o.confidence, 2) << "\" stroke=\"" << ColourOf(o.id) << "\"><title>"
       << Escape(o.id) << " " << Escape(o.type.value_or("unknown")) << ", confidence "
       << Num(o.confidence, 2) << ", top " << Num(o.xyz_m.z() + 0.5 * o.size_m.z(), 3)
-      << " m</title></polygon><text x=\"" << Num(c.x()) << "\" y=\"" << Num(c.y() + 4) << "\">"
-      << Escape(o.id) << "</text>";
+      << " m</title></polygon><text x=\"" << Num(c.x()) << "\" y=\"" << Num(c.y() + 4)
+      << "\">" << Escape(o.id) << "</text>";
   }
   s << Relations(m, f) << "</svg>";
   return s.str();
@@ -253,8 +243,8 @@ std::string ConfidenceSvg(const std::vector<FrameRecord>& frames) {
   for (const double c : {0.0, 0.5, 1.0}) {
     const double y = top + plot_h * (1.0 - c);
     s << "<line x1=\"" << kLabelPx << "\" y1=\"" << Num(y) << "\" x2=\"" << Num(width - 10)
-      << "\" y2=\"" << Num(y) << "\" class=\"grid\"/><text x=\"" << Num(kLabelPx - 28) << "\" y=\""
-      << Num(y + 4) << "\" class=\"small\">" << Num(c, 1) << "</text>";
+      << "\" y2=\"" << Num(y) << "\" class=\"grid\"/><text x=\"" << Num(kLabelPx - 28)
+      << "\" y=\"" << Num(y + 4) << "\" class=\"small\">" << Num(c, 1) << "</text>";
   }
   int row = 0;
   for (const auto& [name, points] : series) {
@@ -309,8 +299,8 @@ std::string TimelineSvg(const std::vector<FrameRecord>& frames) {
       if (!kind.empty()) {
         s << "<rect x=\"" << Num(kLabelPx + w * i) << "\" y=\"" << Num(y + 1) << "\" width=\""
           << Num(w * (j - i)) << "\" height=\"" << Num(row_h - 2) << "\" class=\"" << kind
-          << "\"><title>" << Escape(fact) << ": " << kind << ", frames " << frames[i].frame << "-"
-          << frames[j - 1].frame << "</title></rect>";
+          << "\"><title>" << Escape(fact) << ": " << kind << ", frames " << frames[i].frame
+          << "-" << frames[j - 1].frame << "</title></rect>";
       }
       i = j;
     }
@@ -376,8 +366,7 @@ show(Number(slider.value));
 std::string Head(const std::string& title) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
          Escape(title) + "</title><style>" + kStyle + "</style></head><body>\n<h1>" +
-         Escape(title) +
-         "</h1>\n<svg width=\"0\" height=\"0\" style=\"position:absolute\">"
+         Escape(title) + "</h1>\n<svg width=\"0\" height=\"0\" style=\"position:absolute\">"
          "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
          "markerWidth=\"7\" markerHeight=\"7\" orient=\"auto-start-reverse\"><path "
          "d=\"M0,0 L10,5 L0,10 z\" fill=\"#222\"/></marker></defs></svg>\n";
@@ -403,8 +392,8 @@ std::string ExpectsTable(const RunResult& r) {
        "<th>expected</th><th>what happened</th><th>the KB's state before (eq. 1)</th></tr>\n";
   for (const FailureRecord& f : r.failures) {
     s << "<tr><td class=\"num\">" << f.step << "</td><td>" << Escape(f.kind) << "</td><td>"
-      << (f.expected ? "yes" : "<span class=\"fail\">NO</span>") << "</td><td>" << Escape(f.detail)
-      << "</td><td>" << Joined(f.context) << "</td></tr>\n";
+      << (f.expected ? "yes" : "<span class=\"fail\">NO</span>") << "</td><td>"
+      << Escape(f.detail) << "</td><td>" << Joined(f.context) << "</td></tr>\n";
   }
   s << "</table>\n";
   return s.str();
@@ -413,19 +402,14 @@ std::string ExpectsTable(const RunResult& r) {
 std::string FramesData(const std::vector<FrameRecord>& frames) {
   nlohmann::json data = nlohmann::json::array();
   for (const FrameRecord& f : frames) {
-    data.push_back({{"frame", f.frame},
-                    {"step", f.step},
-                    {"t", f.t_s},
-                    {"agreement", f.agreement},
-                    {"img", FrameImage(f.frame)},
-                    {"believed", f.believed},
-                    {"missing", f.missing},
+    data.push_back({{"frame", f.frame}, {"step", f.step}, {"t", f.t_s},
+                    {"agreement", f.agreement}, {"img", FrameImage(f.frame)},
+                    {"believed", f.believed}, {"missing", f.missing},
                     {"unexpected", f.unexpected}});
   }
   std::string json = data.dump();
   // Inside <script>: no "</" may end the element early.
-  for (std::size_t p = 0; (p = json.find("</", p)) != std::string::npos;)
-    json.replace(p, 2, "<\\/");
+  for (std::size_t p = 0; (p = json.find("</", p)) != std::string::npos;) json.replace(p, 2, "<\\/");
   return json;
 }
 
@@ -469,9 +453,8 @@ void RunReport::Write(const RunResult& r, const std::string& title) const {
   for (const FrameRecord& f : frames) agreement += f.agreement;
   std::ostringstream s;
   s << Head(title) << "<p>Result: <span class=\"" << (r.ok ? "pass\">PASS" : "fail\">FAIL")
-    << "</span>, mean agreement of belief with truth "
-    << Num(frames.empty() ? 0 : 100.0 * agreement / frames.size()) << " % over " << frames.size()
-    << " frames.</p>\n"
+    << "</span>, mean agreement of belief with truth " << Num(frames.empty() ? 0 : 100.0 * agreement / frames.size())
+    << " % over " << frames.size() << " frames.</p>\n"
     << ExpectsTable(r);
   if (!frames.empty()) {
     const MapFrame m = MapFrameOf(frames);
@@ -486,17 +469,14 @@ void RunReport::Write(const RunResult& r, const std::string& title) const {
     }
     s << "<p class=\"legend\">the KB's footprints (opacity: confidence), true ones dashed; "
          "arrow: on; dashed line: near; blue: the camera's field of view (eq. 3: darker, full "
-         "expectation up to "
-      << Num(fov_.def_dist_m, 2)
-      << " m)</p></div><ul id=\"facts\"></ul>"
-         "</div>\n<h2>Confidence over time</h2>\n"
-      << ConfidenceSvg(frames)
+         "expectation up to " << Num(fov_.def_dist_m, 2) << " m)</p></div><ul id=\"facts\"></ul>"
+         "</div>\n<h2>Confidence over time</h2>\n" << ConfidenceSvg(frames)
       << "\n<h2>Facts: believed against true</h2><p class=\"legend\"><span class=\"agree\" "
          "style=\"background:#66bb6a\"></span>believed and true<span style=\"background:#e53935"
          "\"></span>believed, not true<span style=\"background:#ffa726\"></span>true, not "
-         "believed</p>\n"
-      << TimelineSvg(frames) << "\n<script type=\"application/json\" id=\"frames-data\">"
-      << FramesData(frames) << "</script>\n<script>" << kScript << "</script>\n";
+         "believed</p>\n" << TimelineSvg(frames)
+      << "\n<script type=\"application/json\" id=\"frames-data\">" << FramesData(frames)
+      << "</script>\n<script>" << kScript << "</script>\n";
   }
   s << "</body></html>\n";
   WritePage(dir_, s.str());
@@ -518,8 +498,7 @@ void WriteRelationsReport(const std::string& dir, const RelationsReport& report)
     << " is scored; " << report.redrawn() << " draws were replaced (an object all but hidden)."
     << "</p>\n";
   auto table = [&](const char* id, const char* caption, const RelationsTable& t) {
-    s << "<h2>" << caption << "</h2><table id=\"" << id
-      << "\"><tr><th>predicate</th><th>"
+    s << "<h2>" << caption << "</h2><table id=\"" << id << "\"><tr><th>predicate</th><th>"
          "precision</th><th>recall</th><th>F</th><th>F, every near fact</th><th>tp</th><th>fp"
          "</th><th>fn</th></tr>\n";
     for (std::size_t i = 0; i < t.predicates.size(); ++i) {
@@ -531,10 +510,10 @@ void WriteRelationsReport(const std::string& dir, const RelationsReport& report)
         << "</td><td class=\"num\">" << p.tp << "</td><td class=\"num\">" << p.fp
         << "</td><td class=\"num\">" << p.fn << "</td></tr>\n";
     }
-    s << "</table><p>" << t.scenes << " scenes, " << t.frames
-      << " scored frames; objects: " << t.objects.matched << " of " << t.objects.truth
-      << " believed, " << t.objects.ghosts << " ghosts, " << t.objects.duplicates << " duplicates, "
-      << t.identity_switches << " identity switches.</p>\n";
+    s << "</table><p>" << t.scenes << " scenes, " << t.frames << " scored frames; objects: "
+      << t.objects.matched << " of " << t.objects.truth << " believed, " << t.objects.ghosts
+      << " ghosts, " << t.objects.duplicates << " duplicates, " << t.identity_switches
+      << " identity switches.</p>\n";
   };
   table("accepted", "The scenes the protocol keeps", report.accepted);
   table("first-draw", "Each scene's first draw (nothing redrawn)", report.first_draw);

@@ -1,35 +1,36 @@
 #include "scenecheck/harness/hunt.h"
+#include "scenecheck/harness/stack.h"
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <condition_variable>
 #include <exception>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "scenecheck/harness/report.h"
-#include "scenecheck/harness/stack.h"
-#include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/image_file.h"
 #include "scenecheck/sim/random.h"
 #include "scenecheck/sim/scene_generator.h"
 #include "scenecheck/sim/scene_grammar.h"
+#include "scenecheck/perception/output_file.h"
 
 namespace scenecheck::harness {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr double kThinM = 0.035;      ///< an unknown object under this tall is a plate or board
-constexpr double kSmallM = 0.06;      ///< ... one whose largest side is under this is small
+constexpr double kThinM = 0.035;   ///< an unknown object under this tall is a plate or board
+constexpr double kSmallM = 0.06;   ///< ... one whose largest side is under this is small
 constexpr double kNearBandM = 0.005;  ///< near facts eq. 9 decides by less are not failures
 constexpr double kSnapXyM = 0.01;
 constexpr double kSnapYawRad = 15.0 * 3.14159265358979323846 / 180.0;
@@ -57,10 +58,8 @@ std::string KindOf(const std::string& id, const FrameRecord& frame) {
     if (t.id != id) continue;
     std::string kind = t.type;
     if (t.type.rfind("unknown_", 0) == 0) {
-      if (t.size_m.z() < kThinM)
-        kind += "_thin";
-      else if (t.size_m.maxCoeff() < kSmallM)
-        kind += "_small";
+      if (t.size_m.z() < kThinM) kind += "_thin";
+      else if (t.size_m.maxCoeff() < kSmallM) kind += "_small";
     }
     int supports = 0;
     for (const auto& f : frame.truth) {
@@ -153,9 +152,8 @@ sim::Step Occluder(const sim::SceneDescription& scene, const sim::ObjectDesc& ta
   const Eigen::Vector2d to_cam = cam - p.head<2>();
   const double range = std::max(to_cam.norm(), 0.3);
   const Eigen::Vector2d d = to_cam / std::max(to_cam.norm(), 1e-9);
-  const Eigen::Vector3d size =
-      target.size_m ? *target.size_m
-                    : catalog.Get(target.type).size_m.value_or(Eigen::Vector3d::Constant(0.06));
+  const Eigen::Vector3d size = target.size_m ? *target.size_m
+                                              : catalog.Get(target.type).size_m.value_or(Eigen::Vector3d::Constant(0.06));
   const double reach = 0.5 * size.head<2>().norm() + 0.06;  // the board's distance in front
   // The line of sight to the object's top passes this high at the board.
   const double cam_h = robot.mount_xyz_m.z() - p.z();
@@ -188,8 +186,7 @@ void AddEvents(sim::SceneDescription* scene, std::uint64_t seed, const sim::Cata
   for (int e = 0; e < events && !free.empty(); ++e) {
     sim::Step st;
     st.frames = 5;
-    const std::string id =
-        free[static_cast<std::size_t>(rng.UniformInt(0, static_cast<int>(free.size()) - 1))];
+    const std::string id = free[static_cast<std::size_t>(rng.UniformInt(0, static_cast<int>(free.size()) - 1))];
     switch (rng.UniformInt(0, 6)) {
       case 0:
         st.kind = K::kTurn;
@@ -256,10 +253,7 @@ sim::SceneDescription Shrink(const sim::SceneDescription& scene, const std::stri
                              const sim::Catalog& catalog, const std::vector<std::string>& settings,
                              int* runs) {
   return ShrinkWhile(
-      scene,
-      [&](const sim::SceneDescription& c) {
-        return FailsWith(c, signature, catalog, settings, runs);
-      },
+      scene, [&](const sim::SceneDescription& c) { return FailsWith(c, signature, catalog, settings, runs); },
       catalog);
 }
 
@@ -429,7 +423,8 @@ int GlobalIndex(const HuntOptions& options, int k) {
 // the caller takes, so that the caller sees them in order whatever finished first.
 class DrawPool {
  public:
-  DrawPool(const sim::Catalog& catalog, const HuntOptions& options, std::function<bool(int)> more)
+  DrawPool(const sim::Catalog& catalog, const HuntOptions& options,
+           std::function<bool(int)> more)
       : catalog_(catalog), options_(options), more_(std::move(more)) {
     for (int j = 0; j < options.jobs; ++j) threads_.emplace_back([this] { Work(); });
   }
@@ -461,8 +456,9 @@ class DrawPool {
       int k;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        changed_.wait(lock,
-                      [&] { return stop_ || ended_ >= 0 || next_ <= taken_ + 2 * options_.jobs; });
+        changed_.wait(lock, [&] {
+          return stop_ || ended_ >= 0 || next_ <= taken_ + 2 * options_.jobs;
+        });
         if (stop_ || ended_ >= 0) return;
         k = next_++;
         if (!more_(k)) {
@@ -509,8 +505,7 @@ void CheckHuntOptions(const HuntOptions& options) {
   }
   if (options.settle_frames < 1) throw std::invalid_argument("hunt: settle frames must be >= 1");
   if (options.jobs < 1 || options.jobs > 64) {
-    throw std::invalid_argument("hunt: --jobs must be in [1, 64], got " +
-                                std::to_string(options.jobs));
+    throw std::invalid_argument("hunt: --jobs must be in [1, 64], got " + std::to_string(options.jobs));
   }
   if (options.shard_count < 1 || options.shard_index < 0 ||
       options.shard_index >= options.shard_count) {
@@ -567,15 +562,15 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       // The budget covers shrinking too: past it, a finding keeps the simplifications
       // taken so far (a count of scenes has no deadline: the same findings every run).
       const bool timed = options.max_scenes < 0;
-      f.shrunk = !options.shrink
-                     ? scene
-                     : ShrinkWhile(
-                           scene,
-                           [&](const sim::SceneDescription& c) {
-                             if (timed && elapsed() >= options.budget_s) return false;
-                             return FailsWith(c, sig, catalog, options.settings, &f.shrink_runs);
-                           },
-                           catalog);
+      f.shrunk = !options.shrink ? scene
+                                 : ShrinkWhile(
+                                       scene,
+                                       [&](const sim::SceneDescription& c) {
+                                         if (timed && elapsed() >= options.budget_s) return false;
+                                         return FailsWith(c, sig, catalog, options.settings,
+                                                          &f.shrink_runs);
+                                       },
+                                       catalog);
       f.shrunk.name = sig;
       for (const std::string& a : options.settings) {  // the scene carries what it ran with
         const auto eq = a.find('=');
@@ -602,12 +597,10 @@ HuntReport Hunt(const sim::Catalog& catalog, const HuntOptions& options) {
       index[sig] = report.findings.size();
       report.findings.push_back(std::move(f));
     }
-    if (options.on_progress)
-      options.on_progress(report.scenes, static_cast<int>(report.findings.size()));
+    if (options.on_progress) options.on_progress(report.scenes, static_cast<int>(report.findings.size()));
   }
   report.elapsed_s = elapsed();
-  if (!options.out_dir.empty())
-    perception::WriteOutputFile(options.out_dir + "/summary.json", ToJson(report));
+  if (!options.out_dir.empty()) perception::WriteOutputFile(options.out_dir + "/summary.json", ToJson(report));
   return report;
 }
 

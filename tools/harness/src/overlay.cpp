@@ -116,13 +116,12 @@ cv::Mat DrawOverlay(const FrameRecord& record, const sim::CapturedFrame& capture
                     const perception::CameraIntrinsics& K) {
   cv::Mat out = capture.images.bgr.clone();
   DrawRejections(record, &out);
-  DrawBoxes(
-      record, capture.X_WC, K,
-      [](const ObjectRecord& o) {
-        const bool matched = o.id.rfind("kb", 0) != 0;
-        return matched ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 40, 230);
-      },
-      &out);
+  DrawBoxes(record, capture.X_WC, K,
+            [](const ObjectRecord& o) {
+              const bool matched = o.id.rfind("kb", 0) != 0;
+              return matched ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 40, 230);
+            },
+            &out);
   const Eigen::Isometry3d X_CW = capture.X_WC.inverse();
   for (const TruthRecord& t : record.truth_objects) {
     cv::Point c;
@@ -137,8 +136,7 @@ cv::Mat DrawRecordingOverlay(const FrameRecord& record, const cv::Mat& bgr,
                              const Eigen::Isometry3d& X_WC, const perception::CameraIntrinsics& K) {
   cv::Mat out = bgr.clone();
   DrawRejections(record, &out);
-  DrawBoxes(
-      record, X_WC, K, [](const ObjectRecord&) { return cv::Scalar(0, 220, 255); }, &out);
+  DrawBoxes(record, X_WC, K, [](const ObjectRecord&) { return cv::Scalar(0, 220, 255); }, &out);
   return out;
 }
 
@@ -159,10 +157,8 @@ cv::Mat DrawTopDownMap(const FrameRecord& record, const Eigen::Isometry3d& X_WC)
                      static_cast<int>(std::lround(0.5 * kSizePx - kPxPerM * (p.x() - centre.x()))));
   };
   for (int k = -5; k <= 5; ++k) {  // a 10 cm grid
-    const Eigen::Vector2d a = centre + Eigen::Vector2d(0.1 * k, -1.0),
-                          b = centre + Eigen::Vector2d(0.1 * k, 1.0);
-    const Eigen::Vector2d c = centre + Eigen::Vector2d(-1.0, 0.1 * k),
-                          d = centre + Eigen::Vector2d(1.0, 0.1 * k);
+    const Eigen::Vector2d a = centre + Eigen::Vector2d(0.1 * k, -1.0), b = centre + Eigen::Vector2d(0.1 * k, 1.0);
+    const Eigen::Vector2d c = centre + Eigen::Vector2d(-1.0, 0.1 * k), d = centre + Eigen::Vector2d(1.0, 0.1 * k);
     cv::line(out, to_px(a), to_px(b), cv::Scalar(70, 70, 70), 1);
     cv::line(out, to_px(c), to_px(d), cv::Scalar(70, 70, 70), 1);
   }

@@ -572,7 +572,9 @@ std::vector<Detection> SplitStackedCopies(const RgbdFrame& frame,
         copies = n;
       }
     }
-    if (seg.source != Source::kSegmentation || one_object || copies < 2) {
+    // A height counts copies only when it is measured: with no top face in view it is a
+    // lower bound (the body of a pin beside a nearer one is no stack of blocks).
+    if (seg.source != Source::kSegmentation || one_object || copies < 2 || seg.top_hidden) {
       out.push_back(seg);
       continue;
     }

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -197,6 +198,7 @@ struct Segmenter::Workspace {
   std::vector<int> cluster_structures;
   std::vector<int> cluster_of_point;
   std::vector<PointSet> clusters;
+  std::vector<Eigen::AlignedBox3f> cluster_extents;  // per cluster: its points' box, + 1 cm
   std::vector<PointSet> parts;
   std::vector<std::uint8_t> part_weak;  // per part: of a cluster under min_cluster_area_m2
   internal::SplitScratch split;
@@ -935,6 +937,38 @@ void Cluster(const GridCloud& grid, const ObjectCloud& objects, std::vector<int>
   }
 }
 
+// True when a cluster is the visible part of an object that something nearer hides:
+// either it reaches down to the support it stands over, as a resting object does, and
+// something nearer hides its side (SideOccluded); or it is higher and its bottom is hidden
+// behind something in front (BottomHidden: the top of a block behind a box). A fragment
+// of noise floats with nothing in front of it that could hide the rest; a piece of an
+// object lies within that object's extent (`extents`: every cluster's, grown by 1 cm),
+// where no other solid can be.
+bool HiddenByNearer(const PointSet& cluster, int id, const std::vector<int>& cluster_of_point,
+                    const std::vector<Eigen::AlignedBox3f>& extents, const GridCloud& grid,
+                    const ObjectCloud& objects, const std::vector<PlaneF>& planes) {
+  constexpr float kRestsM = 0.02f;  // its lowest point at most this high over its plane
+  for (std::size_t k = 0; k < extents.size(); ++k) {
+    if (static_cast<int>(k) == id || extents[k].isEmpty()) continue;
+    std::size_t inside = 0;
+    for (int i : cluster) inside += extents[k].contains(objects.points[static_cast<std::size_t>(i)].p_W);
+    if (2 * inside >= cluster.size()) return false;
+  }
+  float lowest = std::numeric_limits<float>::infinity();
+  float min_z = lowest;
+  for (int i : cluster) {
+    const ObjectPoint& o = objects.points[static_cast<std::size_t>(i)];
+    min_z = std::min(min_z, o.p_W.z());
+    if (o.plane >= 0 && o.plane < static_cast<int>(planes.size())) {
+      lowest = std::min(lowest, planes[static_cast<std::size_t>(o.plane)].SignedDistance(o.p_W));
+    }
+  }
+  if (lowest <= kRestsM) return internal::SideOccluded(cluster, grid, objects);
+  return BottomHidden(cluster, min_z, grid, objects, [&](int j) {
+    return cluster_of_point[static_cast<std::size_t>(j)] == id;
+  });
+}
+
 }  // namespace
 
 SegmentResult Segmenter::Run(const RgbdFrame& frame) {
@@ -974,7 +1008,16 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   // all but its front strip).
   const double pixel_m_per_m2 =
       (p.pixel_stride / frame.K().fx()) * (p.pixel_stride / frame.K().fy());
-  for (const PointSet& cluster : ws.clusters) {
+  std::vector<Eigen::AlignedBox3f>& extents = ws.cluster_extents;
+  extents.assign(ws.clusters.size(), Eigen::AlignedBox3f());
+  for (std::size_t k = 0; k < ws.clusters.size(); ++k) {
+    if (static_cast<int>(ws.clusters[k].size()) < p.min_cluster_points) continue;
+    for (int i : ws.clusters[k]) extents[k].extend(objects.points[static_cast<std::size_t>(i)].p_W);
+    extents[k].min().array() -= 0.01f;
+    extents[k].max().array() += 0.01f;
+  }
+  for (std::size_t k = 0; k < ws.clusters.size(); ++k) {
+    const PointSet& cluster = ws.clusters[k];
     if (static_cast<int>(cluster.size()) < p.min_cluster_points) continue;
     double area_m2 = 0.0;
     for (int i : cluster) {
@@ -985,7 +1028,11 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
       continue;
     }
     internal::SplitCluster(cluster, ws.grid, objects, ws.planes, p, &ws.split, &ws.parts);
-    ws.part_weak.resize(ws.parts.size(), area_m2 < p.min_cluster_area_m2 ? 1 : 0);
+    const bool weak = area_m2 < p.min_cluster_area_m2 &&
+                      !(p.keep_hidden_strips &&
+                        HiddenByNearer(cluster, static_cast<int>(k), ws.cluster_of_point, extents,
+                                       ws.grid, objects, ws.planes));
+    ws.part_weak.resize(ws.parts.size(), weak ? 1 : 0);
   }
   // Fitted together: a part may rest on a part of another cluster when what joins them
   // is hidden (an upper block overhanging towards the camera).
@@ -1005,5 +1052,40 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
 SegmentResult Segment(const RgbdFrame& frame, const SegmentParams& params) {
   return Segmenter(params).Run(frame);
 }
+
+namespace internal {
+
+bool SideOccluded(const PointSet& set, const GridCloud& grid, const ObjectCloud& objects) {
+  constexpr int kSearchCells = 4;  // 8 pixels at stride 2: a silhouette's gap is 1-3
+  constexpr float kNearerM = 0.02f;
+  const Eigen::Vector3f& camera_W = objects.connected.camera_W;
+  std::map<int, std::pair<int, int>> ends;  // image row -> (leftmost, rightmost) cell column
+  for (int i : set) {
+    const int cell = objects.points[static_cast<std::size_t>(i)].cell;
+    const int r = cell / grid.cols, c = cell % grid.cols;
+    auto [it, fresh] = ends.emplace(r, std::make_pair(c, c));
+    if (!fresh) it->second = {std::min(it->second.first, c), std::max(it->second.second, c)};
+  }
+  auto range_at = [&](int r, int c) {
+    return (grid.p_W[static_cast<std::size_t>(grid.Cell(r, c))] - camera_W).norm();
+  };
+  // The first reading from (r, c) stepping by dc is nearer than (r, c) by kNearerM.
+  auto nearer_beyond = [&](int r, int c, int dc) {
+    for (int k = 1; k <= kSearchCells; ++k) {
+      const int cc = c + k * dc;
+      if (cc < 0 || cc >= grid.cols) return false;
+      if (!grid.valid[static_cast<std::size_t>(grid.Cell(r, cc))]) continue;
+      return range_at(r, cc) < range_at(r, c) - kNearerM;
+    }
+    return false;
+  };
+  int hidden = 0;
+  for (const auto& [r, lr] : ends) {
+    hidden += nearer_beyond(r, lr.first, -1) || nearer_beyond(r, lr.second, +1);
+  }
+  return !ends.empty() && 2 * hidden >= static_cast<int>(ends.size());
+}
+
+}  // namespace internal
 
 }  // namespace scenecheck::perception

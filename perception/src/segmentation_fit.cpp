@@ -251,6 +251,8 @@ class Fitter {
     det.num_points = static_cast<int>(part.members->size());
     det.chroma_spread = part.chroma.Spread();
     det.depth_completed = completed;
+    // No top face seen, and cut at a side by something nearer: it may go on behind that.
+    det.top_hidden = !part.has_top_patch && SideOccluded(*part.members, grid_, objects_);
     det.round = round;
     return det;
   }

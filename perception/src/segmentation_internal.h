@@ -258,6 +258,11 @@ bool BottomHidden(const PointSet& set, float min_z, const GridCloud& grid,
   return low > 0 && 2 * hidden >= low;
 }
 
+/// True when, on most of the set's image rows, the first reading beyond its left or right
+/// end (past the unread gap a silhouette leaves) is a surface nearer the camera: something
+/// in front hides the set's side, and the object may go on behind it.
+bool SideOccluded(const PointSet& set, const GridCloud& grid, const ObjectCloud& objects);
+
 /// Scratch buffers of the splitting and fitting stages, reused between clusters and
 /// frames. A point set is marked by giving its points one fresh id in `member`.
 struct SplitScratch {

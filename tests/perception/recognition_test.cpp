@@ -432,6 +432,13 @@ TEST_F(StackedCopiesTest, TwoCopiesOfAModelBecomeTwoStackedSegments) {
   EXPECT_GT(out[0].roi.br().y, out[1].roi.br().y);
 }
 
+TEST_F(StackedCopiesTest, TheTowerSeenWholeIsNotTopHiddenButAHeightThatIsOnlyABoundCountsNoCopies) {
+  EXPECT_FALSE(tower_.top_hidden) << "nothing nearer beside it";
+  Detection bound = tower_;
+  bound.top_hidden = true;  // as of a pin's body beside a nearer pin
+  EXPECT_EQ(SplitStackedCopies(*frame_, {bound}, BlockAndBallModels()).size(), 1u);
+}
+
 TEST_F(StackedCopiesTest, ASegmentOfAnotherColourStaysWhole) {
   std::vector<ModelShape> models = BlockAndBallModels();
   for (ModelShape& m : models) m.colours = ModelColours(rc::kBlue);

@@ -491,6 +491,50 @@ TEST(SegmentTest, BoxPartlyHiddenBehindABlockStandsOnTheTable) {
   ExpectBoxNear(Nearest(result.objects, BoxCentre(block)), block, 0.01, 0.01);
 }
 
+// A cube behind a nearer box, of which only a strip 1.2 cm wide shows beside the box:
+// less surface than SegmentParams::min_cluster_area_m2, which would drop it as noise, but
+// something nearer hides the rest of it and it stands on the table.
+TestScene CubeMostlyBehindABox() {
+  TestScene scene = TableScene();
+  BoxShape box;
+  box.bottom_center_W = Eigen::Vector3d(1.2, 0.0, kTableTopZ);
+  box.size_m = Eigen::Vector3d(0.1, 0.12, 0.15);
+  box.colours = {kBlue};
+  scene.boxes.push_back(box);
+  // The box's front face (x = 1.15) hides about |y| < 0.06 * 1.42 / 1.15 where the
+  // cube's front face is (x = 1.42).
+  const double hidden_y = 0.06 * 1.42 / 1.15;
+  scene.boxes.push_back(Cube(1.45, hidden_y + 0.012 - 0.03, kTableTopZ, kRed));
+  return scene;
+}
+
+TEST(SegmentTest, TheStripOfACubeHiddenBehindABoxIsAnObjectOnTheTable) {
+  const TestScene scene = CubeMostlyBehindABox();
+  const BoxShape& cube = scene.boxes.back();
+  const RgbdFrame frame = RenderScene(scene);
+  const SegmentResult kept = Segment(frame);
+  ASSERT_EQ(kept.objects.size(), 2u);
+  const Detection& strip = Nearest(kept.objects, BoxCentre(cube));
+  EXPECT_NEAR(strip.box_W.bottom_z(), kTableTopZ, 0.01);
+  EXPECT_NEAR(strip.box_W.top_z(), kTableTopZ + kCube, 0.01);
+  EXPECT_LT((strip.box_W.center_W.head<2>() - BoxCentre(cube).head<2>()).norm(), kCube)
+      << "where the cube is";
+  SegmentParams without;
+  without.keep_hidden_strips = false;
+  EXPECT_EQ(Segment(frame, without).objects.size(), 1u) << "the area test alone drops it";
+}
+
+TEST(SegmentTest, AsSmallAPieceWithNothingNearerBesideItIsDropped) {
+  // The strip's size standing alone: nothing could hide the rest of it.
+  TestScene scene = TableScene();
+  BoxShape sliver;
+  sliver.bottom_center_W = Eigen::Vector3d(1.45, 0.0, kTableTopZ);
+  sliver.size_m = Eigen::Vector3d(0.04, 0.012, 0.04);
+  sliver.colours = {kRed};
+  scene.boxes.push_back(sliver);
+  EXPECT_TRUE(Segment(RenderScene(scene)).objects.empty());
+}
+
 TEST(SegmentTest, BoxSplitInTheImageByANearerPostIsOneDetection) {
   // A 24 x 12 x 10 cm box with a 4 x 4 x 30 cm post 25 cm in front of its middle: the
   // post hides a band of it, so the box shows a piece on either side, two clusters.

@@ -29,6 +29,7 @@ const std::vector<Field<perception::SegmentParams>>& SegFields() {
       {"min_cluster_points", &perception::SegmentParams::min_cluster_points},
       {"min_cluster_area_m2", &perception::SegmentParams::min_cluster_area_m2},
       {"min_object_size_m", &perception::SegmentParams::min_object_size_m},
+      {"keep_hidden_strips", &perception::SegmentParams::keep_hidden_strips},
       {"max_object_size_m", &perception::SegmentParams::max_object_size_m},
       {"drop_structure", &perception::SegmentParams::drop_structure},
       {"max_gap_to_support_m", &perception::SegmentParams::max_gap_to_support_m},

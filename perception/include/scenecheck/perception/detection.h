@@ -73,6 +73,9 @@ struct Detection {
   /// Segmentation did not see how deep the object is (its top hidden, only its front in
   /// view) and took it as deep as it is wide: the footprint (x, y) is partly a guess.
   bool depth_completed = false;
+  /// Segmentation saw no top face on it (segments only): its height is only a lower
+  /// bound, as of a pin's body beside a nearer one whose neck hides the rest.
+  bool top_hidden = false;
   /// Its walls are round (segments only): the footprint is their disc's square.
   std::optional<RoundWalls> round;
   Provenance from;

@@ -32,6 +32,10 @@ struct SegmentParams {
                                             ///< 27 points at stride 2, a noise fragment
                                             ///< 1.5 m away as many (a 6 cm block 2.1 m away
                                             ///< gives 27 of them at stride 2)
+  /// A cluster under min_cluster_area_m2 is kept when something nearer hides the rest of
+  /// it (the first reading beyond its left or right end is nearer on most of its rows)
+  /// and it reaches down to its support: the strip of a block behind a ball.
+  bool keep_hidden_strips = true;
   double min_object_size_m = 0.02;          ///< largest box side at least this
   double max_object_size_m = 0.8;           ///< largest box side at most this
   /// Drop a cluster that continues into structure: surfaces above the object band (taller

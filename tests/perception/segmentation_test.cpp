@@ -496,11 +496,8 @@ TEST(SegmentTest, BoxPartlyHiddenBehindABlockStandsOnTheTable) {
 // something nearer hides the rest of it and it stands on the table.
 TestScene CubeMostlyBehindABox() {
   TestScene scene = TableScene();
-  BoxShape box;
-  box.bottom_center_W = Eigen::Vector3d(1.2, 0.0, kTableTopZ);
-  box.size_m = Eigen::Vector3d(0.1, 0.12, 0.15);
-  box.colours = {kBlue};
-  scene.boxes.push_back(box);
+  scene.boxes.push_back(
+      raycast::Box(Eigen::Vector3d(1.2, 0.0, kTableTopZ), Eigen::Vector3d(0.1, 0.12, 0.15), kBlue));
   // The box's front face (x = 1.15) hides about |y| < 0.06 * 1.42 / 1.15 where the
   // cube's front face is (x = 1.42).
   const double hidden_y = 0.06 * 1.42 / 1.15;
@@ -527,11 +524,8 @@ TEST(SegmentTest, TheStripOfACubeHiddenBehindABoxIsAnObjectOnTheTable) {
 TEST(SegmentTest, AsSmallAPieceWithNothingNearerBesideItIsDropped) {
   // The strip's size standing alone: nothing could hide the rest of it.
   TestScene scene = TableScene();
-  BoxShape sliver;
-  sliver.bottom_center_W = Eigen::Vector3d(1.45, 0.0, kTableTopZ);
-  sliver.size_m = Eigen::Vector3d(0.04, 0.012, 0.04);
-  sliver.colours = {kRed};
-  scene.boxes.push_back(sliver);
+  scene.boxes.push_back(
+      raycast::Box(Eigen::Vector3d(1.45, 0.0, kTableTopZ), Eigen::Vector3d(0.04, 0.012, 0.04), kRed));
   EXPECT_TRUE(Segment(RenderScene(scene)).objects.empty());
 }
 

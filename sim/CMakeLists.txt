@@ -38,7 +38,7 @@ set_target_properties(scenecheck_imgcodecs PROPERTIES
 add_dependencies(scenecheck_sim scenecheck_imgcodecs)
 include(GNUInstallDirs)
 set_source_files_properties(src/image_file.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SCENECHECK_IMGCODECS_BUILD=\"$<TARGET_FILE:scenecheck_imgcodecs>\";SCENECHECK_IMGCODECS_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/scenecheck/$<TARGET_FILE_NAME:scenecheck_imgcodecs>\"")
+  "SCENECHECK_IMGCODECS_BUILD=\"$<TARGET_FILE:scenecheck_imgcodecs>\";SCENECHECK_IMGCODECS_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/scenecheck/$<TARGET_FILE_NAME:scenecheck_imgcodecs>\";SCENECHECK_IMGCODECS_RELATIVE=\"${CMAKE_INSTALL_LIBDIR}/scenecheck/$<TARGET_FILE_NAME:scenecheck_imgcodecs>\"")
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
 # The sensor model runs on every pixel of every frame: its loops are written to vectorise.
 set_source_files_properties(src/sensor.cpp src/sensor_rows.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -156,9 +156,16 @@ struct Plugin {
 const Plugin& LoadPlugin() {
   static const Plugin plugin = [] {
     Plugin p;
-    // $SCENECHECK_IMGCODECS, else the build tree's, else the installed one.
+    // $SCENECHECK_IMGCODECS; else beside an installed command (bin/ and lib/ of one
+    // prefix, wherever it was installed); else the build tree's; else the configured
+    // prefix's.
     std::vector<std::string> candidates;
     if (const char* env = std::getenv("SCENECHECK_IMGCODECS")) candidates.emplace_back(env);
+    std::error_code exe_ec;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", exe_ec);
+    if (!exe_ec) {
+      candidates.push_back((exe.parent_path().parent_path() / SCENECHECK_IMGCODECS_RELATIVE).string());
+    }
     candidates.emplace_back(SCENECHECK_IMGCODECS_BUILD);
     candidates.emplace_back(SCENECHECK_IMGCODECS_INSTALLED);
     for (const std::string& path : candidates) {

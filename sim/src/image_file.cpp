@@ -164,7 +164,8 @@ const Plugin& LoadPlugin() {
     std::error_code exe_ec;
     const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", exe_ec);
     if (!exe_ec) {
-      candidates.push_back((exe.parent_path().parent_path() / SCENECHECK_IMGCODECS_RELATIVE).string());
+      candidates.push_back(
+          (exe.parent_path().parent_path() / SCENECHECK_IMGCODECS_RELATIVE).string());
     }
     candidates.emplace_back(SCENECHECK_IMGCODECS_BUILD);
     candidates.emplace_back(SCENECHECK_IMGCODECS_INSTALLED);

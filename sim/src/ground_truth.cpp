@@ -25,6 +25,93 @@ void Grow(cv::Rect* box, int u, int v) {
   *box = cv::Rect(x0, y0, x1 - x0, y1 - y0);
 }
 
+/// A triangle's three edge functions E(x, y) = dx (y - p.y) - dy (x - p.x), as values at
+/// (i0, j0) and steps along x and y; ties count only on top and left edges.
+struct Edges {
+  std::array<double, 3> ex{}, ey{}, e0{};
+  std::array<bool, 3> tie{};
+  int i0 = 0;
+
+  bool Inside(int i, double dj) const {
+    const double di = i - i0;
+    for (int k = 0; k < 3; ++k) {
+      const double e = e0[k] + ex[k] * di + ey[k] * dj;
+      if (!(e > 0.0 || (e == 0.0 && tie[k]))) return false;
+    }
+    return true;
+  }
+
+  /// The pixels of row dj (from j0) inside, [*a, *b] within [i0, i1]; false when none.
+  /// Along a row each edge function is monotone in i (so is its rounding), so they are
+  /// one span: its ends solved for, then settled by the pixel test itself.
+  bool Span(int i1, double dj, int* a, int* b) const {
+    double lo = i0, hi = i1;
+    for (int k = 0; k < 3; ++k) {
+      const double at0 = e0[k] + ey[k] * dj;  // E at i0
+      if (ex[k] > 0.0) lo = std::max(lo, i0 - at0 / ex[k]);
+      if (ex[k] < 0.0) hi = std::min(hi, i0 - at0 / ex[k]);
+      if (ex[k] == 0.0 && !(at0 > 0.0 || (at0 == 0.0 && tie[k]))) lo = hi + 2.0;
+    }
+    if (!(lo <= hi + 1.0)) return false;  // empty (or NaN)
+    *a = std::clamp(static_cast<int>(std::ceil(lo)), i0, i1);
+    *b = std::clamp(static_cast<int>(std::floor(hi)), i0, i1);
+    while (*a > i0 && Inside(*a - 1, dj)) --*a;
+    while (*a <= i1 && !Inside(*a, dj)) ++*a;
+    if (*a > i1) return false;
+    if (*b < *a) *b = *a;
+    while (*b < i1 && Inside(*b + 1, dj)) ++*b;
+    while (*b > *a && !Inside(*b, dj)) --*b;
+    return true;
+  }
+};
+
+/// The pixels a silhouette covers on the canvas so far, and their bounds.
+struct Coverage {
+  int count = 0;
+  int min_i = 0, min_j = 0, max_i = -1, max_j = -1;
+};
+
+// Scan-converts one triangle onto the canvas: pixel centres with every edge function >= 0,
+// ties only on top and left edges (orientation made positive first; y grows downwards).
+void FillTriangle(Vertex2 a, Vertex2 b, Vertex2 c, cv::Mat* canvas, Coverage* cover) {
+  const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+  if (area == 0.0 || !std::isfinite(area)) return;
+  if (area < 0.0) std::swap(b, c);
+  const int cw = canvas->cols, ch = canvas->rows;
+  const int i0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x}))));
+  const int i1 = std::min(cw - 1, static_cast<int>(std::floor(std::max({a.x, b.x, c.x}))));
+  const int j0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
+  const int j1 = std::min(ch - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
+  if (i0 > i1 || j0 > j1) return;
+  const std::array<Vertex2, 3> v{a, b, c};
+  Edges e;
+  e.i0 = i0;
+  for (int k = 0; k < 3; ++k) {
+    const Vertex2& p = v[k];
+    const Vertex2& q = v[(k + 1) % 3];
+    const double dx = q.x - p.x, dy = q.y - p.y;
+    e.ex[k] = -dy;
+    e.ey[k] = dx;
+    e.e0[k] = dx * (j0 - p.y) - dy * (i0 - p.x);
+    e.tie[k] = (dy == 0.0 && dx > 0.0) || dy < 0.0;  // top or left edge
+  }
+  for (int j = j0; j <= j1; ++j) {
+    int lo = 0, hi = -1;
+    if (!e.Span(i1, j - j0, &lo, &hi)) continue;
+    std::uint8_t* row = canvas->ptr<std::uint8_t>(j);
+    int fresh = 0;
+    for (int i = lo; i <= hi; ++i) {
+      fresh += row[i] == 0 ? 1 : 0;
+      row[i] = 1;
+    }
+    cover->count += fresh;
+    cover->min_i = std::min(cover->min_i, lo);
+    cover->max_i = std::max(cover->max_i, hi);
+    cover->min_j = std::min(cover->min_j, j);
+    cover->max_j = std::max(cover->max_j, j);
+  }
+}
+
 }  // namespace
 
 void SilhouetteRasterizer::Clear() {
@@ -55,74 +142,9 @@ int SilhouetteRasterizer::Rasterize(const TriangleMesh& mesh, const Eigen::Vecto
     return Vertex2{fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
   };
 
-  int count = 0;
-  int min_i = cw, min_j = ch, max_i = -1, max_j = -1;
-  // Scan-converts one triangle: pixel centres with every edge function >= 0, ties only on
-  // top and left edges (orientation made positive first; y grows downwards).
-  auto fill = [&](Vertex2 a, Vertex2 b, Vertex2 c) {
-    double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    if (area == 0.0 || !std::isfinite(area)) return;
-    if (area < 0.0) std::swap(b, c);
-    const int i0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x}))));
-    const int i1 = std::min(cw - 1, static_cast<int>(std::floor(std::max({a.x, b.x, c.x}))));
-    const int j0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
-    const int j1 = std::min(ch - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
-    if (i0 > i1 || j0 > j1) return;
-    const std::array<Vertex2, 3> v{a, b, c};
-    std::array<double, 3> ex{}, ey{}, e0{};
-    std::array<bool, 3> tie{};
-    for (int k = 0; k < 3; ++k) {
-      const Vertex2& p = v[k];
-      const Vertex2& q = v[(k + 1) % 3];
-      const double dx = q.x - p.x, dy = q.y - p.y;
-      // E(x, y) = dx (y - p.y) - dy (x - p.x), evaluated at (i0, j0) and stepped.
-      ex[k] = -dy;
-      ey[k] = dx;
-      e0[k] = dx * (j0 - p.y) - dy * (i0 - p.x);
-      tie[k] = (dy == 0.0 && dx > 0.0) || dy < 0.0;  // top or left edge
-    }
-    for (int j = j0; j <= j1; ++j) {
-      const double dj = j - j0;
-      auto inside = [&](int i) {
-        const double di = i - i0;
-        for (int k = 0; k < 3; ++k) {
-          const double e = e0[k] + ex[k] * di + ey[k] * dj;
-          if (!(e > 0.0 || (e == 0.0 && tie[k]))) return false;
-        }
-        return true;
-      };
-      // Along a row each edge function is monotone in i (so is its rounding), so the
-      // pixels inside are one span: its ends solved for, then settled by the test itself.
-      double lo = i0, hi = i1;
-      for (int k = 0; k < 3; ++k) {
-        const double at0 = e0[k] + ey[k] * dj;  // E at i0
-        if (ex[k] > 0.0) lo = std::max(lo, i0 - at0 / ex[k]);
-        if (ex[k] < 0.0) hi = std::min(hi, i0 - at0 / ex[k]);
-        if (ex[k] == 0.0 && !(at0 > 0.0 || (at0 == 0.0 && tie[k]))) lo = hi + 2.0;
-      }
-      if (!(lo <= hi + 1.0)) continue;  // empty (or NaN)
-      int a = std::clamp(static_cast<int>(std::ceil(lo)), i0, i1);
-      int b = std::clamp(static_cast<int>(std::floor(hi)), i0, i1);
-      while (a > i0 && inside(a - 1)) --a;
-      while (a <= i1 && !inside(a)) ++a;
-      if (a > i1) continue;
-      if (b < a) b = a;
-      while (b < i1 && inside(b + 1)) ++b;
-      while (b > a && !inside(b)) --b;
-      std::uint8_t* row = canvas_.ptr<std::uint8_t>(j);
-      int fresh = 0;
-      for (int i = a; i <= b; ++i) {
-        fresh += row[i] == 0 ? 1 : 0;
-        row[i] = 1;
-      }
-      count += fresh;
-      min_i = std::min(min_i, a);
-      max_i = std::max(max_i, b);
-      min_j = std::min(min_j, j);
-      max_j = std::max(max_j, j);
-    }
-  };
-
+  Coverage cover;
+  cover.min_i = cw;
+  cover.min_j = ch;
   for (const auto& t : mesh.triangles) {
     // Clip the triangle at the near plane (Sutherland-Hodgman against z >= near).
     std::array<Eigen::Vector3d, 4> poly;
@@ -136,16 +158,18 @@ int SilhouetteRasterizer::Rasterize(const TriangleMesh& mesh, const Eigen::Vecto
     }
     if (n < 3) continue;
     const Vertex2 a = project(poly[0]);
-    for (int k = 1; k + 1 < n; ++k) fill(a, project(poly[k]), project(poly[k + 1]));
+    for (int k = 1; k + 1 < n; ++k)
+      FillTriangle(a, project(poly[k]), project(poly[k + 1]), &canvas_, &cover);
   }
 
-  if (count == 0) {
+  if (cover.count == 0) {
     *bbox = cv::Rect(-1, -1, -1, -1);
     return 0;
   }
-  dirty_ = cv::Rect(min_i, min_j, max_i - min_i + 1, max_j - min_j + 1);
-  *bbox = cv::Rect(min_i - pad_u_, min_j - pad_v_, dirty_.width, dirty_.height);
-  return count;
+  dirty_ = cv::Rect(cover.min_i, cover.min_j, cover.max_i - cover.min_i + 1,
+                    cover.max_j - cover.min_j + 1);
+  *bbox = cv::Rect(cover.min_i - pad_u_, cover.min_j - pad_v_, dirty_.width, dirty_.height);
+  return cover.count;
 }
 
 std::vector<ObjectVisibility> ComputeVisibility(const std::vector<Visual>& visuals,

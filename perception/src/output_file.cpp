@@ -1,6 +1,10 @@
 #include "scenecheck/perception/output_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 #include <cstdio>
@@ -112,6 +116,29 @@ void WriteOutputFileVia(const std::string& path,
     fs::remove(temp, ec);
     throw;
   }
+}
+
+void WriteOwnedFile(const std::string& path, const void* data, std::size_t n) {
+  const fs::path temp = TempBeside(path);
+  auto fail = [&](const char* what) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(temp.c_str());
+    CannotWrite(path, std::string(what) + " (" + reason + ")");
+  };
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) fail("cannot open it");
+  const auto* p = static_cast<const char*>(data);
+  for (std::size_t done = 0; done < n;) {
+    const ssize_t k = ::write(fd, p + done, n - done);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) {
+      ::close(fd);
+      fail("write failed (disk full?)");
+    }
+    done += static_cast<std::size_t>(k);
+  }
+  if (::close(fd) != 0) fail("write failed (disk full?)");
+  if (::rename(temp.c_str(), path.c_str()) != 0) fail("cannot rename it into place");
 }
 
 void WriteOutputFile(const std::string& path, const std::string& bytes) {

@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -1059,12 +1058,21 @@ bool SideOccluded(const PointSet& set, const GridCloud& grid, const ObjectCloud&
   constexpr int kSearchCells = 4;  // 8 pixels at stride 2: a silhouette's gap is 1-3
   constexpr float kNearerM = 0.02f;
   const Eigen::Vector3f& camera_W = objects.connected.camera_W;
-  std::map<int, std::pair<int, int>> ends;  // image row -> (leftmost, rightmost) cell column
+  // Per image row of the set, from its top row r0: its leftmost and rightmost cell column
+  // (none: left > right).
+  int r0 = grid.rows, r1 = -1;
+  for (int i : set) {
+    const int r = objects.points[static_cast<std::size_t>(i)].cell / grid.cols;
+    r0 = std::min(r0, r);
+    r1 = std::max(r1, r);
+  }
+  if (r1 < r0) return false;
+  std::vector<std::pair<int, int>> ends(static_cast<std::size_t>(r1 - r0 + 1), {grid.cols, -1});
   for (int i : set) {
     const int cell = objects.points[static_cast<std::size_t>(i)].cell;
-    const int r = cell / grid.cols, c = cell % grid.cols;
-    auto [it, fresh] = ends.emplace(r, std::make_pair(c, c));
-    if (!fresh) it->second = {std::min(it->second.first, c), std::max(it->second.second, c)};
+    auto& [left, right] = ends[static_cast<std::size_t>(cell / grid.cols - r0)];
+    left = std::min(left, cell % grid.cols);
+    right = std::max(right, cell % grid.cols);
   }
   auto range_at = [&](int r, int c) {
     return (grid.p_W[static_cast<std::size_t>(grid.Cell(r, c))] - camera_W).norm();
@@ -1079,11 +1087,14 @@ bool SideOccluded(const PointSet& set, const GridCloud& grid, const ObjectCloud&
     }
     return false;
   };
-  int hidden = 0;
-  for (const auto& [r, lr] : ends) {
-    hidden += nearer_beyond(r, lr.first, -1) || nearer_beyond(r, lr.second, +1);
+  int rows = 0, hidden = 0;
+  for (int r = r0; r <= r1; ++r) {
+    const auto [left, right] = ends[static_cast<std::size_t>(r - r0)];
+    if (left > right) continue;
+    ++rows;
+    hidden += nearer_beyond(r, left, -1) || nearer_beyond(r, right, +1);
   }
-  return !ends.empty() && 2 * hidden >= static_cast<int>(ends.size());
+  return 2 * hidden >= rows;
 }
 
 }  // namespace internal

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "scenecheck/gen/png.h"
+#include "scenecheck/perception/output_file.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/ground_truth.h"
 #include "scenecheck/sim/random.h"
@@ -79,32 +80,9 @@ std::string ReadText(const fs::path& p) {
 }
 
 /// Whole or not at all: a reader (or a rerun) never sees a half-written file under the
-/// final name. Written to a temporary name beside it (".tmp-<pid>-", which RemoveStaleTemps
-/// knows), then renamed over it: four system calls, for the twelve files of every frame in
-/// gen's own folders, where perception::WriteOutputFile would also follow links and tell
-/// devices from files.
+/// final name. gen's files are its own, in its own folders (perception::WriteOwnedFile).
 void WriteAtomic(const fs::path& path, const void* data, std::size_t n) {
-  const fs::path temp =
-      path.parent_path() / (".tmp-" + std::to_string(::getpid()) + "-" + path.filename().string());
-  auto fail = [&](const char* what) {
-    const std::string reason = std::strerror(errno);
-    ::unlink(temp.c_str());
-    throw std::runtime_error(path.string() + ": cannot write: " + what + " (" + reason + ")");
-  };
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) fail("cannot open it");
-  const auto* p = static_cast<const char*>(data);
-  for (std::size_t done = 0; done < n;) {
-    const ssize_t k = ::write(fd, p + done, n - done);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) {
-      ::close(fd);
-      fail("write failed (disk full?)");
-    }
-    done += static_cast<std::size_t>(k);
-  }
-  if (::close(fd) != 0) fail("write failed (disk full?)");
-  if (::rename(temp.c_str(), path.c_str()) != 0) fail("cannot rename it into place");
+  perception::WriteOwnedFile(path.string(), data, n);
 }
 
 void WriteJson(const fs::path& path, const Json& j) {

@@ -9,6 +9,7 @@
 // process's open file, even when that is a regular file) is written in place, once the
 // whole content is ready.
 
+#include <cstddef>
 #include <functional>
 #include <string>
 
@@ -21,6 +22,12 @@ void CheckOutputFile(const std::string& path);
 
 /// Writes bytes to path as above. Throws std::runtime_error "<path>: cannot write: <why>".
 void WriteOutputFile(const std::string& path, const std::string& bytes);
+
+/// Writes data[0..n) to a regular file in a folder the caller owns and made (a dataset's
+/// frames): beside it under the same temporary name, then renamed over it, with neither
+/// links followed nor devices told apart. Four system calls; the hot path of `gen`, which
+/// writes a dozen files a frame. Throws std::runtime_error "<path>: cannot write: <why>".
+void WriteOwnedFile(const std::string& path, const void* data, std::size_t n);
 
 /// For writers that need a file name of their own (cv::FileStorage, encoders): calls
 /// write(temp) with a temporary path beside the target, then puts that file in place as

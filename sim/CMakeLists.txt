@@ -40,7 +40,8 @@ include(GNUInstallDirs)
 set_source_files_properties(src/image_file.cpp PROPERTIES COMPILE_DEFINITIONS
   "SCENECHECK_IMGCODECS_BUILD=\"$<TARGET_FILE:scenecheck_imgcodecs>\";SCENECHECK_IMGCODECS_INSTALLED=\"${CMAKE_INSTALL_FULL_LIBDIR}/scenecheck/$<TARGET_FILE_NAME:scenecheck_imgcodecs>\";SCENECHECK_IMGCODECS_RELATIVE=\"${CMAKE_INSTALL_LIBDIR}/scenecheck/$<TARGET_FILE_NAME:scenecheck_imgcodecs>\"")
 target_compile_definitions(scenecheck_sim PRIVATE SCENECHECK_SOURCE_DIR="${SCENECHECK_SOURCE_DIR}")
-# The sensor model runs on every pixel of every frame: its loops are written to vectorise.
-set_source_files_properties(src/sensor.cpp src/sensor_rows.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+# The sensor model runs on every pixel of every frame: its loops are written to vectorise,
+# and give the same bits on every instruction set (no contraction into fused multiply-adds).
+set_source_files_properties(src/sensor.cpp src/sensor_rows.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-ffp-contract=off")
 # So does the renderer's read-back (window depth to metres).
 set_source_files_properties(src/renderer_osmesa.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -355,12 +355,21 @@ class Fitter {
            up.max_z - up.min_z >= p_.min_split_part_height_m;
   }
 
+  // Whether l shows a top face (up-facing points at its top) that u's lowest points are
+  // nearer to than to u's plane. Pieces of one round object cut apart by colour meet at
+  // a side, not at a top face.
+  static bool NearerTopThanPlane(const Part& up, const Part& low) {
+    return low.has_top_patch &&
+           std::abs(up.min_z - low.top_patch_z) < std::abs(up.min_z - up.plane_z);
+  }
+
   // The rest height is l's top surface when seen, else the middle of the gap between
   // l's highest and u's lowest points.
   static void Rest(int u, int l, std::vector<Part>* parts) {
     Part& up = (*parts)[u];
     Part& low = (*parts)[l];
     const float rest = low.has_top_patch ? low.top_patch_z : 0.5f * (low.max_z + up.min_z);
+    up.on_plane = false;
     up.rests = true;
     up.rest_z = std::max(up.rest_z, rest);
     low.supports_z = std::max(low.supports_z, rest);
@@ -372,15 +381,20 @@ class Fitter {
   // touching ones: an upper block set back or overhanging hides the top it stands on and
   // the seam, and may even be a cluster of its own. Weak parts neither rest on others nor
   // hold them; with on_weak, they hold the parts that rest on nothing else.
+  // A part near enough to its plane to stand on it (on_plane) stands on another part
+  // instead when its foot is level with that part's top face rather than with the plane:
+  // a block on a plate 1.3 cm thick is within the plane's gap, but stands on the plate.
   void FindRests(bool on_weak, std::vector<Part>* parts) const {
     const int n = static_cast<int>(parts->size());
     const Eigen::Vector2f cam_xy = t_.head<2>();
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
-      if (up.on_plane || up.weak || (on_weak && up.rests)) continue;
+      if (up.weak || (on_weak && up.rests)) continue;
+      if (up.on_plane && on_weak) continue;
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
         if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;
+        if (up.on_plane && !NearerTopThanPlane(up, low)) continue;
         // When l's top is not seen, or only a sliver of it at its front edge (a top at a
         // grazing angle that the sensor does not read), l may reach back from its
         // visible front as far as it is wide (as CompleteDepth assumes).

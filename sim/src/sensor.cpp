@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 
 #include "sensor_rows.h"
@@ -17,6 +18,49 @@ constexpr double kMinDepthM = 0.02;
 
 void Need(bool ok, const char* what, const char* field) {
   if (!ok) throw std::invalid_argument(std::string(what) + ": bad '" + field + "'");
+}
+
+struct Offset {
+  int a, b;  // columns, rows
+};
+
+// The jitter of each axis is N(0, sigma^2) rounded to whole pixels, P(a) = Phi((a + 1/2) /
+// sigma) - Phi((a - 1/2) / sigma), the two axes independent: `entries` cells (a, b), each
+// (a, b) taking its share P(a) P(b) of them to the nearest cell (the largest remainders
+// take the cells left over; ties in the order a, then b). A pixel's draw picks one cell,
+// so that its jitter costs one look-up.
+std::vector<Offset> JitterCells(double sigma, int entries) {
+  const int reach = static_cast<int>(std::min(127.0, std::ceil(6.0 * sigma) + 1.0));
+  std::vector<double> p;
+  for (int a = -reach; a <= reach; ++a) {
+    const double hi = 0.5 * std::erfc(-(a + 0.5) / (sigma * M_SQRT2));
+    const double lo = 0.5 * std::erfc(-(a - 0.5) / (sigma * M_SQRT2));
+    p.push_back(sigma > 0.0 ? hi - lo : (a == 0 ? 1.0 : 0.0));
+  }
+  const double total = std::accumulate(p.begin(), p.end(), 0.0);
+  struct Share {
+    Offset cell;
+    int whole;
+    double rest;
+  };
+  std::vector<Share> shares;
+  int given = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      const double want = entries * p[i] * p[j] / (total * total);
+      const Offset cell{static_cast<int>(i) - reach, static_cast<int>(j) - reach};
+      shares.push_back({cell, static_cast<int>(want), want - std::floor(want)});
+      given += shares.back().whole;
+    }
+  }
+  std::stable_sort(shares.begin(), shares.end(),
+                   [](const Share& x, const Share& y) { return x.rest > y.rest; });
+  for (std::size_t k = 0; given < entries; ++k, ++given) ++shares[k].whole;
+  std::vector<Offset> cells;
+  for (const Share& s : shares) {
+    cells.insert(cells.end(), static_cast<std::size_t>(s.whole), s.cell);
+  }
+  return cells;
 }
 
 }  // namespace
@@ -60,22 +104,15 @@ DepthSensor::DepthSensor(const perception::CameraIntrinsics& K, const DepthNoise
       levels_(bf_ / params.disparity_step_px),
       normal_(rows::kNormalBits) {
   params_.Validate();
-  // Lateral jitter: the rounded N(0, lateral_sigma_px) quantiles of 10 bits, per axis,
-  // plus the pad, as offsets into the padded source (dy_ times its row stride).
-  const NormalTable jitter(rows::kJitterBits);
-  std::vector<int> px(std::size_t{1} << jitter.bits());
+  // Lateral jitter: 2^kJitterBits equiprobable whole-pixel offsets (a, b), a pixel's draw
+  // picking one, as offsets into the padded source (b times its row stride).
+  const std::vector<Offset> cells =
+      params_.lateral ? JitterCells(params_.lateral_sigma_px, 1 << rows::kJitterBits)
+                      : std::vector<Offset>{};
   pad_ = 0;
-  for (std::size_t k = 0; k < px.size(); ++k) {
-    px[k] = static_cast<int>(
-        std::clamp(std::round(params_.lateral_sigma_px * jitter[k]), -127.0, 127.0));
-    pad_ = std::max(pad_, std::abs(px[k]));
-  }
-  if (!params_.lateral) pad_ = 0;
+  for (const Offset& c : cells) pad_ = std::max({pad_, std::abs(c.a), std::abs(c.b)});
   const int stride = K.width() + 2 * pad_;
-  for (const int o : px) {
-    dx_.push_back(pad_ + o);
-    dy_.push_back((pad_ + o) * stride);
-  }
+  for (const Offset& c : cells) jitter_.push_back((pad_ + c.a) + (pad_ + c.b) * stride);
   // Disparity levels k = 1 .. down to the nearest depth the tables cover.
   const auto levels = static_cast<int>(std::ceil(levels_ / kMinDepthM));
   max_level_ = levels;
@@ -89,7 +126,6 @@ DepthSensor::DepthSensor(const perception::CameraIntrinsics& K, const DepthNoise
   draws_.resize(W);
   read_.resize(W);
   noise_.resize(W);  // stays 0 without axial noise
-  ok_.resize(W);
   ray_x_.resize(W);
   ray_y_.resize(static_cast<std::size_t>(K.height()));
   for (int u = 0; u < K.width(); ++u) ray_x_[u] = static_cast<float>((u - K.cx()) / K.fx());
@@ -140,7 +176,7 @@ void DepthSensor::MarkValid(const cv::Mat& exact) {
     const float* down = disparity_.ptr<float>(v + 1 < H ? v + 1 : v);
     float* s = source_.ptr<float>(v + J) + J;
     rows::Readable(up, disparity_.ptr<float>(v), down, v == 0 || v + 1 == H, ray_x_.data(),
-                   ray_y_[static_cast<std::size_t>(v)], W, p, ok_.data(), s);
+                   ray_y_[static_cast<std::size_t>(v)], W, p, s);
     for (int k = 1; k <= J; ++k) {
       s[-k] = s[0];
       s[W - 1 + k] = s[W - 1];
@@ -178,7 +214,7 @@ void DepthSensor::Apply(const cv::Mat& exact, std::uint64_t seed, cv::Mat* out) 
   }
   for (int v = 0; v < H; ++v) {
     if (lateral || axial) rows::Draws(key + static_cast<std::uint32_t>(v * W), W, draws_.data());
-    rows::Read(source_.ptr<float>(v), draws_.data(), lateral ? dx_.data() : nullptr, dy_.data(),
+    rows::Read(source_.ptr<float>(v), draws_.data(), lateral ? jitter_.data() : nullptr,
                sigma_steps_.data(), last_bin, axial ? normal_.data() : nullptr, W, read_.data(),
                noise_.data());
     rows::Depth(read_.data(), noise_.data(), params_.quantisation, static_cast<float>(levels_),
@@ -209,23 +245,16 @@ void ColourSensor::Apply(std::uint64_t seed, cv::Mat* bgr) const {
     throw std::invalid_argument("ColourSensor: image must be CV_8UC3");
   }
   if (!params_.noise) return;
-  Rng rng(seed);
+  // One draw per byte, a hash of (frame key + byte index), as the depth's per pixel: the
+  // indices are computed a row at a time in vector registers, then looked up.
+  const auto key = static_cast<std::uint32_t>(seed ^ (seed >> 32));
   const int row_bytes = bgr->cols * 3;
-  const std::uint8_t* table = noisy_.data();
+  thread_local std::vector<std::uint32_t> idx;
+  idx.resize(static_cast<std::size_t>(row_bytes));
   for (int v = 0; v < bgr->rows; ++v) {
     std::uint8_t* p = bgr->ptr<std::uint8_t>(v);
-    int i = 0;
-    // Six 10-bit draws per 64 random bits.
-    for (; i + 6 <= row_bytes; i += 6) {
-      std::uint64_t r = rng.Next();
-      for (int c = 0; c < 6; ++c, r >>= 10) {
-        p[i + c] = table[(static_cast<std::size_t>(p[i + c]) << 10) | (r & 1023u)];
-      }
-    }
-    std::uint64_t r = rng.Next();
-    for (; i < row_bytes; ++i, r >>= 10) {
-      p[i] = table[(static_cast<std::size_t>(p[i]) << 10) | (r & 1023u)];
-    }
+    rows::ColourIndices(p, key + static_cast<std::uint32_t>(v * row_bytes), row_bytes, idx.data());
+    rows::Look(idx.data(), noisy_.data(), row_bytes, p);
   }
 }
 

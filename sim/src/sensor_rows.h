@@ -1,9 +1,12 @@
 #pragma once
 // The sensor model's per-pixel work, one image row at a time (sim/src/sensor.cpp holds the
 // model and calls these). Every row kernel is branch-free where it can be, so that the
-// compiler vectorises it, and is compiled twice, for AVX2 and for the baseline, chosen
-// when the program starts: both give the same bits (integer and IEEE operations only, no
-// fused multiply-add). The lookups (jitter, normal quantiles, sigma) are scalar.
+// compiler vectorises it, and is compiled three times, for AVX-512 (x86-64-v4), for AVX2
+// and for the baseline, chosen when the program starts: all give the same bits (integer
+// and IEEE operations only; the files are built with -ffp-contract=off, so no fused
+// multiply-add). The look-ups (jitter, normal quantiles, sigma, the colour table) are
+// scalar: this machine's gathers are slower than plain loads (measured: 1.97 against
+// 1.51 ms a frame when the reads gathered).
 
 #include <cstdint>
 
@@ -20,11 +23,11 @@ inline std::uint32_t Hash32(std::uint32_t x) {
   return x;
 }
 
-/// The bits of a pixel's 32-bit draw: the lateral jitter's column and row take kJitterBits
-/// each (indices into quantile tables of 2^kJitterBits), the axial noise's normal quantile
-/// the rest.
-constexpr int kJitterBits = 10;
-constexpr int kNormalBits = 32 - 2 * kJitterBits;
+/// The bits of a pixel's 32-bit draw: the lateral jitter takes the low kJitterBits (an
+/// index into a table of 2^kJitterBits equiprobable offsets), the axial noise's normal
+/// quantile the high kNormalBits.
+constexpr int kJitterBits = 12;
+constexpr int kNormalBits = 12;
 constexpr std::uint32_t kJitterMask = (1u << kJitterBits) - 1u;
 
 /// d = bf / z where z > 0, else 0.
@@ -47,20 +50,25 @@ struct ValidParams {
   float steps_per_px = 1.0f;
 };
 void Readable(const float* up, const float* d, const float* down, bool border_row,
-              const float* ray_x, float ray_y, int W, const ValidParams& p, std::uint8_t* ok,
-              float* source);
+              const float* ray_x, float ray_y, int W, const ValidParams& p, float* source);
 
 /// h[u] = Hash32(first + u).
 void Draws(std::uint32_t first, int W, std::uint32_t* h);
 
-/// read[u] = src[u + dx[h & kJitterMask] + dy[(h >> kJitterBits) & kJitterMask]]: the
-/// jittered source pixel, with src the pixel's row of the padded source minus pad
-/// columns and pad rows, dx and dy the rounded jitter quantiles plus pad (dy times the
-/// row stride); src[u] when dx is null. When `normal` (2^kNormalBits quantiles) is non-null, noise[u] =
-/// sigma[min(4 read, last_bin)] normal[h >> 2 kJitterBits].
-void Read(const float* src, const std::uint32_t* h, const std::int32_t* dx, const std::int32_t* dy,
-          const float* sigma, std::uint32_t last_bin, const float* normal, int W, float* read,
-          float* noise);
+/// read[u] = src[u + jitter[h & kJitterMask]]: the jittered source pixel, with src the
+/// pixel's row of the padded source minus pad columns and pad rows, and jitter the offsets
+/// into it (columns plus rows times the row stride, each plus the pad); src[u] when jitter
+/// is null. When `normal` (2^kNormalBits quantiles) is non-null, noise[u] =
+/// sigma[min(4 read, last_bin)] normal[h >> (32 - kNormalBits)].
+void Read(const float* src, const std::uint32_t* h, const std::int32_t* jitter, const float* sigma,
+          std::uint32_t last_bin, const float* normal, int W, float* read, float* noise);
+
+/// The colour noise's table indices of n bytes: idx[j] = bytes[j] << 10 | the low 10 bits
+/// of Hash32(first + j), each byte's own draw.
+void ColourIndices(const std::uint8_t* bytes, std::uint32_t first, int n, std::uint32_t* idx);
+
+/// bytes[j] = table[idx[j]]: the look-ups, scalar (see Read).
+void Look(const std::uint32_t* idx, const std::uint8_t* table, int n, std::uint8_t* bytes);
 
 /// The depth of the read disparity plus noise (steps): rounded to a level when `quantise`
 /// (levels / k, k at most max_level; none below half a step), else levels / d; 0 where

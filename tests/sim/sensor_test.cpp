@@ -411,6 +411,42 @@ TEST(ColourSensorTest, NoiseIsZeroMeanWithTheModelSpread) {
   EXPECT_EQ(img.at<cv::Vec3b>(2, 2), cv::Vec3b(7, 8, 9));
 }
 
+TEST(ColourSensorTest, NoiseIsIndependentBetweenChannelsAndNeighboursAndOfTheImageAround) {
+  ColourSensor sensor(ColourNoiseParams{});
+  const int level = 128;
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(level, level, level));
+  const std::uint64_t seed = SeedFor(3, 4, RandomPurpose::kColourNoise);
+  sensor.Apply(seed, &img);
+  // Correlations of a channel's noise with the next channel of its pixel, with the same
+  // channel of the pixel to the right and of the pixel below.
+  double s2 = 0, channel = 0, right = 0, below = 0;
+  int n = 0;
+  for (int v = 0; v + 1 < img.rows; ++v) {
+    for (int u = 0; u + 1 < img.cols; ++u) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(v, u);
+      const double e = p[1] - level;
+      s2 += e * e;
+      channel += e * (p[2] - level);
+      right += e * (img.at<cv::Vec3b>(v, u + 1)[1] - level);
+      below += e * (img.at<cv::Vec3b>(v + 1, u)[1] - level);
+      ++n;
+    }
+  }
+  EXPECT_GT(s2 / n, 2.0);
+  EXPECT_LT(std::abs(channel / s2), 0.01);
+  EXPECT_LT(std::abs(right / s2), 0.01);
+  EXPECT_LT(std::abs(below / s2), 0.01);
+  // A pixel's noise depends on its value and place only: another image around it, the same.
+  cv::Mat a(480, 640, CV_8UC3, cv::Scalar(40, 90, 200));
+  cv::Mat b = a.clone();
+  cv::rectangle(b, cv::Rect(0, 0, 300, 480), cv::Scalar(250, 5, 60), cv::FILLED);
+  sensor.Apply(seed, &a);
+  sensor.Apply(seed, &b);
+  const cv::Rect same(300, 0, 340, 480);
+  EXPECT_EQ(cv::norm(a(same), b(same), cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, cv::Mat(480, 640, CV_8UC3, cv::Scalar(40, 90, 200)), cv::NORM_INF), 0.0);
+}
+
 TEST(ColourTemperatureTest, WhiteAtD65WarmBelowCoolAbove) {
   const Eigen::Vector3d d65 = ColourTemperatureRgb(6500.0);
   EXPECT_NEAR(d65.x(), 1.0, 1e-12);

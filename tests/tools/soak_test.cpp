@@ -24,7 +24,10 @@ namespace harness = scenecheck::harness;
 namespace sim = scenecheck::sim;
 
 constexpr int kFrames = 10000;
-constexpr int kWarmUpFrames = 2000;
+// Half the run: what a run holds once warm can still step up when a frame first needs a
+// larger buffer (one run held 154 MB at frame 2000 and 158 MB from frame 3000 on, flat
+// to the end); a leak grows through the second half.
+constexpr int kWarmUpFrames = 5000;
 
 /// Resident set size in bytes, after the allocator has returned the free pages it keeps
 /// (what stays is memory in use, not the allocator's slack).

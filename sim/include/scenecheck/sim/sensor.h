@@ -129,14 +129,13 @@ class DepthSensor {
   double bf_;                          // baseline * focal (m px)
   double levels_;                      // b f / s: disparity in steps = levels_ / z
   NormalTable normal_;                 // rows::kNormalBits (12): stays in L1 cache
-  std::vector<std::int32_t> dx_, dy_;  // rounded N(0, lateral_sigma_px) jitter + pad, 10 bits
+  std::vector<std::int32_t> jitter_;   // 2^rows::kJitterBits offsets into the padded source
   int pad_ = 0;                        // largest jitter (px); 0 without lateral jitter
   int max_level_ = 0;                  // disparity level of the nearest depth (kMinDepthM)
   std::vector<float> sigma_steps_;     // Gaussian sigma in disparity steps, per 1/4 step
   std::vector<float> ray_x_, ray_y_;   // (u - cx) / fx, (v - cy) / fy
   std::vector<std::uint32_t> draws_;   // row scratch: the pixels' random bits
   std::vector<float> read_, noise_;    // row scratch: disparity read, axial noise (steps)
-  std::vector<std::uint8_t> ok_;       // row scratch: the reading survives
   cv::Mat disparity_;                  // scratch, CV_32FC1, px
   cv::Mat source_;                     // scratch, CV_32FC1 padded by pad_: readable disparity
                                        // in steps, 0 where there is no reading
@@ -147,6 +146,8 @@ class ColourSensor {
  public:
   explicit ColourSensor(const ColourNoiseParams& params);
   /// Adds noise in place to a CV_8UC3 image; seed: SeedFor(scene, frame, kColourNoise).
+  /// Each byte draws its own 10 bits, a hash of the seed and the byte's place: its noise
+  /// depends on its value and place only, not on the rest of the image.
   void Apply(std::uint64_t seed, cv::Mat* bgr) const;
   /// Noise sigma (grey levels) at grey level 0..255.
   double Sigma(int level) const { return sigma_[static_cast<std::size_t>(level)]; }

@@ -920,6 +920,29 @@ TEST(SegmentTest, NoisyDepthStillGivesAccurateBoxes) {
   }
 }
 
+TEST(SegmentTest, ABlockOnAThinPlateStandsOnThePlateNotOnTheTable) {
+  // A 1.3 cm plate on the table and a block on it: the block's foot is within the table
+  // plane's gap, but level with the plate's top face, so it stands on the plate and is as
+  // tall as it is (on the table it would be 7.3 cm, the plate's thickness added).
+  TestScene scene = TableScene();
+  BoxShape plate = Cube(1.30, 0.0, kTableTopZ, kGreen);
+  plate.size_m = Eigen::Vector3d(0.13, 0.15, 0.013);
+  const BoxShape block = Cube(1.29, 0.01, kTableTopZ + 0.013, kRed);
+  scene.boxes = {scene.boxes.front(), plate, block};
+  RenderOptions noisy;
+  noisy.depth_sigma_per_m2 = 1.425e-3;
+  noisy.max_incidence_deg = 80.0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    noisy.seed = seed;
+    const SegmentResult result = Segment(RenderScene(scene, noisy));
+    ASSERT_EQ(result.objects.size(), 2u);
+    const Detection& top = Nearest(result.objects, BoxCentre(block));
+    EXPECT_NEAR(top.box_W.bottom_z(), kTableTopZ + 0.013, 0.006);
+    EXPECT_NEAR(top.box_W.size_m.z(), 0.06, 0.006);
+  }
+}
+
 TEST(SegmentTest, ANoisyPlateAcrossTwoBoxesRestsOnThem) {
   // A 3 cm plate across two 5 cm boxes, 2 m from a camera 1.45 m up: the height noise
   // there is several millimetres, so the plate's lowest points lie below the boxes'

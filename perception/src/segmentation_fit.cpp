@@ -389,8 +389,7 @@ class Fitter {
     const Eigen::Vector2f cam_xy = t_.head<2>();
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
-      if (up.weak || (on_weak && up.rests)) continue;
-      if (up.on_plane && on_weak) continue;
+      if (up.weak || (on_weak && (up.rests || up.on_plane))) continue;
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
         if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;

@@ -20,6 +20,11 @@ void Need(bool ok, const char* what, const char* field) {
   if (!ok) throw std::invalid_argument(std::string(what) + ": bad '" + field + "'");
 }
 
+// The 32-bit key of a frame's hashed draws (rows::Hash32(key + index)), from its seed.
+std::uint32_t FrameKey(std::uint64_t seed) {
+  return static_cast<std::uint32_t>(seed ^ (seed >> 32));
+}
+
 struct Offset {
   int a, b;  // columns, rows
 };
@@ -202,7 +207,7 @@ void DepthSensor::Apply(const cv::Mat& exact, std::uint64_t seed, cv::Mat* out) 
   // One 32-bit draw per pixel, a hash of (frame key + pixel index): pixel (u, v) gets the
   // same noise for the same seed whatever the scene and in whichever order rows are done
   // (its bits: rows::kJitterBits).
-  const auto key = static_cast<std::uint32_t>(seed ^ (seed >> 32));
+  const std::uint32_t key = FrameKey(seed);
   const bool lateral = pad_ > 0;
   const bool axial = params_.axial;
   const float lo = params_.range ? static_cast<float>(K_.min_range_m()) : 0.0f;
@@ -247,7 +252,7 @@ void ColourSensor::Apply(std::uint64_t seed, cv::Mat* bgr) const {
   if (!params_.noise) return;
   // One draw per byte, a hash of (frame key + byte index), as the depth's per pixel: the
   // indices are computed a row at a time in vector registers, then looked up.
-  const auto key = static_cast<std::uint32_t>(seed ^ (seed >> 32));
+  const std::uint32_t key = FrameKey(seed);
   const int row_bytes = bgr->cols * 3;
   thread_local std::vector<std::uint32_t> idx;
   idx.resize(static_cast<std::size_t>(row_bytes));

@@ -42,6 +42,15 @@ Eigen::Vector3d BoxCentre(const BoxShape& b) {
   return b.bottom_center_W + Eigen::Vector3d(0, 0, 0.5 * b.size_m.z());
 }
 
+// A structured-light sensor's depth: noise growing with z^2, no reading beyond 80 degrees
+// of incidence.
+RenderOptions StructuredLight() {
+  RenderOptions o;
+  o.depth_sigma_per_m2 = 1.425e-3;
+  o.max_incidence_deg = 80.0;
+  return o;
+}
+
 // The detection whose box centre is nearest to p_W.
 const Detection& Nearest(const std::vector<Detection>& objects, const Eigen::Vector3d& p_W) {
   const Detection* best = &objects.front();
@@ -929,9 +938,7 @@ TEST(SegmentTest, ABlockOnAThinPlateStandsOnThePlateNotOnTheTable) {
   plate.size_m = Eigen::Vector3d(0.13, 0.15, 0.013);
   const BoxShape block = Cube(1.29, 0.01, kTableTopZ + 0.013, kRed);
   scene.boxes = {scene.boxes.front(), plate, block};
-  RenderOptions noisy;
-  noisy.depth_sigma_per_m2 = 1.425e-3;
-  noisy.max_incidence_deg = 80.0;
+  RenderOptions noisy = StructuredLight();
   for (unsigned seed = 1; seed <= 3; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     noisy.seed = seed;
@@ -955,9 +962,7 @@ TEST(SegmentTest, ANoisyPlateAcrossTwoBoxesRestsOnThem) {
   BoxShape plate = Cube(1.90, 0.0, kTableTopZ + 0.0485, kGreen);
   plate.size_m = Eigen::Vector3d(0.06, 0.13, 0.03);
   scene.boxes = {scene.boxes.front(), near, far, plate};
-  RenderOptions noisy;
-  noisy.depth_sigma_per_m2 = 1.425e-3;
-  noisy.max_incidence_deg = 80.0;
+  RenderOptions noisy = StructuredLight();
   for (unsigned seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     noisy.seed = seed;
@@ -982,9 +987,7 @@ TEST(SegmentTest, NoisyFarBallOnTheFloorStillStandsOnTheFloor) {
   ball.radius_m = 0.2;
   ball.colours = {kBlue, kGreen, kYellow, kRed};
   scene.spheres.push_back(ball);
-  RenderOptions noisy;
-  noisy.depth_sigma_per_m2 = 1.425e-3;
-  noisy.max_incidence_deg = 80.0;
+  RenderOptions noisy = StructuredLight();
   int found = 0;
   for (unsigned seed = 1; seed <= 5; ++seed) {
     noisy.seed = seed;
@@ -1004,9 +1007,7 @@ TEST(SegmentTest, ANoisyFloorSeenFromHighUpIsStillAPlane) {
   TestScene scene;
   const BoxShape cube = Cube(1.8, 0.0, 0.0, kRed);
   scene.boxes.push_back(cube);
-  RenderOptions noisy;
-  noisy.depth_sigma_per_m2 = 1.425e-3;
-  noisy.max_incidence_deg = 80.0;
+  RenderOptions noisy = StructuredLight();
   const Eigen::Isometry3d X_WC =
       raycast::CameraPose(Eigen::Vector3d(0, 0, 1.6), 40.0 * M_PI / 180.0);
   for (unsigned seed = 1; seed <= 3; ++seed) {

@@ -51,8 +51,15 @@ constexpr int kMaxUnknownPx = 2;
 
 // A part rests on another when the other has points within this of its xy extent.
 constexpr float kRestXyM = 0.02f;
+// A part's weight acts over its supports when within this of the hull of their points
+// (WeightOver): a top face's far edge is read short by up to a grid stride of
+// foreshortened pixels.
+constexpr double kWeightPastHullM = 0.01;
 // A foot (kLowBandM) over another part's extent lies within this of it (BehindNotOn).
 constexpr float kOverExtentM = 0.01f;
+// At least this many of a foot's wall points inside another part's extent stand on it
+// (FootInside).
+constexpr int kFootWallMinPoints = 5;
 // Samples along the reach of a part whose top is not seen (FindRests).
 constexpr int kReachSteps = 4;
 
@@ -114,6 +121,10 @@ struct Part {
   bool has_top_patch = false;
   float top_patch_z = 0;
   std::vector<Eigen::Vector2f> top_xy;  // the top surface's points
+  // Where its weight acts in xy, as far as the view tells: the middle of its top face
+  // when seen (over a box's or a can's centre of mass, or nearer the camera where the
+  // face's far part goes unread), else its points' centroid (a front face, nearer).
+  Eigen::Vector2f mass_xy = Eigen::Vector2f::Zero();
   // Edge walks from the top surface away from the camera that ended at a reading off
   // the surface (the far edge seen) or in pixels without one (too oblique to read).
   int far_edge_seen = 0, far_edge_unread = 0;
@@ -170,6 +181,9 @@ class Fitter {
         const float z = planes_[hider_plane].HeightAt(part.centroid.x(), part.centroid.y());
         if (z > part.plane_z && z < part.min_z) part.plane_z = z;
       }
+    }
+    for (int u = 0; u < static_cast<int>(parts.size()); ++u) {
+      if (parts[u].bottom_hidden) StandOnHighestUnder(u, &parts);
     }
     for (Part& part : parts) Footprint(&part);
     for (const Part& part : parts) {
@@ -338,6 +352,12 @@ class Fitter {
         part->top_z = std::max(part->top_z, part->top_patch_z);
       }
     }
+    part->mass_xy = part->centroid;
+    if (part->has_top_patch) {
+      part->mass_xy.setZero();
+      for (const Eigen::Vector2f& q : part->top_xy) part->mass_xy += q;
+      part->mass_xy /= static_cast<float>(part->top_xy.size());
+    }
   }
 
   // Height conditions of u resting on l: u is higher, its lowest points are at l's top
@@ -376,6 +396,11 @@ class Fitter {
     low.on.push_back(u);
   }
 
+  struct Candidate {
+    int l;          // a part that u could rest on
+    bool top_seen;  // l's top seen reaching back (TopSeenDeep)
+  };
+
   // Part u rests on part l when u's lowest points are at l's top (CanRestOn) and some of
   // l's points lie under u's xy extent. Tested on all pairs of the frame, not only on
   // touching ones: an upper block set back or overhanging hides the top it stands on and
@@ -384,12 +409,16 @@ class Fitter {
   // A part near enough to its plane to stand on it (on_plane) stands on another part
   // instead when its foot is level with that part's top face rather than with the plane:
   // a block on a plate 1.3 cm thick is within the plane's gap, but stands on the plate.
+  // A part whose weight none of them could hold up, its foot hidden, stands behind them
+  // (WeightBeyond).
   void FindRests(bool on_weak, std::vector<Part>* parts) const {
     const int n = static_cast<int>(parts->size());
     const Eigen::Vector2f cam_xy = t_.head<2>();
+    std::vector<Candidate> candidates;
     for (int u = 0; u < n; ++u) {
       const Part& up = (*parts)[u];
       if (up.weak || (on_weak && (up.rests || up.on_plane))) continue;
+      candidates.clear();
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
         if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;
@@ -410,10 +439,74 @@ class Fitter {
           }
           if (under) break;
         }
-        if (under && top_seen && BehindNotOn(up, low)) under = false;
-        if (under) Rest(u, l, parts);
+        if (under) candidates.push_back({l, top_seen});
+      }
+      if (candidates.empty() || WeightBeyond(up, candidates, *parts)) continue;
+      for (const Candidate& c : candidates) {
+        if (c.top_seen && BehindNotOn(up, (*parts)[c.l])) continue;
+        Rest(u, c.l, parts);
       }
     }
+  }
+
+  // Whether u stands behind the parts it could rest on (their tops all seen), its
+  // foot hidden: its weight acts beyond all of them, so together they could not hold it
+  // up. A box standing just behind another shows its front face level with the other's
+  // far edge; a part resting on several has its weight over them together.
+  bool WeightBeyond(const Part& up, const std::vector<Candidate>& candidates,
+                    const std::vector<Part>& parts) const {
+    std::vector<const Part*> supports;
+    for (const Candidate& c : candidates) {
+      if (!c.top_seen) return false;  // it may reach back under u's weight
+      supports.push_back(&parts[c.l]);
+    }
+    if (WeightOver(up, supports)) return false;
+    for (const Part* low : supports) {
+      if (FootInside(up, *low)) return false;
+    }
+    return BottomHidden(*up.members, up.min_z, grid_, objects_,
+                        [&](int j) { return s_.member[j] == up.id; });
+  }
+
+  // Whether u's walls come down onto l's top inside it: at least kFootWallMinPoints of
+  // u's wall points in its foot (its lowest kLowBandM) lie more than kOverExtentM inside
+  // the convex hull of l's points in xy. Then u could not reach down past l without
+  // passing through it. (Only walls: where u's foot meets l's top, mixed normals blur
+  // the two, and a sliver of l's top may be counted in u's foot.)
+  bool FootInside(const Part& up, const Part& low) const {
+    if (!Hull({&low})) return false;
+    int inside = 0;
+    for (int i : *up.members) {
+      const ObjectPoint& o = objects_.points[i];
+      if (!o.vertical || o.p_W.z() > up.min_z + kLowBandM) continue;
+      const cv::Point2f q(o.p_W.x(), o.p_W.y());
+      inside += cv::pointPolygonTest(s_.hull_out, q, /*measureDist=*/true) > kOverExtentM;
+    }
+    return inside >= kFootWallMinPoints;
+  }
+
+  // The convex hull of the parts' points in xy, into s_.hull_out; false for fewer than
+  // three points.
+  bool Hull(const std::vector<const Part*>& parts) const {
+    std::vector<cv::Point2f>& xy = s_.hull_in;
+    xy.clear();
+    for (const Part* part : parts) {
+      for (int j : *part->members) {
+        xy.emplace_back(objects_.points[j].p_W.x(), objects_.points[j].p_W.y());
+      }
+    }
+    s_.hull_out.clear();
+    if (xy.size() < 3) return false;
+    cv::convexHull(xy, s_.hull_out);
+    return true;
+  }
+
+  // Whether u's weight acts over the convex hull of the supports' points in xy, or
+  // within kWeightPastHullM past it.
+  bool WeightOver(const Part& up, const std::vector<const Part*>& supports) const {
+    if (!Hull(supports)) return false;
+    const cv::Point2f mass(up.mass_xy.x(), up.mass_xy.y());
+    return cv::pointPolygonTest(s_.hull_out, mass, /*measureDist=*/true) >= -kWeightPastHullM;
   }
 
   // Whether the part's top surface is seen reaching back from its front: along the line
@@ -456,6 +549,25 @@ class Fitter {
     }
     return BottomHidden(*up.members, up.min_z, grid_, objects_,
                         [&](int j) { return s_.member[j] == up.id; });
+  }
+
+  // A part whose foot is hidden stands on the highest top face under its weight, below
+  // its lowest points and above the plane it would otherwise stand on: objects do not
+  // float, and they come to rest on the first surface under them.
+  void StandOnHighestUnder(int u, std::vector<Part>* parts) const {
+    const Part& up = (*parts)[u];
+    int best = -1;
+    float best_z = up.plane_z;
+    for (int l = 0; l < static_cast<int>(parts->size()); ++l) {
+      const Part& low = (*parts)[l];
+      if (l == u || low.weak || !low.has_top_patch) continue;
+      if (!(low.top_patch_z > best_z && low.top_patch_z < up.min_z)) continue;
+      if (WeightOver(up, {&low})) {
+        best = l;
+        best_z = low.top_patch_z;
+      }
+    }
+    if (best >= 0) Rest(u, best, parts);
   }
 
   // The (k+1)-th smallest and largest values of *v (reordered). A small k, the usual

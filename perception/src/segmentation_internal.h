@@ -270,6 +270,7 @@ struct SplitScratch {
   std::vector<int> region;  ///< per object point: colour region within its cluster
   std::vector<int> queue;
   std::vector<float> heights;
+  std::vector<cv::Point2f> hull_in, hull_out;  ///< supports' points in xy and their hull
   int next_set_id = 0;
 
   /// Resets the marks for a frame with n object points.

@@ -153,9 +153,10 @@ class Splitter {
 
   // The lowest point of a set, or the support plane under it when within the gap (the
   // points of an object's bottom 8 mm are not object points) or when the set's bottom
-  // is hidden behind something in front of it.
+  // is hidden behind something in front of it (then *hidden, when given, is set).
   template <typename IsMember>
-  float Bottom(const std::vector<int>& members, float min_z, IsMember&& is_member) const {
+  float Bottom(const std::vector<int>& members, float min_z, IsMember&& is_member,
+               bool* hidden = nullptr) const {
     Eigen::Vector2f c = Eigen::Vector2f::Zero();
     float max_z = min_z;
     float lowest = std::numeric_limits<float>::infinity(), lowest_sigma = 0.0f;
@@ -173,8 +174,11 @@ class Splitter {
     c /= static_cast<float>(members.size());
     const int k = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
     const float plane_z = planes_[k].HeightAt(c.x(), c.y());
+    if (hidden) *hidden = false;
     if (min_z - plane_z <= SupportGap(max_z - plane_z, lowest_sigma, p_)) return plane_z;
-    return BottomHidden(members, min_z, grid_, objects_, is_member) ? plane_z : min_z;
+    if (!BottomHidden(members, min_z, grid_, objects_, is_member)) return min_z;
+    if (hidden) *hidden = true;
+    return plane_z;
   }
 
   // Region growing on colour inside the set marked `id`.
@@ -837,7 +841,9 @@ class Splitter {
     std::nth_element(all_z.begin(), all_z.begin() + rank, all_z.end(), std::greater<float>());
     const float max_z = all_z[rank];
     const int id = s_.Mark(piece);
-    const float bottom = Bottom(piece, min_z, [&](int j) { return s_.member[j] == id; });
+    bool foot_hidden = false;
+    const float bottom = Bottom(
+        piece, min_z, [&](int j) { return s_.member[j] == id; }, &foot_hidden);
     std::sort(up_z.begin(), up_z.end());
 
     // Horizontal layers of up-facing points, highest first.
@@ -846,8 +852,12 @@ class Splitter {
       std::size_t end = begin + 1;
       while (end < up_z.size() && up_z[end] - up_z[end - 1] <= kLayerGapM) ++end;
       const float h = up_z[(begin + end) / 2];
+      // Where the piece's foot is hidden, the part below shows a plate's height of
+      // itself: the row of a face just above a nearer block's top that hides the rest,
+      // its normals mixing in that top, is the lowest of the face seen, not a part.
       if (static_cast<int>(end - begin) >= p_.surface_min_patch_points &&
-          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_plate_height_m) {
+          max_z - h >= p_.min_split_part_height_m && h - bottom >= p_.min_plate_height_m &&
+          (!foot_hidden || h - min_z >= p_.min_plate_height_m)) {
         candidates.push_back(h);
       }
       begin = end;

@@ -950,6 +950,36 @@ TEST(SegmentTest, ABlockOnAThinPlateStandsOnThePlateNotOnTheTable) {
   }
 }
 
+TEST(SegmentTest, ABoxStandingJustBehindAnotherOnABaseStandsOnTheBase) {
+  // On a base, a box and, just behind it, a thin tall box whose foot the nearer box
+  // hides: its lowest seen points are level with the nearer box's top at its far edge,
+  // but its weight acts 2.7 cm beyond that edge, so the nearer box cannot hold it up. It
+  // stands on the base and is as tall as it is (on the nearer box it would be 6.5 cm
+  // shorter).
+  TestScene scene = TableScene();
+  const BoxShape base = raycast::Box(Eigen::Vector3d(1.20, 0.0, kTableTopZ),
+                                     Eigen::Vector3d(0.20, 0.22, 0.06), kGreen);
+  const double base_top = kTableTopZ + 0.06;
+  const BoxShape front =
+      raycast::Box(Eigen::Vector3d(1.16, 0.0, base_top), Eigen::Vector3d(0.12, 0.18, 0.065), kRed);
+  const BoxShape tall = raycast::Box(Eigen::Vector3d(1.2515, 0.0, base_top),
+                                     Eigen::Vector3d(0.055, 0.16, 0.20), kBlue);
+  scene.boxes = {scene.boxes.front(), base, front, tall};
+  RenderOptions noisy = StructuredLight();
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    noisy.seed = seed;
+    // From 1.45 m up, as a camera above a tabletop looks down at it: the tops are seen.
+    const SegmentResult result = Segment(raycast::Render(
+        scene, XtionIntrinsics(),
+        raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, 1.45), 30.0 * M_PI / 180.0), noisy));
+    ASSERT_EQ(result.objects.size(), 3u);
+    const Detection& d = Nearest(result.objects, BoxCentre(tall));
+    EXPECT_NEAR(d.box_W.bottom_z(), base_top, 0.008);
+    EXPECT_NEAR(d.box_W.size_m.z(), 0.20, 0.008);
+  }
+}
+
 TEST(SegmentTest, ANoisyPlateAcrossTwoBoxesRestsOnThem) {
   // A 3 cm plate across two 5 cm boxes, 2 m from a camera 1.45 m up: the height noise
   // there is several millimetres, so the plate's lowest points lie below the boxes'

@@ -168,6 +168,7 @@ PipelineResult Pipeline::Run(const RgbdFrame& frame) {
     out.detections = SplitSegmentsByRecognition(frame, seg.objects, out.recognised, params_.split,
                                                 &out.rejections);
     out.detections.insert(out.detections.end(), out.recognised.begin(), out.recognised.end());
+    SettleRecognised(seg.planes, params_.split, &out.detections);
   } else {
     out.detections = seg.objects;
   }

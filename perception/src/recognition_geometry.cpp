@@ -424,6 +424,7 @@ void SplitByRecognitionParams::Validate() const {
   require(support_band_m >= 0.0, "support_band_m must be >= 0");
   require(slab_fraction >= 0.0 && slab_fraction < 1.0, "slab_fraction must be in [0, 1)");
   require(pixel_stride >= 1, "pixel_stride must be >= 1");
+  require(settle_max_m >= 0.0, "settle_max_m must be >= 0");
 }
 
 void StackedCopiesParams::Validate() const {
@@ -434,6 +435,37 @@ void StackedCopiesParams::Validate() const {
   require(footprint_tolerance_m >= 0.0, "footprint_tolerance_m must be >= 0");
   require(min_colour_share >= 0.0 && min_colour_share <= 1.0, "min_colour_share must be in [0, 1]");
   require(max_copies >= 2, "max_copies must be >= 2");
+}
+
+void SettleRecognised(const std::vector<SupportPlane>& planes,
+                      const SplitByRecognitionParams& params, std::vector<Detection>* detections) {
+  params.Validate();
+  const std::vector<Detection> before = *detections;
+  for (std::size_t i = 0; i < detections->size(); ++i) {
+    Detection& d = (*detections)[i];
+    if (d.source == Source::kSegmentation) continue;
+    const Eigen::Vector3d c = before[i].box_W.center_W;
+    const double bottom = before[i].box_W.bottom_z();
+    double support = -std::numeric_limits<double>::infinity();
+    for (const SupportPlane& plane : planes) {
+      const double z = plane.HeightAt(c.x(), c.y());
+      if (z < c.z()) support = std::max(support, z);
+    }
+    for (std::size_t j = 0; j < before.size(); ++j) {
+      const OrientedBox& other = before[j].box_W;
+      // Not itself, nor the other detection of the same match (LINE-MOD's and H-S's).
+      if (j == i ||
+          (before[j].source != Source::kSegmentation && before[j].from.match == d.from.match)) {
+        continue;
+      }
+      if (!(other.top_z() < c.z())) continue;
+      const Eigen::Vector3d over(c.x(), c.y(), other.center_W.z());
+      if (other.Contains(over)) support = std::max(support, other.top_z());
+    }
+    if (std::isfinite(support) && std::abs(bottom - support) <= params.settle_max_m) {
+      d.box_W.center_W.z() += support - bottom;
+    }
+  }
 }
 
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,

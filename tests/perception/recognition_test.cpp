@@ -317,6 +317,38 @@ TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
             alone.box_W.center_W);
 }
 
+TEST(SettleRecognisedTest, ARecognisedObjectRestsOnTheTopUnderItWithinTheTolerance) {
+  // A table plane at 0.72 m and a 1.8 cm plate on it (a segment, 0.72-0.738).
+  SupportPlane table;
+  table.d = -0.72;
+  const Detection plate = WholeImageSegment({1.2, 0.0, 0.729}, {0.18, 0.18, 0.018});
+  // A cube on the plate localised 1.2 cm low (its bottom at 0.726), its LINE-MOD and
+  // H-S detections of one match; a cube beside the plate 8 mm high over the table; a
+  // cube 3 cm over the plate (more than settle_max_m: left where it is).
+  Detection on_plate = RecognisedCube({1.2, 0.0, 0.756});
+  on_plate.from.match = 0;
+  Detection on_plate_lm = on_plate;
+  on_plate_lm.source = Source::kLinemod;
+  Detection beside = RecognisedCube({1.5, 0.2, 0.758});
+  beside.from.match = 1;
+  Detection high = RecognisedCube({1.25, 0.05, 0.798});
+  high.from.match = 2;
+  std::vector<Detection> detections{plate, on_plate_lm, on_plate, beside, high};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &detections);
+  EXPECT_NEAR(detections[0].box_W.center_W.z(), 0.729, 1e-12) << "segments stay";
+  EXPECT_NEAR(detections[1].box_W.bottom_z(), 0.738, 1e-9);
+  EXPECT_NEAR(detections[2].box_W.bottom_z(), 0.738, 1e-9) << "not on its own match";
+  EXPECT_NEAR(detections[3].box_W.bottom_z(), 0.72, 1e-9);
+  EXPECT_NEAR(detections[4].box_W.bottom_z(), 0.768, 1e-9);
+  // A tolerance of 0 moves nothing.
+  SplitByRecognitionParams none;
+  none.settle_max_m = 0.0;
+  std::vector<Detection> kept{plate, on_plate, beside};
+  SettleRecognised({table}, none, &kept);
+  EXPECT_NEAR(kept[1].box_W.bottom_z(), 0.726, 1e-9);
+  EXPECT_NEAR(kept[2].box_W.bottom_z(), 0.728, 1e-9);
+}
+
 TEST(SplitSegmentsTest, ABlockRecognisedOnASegmentLeavesTheSegmentWhole) {
   rc::TestScene scene;
   scene.boxes.push_back(rc::Cube(1.5, 0.0, 0.0, rc::kBlue));

@@ -129,6 +129,7 @@ const std::vector<Field<perception::SplitByRecognitionParams>>& SplitFields() {
       {"support_band_m", &perception::SplitByRecognitionParams::support_band_m},
       {"slab_fraction", &perception::SplitByRecognitionParams::slab_fraction},
       {"pixel_stride", &perception::SplitByRecognitionParams::pixel_stride},
+      {"settle_max_m", &perception::SplitByRecognitionParams::settle_max_m},
   };
   return fields;
 }

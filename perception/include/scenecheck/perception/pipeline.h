@@ -6,7 +6,8 @@
 //   -> segments                       (stacked copies of one model split by its size,
 //                                      kept whole again when no copy is recognised)
 //   -> recognised                     (LINE-MOD candidates, localised; H-S verifies them)
-//   -> detections                     (segments split by what was recognised, + recognised)
+//   -> detections                     (segments split by what was recognised, + recognised,
+//                                      settled onto the tops under them)
 //
 // Every candidate a stage turns down is kept with its reason (PipelineResult::rejections),
 // and every detection names the segment and match it came from (Detection::from). The

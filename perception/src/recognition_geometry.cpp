@@ -440,28 +440,30 @@ void StackedCopiesParams::Validate() const {
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections) {
   params.Validate();
-  const std::vector<Detection> before = *detections;
+  // The supports as they were before any move: the boxes alone.
+  std::vector<OrientedBox> before;
+  before.reserve(detections->size());
+  for (const Detection& d : *detections) before.push_back(d.box_W);
   for (std::size_t i = 0; i < detections->size(); ++i) {
     Detection& d = (*detections)[i];
     if (d.source == Source::kSegmentation) continue;
-    const Eigen::Vector3d c = before[i].box_W.center_W;
-    const double bottom = before[i].box_W.bottom_z();
+    const Eigen::Vector3d c = before[i].center_W;
     double support = -std::numeric_limits<double>::infinity();
     for (const SupportPlane& plane : planes) {
       const double z = plane.HeightAt(c.x(), c.y());
       if (z < c.z()) support = std::max(support, z);
     }
     for (std::size_t j = 0; j < before.size(); ++j) {
-      const OrientedBox& other = before[j].box_W;
+      const Detection& other = (*detections)[j];
       // Not itself, nor the other detection of the same match (LINE-MOD's and H-S's).
-      if (j == i ||
-          (before[j].source != Source::kSegmentation && before[j].from.match == d.from.match)) {
-        continue;
+      const bool same_match =
+          other.source != Source::kSegmentation && other.from.match == d.from.match;
+      if (j == i || same_match || !(before[j].top_z() < c.z())) continue;
+      if (before[j].Contains(Eigen::Vector3d(c.x(), c.y(), before[j].center_W.z()))) {
+        support = std::max(support, before[j].top_z());
       }
-      if (!(other.top_z() < c.z())) continue;
-      const Eigen::Vector3d over(c.x(), c.y(), other.center_W.z());
-      if (other.Contains(over)) support = std::max(support, other.top_z());
     }
+    const double bottom = before[i].bottom_z();
     if (std::isfinite(support) && std::abs(bottom - support) <= params.settle_max_m) {
       d.box_W.center_W.z() += support - bottom;
     }

@@ -3,6 +3,7 @@
 
 #include "scenecheck/perception/recognition.h"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -297,6 +298,13 @@ struct Recogniser::Impl {
       m->ring.push_back(all[k] - cv::Point(pad, pad));
   }
 };
+
+void RetainFreedMemory() {
+  constexpr int kMmapThreshold = 32 << 20;
+  constexpr int kTrimThreshold = 256 << 20;
+  ::mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
+  ::mallopt(M_TRIM_THRESHOLD, kTrimThreshold);
+}
 
 Recogniser::Recogniser(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Recogniser::Recogniser(Recogniser&&) noexcept = default;

@@ -4,8 +4,11 @@
 #include "scenecheck/perception/recognition.h"
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -106,6 +109,23 @@ class RecogniserTest : public ::testing::Test {
 };
 
 std::unique_ptr<Recogniser> RecogniserTest::recogniser_;
+
+// LINE-MOD allocates its response maps afresh for every region: with glibc's defaults a
+// block of that size is mapped and unmapped each time. Once the process retains freed
+// memory, a 24 MB block freed stays in the heap for the next frame.
+TEST(RetainFreedMemoryTest, AFreedLargeBlockStaysInTheHeap) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the address sanitizer's allocator replaces glibc's";
+#endif
+  scenecheck::perception::RetainFreedMemory();
+  const std::size_t free_before = mallinfo2().fordblks;
+  constexpr std::size_t kBlock = 24u << 20;
+  char* block = static_cast<char*>(std::malloc(kBlock));
+  ASSERT_NE(block, nullptr);
+  std::memset(block, 1, kBlock);
+  std::free(block);
+  EXPECT_GE(mallinfo2().fordblks, free_before + kBlock);
+}
 
 TEST(HsHistogramTest, GreyPixelsShareOneBinWhateverTheirValue) {
   cv::Mat bgr(4, 4, CV_8UC3, cv::Scalar(40, 40, 40));

@@ -30,6 +30,7 @@ struct Fixture {
 
   Fixture()
       : catalog(sim::Catalog::Load(std::string(SCENECHECK_SOURCE_DIR) + "/meshes/catalog.yaml")) {
+    perception::RetainFreedMemory();  // as the command line does
     recogniser =
         harness::LoadOrTrain(catalog, harness::TrainingParams{}, harness::DefaultCacheDir())
             .recogniser;

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "scenecheck/harness/stack.h"
 #include "scenecheck/harness/training.h"
+#include "scenecheck/perception/recognition.h"
 #include "scenecheck/sim/catalog.h"
 
 namespace {
@@ -86,6 +87,7 @@ std::string NonFiniteNumber(int argc, char** argv) {
 int main(int argc, char** argv) {
   using namespace scenecheck::cli;
   UseInstalledData();
+  scenecheck::perception::RetainFreedMemory();
   CLI::App app{"scenecheck: simulation-backed tests of robot scene interpretation"};
   app.require_subcommand(1);
   Globals globals;

@@ -174,6 +174,14 @@ struct ModelShape {
   cv::Mat colours;
 };
 
+/// Keeps freed memory in the process for reuse, once at a process's start: LINE-MOD's
+/// match allocates its response maps afresh for every region it is given, and glibc's
+/// defaults hand such blocks back to the kernel when they are freed, so that every frame
+/// faults its pages in again (a third of recognition's time on a 15-object frame).
+/// Blocks up to 32 MB come from the heap, and the heap keeps up to 256 MB free at its top.
+/// Affects every allocation of the process; a library caller decides whether to call it.
+void RetainFreedMemory();
+
 /// LINE-MOD + H-S recogniser. Immutable after training or loading; Detect is const and
 /// may be called from several threads.
 class Recogniser {

@@ -271,6 +271,7 @@ struct SplitScratch {
   std::vector<int> queue;
   std::vector<float> heights;
   std::vector<cv::Point2f> hull_in, hull_out;  ///< supports' points in xy and their hull
+  std::vector<int> column_row;                 ///< per grid column: a part's lowest row
   int next_set_id = 0;
 
   /// Resets the marks for a frame with n object points.

@@ -6,7 +6,9 @@
 //     (stripes, gores), except a pair of exactly two colours (two touching blocks);
 //  2. each piece is cut at an up-facing surface below its top when the walls above it
 //     do not continue down past it (an offset stack, a small block on a big one), or
-//     where its walls turn (one block on another of the same colour at another yaw).
+//     where its walls turn (one block on another of the same colour at another yaw), or
+//     where it ends in a bottom edge that the camera sees past (a board across two
+//     blocks: boxes and cylinders meet their support all along their foot).
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -70,6 +72,18 @@ constexpr float kStackedToleranceM = 0.004f;
 // More regions than this in one cluster: too fragmented to reason about colour.
 constexpr int kMaxRegions = 48;
 constexpr int kMaxSurfaceDepth = 6;
+// Overhangs (OverhangBottoms, OverhangHolds): the camera sees past a bottom edge where the
+// reading below it lies this much farther, or where this many rows below it have none;
+// at least this many edge points within this height of each other make a candidate, and
+// at least this many of its columns, and this share of them, see past it. Each side of
+// the cut holds at least kOverhangSideShare of the piece's points (a sliver at the foot
+// of a round body is no object under another).
+constexpr float kOverhangJumpM = 0.03f;
+constexpr int kOverhangRows = 2;
+constexpr int kOverhangMinPoints = 4;
+constexpr float kOverhangBandM = 0.01f;
+constexpr double kOverhangMinShare = 0.2;
+constexpr double kOverhangSideShare = 0.2;
 // A piece's top is its (kTopRank + 1)-th highest point.
 constexpr std::size_t kTopRank = 2;
 // Regions of one colour beside its main region, as a fraction of the main one, that are
@@ -798,6 +812,116 @@ class Splitter {
     return static_cast<double>(continued) / walls;
   }
 
+  // Heights where the piece ends in a bottom edge above its support with the camera
+  // seeing past it below (the underside of a board across two blocks, over the gap
+  // between them, or beyond the block it overhangs): the lowest points of its image
+  // columns whose next reading down belongs to no part of it and lies farther than it by
+  // more than kOverhangJumpM. A box or a cylinder meets its support all along its foot;
+  // an edge floating over a seen gap ends an object resting on another. Appends, lowest
+  // first, the lowest of each run of at least kOverhangMinPoints such heights within
+  // kOverhangBandM, less kCutToleranceM.
+  void OverhangBottoms(const PointSet& piece, int id, float bottom, float max_z,
+                       std::vector<float>* heights) const {
+    std::vector<float> z;
+    for (int i : piece) {
+      const ObjectPoint& o = objects_.points[i];
+      if (o.up_facing || o.p_W.z() - bottom < p_.min_plate_height_m ||
+          max_z - o.p_W.z() < p_.min_split_part_height_m) {
+        continue;
+      }
+      const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
+      bool past = r0 + kOverhangRows < grid_.rows;  // no reading in the rows below: past range
+      for (int r = r0 + 1; r <= r0 + kOverhangRows && r < grid_.rows; ++r) {
+        const int cell = grid_.Cell(r, c0);
+        if (!grid_.valid[cell]) continue;
+        const int j = objects_.index_of_cell[cell];
+        const float d_o = (o.p_W - grid_.camera_W).norm();
+        const float d_q = (grid_.p_W[cell] - grid_.camera_W).norm();
+        past = !(j >= 0 && s_.member[j] == id) && d_q > d_o + kOverhangJumpM;
+        break;
+      }
+      if (!past || r0 + 1 >= grid_.rows) continue;
+      // The sensor leaves the row at a silhouette unread: the edge may reach down to the
+      // next row's ray at the point's depth.
+      const Eigen::Vector3f ray = grid_.Ray(r0, c0);
+      const float depth = (o.p_W - grid_.camera_W).dot(ray) / ray.squaredNorm();
+      z.push_back(grid_.camera_W.z() + depth * grid_.Ray(r0 + 1, c0).z());
+    }
+    std::sort(z.begin(), z.end());
+    for (std::size_t a = 0; a < z.size();) {
+      std::size_t b = a;
+      while (b < z.size() && z[b] - z[a] <= kOverhangBandM) ++b;
+      if (static_cast<int>(b - a) >= kOverhangMinPoints) {
+        heights->push_back(z[a] - kCutToleranceM);
+        a = b;
+      } else {
+        ++a;
+      }
+    }
+  }
+
+  // Whether the part above height h ends there over a seen gap along a good part of its
+  // length: of the image columns whose lowest point of the part above h lies within
+  // kRimHeightM of h, and under which the column meets either the piece under h or
+  // nothing of it (no reading down the column, or one farther by kOverhangJumpM: the
+  // camera sees past), at least kOverhangMinPoints and kOverhangMinShare see past, and
+  // each side keeps kOverhangSideShare of the points. A face seen whole has only its
+  // silhouette's columns so; a board across two blocks, the stretch over the gap between
+  // them. Only columns whose lowest point is on a wall count.
+  bool OverhangHolds(const PointSet& piece, int id, float h) const {
+    std::vector<int>& lowest = s_.column_row;
+    lowest.assign(static_cast<std::size_t>(grid_.cols), -1);
+    int below_h = 0;
+    for (int i : piece) {
+      const ObjectPoint& o = objects_.points[i];
+      if (o.p_W.z() < h) {
+        ++below_h;
+        continue;
+      }
+      const int r = o.cell / grid_.cols, c = o.cell % grid_.cols;
+      lowest[c] = std::max(lowest[c], r);
+    }
+    int past = 0, down = 0;
+    for (int c = 0; c < grid_.cols; ++c) {
+      const int r0 = lowest[c];
+      if (r0 < 0) continue;
+      const int j0 = objects_.index_of_cell[grid_.Cell(r0, c)];
+      const ObjectPoint& o = objects_.points[j0];
+      if (o.p_W.z() > h + kRimHeightM) continue;
+      // Only walls tell: the part's surface just above its lowest point in the column
+      // stands upright (not the underside of a round body curving in).
+      bool wall = false;
+      for (int r = r0; r >= r0 - kColumnRows && r >= 0 && !wall; --r) {
+        const int j = objects_.index_of_cell[grid_.Cell(r, c)];
+        if (j < 0 || s_.member[j] != id) continue;
+        const ObjectPoint& q = objects_.points[j];
+        if (q.p_W.z() > o.p_W.z() + kRimHeightM) break;
+        wall = q.vertical;
+      }
+      if (!wall) continue;
+      const float d_o = (o.p_W - grid_.camera_W).norm();
+      // 1 past (farther, even a piece of it behind), 2 the piece below h, 3 something else
+      // nearer or touching.
+      int seen = 0;
+      for (int r = r0 + 1; r <= r0 + kColumnRows && r < grid_.rows && seen == 0; ++r) {
+        const int cell = grid_.Cell(r, c);
+        if (!grid_.valid[cell]) continue;
+        const int j = objects_.index_of_cell[cell];
+        const bool member = j >= 0 && s_.member[j] == id;
+        const bool farther = (grid_.p_W[cell] - grid_.camera_W).norm() > d_o + kOverhangJumpM;
+        seen = farther ? 1 : member ? 2 : 3;
+      }
+      if (seen == 0 && r0 + kColumnRows < grid_.rows) seen = 1;
+      past += seen == 1;
+      down += seen == 2;
+    }
+    const int above_h = static_cast<int>(piece.size()) - below_h;
+    const double lower_share = static_cast<double>(below_h) / static_cast<double>(piece.size());
+    return past >= kOverhangMinPoints && past >= kOverhangMinShare * (past + down) &&
+           below_h >= p_.min_part_points && above_h >= p_.min_part_points &&
+           lower_share >= kOverhangSideShare && lower_share <= 1.0 - kOverhangSideShare;
+  }
+
   // Fragments (a side face seen edge-on, cut off from its object by the cut) join the
   // largest piece of their side; pieces of similar size (two blocks on one box) stay apart.
   void JoinFragments(std::vector<PointSet>* comps) const {
@@ -863,14 +987,23 @@ class Splitter {
       begin = end;
     }
     std::sort(candidates.rbegin(), candidates.rend());
+    std::vector<float> overhangs;
+    OverhangBottoms(piece, id, bottom, max_z, &overhangs);
     std::vector<float> seams;
     WallSeams(piece, bottom, max_z, &seams);
 
+    bool cut = false;
     for (float h : candidates) {
       const double continuation = Continuation(piece, id, h);
       if (continuation < 0.0 || continuation >= p_.surface_max_continuation) continue;
       seams.assign(1, h);
+      cut = true;
       break;
+    }
+    for (std::size_t k = 0; k < overhangs.size() && !cut; ++k) {
+      if (!OverhangHolds(piece, id, overhangs[k])) continue;
+      seams.assign(1, overhangs[k]);
+      cut = true;
     }
     if (!seams.empty()) {
       const float h = seams.front();

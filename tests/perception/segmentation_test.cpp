@@ -980,6 +980,37 @@ TEST(SegmentTest, ABoxStandingJustBehindAnotherOnABaseStandsOnTheBase) {
   }
 }
 
+TEST(SegmentTest, ABoardAcrossTwoBlocksOfItsColourIsCutWhereTheCameraSeesPastItsUnderside) {
+  // A 3 cm board across two blocks, one of them of the board's colour, seen from 25 cm
+  // above the table: the board's top is hardly seen and nothing up-facing marks where it
+  // meets the block, so colour and surfaces leave board and block one piece. Under the
+  // board, between the blocks, the camera sees past it: a box's bottom edge does not
+  // float, so the board is an object of its own, resting on both.
+  TestScene scene = TableScene();
+  const Eigen::Vector3d block_size(0.046, 0.06, 0.067);
+  const BoxShape left = raycast::Box(Eigen::Vector3d(1.6, 0.07, kTableTopZ), block_size, kGreen);
+  const BoxShape right = raycast::Box(Eigen::Vector3d(1.6, -0.07, kTableTopZ), block_size, kBlue);
+  const double block_top = kTableTopZ + block_size.z();
+  const BoxShape board =
+      raycast::Box(Eigen::Vector3d(1.6, 0.0, block_top), Eigen::Vector3d(0.06, 0.20, 0.03), kGreen);
+  scene.boxes = {scene.boxes.front(), left, right, board};
+  RenderOptions noisy = StructuredLight();
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    noisy.seed = seed;
+    const SegmentResult result = Segment(raycast::Render(
+        scene, XtionIntrinsics(),
+        raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, kTableTopZ + 0.25), 8.0 * M_PI / 180.0),
+        noisy));
+    ASSERT_EQ(result.objects.size(), 3u);
+    const Detection& top = Nearest(result.objects, BoxCentre(board));
+    EXPECT_NEAR(top.box_W.bottom_z(), block_top, 0.01);
+    EXPECT_NEAR(top.box_W.size_m.z(), 0.03, 0.01);
+    const Detection& green = Nearest(result.objects, BoxCentre(left));
+    EXPECT_NEAR(green.box_W.top_z(), block_top, 0.01);
+  }
+}
+
 TEST(SegmentTest, ANoisyPlateAcrossTwoBoxesRestsOnThem) {
   // A 3 cm plate across two 5 cm boxes, 2 m from a camera 1.45 m up: the height noise
   // there is several millimetres, so the plate's lowest points lie below the boxes'

@@ -814,9 +814,9 @@ class Splitter {
 
   // Heights where the piece ends in a bottom edge above its support with the camera
   // seeing past it below (the underside of a board across two blocks, over the gap
-  // between them, or beyond the block it overhangs): the lowest points of its image
-  // columns whose next reading down belongs to no part of it and lies farther than it by
-  // more than kOverhangJumpM. A box or a cylinder meets its support all along its foot;
+  // between them, or beyond the block it overhangs): the points whose next reading down
+  // the image column lies farther than them by more than kOverhangJumpM, or that have
+  // none in kOverhangRows rows. A box or a cylinder meets its support all along its foot;
   // an edge floating over a seen gap ends an object resting on another. Appends, lowest
   // first, the lowest of each run of at least kOverhangMinPoints such heights within
   // kOverhangBandM, less kCutToleranceM.
@@ -834,10 +834,9 @@ class Splitter {
       for (int r = r0 + 1; r <= r0 + kOverhangRows && r < grid_.rows; ++r) {
         const int cell = grid_.Cell(r, c0);
         if (!grid_.valid[cell]) continue;
-        const int j = objects_.index_of_cell[cell];
         const float d_o = (o.p_W - grid_.camera_W).norm();
         const float d_q = (grid_.p_W[cell] - grid_.camera_W).norm();
-        past = !(j >= 0 && s_.member[j] == id) && d_q > d_o + kOverhangJumpM;
+        past = d_q > d_o + kOverhangJumpM;  // even a far part of the piece, seen under it
         break;
       }
       if (!past || r0 + 1 >= grid_.rows) continue;

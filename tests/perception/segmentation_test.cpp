@@ -51,6 +51,17 @@ RenderOptions StructuredLight() {
   return o;
 }
 
+// The scene segmented as a structured-light camera (noise of `seed`) sees it from height_m
+// above the origin, looking along +x and pitched down by pitch_deg.
+SegmentResult SegmentNoisy(const TestScene& scene, double height_m, double pitch_deg,
+                           unsigned seed) {
+  RenderOptions noisy = StructuredLight();
+  noisy.seed = seed;
+  return Segment(raycast::Render(
+      scene, XtionIntrinsics(),
+      raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, height_m), pitch_deg * M_PI / 180.0), noisy));
+}
+
 // The detection whose box centre is nearest to p_W.
 const Detection& Nearest(const std::vector<Detection>& objects, const Eigen::Vector3d& p_W) {
   const Detection* best = &objects.front();
@@ -965,14 +976,10 @@ TEST(SegmentTest, ABoxStandingJustBehindAnotherOnABaseStandsOnTheBase) {
   const BoxShape tall = raycast::Box(Eigen::Vector3d(1.2515, 0.0, base_top),
                                      Eigen::Vector3d(0.055, 0.16, 0.20), kBlue);
   scene.boxes = {scene.boxes.front(), base, front, tall};
-  RenderOptions noisy = StructuredLight();
   for (unsigned seed = 1; seed <= 3; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    noisy.seed = seed;
     // From 1.45 m up, as a camera above a tabletop looks down at it: the tops are seen.
-    const SegmentResult result = Segment(raycast::Render(
-        scene, XtionIntrinsics(),
-        raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, 1.45), 30.0 * M_PI / 180.0), noisy));
+    const SegmentResult result = SegmentNoisy(scene, 1.45, 30.0, seed);
     ASSERT_EQ(result.objects.size(), 3u);
     const Detection& d = Nearest(result.objects, BoxCentre(tall));
     EXPECT_NEAR(d.box_W.bottom_z(), base_top, 0.008);
@@ -994,14 +1001,9 @@ TEST(SegmentTest, ABoardAcrossTwoBlocksOfItsColourIsCutWhereTheCameraSeesPastIts
   const BoxShape board =
       raycast::Box(Eigen::Vector3d(1.6, 0.0, block_top), Eigen::Vector3d(0.06, 0.20, 0.03), kGreen);
   scene.boxes = {scene.boxes.front(), left, right, board};
-  RenderOptions noisy = StructuredLight();
   for (unsigned seed = 1; seed <= 3; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    noisy.seed = seed;
-    const SegmentResult result = Segment(raycast::Render(
-        scene, XtionIntrinsics(),
-        raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, kTableTopZ + 0.25), 8.0 * M_PI / 180.0),
-        noisy));
+    const SegmentResult result = SegmentNoisy(scene, kTableTopZ + 0.25, 8.0, seed);
     ASSERT_EQ(result.objects.size(), 3u);
     const Detection& top = Nearest(result.objects, BoxCentre(board));
     EXPECT_NEAR(top.box_W.bottom_z(), block_top, 0.01);
@@ -1023,14 +1025,9 @@ TEST(SegmentTest, ANoisyPlateAcrossTwoBoxesRestsOnThem) {
   BoxShape plate = Cube(1.90, 0.0, kTableTopZ + 0.0485, kGreen);
   plate.size_m = Eigen::Vector3d(0.06, 0.13, 0.03);
   scene.boxes = {scene.boxes.front(), near, far, plate};
-  RenderOptions noisy = StructuredLight();
   for (unsigned seed = 1; seed <= 5; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    noisy.seed = seed;
-    const RgbdFrame frame = raycast::Render(
-        scene, XtionIntrinsics(),
-        raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, 1.45), 20.0 * M_PI / 180.0), noisy);
-    const SegmentResult result = Segment(frame);
+    const SegmentResult result = SegmentNoisy(scene, 1.45, 20.0, seed);
     ASSERT_EQ(result.objects.size(), 3u);
     const Detection& top = Nearest(result.objects, BoxCentre(plate));
     EXPECT_NEAR(top.box_W.bottom_z(), kTableTopZ + 0.0485, 0.008);

@@ -812,14 +812,31 @@ class Splitter {
     return static_cast<double>(continued) / walls;
   }
 
+  // What the camera sees under point o (grid cell r0, c) down its image column: the
+  // first reading within `rows` rows farther than o by more than kOverhangJumpM, even of
+  // a far part of the piece seen under it, or no reading in all of them (beyond the
+  // sensor's range), is past it; else that reading is the piece `id` or something else,
+  // nearer or touching. kUnknown where the rows run out of the image.
+  enum class Below { kPast, kPiece, kOther, kUnknown };
+  Below Under(const ObjectPoint& o, int r0, int c, int id, int rows) const {
+    const float d_o = (o.p_W - grid_.camera_W).norm();
+    for (int r = r0 + 1; r <= r0 + rows && r < grid_.rows; ++r) {
+      const int cell = grid_.Cell(r, c);
+      if (!grid_.valid[cell]) continue;
+      if ((grid_.p_W[cell] - grid_.camera_W).norm() > d_o + kOverhangJumpM) return Below::kPast;
+      const int j = objects_.index_of_cell[cell];
+      return j >= 0 && s_.member[j] == id ? Below::kPiece : Below::kOther;
+    }
+    return r0 + rows < grid_.rows ? Below::kPast : Below::kUnknown;
+  }
+
   // Heights where the piece ends in a bottom edge above its support with the camera
   // seeing past it below (the underside of a board across two blocks, over the gap
-  // between them, or beyond the block it overhangs): the points whose next reading down
-  // the image column lies farther than them by more than kOverhangJumpM, or that have
-  // none in kOverhangRows rows. A box or a cylinder meets its support all along its foot;
-  // an edge floating over a seen gap ends an object resting on another. Appends, lowest
-  // first, the lowest of each run of at least kOverhangMinPoints such heights within
-  // kOverhangBandM, less kCutToleranceM.
+  // between them, or beyond the block it overhangs): the points under which the camera
+  // sees past within kOverhangRows rows (Under). A box or a cylinder meets its support
+  // all along its foot; an edge floating over a seen gap ends an object resting on
+  // another. Appends, lowest first, the lowest of each run of at least kOverhangMinPoints
+  // such heights within kOverhangBandM, less kCutToleranceM.
   void OverhangBottoms(const PointSet& piece, int id, float bottom, float max_z,
                        std::vector<float>* heights) const {
     std::vector<float> z;
@@ -830,16 +847,7 @@ class Splitter {
         continue;
       }
       const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
-      bool past = r0 + kOverhangRows < grid_.rows;  // no reading in the rows below: past range
-      for (int r = r0 + 1; r <= r0 + kOverhangRows && r < grid_.rows; ++r) {
-        const int cell = grid_.Cell(r, c0);
-        if (!grid_.valid[cell]) continue;
-        const float d_o = (o.p_W - grid_.camera_W).norm();
-        const float d_q = (grid_.p_W[cell] - grid_.camera_W).norm();
-        past = d_q > d_o + kOverhangJumpM;  // even a far part of the piece, seen under it
-        break;
-      }
-      if (!past || r0 + 1 >= grid_.rows) continue;
+      if (r0 + 1 >= grid_.rows || Under(o, r0, c0, id, kOverhangRows) != Below::kPast) continue;
       // The sensor leaves the row at a silhouette unread: the edge may reach down to the
       // next row's ray at the point's depth.
       const Eigen::Vector3f ray = grid_.Ray(r0, c0);
@@ -862,11 +870,10 @@ class Splitter {
   // Whether the part above height h ends there over a seen gap along a good part of its
   // length: of the image columns whose lowest point of the part above h lies within
   // kRimHeightM of h, and under which the column meets either the piece under h or
-  // nothing of it (no reading down the column, or one farther by kOverhangJumpM: the
-  // camera sees past), at least kOverhangMinPoints and kOverhangMinShare see past, and
-  // each side keeps kOverhangSideShare of the points. A face seen whole has only its
-  // silhouette's columns so; a board across two blocks, the stretch over the gap between
-  // them. Only columns whose lowest point is on a wall count.
+  // nothing of it (the camera sees past, Under), at least kOverhangMinPoints and
+  // kOverhangMinShare see past, and each side keeps kOverhangSideShare of the points. A
+  // face seen whole has only its silhouette's columns so; a board across two blocks, the
+  // stretch over the gap between them. Only columns whose lowest point is on a wall count.
   bool OverhangHolds(const PointSet& piece, int id, float h) const {
     std::vector<int>& lowest = s_.column_row;
     lowest.assign(static_cast<std::size_t>(grid_.cols), -1);
@@ -898,21 +905,9 @@ class Splitter {
         wall = q.vertical;
       }
       if (!wall) continue;
-      const float d_o = (o.p_W - grid_.camera_W).norm();
-      // 1 past (farther, even a piece of it behind), 2 the piece below h, 3 something else
-      // nearer or touching.
-      int seen = 0;
-      for (int r = r0 + 1; r <= r0 + kColumnRows && r < grid_.rows && seen == 0; ++r) {
-        const int cell = grid_.Cell(r, c);
-        if (!grid_.valid[cell]) continue;
-        const int j = objects_.index_of_cell[cell];
-        const bool member = j >= 0 && s_.member[j] == id;
-        const bool farther = (grid_.p_W[cell] - grid_.camera_W).norm() > d_o + kOverhangJumpM;
-        seen = farther ? 1 : member ? 2 : 3;
-      }
-      if (seen == 0 && r0 + kColumnRows < grid_.rows) seen = 1;
-      past += seen == 1;
-      down += seen == 2;
+      const Below seen = Under(o, r0, c, id, kColumnRows);
+      past += seen == Below::kPast;
+      down += seen == Below::kPiece;
     }
     const int above_h = static_cast<int>(piece.size()) - below_h;
     const double lower_share = static_cast<double>(below_h) / static_cast<double>(piece.size());

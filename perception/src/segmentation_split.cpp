@@ -690,7 +690,12 @@ class Splitter {
           walls.begin());
     };
     // Mean direction (times four) of a band, if its walls agree, and the standard error
-    // of a quarter of it (the direction itself): circular spread over sqrt(n).
+    // of a quarter of it (the direction itself): circular spread over sqrt(n / 2). A
+    // wall's direction comes from the step between its point and one a few cells along
+    // the row, so each reading enters the directions of the cells a few cells to either
+    // side as well: neighbouring directions share their errors, and n of them tell about
+    // as much as n / 2 independent ones (a single box's walls, hidden low in the middle
+    // by a nearer box, turned 6 deg at 5.4 standard errors counted as independent).
     auto band = [&](float z0, float z1, double* angle, double* error,
                     double agreement = kSeamAgreement) {
       const std::size_t a = index(z0), b = index(z1);
@@ -700,7 +705,7 @@ class Splitter {
       const double resultant = std::hypot(c, s) / n;
       if (resultant < agreement) return false;
       *angle = std::atan2(s, c);
-      *error = 0.25 * std::sqrt(-2.0 * std::log(resultant)) / std::sqrt(n);
+      *error = 0.25 * std::sqrt(-2.0 * std::log(resultant)) / std::sqrt(0.5 * n);
       return true;
     };
     const float part = static_cast<float>(p_.min_split_part_height_m);

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -1198,4 +1199,54 @@ TEST(SegmentParamsTest, InvalidFieldsThrowNamingTheField) {
 }
 
 }  // namespace
+// The scene as a structured-light camera sees it from height_m above the origin, pitched
+// down by pitch_deg, whose depth errors are correlated along each row over `window`
+// pixels (the sensor matches its pattern in a window): the sum of `window` Gaussians
+// over sqrt(window), each pixel's sigma as StructuredLight's.
+RgbdFrame RenderCorrelatedNoise(const TestScene& scene, double height_m, double pitch_deg,
+                                int window, unsigned seed) {
+  const RgbdFrame exact = raycast::Render(
+      scene, XtionIntrinsics(),
+      raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, height_m), pitch_deg * M_PI / 180.0));
+  cv::Mat depth = exact.depth().clone();
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  std::vector<double> white(static_cast<std::size_t>(depth.cols + window));
+  for (int v = 0; v < depth.rows; ++v) {
+    for (double& x : white) x = unit(rng);
+    for (int u = 0; u < depth.cols; ++u) {
+      float& z = depth.at<float>(v, u);
+      if (!(z > 0.0f)) continue;
+      double sum = 0.0;
+      for (int k = 0; k < window; ++k) sum += white[static_cast<std::size_t>(u + k)];
+      z += static_cast<float>(StructuredLight().depth_sigma_per_m2 * z * z * sum /
+                              std::sqrt(static_cast<double>(window)));
+    }
+  }
+  return RgbdFrame(exact.rgb(), depth, exact.K(), exact.X_WC(), 0.0, 0);
+}
+
+TEST(SegmentTest, ATallBoxBehindANearerOneStaysWholeUnderCorrelatedNoise) {
+  // A 24 cm box whose lower middle a nearer box hides, seen from 80 cm above the table
+  // with depth errors correlated along rows: the few walls seen low beside the nearer box
+  // turn by chance a few degrees against those above. Counted as independent, their
+  // directions made that a seam (a box on a box of its colour at another yaw).
+  TestScene scene = TableScene();
+  BoxShape tall = raycast::Box(Eigen::Vector3d(1.15, 0.0, kTableTopZ),
+                               Eigen::Vector3d(0.065, 0.15, 0.24), kRed);
+  tall.yaw_rad = 0.3;
+  const BoxShape front = raycast::Box(Eigen::Vector3d(1.05, 0.0, kTableTopZ),
+                                      Eigen::Vector3d(0.07, 0.07, 0.15), kYellow);
+  scene.boxes = {scene.boxes.front(), tall, front};
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const SegmentResult result =
+        Segment(RenderCorrelatedNoise(scene, kTableTopZ + 0.8, 35.0, 9, seed));
+    ASSERT_EQ(result.objects.size(), 2u);
+    const Detection& rear = Nearest(result.objects, BoxCentre(tall));
+    EXPECT_NEAR(rear.box_W.top_z(), kTableTopZ + 0.24, 0.01);
+    EXPECT_NEAR(rear.box_W.bottom_z(), kTableTopZ, 0.01);
+  }
+}
+
 }  // namespace scenecheck::perception

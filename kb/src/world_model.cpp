@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -238,9 +239,10 @@ bool UsesModelExtent(const ObjectBelief& belief, const WorldModelParams& params)
 // divides by c^t; when c^{t-1} = 1 eq. 2 leaves c^t = 1 and the
 // result would not be a weighted mean (it would drift away from every input). Dividing
 // by c^{t-1} + sum_j w_j f_ij c_ij, the sum of the weights, keeps it a weighted mean and
-// equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way;
-// a segment whose footprint depth was guessed weighs less in the footprint
-// (completed_footprint_weight), in full in z and height.
+// equals c^t whenever the confidence is not clamped. Size and yaw are fused the same way,
+// the height as its bottom and top; a segment whose footprint depth was guessed weighs
+// less in the footprint (completed_footprint_weight), one whose bottom was guessed less
+// in the bottom once a segment saw the object's foot (guessed_bottom_weight).
 template <typename BoxOf>
 void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
              const std::vector<Detection>& detections, const WorldModelParams& params,
@@ -254,6 +256,12 @@ void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
   }
   const bool first_seen = seen && !belief.footprint_seen;
   belief.footprint_seen = belief.footprint_seen || seen;
+  // Only a segment sees a foot (a recognised model's bottom is placed from its top). As
+  // for footprints, the guesses fused before the first seen foot weigh as later ones.
+  const int seg = h.detection[static_cast<int>(Source::kSegmentation)];
+  const bool bottom_seen = seg >= 0 && !detections[seg].bottom_guessed;
+  const bool first_bottom_seen = bottom_seen && !belief.bottom_seen;
+  belief.bottom_seen = belief.bottom_seen || bottom_seen;
   double ref_yaw = belief.box_W.yaw_rad;
   if (!(c_prev > 0.0) || first_seen) {
     double heaviest = -1.0;
@@ -272,6 +280,8 @@ void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
   const Eigen::Vector3d w_prev(w_prev_xy, w_prev_xy, c_prev);
   Eigen::Vector3d center = w_prev.cwiseProduct(prev.center_W);
   Eigen::Vector3d size = w_prev.cwiseProduct(prev.size_m);
+  double w_bottom = first_bottom_seen ? params.guessed_bottom_weight * c_prev : c_prev;
+  double bottom = w_bottom * prev.bottom_z(), top = c_prev * prev.top_z(), w_top = c_prev;
   // Yaw has a quarter-turn symmetry (a box turned by 90 deg is the same box), so its mean
   // is the circular mean of 4 yaw: a view whose fit came out 45 deg off (a corner, a
   // sliver) cancels against the others instead of pulling the mean halfway to it.
@@ -288,10 +298,21 @@ void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
     size += w.cwiseProduct(b.size_m);
     yaw4 += w_xy * Eigen::Vector2d(std::cos(4.0 * b.yaw_rad), std::sin(4.0 * b.yaw_rad));
     denom += w;
+    const bool foot_guessed = detections[h.detection[j]].bottom_guessed && belief.bottom_seen;
+    const double w_b = foot_guessed ? params.guessed_bottom_weight * h.weight[j] : h.weight[j];
+    bottom += w_b * b.bottom_z();
+    w_bottom += w_b;
+    top += h.weight[j] * b.top_z();
+    w_top += h.weight[j];
   }
   OrientedBox fused;
   fused.center_W = center.cwiseQuotient(denom);
   fused.size_m = size.cwiseQuotient(denom);
+  if (w_bottom > 0.0 && w_top > 0.0 && top / w_top > bottom / w_bottom) {
+    const double z0 = bottom / w_bottom, z1 = top / w_top;
+    fused.center_W.z() = 0.5 * (z0 + z1);
+    fused.size_m.z() = z1 - z0;
+  }
   // The mean's turn nearest the reference, which the sides were aligned to; no mean when
   // the views cancel out exactly.
   fused.yaw_rad = prev.yaw_rad;
@@ -330,6 +351,7 @@ void FuseTypes(ObjectBelief& belief, const Hypothesis& h, const std::vector<Dete
 void Fuse(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
           const WorldModelParams& params, const View& view, int frame) {
   const double c_prev = belief.confidence;
+  ++belief.alone_frames;
   const bool modelled = UsesModelExtent(belief, params);
   const int seg = h.detection[static_cast<int>(Source::kSegmentation)];
   auto box_of = [&](int j) {
@@ -394,6 +416,7 @@ void WorldModelParams::Validate() const {
   RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
   RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
   RequireIn("completed_footprint_weight", completed_footprint_weight, 0.0, 1.0);
+  RequireIn("guessed_bottom_weight", guessed_bottom_weight, 0.0, 1.0);
   RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);
   RequireIn("duplicate_min_iou", duplicate_min_iou, 1e-6, 1.0);
   RequireIn("duplicate_min_shared", duplicate_min_shared, 1e-6, 1.0);
@@ -621,6 +644,107 @@ bool KeptByTop(const ObjectBelief& bottom, const std::vector<ObjectBelief>& all,
     }
   }
   return false;
+}
+
+// Eq. 2 (seen case) alone: the object was seen, but in a detection that took in another
+// object too, which says nothing of its own box or type.
+void ConfirmSeen(ObjectBelief& belief, const Hypothesis& h, int frame) {
+  if (belief.confidence < 1.0)
+    belief.confidence = std::min(1.0, belief.confidence + h.total_weight);
+  belief.last_seen_frame = frame;
+}
+
+// Whether the box bounding beliefs o and others (along the axes of `box`) holds `share` of
+// box's volume.
+bool Fills(const std::vector<ObjectBelief>& all, std::size_t o,
+           const std::vector<std::size_t>& others, const OrientedBox& box, double share) {
+  const Eigen::Vector2d ax(std::cos(box.yaw_rad), std::sin(box.yaw_rad));
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  auto extend = [&](const ObjectBelief& b) {
+    for (const Eigen::Vector3d& c : b.box_W.Corners()) {
+      const Eigen::Vector3d q(ax.dot(c.head<2>()), ay.dot(c.head<2>()), c.z());
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  };
+  extend(all[o]);
+  for (std::size_t b : others) extend(all[b]);
+  const Eigen::Vector3d mid = 0.5 * (lo + hi);
+  OrientedBox bound;
+  bound.center_W = Eigen::Vector3d(mid.x() * ax.x() + mid.y() * ay.x(),
+                                   mid.x() * ax.y() + mid.y() * ay.y(), mid.z());
+  bound.size_m = hi - lo;
+  bound.yaw_rad = box.yaw_rad;
+  return IntersectionVolume(box, bound) >= share * box.size_m.prod();
+}
+
+// How a frame's hypothesis is fused into an object.
+enum class Joined : std::uint8_t {
+  kNo,     // as any hypothesis
+  kOwner,  // its segment took in other beliefs too: all but the segment (Fuse), or seen
+  kOther,  // the segment of another object's hypothesis took it in: seen (ConfirmSeen)
+};
+
+// One segment that takes in several beliefs: it holds associate_min_inside of the volume
+// of the object o whose hypothesis it is in, and of one or more other beliefs', which
+// have no hypothesis of their own this frame and are not views of o (they share less
+// than that). Segmentation joins what touches when it sees no boundary (a board across a
+// support of its print, where little of the board's underside shows), and splits it when
+// it does, frame by frame. The segment is all of them when a recognised one among them
+// has a model the segment does not fit, or when each has been seen alone in more frames
+// than joined: each is confirmed, and the segment moves no box. Otherwise it is fused
+// into o as any detection, and the others decay or are found pieces of o.
+// *hyp_of_object gets the others' hypothesis.
+std::vector<Joined> JoinedDetections(std::vector<ObjectBelief>* objects,
+                                     const std::vector<Detection>& dets,
+                                     const std::vector<Hypothesis>& hyps,
+                                     const WorldModelParams& params,
+                                     std::vector<int>* hyp_of_object) {
+  std::vector<ObjectBelief>& all = *objects;
+  std::vector<Joined> joined(all.size(), Joined::kNo);
+  const int seg = static_cast<int>(Source::kSegmentation);
+  auto inside = [&](const OrientedBox& part, const OrientedBox& whole) {
+    return IntersectionVolume(part, whole) >= params.associate_min_inside * part.size_m.prod();
+  };
+  std::vector<std::size_t> others;
+  for (std::size_t o = 0; o < all.size(); ++o) {
+    const int h = (*hyp_of_object)[o];
+    if (h < 0 || joined[o] != Joined::kNo || all[o].held || hyps[h].detection[seg] < 0) continue;
+    const OrientedBox& box = dets[hyps[h].detection[seg]].box_W;
+    if (!inside(all[o].box_W, box)) continue;
+    // A recognised object has its model's size: a segment it does not fit is more than it.
+    auto more_than = [&](const ObjectBelief& x) {
+      return UsesModelExtent(x, params) && !FitsModel(box, x.box_W, params.model_fit_margin_m);
+    };
+    bool several = more_than(all[o]);
+    bool seen_apart = all[o].alone_frames > all[o].joined_frames;
+    others.clear();
+    for (std::size_t b = 0; b < all.size(); ++b) {
+      if (b == o || (*hyp_of_object)[b] >= 0 || all[b].held || !inside(all[b].box_W, box)) continue;
+      const double smaller = std::min(all[o].box_W.size_m.prod(), all[b].box_W.size_m.prod());
+      if (IntersectionVolume(all[o].box_W, all[b].box_W) >= params.associate_min_inside * smaller) {
+        continue;
+      }
+      others.push_back(b);
+      seen_apart = seen_apart && all[b].alone_frames > all[b].joined_frames;
+      several = several || more_than(all[b]);
+    }
+    if (others.empty()) continue;
+    ++all[o].joined_frames;
+    for (std::size_t b : others) ++all[b].joined_frames;
+    // Seen apart, they are what the segment holds only when they fill it: a segment
+    // larger than the box bounding them is a fuller view (a box whose top alone was seen).
+    seen_apart = seen_apart && Fills(all, o, others, box, params.associate_min_inside);
+    if (!seen_apart && !several) continue;
+    joined[o] = Joined::kOwner;
+    for (std::size_t b : others) {
+      joined[b] = Joined::kOther;
+      (*hyp_of_object)[b] = h;
+    }
+  }
+  return joined;
 }
 
 void DecayUnseen(std::vector<ObjectBelief>* objects, const View& view,
@@ -912,12 +1036,26 @@ void WorldModel::Update(const Observation& obs) {
   FollowGripper(obs.gripper);
   const std::vector<Hypothesis> hyps =
       MakeHypotheses(obs.detections, GroupDetections(obs.detections, params_), obs.view, params_);
-  const std::vector<int> hyp_of_object = AssignHypotheses(objects_, obs.detections, hyps, params_);
+  std::vector<int> hyp_of_object = AssignHypotheses(objects_, obs.detections, hyps, params_);
+  const std::vector<Joined> joined =
+      JoinedDetections(&objects_, obs.detections, hyps, params_, &hyp_of_object);
   std::vector<bool> assigned(hyps.size(), false);
   for (std::size_t o = 0; o < objects_.size(); ++o) {
-    if (hyp_of_object[o] >= 0) {
-      Fuse(objects_[o], hyps[hyp_of_object[o]], obs.detections, params_, obs.view, obs.frame);
-      assigned[hyp_of_object[o]] = true;
+    const int h = hyp_of_object[o];
+    if (h >= 0) {
+      Hypothesis without_segment = hyps[h];
+      const int seg = static_cast<int>(Source::kSegmentation);
+      without_segment.total_weight -= without_segment.weight[seg];
+      without_segment.weight[seg] = 0.0;
+      without_segment.detection[seg] = -1;
+      if (joined[o] == Joined::kOther ||
+          (joined[o] == Joined::kOwner && !(without_segment.total_weight > 0.0))) {
+        ConfirmSeen(objects_[o], hyps[h], obs.frame);
+      } else {
+        Fuse(objects_[o], joined[o] == Joined::kOwner ? without_segment : hyps[h], obs.detections,
+             params_, obs.view, obs.frame);
+      }
+      assigned[h] = true;
     }
     // The gripper's kinematics place a held object; detections refine only its extent.
     if (objects_[o].held) objects_[o].box_W.center_W = obs.gripper.p_W;

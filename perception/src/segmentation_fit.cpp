@@ -57,6 +57,8 @@ constexpr float kRestXyM = 0.02f;
 constexpr double kWeightPastHullM = 0.01;
 // A foot (kLowBandM) over another part's extent lies within this of it (BehindNotOn).
 constexpr float kOverExtentM = 0.01f;
+// A part of fewer points holds nothing up: three points span the least surface there is.
+constexpr std::size_t kMinSupportPoints = 3;
 // At least this many of a foot's wall points inside another part's extent stand on it
 // (FootInside).
 constexpr int kFootWallMinPoints = 5;
@@ -201,12 +203,14 @@ class Fitter {
     if (part.weak && part.on.empty()) return std::nullopt;
     if (OnAnotherPlane(part)) return std::nullopt;
     float bottom;
+    bool bottom_guessed = false;
     if (part.on_plane) {
       bottom = part.plane_z;
     } else if (part.rests) {
       bottom = part.rest_z;
     } else if (part.bottom_hidden && part.plane_z < part.min_z) {
       bottom = part.plane_z;
+      bottom_guessed = true;
     } else {
       return std::nullopt;  // floating: neither on a plane nor on another part
     }
@@ -265,6 +269,7 @@ class Fitter {
     det.num_points = static_cast<int>(part.members->size());
     det.chroma_spread = part.chroma.Spread();
     det.depth_completed = completed;
+    det.bottom_guessed = bottom_guessed;
     // No top face seen, and cut at a side by something nearer: it may go on behind that.
     det.top_hidden = !part.has_top_patch && SideOccluded(*part.members, grid_, objects_);
     det.round = round;
@@ -421,7 +426,11 @@ class Fitter {
       candidates.clear();
       for (int l = 0; l < n; ++l) {
         const Part& low = (*parts)[l];
-        if (l == u || low.weak != on_weak || !CanRestOn(up, low)) continue;
+        // A support shows a surface: a point or two of noise spans none (kMinSupportPoints).
+        if (l == u || low.weak != on_weak || low.members->size() < kMinSupportPoints ||
+            !CanRestOn(up, low)) {
+          continue;
+        }
         if (up.on_plane && !NearerTopThanPlane(up, low)) continue;
         // When l's top is not seen, or only a sliver of it at its front edge (a top at a
         // grazing angle that the sensor does not read), l may reach back from its
@@ -533,17 +542,19 @@ class Fitter {
   }
 
   // Whether u, whose lowest points are level with l's seen top, stands behind l rather
-  // than on it: none of u's lowest points lies over l's extent (a part resting on
-  // another touches its top, and some of its foot is seen there, however it overhangs),
-  // and what lies just under them in the image is nearer (l hides u's foot). A pin
-  // behind a box shows only its upper half, whose lowest points are at the box's top.
+  // than on it: none of u's lowest points lies over l (within kOverExtentM of the convex
+  // hull of its points in xy: a part resting on another touches its top, and some of its
+  // foot is seen there, however it overhangs), and what lies just under them in the image
+  // is nearer (l hides u's foot). A pin behind a box shows only its upper half, whose
+  // lowest points are at the box's top; behind a box's corner they lie within the box's
+  // axis-aligned extent, not over the box.
   bool BehindNotOn(const Part& up, const Part& low) const {
+    if (!Hull({&low})) return false;
     for (int i : *up.members) {
       const ObjectPoint& o = objects_.points[i];
       if (o.p_W.z() > up.min_z + kLowBandM) continue;
-      const Eigen::Vector2f q = o.p_W.head<2>();
-      if ((q.array() >= low.xy_min.array() - kOverExtentM).all() &&
-          (q.array() <= low.xy_max.array() + kOverExtentM).all()) {
+      const cv::Point2f q(o.p_W.x(), o.p_W.y());
+      if (cv::pointPolygonTest(s_.hull_out, q, /*measureDist=*/true) >= -kOverExtentM) {
         return false;
       }
     }

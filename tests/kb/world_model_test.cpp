@@ -453,6 +453,98 @@ TEST(WorldModelLocation, AGuessBesideTheFirstSeenFootprintWeighsAsAGuess) {
   }
 }
 
+// A board resting on a block, seen resting in six frames; in the seventh segmentation
+// misses its underside and takes its bottom down to the table (a guess). At
+// guessed_bottom_weight 0.1 the bottom barely moves; at 1 (a plain mean) the board
+// reaches down through the block it rests on.
+TEST(WorldModelLocation, AGuessedBottomBarelyMovesASeenOne) {
+  OrientedBox board = Box(1.0, 0.0, 0.095);
+  board.size_m = Eigen::Vector3d(0.06, 0.12, 0.03);
+  OrientedBox grown = board;
+  grown.center_W.z() = 0.055;
+  grown.size_m.z() = 0.11;
+  Detection guess = Segment(grown);
+  guess.bottom_guessed = true;
+  for (const double weight : {0.1, 1.0}) {
+    WorldModelParams params;
+    params.guessed_bottom_weight = weight;
+    WorldModel kb(params);
+    for (int f = 0; f < 6; ++f) kb.Update(Frame(f, {Segment(board)}));
+    kb.Update(Frame(6, {guess}));
+    ASSERT_EQ(kb.objects().size(), 1u);
+    const OrientedBox& b = kb.objects()[0].box_W;
+    EXPECT_NEAR(b.top_z(), 0.11, 1e-9);
+    if (weight < 1.0) {
+      EXPECT_NEAR(b.bottom_z(), 0.08, 0.01) << weight;
+    } else {
+      EXPECT_LT(b.bottom_z(), 0.065) << weight;
+    }
+  }
+}
+
+// Bottoms that are all guesses are fused in full, as footprints are: two guessed boxes
+// 10 cm tall, 2 cm apart in height, fuse to one 10 cm tall between them (a guess taken
+// at guessed_bottom_weight would lag the top).
+TEST(WorldModelLocation, GuessedBottomsAloneAreFusedInFull) {
+  OrientedBox low = Box(1.0, 0.0, 0.05);
+  low.size_m.z() = 0.10;
+  OrientedBox high = low;
+  high.center_W.z() = 0.07;
+  Detection a = Segment(low), b = Segment(high);
+  a.bottom_guessed = b.bottom_guessed = true;
+  WorldModel kb;
+  kb.Update(Frame(0, {a}));
+  kb.Update(Frame(1, {b}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  const OrientedBox& fused = kb.objects()[0].box_W;
+  EXPECT_NEAR(fused.size_m.z(), 0.10, 1e-9);
+  EXPECT_GT(fused.bottom_z(), 0.005);
+  EXPECT_LT(fused.bottom_z(), 0.015);
+}
+
+// A board on a block, seen as two objects in most frames; now and then segmentation
+// takes the two as one segment (it saw no boundary between them). While each has been
+// seen alone more often than joined, the joined segment is the two of them: both stay,
+// their boxes unmoved. Once the joined reading is the commoner one it is one object.
+OrientedBox SupportBlock() {
+  OrientedBox b = Box(1.0, 0.0, 0.04);
+  b.size_m = Eigen::Vector3d(0.06, 0.06, 0.08);
+  return b;
+}
+OrientedBox BoardOnIt() {
+  OrientedBox b = Box(1.0, 0.03, 0.095);
+  b.size_m = Eigen::Vector3d(0.06, 0.12, 0.03);
+  return b;
+}
+OrientedBox BlockAndBoard() {
+  OrientedBox b = Box(1.0, 0.03, 0.055);
+  b.size_m = Eigen::Vector3d(0.06, 0.12, 0.11);
+  return b;
+}
+
+TEST(WorldModelLocation, AnOccasionalJoinedSegmentIsTheTwoObjectsSeenApart) {
+  WorldModel kb;
+  for (int f = 0; f < 4; ++f) kb.Update(Frame(f, {Segment(SupportBlock()), Segment(BoardOnIt())}));
+  kb.Update(Frame(4, {Segment(BlockAndBoard())}));
+  kb.Update(Frame(5, {Segment(SupportBlock()), Segment(BoardOnIt())}));
+  kb.Update(Frame(6, {Segment(BlockAndBoard())}));
+  ASSERT_EQ(kb.objects().size(), 2u);
+  for (const ObjectBelief& o : kb.objects()) {
+    EXPECT_DOUBLE_EQ(o.confidence, 1.0);
+    const OrientedBox want = o.box_W.size_m.z() > 0.05 ? SupportBlock() : BoardOnIt();
+    EXPECT_LT((o.box_W.center_W - want.center_W).norm(), 1e-9);
+    EXPECT_LT((o.box_W.size_m - want.size_m).norm(), 1e-9);
+  }
+}
+
+TEST(WorldModelLocation, AJoinedSegmentSeenMoreOftenThanTheTwoPartsIsOneObject) {
+  WorldModel kb;
+  kb.Update(Frame(0, {Segment(SupportBlock()), Segment(BoardOnIt())}));
+  for (int f = 1; f < 12; ++f) kb.Update(Frame(f, {Segment(BlockAndBoard())}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_NEAR(kb.objects()[0].box_W.size_m.z(), 0.11, 0.01);
+}
+
 TEST(WorldModelLocation, ARecognisedObjectTakesItsModelsExtent) {
   WorldModel kb;
   OrientedBox model = Box(1.5, 0.0, 0.05);

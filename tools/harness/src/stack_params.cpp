@@ -162,6 +162,7 @@ const std::vector<Field<kb::WorldModelParams>>& KbFields() {
       {"plane_merge_m", &kb::WorldModelParams::plane_merge_m},
       {"complete_min_deficit_m", &kb::WorldModelParams::complete_min_deficit_m},
       {"completed_footprint_weight", &kb::WorldModelParams::completed_footprint_weight},
+      {"guessed_bottom_weight", &kb::WorldModelParams::guessed_bottom_weight},
       {"use_model_extent", &kb::WorldModelParams::use_model_extent},
   };
   return fields;

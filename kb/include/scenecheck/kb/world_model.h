@@ -99,6 +99,13 @@ struct WorldModelParams {
   /// comes, the guesses fused until then weigh this fraction against it, and so do those
   /// of its own frame.
   double completed_footprint_weight = 0.1;
+  /// The same for the bottom of a segment whose foot segmentation did not see and took
+  /// down to the support plane (Detection::bottom_guessed), once a segment of the object
+  /// saw its foot (the top, and a recognised model's bottom, count in full), in [0, 1]: a
+  /// board seen resting on two supports is not grown down through them in the frames
+  /// where the supports under it looked like what hides its foot. A foot seen is a
+  /// measurement and a guess is not, however many frames made it.
+  double guessed_bottom_weight = 0.1;
   bool use_model_extent = true;  ///< false: boxes are the fused detections' extents only
   RelationParams relations;      ///< eq. 7 uses on() of the previous state
 
@@ -151,6 +158,14 @@ struct ObjectBelief {
   /// A detection whose footprint was seen whole (not Detection::depth_completed) has been
   /// fused into box_W: guessed footprints weigh completed_footprint_weight.
   bool footprint_seen = false;
+  /// A segment whose foot was seen (not Detection::bottom_guessed) has been fused into
+  /// box_W: guessed bottoms weigh guessed_bottom_weight.
+  bool bottom_seen = false;
+  /// Frames in which a detection of its own was fused into it, and frames in which one
+  /// detection took in both it and another belief (JoinedDetections): the reading seen
+  /// more often decides whether such a detection is the two of them or one object.
+  int alone_frames = 0;
+  int joined_frames = 0;
 };
 
 /// Eq. 3 (Fig. 5): expectation in [0, 1] that an object centred at p_W is detected from

@@ -73,6 +73,9 @@ struct Detection {
   /// Segmentation did not see how deep the object is (its top hidden, only its front in
   /// view) and took it as deep as it is wide: the footprint (x, y) is partly a guess.
   bool depth_completed = false;
+  /// Segmentation did not see the object's foot (something nearer hides it) and took its
+  /// bottom down to the support plane under it: the bottom is a guess.
+  bool bottom_guessed = false;
   /// Segmentation saw no top face on it (segments only): its height is only a lower
   /// bound, as of a pin's body beside a nearer one whose neck hides the rest.
   bool top_hidden = false;

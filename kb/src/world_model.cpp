@@ -694,9 +694,10 @@ enum class Joined : std::uint8_t {
 // support of its print, where little of the board's underside shows), and splits it when
 // it does, frame by frame. The segment is all of them when a recognised one among them
 // has a model the segment does not fit, or when each has been seen alone in more frames
-// than joined: each is confirmed, and the segment moves no box. Otherwise it is fused
-// into o as any detection, and the others decay or are found pieces of o.
-// *hyp_of_object gets the others' hypothesis.
+// than joined and together they fill it: each is confirmed, and the segment moves no box
+// (o's recognised detections of the frame are still fused). Otherwise it is fused into o
+// as any detection, and the others decay or are found pieces of o. *hyp_of_object gets
+// the others' hypothesis.
 std::vector<Joined> JoinedDetections(std::vector<ObjectBelief>* objects,
                                      const std::vector<Detection>& dets,
                                      const std::vector<Hypothesis>& hyps,

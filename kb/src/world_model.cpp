@@ -1044,17 +1044,20 @@ void WorldModel::Update(const Observation& obs) {
   for (std::size_t o = 0; o < objects_.size(); ++o) {
     const int h = hyp_of_object[o];
     if (h >= 0) {
-      Hypothesis without_segment = hyps[h];
-      const int seg = static_cast<int>(Source::kSegmentation);
-      without_segment.total_weight -= without_segment.weight[seg];
-      without_segment.weight[seg] = 0.0;
-      without_segment.detection[seg] = -1;
-      if (joined[o] == Joined::kOther ||
-          (joined[o] == Joined::kOwner && !(without_segment.total_weight > 0.0))) {
-        ConfirmSeen(objects_[o], hyps[h], obs.frame);
+      if (joined[o] == Joined::kNo) {
+        Fuse(objects_[o], hyps[h], obs.detections, params_, obs.view, obs.frame);
       } else {
-        Fuse(objects_[o], joined[o] == Joined::kOwner ? without_segment : hyps[h], obs.detections,
-             params_, obs.view, obs.frame);
+        // The joined segment moves no box: only the owner's recognised detections are fused.
+        Hypothesis rest = hyps[h];
+        const int seg = static_cast<int>(Source::kSegmentation);
+        rest.total_weight -= rest.weight[seg];
+        rest.weight[seg] = 0.0;
+        rest.detection[seg] = -1;
+        if (joined[o] == Joined::kOwner && rest.total_weight > 0.0) {
+          Fuse(objects_[o], rest, obs.detections, params_, obs.view, obs.frame);
+        } else {
+          ConfirmSeen(objects_[o], hyps[h], obs.frame);
+        }
       }
       assigned[h] = true;
     }

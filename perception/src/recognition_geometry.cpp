@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -28,31 +29,44 @@ class Extremes {
     low_.clear();
     high_.clear();
   }
+  // Most values lie between the two heaps' tops: one comparison each, inlined.
   void Add(float x) {
-    if (low_.size() <= k_) {
-      low_.push_back(x);
-      std::push_heap(low_.begin(), low_.end());  // max-heap of the k + 1 smallest
-    } else if (x < low_.front()) {
-      std::pop_heap(low_.begin(), low_.end());
-      low_.back() = x;
-      std::push_heap(low_.begin(), low_.end());
-    }
-    if (high_.size() <= m_) {
-      high_.push_back(x);
-      std::push_heap(high_.begin(), high_.end(), std::greater<float>());  // min-heap
-    } else if (x > high_.front()) {
-      std::pop_heap(high_.begin(), high_.end(), std::greater<float>());
-      high_.back() = x;
-      std::push_heap(high_.begin(), high_.end(), std::greater<float>());
-    }
+    if (x < low_top_) AddLow(x);
+    if (x > high_top_) AddHigh(x);
   }
   float kth_smallest() const { return low_.front(); }
   float mth_largest() const { return high_.front(); }
 
  private:
+  void AddLow(float x) {
+    if (low_.size() <= k_) {
+      low_.push_back(x);
+      std::push_heap(low_.begin(), low_.end());  // max-heap of the k + 1 smallest
+    } else {
+      std::pop_heap(low_.begin(), low_.end());
+      low_.back() = x;
+      std::push_heap(low_.begin(), low_.end());
+    }
+    if (low_.size() > k_) low_top_ = low_.front();
+  }
+  void AddHigh(float x) {
+    if (high_.size() <= m_) {
+      high_.push_back(x);
+      std::push_heap(high_.begin(), high_.end(), std::greater<float>());  // min-heap
+    } else {
+      std::pop_heap(high_.begin(), high_.end(), std::greater<float>());
+      high_.back() = x;
+      std::push_heap(high_.begin(), high_.end(), std::greater<float>());
+    }
+    if (high_.size() > m_) high_top_ = high_.front();
+  }
+
   std::size_t k_, m_;
   std::vector<float>& low_;
   std::vector<float>& high_;
+  // Until a heap is full, every value enters it.
+  float low_top_ = std::numeric_limits<float>::infinity();
+  float high_top_ = -std::numeric_limits<float>::infinity();
 };
 
 }  // namespace
@@ -158,14 +172,27 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
   const double q = params.extreme_fraction;
   // The footprint's extents between the q and 1 - q quantiles along the yawed axes. The
   // ranks are Quantile's: the k-th smallest and the (n - 1 - k_hi)-th largest.
+  // The points visited in an order unrelated to the image's rows: points in row order
+  // come in sorted along the axes, and then nearly every one enters the bounded heaps.
+  // The quantiles do not depend on the order.
+  auto decorrelate = [&] {
+    std::size_t stride = 7919;
+    while (n > 1 && std::gcd(stride, n) != 1) stride += 2;
+    s->x.resize(n);
+    s->y.resize(n);
+    for (std::size_t i = 0, j = 0; i < n; ++i, j = (j + stride) % n) {
+      s->x[i] = p_W[j].x();
+      s->y[i] = p_W[j].y();
+    }
+  };
   auto footprint = [&](double yaw) {
     const float c = static_cast<float>(std::cos(yaw)), sn = static_cast<float>(std::sin(yaw));
     const std::size_t k_lo = QuantileRank(n, q), k_hi = QuantileRank(n, 1.0 - q);
     Extremes a(k_lo, n - 1 - k_hi, &s->a_low, &s->a_high);
     Extremes b(k_lo, n - 1 - k_hi, &s->b_low, &s->b_high);
     for (std::size_t i = 0; i < n; ++i) {
-      a.Add(c * p_W[i].x() + sn * p_W[i].y());
-      b.Add(-sn * p_W[i].x() + c * p_W[i].y());
+      a.Add(c * s->x[i] + sn * s->y[i]);
+      b.Add(-sn * s->x[i] + c * s->y[i]);
     }
     return static_cast<double>(a.mth_largest() - a.kth_smallest()) *
            (b.mth_largest() - b.kth_smallest());
@@ -173,6 +200,7 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
 
   double yaw = symmetric ? 0.0 : yaw0_rad;
   if (!symmetric && params.yaw_search_rad > 0.0 && n > 0) {
+    decorrelate();
     // The footprint of a box's visible points is smallest when the axes meet its edges.
     double best_area = footprint(yaw);
     const int steps = static_cast<int>(std::floor(params.yaw_search_rad / params.yaw_step_rad));

@@ -60,6 +60,7 @@ inline int NumBins(const TemplateParams& p) { return p.hue_bins * p.saturation_b
 struct BoxFitScratch {
   std::vector<float> a, b, z;
   std::vector<float> a_low, a_high, b_low, b_high;  // FitKnownBox's bounded heaps
+  std::vector<float> x, y;                          // FitKnownBox's points in a decorrelated order
 };
 
 /// The box of an upright object of known size (x, y in its own frame, z) centred at

@@ -52,6 +52,8 @@ constexpr int kMaxExtentCells = 4 << 20;
 constexpr float kNormalBaselineM = 0.015f;
 constexpr float kNormalBaselineMaxM = 0.03f;
 constexpr int kNormalSteps = 3;
+// A flatness test spans at most this many grid rows (FindFlatCells).
+constexpr int kFlatMaxRows = 8;
 // A surface whose normal is within 20 deg of horizontal is a side face.
 constexpr float kVerticalNormalZ = 0.34f;
 
@@ -355,27 +357,43 @@ float NormalZ(const internal::Connectivity& connected, GridCloud* grid, int cell
 // is as flat as the sensor can tell). Along a column is where the table's sides and the
 // faces of objects rise; a tilted plane that gets through is rejected by RANSAC's and the
 // refit's tilt checks.
+// The step spans as many rows as a face seen square on needs to rise twice that noise
+// (up to kFlatMaxRows): far away, the rows of a wall lie closer together than its noise,
+// and a wall judged over one row is as flat as a floor. A band of the far wall at the
+// table's height then joins the table's support and tilts its fit by degrees.
 void FindFlatCells(const GridCloud& grid, double max_tilt, double noise_sigmas,
                    std::vector<int>* flat) {
   flat->clear();
   const float tan_tilt = static_cast<float>(std::tan(max_tilt));
   const float k = static_cast<float>(noise_sigmas);
   for (int r = 0; r < grid.rows; ++r) {
+    const int below = std::min(r + 1, grid.rows - 1), above = std::max(r - 1, 0);
+    // Metres between rows per metre of depth.
+    const float row_step = (grid.row_ray_W[below] - grid.row_ray_W[above]).norm() /
+                           static_cast<float>(std::max(1, below - above));
     for (int c = 0; c < grid.cols; ++c) {
       const int cell = grid.Cell(r, c);
       if (!grid.valid[cell]) continue;
       const Eigen::Vector3f& p0 = grid.p_W[cell];
-      for (int rr : {r - 1, r + 1}) {
-        if (rr < 0 || rr >= grid.rows) continue;
-        const int j = grid.Cell(rr, c);
-        if (!grid.valid[j]) continue;
-        const Eigen::Vector3f d = grid.p_W[j] - p0;
-        const float noise = k * std::hypot(grid.height_sigma_m[cell], grid.height_sigma_m[j]);
-        if (std::abs(d.z()) <= tan_tilt * d.head<2>().norm() + noise) {
-          flat->push_back(cell);
-          break;
+      const float depth = (p0 - grid.camera_W).norm() / grid.Ray(r, c).norm();
+      const float rise = 2.0f * k * std::sqrt(2.0f) * grid.height_sigma_m[cell];
+      const int rows = std::clamp(
+          static_cast<int>(std::ceil(rise / std::max(row_step * depth, 1e-6f))), 1, kFlatMaxRows);
+      bool is_flat = false;
+      for (int sign : {-1, 1}) {
+        for (int m = rows; m >= 1 && !is_flat; --m) {
+          const int rr = r + sign * m;
+          if (rr < 0 || rr >= grid.rows) continue;
+          const int j = grid.Cell(rr, c);
+          if (!grid.valid[j]) continue;
+          const Eigen::Vector3f d = grid.p_W[j] - p0;
+          const float noise = k * std::hypot(grid.height_sigma_m[cell], grid.height_sigma_m[j]);
+          is_flat = std::abs(d.z()) <= tan_tilt * d.head<2>().norm() + noise;
+          break;  // the farthest valid cell within reach decides
         }
+        if (is_flat) break;
       }
+      if (is_flat) flat->push_back(cell);
     }
   }
 }

@@ -1081,6 +1081,48 @@ TEST(SegmentTest, ANoisyFloorSeenFromHighUpIsStillAPlane) {
   }
 }
 
+TEST(SegmentTest, AFarWallIsNoPartOfTheTablesPlane) {
+  // A camera 1.55 m up, 0.37 m before the table, pitched 29 deg down; a wall 1 m beyond
+  // the table's far edge, 3.2 m from the camera. There the wall's rows lie 1.1 cm apart
+  // and its height noise allows 1.6 cm between two: judged over one row, the wall is as
+  // flat as the floor, its band at the table's height joins the table's support and tilts
+  // the plane by a degree or more (1.5 cm at the far edge, where the table's own readings
+  // then stand above the plane as objects). An empty table has one plane, level, and no
+  // object on it. (The wall itself, read with 1.5 cm of noise at stride 2, falls apart
+  // into pieces that stand over the floor below the object band's top: not tested here.)
+  TestScene scene = TableScene();
+  BoxShape wall;
+  wall.bottom_center_W = Eigen::Vector3d(2.8, 0.0, 0.0);
+  wall.size_m = Eigen::Vector3d(0.05, 6.0, 2.6);
+  wall.colours = {raycast::Rgb{210, 205, 195}};
+  scene.boxes.push_back(wall);
+  RenderOptions noisy = StructuredLight();
+  const Eigen::Isometry3d X_WC =
+      raycast::CameraPose(Eigen::Vector3d(-0.37, 0.0, 1.55), 29.0 * M_PI / 180.0);
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    noisy.seed = seed;
+    const SegmentResult result = Segment(Render(scene, XtionIntrinsics(), X_WC, noisy));
+    const auto table = std::find_if(result.planes.begin(), result.planes.end(),
+                                    [](const SupportPlane& p) { return p.height_m() > 0.5; });
+    ASSERT_NE(table, result.planes.end()) << seed;
+    for (const Eigen::Vector2d& xy :
+         {Eigen::Vector2d(0.85, 0.0), Eigen::Vector2d(1.75, -0.35), Eigen::Vector2d(1.75, 0.35)}) {
+      EXPECT_NEAR(table->HeightAt(xy.x(), xy.y()), kTableTopZ, 0.004)
+          << "seed " << seed << " at " << xy.transpose();
+    }
+    // Between the floor and the table top lies no plane (a band of the wall's fitted
+    // with the table's far edge made one, tilted 5-9 deg).
+    for (const SupportPlane& p : result.planes) {
+      EXPECT_TRUE(p.height_m() < 0.05 || p.height_m() > 0.7) << seed << ": " << p.height_m();
+    }
+    const auto on_table =
+        std::count_if(result.objects.begin(), result.objects.end(), [](const Detection& d) {
+          return std::abs(d.box_W.center_W.x() - 1.3) < 0.5 && std::abs(d.box_W.center_W.y()) < 0.4;
+        });
+    EXPECT_EQ(on_table, 0) << seed;
+  }
+}
+
 TEST(SegmentTest, ClustersAreKeptByTheSurfaceTheyShowWhateverTheRange) {
   // A 6 cm block shows its front and top, about 40 cm^2, near or far, while its strided
   // points fall with the square of the range. A threshold on surface keeps or drops it

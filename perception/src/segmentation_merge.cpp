@@ -3,11 +3,16 @@
 // point cloud. They are joined again when they look like one object cut in two (same
 // support and top, aligned footprints, one colour or both printed) and the space between
 // them is hidden from the camera: where the joined object would be seen, the depth image
-// shows it or something in front of it, never what lies behind it.
+// shows it or something in front of it, never what lies behind it. A plate is cut by what
+// stands on it in any direction of the image, and its pieces take the yaws of the cuts:
+// two thin pieces of one colour at one height are one plate when, between them inside
+// their joined footprint, the camera reads the plate's top or what stands on it and
+// never the support under it.
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "scenecheck/perception/view_model.h"
@@ -29,6 +34,11 @@ constexpr int kMinGapSamples = 3;
 constexpr double kMaxSeenFraction = 0.1;
 // Round walls whose axes are this share of the larger radius apart are about one axis.
 constexpr double kConcentricShare = 0.3;
+// A part no taller than this is (a piece of) a plate: what stands on a plate splits it
+// in the image in any direction, and its pieces' fitted yaws are those of the cuts.
+constexpr double kPlateMaxHeightM = 0.04;
+// A reading this near (in xy) to a piece's point is of that piece.
+constexpr double kFootprintMarginM = 0.015;
 
 struct Interval {
   double lo = std::numeric_limits<double>::infinity();
@@ -161,19 +171,111 @@ std::optional<Detection> Joined(const Detection& a, const Detection& b, const Rg
 }
 
 // The seen points of a detection: the pixels of its region (every kSampleStridePx-th)
-// whose points lie in its box.
-std::vector<Eigen::Vector3d> SeenPoints(const Detection& d, const RgbdFrame& frame) {
-  std::vector<Eigen::Vector3d> out;
+// whose points lie in its box, appended to *out.
+void AddSeenPoints(const Detection& d, const RgbdFrame& frame, std::vector<Eigen::Vector3d>* out) {
   const cv::Rect roi = d.roi & cv::Rect(0, 0, frame.depth().cols, frame.depth().rows);
   for (int v = roi.y; v < roi.y + roi.height; v += kSampleStridePx) {
     for (int u = roi.x; u < roi.x + roi.width; u += kSampleStridePx) {
       const float z = frame.depth().at<float>(v, u);
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
       const Eigen::Vector3d p_W = frame.X_WC() * frame.K().Backproject(u, v, z);
-      if (d.box_W.Contains(p_W, 0.005)) out.push_back(p_W);
+      if (d.box_W.Contains(p_W, 0.005)) out->push_back(p_W);
     }
   }
+}
+
+std::vector<Eigen::Vector3d> SeenPoints(const Detection& d, const RgbdFrame& frame) {
+  std::vector<Eigen::Vector3d> out;
+  AddSeenPoints(d, frame, &out);
   return out;
+}
+
+// The smallest distance in xy between a point of a and one of b.
+double PointsGap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : a) {
+    for (const Eigen::Vector3d& q : b) best = std::min(best, (p - q).head<2>().squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+// The upright box of least footprint around the points' xy, from bottom to top, its yaw
+// in (-pi/4, pi/4].
+OrientedBox MinimumFootprintBox(const std::vector<Eigen::Vector3d>& points, double bottom,
+                                double top) {
+  std::vector<cv::Point2f> xy;
+  xy.reserve(points.size());
+  for (const Eigen::Vector3d& q : points) {
+    xy.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+  }
+  const cv::RotatedRect r = cv::minAreaRect(xy);
+  OrientedBox box;
+  box.center_W = Eigen::Vector3d(r.center.x, r.center.y, 0.5 * (bottom + top));
+  box.size_m = Eigen::Vector3d(r.size.width, r.size.height, top - bottom);
+  box.yaw_rad = std::remainder(r.angle * M_PI / 180.0, 0.5 * M_PI);
+  if (std::abs(std::remainder(r.angle * M_PI / 180.0 - box.yaw_rad, M_PI)) > 0.25 * M_PI) {
+    std::swap(box.size_m.x(), box.size_m.y());  // a quarter turn swaps the sides
+  }
+  return box;
+}
+
+// Two pieces of one plate that what stands on it splits in the image: both thin, on one
+// support at one top height, of one colour, their seen points within
+// occluded_merge_max_gap_m, and wherever the camera reads the inside of their joined
+// footprint it sees the plate's top or what stands on it, never the support below it.
+std::optional<Detection> JoinedPlate(const Detection& a, const Detection& b, const RgbdFrame& frame,
+                                     const SegmentParams& p) {
+  const OrientedBox& A = a.box_W;
+  const OrientedBox& B = b.box_W;
+  if (A.size_m.z() > kPlateMaxHeightM || B.size_m.z() > kPlateMaxHeightM ||
+      std::abs(A.bottom_z() - B.bottom_z()) > p.occluded_merge_height_m ||
+      std::abs(A.top_z() - B.top_z()) > p.occluded_merge_height_m || !ColoursMayAgree(a, b, p)) {
+    return std::nullopt;
+  }
+  const std::vector<Eigen::Vector3d> pa = SeenPoints(a, frame), pb = SeenPoints(b, frame);
+  if (pa.empty() || pb.empty() || PointsGap(pa, pb) > p.occluded_merge_max_gap_m) {
+    return std::nullopt;
+  }
+  std::vector<Eigen::Vector3d> both = pa;
+  both.insert(both.end(), pb.begin(), pb.end());
+  const double bottom = std::min(A.bottom_z(), B.bottom_z());
+  const OrientedBox box = MinimumFootprintBox(both, bottom, std::max(A.top_z(), B.top_z()));
+  if (box.size_m.head<2>().maxCoeff() > p.max_object_size_m) return std::nullopt;
+  // Halfway up to the plate's top as seen (the median height of its points; the boxes'
+  // tops are their highest readings): above it the plate's top or what rests on it,
+  // below it the support, seen where the joined plate would be.
+  std::vector<double> heights(both.size());
+  for (std::size_t i = 0; i < both.size(); ++i) heights[i] = both[i].z();
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  const double mid = bottom + 0.5 * (heights[heights.size() / 2] - bottom);
+  // The space between the pieces: inside the joined footprint, farther than
+  // kFootprintMarginM from either piece's points.
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double hx = 0.5 * box.size_m.x() - kFootprintMarginM;
+  const double hy = 0.5 * box.size_m.y() - kFootprintMarginM;
+  auto near_piece = [&](const Eigen::Vector2d& xy) {
+    return std::any_of(both.begin(), both.end(), [&](const Eigen::Vector3d& q) {
+      return (q.head<2>() - xy).squaredNorm() <= kFootprintMarginM * kFootprintMarginM;
+    });
+  };
+  const cv::Rect roi = (a.roi | b.roi) & cv::Rect(0, 0, frame.depth().cols, frame.depth().rows);
+  int hidden = 0, seen = 0;
+  for (int v = roi.y; v < roi.y + roi.height; v += kSampleStridePx) {
+    for (int u = roi.x; u < roi.x + roi.width; u += kSampleStridePx) {
+      const float z = frame.depth().at<float>(v, u);
+      if (!(z > 0.0f) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d q = frame.X_WC() * frame.K().Backproject(u, v, z);
+      const Eigen::Vector2d d = q.head<2>() - box.center_W.head<2>();
+      if (std::abs(c * d.x() + s * d.y()) > hx || std::abs(-s * d.x() + c * d.y()) > hy ||
+          near_piece(q.head<2>())) {
+        continue;
+      }
+      (q.z() >= mid ? hidden : seen)++;
+    }
+  }
+  const int n = hidden + seen;
+  if (n < kMinGapSamples || seen > kMaxSeenFraction * n) return std::nullopt;
+  return Union(a, b, box);
 }
 
 // Whether most of `points` lie inside `box`, interpenetration_depth_m in from its side
@@ -276,6 +378,7 @@ bool MergeOccludedParts(const RgbdFrame& frame, const SegmentParams& params,
     for (std::size_t i = 0; i < d.size() && !merged; ++i) {
       for (std::size_t k = i + 1; k < d.size() && !merged; ++k) {
         std::optional<Detection> j = Joined(d[i], d[k], frame, params);
+        if (!j) j = JoinedPlate(d[i], d[k], frame, params);
         if (!j) continue;
         d[i] = std::move(*j);
         d.erase(d.begin() + static_cast<std::ptrdiff_t>(k));

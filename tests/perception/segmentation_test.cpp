@@ -962,6 +962,57 @@ TEST(SegmentTest, ABlockOnAThinPlateStandsOnThePlateNotOnTheTable) {
   }
 }
 
+TEST(SegmentTest, APlateCutInTwoByABlockAcrossItIsOnePlate) {
+  // A 1.9 cm plate, 5 cm wide and 32 cm long, runs away from a camera 2 m up; a block
+  // across its middle hides all of its width, so the camera sees a near piece and a far
+  // one, one above the other in the image, 11 cm apart (the block and the plate it hides
+  // behind it). The plate's top goes on under the block wherever the camera reads the
+  // space between them: one plate, as long as it is. Without the plate's join: two.
+  TestScene scene = TableScene();
+  const BoxShape plate = raycast::Box(Eigen::Vector3d(1.0, 0.0, kTableTopZ),
+                                      Eigen::Vector3d(0.32, 0.05, 0.019), kYellow);
+  const BoxShape block = Cube(1.0, 0.0, kTableTopZ + 0.019, kBlue);
+  scene.boxes = {scene.boxes.front(), plate, block};
+  const Eigen::Isometry3d X_WC =
+      raycast::CameraPose(Eigen::Vector3d(0.0, 0.0, 2.0), 45.0 * M_PI / 180.0);
+  RenderOptions noisy = StructuredLight();
+  SegmentParams apart;
+  apart.merge_occluded_parts = false;
+  auto thin = [](const SegmentResult& r) {
+    std::vector<Detection> out;
+    for (const Detection& d : r.objects) {
+      if (d.box_W.size_m.z() < 0.04) out.push_back(d);
+    }
+    return out;
+  };
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    noisy.seed = seed;
+    const RgbdFrame frame = Render(scene, XtionIntrinsics(), X_WC, noisy);
+    const SegmentResult result = Segment(frame);
+    const std::vector<Detection> plates = thin(result);
+    ASSERT_EQ(plates.size(), 1u);
+    EXPECT_NEAR(SortedFootprint(plates[0].box_W.size_m).y(), 0.32, 0.03);
+    EXPECT_NEAR(plates[0].box_W.center_W.x(), 1.0, 0.02);
+    EXPECT_EQ(thin(Segment(frame, apart)).size(), 2u);
+  }
+}
+
+TEST(SegmentTest, TwoPlatesOfOneColourWithTheTableSeenBetweenThemStayTwo) {
+  // Two 1.9 cm plates of one colour, one behind the other, 4 cm of table between them:
+  // the camera sees the table where a joined plate would be.
+  TestScene scene = TableScene();
+  for (const double x : {1.21, 1.39}) {
+    scene.boxes.push_back(raycast::Box(Eigen::Vector3d(x, 0.0, kTableTopZ),
+                                       Eigen::Vector3d(0.14, 0.08, 0.019), kGreen));
+  }
+  RenderOptions noisy = StructuredLight();
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    noisy.seed = seed;
+    EXPECT_EQ(Segment(RenderScene(scene, noisy)).objects.size(), 2u) << seed;
+  }
+}
+
 TEST(SegmentTest, ABoxStandingJustBehindAnotherOnABaseStandsOnTheBase) {
   // On a base, a box and, just behind it, a thin tall box whose foot the nearer box
   // hides: its lowest seen points are level with the nearer box's top at its far edge,

@@ -22,6 +22,7 @@
 
 #include "recognition_internal.h"
 #include "scenecheck/perception/output_file.h"
+#include "scenecheck/perception/view_model.h"
 
 namespace scenecheck::perception {
 namespace {
@@ -36,6 +37,10 @@ constexpr const char* kFormat = "scenecheck-linemod-hs-7";
 // A match that fails localisation is followed by at most this many more attempts of its
 // type in one region: the rest are the same failure at shifted positions.
 constexpr int kMaxFailuresPerType = 4;
+// The see-through check reads a match's box at this stride, and says nothing with fewer
+// read cells.
+constexpr int kSeeThroughStridePx = 2;
+constexpr int kMinSeeThroughCells = 8;
 
 void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
@@ -221,6 +226,8 @@ void MatchParams::Validate() const {
   Require(part_similarity_margin >= 0.0, w + "part_similarity_margin must be >= 0");
   Require(min_silhouette_fraction >= 0.0 && min_silhouette_fraction <= 1.0,
           w + "min_silhouette_fraction must be in [0, 1]");
+  Require(max_see_through_fraction >= 0.0 && max_see_through_fraction <= 1.0,
+          w + "max_see_through_fraction must be in [0, 1]");
   Require(same_colour_fraction >= 0.0 && same_colour_fraction <= 1.0,
           w + "same_colour_fraction must be in [0, 1]");
   Require(box_inflate_m >= 0.0, w + "box_inflate_m must be >= 0");
@@ -786,6 +793,7 @@ struct Candidate {
   std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};
   int num_points = 0;
   int segment = -1;  // the segment of its region whose ROI it overlaps most
+  bool revolution = false;  // its model is a body of revolution: its box is not its shape
 };
 
 // Median depth of a segment's visible surface: the pixels of its ROI whose points lie in
@@ -865,6 +873,7 @@ class Recogniser::DetectRun {
       });
       if (!dup) kept.push_back(&c);
     }
+    DropSeenThrough(&kept);
     std::vector<Detection> out;
     Emit(Source::kLinemod, kept, &out);
     Emit(Source::kLinemodHs, kept, &out);
@@ -1226,6 +1235,7 @@ class Recogniser::DetectRun {
       cand.mean_rgb[ch] = static_cast<std::uint8_t>(std::lround(surface.sum_rgb[ch] / n_surface));
     }
     cand.num_points = n_surface;
+    cand.revolution = meta.symmetric;
     cand.segment = SegmentOf(ri, cand.roi);
     return cand;
   }
@@ -1368,6 +1378,34 @@ class Recogniser::DetectRun {
                     cands.end());
       }
     }
+  }
+
+  // A match stands where its model's box would be: where the camera sees farther than
+  // that box's surface (the table past a box model matched on a smaller pile of blocks),
+  // nothing stands there. Only for models that are boxes: a pin or a ball leaves the
+  // corners of its box empty.
+  void DropSeenThrough(std::vector<const Candidate*>* kept) const {
+    if (mp.max_see_through_fraction >= 1.0) return;
+    ViewModelParams vp;
+    vp.stride_px = kSeeThroughStridePx;
+    ViewModel view(vp);
+    std::vector<OrientedBox> one(1);
+    kept->erase(std::remove_if(
+                    kept->begin(), kept->end(),
+                    [&](const Candidate* c) {
+                      if (c->revolution) return false;
+                      one[0] = c->box;
+                      const SolidView& v =
+                          view.Compare(one, frame.K(), frame.X_WC(), frame.depth()).solids.front();
+                      if (v.read() < kMinSeeThroughCells ||
+                          v.ThroughShare() <= mp.max_see_through_fraction) {
+                        return false;
+                      }
+                      Drop(*c, "verify", "the camera sees through where its model would stand",
+                           v.ThroughShare());
+                      return true;
+                    }),
+                kept->end());
   }
 
   void Emit(Source source, const std::vector<const Candidate*>& kept,

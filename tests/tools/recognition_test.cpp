@@ -297,6 +297,61 @@ TEST(ToolsRecognitionTest, PipelineRefusesInvalidStageParameters) {
   EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
 }
 
+TEST(ToolsRecognitionTest, AMatchWhoseModelTheCameraSeesThroughIsDropped) {
+  // The scene grammar's pyramid 115 (broad mix, seed 1) in its warm light: three red
+  // blocks in a pyramid, one segment, on which LINE-MOD matches the black box's 20 cm
+  // template (H-S turns it down, and the type stuck). Drawn where it would stand, that box
+  // shows the table past its edges in 12-16 % of its cells; the true black box beside it,
+  // none. The match is dropped; with the check off it is there.
+  const sim::SceneDescription scene = sim::ParseScene(
+      "name: pyramid\nseed: 13496456266599117605\nsupport: table\n"
+      "table: {size: [1, 0.8, 0.72], xyz: [1.3, 0, 0], surface: wood, colour: [205, 165, 120]}\n"
+      "floor: {surface: tiles, colour: [200, 195, 185]}\n"
+      "robot:\n  camera: xtion\n  mount: {xyz: [0, 0, 1.3227], pitch_deg: 31.218}\n"
+      "  base: {xy: [-0.3074, -0.0434], yaw_deg: 0}\n"
+      "light: {intensity: 0.5197, ambient: 0.2274, temperature_k: 4150, direction: [0.4747, "
+      "0.2493, 0.8441]}\n"
+      "objects:\n"
+      "  - {id: o1, type: red_block, xyz: [1.0615, -0.1075, 0.72], yaw_deg: -84.79}\n"
+      "  - {id: o2, type: red_block, xyz: [1.0674, -0.1721, 0.72], yaw_deg: -84.79}\n"
+      "  - {id: o3, type: red_block, xyz: [1.0645, -0.1398, 0.78], yaw_deg: -84.79}\n"
+      "  - {id: o4, type: black_box, xyz: [1.2008, 0.1264, 0.72], yaw_deg: 92.13}\n",
+      "test", ProjectCatalog());
+  sim::World world(scene, ProjectCatalog());
+  world.Settle();
+  const sim::SensorModel sensor = sim::SensorPreset("xtion");
+  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+  camera.SetLight(scene.light);
+  TrainingParams training;
+  training.types = {"red_block", "black_box"};
+  const std::shared_ptr<const perception::Recogniser> recogniser =
+      LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / "boxes").string()).recogniser;
+  const Eigen::Vector3d pyramid = world.Object("o3").p_W_center;
+  const Eigen::Vector3d box = world.Object("o4").p_W_center;
+  auto near = [](const perception::Detection& d, const Eigen::Vector3d& p) {
+    return (d.box_W.center_W.head<2>() - p.head<2>()).norm() < 0.1;
+  };
+  int on_pyramid = 0, on_pyramid_unchecked = 0, on_box = 0;
+  for (int frame = 0; frame < 5; ++frame) {
+    sim::CapturedFrame capture;
+    camera.Capture(world, frame, &capture);
+    for (const bool check : {true, false}) {
+      perception::PipelineParams params;
+      params.match = recogniser->params();
+      if (!check) params.match.max_see_through_fraction = 1.0;
+      perception::Pipeline pipeline(params, recogniser);
+      for (const perception::Detection& d : pipeline.Run(capture.Frame(sensor.K)).recognised) {
+        if (d.source != perception::Source::kLinemod || d.type != "black_box") continue;
+        if (near(d, pyramid)) ++(check ? on_pyramid : on_pyramid_unchecked);
+        if (check && near(d, box)) ++on_box;
+      }
+    }
+  }
+  EXPECT_EQ(on_pyramid, 0);
+  EXPECT_GT(on_pyramid_unchecked, 0) << "the scene no longer shows the false match";
+  EXPECT_EQ(on_box, 5);
+}
+
 TEST(ToolsRecognitionTest, APinTallAsStackedBlocksOfItsColourStaysOnePin) {
   // Seed 1's trial 1: a blue pin on the floor 2 m away, 24 cm of it seen, as tall as
   // four blue blocks and of their colour. Split as stacked copies, no copy is a block;

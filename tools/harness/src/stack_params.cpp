@@ -95,6 +95,7 @@ const std::vector<Field<perception::MatchParams>>& MatchFields() {
       {"min_inside_fraction", &perception::MatchParams::min_inside_fraction},
       {"max_height_excess_m", &perception::MatchParams::max_height_excess_m},
       {"min_silhouette_fraction", &perception::MatchParams::min_silhouette_fraction},
+      {"max_see_through_fraction", &perception::MatchParams::max_see_through_fraction},
       {"same_colour_fraction", &perception::MatchParams::same_colour_fraction},
       {"box_inflate_m", &perception::MatchParams::box_inflate_m},
       {"extreme_fraction", &perception::MatchParams::extreme_fraction},

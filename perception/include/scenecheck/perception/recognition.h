@@ -140,6 +140,13 @@ struct MatchParams {
   /// object's own surface does not have. A template matched on a part of a larger object
   /// (a block on a pin's body) has the object all around it and fails.
   double min_silhouette_fraction = 0.75;
+  /// A match of a box-shaped model (not a body of revolution, whose box is not its
+  /// shape) stands where its box would be seen: when more than this fraction of the
+  /// box's read cells show a surface farther than the box (the view model's
+  /// ViewModel::Compare at a 2 px stride, alone), the camera sees through where the
+  /// object would stand, and the match is dropped (a box model matched on a smaller pile
+  /// of blocks, the table seen past it). 1: no such check.
+  double max_see_through_fraction = 0.1;
   double same_colour_fraction = 0.1;  ///< a ring pixel whose bin holds at least this
                                       ///< fraction of the surface's commonest bin has its colour
   double box_inflate_m = 0.015;       ///< ... inflated by this

@@ -42,6 +42,12 @@ constexpr int kMaxFailuresPerType = 4;
 constexpr int kSeeThroughStridePx = 2;
 constexpr int kMinSeeThroughCells = 8;
 
+ViewModelParams SeeThroughView() {
+  ViewModelParams p;
+  p.stride_px = kSeeThroughStridePx;
+  return p;
+}
+
 void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
 }
@@ -255,6 +261,8 @@ struct RegionScratch {
   std::vector<std::uint8_t> in_hist;
   std::vector<cv::Point> pixels;
   internal::BoxFitScratch fit;
+  ViewModel see_through{SeeThroughView()};  // DropSeenThrough's images, kept between frames
+  std::vector<OrientedBox> boxes;
 };
 
 struct Recogniser::Impl {
@@ -1386,26 +1394,30 @@ class Recogniser::DetectRun {
   // corners of its box empty.
   void DropSeenThrough(std::vector<const Candidate*>* kept) const {
     if (mp.max_see_through_fraction >= 1.0) return;
-    ViewModelParams vp;
-    vp.stride_px = kSeeThroughStridePx;
-    ViewModel view(vp);
-    std::vector<OrientedBox> one(1);
-    kept->erase(std::remove_if(
-                    kept->begin(), kept->end(),
-                    [&](const Candidate* c) {
-                      if (c->revolution) return false;
-                      one[0] = c->box;
-                      const SolidView& v =
-                          view.Compare(one, frame.K(), frame.X_WC(), frame.depth()).solids.front();
-                      if (v.read() < kMinSeeThroughCells ||
-                          v.ThroughShare() <= mp.max_see_through_fraction) {
-                        return false;
-                      }
-                      Drop(*c, "verify", "the camera sees through where its model would stand",
-                           v.ThroughShare());
-                      return true;
-                    }),
-                kept->end());
+    std::unique_ptr<RegionScratch> s = im.Acquire();
+    // All boxes in one comparison: a solid's cells seen through and read are its own
+    // rays against the observed depth, whatever the other solids.
+    s->boxes.clear();
+    for (const Candidate* c : *kept) {
+      if (!c->revolution) s->boxes.push_back(c->box);
+    }
+    const ViewComparison& view =
+        s->see_through.Compare(s->boxes, frame.K(), frame.X_WC(), frame.depth());
+    std::vector<const Candidate*> stand;
+    std::size_t k = 0;
+    for (const Candidate* c : *kept) {
+      if (!c->revolution) {
+        const SolidView& v = view.solids[k++];
+        if (v.read() >= kMinSeeThroughCells && v.ThroughShare() > mp.max_see_through_fraction) {
+          Drop(*c, "verify", "the camera sees through where its model would stand",
+               v.ThroughShare());
+          continue;
+        }
+      }
+      stand.push_back(c);
+    }
+    kept->swap(stand);
+    im.Release(std::move(s));
   }
 
   void Emit(Source source, const std::vector<const Candidate*>& kept,

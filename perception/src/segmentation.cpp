@@ -379,21 +379,19 @@ void FindFlatCells(const GridCloud& grid, double max_tilt, double noise_sigmas,
       const float rise = 2.0f * k * std::sqrt(2.0f) * grid.height_sigma_m[cell];
       const int rows = std::clamp(
           static_cast<int>(std::ceil(rise / std::max(row_step * depth, 1e-6f))), 1, kFlatMaxRows);
-      bool is_flat = false;
-      for (int sign : {-1, 1}) {
-        for (int m = rows; m >= 1 && !is_flat; --m) {
+      // Up or down the column, the farthest cell with a reading within reach decides.
+      auto level_towards = [&](int sign) {
+        for (int m = rows; m >= 1; --m) {
           const int rr = r + sign * m;
-          if (rr < 0 || rr >= grid.rows) continue;
+          if (rr < 0 || rr >= grid.rows || !grid.valid[grid.Cell(rr, c)]) continue;
           const int j = grid.Cell(rr, c);
-          if (!grid.valid[j]) continue;
           const Eigen::Vector3f d = grid.p_W[j] - p0;
           const float noise = k * std::hypot(grid.height_sigma_m[cell], grid.height_sigma_m[j]);
-          is_flat = std::abs(d.z()) <= tan_tilt * d.head<2>().norm() + noise;
-          break;  // the farthest valid cell within reach decides
+          return std::abs(d.z()) <= tan_tilt * d.head<2>().norm() + noise;
         }
-        if (is_flat) break;
-      }
-      if (is_flat) flat->push_back(cell);
+        return false;
+      };
+      if (level_towards(-1) || level_towards(1)) flat->push_back(cell);
     }
   }
 }

@@ -11,9 +11,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <unordered_map>
+#include <vector>
 
 #include "scenecheck/perception/view_model.h"
 #include "segmentation_internal.h"
@@ -190,13 +193,46 @@ std::vector<Eigen::Vector3d> SeenPoints(const Detection& d, const RgbdFrame& fra
   return out;
 }
 
-// The smallest distance in xy between a point of a and one of b.
-double PointsGap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& p : a) {
-    for (const Eigen::Vector3d& q : b) best = std::min(best, (p - q).head<2>().squaredNorm());
+// Points bucketed by their xy in square cells of a given side: whether any lies within
+// that side of a point is a look at nine cells, not at every point.
+class XyBuckets {
+ public:
+  XyBuckets(const std::vector<Eigen::Vector3d>& points, double side)
+      : points_(points), side_(side) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      cells_[Key(CellOf(points[i].x()), CellOf(points[i].y()))].push_back(static_cast<int>(i));
+    }
   }
-  return std::sqrt(best);
+  // Whether a point lies within `side` of xy (in xy).
+  bool AnyNear(const Eigen::Vector2d& xy) const {
+    const std::int64_t cx = CellOf(xy.x()), cy = CellOf(xy.y());
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = cells_.find(Key(cx + dx, cy + dy));
+        if (it == cells_.end()) continue;
+        for (int i : it->second) {
+          if ((points_[i].head<2>() - xy).squaredNorm() <= side_ * side_) return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::int64_t CellOf(double v) const { return static_cast<std::int64_t>(std::floor(v / side_)); }
+  static std::int64_t Key(std::int64_t x, std::int64_t y) { return x * 1000003 + y; }
+
+  const std::vector<Eigen::Vector3d>& points_;
+  double side_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+};
+
+// Whether a point of a lies within `gap` (in xy) of one of b.
+bool WithinGap(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
+               double gap) {
+  const XyBuckets near_b(b, gap);
+  return std::any_of(a.begin(), a.end(),
+                     [&](const Eigen::Vector3d& p) { return near_b.AnyNear(p.head<2>()); });
 }
 
 // The upright box of least footprint around the points' xy, from bottom to top, its yaw
@@ -233,7 +269,7 @@ std::optional<Detection> JoinedPlate(const Detection& a, const Detection& b, con
     return std::nullopt;
   }
   const std::vector<Eigen::Vector3d> pa = SeenPoints(a, frame), pb = SeenPoints(b, frame);
-  if (pa.empty() || pb.empty() || PointsGap(pa, pb) > p.occluded_merge_max_gap_m) {
+  if (pa.empty() || pb.empty() || !WithinGap(pa, pb, p.occluded_merge_max_gap_m)) {
     return std::nullopt;
   }
   std::vector<Eigen::Vector3d> both = pa;
@@ -253,11 +289,7 @@ std::optional<Detection> JoinedPlate(const Detection& a, const Detection& b, con
   const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
   const double hx = 0.5 * box.size_m.x() - kFootprintMarginM;
   const double hy = 0.5 * box.size_m.y() - kFootprintMarginM;
-  auto near_piece = [&](const Eigen::Vector2d& xy) {
-    return std::any_of(both.begin(), both.end(), [&](const Eigen::Vector3d& q) {
-      return (q.head<2>() - xy).squaredNorm() <= kFootprintMarginM * kFootprintMarginM;
-    });
-  };
+  const XyBuckets pieces(both, kFootprintMarginM);
   const cv::Rect roi = (a.roi | b.roi) & cv::Rect(0, 0, frame.depth().cols, frame.depth().rows);
   int hidden = 0, seen = 0;
   for (int v = roi.y; v < roi.y + roi.height; v += kSampleStridePx) {
@@ -267,7 +299,7 @@ std::optional<Detection> JoinedPlate(const Detection& a, const Detection& b, con
       const Eigen::Vector3d q = frame.X_WC() * frame.K().Backproject(u, v, z);
       const Eigen::Vector2d d = q.head<2>() - box.center_W.head<2>();
       if (std::abs(c * d.x() + s * d.y()) > hx || std::abs(-s * d.x() + c * d.y()) > hy ||
-          near_piece(q.head<2>())) {
+          pieces.AnyNear(q.head<2>())) {
         continue;
       }
       (q.z() >= mid ? hidden : seen)++;

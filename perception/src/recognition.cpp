@@ -1120,8 +1120,9 @@ class Recogniser::DetectRun {
 
   // The model's box where the surface says: the centre from the median surface point and
   // the template's offset, turned with the line of sight. None when too few surface
-  // points lie in it, or the model does not fit under the highest point seen of it.
-  std::optional<OrientedBox> Localise(const TemplateMeta& meta, RegionScratch* s,
+  // points lie in it, or the model does not fit under the highest point seen of it, over
+  // the plane or over foot_z, where segmentation saw the matched segment stand.
+  std::optional<OrientedBox> Localise(const TemplateMeta& meta, double foot_z, RegionScratch* s,
                                       const char** why) const {
     const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
     const Eigen::Vector3d centre_C =
@@ -1137,7 +1138,7 @@ class Recogniser::DetectRun {
       return std::nullopt;
     }
     // Seen from above, the model must fit under the highest point seen of it.
-    if (internal::HeightExcess(s->points, box, segments.planes, min_height, &s->heights) >
+    if (internal::HeightExcess(s->points, box, segments.planes, min_height, foot_z, &s->heights) >
         mp.max_height_excess_m) {
       *why = "taller than the room under its highest point";
       return std::nullopt;
@@ -1213,7 +1214,8 @@ class Recogniser::DetectRun {
         continue;
       }
       const char* why = "";
-      const std::optional<OrientedBox> box = Localise(meta, s, &why);
+      const std::optional<OrientedBox> box =
+          Localise(meta, SeenFoot(SegmentOf(ri, map.RectToSource(bb_c) & image)), s, &why);
       if (!box) {
         reject(why);
         continue;
@@ -1246,6 +1248,15 @@ class Recogniser::DetectRun {
     cand.revolution = meta.symmetric;
     cand.segment = SegmentOf(ri, cand.roi);
     return cand;
+  }
+
+  // The height of segment si's foot when segmentation saw it stand on another object
+  // (Detection::foot_on_object); minus infinity when it did not, or for no segment.
+  double SeenFoot(int si) const {
+    if (si < 0 || !segments.objects[si].foot_on_object) {
+      return -std::numeric_limits<double>::infinity();
+    }
+    return segments.objects[si].box_W.bottom_z();
   }
 
   // The segment of region ri whose ROI overlaps roi most; -1 when none does.

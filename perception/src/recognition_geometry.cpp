@@ -237,7 +237,7 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
 }
 
 double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& box,
-                    const std::vector<SupportPlane>& planes, float min_height_m,
+                    const std::vector<SupportPlane>& planes, float min_height_m, double foot_z,
                     std::vector<float>* heights) {
   constexpr double kNone = -std::numeric_limits<double>::infinity();
   constexpr std::size_t kTopRank = 2;
@@ -264,6 +264,7 @@ double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& 
     const double z = plane.HeightAt(c.x(), c.y());
     if (z <= low + min_height_m) support = std::max(support, z);
   }
+  support = std::max(support, foot_z);
   if (support == kNone) return kNone;
   return box.size_m.z() - (static_cast<double>(top) - support);
 }

@@ -73,13 +73,16 @@ OrientedBox FitKnownBox(const std::vector<Eigen::Vector3f>& p_W, const Eigen::Ve
                         const MatchParams& params, BoxFitScratch* scratch,
                         double* inside_fraction);
 
-/// How much taller the box is than the room between the support plane under it and the
-/// highest of the points (its third highest, past a spike or two of noise): the highest
-/// plane whose seen hull holds the box's centre and that lies under the points' lowest
-/// percentile by at most min_height_m. Negative when there is room to spare; minus
-/// infinity when no plane is under the box or there are no points. heights: scratch.
+/// How much taller the box is than the room between what it stands on and the highest
+/// of the points (its third highest, past a spike or two of noise). It stands on the
+/// highest plane whose seen hull holds the box's centre and that lies under the points'
+/// lowest percentile by at most min_height_m, or on foot_z when that is higher: the top
+/// of the object that segmentation saw the matched segment stand on (a box on another
+/// object stands on that object's top, not on the plane under both, whatever else of the
+/// other object the template's mask takes in). Negative when there is room to spare; minus
+/// infinity when nothing is under the box or there are no points. heights: scratch.
 double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& box,
-                    const std::vector<SupportPlane>& planes, float min_height_m,
+                    const std::vector<SupportPlane>& planes, float min_height_m, double foot_z,
                     std::vector<float>* heights);
 
 /// The rotation that turns the optical axis (0, 0, 1) onto the unit vector ray_C by the

@@ -270,6 +270,7 @@ class Fitter {
     det.chroma_spread = part.chroma.Spread();
     det.depth_completed = completed;
     det.bottom_guessed = bottom_guessed;
+    det.foot_on_object = !part.on_plane && part.rests;
     // No top face seen, and cut at a side by something nearer: it may go on behind that.
     det.top_hidden = !part.has_top_patch && SideOccluded(*part.members, grid_, objects_);
     det.round = round;

@@ -96,8 +96,9 @@ Detection Union(const Detection& a, const Detection& b, const OrientedBox& box) 
   out.chroma_spread = std::max(a.chroma_spread, b.chroma_spread);  // printed if either was
   out.depth_completed = a.depth_completed && b.depth_completed;
   out.top_hidden = a.box_W.top_z() >= b.box_W.top_z() ? a.top_hidden : b.top_hidden;  // the higher's
-  out.bottom_guessed =
-      a.box_W.bottom_z() <= b.box_W.bottom_z() ? a.bottom_guessed : b.bottom_guessed;
+  const Detection& lower = a.box_W.bottom_z() <= b.box_W.bottom_z() ? a : b;
+  out.bottom_guessed = lower.bottom_guessed;
+  out.foot_on_object = lower.foot_on_object;
   // The walls of the whole: its outside's, where one part shows it.
   if (!out.round || (out.round->inside && b.round && !b.round->inside)) out.round = b.round;
   return out;

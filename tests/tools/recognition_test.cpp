@@ -352,6 +352,56 @@ TEST(ToolsRecognitionTest, AMatchWhoseModelTheCameraSeesThroughIsDropped) {
   EXPECT_EQ(on_box, 5);
 }
 
+// A stack of unknown boxes topped by `top` (a scene line), seen by the default camera.
+sim::SceneDescription StackTopped(const std::string& top) {
+  return sim::ParseScene(
+      "name: stack\nseed: 3\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0, 0]}\n"
+      "objects:\n"
+      "  - {id: base, type: unknown_box, size: [0.20, 0.20, 0.06], colour: [220, 190, 60], "
+      "xyz: [1.05, 0.0, 0.72], yaw_deg: 20}\n"
+      "  - {id: mid, type: unknown_box, size: [0.12, 0.13, 0.05], colour: [235, 235, 230], "
+      "on: base}\n"
+      "  - " +
+          top + "\n",
+      "test", ProjectCatalog());
+}
+
+TEST(ToolsRecognitionTest, AModelTallerThanTheRoomOverItsSegmentsFootIsDropped) {
+  // A flat dark box (20 x 15 x 5 cm) on a smaller white box whose top it hides: LINE-MOD
+  // matches the black box's template (20 x 15 x 10 cm) on it, and set down on the wide
+  // box under both, that model had room above the table. Segmentation saw the flat box
+  // stand on the white one: between that foot and its highest point there are 5 cm, not
+  // 10, and the match is dropped. The black box itself on the same stack is found.
+  TrainingParams training;
+  training.types = {"black_box", "yellow_block"};
+  const std::shared_ptr<const perception::Recogniser> recogniser =
+      LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / "stack").string()).recogniser;
+  auto black_boxes = [&](const sim::SceneDescription& scene) {
+    sim::World world(scene, ProjectCatalog());
+    world.Settle();
+    const sim::SensorModel sensor = sim::SensorPreset("xtion");
+    sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+    perception::PipelineParams params;
+    params.match = recogniser->params();
+    perception::Pipeline pipeline(params, recogniser);
+    const Eigen::Vector3d top = world.Object("top").p_W_center;
+    int found = 0;
+    for (int frame = 0; frame < 5; ++frame) {
+      sim::CapturedFrame capture;
+      camera.Capture(world, frame, &capture);
+      for (const perception::Detection& d : pipeline.Run(capture.Frame(sensor.K)).recognised) {
+        found += d.source == perception::Source::kLinemod && d.type == "black_box" &&
+                 (d.box_W.center_W.head<2>() - top.head<2>()).norm() < 0.1;
+      }
+    }
+    return found;
+  };
+  EXPECT_EQ(black_boxes(StackTopped("{id: top, type: unknown_box, size: [0.20, 0.15, 0.05], "
+                                    "colour: [30, 30, 30], on: mid}")),
+            0);
+  EXPECT_EQ(black_boxes(StackTopped("{id: top, type: black_box, on: mid}")), 5);
+}
+
 TEST(ToolsRecognitionTest, APinTallAsStackedBlocksOfItsColourStaysOnePin) {
   // Seed 1's trial 1: a blue pin on the floor 2 m away, 24 cm of it seen, as tall as
   // four blue blocks and of their colour. Split as stacked copies, no copy is a block;

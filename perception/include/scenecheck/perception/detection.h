@@ -76,6 +76,9 @@ struct Detection {
   /// Segmentation did not see the object's foot (something nearer hides it) and took its
   /// bottom down to the support plane under it: the bottom is a guess.
   bool bottom_guessed = false;
+  /// Segmentation saw its foot on another object (segments only): its bottom is that
+  /// object's top, and nothing of it reaches lower.
+  bool foot_on_object = false;
   /// Segmentation saw no top face on it (segments only): its height is only a lower
   /// bound, as of a pin's body beside a nearer one whose neck hides the rest.
   bool top_hidden = false;

@@ -1121,10 +1121,11 @@ class Recogniser::DetectRun {
   // The model's box where the surface says: the centre from the median surface point and
   // the template's offset, turned with the line of sight. None when too few surface
   // points lie in it, or the model does not fit under the highest point seen of it, over
-  // the plane or over foot_z, where segmentation saw the matched segment stand.
-  std::optional<OrientedBox> Localise(const TemplateMeta& meta, double foot_z, RegionScratch* s,
+  // the plane or over the top that segmentation saw the surface's segment stand on.
+  std::optional<OrientedBox> Localise(const TemplateMeta& meta, std::size_t ri, RegionScratch* s,
                                       const char** why) const {
     const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
+    const double foot_z = SeenFoot(ri, frame.X_WC() * median_C);
     const Eigen::Vector3d centre_C =
         median_C + internal::AxisToRay(median_C.normalized()) * meta.centre_offset_C;
     const Eigen::Vector3d centre_W = frame.X_WC() * centre_C;
@@ -1214,8 +1215,7 @@ class Recogniser::DetectRun {
         continue;
       }
       const char* why = "";
-      const std::optional<OrientedBox> box =
-          Localise(meta, SeenFoot(SegmentOf(ri, map.RectToSource(bb_c) & image)), s, &why);
+      const std::optional<OrientedBox> box = Localise(meta, ri, s, &why);
       if (!box) {
         reject(why);
         continue;
@@ -1250,13 +1250,24 @@ class Recogniser::DetectRun {
     return cand;
   }
 
-  // The height of segment si's foot when segmentation saw it stand on another object
-  // (Detection::foot_on_object); minus infinity when it did not, or for no segment.
-  double SeenFoot(int si) const {
-    if (si < 0 || !segments.objects[si].foot_on_object) {
-      return -std::numeric_limits<double>::infinity();
+  // Where the segment of region ri that holds surface point p_W stands, when
+  // segmentation saw it stand on another object (Detection::foot_on_object): that
+  // object's top. The segment is the smallest whose box (grown by box_inflate_m) holds the
+  // point: the template's window takes in other segments' pixels too, but the surface's
+  // middle is the matched object's. Minus infinity when that segment stands on a plane,
+  // or no segment holds the point.
+  double SeenFoot(std::size_t ri, const Eigen::Vector3d& p_W) const {
+    const Detection* holder = nullptr;
+    for (const double inflate : {0.0, mp.box_inflate_m}) {
+      for (int si : regions[ri].segments) {
+        const Detection& seg = segments.objects[si];
+        if (!seg.box_W.Contains(p_W, inflate)) continue;
+        if (!holder || seg.box_W.size_m.prod() < holder->box_W.size_m.prod()) holder = &seg;
+      }
+      if (holder) break;
     }
-    return segments.objects[si].box_W.bottom_z();
+    if (!holder || !holder->foot_on_object) return -std::numeric_limits<double>::infinity();
+    return holder->box_W.bottom_z();
   }
 
   // The segment of region ri whose ROI overlaps roi most; -1 when none does.

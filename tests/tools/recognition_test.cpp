@@ -402,6 +402,56 @@ TEST(ToolsRecognitionTest, AModelTallerThanTheRoomOverItsSegmentsFootIsDropped) 
   EXPECT_EQ(black_boxes(StackTopped("{id: top, type: black_box, on: mid}")), 5);
 }
 
+TEST(ToolsRecognitionTest, TheLowerBlocksOfAPyramidAreAskedForRoomOverTheTable) {
+  // The scene grammar's pyramid 289 (broad mix, seed 7), seen from a camera 13 cm above
+  // the blocks' tops: a green block across a red and a blue one. The room check looks up
+  // the segment its match stands on by the middle of the matched surface; by the image
+  // rectangle the template overlaps most it was the green block's, which stands on the
+  // other two, and their own true matches had no room under its foot.
+  const sim::SceneDescription scene = sim::ParseScene(
+      "name: pyramid\nseed: 7583182350110078097\nsupport: table\n"
+      "table: {size: [1, 0.8, 0.72], xyz: [1.3, 0, 0], surface: laminate, colour: [200, 185, "
+      "160]}\n"
+      "floor: {surface: tiles, colour: [150, 150, 150]}\n"
+      "robot:\n  camera: xtion\n  mount: {xyz: [0, 0, 0.8495], pitch_deg: 10.7528}\n"
+      "  base: {xy: [0.0486, 0.1319], yaw_deg: 0}\n"
+      "light: {intensity: 0.6786, ambient: 0.2969, temperature_k: 3601, direction: [-0.4615, "
+      "-0.4209, 0.7809]}\n"
+      "objects:\n"
+      "  - {id: o1, type: red_block, xyz: [1.3018, 0.1680, 0.72], yaw_deg: -76.64}\n"
+      "  - {id: o2, type: blue_block, xyz: [1.3190, 0.0959, 0.72], yaw_deg: -76.64}\n"
+      "  - {id: o3, type: green_block, xyz: [1.3104, 0.1319, 0.78], yaw_deg: -76.64}\n",
+      "test", ProjectCatalog());
+  sim::World world(scene, ProjectCatalog());
+  world.Settle();
+  const sim::SensorModel sensor = sim::SensorPreset("xtion");
+  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+  camera.SetLight(scene.light);
+  TrainingParams training;
+  training.types = {"red_block", "blue_block", "green_block"};
+  const std::shared_ptr<const perception::Recogniser> recogniser =
+      LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / "rgb_blocks").string())
+          .recogniser;
+  perception::PipelineParams params;
+  params.match = recogniser->params();
+  perception::Pipeline pipeline(params, recogniser);
+  std::map<std::string, int> found;
+  for (int frame = 0; frame < 5; ++frame) {
+    sim::CapturedFrame capture;
+    camera.Capture(world, frame, &capture);
+    for (const perception::Detection& d : pipeline.Run(capture.Frame(sensor.K)).recognised) {
+      if (d.source != perception::Source::kLinemod) continue;
+      for (const char* id : {"o1", "o2", "o3"}) {
+        const Eigen::Vector3d p = world.Object(id).p_W_center;
+        found[id] += (d.box_W.center_W - p).norm() < 0.03;
+      }
+    }
+  }
+  EXPECT_EQ(found["o1"], 5);
+  EXPECT_EQ(found["o2"], 5);
+  EXPECT_EQ(found["o3"], 5);
+}
+
 TEST(ToolsRecognitionTest, APinTallAsStackedBlocksOfItsColourStaysOnePin) {
   // Seed 1's trial 1: a blue pin on the floor 2 m away, 24 cm of it seen, as tall as
   // four blue blocks and of their colour. Split as stacked copies, no copy is a block;

@@ -1,28 +1,31 @@
 // Recognition trained from the catalog's meshes with the project's renderer, tried on
 // rendered scenes with the Xtion's noise, and the template cache that keeps the training.
 
+#include "scenecheck/perception/recognition.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
-#include <unistd.h>
 #include <set>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "project_catalog.h"
 #include "scenecheck/harness/eval.h"
 #include "scenecheck/harness/scenario.h"
 #include "scenecheck/harness/training.h"
 #include "scenecheck/perception/pipeline.h"
-#include "scenecheck/perception/recognition.h"
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/sim/camera.h"
 #include "scenecheck/sim/renderer.h"
 #include "scenecheck/sim/scene.h"
 #include "scenecheck/sim/world.h"
-#include "project_catalog.h"
 
 namespace scenecheck::harness {
 namespace {
@@ -297,6 +300,28 @@ TEST(ToolsRecognitionTest, PipelineRefusesInvalidStageParameters) {
   EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
 }
 
+// A scene settled, and the robot's Xtion (with its noise) to capture it in the scene's light.
+struct Staged {
+  explicit Staged(const sim::SceneDescription& scene)
+      : world(scene, ProjectCatalog()),
+        sensor(sim::SensorPreset("xtion")),
+        camera(sensor, sim::MakeOsMesaRenderer()) {
+    world.Settle();
+    camera.SetLight(scene.light);
+  }
+  sim::World world;
+  sim::SensorModel sensor;
+  sim::RgbdCamera camera;
+};
+
+// Recognition trained on the given types only, cached in the scratch folder `name`.
+std::shared_ptr<const perception::Recogniser> TrainedOn(std::vector<std::string> types,
+                                                        const std::string& name) {
+  TrainingParams training;
+  training.types = std::move(types);
+  return LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / name).string()).recogniser;
+}
+
 TEST(ToolsRecognitionTest, AMatchWhoseModelTheCameraSeesThroughIsDropped) {
   // The scene grammar's pyramid 115 (broad mix, seed 1) in its warm light: three red
   // blocks in a pyramid, one segment, on which LINE-MOD matches the black box's 20 cm
@@ -317,15 +342,12 @@ TEST(ToolsRecognitionTest, AMatchWhoseModelTheCameraSeesThroughIsDropped) {
       "  - {id: o3, type: red_block, xyz: [1.0645, -0.1398, 0.78], yaw_deg: -84.79}\n"
       "  - {id: o4, type: black_box, xyz: [1.2008, 0.1264, 0.72], yaw_deg: 92.13}\n",
       "test", ProjectCatalog());
-  sim::World world(scene, ProjectCatalog());
-  world.Settle();
-  const sim::SensorModel sensor = sim::SensorPreset("xtion");
-  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
-  camera.SetLight(scene.light);
-  TrainingParams training;
-  training.types = {"red_block", "black_box"};
+  Staged staged(scene);
+  sim::World& world = staged.world;
+  const sim::SensorModel& sensor = staged.sensor;
+  sim::RgbdCamera& camera = staged.camera;
   const std::shared_ptr<const perception::Recogniser> recogniser =
-      LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / "boxes").string()).recogniser;
+      TrainedOn({"red_block", "black_box"}, "boxes");
   const Eigen::Vector3d pyramid = world.Object("o3").p_W_center;
   const Eigen::Vector3d box = world.Object("o4").p_W_center;
   auto near = [](const perception::Detection& d, const Eigen::Vector3d& p) {
@@ -422,27 +444,20 @@ TEST(ToolsRecognitionTest, TheLowerBlocksOfAPyramidAreAskedForRoomOverTheTable) 
       "  - {id: o2, type: blue_block, xyz: [1.3190, 0.0959, 0.72], yaw_deg: -76.64}\n"
       "  - {id: o3, type: green_block, xyz: [1.3104, 0.1319, 0.78], yaw_deg: -76.64}\n",
       "test", ProjectCatalog());
-  sim::World world(scene, ProjectCatalog());
-  world.Settle();
-  const sim::SensorModel sensor = sim::SensorPreset("xtion");
-  sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
-  camera.SetLight(scene.light);
-  TrainingParams training;
-  training.types = {"red_block", "blue_block", "green_block"};
+  Staged staged(scene);
   const std::shared_ptr<const perception::Recogniser> recogniser =
-      LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / "rgb_blocks").string())
-          .recogniser;
+      TrainedOn({"red_block", "blue_block", "green_block"}, "rgb_blocks");
   perception::PipelineParams params;
   params.match = recogniser->params();
   perception::Pipeline pipeline(params, recogniser);
   std::map<std::string, int> found;
   for (int frame = 0; frame < 5; ++frame) {
     sim::CapturedFrame capture;
-    camera.Capture(world, frame, &capture);
-    for (const perception::Detection& d : pipeline.Run(capture.Frame(sensor.K)).recognised) {
+    staged.camera.Capture(staged.world, frame, &capture);
+    for (const perception::Detection& d : pipeline.Run(capture.Frame(staged.sensor.K)).recognised) {
       if (d.source != perception::Source::kLinemod) continue;
       for (const char* id : {"o1", "o2", "o3"}) {
-        const Eigen::Vector3d p = world.Object(id).p_W_center;
+        const Eigen::Vector3d p = staged.world.Object(id).p_W_center;
         found[id] += (d.box_W.center_W - p).norm() < 0.03;
       }
     }

@@ -800,7 +800,10 @@ struct Candidate {
   OrientedBox box;
   std::array<std::uint8_t, 3> mean_rgb{0, 0, 0};
   int num_points = 0;
-  int segment = -1;  // the segment of its region whose ROI it overlaps most
+  // The segment of its region whose ROI it overlaps most (its provenance). The room check
+  // finds the segment it stands on by the surface instead (SeenFoot): by ROI, a pyramid's
+  // lower blocks belong to the block across them.
+  int segment = -1;
   bool revolution = false;  // its model is a body of revolution: its box is not its shape
 };
 
@@ -1125,7 +1128,6 @@ class Recogniser::DetectRun {
   std::optional<OrientedBox> Localise(const TemplateMeta& meta, std::size_t ri, RegionScratch* s,
                                       const char** why) const {
     const Eigen::Vector3d median_C(Median(s->cx), Median(s->cy), Median(s->cz));
-    const double foot_z = SeenFoot(ri, frame.X_WC() * median_C);
     const Eigen::Vector3d centre_C =
         median_C + internal::AxisToRay(median_C.normalized()) * meta.centre_offset_C;
     const Eigen::Vector3d centre_W = frame.X_WC() * centre_C;
@@ -1139,6 +1141,7 @@ class Recogniser::DetectRun {
       return std::nullopt;
     }
     // Seen from above, the model must fit under the highest point seen of it.
+    const double foot_z = SeenFoot(ri, frame.X_WC() * median_C);
     if (internal::HeightExcess(s->points, box, segments.planes, min_height, foot_z, &s->heights) >
         mp.max_height_excess_m) {
       *why = "taller than the room under its highest point";

@@ -394,24 +394,20 @@ TEST(ToolsRecognitionTest, AModelTallerThanTheRoomOverItsSegmentsFootIsDropped) 
   // box under both, that model had room above the table. Segmentation saw the flat box
   // stand on the white one: between that foot and its highest point there are 5 cm, not
   // 10, and the match is dropped. The black box itself on the same stack is found.
-  TrainingParams training;
-  training.types = {"black_box", "yellow_block"};
   const std::shared_ptr<const perception::Recogniser> recogniser =
-      LoadOrTrain(ProjectCatalog(), training, (Scratch().path() / "stack").string()).recogniser;
+      TrainedOn({"black_box", "yellow_block"}, "stack");
   auto black_boxes = [&](const sim::SceneDescription& scene) {
-    sim::World world(scene, ProjectCatalog());
-    world.Settle();
-    const sim::SensorModel sensor = sim::SensorPreset("xtion");
-    sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
+    Staged staged(scene);
     perception::PipelineParams params;
     params.match = recogniser->params();
     perception::Pipeline pipeline(params, recogniser);
-    const Eigen::Vector3d top = world.Object("top").p_W_center;
+    const Eigen::Vector3d top = staged.world.Object("top").p_W_center;
     int found = 0;
     for (int frame = 0; frame < 5; ++frame) {
       sim::CapturedFrame capture;
-      camera.Capture(world, frame, &capture);
-      for (const perception::Detection& d : pipeline.Run(capture.Frame(sensor.K)).recognised) {
+      staged.camera.Capture(staged.world, frame, &capture);
+      for (const perception::Detection& d :
+           pipeline.Run(capture.Frame(staged.sensor.K)).recognised) {
         found += d.source == perception::Source::kLinemod && d.type == "black_box" &&
                  (d.box_W.center_W.head<2>() - top.head<2>()).norm() < 0.1;
       }

@@ -40,6 +40,15 @@ constexpr float kAboveMinM = 0.01f;
 constexpr float kAboveMaxM = 0.025f;
 constexpr float kBelowM = 0.015f;
 constexpr int kColumnRows = 8;
+// A point the cut gives the lower part goes on a wall of the part above (WallFoot) when
+// that wall, fitted to up to kWallFootPoints of its points kWallFootMinM..kWallFootMaxM
+// above it in its image column and extended down, passes within kWallFootXyM (xy) of it.
+// The points span at least kWallFootMinSpreadM (standard deviation of their heights).
+constexpr int kWallFootPoints = 8;
+constexpr double kWallFootMinM = 0.005;
+constexpr double kWallFootMaxM = 0.05;
+constexpr double kWallFootXyM = 0.005;
+constexpr double kWallFootMinSpreadM = 0.003;
 // Wall seams (WallSeams): bands of this height below and above a candidate height, each
 // with at least kSeamMinPoints vertical points whose directions agree somewhat (mean
 // resultant of four times the direction at least kSeamAgreement), turning by at least
@@ -921,6 +930,76 @@ class Splitter {
            lower_share >= kOverhangSideShare && lower_share <= 1.0 - kOverhangSideShare;
   }
 
+  // Whether point o goes on a wall of the set `id` above it: the line fitted (least
+  // squares of x and y on z) to the kWallFootPoints nearest of the set's wall points
+  // above it in its image column, kWallFootMinM..kWallFootMaxM over it, stands within
+  // kMaxWallSlope of upright and reaches down to within kWallFootXyM of it.
+  bool WallFoot(const ObjectPoint& o, int id) const {
+    const int r0 = o.cell / grid_.cols, c0 = o.cell % grid_.cols;
+    int n = 0;
+    double sz = 0.0, szz = 0.0;
+    Eigen::Vector2d sxy = Eigen::Vector2d::Zero(), szxy = Eigen::Vector2d::Zero();
+    for (int r = r0 - 1; r >= 0 && r >= r0 - 4 * kColumnRows && n < kWallFootPoints; --r) {
+      const int j = objects_.index_of_cell[grid_.Cell(r, c0)];
+      if (j < 0 || s_.member[j] != id || objects_.points[j].up_facing) continue;
+      const Eigen::Vector3d q = objects_.points[j].p_W.cast<double>();
+      const double dz = q.z() - o.p_W.z();
+      if (dz < kWallFootMinM) continue;
+      if (dz > kWallFootMaxM) break;
+      ++n;
+      sz += dz;
+      szz += dz * dz;
+      sxy += q.head<2>();
+      szxy += dz * q.head<2>();
+    }
+    const double spread = n * szz - sz * sz;  // n^2 times the variance of the heights
+    if (n < 3 || spread < n * n * kWallFootMinSpreadM * kWallFootMinSpreadM) return false;
+    const Eigen::Vector2d slope = (n * szxy - sz * sxy) / spread;
+    if (slope.squaredNorm() > kMaxWallSlope * kMaxWallSlope) return false;
+    const Eigen::Vector2d at_o = (sxy - slope * sz) / n;  // the line at o's height (dz = 0)
+    return (o.p_W.head<2>().cast<double>() - at_o).squaredNorm() <= kWallFootXyM * kWallFootXyM;
+  }
+
+  // Cuts a piece at height h: the lower part takes every point below h and the up-facing
+  // ones up to kCutToleranceM above it (its top), except a face seen below h behind that
+  // top, where the camera looks past its far edge. There the image shows no wall of the
+  // lower part (a box's walls stand under its top, and its far ones face away), only what
+  // stands behind it: the points above the top's nearest row in their image column that
+  // go on down a wall of the part above (WallFoot) go with it, taken top row first so
+  // that a wall goes on through the points it took. Others stay (the far top of a wider
+  // box under a stack is its own).
+  void CutAt(const PointSet& piece, float h, PointSet* lower, PointSet* upper) {
+    std::vector<int>& near_row = s_.column_row;  // per column: the lower top's nearest row
+    near_row.assign(static_cast<std::size_t>(grid_.cols), -1);  // -1: no top seen
+    for (int i : piece) {
+      const ObjectPoint& o = objects_.points[i];
+      const bool top =
+          o.up_facing && o.p_W.z() >= h - kCutToleranceM && o.p_W.z() <= h + kCutToleranceM;
+      const bool in_lower = o.p_W.z() < h || (o.up_facing && o.p_W.z() <= h + kCutToleranceM);
+      (in_lower ? *lower : *upper).push_back(i);
+      if (!in_lower || !top) continue;
+      int& r = near_row[static_cast<std::size_t>(o.cell % grid_.cols)];
+      r = std::max(r, o.cell / grid_.cols);
+    }
+    const int up = s_.Mark(*upper);
+    std::sort(lower->begin(), lower->end(),
+              [&](int a, int b) { return objects_.points[a].cell < objects_.points[b].cell; });
+    std::size_t kept = 0;
+    for (int i : *lower) {
+      const ObjectPoint& o = objects_.points[i];
+      const bool top = o.up_facing && o.p_W.z() >= h - kCutToleranceM;
+      const bool behind =
+          !top && o.cell / grid_.cols < near_row[static_cast<std::size_t>(o.cell % grid_.cols)];
+      if (behind && WallFoot(o, up)) {
+        s_.member[i] = up;
+        upper->push_back(i);
+      } else {
+        (*lower)[kept++] = i;
+      }
+    }
+    lower->resize(kept);
+  }
+
   // Fragments (a side face seen edge-on, cut off from its object by the cut) join the
   // largest piece of their side; pieces of similar size (two blocks on one box) stay apart.
   void JoinFragments(std::vector<PointSet>* comps) const {
@@ -1005,13 +1084,8 @@ class Splitter {
       cut = true;
     }
     if (!seams.empty()) {
-      const float h = seams.front();
       PointSet lower, upper;
-      for (int i : piece) {
-        const ObjectPoint& o = objects_.points[i];
-        const bool in_lower = o.p_W.z() < h || (o.up_facing && o.p_W.z() <= h + kCutToleranceM);
-        (in_lower ? lower : upper).push_back(i);
-      }
+      CutAt(piece, seams.front(), &lower, &upper);
       for (PointSet* side : {&lower, &upper}) {
         std::vector<PointSet> comps;
         Components(*side, &comps);

@@ -1039,6 +1039,34 @@ TEST(SegmentTest, ABoxStandingJustBehindAnotherOnABaseStandsOnTheBase) {
   }
 }
 
+TEST(SegmentTest, ATallBoxSeenPastTheFarEdgeOfALowerOneStandsOnTheTable) {
+  // A 19 cm box stands just behind a 13 cm one of its colour, turned 20 deg to it: a back
+  // corner of the nearer box touches the tall box's face, and the wedge between them,
+  // widening away from that corner, shows the face down below the nearer top's height.
+  // The cut at the nearer top gave the nearer box all of that face: its footprint then
+  // reached 3.8 cm past its back, under the tall box's foot, and the tall box stood on
+  // it, 13 cm short. The face goes on down the tall box's wall, behind the nearer top;
+  // the nearer box shows no wall there. (The face's lowest rows, up-facing where their
+  // normals mix with the nearer top, still go with the nearer box: up to 2.7 cm deeper.)
+  BoxShape low = raycast::Box(Eigen::Vector3d(1.05, 0.0, kTableTopZ),
+                              Eigen::Vector3d(0.08, 0.20, 0.13), kRed);
+  low.yaw_rad = 20.0 * M_PI / 180.0;
+  TestScene scene = TableScene();
+  const BoxShape tall = raycast::Box(Eigen::Vector3d(1.151, -0.01, kTableTopZ),
+                                     Eigen::Vector3d(0.07, 0.10, 0.19), kRed);
+  scene.boxes = {scene.boxes.front(), low, tall};
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const SegmentResult result = SegmentNoisy(scene, kTableTopZ + 0.58, 30.0, seed);
+    ASSERT_EQ(result.objects.size(), 2u);
+    const Detection& rear = Nearest(result.objects, BoxCentre(tall));
+    EXPECT_FALSE(rear.foot_on_object);
+    EXPECT_NEAR(rear.box_W.bottom_z(), kTableTopZ, 0.01);
+    EXPECT_NEAR(rear.box_W.top_z(), kTableTopZ + 0.19, 0.01);
+    ExpectBoxNear(Nearest(result.objects, BoxCentre(low)), low, 0.015, 0.03);
+  }
+}
+
 TEST(SegmentTest, ABoardAcrossTwoBlocksOfItsColourIsCutWhereTheCameraSeesPastItsUnderside) {
   // A 3 cm board across two blocks, one of them of the board's colour, seen from 25 cm
   // above the table: the board's top is hardly seen and nothing up-facing marks where it

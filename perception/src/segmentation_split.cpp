@@ -49,6 +49,8 @@ constexpr double kWallFootMinM = 0.005;
 constexpr double kWallFootMaxM = 0.05;
 constexpr double kWallFootXyM = 0.005;
 constexpr double kWallFootMinSpreadM = 0.003;
+// ... looked for within this many strided rows above it.
+constexpr int kWallFootRows = 4 * kColumnRows;
 // Wall seams (WallSeams): bands of this height below and above a candidate height, each
 // with at least kSeamMinPoints vertical points whose directions agree somewhat (mean
 // resultant of four times the direction at least kSeamAgreement), turning by at least
@@ -939,7 +941,7 @@ class Splitter {
     int n = 0;
     double sz = 0.0, szz = 0.0;
     Eigen::Vector2d sxy = Eigen::Vector2d::Zero(), szxy = Eigen::Vector2d::Zero();
-    for (int r = r0 - 1; r >= 0 && r >= r0 - 4 * kColumnRows && n < kWallFootPoints; --r) {
+    for (int r = r0 - 1; r >= 0 && r >= r0 - kWallFootRows && n < kWallFootPoints; --r) {
       const int j = objects_.index_of_cell[grid_.Cell(r, c0)];
       if (j < 0 || s_.member[j] != id || objects_.points[j].up_facing) continue;
       const Eigen::Vector3d q = objects_.points[j].p_W.cast<double>();
@@ -969,15 +971,16 @@ class Splitter {
   // that a wall goes on through the points it took. Others stay (the far top of a wider
   // box under a stack is its own).
   void CutAt(const PointSet& piece, float h, PointSet* lower, PointSet* upper) {
+    auto top = [&](const ObjectPoint& o) {  // the lower top's points
+      return o.up_facing && o.p_W.z() >= h - kCutToleranceM && o.p_W.z() <= h + kCutToleranceM;
+    };
     std::vector<int>& near_row = s_.column_row;  // per column: the lower top's nearest row
     near_row.assign(static_cast<std::size_t>(grid_.cols), -1);  // -1: no top seen
     for (int i : piece) {
       const ObjectPoint& o = objects_.points[i];
-      const bool top =
-          o.up_facing && o.p_W.z() >= h - kCutToleranceM && o.p_W.z() <= h + kCutToleranceM;
-      const bool in_lower = o.p_W.z() < h || (o.up_facing && o.p_W.z() <= h + kCutToleranceM);
+      const bool in_lower = o.p_W.z() < h || top(o);
       (in_lower ? *lower : *upper).push_back(i);
-      if (!in_lower || !top) continue;
+      if (!top(o)) continue;
       int& r = near_row[static_cast<std::size_t>(o.cell % grid_.cols)];
       r = std::max(r, o.cell / grid_.cols);
     }
@@ -987,9 +990,8 @@ class Splitter {
     std::size_t kept = 0;
     for (int i : *lower) {
       const ObjectPoint& o = objects_.points[i];
-      const bool top = o.up_facing && o.p_W.z() >= h - kCutToleranceM;
       const bool behind =
-          !top && o.cell / grid_.cols < near_row[static_cast<std::size_t>(o.cell % grid_.cols)];
+          !top(o) && o.cell / grid_.cols < near_row[static_cast<std::size_t>(o.cell % grid_.cols)];
       if (behind && WallFoot(o, up)) {
         s_.member[i] = up;
         upper->push_back(i);

@@ -323,9 +323,32 @@ void FuseBox(ObjectBelief& belief, double c_prev, const Hypothesis& h,
   belief.box_W = NormalizeYaw(fused);
 }
 
+// A segment seen alone that stands taller than the modelled object's model, from its
+// foot, takes its weight off the type's (model_contradiction_m): heights, since a fused
+// box may stand a centimetre off its foot.
+void ContradictModel(ObjectBelief& belief, const Hypothesis& h,
+                     const std::vector<Detection>& detections, const WorldModelParams& params) {
+  const int seg = h.detection[static_cast<int>(Source::kSegmentation)];
+  if (seg < 0 || !UsesModelExtent(belief, params)) return;
+  for (int j = 0; j < perception::kNumSources; ++j) {
+    if (j != static_cast<int>(Source::kSegmentation) && h.detection[j] >= 0) return;
+  }
+  const Detection& d = detections[seg];
+  const OrientedBox& model = belief.box_W;
+  if (!(d.box_W.size_m.z() > model.size_m.z() + params.model_contradiction_m) ||
+      !(std::abs(d.box_W.bottom_z() - model.bottom_z()) < params.model_contradiction_m)) {
+    return;
+  }
+  const auto it = belief.type_weights.find(*belief.type);
+  if (it == belief.type_weights.end()) return;
+  it->second -= params.source_weight[static_cast<int>(Source::kSegmentation)] * d.similarity;
+  if (it->second <= 0.0) belief.type_weights.erase(it);
+}
+
 // The weighted type and colour lists, and the model extent a verified type brings.
 void FuseTypes(ObjectBelief& belief, const Hypothesis& h, const std::vector<Detection>& detections,
                const WorldModelParams& params) {
+  ContradictModel(belief, h, detections, params);
   // Weighted lists: each recognition adds w_j * c_ij to its type and colour.
   for (int j = 0; j < perception::kNumSources; ++j) {
     if (h.detection[j] < 0) continue;
@@ -415,6 +438,7 @@ void WorldModelParams::Validate() const {
           "WorldModelParams.occlusion_min_fraction must be > 0, got 0");
   RequireAtLeast("plane_merge_m", plane_merge_m, 0.0);
   RequireAtLeast("complete_min_deficit_m", complete_min_deficit_m, 0.0);
+  RequireAtLeast("model_contradiction_m", model_contradiction_m, 0.0);
   RequireIn("completed_footprint_weight", completed_footprint_weight, 0.0, 1.0);
   RequireIn("guessed_bottom_weight", guessed_bottom_weight, 0.0, 1.0);
   RequireIn("associate_min_inside", associate_min_inside, 1e-6, 1.0);

@@ -164,6 +164,7 @@ PipelineResult Pipeline::Run(const RgbdFrame& frame) {
   }
   if (recogniser_) {
     out.recognised = RecogniseStacked(frame, &seg, &out.rejections);
+    DropMatchesUnderAPrism(frame, seg.objects, &out.recognised, params_.split, &out.rejections);
     // Recognition splits what segmentation cannot: touching objects come out one by one.
     out.detections = SplitSegmentsByRecognition(frame, seg.objects, out.recognised, params_.split,
                                                 &out.rejections);

@@ -421,6 +421,77 @@ std::vector<OrientedBox> VerifiedBoxes(const std::vector<Detection>& recognised)
   return objects;
 }
 
+// DropMatchesUnderAPrism compares the walls within kPrismBandM below and above the
+// object's top, leaving out kPrismBandMarginM at that top and at the segment's (the seam
+// and the top edge, where a face's points mix with the next one's). A wall point belongs
+// to the face of the segment's footprint nearest to it, within kFaceDepthM inside; points
+// deeper inside every face are no wall.
+constexpr double kPrismBandM = 0.03;
+constexpr double kPrismBandMarginM = 0.005;
+constexpr double kFaceDepthM = 0.02;
+// A face is compared when each band holds kMinFacePoints of it. It shows on one side only
+// (the outline changes at the seam) when one band holds kMinOneSidedPoints of it and the
+// other under kOneSidedShare of what its height would hold at the same density.
+constexpr int kMinFacePoints = 3;
+constexpr int kMinOneSidedPoints = 8;
+constexpr double kOneSidedShare = 0.1;
+
+// Per face of a box's footprint (+x, -x, +y, -y in its yaw), how far inside that face its
+// wall points lie, between heights z0 and z1.
+std::array<std::vector<float>, 4> FaceOffsets(const std::vector<SegmentPoint>& points,
+                                              const OrientedBox& box, double z0, double z1) {
+  std::array<std::vector<float>, 4> off;
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const Eigen::Vector2d half = 0.5 * box.size_m.head<2>();
+  for (const SegmentPoint& p : points) {
+    if (!(p.p_W.z() > z0 && p.p_W.z() < z1)) continue;
+    const Eigen::Vector2d d = p.p_W.head<2>() - box.center_W.head<2>();
+    const double x = c * d.x() + s * d.y(), y = -s * d.x() + c * d.y();
+    const std::array<double, 4> in{half.x() - x, half.x() + x, half.y() - y, half.y() + y};
+    const auto k = std::min_element(in.begin(), in.end()) - in.begin();
+    if (in[k] <= kFaceDepthM) off[k].push_back(static_cast<float>(in[k]));
+  }
+  return off;
+}
+
+// Whether the segment's walls rise past the object's top unchanged (DropMatchesUnderAPrism):
+// every face seen on both sides of that top lies as far in on each (medians, within
+// prism_wall_tolerance_m), at least one is, and none shows on one side only.
+bool WallsGoOnAbove(const Detection& seg, const OrientedBox& object,
+                    const std::vector<SegmentPoint>& points,
+                    const SplitByRecognitionParams& params) {
+  const OrientedBox& box = seg.box_W;
+  const double seam = object.top_z();
+  if (!(box.top_z() >= seam + params.prism_min_rise_m) ||
+      std::abs(object.bottom_z() - box.bottom_z()) > params.settle_max_m) {
+    return false;
+  }
+  const double below_z0 = std::max(seam - kPrismBandM, box.bottom_z() + params.support_band_m);
+  const double below_z1 = seam - kPrismBandMarginM;
+  const double above_z0 = seam + kPrismBandMarginM;
+  const double above_z1 = std::min(seam + kPrismBandM, box.top_z() - kPrismBandMarginM);
+  if (!(below_z1 > below_z0) || !(above_z1 > above_z0)) return false;
+  std::array<std::vector<float>, 4> below = FaceOffsets(points, box, below_z0, below_z1);
+  std::array<std::vector<float>, 4> above = FaceOffsets(points, box, above_z0, above_z1);
+  const double above_per_below = (above_z1 - above_z0) / (below_z1 - below_z0);
+  int compared = 0;
+  for (std::size_t k = 0; k < below.size(); ++k) {
+    const double nb = static_cast<double>(below[k].size()),
+                 na = static_cast<double>(above[k].size());
+    if ((nb >= kMinOneSidedPoints && na < kOneSidedShare * nb * above_per_below) ||
+        (na >= kMinOneSidedPoints && nb < kOneSidedShare * na / above_per_below)) {
+      return false;
+    }
+    if (nb < kMinFacePoints || na < kMinFacePoints) continue;
+    ++compared;
+    if (std::abs(internal::Quantile(below[k], 0.5) - internal::Quantile(above[k], 0.5)) >
+        params.prism_wall_tolerance_m) {
+      return false;
+    }
+  }
+  return compared > 0;
+}
+
 // A recognised object resting on the segment (or under it) takes only a slab at its top
 // (bottom): the segment is the object beneath (above), whose box segmentation has fitted,
 // completed where its top is hidden, better than the rest's points do.
@@ -454,6 +525,8 @@ void SplitByRecognitionParams::Validate() const {
   require(slab_fraction >= 0.0 && slab_fraction < 1.0, "slab_fraction must be in [0, 1)");
   require(pixel_stride >= 1, "pixel_stride must be >= 1");
   require(settle_max_m >= 0.0, "settle_max_m must be >= 0");
+  require(prism_min_rise_m > 0.0, "prism_min_rise_m must be > 0");
+  require(prism_wall_tolerance_m >= 0.0, "prism_wall_tolerance_m must be >= 0");
 }
 
 void StackedCopiesParams::Validate() const {
@@ -497,6 +570,50 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
       d.box_W.center_W.z() += support - bottom;
     }
   }
+}
+
+void DropMatchesUnderAPrism(const RgbdFrame& frame, const std::vector<Detection>& segments,
+                            std::vector<Detection>* recognised,
+                            const SplitByRecognitionParams& params,
+                            std::vector<Rejection>* rejections) {
+  params.Validate();
+  std::vector<Detection>& all = *recognised;
+  std::vector<bool> drop(all.size(), false);
+  std::vector<SegmentPoint> points;
+  int points_of = -1;  // the segment `points` holds
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const Detection& d = all[i];
+    const int si = d.from.segment;
+    if (drop[i] || d.source == Source::kSegmentation || si < 0 ||
+        si >= static_cast<int>(segments.size())) {
+      continue;
+    }
+    if (points_of != si) CollectSegmentPoints(frame, segments[si], params, &points);
+    points_of = si;
+    if (!WallsGoOnAbove(segments[si], d.box_W, points, params)) continue;
+    for (std::size_t j = 0; j < all.size(); ++j) {  // the match's every detection
+      drop[j] = drop[j] || j == i ||
+                (d.from.match >= 0 && all[j].from.match == d.from.match &&
+                 all[j].source != Source::kSegmentation);
+    }
+    if (rejections) {
+      Rejection r;
+      r.stage = "verify";
+      r.reason = "its segment's walls go on above it: one taller object";
+      r.type = d.type;
+      r.score = d.similarity;
+      r.roi = d.roi;
+      r.segment = si;
+      rejections->push_back(std::move(r));
+    }
+  }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (drop[i]) continue;
+    if (kept != i) all[kept] = std::move(all[i]);
+    ++kept;
+  }
+  all.resize(kept);
 }
 
 std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,

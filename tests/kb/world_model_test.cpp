@@ -635,6 +635,43 @@ TEST(WorldModelTypes, SegmentationOnlyObjectStaysUntyped) {
   EXPECT_EQ(kb.objects()[0].type, "unknown_box");
 }
 
+TEST(WorldModelTypes, ASegmentTallerThanTheModelFromItsFootTakesItsWeightOffTheType) {
+  // A 9 cm column (0-0.09) once matched as a 6 cm block at its foot: red 0.3 (LINE-MOD&HS,
+  // similarity 1). Each frame that shows the column alone takes the segment's 0.25 off.
+  const OrientedBox cube = Box(1.0, 0.0, 0.03);
+  OrientedBox column = cube;
+  column.center_W.z() = 0.045;
+  column.size_m.z() = 0.09;
+  WorldModel kb;
+  kb.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red"), Segment(cube)}));
+  kb.Update(Frame(1, {Segment(column)}));
+  ASSERT_EQ(kb.objects().size(), 1u);
+  EXPECT_EQ(kb.objects()[0].type, "red_block");
+  EXPECT_NEAR(kb.objects()[0].type_weights.at("red_block"), 0.05, kTol);
+  kb.Update(Frame(2, {Segment(column)}));
+  EXPECT_FALSE(kb.objects()[0].type.has_value());
+  EXPECT_TRUE(kb.objects()[0].type_weights.empty());
+  // Untyped, it takes the column's height from the segments.
+  for (int f = 3; f < 12; ++f) kb.Update(Frame(f, {Segment(column)}));
+  EXPECT_GT(kb.objects()[0].box_W.size_m.z(), 0.08);
+
+  // A segment 1.5 cm taller than the model (depth noise on its top) does not contradict
+  // it, nor does a frame with the match in it.
+  OrientedBox taller = cube;
+  taller.center_W.z() = 0.0375;
+  taller.size_m.z() = 0.075;
+  WorldModel kept;
+  kept.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red"), Segment(cube)}));
+  for (int f = 1; f < 4; ++f) kept.Update(Frame(f, {Segment(taller)}));
+  kept.Update(Frame(4, {LinemodHs(cube, 1.0, "red_block", "red"), Segment(column)}));
+  EXPECT_EQ(kept.objects()[0].type, "red_block");
+  EXPECT_NEAR(kept.objects()[0].type_weights.at("red_block"), 0.6, kTol);
+
+  WorldModelParams bad;
+  bad.model_contradiction_m = -0.01;
+  EXPECT_THROW(WorldModel{bad}, std::invalid_argument);
+}
+
 // --- association ---------------------------------------------------------------------------
 
 TEST(WorldModelAssociation, OverlappingDetectionsOfDifferentSourcesAreOneObject) {

@@ -337,6 +337,93 @@ TEST(SplitSegmentsTest, ARecognisedObjectIsCarvedOutOfAMergedSegment) {
             alone.box_W.center_W);
 }
 
+// A red box standing turned by 30 degrees at (1.2, 0) on the floor, a box of size `top` on
+// it (moved by `shift` along the lower box's x) when its height is above 0: seen by a
+// structured-light camera (noise of `seed`) from 0.8 m, the segment over both (its box as
+// segmentation would fit it), and a red cube recognised at its foot (LINE-MOD's and H-S's
+// detections of one match).
+struct FootMatch {
+  RgbdFrame frame;
+  Detection segment;
+  std::vector<Detection> recognised;
+};
+FootMatch CubeAtTheFootOf(const Eigen::Vector3d& size_m, const Eigen::Vector3d& top, unsigned seed,
+                          double shift = 0.0) {
+  const double yaw = 30.0 * M_PI / 180.0;
+  rc::TestScene scene;
+  rc::BoxShape base;
+  base.bottom_center_W = Eigen::Vector3d(1.2, 0.0, 0.0);
+  base.size_m = size_m;
+  base.yaw_rad = yaw;
+  scene.boxes.push_back(base);
+  double height = size_m.z();
+  if (top.z() > 0.0) {
+    rc::BoxShape upper = base;
+    upper.bottom_center_W +=
+        Eigen::Vector3d(shift * std::cos(yaw), shift * std::sin(yaw), size_m.z());
+    upper.size_m = top;
+    scene.boxes.push_back(upper);
+    height += top.z();
+  }
+  rc::RenderOptions noisy;
+  noisy.depth_sigma_per_m2 = 1.425e-3;
+  noisy.max_incidence_deg = 80.0;
+  noisy.seed = seed;
+  FootMatch m{
+      rc::Render(scene, rc::XtionIntrinsics(),
+                 rc::CameraPose(Eigen::Vector3d(0.3, 0.0, 0.8), 35.0 * M_PI / 180.0), noisy),
+      {},
+      {}};
+  m.segment = WholeImageSegment({1.2, 0.0, 0.5 * height}, {size_m.x(), size_m.y(), height});
+  m.segment.box_W.yaw_rad = yaw;
+  Detection cube = RecognisedCube({1.2, 0.0, 0.03});
+  cube.box_W.yaw_rad = yaw;
+  cube.from = {0, 0};
+  Detection twin = cube;
+  twin.source = Source::kLinemod;
+  m.recognised = {twin, cube};
+  return m;
+}
+
+TEST(DropMatchesUnderAPrismTest, ACubeMatchedAtTheFootOfATallerBoxIsDroppedNotOneUnderABox) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    // A 6 x 6 x 9 cm box: its walls go on 3 cm past the cube's top.
+    FootMatch column = CubeAtTheFootOf({0.06, 0.06, 0.09}, Eigen::Vector3d::Zero(), seed);
+    std::vector<Rejection> why;
+    DropMatchesUnderAPrism(column.frame, {column.segment}, &column.recognised, {}, &why);
+    EXPECT_TRUE(column.recognised.empty()) << seed;
+    ASSERT_EQ(why.size(), 1u) << seed;
+    EXPECT_EQ(why[0].segment, 0);
+    EXPECT_EQ(why[0].type, std::optional<std::string>("red_cube"));
+
+    // A 6 cm cube with a 4 x 4 x 3 cm box of its colour on it: the walls step in 1 cm.
+    FootMatch stack = CubeAtTheFootOf({0.06, 0.06, 0.06}, {0.04, 0.04, 0.03}, seed);
+    DropMatchesUnderAPrism(stack.frame, {stack.segment}, &stack.recognised);
+    EXPECT_EQ(stack.recognised.size(), 2u) << seed;
+
+    // A 4.2 x 6 x 4.7 cm box on the cube: flush with two faces, 9 mm in from the others.
+    FootMatch flush = CubeAtTheFootOf({0.06, 0.06, 0.06}, {0.042, 0.06, 0.047}, seed);
+    DropMatchesUnderAPrism(flush.frame, {flush.segment}, &flush.recognised);
+    EXPECT_EQ(flush.recognised.size(), 2u) << seed;
+
+    // A cube of its colour on it, moved 3 cm along one side (resting across it and
+    // another): flush with the faces along that side, its outline wider above the seam.
+    FootMatch across = CubeAtTheFootOf({0.06, 0.06, 0.06}, {0.06, 0.06, 0.06}, seed, 0.03);
+    DropMatchesUnderAPrism(across.frame, {across.segment}, &across.recognised);
+    EXPECT_EQ(across.recognised.size(), 2u) << seed;
+
+    // The cube alone: nothing rises past its top.
+    FootMatch alone = CubeAtTheFootOf({0.06, 0.06, 0.06}, Eigen::Vector3d::Zero(), seed);
+    DropMatchesUnderAPrism(alone.frame, {alone.segment}, &alone.recognised);
+    EXPECT_EQ(alone.recognised.size(), 2u) << seed;
+  }
+  SplitByRecognitionParams bad;
+  bad.prism_wall_tolerance_m = -0.001;
+  FootMatch m = CubeAtTheFootOf({0.06, 0.06, 0.09}, Eigen::Vector3d::Zero(), 1);
+  EXPECT_THROW(DropMatchesUnderAPrism(m.frame, {m.segment}, &m.recognised, bad),
+               std::invalid_argument);
+}
+
 TEST(SettleRecognisedTest, ARecognisedObjectRestsOnTheTopUnderItWithinTheTolerance) {
   // A table plane at 0.72 m and a 1.8 cm plate on it (a segment, 0.72-0.738).
   SupportPlane table;

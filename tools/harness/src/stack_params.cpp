@@ -131,6 +131,8 @@ const std::vector<Field<perception::SplitByRecognitionParams>>& SplitFields() {
       {"slab_fraction", &perception::SplitByRecognitionParams::slab_fraction},
       {"pixel_stride", &perception::SplitByRecognitionParams::pixel_stride},
       {"settle_max_m", &perception::SplitByRecognitionParams::settle_max_m},
+      {"prism_min_rise_m", &perception::SplitByRecognitionParams::prism_min_rise_m},
+      {"prism_wall_tolerance_m", &perception::SplitByRecognitionParams::prism_wall_tolerance_m},
   };
   return fields;
 }
@@ -162,6 +164,7 @@ const std::vector<Field<kb::WorldModelParams>>& KbFields() {
       {"explained_min_cells", &kb::WorldModelParams::explained_min_cells},
       {"plane_merge_m", &kb::WorldModelParams::plane_merge_m},
       {"complete_min_deficit_m", &kb::WorldModelParams::complete_min_deficit_m},
+      {"model_contradiction_m", &kb::WorldModelParams::model_contradiction_m},
       {"completed_footprint_weight", &kb::WorldModelParams::completed_footprint_weight},
       {"guessed_bottom_weight", &kb::WorldModelParams::guessed_bottom_weight},
       {"use_model_extent", &kb::WorldModelParams::use_model_extent},

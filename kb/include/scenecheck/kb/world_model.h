@@ -91,6 +91,11 @@ struct WorldModelParams {
   /// A segment of a modelled object thinner than the model by more than this along a
   /// footprint axis is completed to the model's extent away from the camera.
   double complete_min_deficit_m = 0.01;
+  /// Beyond the paper: a segment seen alone (no recognition with it) whose bottom is
+  /// within this of a modelled object's and that is taller than its model by more than
+  /// this contradicts the model (a 9 cm column once matched as a 6 cm block): its weight
+  /// comes off the type's, which is dropped at 0.
+  double model_contradiction_m = 0.02;
   /// A segment whose footprint depth segmentation guessed (Detection::depth_completed)
   /// weighs this fraction of its weight in the fused footprint (eq. 5: centre x, y, sides
   /// and yaw; its height counts in full) of an object whose footprint has been seen, in

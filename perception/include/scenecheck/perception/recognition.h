@@ -270,10 +270,32 @@ struct SplitByRecognitionParams {
   /// (SettleRecognised): the template's offset places a model only to a centimetre or
   /// so, and a pin on a 1.8 cm plate must neither sink into it nor float over it.
   double settle_max_m = 0.02;
+  /// DropMatchesUnderAPrism: a segment reaching at least this above a recognised
+  /// object's top has walls above it to compare ...
+  double prism_min_rise_m = 0.02;
+  /// ... and they go on past it when each face of the segment's footprint seen on both
+  /// sides of that top lies as far inside the footprint on each, within this (medians).
+  double prism_wall_tolerance_m = 0.005;
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;
 };
+
+/// A recognised object at the foot of a segment whose walls rise past its top unchanged
+/// explains only the bottom of one taller object: a 9 cm column of a block's colour is
+/// no block with a 3 cm box on it, since that box would have to be exactly as wide and as
+/// deep as the block and set square on it. The walls are compared face by face of the
+/// segment's footprint, in a band of 3 cm below the object's top and one above it: each
+/// face seen in both lies as far inside the footprint in both (medians), and no face is
+/// seen in one band only (an outline that changes there: a block across two others).
+/// Such matches (every detection of the match: LINE-MOD's and H-S's) are removed from
+/// `recognised`, each appended to `rejections` (when given), and the segment stays one
+/// object. Objects standing on something in the segment, and segments too little taller
+/// than the object, are left alone.
+void DropMatchesUnderAPrism(const RgbdFrame& frame, const std::vector<Detection>& segments,
+                            std::vector<Detection>* recognised,
+                            const SplitByRecognitionParams& params = {},
+                            std::vector<Rejection>* rejections = nullptr);
 
 /// "Recognition splits what segmentation cannot": a segment that holds recognised objects
 /// (LINE-MOD&HS detections; LINE-MOD alone does not split) and more (touching objects that

@@ -50,6 +50,13 @@ OrientedBox Box(double x, double y, double z, double size = 0.06, double yaw_rad
   return b;
 }
 
+// box with its extent along axis (0 x, 1 y, 2 z) from lo to hi.
+OrientedBox Spanning(OrientedBox box, int axis, double lo, double hi) {
+  box.center_W[axis] = 0.5 * (lo + hi);
+  box.size_m[axis] = hi - lo;
+  return box;
+}
+
 Detection Segment(const OrientedBox& box) {
   Detection d;
   d.source = Source::kSegmentation;
@@ -573,9 +580,7 @@ TEST(WorldModelLocation, ASegmentOfAModelledObjectIsCompletedAwayFromTheCamera) 
   // The camera at the origin looks along +x at a 6 cm cube spanning x 1.47-1.53; with its
   // top hidden a segment sees only the front face: x 1.47-1.49, centre 1.48.
   const OrientedBox cube = Box(1.50, 0.0, 0.03);
-  OrientedBox front = cube;
-  front.center_W.x() = 1.48;
-  front.size_m.x() = 0.02;
+  const OrientedBox front = Spanning(cube, 0, 1.47, 1.49);
   WorldModel kb;
   kb.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red")}));  // c = 0.3, x = 1.50
   kb.Update(Frame(1, {Segment(front)}));
@@ -585,9 +590,7 @@ TEST(WorldModelLocation, ASegmentOfAModelledObjectIsCompletedAwayFromTheCamera) 
 
   // Seen from the far side (camera at x = 3 looking back), the same face lies at the far
   // side of the cube and the rest towards -x.
-  OrientedBox back = cube;
-  back.center_W.x() = 1.52;
-  back.size_m.x() = 0.02;
+  const OrientedBox back = Spanning(cube, 0, 1.51, 1.53);
   WorldModel other;
   const View behind = TestView(CameraPose(Eigen::Vector3d(3.0, 0.0, 0.0), M_PI));
   other.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red")}, behind));
@@ -639,9 +642,7 @@ TEST(WorldModelTypes, ASegmentTallerThanTheModelFromItsFootTakesItsWeightOffTheT
   // A 9 cm column (0-0.09) once matched as a 6 cm block at its foot: red 0.3 (LINE-MOD&HS,
   // similarity 1). Each frame that shows the column alone takes the segment's 0.25 off.
   const OrientedBox cube = Box(1.0, 0.0, 0.03);
-  OrientedBox column = cube;
-  column.center_W.z() = 0.045;
-  column.size_m.z() = 0.09;
+  const OrientedBox column = Spanning(cube, 2, 0.0, 0.09);
   WorldModel kb;
   kb.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red"), Segment(cube)}));
   kb.Update(Frame(1, {Segment(column)}));
@@ -657,9 +658,7 @@ TEST(WorldModelTypes, ASegmentTallerThanTheModelFromItsFootTakesItsWeightOffTheT
 
   // A segment 1.5 cm taller than the model (depth noise on its top) does not contradict
   // it, nor does a frame with the match in it.
-  OrientedBox taller = cube;
-  taller.center_W.z() = 0.0375;
-  taller.size_m.z() = 0.075;
+  const OrientedBox taller = Spanning(cube, 2, 0.0, 0.075);
   WorldModel kept;
   kept.Update(Frame(0, {LinemodHs(cube, 1.0, "red_block", "red"), Segment(cube)}));
   for (int f = 1; f < 4; ++f) kept.Update(Frame(f, {Segment(taller)}));

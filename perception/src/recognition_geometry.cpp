@@ -433,6 +433,11 @@ constexpr double kFaceDepthM = 0.02;
 // (the outline changes at the seam) when one band holds kMinOneSidedPoints of it and the
 // other under kOneSidedShare of what its height would hold at the same density.
 constexpr int kMinFacePoints = 3;
+// A segment standing on the object as one prism has the object's footprint: its box
+// reaches past the object's on no side by more than kPrismOverhangM (a segment's box grows
+// by the depth noise, 1.5-2.5 cm across a 6 cm block at 1.6 m). A board resting on a block
+// of its colour reaches 4-5 cm past it towards the other support.
+constexpr double kPrismOverhangM = 0.02;
 constexpr int kMinOneSidedPoints = 8;
 constexpr double kOneSidedShare = 0.1;
 
@@ -454,6 +459,26 @@ std::array<std::vector<float>, 4> FaceOffsets(const std::vector<SegmentPoint>& p
   return off;
 }
 
+// How far a box's footprint reaches past another's at most, on any side of its own (along
+// its yaw and across it): 0 when it lies inside.
+double Overhang(const OrientedBox& box, const OrientedBox& other) {
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const double co = std::cos(other.yaw_rad), so = std::sin(other.yaw_rad);
+  const Eigen::Vector2d d = other.center_W.head<2>() - box.center_W.head<2>();
+  // The other box's centre and half extents in this box's axes.
+  const Eigen::Vector2d at(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  const double rel_c = c * co + s * so, rel_s = c * so - s * co;  // cos, sin of the yaw between
+  const Eigen::Vector2d half_o = 0.5 * other.size_m.head<2>();
+  const Eigen::Vector2d reach(std::abs(rel_c) * half_o.x() + std::abs(rel_s) * half_o.y(),
+                              std::abs(rel_s) * half_o.x() + std::abs(rel_c) * half_o.y());
+  const Eigen::Vector2d half = 0.5 * box.size_m.head<2>();
+  double most = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    most = std::max({most, half[k] - (at[k] + reach[k]), (at[k] - reach[k]) + half[k]});
+  }
+  return most;
+}
+
 // Whether the segment's walls rise past the object's top unchanged (DropMatchesUnderAPrism):
 // every face seen on both sides of that top lies as far in on each (medians, within
 // prism_wall_tolerance_m), at least one is, and none shows on one side only.
@@ -471,6 +496,7 @@ bool WallsGoOnAbove(const Detection& seg, const OrientedBox& object,
   const double above_z0 = seam + kPrismBandMarginM;
   const double above_z1 = std::min(seam + kPrismBandM, box.top_z() - kPrismBandMarginM);
   if (!(below_z1 > below_z0) || !(above_z1 > above_z0)) return false;
+  if (Overhang(box, object) > kPrismOverhangM) return false;
   std::array<std::vector<float>, 4> below = FaceOffsets(points, box, below_z0, below_z1);
   std::array<std::vector<float>, 4> above = FaceOffsets(points, box, above_z0, above_z1);
   const double above_per_below = (above_z1 - above_z0) / (below_z1 - below_z0);

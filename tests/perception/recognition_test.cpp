@@ -374,7 +374,16 @@ FootMatch CubeAtTheFootOf(const Eigen::Vector3d& size_m, const Eigen::Vector3d& 
                  rc::CameraPose(Eigen::Vector3d(0.3, 0.0, 0.8), 35.0 * M_PI / 180.0), noisy),
       {},
       {}};
-  m.segment = WholeImageSegment({1.2, 0.0, 0.5 * height}, {size_m.x(), size_m.y(), height});
+  // The segment's box holds both boxes, in the lower one's yaw.
+  double lo = -0.5 * size_m.x(), hi = 0.5 * size_m.x(), wide = size_m.y();
+  if (top.z() > 0.0) {
+    lo = std::min(lo, shift - 0.5 * top.x());
+    hi = std::max(hi, shift + 0.5 * top.x());
+    wide = std::max(wide, top.y());
+  }
+  const double mid = 0.5 * (lo + hi);
+  m.segment = WholeImageSegment({1.2 + mid * std::cos(yaw), mid * std::sin(yaw), 0.5 * height},
+                                {hi - lo, wide, height});
   m.segment.box_W.yaw_rad = yaw;
   Detection cube = RecognisedCube({1.2, 0.0, 0.03});
   cube.box_W.yaw_rad = yaw;
@@ -411,6 +420,13 @@ TEST(DropMatchesUnderAPrismTest, ACubeMatchedAtTheFootOfATallerBoxIsDroppedNotOn
     FootMatch across = CubeAtTheFootOf({0.06, 0.06, 0.06}, {0.06, 0.06, 0.06}, seed, 0.03);
     DropMatchesUnderAPrism(across.frame, {across.segment}, &across.recognised);
     EXPECT_EQ(across.recognised.size(), 2u) << seed;
+
+    // A 10.6 x 6 x 2.4 cm board of its colour on it, flush with three of its faces and
+    // reaching 4.6 cm past the fourth, away from the camera (to a bridge's other support):
+    // the walls seen go on, but the segment's footprint is no longer the cube's.
+    FootMatch board = CubeAtTheFootOf({0.06, 0.06, 0.06}, {0.106, 0.06, 0.024}, seed, 0.023);
+    DropMatchesUnderAPrism(board.frame, {board.segment}, &board.recognised);
+    EXPECT_EQ(board.recognised.size(), 2u) << seed;
 
     // The cube alone: nothing rises past its top.
     FootMatch alone = CubeAtTheFootOf({0.06, 0.06, 0.06}, Eigen::Vector3d::Zero(), seed);

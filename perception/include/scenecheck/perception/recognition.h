@@ -287,7 +287,9 @@ struct SplitByRecognitionParams {
 /// deep as the block and set square on it. The walls are compared face by face of the
 /// segment's footprint, in a band of 3 cm below the object's top and one above it: each
 /// face seen in both lies as far inside the footprint in both (medians), and no face is
-/// seen in one band only (an outline that changes there: a block across two others).
+/// seen in one band only (an outline that changes there: a block across two others),
+/// and the segment's footprint reaches past the object's by 2 cm at most on every side
+/// (a board on a block of its colour reaches on to the bridge's other support).
 /// Such matches (every detection of the match: LINE-MOD's and H-S's) are removed from
 /// `recognised`, each appended to `rejections` (when given), and the segment stays one
 /// object. Objects standing on something in the segment, and segments too little taller

@@ -441,18 +441,24 @@ constexpr double kPrismOverhangM = 0.02;
 constexpr int kMinOneSidedPoints = 8;
 constexpr double kOneSidedShare = 0.1;
 
+// A point's horizontal place in a box's axes (along its yaw, across it), from its centre.
+Eigen::Vector2d InYaw(const OrientedBox& box, const Eigen::Vector2d& p_W) {
+  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
+  const Eigen::Vector2d d = p_W - box.center_W.head<2>();
+  return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
+}
+
 // Per face of a box's footprint (+x, -x, +y, -y in its yaw), how far inside that face its
 // wall points lie, between heights z0 and z1.
 std::array<std::vector<float>, 4> FaceOffsets(const std::vector<SegmentPoint>& points,
                                               const OrientedBox& box, double z0, double z1) {
   std::array<std::vector<float>, 4> off;
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
   const Eigen::Vector2d half = 0.5 * box.size_m.head<2>();
   for (const SegmentPoint& p : points) {
     if (!(p.p_W.z() > z0 && p.p_W.z() < z1)) continue;
-    const Eigen::Vector2d d = p.p_W.head<2>() - box.center_W.head<2>();
-    const double x = c * d.x() + s * d.y(), y = -s * d.x() + c * d.y();
-    const std::array<double, 4> in{half.x() - x, half.x() + x, half.y() - y, half.y() + y};
+    const Eigen::Vector2d q = InYaw(box, p.p_W.head<2>());
+    const std::array<double, 4> in{half.x() - q.x(), half.x() + q.x(), half.y() - q.y(),
+                                   half.y() + q.y()};
     const auto k = std::min_element(in.begin(), in.end()) - in.begin();
     if (in[k] <= kFaceDepthM) off[k].push_back(static_cast<float>(in[k]));
   }
@@ -462,41 +468,42 @@ std::array<std::vector<float>, 4> FaceOffsets(const std::vector<SegmentPoint>& p
 // How far a box's footprint reaches past another's at most, on any side of its own (along
 // its yaw and across it): 0 when it lies inside.
 double Overhang(const OrientedBox& box, const OrientedBox& other) {
-  const double c = std::cos(box.yaw_rad), s = std::sin(box.yaw_rad);
-  const double co = std::cos(other.yaw_rad), so = std::sin(other.yaw_rad);
-  const Eigen::Vector2d d = other.center_W.head<2>() - box.center_W.head<2>();
-  // The other box's centre and half extents in this box's axes.
-  const Eigen::Vector2d at(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
-  const double rel_c = c * co + s * so, rel_s = c * so - s * co;  // cos, sin of the yaw between
-  const Eigen::Vector2d half_o = 0.5 * other.size_m.head<2>();
-  const Eigen::Vector2d reach(std::abs(rel_c) * half_o.x() + std::abs(rel_s) * half_o.y(),
-                              std::abs(rel_s) * half_o.x() + std::abs(rel_c) * half_o.y());
-  const Eigen::Vector2d half = 0.5 * box.size_m.head<2>();
-  double most = 0.0;
-  for (int k = 0; k < 2; ++k) {
-    most = std::max({most, half[k] - (at[k] + reach[k]), (at[k] - reach[k]) + half[k]});
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const Eigen::Vector2d& corner : other.FootprintCorners()) {
+    const Eigen::Vector2d q = InYaw(box, corner);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
   }
-  return most;
+  const Eigen::Vector2d half = 0.5 * box.size_m.head<2>();
+  return std::max({0.0, (half - hi).maxCoeff(), (lo + half).maxCoeff()});
 }
 
-// Whether the segment's walls rise past the object's top unchanged (DropMatchesUnderAPrism):
-// every face seen on both sides of that top lies as far in on each (medians, within
-// prism_wall_tolerance_m), at least one is, and none shows on one side only.
-bool WallsGoOnAbove(const Detection& seg, const OrientedBox& object,
+// Whether a segment rises past an object at its foot far enough to compare their walls
+// (DropMatchesUnderAPrism): the object's bottom within split.settle_max_m of the
+// segment's (the tolerance a model's placement has), the segment's top
+// prism_min_rise_m over the object's, and its footprint the object's give or take
+// kPrismOverhangM.
+bool RisesPast(const OrientedBox& box, const OrientedBox& object,
+               const SplitByRecognitionParams& params) {
+  return box.top_z() >= object.top_z() + params.prism_min_rise_m &&
+         std::abs(object.bottom_z() - box.bottom_z()) <= params.settle_max_m &&
+         Overhang(box, object) <= kPrismOverhangM;
+}
+
+// Whether the segment's walls rise past the object's top unchanged (DropMatchesUnderAPrism,
+// where RisesPast holds): every face seen on both sides of that top lies as far in on each
+// (medians, within prism_wall_tolerance_m), at least one is, and none shows on one side
+// only.
+bool WallsGoOnAbove(const OrientedBox& box, const OrientedBox& object,
                     const std::vector<SegmentPoint>& points,
                     const SplitByRecognitionParams& params) {
-  const OrientedBox& box = seg.box_W;
   const double seam = object.top_z();
-  if (!(box.top_z() >= seam + params.prism_min_rise_m) ||
-      std::abs(object.bottom_z() - box.bottom_z()) > params.settle_max_m) {
-    return false;
-  }
   const double below_z0 = std::max(seam - kPrismBandM, box.bottom_z() + params.support_band_m);
   const double below_z1 = seam - kPrismBandMarginM;
   const double above_z0 = seam + kPrismBandMarginM;
   const double above_z1 = std::min(seam + kPrismBandM, box.top_z() - kPrismBandMarginM);
   if (!(below_z1 > below_z0) || !(above_z1 > above_z0)) return false;
-  if (Overhang(box, object) > kPrismOverhangM) return false;
   std::array<std::vector<float>, 4> below = FaceOffsets(points, box, below_z0, below_z1);
   std::array<std::vector<float>, 4> above = FaceOffsets(points, box, above_z0, above_z1);
   const double above_per_below = (above_z1 - above_z0) / (below_z1 - below_z0);
@@ -607,6 +614,7 @@ void DropMatchesUnderAPrism(const RgbdFrame& frame, const std::vector<Detection>
   std::vector<bool> drop(all.size(), false);
   std::vector<SegmentPoint> points;
   int points_of = -1;  // the segment `points` holds
+  std::vector<int> checked;  // match numbers: LINE-MOD's and H-S's detections share a box
   for (std::size_t i = 0; i < all.size(); ++i) {
     const Detection& d = all[i];
     const int si = d.from.segment;
@@ -614,9 +622,15 @@ void DropMatchesUnderAPrism(const RgbdFrame& frame, const std::vector<Detection>
         si >= static_cast<int>(segments.size())) {
       continue;
     }
+    if (d.from.match >= 0) {
+      if (std::find(checked.begin(), checked.end(), d.from.match) != checked.end()) continue;
+      checked.push_back(d.from.match);
+    }
+    const OrientedBox& box = segments[si].box_W;
+    if (!RisesPast(box, d.box_W, params)) continue;
     if (points_of != si) CollectSegmentPoints(frame, segments[si], params, &points);
     points_of = si;
-    if (!WallsGoOnAbove(segments[si], d.box_W, points, params)) continue;
+    if (!WallsGoOnAbove(box, d.box_W, points, params)) continue;
     for (std::size_t j = 0; j < all.size(); ++j) {  // the match's every detection
       drop[j] = drop[j] || j == i ||
                 (d.from.match >= 0 && all[j].from.match == d.from.match &&

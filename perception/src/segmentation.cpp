@@ -113,6 +113,8 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(depth_sigma_per_m2) && depth_sigma_per_m2 >= 0.0, "depth_sigma_per_m2",
           ">= 0", depth_sigma_per_m2);
   Require(std::isfinite(noise_sigmas) && noise_sigmas >= 0.0, "noise_sigmas", ">= 0", noise_sigmas);
+  Require(std::isfinite(link_noise_sigmas) && link_noise_sigmas >= 0.0, "link_noise_sigmas", ">= 0",
+          link_noise_sigmas);
   Require(std::isfinite(min_split_part_height_m) && min_split_part_height_m > 0.0,
           "min_split_part_height_m", "> 0", min_split_part_height_m);
   Require(std::isfinite(min_plate_height_m) && min_plate_height_m > 0.0,
@@ -879,7 +881,9 @@ void LabelStructures(const GridCloud& grid, const internal::Connectivity& connec
       for (int r = std::max(0, r0 - 1); r <= std::min(grid.rows - 1, r0 + 1); ++r) {
         for (int c = std::max(0, c0 - 1); c <= std::min(grid.cols - 1, c0 + 1); ++c) {
           const int j = grid.Cell(r, c);
-          if ((*piece_of_cell)[j] != 0 || (grid.p_W[j] - a).squaredNorm() > step * step) continue;
+          if ((*piece_of_cell)[j] != 0) continue;
+          const Eigen::Vector3f d = grid.p_W[j] - a;
+          if (d.squaredNorm() > step * step && !connected.WithinDepthNoise(a, d)) continue;
           (*piece_of_cell)[j] = id;
           queue->push_back(j);
         }
@@ -911,7 +915,10 @@ bool ContinuesBeyondSupport(const PointSet& cluster, const GridCloud& grid, cons
       for (int c = std::max(0, c0 - 1); c <= std::min(grid.cols - 1, c0 + 1); ++c) {
         const int j = grid.Cell(r, c);
         const int piece = piece_of_cell[j];
-        if (piece <= 0 || (grid.p_W[j] - objects.points[i].p_W).squaredNorm() > tolerance * tolerance) {
+        if (piece <= 0) continue;
+        const Eigen::Vector3f d = grid.p_W[j] - objects.points[i].p_W;
+        if (d.squaredNorm() > tolerance * tolerance &&
+            !objects.connected.WithinDepthNoise(objects.points[i].p_W, d)) {
           continue;
         }
         if (std::find(touched->begin(), touched->end(), piece) == touched->end()) touched->push_back(piece);
@@ -999,6 +1006,9 @@ SegmentResult Segmenter::Run(const RgbdFrame& frame) {
   connected.tolerance_m = static_cast<float>(p.cluster_tolerance_m);
   connected.pixel_angle_rad = static_cast<float>(p.pixel_stride / frame.K().fx());
   connected.camera_W = frame.X_WC().translation().cast<float>();
+  connected.optical_axis_W = frame.X_WC().rotation().col(2).cast<float>();
+  connected.depth_sigma_per_m2 = static_cast<float>(p.depth_sigma_per_m2);
+  connected.noise_sigmas = static_cast<float>(p.link_noise_sigmas);
 
   FindPlanes(ws.grid, p, ws.sample, &ws.remaining, &ws.flat, &ws.taken, &ws.plane_mask,
              &ws.plane_queue, &ws.plane_support, &ws.planes, &result.planes);

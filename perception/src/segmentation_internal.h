@@ -85,12 +85,35 @@ struct PlaneF {
 /// the rows of a top face seen at a grazing angle (at 1.3 m and a stride of 2 they are
 /// 2 cm apart, at 1.6 m 3.3 cm) and the columns of a side face seen edge-on; a gap
 /// narrower than one such sample step cannot be seen at this resolution.
+/// Far away the sensor's depth noise is larger than the tolerance (sigma = k z^2: 1.3 cm
+/// at 3 m, where two readings of one wall differ by 1.8 cm, one sigma), so two points
+/// whose offset lies along the ray within noise_sigmas of that difference, and across it
+/// within the tolerance, are one surface too (WithinDepthNoise). Else a wall at 3 m, whose
+/// diagonal neighbours are already farther apart than the tolerance, falls apart into
+/// fragments that each look like an object. Nearer than about 1.9 m (at 2 sigmas) the
+/// tolerance is the larger and nothing changes.
 struct Connectivity {
   float tolerance_m = 0.015f;
   float same_height_m = 0.002f;     ///< plus 3 sigmas of both points' height noise
   float pixel_angle_rad = 0.0035f;  ///< one strided pixel step, seen from the camera
   float min_grazing_sin = 0.087f;   ///< steeper than 5 deg: farther steps are gaps
+  float depth_sigma_per_m2 = 0.0f;  ///< depth noise: sigma = this * depth^2
+  float noise_sigmas = 2.0f;       ///< SegmentParams::link_noise_sigmas
   Eigen::Vector3f camera_W = Eigen::Vector3f::Zero();
+  Eigen::Vector3f optical_axis_W = Eigen::Vector3f::UnitZ();
+
+  /// True when d (from a to another point) is what the depth noise at a's depth makes of
+  /// one surface: along the ray within noise_sigmas of the difference of two readings,
+  /// across it within the tolerance.
+  bool WithinDepthNoise(const Eigen::Vector3f& a, const Eigen::Vector3f& d) const {
+    const Eigen::Vector3f ray = a - camera_W;
+    const float z = ray.dot(optical_axis_W);
+    const float along_max = noise_sigmas * 1.41421356f * depth_sigma_per_m2 * z * z;
+    if (along_max <= tolerance_m) return false;
+    const float along = d.dot(ray) / ray.norm();
+    return std::abs(along) <= along_max &&
+           d.squaredNorm() - along * along <= tolerance_m * tolerance_m;
+  }
 
   /// adjacent: the points are 8-neighbours on the strided grid; alike: their surfaces
   /// are both horizontal or both vertical.
@@ -98,6 +121,7 @@ struct Connectivity {
                   bool adjacent, bool alike) const {
     const Eigen::Vector3f d = b - a;
     if (d.squaredNorm() <= tolerance_m * tolerance_m) return true;
+    if (WithinDepthNoise(a, d)) return true;
     if (!adjacent || !alike) return false;
     if (std::abs(d.z()) > same_height_m + 3.0f * (sigma_a + sigma_b)) return false;
     // A diagonal step is up to sqrt(2) pixel steps long.

@@ -1167,8 +1167,7 @@ TEST(SegmentTest, AFarWallIsNoPartOfTheTablesPlane) {
   // flat as the floor, its band at the table's height joins the table's support and tilts
   // the plane by a degree or more (1.5 cm at the far edge, where the table's own readings
   // then stand above the plane as objects). An empty table has one plane, level, and no
-  // object on it. (The wall itself, read with 1.5 cm of noise at stride 2, falls apart
-  // into pieces that stand over the floor below the object band's top: not tested here.)
+  // object on it. (What the wall's foot makes of objects: the next test.)
   TestScene scene = TableScene();
   BoxShape wall;
   wall.bottom_center_W = Eigen::Vector3d(2.8, 0.0, 0.0);
@@ -1200,6 +1199,52 @@ TEST(SegmentTest, AFarWallIsNoPartOfTheTablesPlane) {
         });
     EXPECT_EQ(on_table, 0) << seed;
   }
+}
+
+TEST(SegmentTest, AFarWallReadWithItsNoiseStaysOneWallAndAFarCubeBeforeItOneCube) {
+  // The wall of the previous test, 2.8-3.2 m from the camera, where the depth noise is
+  // 1.1-1.5 cm: two readings of the wall differ along the ray by 1.6-2.1 cm (one sigma),
+  // more than the clustering tolerance, and its diagonal neighbours at stride 2 are
+  // farther apart than the tolerance already. Linked only within the tolerance, its foot
+  // (the band up to the top of the object band) falls apart into fragments that each
+  // stand on the floor like an object. Linked within the noise, it is one wall that
+  // rises past the band: structure. A cube on the floor 40 cm before the wall (its front
+  // 2.4 m from the camera, beside the table) stays an object of its own.
+  TestScene scene = TableScene();
+  BoxShape wall;
+  wall.bottom_center_W = Eigen::Vector3d(2.8, 0.0, 0.0);
+  wall.size_m = Eigen::Vector3d(0.05, 6.0, 2.6);
+  wall.colours = {raycast::Rgb{210, 205, 195}};
+  scene.boxes.push_back(wall);
+  const BoxShape cube = Cube(2.4, 0.9, 0.0, kRed);
+  scene.boxes.push_back(cube);
+  RenderOptions noisy = StructuredLight();
+  const Eigen::Isometry3d X_WC =
+      raycast::CameraPose(Eigen::Vector3d(-0.37, 0.0, 1.55), 29.0 * M_PI / 180.0);
+  auto at_the_wall = [](const SegmentResult& r) {
+    return std::count_if(r.objects.begin(), r.objects.end(), [](const Detection& d) {
+      return d.box_W.center_W.x() > 2.6;
+    });
+  };
+  SegmentParams within_tolerance;
+  within_tolerance.link_noise_sigmas = 0.0;
+  long fragments = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    noisy.seed = seed;
+    const RgbdFrame frame = Render(scene, XtionIntrinsics(), X_WC, noisy);
+    const SegmentResult result = Segment(frame);
+    EXPECT_EQ(at_the_wall(result), 0) << seed;
+    const auto near_cube =
+        std::count_if(result.objects.begin(), result.objects.end(), [&](const Detection& d) {
+          return (d.box_W.center_W.head<2>() - BoxCentre(cube).head<2>()).norm() < 0.1;
+        });
+    EXPECT_EQ(near_cube, 1) << seed;
+    const Detection& found = Nearest(result.objects, BoxCentre(cube));
+    EXPECT_NEAR(found.box_W.bottom_z(), 0.0, 0.02) << seed;
+    EXPECT_NEAR(found.box_W.top_z(), kCube, 0.02) << seed;
+    fragments += at_the_wall(Segment(frame, within_tolerance));
+  }
+  EXPECT_GT(fragments, 0) << "linked only within the tolerance, the wall's foot falls apart";
 }
 
 TEST(SegmentTest, ClustersAreKeptByTheSurfaceTheyShowWhateverTheRange) {

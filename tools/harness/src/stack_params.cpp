@@ -46,6 +46,7 @@ const std::vector<Field<perception::SegmentParams>>& SegFields() {
       {"edge_min_face_height_m", &perception::SegmentParams::edge_min_face_height_m},
       {"depth_sigma_per_m2", &perception::SegmentParams::depth_sigma_per_m2},
       {"noise_sigmas", &perception::SegmentParams::noise_sigmas},
+      {"link_noise_sigmas", &perception::SegmentParams::link_noise_sigmas},
       {"min_split_part_height_m", &perception::SegmentParams::min_split_part_height_m},
       {"min_plate_height_m", &perception::SegmentParams::min_plate_height_m},
       {"min_part_points", &perception::SegmentParams::min_part_points},

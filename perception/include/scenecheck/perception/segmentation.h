@@ -72,6 +72,11 @@ struct SegmentParams {
                                          ///< structured-light sensors; 0 = noise-free
   double noise_sigmas = 3.0;             ///< object points also clear their plane by this
                                          ///< many sigmas of the height noise at their range
+  /// Two readings of one surface are one surface (clustered) while they differ along the
+  /// ray by at most this many sigmas of the difference of two readings at that depth:
+  /// beyond about 1.9 m that is more than cluster_tolerance_m. Two: a grid of four
+  /// neighbours per cell stays whole while more than half of its links hold.
+  double link_noise_sigmas = 2.0;
 
   // Splitting touching objects.
   double min_split_part_height_m = 0.02;   ///< both parts of a horizontal cut at least this tall

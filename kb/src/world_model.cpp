@@ -426,6 +426,7 @@ void WorldModelParams::Validate() const {
   RequireAtLeast("view_share_margin_m", view_share_margin_m, 0.0);
   RequireIn("see_through_min_fraction", see_through_min_fraction, 0.0, 1.0);
   RequireIn("hold_up_max_through_fraction", hold_up_max_through_fraction, 0.0, 1.0);
+  RequireAtLeast("hidden_support_min_rest_s", hidden_support_min_rest_s, 0.0);
   Require(see_through_min_fraction > 0.0,
           "WorldModelParams.see_through_min_fraction must be > 0, got 0");
   RequireIn("explained_min_fraction", explained_min_fraction, 1e-6, 1.0);
@@ -827,7 +828,8 @@ bool ExplainsMore(const perception::SolidView& a, const ObjectBelief& oa,
 // Beyond the paper, from the view model: a belief is evidence of an object only where it
 // explains the depth image. One whose seen cells another belief's surface explains too
 // (explained_min_fraction of them) while that one explains more is a piece or a second
-// belief of that object: it is dropped. Held objects take no part.
+// belief of that object: it is dropped. Held objects take no part, nor do supports that
+// no detection has shown (SupportUnseen): what holds them is physics, not the image.
 // as_drawn: the objects are those (and their boxes those) of view_model's last comparison
 // against this frame's depth, which is then used again.
 void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
@@ -841,7 +843,10 @@ void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
   std::vector<bool> drop(all.size(), false);
   for (std::size_t i = 0; i < all.size(); ++i) {
     const perception::SolidView& s = seen.solids[i];
-    if (all[i].held || s.seen < params.explained_min_cells || s.sharer < 0) continue;
+    if (all[i].held || all[i].last_seen_frame < 0 || s.seen < params.explained_min_cells ||
+        s.sharer < 0) {
+      continue;
+    }
     if (s.shared < params.explained_min_fraction * s.seen) continue;
     const std::size_t j = static_cast<std::size_t>(s.sharer);
     if (all[j].held || drop[j] || !ExplainsMore(seen.solids[j], all[j], s, all[i])) continue;
@@ -941,13 +946,156 @@ std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std
   return raised;
 }
 
+// Fixed: an object whose belief moved less than this since the last frame is at rest (a
+// fused box moves by a millimetre or two under noise, a fall by centimetres a frame).
+constexpr double kRestMoveM = 0.005;
+
+// The space under box (object i) that has to hold it up where the supports it rests on
+// (r) would not: the half of its footprint beyond its centre, on the side away from its
+// contacts with them (along its footprint axis nearer that direction), from the plane
+// under it up to its bottom. The centre of mass of an object on two supports lies between
+// them, so a support beyond it reaches under that half. *extendable: the support of
+// those whose extent is only what the camera saw of it (no model) with the largest
+// contact, -1 when every support is modelled.
+std::optional<OrientedBox> UnseenSupportSpace(const std::vector<ObjectBelief>& all, std::size_t i,
+                                              const Relations& r,
+                                              const std::vector<SupportPlane>& planes,
+                                              const WorldModelParams& params, int* extendable) {
+  const OrientedBox& box = all[i].box_W;
+  std::vector<ConvexPolygon> contacts;
+  double largest = 0.0;
+  *extendable = -1;
+  for (const OnRelation& on : r.on) {
+    if (on.top != all[i].id) continue;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (all[k].id != on.bottom) continue;
+      contacts.push_back(IntersectConvex(Footprint(box), Footprint(all[k].box_W)));
+      const double area = Area(contacts.back());
+      if (!UsesModelExtent(all[k], params) && area > largest) {
+        largest = area;
+        *extendable = static_cast<int>(k);
+      }
+    }
+  }
+  if (contacts.empty()) return std::nullopt;
+  const ConvexPolygon hull = ConvexHullOf(contacts);
+  if (hull.empty()) return std::nullopt;
+  const Eigen::Vector2d away = box.center_W.head<2>() - Centroid(hull);
+  if (!(away.norm() > 0.0)) return std::nullopt;
+  const Eigen::Vector2d ax(std::cos(box.yaw_rad), std::sin(box.yaw_rad));
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  const bool along_x = std::abs(away.dot(ax)) >= std::abs(away.dot(ay));
+  const Eigen::Vector2d axis = along_x ? ax : ay;
+  const double side = along_x ? box.size_m.x() : box.size_m.y();
+  const double sign = away.dot(axis) >= 0.0 ? 1.0 : -1.0;
+  const Eigen::Vector2d xy = box.center_W.head<2>() + sign * 0.25 * side * axis;
+  // It stands on the highest plane under it; none when that plane meets the object's
+  // bottom (a box resting on the table and on the edge of a block is held by the table).
+  const double gap = params.relations.on_max_gap_m;
+  double floor_z = -std::numeric_limits<double>::infinity();
+  for (const SupportPlane& plane : planes) {
+    const double h = plane.HeightAt(xy.x(), xy.y());
+    if (h < box.bottom_z() + gap) floor_z = std::max(floor_z, h);
+  }
+  if (!std::isfinite(floor_z) || floor_z >= box.bottom_z() - gap) return std::nullopt;
+  OrientedBox space = box;
+  (along_x ? space.size_m.x() : space.size_m.y()) = 0.5 * side;
+  space.size_m.z() = box.bottom_z() - floor_z;
+  space.center_W << xy, floor_z + 0.5 * space.size_m.z();
+  return space;
+}
+
+// Whether space may hold a support: no belief but `except` takes more than kRaiseMaxTaken
+// of it, and the camera does not see through it (hold_up_max_through_fraction of its
+// cells with a reading, at least one).
+bool MayHoldUnseen(const std::vector<ObjectBelief>& all, const OrientedBox& space, int except,
+                   const View& view, const WorldModelParams& params,
+                   perception::ViewModel* view_model) {
+  const double volume = space.size_m.prod();
+  for (std::size_t j = 0; j < all.size(); ++j) {
+    if (static_cast<int>(j) == except) continue;
+    if (IntersectionVolume(space, all[j].box_W) > kRaiseMaxTaken * volume) return false;
+  }
+  std::vector<OrientedBox> solids = BoxesOf(all);
+  solids.push_back(space);
+  const perception::SolidView& seen =
+      view_model->Compare(solids, view.K, view.X_WC, view.depth).solids.back();
+  return seen.read() > 0 && seen.ThroughShare() < params.hold_up_max_through_fraction;
+}
+
+// support grown along its own footprint axis nearer to the direction of space, on that
+// side, until it takes in space's footprint there; its other extents stay.
+OrientedBox GrownOver(const OrientedBox& support, const OrientedBox& space) {
+  const Eigen::Vector2d ax(std::cos(support.yaw_rad), std::sin(support.yaw_rad));
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  const Eigen::Vector2d toward = space.center_W.head<2>() - support.center_W.head<2>();
+  const bool along_x = std::abs(toward.dot(ax)) >= std::abs(toward.dot(ay));
+  const Eigen::Vector2d axis = along_x ? ax : ay;
+  const double sign = toward.dot(axis) >= 0.0 ? 1.0 : -1.0;
+  const double half = 0.5 * (along_x ? support.size_m.x() : support.size_m.y());
+  double reach = half;  // from the support's centre, on that side
+  for (const Eigen::Vector2d& c : space.FootprintCorners()) {
+    reach = std::max(reach, sign * (c - support.center_W.head<2>()).dot(axis));
+  }
+  OrientedBox grown = support;
+  (along_x ? grown.size_m.x() : grown.size_m.y()) = half + reach;
+  grown.center_W.head<2>() += sign * 0.5 * (reach - half) * axis;
+  return grown;
+}
+
+// Times how long object i has rested unsupported at one place; after
+// hidden_support_min_rest_s what holds it up where the camera cannot see is believed
+// (UnseenSupportSpace), when it holds it up then: a support seen only in part and not
+// modelled extends into that space (the rest of a box under a block that hides it),
+// else, when every support is modelled, another object fills it (the second block under
+// a pyramid's top, behind the first).
+void SupportUnseen(std::vector<ObjectBelief>* objects, std::size_t i, Relations* r,
+                   const std::vector<SupportPlane>& planes, const View& view,
+                   const WorldModelParams& params, perception::ViewModel* view_model,
+                   double stamp_s, int* next_id) {
+  std::vector<ObjectBelief>& all = *objects;
+  ObjectBelief& o = all[i];
+  if (o.unsupported_since_s < 0.0 || (o.box_W.center_W - o.unsupported_at_W).norm() > kRestMoveM) {
+    o.unsupported_since_s = stamp_s;
+  }
+  o.unsupported_at_W = o.box_W.center_W;
+  if (stamp_s - o.unsupported_since_s < params.hidden_support_min_rest_s) return;
+  int k = -1;
+  const std::optional<OrientedBox> space = UnseenSupportSpace(all, i, *r, planes, params, &k);
+  if (!space || !MayHoldUnseen(all, *space, k, view, params, view_model)) return;
+  const int id = o.id;
+  OrientedBox before;
+  if (k >= 0) {
+    before = all[k].box_W;
+    all[k].box_W = GrownOver(before, *space);
+  } else {
+    ObjectBelief support;
+    support.id = (*next_id)++;
+    support.box_W = *space;
+    support.confidence = o.confidence;
+    all.push_back(support);
+  }
+  Relations now = ComputeRelations(all, planes, params.relations);
+  if (HeldUp(now, id)) {
+    *r = std::move(now);
+    all[i].unsupported_since_s = -1.0;
+  } else if (k >= 0) {
+    all[k].box_W = before;
+  } else {
+    all.pop_back();
+    --*next_id;
+  }
+}
+
 // Beyond the paper: a still scene is at rest (a fall lasts a few frames), so every object
 // the KB believes is held up by something. One that no plane holds and its supports would
 // not (ComputeRelations) rests on what is under it where the camera cannot see: the
 // objects under it whose tops may reach its bottom (RaisedUnder) are raised to it, and
-// kept so when they then hold it. Highest objects first. Needs the frame's depth.
+// kept so when they then hold it; when none does, and it stays so, a support the camera
+// cannot see (SupportUnseen). Highest objects first. Needs the frame's depth.
 void HoldUp(std::vector<ObjectBelief>* objects, const std::vector<SupportPlane>& planes,
-            const View& view, const WorldModelParams& params, perception::ViewModel* view_model) {
+            const View& view, const WorldModelParams& params, perception::ViewModel* view_model,
+            double stamp_s, int* next_id) {
   if (view.depth.empty() || !(params.hold_up_max_through_fraction > 0.0)) return;
   std::vector<ObjectBelief>& all = *objects;
   std::vector<std::size_t> order(all.size());
@@ -957,7 +1105,10 @@ void HoldUp(std::vector<ObjectBelief>* objects, const std::vector<SupportPlane>&
   });
   Relations r = ComputeRelations(all, planes, params.relations);
   for (std::size_t i : order) {
-    if (all[i].held || HeldUp(r, all[i].id)) continue;
+    if (all[i].held || HeldUp(r, all[i].id)) {
+      all[i].unsupported_since_s = -1.0;
+      continue;
+    }
     std::vector<std::pair<std::size_t, OrientedBox>> before;
     for (std::size_t k = 0; k < all.size(); ++k) {
       if (k == i) continue;
@@ -967,12 +1118,17 @@ void HoldUp(std::vector<ObjectBelief>* objects, const std::vector<SupportPlane>&
       before.emplace_back(k, all[k].box_W);
       all[k].box_W = *raised;
     }
-    if (before.empty()) continue;
-    Relations now = ComputeRelations(all, planes, params.relations);
-    if (HeldUp(now, all[i].id)) {
-      r = std::move(now);
-    } else {
+    if (!before.empty()) {
+      Relations now = ComputeRelations(all, planes, params.relations);
+      if (HeldUp(now, all[i].id)) {
+        r = std::move(now);
+        all[i].unsupported_since_s = -1.0;
+        continue;
+      }
       for (const auto& [k, box] : before) all[k].box_W = box;
+    }
+    if (params.hidden_support_min_rest_s > 0.0) {
+      SupportUnseen(objects, i, &r, planes, view, params, view_model, stamp_s, next_id);
     }
   }
 }
@@ -1106,7 +1262,7 @@ void WorldModel::Update(const Observation& obs) {
   // Nothing removed, added or merged since DecayUnseen drew them: its comparison holds.
   const bool as_drawn = decayed_none && before_merge == drawn && objects_.size() == drawn;
   DropExplained(&objects_, obs.view, params_, as_drawn, &view_model_);
-  HoldUp(&objects_, planes_, obs.view, params_, &view_model_);
+  HoldUp(&objects_, planes_, obs.view, params_, &view_model_, obs.stamp_s, &next_id_);
 }
 
 }  // namespace scenecheck::kb

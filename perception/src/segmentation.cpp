@@ -70,6 +70,44 @@ void Require(bool ok, const char* field, const char* expected, double got) {
   }
 }
 
+// The part of SegmentParams::Validate for splitting and merging.
+void ValidateSplitAndMerge(const SegmentParams& p) {
+  constexpr double kHalfPi = 0.5 * M_PI;
+  Require(p.colour_min_saturation >= 0.0 && p.colour_min_saturation <= 1.0, "colour_min_saturation",
+          "in [0, 1]", p.colour_min_saturation);
+  Require(p.colour_min_value >= 0.0 && p.colour_min_value <= 1.0, "colour_min_value", "in [0, 1]",
+          p.colour_min_value);
+  Require(p.grey_value_tolerance > 0.0 && p.grey_value_tolerance <= 1.0, "grey_value_tolerance",
+          "in (0, 1]", p.grey_value_tolerance);
+  Require(p.colour_min_region_points >= 1, "colour_min_region_points", ">= 1",
+          p.colour_min_region_points);
+  Require(std::isfinite(p.stack_boundary_max_slope) && p.stack_boundary_max_slope >= 0.0,
+          "stack_boundary_max_slope", ">= 0", p.stack_boundary_max_slope);
+  Require(std::isfinite(p.side_split_min_width_m) && p.side_split_min_width_m >= 0.0,
+          "side_split_min_width_m", ">= 0", p.side_split_min_width_m);
+  Require(p.up_facing_max_tilt_rad > 0.0 && p.up_facing_max_tilt_rad < kHalfPi,
+          "up_facing_max_tilt_rad", "in (0, pi/2)", p.up_facing_max_tilt_rad);
+  Require(p.surface_min_patch_points >= 1, "surface_min_patch_points", ">= 1",
+          p.surface_min_patch_points);
+  Require(p.surface_max_continuation >= 0.0 && p.surface_max_continuation <= 1.0,
+          "surface_max_continuation", "in [0, 1]", p.surface_max_continuation);
+  Require(std::isfinite(p.occluded_merge_height_m) && p.occluded_merge_height_m >= 0.0,
+          "occluded_merge_height_m", ">= 0", p.occluded_merge_height_m);
+  Require(std::isfinite(p.occluded_merge_yaw_rad) && p.occluded_merge_yaw_rad >= 0.0,
+          "occluded_merge_yaw_rad", ">= 0", p.occluded_merge_yaw_rad);
+  Require(std::isfinite(p.occluded_merge_max_gap_m) && p.occluded_merge_max_gap_m >= 0.0,
+          "occluded_merge_max_gap_m", ">= 0", p.occluded_merge_max_gap_m);
+  Require(p.occluded_merge_colour >= 0, "occluded_merge_colour", ">= 0", p.occluded_merge_colour);
+  Require(std::isfinite(p.printed_chroma_spread) && p.printed_chroma_spread >= 0.0,
+          "printed_chroma_spread", ">= 0", p.printed_chroma_spread);
+  Require(std::isfinite(p.occluded_merge_hidden_m) && p.occluded_merge_hidden_m >= 0.0,
+          "occluded_merge_hidden_m", ">= 0", p.occluded_merge_hidden_m);
+  Require(p.interpenetration_fraction > 0.0 && p.interpenetration_fraction <= 1.0,
+          "interpenetration_fraction", "in (0, 1]", p.interpenetration_fraction);
+  Require(std::isfinite(p.interpenetration_depth_m) && p.interpenetration_depth_m >= 0.0,
+          "interpenetration_depth_m", ">= 0", p.interpenetration_depth_m);
+}
+
 }  // namespace
 
 void SegmentParams::Validate() const {
@@ -120,39 +158,7 @@ void SegmentParams::Validate() const {
   Require(std::isfinite(min_plate_height_m) && min_plate_height_m > 0.0,
           "min_plate_height_m", "> 0", min_plate_height_m);
   Require(min_part_points >= 1, "min_part_points", ">= 1", min_part_points);
-  Require(colour_min_saturation >= 0.0 && colour_min_saturation <= 1.0, "colour_min_saturation",
-          "in [0, 1]", colour_min_saturation);
-  Require(colour_min_value >= 0.0 && colour_min_value <= 1.0, "colour_min_value", "in [0, 1]",
-          colour_min_value);
-  Require(grey_value_tolerance > 0.0 && grey_value_tolerance <= 1.0, "grey_value_tolerance",
-          "in (0, 1]", grey_value_tolerance);
-  Require(colour_min_region_points >= 1, "colour_min_region_points", ">= 1",
-          colour_min_region_points);
-  Require(std::isfinite(stack_boundary_max_slope) && stack_boundary_max_slope >= 0.0,
-          "stack_boundary_max_slope", ">= 0", stack_boundary_max_slope);
-  Require(std::isfinite(side_split_min_width_m) && side_split_min_width_m >= 0.0,
-          "side_split_min_width_m", ">= 0", side_split_min_width_m);
-  Require(up_facing_max_tilt_rad > 0.0 && up_facing_max_tilt_rad < kHalfPi,
-          "up_facing_max_tilt_rad", "in (0, pi/2)", up_facing_max_tilt_rad);
-  Require(surface_min_patch_points >= 1, "surface_min_patch_points", ">= 1",
-          surface_min_patch_points);
-  Require(surface_max_continuation >= 0.0 && surface_max_continuation <= 1.0,
-          "surface_max_continuation", "in [0, 1]", surface_max_continuation);
-  Require(std::isfinite(occluded_merge_height_m) && occluded_merge_height_m >= 0.0,
-          "occluded_merge_height_m", ">= 0", occluded_merge_height_m);
-  Require(std::isfinite(occluded_merge_yaw_rad) && occluded_merge_yaw_rad >= 0.0,
-          "occluded_merge_yaw_rad", ">= 0", occluded_merge_yaw_rad);
-  Require(std::isfinite(occluded_merge_max_gap_m) && occluded_merge_max_gap_m >= 0.0,
-          "occluded_merge_max_gap_m", ">= 0", occluded_merge_max_gap_m);
-  Require(occluded_merge_colour >= 0, "occluded_merge_colour", ">= 0", occluded_merge_colour);
-  Require(std::isfinite(printed_chroma_spread) && printed_chroma_spread >= 0.0,
-          "printed_chroma_spread", ">= 0", printed_chroma_spread);
-  Require(std::isfinite(occluded_merge_hidden_m) && occluded_merge_hidden_m >= 0.0,
-          "occluded_merge_hidden_m", ">= 0", occluded_merge_hidden_m);
-  Require(interpenetration_fraction > 0.0 && interpenetration_fraction <= 1.0,
-          "interpenetration_fraction", "in (0, 1]", interpenetration_fraction);
-  Require(std::isfinite(interpenetration_depth_m) && interpenetration_depth_m >= 0.0,
-          "interpenetration_depth_m", ">= 0", interpenetration_depth_m);
+  ValidateSplitAndMerge(*this);
 }
 
 namespace {

@@ -1222,5 +1222,125 @@ TEST(WorldModelHoldUp, ASupportWhoseTopIsHiddenReachesUpToWhatItCarries) {
   EXPECT_NEAR(kb.objects()[2].box_W.top_z(), 0.02, 1e-9);
 }
 
+// A camera 1 m up at x = 0, looking along +x and pitched 45 deg down, or from the side:
+// 1 m up at y = -1 beside the pyramid's middle, looking along +y.
+Eigen::Isometry3d PitchedDown(const Eigen::Isometry3d& pose) {
+  return pose * Eigen::Isometry3d(Eigen::AngleAxisd(-45.0 * kDeg, Eigen::Vector3d::UnitX()));
+}
+
+// frames of the same detections and depth, from the floor plane z = 0; the KB after them.
+WorldModel Still(WorldModel kb, const std::vector<Detection>& seen, const View& v, int frames) {
+  for (int f = 0; f < frames; ++f) {
+    Observation obs = Frame(f, seen, v);
+    obs.planes.resize(1);
+    kb.Update(obs);
+  }
+  return kb;
+}
+
+TEST(WorldModelHoldUp, APyramidsTopOnTheOneBlockSeenRestsOnASecondBlockHiddenBehindIt) {
+  // Two 6 cm blocks on the floor at x = 1.0 and 1.07, a third across them. From the camera
+  // in front the back block is hidden whole (behind the front one and under the top); the
+  // KB is given the two it sees, recognised with their models. On the front block alone the
+  // top's centre lies 2 cm past the contact: it would tip. The scene stays still for
+  // hidden_support_min_rest_s (0.12 s: 4 frames apart at the 30 frames/s of Frame's
+  // stamps): something the camera cannot see holds the top up, and
+  // the front block's model cannot grow, so another object is believed in the half of the
+  // top's footprint beyond its centre, down to the floor: 3 x 6 x 6 cm at x = 1.035-1.065,
+  // 2 cm from the hidden block's centre. The top then rests on both, stable.
+  const OrientedBox floor = Solid(1.0, 0.0, -0.05, 2.0, 2.0, 0.05);
+  const OrientedBox front = Solid(1.0, 0.0, 0.0, 0.06, 0.06, 0.06);
+  const OrientedBox back = Solid(1.07, 0.0, 0.0, 0.06, 0.06, 0.06);
+  const OrientedBox top = Solid(1.035, 0.0, 0.06, 0.06, 0.06, 0.06);
+  const std::vector<Detection> seen = {LinemodHs(front, 0.9, "red_block", "red"),
+                                       LinemodHs(top, 0.9, "blue_block", "blue")};
+  View v = TestView(PitchedDown(CameraPose({0.0, 0.0, 1.0})));
+  v.depth = DepthOf({floor, front, back, top}, v);
+
+  const WorldModel early = Still(WorldModel(), seen, v, 4);
+  EXPECT_EQ(early.objects().size(), 2u) << "0.1 s at rest is no proof yet";
+  const WorldModel kb = Still(WorldModel(), seen, v, 5);
+  ASSERT_EQ(kb.objects().size(), 3u);
+  const ObjectBelief& hidden = kb.objects()[2];
+  EXPECT_FALSE(hidden.type.has_value());
+  EXPECT_NEAR(hidden.box_W.center_W.x(), 1.05, 1e-9);
+  EXPECT_NEAR(hidden.box_W.center_W.y(), 0.0, 1e-9);
+  EXPECT_NEAR(hidden.box_W.size_m.x(), 0.03, 1e-9);
+  EXPECT_NEAR(hidden.box_W.size_m.y(), 0.06, 1e-9);
+  EXPECT_NEAR(hidden.box_W.bottom_z(), 0.0, 1e-9);
+  EXPECT_NEAR(hidden.box_W.top_z(), 0.06, 1e-9);
+  EXPECT_GE(hidden.confidence, WorldModelParams{}.report_min_confidence);
+  const Relations r = ComputeRelations(kb.objects(), kb.planes(), RelationParams{});
+  ASSERT_EQ(r.on.size(), 2u);
+  for (const OnRelation& on : r.on) {
+    EXPECT_EQ(on.top, kb.objects()[1].id);
+    EXPECT_TRUE(on.stable);
+  }
+  // Over more frames the top stays held up: no second hidden block.
+  EXPECT_EQ(Still(WorldModel(), seen, v, 12).objects().size(), 3u);
+
+  // Seen from the side, where there is no back block, the camera sees the floor through
+  // the space under the overhang: nothing is believed there (the top would be falling).
+  View side = TestView(PitchedDown(CameraPose({1.035, -1.0, 1.0}, 90.0 * kDeg)));
+  side.depth = DepthOf({floor, front, top}, side);
+  EXPECT_EQ(Still(WorldModel(), seen, side, 8).objects().size(), 2u);
+  // A top that moves is not at rest: here it slides off the block sideways, 1.6 cm a
+  // frame (its fused belief follows by 8 mm a frame), still on it after 6 frames.
+  WorldModel moving;
+  for (int f = 0; f < 6; ++f) {
+    OrientedBox at = top;
+    at.center_W.y() += 0.016 * f;
+    Observation obs = Frame(f, {seen[0], LinemodHs(at, 0.9, "blue_block", "blue")}, v);
+    obs.planes.resize(1);
+    moving.Update(obs);
+  }
+  EXPECT_EQ(moving.objects().size(), 2u);
+  // Frames of one stamp (a stack observed as released, before the physics acts on it)
+  // are no time at rest.
+  WorldModel frozen;
+  for (int f = 0; f < 8; ++f) {
+    Observation obs = Frame(f, seen, v);
+    obs.stamp_s = 0.0;
+    obs.planes.resize(1);
+    frozen.Update(obs);
+  }
+  EXPECT_EQ(frozen.objects().size(), 2u);
+  // hidden_support_min_rest_s = 0 turns the model off.
+  WorldModelParams off;
+  off.hidden_support_min_rest_s = 0.0;
+  EXPECT_EQ(Still(WorldModel(off), seen, v, 8).objects().size(), 2u);
+}
+
+TEST(WorldModelHoldUp, ABoxSeenOnlyAsItsFrontStripExtendsUnderTheBlockItCarries) {
+  // A 12 x 10 x 6 cm box on the floor (x = 0.99-1.11) with a 6 cm block on it at x = 1.06;
+  // segmentation read the box as its front strip, 5 cm deep (x = 0.99-1.04), the rest
+  // hidden under the block. On the strip the block (x = 1.03-1.09) would tip. The strip's extent is
+  // only what the camera saw of it: it grows under the block, up to the far side of the half of the
+  // block's footprint beyond its centre (x = 1.09), and no other object is believed.
+  const OrientedBox floor = Solid(1.0, 0.0, -0.05, 2.0, 2.0, 0.05);
+  const OrientedBox box = Solid(1.05, 0.0, 0.0, 0.12, 0.10, 0.06);
+  const OrientedBox strip = Solid(1.015, 0.0, 0.0, 0.05, 0.10, 0.06);
+  const OrientedBox block = Solid(1.06, 0.0, 0.06, 0.06, 0.06, 0.06);
+  View v = TestView(PitchedDown(CameraPose({0.0, 0.0, 1.0})));
+  v.depth = DepthOf({floor, box, block}, v);
+  const WorldModel kb =
+      Still(WorldModel(), {Segment(strip), LinemodHs(block, 0.9, "green_block", "green")}, v, 5);
+  ASSERT_EQ(kb.objects().size(), 2u);
+  const OrientedBox& grown = kb.objects()[0].box_W;
+  EXPECT_NEAR(grown.center_W.x() - 0.5 * grown.size_m.x(), 0.99, 1e-9);
+  EXPECT_NEAR(grown.center_W.x() + 0.5 * grown.size_m.x(), 1.09, 1e-9);
+  EXPECT_NEAR(grown.size_m.y(), 0.10, 1e-9);
+  EXPECT_NEAR(grown.size_m.z(), 0.06, 1e-9);
+  const Relations r = ComputeRelations(kb.objects(), kb.planes(), RelationParams{});
+  ASSERT_EQ(r.on.size(), 1u);
+  EXPECT_TRUE(r.on[0].stable);
+  WorldModelParams off;
+  off.hidden_support_min_rest_s = 0.0;
+  const WorldModel as_read =
+      Still(WorldModel(off), {Segment(strip), LinemodHs(block, 0.9, "green_block", "green")}, v, 5);
+  ASSERT_EQ(as_read.objects().size(), 2u);
+  EXPECT_NEAR(as_read.objects()[0].box_W.size_m.x(), 0.05, 1e-9);
+}
+
 }  // namespace
 }  // namespace scenecheck::kb

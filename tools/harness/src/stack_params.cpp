@@ -160,6 +160,7 @@ const std::vector<Field<kb::WorldModelParams>>& KbFields() {
       {"occlusion_min_fraction", &kb::WorldModelParams::occlusion_min_fraction},
       {"see_through_min_fraction", &kb::WorldModelParams::see_through_min_fraction},
       {"hold_up_max_through_fraction", &kb::WorldModelParams::hold_up_max_through_fraction},
+      {"hidden_support_min_rest_s", &kb::WorldModelParams::hidden_support_min_rest_s},
       {"see_through_min_cells", &kb::WorldModelParams::see_through_min_cells},
       {"explained_min_fraction", &kb::WorldModelParams::explained_min_fraction},
       {"explained_min_cells", &kb::WorldModelParams::explained_min_cells},

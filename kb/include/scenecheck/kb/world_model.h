@@ -78,6 +78,17 @@ struct WorldModelParams {
   /// sees through under this fraction of the space between (cells with a reading), and
   /// when the object is held up then. In [0, 1]; 0: never.
   double hold_up_max_through_fraction = 0.2;
+  /// ... and one that nothing under it can hold up, resting on supports that would not
+  /// hold it, at one place (moving less than 5 mm a frame) for at least this long
+  /// (Observation::stamp_s; a free fall moves an object by 7 cm in 0.12 s), rests on a
+  /// support the camera cannot see (see SupportUnseen in world_model.cpp): a support it has
+  /// that is not modelled extends under it, or else an object (untyped) is believed in the
+  /// half of its footprint beyond its centre of mass, away from its supports, down to the
+  /// plane under it; when no other belief takes that space, the camera does not see through
+  /// it (hold_up_max_through_fraction), and the object then stands. Frames with one stamp
+  /// (a stack observed as released, before the physics acts) are no time at rest.
+  /// 0: never.
+  double hidden_support_min_rest_s = 0.12;
   /// A belief whose seen cells (at least explained_min_cells of them) another belief's
   /// surface explains as well, at this fraction or more, while that one explains more
   /// of the image, is no evidence of an object of its own (a piece of a plate read apart,
@@ -171,6 +182,11 @@ struct ObjectBelief {
   /// more often decides whether such a detection is the two of them or one object.
   int alone_frames = 0;
   int joined_frames = 0;
+  /// Since when (Observation::stamp_s) nothing has held it up (HoldUp in world_model.cpp)
+  /// while its centre moved less than 5 mm a frame (from unsupported_at_W, the last
+  /// frame's); negative: it is held up.
+  double unsupported_since_s = -1.0;
+  Eigen::Vector3d unsupported_at_W = Eigen::Vector3d::Zero();
 };
 
 /// Eq. 3 (Fig. 5): expectation in [0, 1] that an object centred at p_W is detected from

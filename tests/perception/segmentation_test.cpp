@@ -1160,6 +1160,22 @@ TEST(SegmentTest, ANoisyFloorSeenFromHighUpIsStillAPlane) {
   }
 }
 
+// The table with a wall 1 m beyond its far edge, and the camera that sees them: 1.55 m up,
+// 0.37 m before the table, pitched 29 deg down.
+TestScene TableBeforeAWall() {
+  TestScene scene = TableScene();
+  BoxShape wall;
+  wall.bottom_center_W = Eigen::Vector3d(2.8, 0.0, 0.0);
+  wall.size_m = Eigen::Vector3d(0.05, 6.0, 2.6);
+  wall.colours = {raycast::Rgb{210, 205, 195}};
+  scene.boxes.push_back(wall);
+  return scene;
+}
+
+Eigen::Isometry3d CameraBeforeTheTable() {
+  return raycast::CameraPose(Eigen::Vector3d(-0.37, 0.0, 1.55), 29.0 * M_PI / 180.0);
+}
+
 TEST(SegmentTest, AFarWallIsNoPartOfTheTablesPlane) {
   // A camera 1.55 m up, 0.37 m before the table, pitched 29 deg down; a wall 1 m beyond
   // the table's far edge, 3.2 m from the camera. There the wall's rows lie 1.1 cm apart
@@ -1168,15 +1184,9 @@ TEST(SegmentTest, AFarWallIsNoPartOfTheTablesPlane) {
   // the plane by a degree or more (1.5 cm at the far edge, where the table's own readings
   // then stand above the plane as objects). An empty table has one plane, level, and no
   // object on it. (What the wall's foot makes of objects: the next test.)
-  TestScene scene = TableScene();
-  BoxShape wall;
-  wall.bottom_center_W = Eigen::Vector3d(2.8, 0.0, 0.0);
-  wall.size_m = Eigen::Vector3d(0.05, 6.0, 2.6);
-  wall.colours = {raycast::Rgb{210, 205, 195}};
-  scene.boxes.push_back(wall);
+  const TestScene scene = TableBeforeAWall();
   RenderOptions noisy = StructuredLight();
-  const Eigen::Isometry3d X_WC =
-      raycast::CameraPose(Eigen::Vector3d(-0.37, 0.0, 1.55), 29.0 * M_PI / 180.0);
+  const Eigen::Isometry3d X_WC = CameraBeforeTheTable();
   for (unsigned seed = 1; seed <= 4; ++seed) {
     noisy.seed = seed;
     const SegmentResult result = Segment(Render(scene, XtionIntrinsics(), X_WC, noisy));
@@ -1210,17 +1220,11 @@ TEST(SegmentTest, AFarWallReadWithItsNoiseStaysOneWallAndAFarCubeBeforeItOneCube
   // stand on the floor like an object. Linked within the noise, it is one wall that
   // rises past the band: structure. A cube on the floor 40 cm before the wall (its front
   // 2.4 m from the camera, beside the table) stays an object of its own.
-  TestScene scene = TableScene();
-  BoxShape wall;
-  wall.bottom_center_W = Eigen::Vector3d(2.8, 0.0, 0.0);
-  wall.size_m = Eigen::Vector3d(0.05, 6.0, 2.6);
-  wall.colours = {raycast::Rgb{210, 205, 195}};
-  scene.boxes.push_back(wall);
+  TestScene scene = TableBeforeAWall();
   const BoxShape cube = Cube(2.4, 0.9, 0.0, kRed);
   scene.boxes.push_back(cube);
   RenderOptions noisy = StructuredLight();
-  const Eigen::Isometry3d X_WC =
-      raycast::CameraPose(Eigen::Vector3d(-0.37, 0.0, 1.55), 29.0 * M_PI / 180.0);
+  const Eigen::Isometry3d X_WC = CameraBeforeTheTable();
   auto at_the_wall = [](const SegmentResult& r) {
     return std::count_if(r.objects.begin(), r.objects.end(), [](const Detection& d) {
       return d.box_W.center_W.x() > 2.6;

@@ -828,8 +828,10 @@ bool ExplainsMore(const perception::SolidView& a, const ObjectBelief& oa,
 // Beyond the paper, from the view model: a belief is evidence of an object only where it
 // explains the depth image. One whose seen cells another belief's surface explains too
 // (explained_min_fraction of them) while that one explains more is a piece or a second
-// belief of that object: it is dropped. Held objects take no part, nor do supports that
-// no detection has shown (SupportUnseen): what holds them is physics, not the image.
+// belief of that object: it is dropped. Held objects take no part, nor do the supports
+// believed because an object at rest needs them (SupportUnseen): what holds them is
+// physics, not the image, and a piece of image that a detection later gives them says
+// no more against them.
 // as_drawn: the objects are those (and their boxes those) of view_model's last comparison
 // against this frame's depth, which is then used again.
 void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
@@ -843,8 +845,7 @@ void DropExplained(std::vector<ObjectBelief>* objects, const View& view,
   std::vector<bool> drop(all.size(), false);
   for (std::size_t i = 0; i < all.size(); ++i) {
     const perception::SolidView& s = seen.solids[i];
-    if (all[i].held || all[i].last_seen_frame < 0 || s.seen < params.explained_min_cells ||
-        s.sharer < 0) {
+    if (all[i].held || all[i].inferred || s.seen < params.explained_min_cells || s.sharer < 0) {
       continue;
     }
     if (s.shared < params.explained_min_fraction * s.seen) continue;
@@ -1073,6 +1074,7 @@ void SupportUnseen(std::vector<ObjectBelief>* objects, std::size_t i, Relations*
     support.id = (*next_id)++;
     support.box_W = *space;
     support.confidence = o.confidence;
+    support.inferred = true;
     all.push_back(support);
   }
   Relations now = ComputeRelations(all, planes, params.relations);

@@ -187,6 +187,9 @@ struct ObjectBelief {
   /// frame's); negative: it is held up.
   double unsupported_since_s = -1.0;
   Eigen::Vector3d unsupported_at_W = Eigen::Vector3d::Zero();
+  /// Believed because an object at rest needs it to stand (a support the camera cannot
+  /// see, SupportUnseen), not from a detection.
+  bool inferred = false;
 };
 
 /// Eq. 3 (Fig. 5): expectation in [0, 1] that an object centred at p_W is detected from

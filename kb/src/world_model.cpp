@@ -910,6 +910,25 @@ bool HeldUp(const Relations& r, int id) {
 // this share of it (box errors of a few mm take less; another object in it, far more).
 constexpr double kRaiseMaxTaken = 0.1;
 
+// Whether a belief other than a and b takes more than kRaiseMaxTaken of space.
+bool TakenByOthers(const std::vector<ObjectBelief>& all, const OrientedBox& space, std::size_t a,
+                   std::size_t b) {
+  const double volume = space.size_m.prod();
+  for (std::size_t j = 0; j < all.size(); ++j) {
+    if (j == a || j == b) continue;
+    if (IntersectionVolume(space, all[j].box_W) > kRaiseMaxTaken * volume) return true;
+  }
+  return false;
+}
+
+// How the camera sees space among all the beliefs (the view model against the depth).
+perception::SolidView ViewWith(const std::vector<ObjectBelief>& all, const OrientedBox& space,
+                               const View& view, perception::ViewModel* view_model) {
+  std::vector<OrientedBox> solids = BoxesOf(all);
+  solids.push_back(space);
+  return view_model->Compare(solids, view.K, view.X_WC, view.depth).solids.back();
+}
+
 // The object under box whose top may reach up to box's bottom: lower than it by more than
 // the relations' gap, under its footprint, not at its model's extent; that top raised,
 // when no other belief fills the space between and the camera does not see through it
@@ -929,15 +948,8 @@ std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std
   OrientedBox between = low;
   between.size_m.z() = box.bottom_z() - low.top_z();
   between.center_W.z() = low.top_z() + 0.5 * between.size_m.z();
-  const double volume = between.size_m.prod();
-  for (std::size_t j = 0; j < all.size(); ++j) {
-    if (j == i || j == k) continue;
-    if (IntersectionVolume(between, all[j].box_W) > kRaiseMaxTaken * volume) return std::nullopt;
-  }
-  std::vector<OrientedBox> solids = BoxesOf(all);
-  solids.push_back(between);
-  const perception::SolidView& seen =
-      view_model->Compare(solids, view.K, view.X_WC, view.depth).solids.back();
+  if (TakenByOthers(all, between, i, k)) return std::nullopt;
+  const perception::SolidView seen = ViewWith(all, between, view, view_model);
   if (seen.read() > 0 && seen.ThroughShare() >= params.hold_up_max_through_fraction) {
     return std::nullopt;
   }
@@ -950,6 +962,25 @@ std::optional<OrientedBox> RaisedUnder(const std::vector<ObjectBelief>& all, std
 // Fixed: an object whose belief moved less than this since the last frame is at rest (a
 // fused box moves by a millimetre or two under noise, a fall by centimetres a frame).
 constexpr double kRestMoveM = 0.005;
+
+// Of box's two footprint axes, the one nearer to direction d, pointing d's way, with the
+// box's extent along it.
+struct FootprintAxis {
+  bool along_x = true;
+  Eigen::Vector2d axis = Eigen::Vector2d::UnitX();  ///< unit, towards d
+  double side = 0.0;                                ///< the box's extent along it
+};
+
+FootprintAxis NearerAxis(const OrientedBox& box, const Eigen::Vector2d& d) {
+  const Eigen::Vector2d ax(std::cos(box.yaw_rad), std::sin(box.yaw_rad));
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  FootprintAxis f;
+  f.along_x = std::abs(d.dot(ax)) >= std::abs(d.dot(ay));
+  f.axis = f.along_x ? ax : ay;
+  if (d.dot(f.axis) < 0.0) f.axis = -f.axis;
+  f.side = f.along_x ? box.size_m.x() : box.size_m.y();
+  return f;
+}
 
 // The space under box (object i) that has to hold it up where the supports it rests on
 // (r) would not: the half of its footprint beyond its centre, on the side away from its
@@ -983,13 +1014,8 @@ std::optional<OrientedBox> UnseenSupportSpace(const std::vector<ObjectBelief>& a
   if (hull.empty()) return std::nullopt;
   const Eigen::Vector2d away = box.center_W.head<2>() - Centroid(hull);
   if (!(away.norm() > 0.0)) return std::nullopt;
-  const Eigen::Vector2d ax(std::cos(box.yaw_rad), std::sin(box.yaw_rad));
-  const Eigen::Vector2d ay(-ax.y(), ax.x());
-  const bool along_x = std::abs(away.dot(ax)) >= std::abs(away.dot(ay));
-  const Eigen::Vector2d axis = along_x ? ax : ay;
-  const double side = along_x ? box.size_m.x() : box.size_m.y();
-  const double sign = away.dot(axis) >= 0.0 ? 1.0 : -1.0;
-  const Eigen::Vector2d xy = box.center_W.head<2>() + sign * 0.25 * side * axis;
+  const FootprintAxis beyond = NearerAxis(box, away);
+  const Eigen::Vector2d xy = box.center_W.head<2>() + 0.25 * beyond.side * beyond.axis;
   // It stands on the highest plane under it; none when that plane meets the object's
   // bottom (a box resting on the table and on the edge of a block is held by the table).
   const double gap = params.relations.on_max_gap_m;
@@ -1000,47 +1026,38 @@ std::optional<OrientedBox> UnseenSupportSpace(const std::vector<ObjectBelief>& a
   }
   if (!std::isfinite(floor_z) || floor_z >= box.bottom_z() - gap) return std::nullopt;
   OrientedBox space = box;
-  (along_x ? space.size_m.x() : space.size_m.y()) = 0.5 * side;
+  (beyond.along_x ? space.size_m.x() : space.size_m.y()) = 0.5 * beyond.side;
   space.size_m.z() = box.bottom_z() - floor_z;
   space.center_W << xy, floor_z + 0.5 * space.size_m.z();
   return space;
 }
 
-// Whether space may hold a support: no belief but `except` takes more than kRaiseMaxTaken
-// of it, and the camera does not see through it (hold_up_max_through_fraction of its
-// cells with a reading, at least one).
-bool MayHoldUnseen(const std::vector<ObjectBelief>& all, const OrientedBox& space, int except,
-                   const View& view, const WorldModelParams& params,
+// Whether space, under object i, may hold a support: no belief but i and `except` (a
+// support to grow into it; -1 none) takes more than kRaiseMaxTaken of it, and the camera
+// does not see through it (hold_up_max_through_fraction of its cells with a reading, at
+// least one).
+bool MayHoldUnseen(const std::vector<ObjectBelief>& all, const OrientedBox& space, std::size_t i,
+                   int except, const View& view, const WorldModelParams& params,
                    perception::ViewModel* view_model) {
-  const double volume = space.size_m.prod();
-  for (std::size_t j = 0; j < all.size(); ++j) {
-    if (static_cast<int>(j) == except) continue;
-    if (IntersectionVolume(space, all[j].box_W) > kRaiseMaxTaken * volume) return false;
-  }
-  std::vector<OrientedBox> solids = BoxesOf(all);
-  solids.push_back(space);
-  const perception::SolidView& seen =
-      view_model->Compare(solids, view.K, view.X_WC, view.depth).solids.back();
+  const std::size_t b = except >= 0 ? static_cast<std::size_t>(except) : i;
+  if (TakenByOthers(all, space, i, b)) return false;
+  const perception::SolidView seen = ViewWith(all, space, view, view_model);
   return seen.read() > 0 && seen.ThroughShare() < params.hold_up_max_through_fraction;
 }
 
 // support grown along its own footprint axis nearer to the direction of space, on that
 // side, until it takes in space's footprint there; its other extents stay.
 OrientedBox GrownOver(const OrientedBox& support, const OrientedBox& space) {
-  const Eigen::Vector2d ax(std::cos(support.yaw_rad), std::sin(support.yaw_rad));
-  const Eigen::Vector2d ay(-ax.y(), ax.x());
-  const Eigen::Vector2d toward = space.center_W.head<2>() - support.center_W.head<2>();
-  const bool along_x = std::abs(toward.dot(ax)) >= std::abs(toward.dot(ay));
-  const Eigen::Vector2d axis = along_x ? ax : ay;
-  const double sign = toward.dot(axis) >= 0.0 ? 1.0 : -1.0;
-  const double half = 0.5 * (along_x ? support.size_m.x() : support.size_m.y());
+  const FootprintAxis toward =
+      NearerAxis(support, space.center_W.head<2>() - support.center_W.head<2>());
+  const double half = 0.5 * toward.side;
   double reach = half;  // from the support's centre, on that side
   for (const Eigen::Vector2d& c : space.FootprintCorners()) {
-    reach = std::max(reach, sign * (c - support.center_W.head<2>()).dot(axis));
+    reach = std::max(reach, (c - support.center_W.head<2>()).dot(toward.axis));
   }
   OrientedBox grown = support;
-  (along_x ? grown.size_m.x() : grown.size_m.y()) = half + reach;
-  grown.center_W.head<2>() += sign * 0.5 * (reach - half) * axis;
+  (toward.along_x ? grown.size_m.x() : grown.size_m.y()) = half + reach;
+  grown.center_W.head<2>() += 0.5 * (reach - half) * toward.axis;
   return grown;
 }
 
@@ -1063,7 +1080,7 @@ void SupportUnseen(std::vector<ObjectBelief>* objects, std::size_t i, Relations*
   if (stamp_s - o.unsupported_since_s < params.hidden_support_min_rest_s) return;
   int k = -1;
   const std::optional<OrientedBox> space = UnseenSupportSpace(all, i, *r, planes, params, &k);
-  if (!space || !MayHoldUnseen(all, *space, k, view, params, view_model)) return;
+  if (!space || !MayHoldUnseen(all, *space, i, k, view, params, view_model)) return;
   const int id = o.id;
   OrientedBox before;
   if (k >= 0) {

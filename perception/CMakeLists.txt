@@ -18,6 +18,7 @@ target_link_libraries(scenecheck_perception_types PUBLIC Eigen3::Eigen opencv_co
 # scenecheck::perception: RgbdFrame in, Detections out. Never depends on sim/.
 add_library(scenecheck_perception
   src/pipeline.cpp            # the stages wired in order, with their rejections
+  src/white_balance.cpp       # the light's colour estimated and divided out
   src/camera_pose.cpp         # the camera over the dominant support plane (Eigen only)
   src/segmentation.cpp        # the only translation unit that includes PCL
   src/segmentation_split.cpp  # splitting touching objects (no PCL)

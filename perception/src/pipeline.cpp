@@ -15,6 +15,7 @@ double MsSince(Clock::time_point t0) {
 }  // namespace
 
 void PipelineParams::Validate() const {
+  white.Validate();
   seg.Validate();
   stacked.Validate();
   match.Validate();
@@ -152,9 +153,15 @@ std::vector<Detection> Pipeline::ChooseHypotheses(StackedHypotheses* h, SegmentR
   return out;
 }
 
-PipelineResult Pipeline::Run(const RgbdFrame& frame) {
+PipelineResult Pipeline::Run(const RgbdFrame& observed) {
   PipelineResult out;
   auto t0 = Clock::now();
+  if (params_.white.enabled) out.light_rgb = EstimateLight(observed.rgb(), params_.white);
+  const RgbdFrame frame =
+      params_.white.enabled
+          ? RgbdFrame(Balance(observed.rgb(), out.light_rgb), observed.depth(), observed.K(),
+                      observed.X_WC(), observed.stamp_s(), observed.index())
+          : observed;
   SegmentResult seg = segmenter_.Run(frame);
   out.segment_ms = MsSince(t0);
 

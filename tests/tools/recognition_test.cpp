@@ -84,7 +84,7 @@ struct Shot {
 
 // One object on the table, seen by the robot's Xtion (with its noise) in a given light.
 Shot Capture(const std::string& type, const Eigen::Vector3d& xyz, double yaw_deg,
-             double light_scale = 1.0) {
+             double light_scale = 1.0, double light_kelvin = 6500.0) {
   std::ostringstream yaml;
   yaml << "name: t\nseed: 11\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
        << "objects:\n  - {id: o, type: " << type << ", xyz: [" << xyz.x() << ", " << xyz.y()
@@ -96,6 +96,7 @@ Shot Capture(const std::string& type, const Eigen::Vector3d& xyz, double yaw_deg
   sim::RgbdCamera camera(sensor, sim::MakeOsMesaRenderer());
   camera.light().intensity *= light_scale;
   camera.light().ambient *= light_scale;
+  camera.light().colour_rgb = sim::ColourTemperatureRgb(light_kelvin);
   Shot shot;
   shot.K = sensor.K;
   camera.Capture(world, 0, &shot.capture);
@@ -276,6 +277,42 @@ TEST(ToolsRecognitionTest, PipelineNamesTheSegmentAndMatchOfEveryDetectionAndWhy
   EXPECT_TRUE(blue_refused);
   // What the KB receives: the segments (none split here) and then every recognition.
   EXPECT_EQ(r.detections.size(), r.segments.size() + r.recognised.size());
+}
+
+TEST(ToolsRecognitionTest, ABluePinUnderAWarmLightIsVerifiedBlueOnceTheFrameIsWhiteBalanced) {
+  // Under a 3000 K bulb the camera sees the blue channel at 0.39 of daylight's and the
+  // red at 1.42: the pin's hue leaves its model's histogram. The table, grey, shows the
+  // light's colour; divided out, the pin is blue again.
+  const Shot warm = Capture("blue_pin", {1.45, -0.15, 0.72}, 0.0, 1.0, 3000.0);
+  perception::PipelineParams params;
+  params.match = SharedPins()->params();
+  params.match.best_type_only = false;
+  params.white.enabled = false;
+  perception::Pipeline raw(params, SharedPins());
+  const perception::PipelineResult as_seen = raw.Run(warm.Frame());
+  // LINE-MOD reads the shape either way; the histogram turns the pin down as seen.
+  EXPECT_EQ(Types(as_seen.recognised, perception::Source::kLinemod).count("blue_pin"), 1u)
+      << ::testing::PrintToString(Types(as_seen.recognised, perception::Source::kLinemod));
+  EXPECT_EQ(Types(as_seen.recognised, perception::Source::kLinemodHs).count("blue_pin"), 0u);
+  EXPECT_EQ(as_seen.light_rgb, Eigen::Vector3d::Ones());
+
+  params.white.enabled = true;
+  perception::Pipeline balanced(params, SharedPins());
+  const perception::PipelineResult r = balanced.Run(warm.Frame());
+  EXPECT_EQ(Types(r.recognised, perception::Source::kLinemodHs),
+            (std::set<std::string>{"blue_pin"}));
+  const Eigen::Vector3d truth = sim::ColourTemperatureRgb(3000.0);
+  const double angle_deg =
+      std::acos(std::min(1.0, r.light_rgb.normalized().dot(truth.normalized()))) * 180.0 / M_PI;
+  EXPECT_LT(angle_deg, params.white.uncertainty_deg + 2.0);
+
+  // In daylight the frame is balanced by less than a degree.
+  const Shot day = Capture("blue_pin", {1.45, -0.15, 0.72}, 0.0);
+  const Eigen::Vector3d day_light = balanced.Run(day.Frame()).light_rgb;
+  EXPECT_LT(
+      std::acos(std::min(1.0, day_light.normalized().dot(Eigen::Vector3d::Ones().normalized()))) *
+          180.0 / M_PI,
+      1.0);
 }
 
 TEST(ToolsRecognitionTest, PipelineWithoutARecogniserPassesTheSegmentsOn) {

@@ -16,6 +16,23 @@ struct Field {
   std::variant<double S::*, int S::*, bool S::*> member;
 };
 
+// white: white balance
+const std::vector<Field<perception::WhiteBalanceParams>>& WhiteFields() {
+  static const std::vector<Field<perception::WhiteBalanceParams>> fields{
+      {"enabled", &perception::WhiteBalanceParams::enabled},
+      {"pixel_stride", &perception::WhiteBalanceParams::pixel_stride},
+      {"minkowski_p", &perception::WhiteBalanceParams::minkowski_p},
+      {"grey_chroma", &perception::WhiteBalanceParams::grey_chroma},
+      {"iterations", &perception::WhiteBalanceParams::iterations},
+      {"min_grey_fraction", &perception::WhiteBalanceParams::min_grey_fraction},
+      {"min_level", &perception::WhiteBalanceParams::min_level},
+      {"max_level", &perception::WhiteBalanceParams::max_level},
+      {"max_gain", &perception::WhiteBalanceParams::max_gain},
+      {"uncertainty_deg", &perception::WhiteBalanceParams::uncertainty_deg},
+  };
+  return fields;
+}
+
 // seg: segmentation
 const std::vector<Field<perception::SegmentParams>>& SegFields() {
   static const std::vector<Field<perception::SegmentParams>> fields{
@@ -264,7 +281,9 @@ std::pair<std::string, std::string> Split(const std::string& name) {
 void SetParam(StackConfig* config, const std::string& name, const std::string& value) {
   const auto [group, field] = Split(name);
   bool known = false;
-  if (group == "seg")
+  if (group == "white")
+    known = SetIn(&config->white, WhiteFields(), name, field, value);
+  else if (group == "seg")
     known = SetIn(&config->seg, SegFields(), name, field, value);
   else if (group == "stacked")
     known = SetIn(&config->stacked, StackedFields(), name, field, value);
@@ -278,7 +297,7 @@ void SetParam(StackConfig* config, const std::string& name, const std::string& v
     known = SetIn(&config->rel, RelFields(), name, field, value);
   else
     Bad(name, value,
-        "unknown group '" + group + "' (expected seg, stacked, match, split, kb or rel)");
+        "unknown group '" + group + "' (expected white, seg, stacked, match, split, kb or rel)");
   if (!known) Bad(name, value, "unknown parameter (see `scenecheck params`)");
 }
 
@@ -292,6 +311,7 @@ void SetParam(StackConfig* config, const std::string& assignment) {
 
 std::vector<std::string> ParamNames() {
   std::vector<std::string> out;
+  for (const auto& f : WhiteFields()) out.push_back(std::string("white.") + f.name);
   for (const auto& f : SegFields()) out.push_back(std::string("seg.") + f.name);
   for (const auto& f : StackedFields()) out.push_back(std::string("stacked.") + f.name);
   for (const auto& f : MatchFields()) out.push_back(std::string("match.") + f.name);
@@ -305,7 +325,9 @@ std::string ParamValue(const StackConfig& config, const std::string& name) {
   const auto [group, field] = Split(name);
   std::string out;
   bool known = false;
-  if (group == "seg")
+  if (group == "white")
+    known = GetIn(config.white, WhiteFields(), field, &out);
+  else if (group == "seg")
     known = GetIn(config.seg, SegFields(), field, &out);
   else if (group == "stacked")
     known = GetIn(config.stacked, StackedFields(), field, &out);

@@ -9,6 +9,10 @@
 //   -> detections                     (segments split by what was recognised, + recognised,
 //                                      settled onto the tops under them)
 //
+// Before them, the frame is white balanced: the light's colour, estimated from the
+// surfaces grey under it, is divided out (white_balance.h), and every stage reads the
+// balanced colours.
+//
 // Every candidate a stage turns down is kept with its reason (PipelineResult::rejections),
 // and every detection names the segment and match it came from (Detection::from). The
 // harness, the benchmarks and `interpret` all run this one wiring.
@@ -21,6 +25,7 @@
 #include "scenecheck/perception/rgbd_frame.h"
 #include "scenecheck/perception/segmentation.h"
 #include "scenecheck/perception/support_plane.h"
+#include "scenecheck/perception/white_balance.h"
 
 namespace scenecheck::perception {
 
@@ -28,6 +33,7 @@ struct StackedHypotheses;  // pipeline.cpp
 
 /// The parameters of every stage.
 struct PipelineParams {
+  WhiteBalanceParams white;
   SegmentParams seg;
   StackedCopiesParams stacked;
   MatchParams match;
@@ -49,6 +55,9 @@ struct PipelineResult {
   /// What the KB receives: the segments split by recognition, then the recognised.
   std::vector<Detection> detections;
   std::vector<Rejection> rejections;  ///< what the stages turned down, in stage order
+  /// The light's colour the frame was balanced by (r, g, b, unit luminance; ones when
+  /// white balance is off).
+  Eigen::Vector3d light_rgb = Eigen::Vector3d::Ones();
   double segment_ms = 0.0;            ///< planes and segments
   double recognise_ms = 0.0;          ///< stacked copies, recognition and the split
 };

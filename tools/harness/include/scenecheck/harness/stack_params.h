@@ -1,6 +1,7 @@
 #pragma once
 // Every named parameter of the stack under test, settable by name: `--set group.name=value`
-// on the command line and a scene's `stack:` section. Groups: seg (segmentation,
+// on the command line and a scene's `stack:` section. Groups: white (white balance,
+// perception::WhiteBalanceParams), seg (segmentation,
 // perception::SegmentParams), stacked (splitting stacked copies of one model,
 // perception::StackedCopiesParams), match (recognition's matching and localisation,
 // perception::MatchParams), split (segments split by what was recognised,
@@ -19,6 +20,7 @@ namespace scenecheck::harness {
 
 /// The parameters of every stage of the stack.
 struct StackConfig {
+  perception::WhiteBalanceParams white;
   perception::SegmentParams seg;
   perception::StackedCopiesParams stacked;
   perception::MatchParams match;
@@ -27,7 +29,7 @@ struct StackConfig {
   kb::RelationParams rel;
 
   /// The perception stages' part.
-  perception::PipelineParams Perception() const { return {seg, stacked, match, split}; }
+  perception::PipelineParams Perception() const { return {white, seg, stacked, match, split}; }
 };
 
 /// Applies "group.name=value". The value must be a number of the field's kind (an

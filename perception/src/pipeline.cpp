@@ -157,8 +157,9 @@ PipelineResult Pipeline::Run(const RgbdFrame& observed) {
   PipelineResult out;
   auto t0 = Clock::now();
   if (params_.white.enabled) out.light_rgb = EstimateLight(observed.rgb(), params_.white);
+  // A light taken as neutral leaves the frame as it is.
   const RgbdFrame frame =
-      params_.white.enabled
+      out.light_rgb != Eigen::Vector3d::Ones()
           ? RgbdFrame(Balance(observed.rgb(), out.light_rgb), observed.depth(), observed.K(),
                       observed.X_WC(), observed.stamp_s(), observed.index())
           : observed;

@@ -139,6 +139,11 @@ TEST_F(CliTest, PassingSceneExitsZeroAndWritesDesignKeys) {
   }
   EXPECT_EQ(segments, 2);
   EXPECT_EQ(verified, 2);
+  // The light the frame was balanced by, at unit luminance.
+  ASSERT_EQ(f["light"].size(), 3u);
+  EXPECT_NEAR(0.299 * f["light"][0].get<double>() + 0.587 * f["light"][1].get<double>() +
+                  0.114 * f["light"][2].get<double>(),
+              1.0, 1e-9);
   EXPECT_EQ(doc["expects"][0]["index"], 0);
   EXPECT_EQ(doc["expects"][0]["ok"], true);
   EXPECT_TRUE(doc["failures"].is_array());

@@ -117,6 +117,7 @@ FrameRecord MakeFrameRecord(int step, const Stack& stack, const Naming& naming,
     r.segment = x.segment;
     rec.rejections.push_back(std::move(r));
   }
+  rec.light_rgb = stack.belief().light_rgb;
   Compare(&rec);
   return rec;
 }

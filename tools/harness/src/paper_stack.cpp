@@ -50,6 +50,7 @@ void PaperStack::Update(const perception::RgbdFrame& frame, const kb::GripperSta
   belief_.relations = kb::ComputeRelations(belief_.objects, model_.planes(), relation_params_);
   belief_.detections = std::move(perceived.detections);
   belief_.rejections = std::move(perceived.rejections);
+  belief_.light_rgb = perceived.light_rgb;
   belief_.timing.kb_ms = MsSince(t0);
   belief_.timing.total_ms = MsSince(t_start);
 }

@@ -84,7 +84,8 @@ std::string RunResultToJson(const RunResult& r) {
                       {"objects", objects},
                       {"truth_objects", truth_objects},
                       {"detections", detections},
-                      {"rejections", rejections}});
+                      {"rejections", rejections},
+                      {"light", f.light_rgb ? Vec(*f.light_rgb) : json(nullptr)}});
   }
   doc["frames"] = frames;
   json expects = json::array();

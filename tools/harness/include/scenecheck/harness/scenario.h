@@ -82,6 +82,8 @@ struct FrameRecord {
   std::vector<TruthRecord> truth_objects;
   std::vector<DetectionRecord> detections;  ///< perception's output for the frame
   std::vector<RejectionRecord> rejections;  ///< what perception turned down, and why
+  /// The light's colour the stack balanced the frame by (r, g, b), when it says.
+  std::optional<Eigen::Vector3d> light_rgb;
   std::vector<std::string> missing;         ///< compared truth facts the KB lacks
   std::vector<std::string> unexpected;      ///< compared KB facts that are not true
   double agreement = 1.0;  ///< |believed ^ truth| / |believed u truth| over compared predicates

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,9 @@ struct Belief {
   /// paper's does; for reports and overlays only, never scored).
   std::vector<perception::Detection> detections;
   std::vector<perception::Rejection> rejections;
+  /// The light's colour perception divided out of the frame (r, g, b, unit luminance),
+  /// when the stack exposes it.
+  std::optional<Eigen::Vector3d> light_rgb;
   StackTiming timing;
 };
 

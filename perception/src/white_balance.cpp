@@ -36,9 +36,11 @@ std::vector<std::array<float, 3>> Readable(const cv::Mat& bgr, const WhiteBalanc
 }
 
 Eigen::Vector3d ShadesOfGrey(const std::vector<std::array<float, 3>>& px, double p) {
+  std::array<double, 256> power;  // levels are whole numbers: one pow per level
+  for (int v = 0; v < 256; ++v) power[v] = std::pow(v / 255.0, p);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const auto& c : px) {
-    for (int ch = 0; ch < 3; ++ch) sum[ch] += std::pow(c[ch] / 255.0, p);
+    for (int ch = 0; ch < 3; ++ch) sum[ch] += power[static_cast<int>(c[ch])];
   }
   for (int ch = 0; ch < 3; ++ch) sum[ch] = std::pow(sum[ch] / px.size(), 1.0 / p);
   return sum;

@@ -19,6 +19,69 @@ json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); 
 
 json Optional(const std::optional<std::string>& s) { return s ? json(*s) : json(nullptr); }
 
+// One frame of the report: beliefs, truth, what perception made of it and the light.
+json FrameJson(const FrameRecord& f) {
+  json objects = json::array();
+  for (const ObjectRecord& o : f.objects) {
+    objects.push_back({{"id", o.id},
+                       {"kb_id", o.kb_id},
+                       {"type", Optional(o.type)},
+                       {"colour", Optional(o.colour)},
+                       {"confidence", o.confidence},
+                       {"xyz", Vec(o.xyz_m)},
+                       {"size", Vec(o.size_m)},
+                       {"yaw", o.yaw_rad}});
+  }
+  json truth_objects = json::array();
+  for (const TruthRecord& t : f.truth_objects) {
+    truth_objects.push_back(
+        {{"id", t.id},
+         {"type", t.type},
+         {"xyz", Vec(t.xyz_m)},
+         {"size", Vec(t.size_m)},
+         {"yaw", t.yaw_rad},
+         {"held", t.held},
+         {"visible", t.visible_fraction >= 0.0 ? json(t.visible_fraction) : json(nullptr)},
+         {"visible_depth", t.depth_fraction >= 0.0 ? json(t.depth_fraction) : json(nullptr)}});
+  }
+  json detections = json::array();
+  for (const DetectionRecord& d : f.detections) {
+    detections.push_back({{"source", d.source},
+                          {"type", Optional(d.type)},
+                          {"colour", Optional(d.colour)},
+                          {"similarity", d.similarity},
+                          {"xyz", Vec(d.xyz_m)},
+                          {"size", Vec(d.size_m)},
+                          {"yaw", d.yaw_rad},
+                          {"points", d.points},
+                          {"roi", d.roi_px},
+                          {"segment", d.segment},
+                          {"match", d.match}});
+  }
+  json rejections = json::array();
+  for (const RejectionRecord& x : f.rejections) {
+    rejections.push_back({{"stage", x.stage},
+                          {"reason", x.reason},
+                          {"type", Optional(x.type)},
+                          {"score", x.score},
+                          {"roi", x.roi_px},
+                          {"segment", x.segment}});
+  }
+  return {{"step", f.step},
+          {"frame", f.frame},
+          {"t", f.t_s},
+          {"believed", f.believed},
+          {"truth", f.truth},
+          {"missing", f.missing},
+          {"unexpected", f.unexpected},
+          {"agreement", f.agreement},
+          {"objects", objects},
+          {"truth_objects", truth_objects},
+          {"detections", detections},
+          {"rejections", rejections},
+          {"light", f.light_rgb ? Vec(*f.light_rgb) : json(nullptr)}};
+}
+
 }  // namespace
 
 std::string RunResultToJson(const RunResult& r) {
@@ -26,67 +89,7 @@ std::string RunResultToJson(const RunResult& r) {
   doc["scene"] = r.scene;
   doc["ok"] = r.ok;
   json frames = json::array();
-  for (const FrameRecord& f : r.frames) {
-    json objects = json::array();
-    for (const ObjectRecord& o : f.objects) {
-      objects.push_back({{"id", o.id},
-                         {"kb_id", o.kb_id},
-                         {"type", Optional(o.type)},
-                         {"colour", Optional(o.colour)},
-                         {"confidence", o.confidence},
-                         {"xyz", Vec(o.xyz_m)},
-                         {"size", Vec(o.size_m)},
-                         {"yaw", o.yaw_rad}});
-    }
-    json truth_objects = json::array();
-    for (const TruthRecord& t : f.truth_objects) {
-      truth_objects.push_back(
-          {{"id", t.id},
-           {"type", t.type},
-           {"xyz", Vec(t.xyz_m)},
-           {"size", Vec(t.size_m)},
-           {"yaw", t.yaw_rad},
-           {"held", t.held},
-           {"visible", t.visible_fraction >= 0.0 ? json(t.visible_fraction) : json(nullptr)},
-           {"visible_depth", t.depth_fraction >= 0.0 ? json(t.depth_fraction) : json(nullptr)}});
-    }
-    json detections = json::array();
-    for (const DetectionRecord& d : f.detections) {
-      detections.push_back({{"source", d.source},
-                            {"type", Optional(d.type)},
-                            {"colour", Optional(d.colour)},
-                            {"similarity", d.similarity},
-                            {"xyz", Vec(d.xyz_m)},
-                            {"size", Vec(d.size_m)},
-                            {"yaw", d.yaw_rad},
-                            {"points", d.points},
-                            {"roi", d.roi_px},
-                            {"segment", d.segment},
-                            {"match", d.match}});
-    }
-    json rejections = json::array();
-    for (const RejectionRecord& x : f.rejections) {
-      rejections.push_back({{"stage", x.stage},
-                            {"reason", x.reason},
-                            {"type", Optional(x.type)},
-                            {"score", x.score},
-                            {"roi", x.roi_px},
-                            {"segment", x.segment}});
-    }
-    frames.push_back({{"step", f.step},
-                      {"frame", f.frame},
-                      {"t", f.t_s},
-                      {"believed", f.believed},
-                      {"truth", f.truth},
-                      {"missing", f.missing},
-                      {"unexpected", f.unexpected},
-                      {"agreement", f.agreement},
-                      {"objects", objects},
-                      {"truth_objects", truth_objects},
-                      {"detections", detections},
-                      {"rejections", rejections},
-                      {"light", f.light_rgb ? Vec(*f.light_rgb) : json(nullptr)}});
-  }
+  for (const FrameRecord& f : r.frames) frames.push_back(FrameJson(f));
   doc["frames"] = frames;
   json expects = json::array();
   for (const ExpectRecord& e : r.expects) {

@@ -157,12 +157,14 @@ PipelineResult Pipeline::Run(const RgbdFrame& observed) {
   PipelineResult out;
   auto t0 = Clock::now();
   if (params_.white.enabled) out.light_rgb = EstimateLight(observed.rgb(), params_.white);
-  // A light taken as neutral leaves the frame as it is.
-  const RgbdFrame frame =
-      out.light_rgb != Eigen::Vector3d::Ones()
-          ? RgbdFrame(Balance(observed.rgb(), out.light_rgb), observed.depth(), observed.K(),
-                      observed.X_WC(), observed.stamp_s(), observed.index())
-          : observed;
+  // A light taken as neutral leaves the frame as it is; a balanced one is written into
+  // the buffer of the frames before.
+  const bool neutral = out.light_rgb == Eigen::Vector3d::Ones();
+  if (!neutral) Balance(observed.rgb(), out.light_rgb, &balanced_);
+  const RgbdFrame frame = neutral
+                              ? observed
+                              : RgbdFrame(balanced_, observed.depth(), observed.K(),
+                                          observed.X_WC(), observed.stamp_s(), observed.index());
   SegmentResult seg = segmenter_.Run(frame);
   out.segment_ms = MsSince(t0);
 

@@ -116,6 +116,12 @@ Eigen::Vector3d EstimateLight(const cv::Mat& bgr, const WhiteBalanceParams& p) {
 }
 
 cv::Mat Balance(const cv::Mat& bgr, const Eigen::Vector3d& light_rgb) {
+  cv::Mat out;
+  Balance(bgr, light_rgb, &out);
+  return out;
+}
+
+void Balance(const cv::Mat& bgr, const Eigen::Vector3d& light_rgb, cv::Mat* out) {
   if (!(light_rgb.minCoeff() > 0.0) || !light_rgb.allFinite()) {
     throw std::invalid_argument("white balance: the light's colour must be positive");
   }
@@ -126,9 +132,7 @@ cv::Mat Balance(const cv::Mat& bgr, const Eigen::Vector3d& light_rgb) {
       lut.at<cv::Vec3b>(0, v)[ch] = cv::saturate_cast<std::uint8_t>(v / light_rgb[2 - ch]);
     }
   }
-  cv::Mat out;
-  cv::LUT(bgr, lut, out);
-  return out;
+  cv::LUT(bgr, lut, *out);
 }
 
 }  // namespace scenecheck::perception

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -102,6 +103,11 @@ Shot Capture(const std::string& type, const Eigen::Vector3d& xyz, double yaw_deg
   camera.Capture(world, 0, &shot.capture);
   shot.centre_W = world.Object("o").p_W_center;
   return shot;
+}
+
+// The angle between two colours seen as directions in rgb (deg).
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
 }
 
 std::set<std::string> Types(const std::vector<perception::Detection>& found,
@@ -302,17 +308,11 @@ TEST(ToolsRecognitionTest, ABluePinUnderAWarmLightIsVerifiedBlueOnceTheFrameIsWh
   EXPECT_EQ(Types(r.recognised, perception::Source::kLinemodHs),
             (std::set<std::string>{"blue_pin"}));
   const Eigen::Vector3d truth = sim::ColourTemperatureRgb(3000.0);
-  const double angle_deg =
-      std::acos(std::min(1.0, r.light_rgb.normalized().dot(truth.normalized()))) * 180.0 / M_PI;
-  EXPECT_LT(angle_deg, params.white.uncertainty_deg + 2.0);
+  EXPECT_LT(AngleDeg(r.light_rgb, truth), params.white.uncertainty_deg + 2.0);
 
   // In daylight the frame is balanced by less than a degree.
   const Shot day = Capture("blue_pin", {1.45, -0.15, 0.72}, 0.0);
-  const Eigen::Vector3d day_light = balanced.Run(day.Frame()).light_rgb;
-  EXPECT_LT(
-      std::acos(std::min(1.0, day_light.normalized().dot(Eigen::Vector3d::Ones().normalized()))) *
-          180.0 / M_PI,
-      1.0);
+  EXPECT_LT(AngleDeg(balanced.Run(day.Frame()).light_rgb, Eigen::Vector3d::Ones()), 1.0);
 }
 
 TEST(ToolsRecognitionTest, PipelineWithoutARecogniserPassesTheSegmentsOn) {

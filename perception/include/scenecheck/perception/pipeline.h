@@ -87,6 +87,7 @@ class Pipeline {
   Segmenter segmenter_;
   std::shared_ptr<const Recogniser> recogniser_;
   std::vector<ModelShape> shapes_;  // the recogniser's models, for stacked copies
+  cv::Mat balanced_;                // the white-balanced colour image, reused frame to frame
 };
 
 }  // namespace scenecheck::perception

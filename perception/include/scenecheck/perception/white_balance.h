@@ -40,5 +40,7 @@ Eigen::Vector3d EstimateLight(const cv::Mat& bgr, const WhiteBalanceParams& para
 
 /// The BGR image divided by the light's colour, channel by channel, saturating at 255.
 cv::Mat Balance(const cv::Mat& bgr, const Eigen::Vector3d& light_rgb);
+/// The same into *out, whose buffer is reused when it has the image's size and type.
+void Balance(const cv::Mat& bgr, const Eigen::Vector3d& light_rgb, cv::Mat* out);
 
 }  // namespace scenecheck::perception

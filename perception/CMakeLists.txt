@@ -26,6 +26,7 @@ add_library(scenecheck_perception
   src/segmentation_merge.cpp  # parts of one object split by an occluder (no PCL)
   src/recognition.cpp         # LINE-MOD + H-S model, training, persistence, matching
   src/recognition_geometry.cpp  # canonical resampling, histograms, boxes of known size
+  src/match_memory.cpp        # LINE-MOD's matches kept for the regions that stay the same
 )
 add_library(scenecheck::perception ALIAS scenecheck_perception)
 target_include_directories(scenecheck_perception PUBLIC

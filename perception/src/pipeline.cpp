@@ -19,11 +19,15 @@ void PipelineParams::Validate() const {
   seg.Validate();
   stacked.Validate();
   match.Validate();
+  reuse.Validate();
   split.Validate();
 }
 
 Pipeline::Pipeline(PipelineParams params, std::shared_ptr<const Recogniser> recogniser)
-    : params_(std::move(params)), segmenter_(params_.seg), recogniser_(std::move(recogniser)) {
+    : params_(std::move(params)),
+      segmenter_(params_.seg),
+      recogniser_(std::move(recogniser)),
+      memory_(params_.reuse) {
   params_.Validate();
   if (recogniser_) shapes_ = recogniser_->shapes();
 }
@@ -57,7 +61,7 @@ static bool Renumber(int* segment, const std::vector<int>& index) {
 // simpler explanation and the segment stays whole. Returns the recognised objects;
 // seg->objects become the final segments, from.segment their index.
 std::vector<Detection> Pipeline::RecogniseStacked(const RgbdFrame& frame, SegmentResult* seg,
-                                                  std::vector<Rejection>* rejections) const {
+                                                  std::vector<Rejection>* rejections) {
   StackedHypotheses h;
   h.whole = seg->objects;  // from.segment = index here
   h.split = {seg->planes, SplitStackedCopies(frame, h.whole, shapes_, params_.stacked,
@@ -69,16 +73,15 @@ std::vector<Detection> Pipeline::RecogniseStacked(const RgbdFrame& frame, Segmen
     ++h.copies[h.origin[i]];
     h.split.objects[i].from.segment = static_cast<int>(i);
   }
-  h.found_split =
-      recogniser_->Detect(frame, h.split, params_.match, rejections ? &h.rejected_split : nullptr);
+  h.found_split = recogniser_->Detect(frame, h.split, params_.match,
+                                      rejections ? &h.rejected_split : nullptr, &memory_);
   RecogniseWhole(frame, &h, rejections != nullptr);
   return ChooseHypotheses(&h, seg, rejections);
 }
 
 // The segments split as stacked copies, recognised whole; keep_whole where one verified
 // object as tall as the segment stands around its centre.
-void Pipeline::RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h,
-                              bool keep_rejections) const {
+void Pipeline::RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h, bool keep_rejections) {
   SegmentResult again{h->split.planes, {}};
   for (std::size_t w = 0; w < h->whole.size(); ++w) {
     if (h->copies[w] < 2) continue;
@@ -89,7 +92,7 @@ void Pipeline::RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h,
   h->keep_whole.assign(h->whole.size(), false);
   if (again.objects.empty()) return;
   h->found_whole = recogniser_->Detect(frame, again, params_.match,
-                                       keep_rejections ? &h->rejected_whole : nullptr);
+                                       keep_rejections ? &h->rejected_whole : nullptr, &memory_);
   for (const Detection& d : h->found_whole) {
     if (d.source != Source::kLinemodHs || d.from.segment < 0) continue;
     const int w = h->again_of[d.from.segment];
@@ -173,7 +176,10 @@ PipelineResult Pipeline::Run(const RgbdFrame& observed) {
     seg.objects[i].from.segment = static_cast<int>(i);
   }
   if (recogniser_) {
+    memory_.NextFrame();
     out.recognised = RecogniseStacked(frame, &seg, &out.rejections);
+    out.regions_searched = memory_.searched();
+    out.regions_recalled = memory_.recalled();
     DropMatchesUnderAPrism(frame, seg.objects, &out.recognised, params_.split, &out.rejections);
     // Recognition splits what segmentation cannot: touching objects come out one by one.
     out.detections = SplitSegmentsByRecognition(frame, seg.objects, out.recognised, params_.split,

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "match_memory_internal.h"
 #include "recognition_internal.h"
 #include "scenecheck/perception/output_file.h"
 #include "scenecheck/perception/view_model.h"
@@ -251,6 +252,7 @@ void MatchParams::Validate() const {
 struct RegionScratch {
   CanonicalImages img;
   std::vector<lm::Match> matches;
+  std::vector<cv::Size> sizes;  // of the matches' templates, for the memory
   std::vector<float> depths;
   std::vector<Eigen::Vector3f> p_W;
   std::vector<Eigen::Vector3f> p_C;
@@ -841,7 +843,7 @@ struct TypeExtent {
 class Recogniser::DetectRun {
  public:
   DetectRun(const Impl& impl, const RgbdFrame& f, const SegmentResult& segs, const MatchParams& m,
-            std::vector<Rejection>* rejections)
+            std::vector<Rejection>* rejections, MatchMemory* memory)
       : im(impl),
         tp(impl.tparams),
         frame(f),
@@ -852,7 +854,8 @@ class Recogniser::DetectRun {
         X_WC(f.X_WC().cast<float>()),
         camera_W(f.X_WC().translation()),
         min_height(static_cast<float>(m.min_height_above_plane_m)),
-        rejections_(rejections) {
+        rejections_(rejections),
+        memory_(memory ? &memory->impl() : nullptr) {
     for (const SupportPlane& p : segments.planes) {
       plane_n.push_back(p.normal_W.cast<float>());
       plane_d.push_back(static_cast<float>(p.d));
@@ -1151,7 +1154,6 @@ class Recogniser::DetectRun {
   }
 
   void MatchAt(std::size_t ri, const CanonicalMap& map, RegionScratch* s) {
-    internal::Resample(frame.rgb(), frame.depth(), map, tp, &s->img);
     // Only the types that may be there and whose templates fit (a region cut at
     // max_region_px may be too small for some).
     std::vector<cv::String> classes;
@@ -1162,9 +1164,16 @@ class Recogniser::DetectRun {
       }
     }
     s->matches.clear();
-    if (!classes.empty()) {
-      im.detector->match({s->img.bgr, s->img.depth_mm},
-                         static_cast<float>(100.0 * mp.min_similarity), s->matches, classes);
+    const float threshold = static_cast<float>(100.0 * mp.min_similarity);
+    // What LINE-MOD found in a region of the frames before that holds this one, where the
+    // frame is the same.
+    const bool recalled =
+        memory_ && !classes.empty() &&
+        memory_->Recall(frame.rgb(), frame.depth(), map, classes, threshold, &s->matches);
+    internal::Resample(frame.rgb(), frame.depth(), map, tp, &s->img);
+    if (!recalled && !classes.empty()) {
+      im.detector->match({s->img.bgr, s->img.depth_mm}, threshold, s->matches, classes);
+      if (memory_) Remember(map, classes, threshold, s);
     }
     std::map<std::string, int> failures;
     std::vector<Candidate>& out = found[ri];
@@ -1227,6 +1236,19 @@ class Recogniser::DetectRun {
           MakeCandidate(match, meta, surface, map.RectToSource(bb_c) & image, *box, n_surface, ri));
       accepted_c.push_back(bb_c);
     }
+  }
+
+  // A region LINE-MOD just searched, with each match's template size, into the memory.
+  void Remember(const CanonicalMap& map, const std::vector<cv::String>& classes, float threshold,
+                RegionScratch* s) const {
+    s->sizes.clear();
+    for (const lm::Match& m : s->matches) {
+      const auto it = im.meta.find(m.class_id);
+      const bool known = it != im.meta.end() && m.template_id >= 0 &&
+                         m.template_id < static_cast<int>(it->second.size());
+      s->sizes.push_back(known ? it->second[m.template_id].bb.size() : cv::Size());
+    }
+    memory_->Remember(frame.rgb(), frame.depth(), map, classes, threshold, s->matches, s->sizes);
   }
 
   // A match that held: its type, similarity, best H-S correlation over the template's
@@ -1527,6 +1549,7 @@ class Recogniser::DetectRun {
   std::vector<std::vector<Rejection>> rejected;  // per region (regions match in parallel)
   std::vector<std::pair<double, double>> spans;  // OnlyParts' scratch
   std::vector<Rejection>* rejections_;           // null: none kept
+  MatchMemory::Impl* memory_;                    // null: every region searched
 };
 
 std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame) const {
@@ -1540,10 +1563,10 @@ std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame,
 }
 
 std::vector<Detection> Recogniser::Detect(const RgbdFrame& frame, const SegmentResult& segments,
-                                          const MatchParams& mp,
-                                          std::vector<Rejection>* rejections) const {
+                                          const MatchParams& mp, std::vector<Rejection>* rejections,
+                                          MatchMemory* memory) const {
   if (&mp != &impl_->params) mp.Validate();
-  return DetectRun(*impl_, frame, segments, mp, rejections).Run();
+  return DetectRun(*impl_, frame, segments, mp, rejections, memory).Run();
 }
 
 }  // namespace scenecheck::perception

@@ -598,8 +598,11 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
         support = std::max(support, before[j].top_z());
       }
     }
+    // Two solids share no volume: a box sunk into the top under its centre (its centre
+    // is above that top) rests on it, however deep. A gap is closed only up to
+    // settle_max_m: farther, something else holds it up, or it is not where it was seen.
     const double bottom = before[i].bottom_z();
-    if (std::isfinite(support) && std::abs(bottom - support) <= params.settle_max_m) {
+    if (std::isfinite(support) && bottom - support <= params.settle_max_m) {
       d.box_W.center_W.z() += support - bottom;
     }
   }

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -84,8 +85,9 @@ struct Shot {
 };
 
 // One object on the table, seen by the robot's Xtion (with its noise) in a given light.
+// frame_index draws the sensor's noise.
 Shot Capture(const std::string& type, const Eigen::Vector3d& xyz, double yaw_deg,
-             double light_scale = 1.0, double light_kelvin = 6500.0) {
+             double light_scale = 1.0, double light_kelvin = 6500.0, int frame_index = 0) {
   std::ostringstream yaml;
   yaml << "name: t\nseed: 11\nsupport: table\ntable: {size: [1.0, 0.8, 0.72], xyz: [1.3, 0.0, 0.0]}\n"
        << "objects:\n  - {id: o, type: " << type << ", xyz: [" << xyz.x() << ", " << xyz.y()
@@ -100,7 +102,7 @@ Shot Capture(const std::string& type, const Eigen::Vector3d& xyz, double yaw_deg
   camera.light().colour_rgb = sim::ColourTemperatureRgb(light_kelvin);
   Shot shot;
   shot.K = sensor.K;
-  camera.Capture(world, 0, &shot.capture);
+  camera.Capture(world, frame_index, &shot.capture);
   shot.centre_W = world.Object("o").p_W_center;
   return shot;
 }
@@ -335,6 +337,71 @@ TEST(ToolsRecognitionTest, PipelineRefusesInvalidStageParameters) {
   params = {};
   params.stacked.max_copies = 1;
   EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
+  params = {};
+  params.reuse.max_scale_error = 1.0;
+  EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
+  params = {};
+  params.reuse.colour_tolerance = -1;
+  EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
+}
+
+// The verified pin's box among what the pipeline recognised; none when it is not there.
+std::optional<perception::OrientedBox> Verified(const perception::PipelineResult& r,
+                                                const std::string& type) {
+  for (const perception::Detection& d : r.recognised) {
+    if (d.source == perception::Source::kLinemodHs && d.type == type) return d.box_W;
+  }
+  return std::nullopt;
+}
+
+TEST(ToolsRecognitionTest, LineModSearchesAgainOnlyWhereTheFrameChanged) {
+  perception::PipelineParams params;
+  params.match = SharedPins()->params();
+  params.reuse.enabled = true;
+  perception::Pipeline pipeline(params, SharedPins());
+  const Eigen::Vector3d at(1.45, -0.15, 0.72);
+  const Shot first = Capture("red_pin", at, 0.0);
+  const perception::PipelineResult r0 = pipeline.Run(first.Frame());
+  EXPECT_GE(r0.regions_searched, 1);
+  EXPECT_EQ(r0.regions_recalled, 0);
+  const auto pin0 = Verified(r0, "red_pin");
+  ASSERT_TRUE(pin0);
+
+  // The same scene, the sensor's noise drawn anew: the matches are recalled, and the pin
+  // is localised and verified on the new frame's points as before.
+  const Shot again = Capture("red_pin", at, 0.0, 1.0, 6500.0, 7);
+  const perception::PipelineResult r1 = pipeline.Run(again.Frame());
+  EXPECT_EQ(r1.regions_searched, 0);
+  EXPECT_GE(r1.regions_recalled, 1);
+  const auto pin1 = Verified(r1, "red_pin");
+  ASSERT_TRUE(pin1);
+  EXPECT_LT((pin1->center_W - again.centre_W).norm(), 0.02);
+  EXPECT_LT((pin1->center_W - pin0->center_W).norm(), 0.01);
+
+  // The same shape in another colour, where the red pin stood: only its colour tells, and
+  // the region is searched again.
+  const Shot blue = Capture("blue_pin", at, 0.0, 1.0, 6500.0, 8);
+  const perception::PipelineResult r2 = pipeline.Run(blue.Frame());
+  EXPECT_GE(r2.regions_searched, 1);
+  EXPECT_TRUE(Verified(r2, "blue_pin"));
+  EXPECT_FALSE(Verified(r2, "red_pin"));
+
+  // The blue pin moved by 1.5 cm: searched again, found where it stands now.
+  const Shot moved =
+      Capture("blue_pin", at + Eigen::Vector3d(0.0, 0.015, 0.0), 0.0, 1.0, 6500.0, 9);
+  const perception::PipelineResult r3 = pipeline.Run(moved.Frame());
+  EXPECT_GE(r3.regions_searched, 1);
+  const auto pin3 = Verified(r3, "blue_pin");
+  ASSERT_TRUE(pin3);
+  EXPECT_LT((pin3->center_W - moved.centre_W).norm(), 0.02);
+
+  // Without the memory, every frame is searched.
+  params.reuse.enabled = false;
+  perception::Pipeline searching(params, SharedPins());
+  searching.Run(first.Frame());
+  const perception::PipelineResult r4 = searching.Run(again.Frame());
+  EXPECT_GE(r4.regions_searched, 1);
+  EXPECT_EQ(r4.regions_recalled, 0);
 }
 
 // A scene settled, and the robot's Xtion (with its noise) to capture it in the scene's light.

@@ -74,10 +74,11 @@ void PrintSummary(const harness::RunResult& result, const sim::SceneDescription&
             << result.frames.size() << " frames\n";
   if (timing) {
     std::cout << std::setprecision(2) << "timing (ms/frame): physics " << result.timing.physics_ms
-              << ", render " << result.timing.render_ms << ", segment "
-              << result.timing.segment_ms << ", recognise " << result.timing.recognise_ms
-              << ", kb " << result.timing.kb_ms << ", stack " << result.timing.stack_ms
-              << " (protocol " << result.timing.protocol_ms << ")\n";
+              << ", render " << result.timing.render_ms << ", segment " << result.timing.segment_ms
+              << ", recognise " << result.timing.recognise_ms << ", kb " << result.timing.kb_ms
+              << ", stack " << result.timing.stack_ms << " (median "
+              << result.timing.stack_median_ms << ", protocol " << result.timing.protocol_ms
+              << ")\n";
   }
 }
 
@@ -161,7 +162,8 @@ Runner AddRunCommand(CLI::App& app, const Globals& globals) {
                   "write a report to look at into this folder: index.html (opens from disk) "
                   "with each frame's overlay, the KB's map, confidences and facts over time");
   cmd->add_flag("--quiet", args->quiet, "no per-frame trace lines");
-  cmd->add_flag("--timing", args->timing, "print mean ms per frame of each stage");
+  cmd->add_flag("--timing", args->timing,
+                "print mean ms per frame of each stage, and the stack's median");
   cmd->add_option("--initial-frames", args->initial_frames,
                   "frames observed before the first step")
       ->check(CLI::NonNegativeNumber);

@@ -112,11 +112,15 @@ std::string RunResultToJson(const RunResult& r) {
   }
   doc["failures"] = failures;
   doc["pddl"] = r.pddl;
-  doc["timing_ms_per_frame"] = {
-      {"physics", r.timing.physics_ms}, {"render", r.timing.render_ms},
-      {"segment", r.timing.segment_ms}, {"recognise", r.timing.recognise_ms},
-      {"kb", r.timing.kb_ms},           {"stack", r.timing.stack_ms},
-      {"protocol", r.timing.protocol_ms}, {"frames", r.timing.frames}};
+  doc["timing_ms_per_frame"] = {{"physics", r.timing.physics_ms},
+                                {"render", r.timing.render_ms},
+                                {"segment", r.timing.segment_ms},
+                                {"recognise", r.timing.recognise_ms},
+                                {"kb", r.timing.kb_ms},
+                                {"stack", r.timing.stack_ms},
+                                {"stack_median", r.timing.stack_median_ms},
+                                {"protocol", r.timing.protocol_ms},
+                                {"frames", r.timing.frames}};
   return doc.dump(1) + "\n";
 }
 

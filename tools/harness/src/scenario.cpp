@@ -112,6 +112,9 @@ class Runner {
                          &t.stack_ms, &t.protocol_ms}) {
         *ms /= n;
       }
+      const auto mid = stack_ms_.begin() + static_cast<std::ptrdiff_t>(stack_ms_.size() / 2);
+      std::nth_element(stack_ms_.begin(), mid, stack_ms_.end());
+      t.stack_median_ms = *mid;
     }
     return std::move(result_);
   }
@@ -437,6 +440,7 @@ class Runner {
     result_.timing.recognise_ms += stack_->last_timing().recognise_ms;
     result_.timing.kb_ms += stack_->last_timing().kb_ms;
     result_.timing.stack_ms += stack_->last_timing().total_ms;
+    stack_ms_.push_back(stack_->last_timing().total_ms);
     result_.timing.protocol_ms += stack_->last_timing().protocol_ms;
     ++result_.timing.frames;
 
@@ -597,6 +601,7 @@ class Runner {
   std::vector<std::pair<std::string, Eigen::Vector3d>> stability_poses_;
   std::vector<bool> stability_verdicts_;
   RunResult result_;
+  std::vector<double> stack_ms_;  // each frame's stack update, for the median
 };
 
 }  // namespace

@@ -126,6 +126,22 @@ const std::vector<Field<perception::MatchParams>>& MatchFields() {
   return fields;
 }
 
+// reuse: LINE-MOD's matches kept for the regions that stay the same from frame to frame
+const std::vector<Field<perception::MatchMemoryParams>>& ReuseFields() {
+  static const std::vector<Field<perception::MatchMemoryParams>> fields{
+      {"enabled", &perception::MatchMemoryParams::enabled},
+      {"depth_tolerance_mm", &perception::MatchMemoryParams::depth_tolerance_mm},
+      {"depth_tolerance_per_m2_mm", &perception::MatchMemoryParams::depth_tolerance_per_m2_mm},
+      {"colour_tolerance", &perception::MatchMemoryParams::colour_tolerance},
+      {"max_changed_px", &perception::MatchMemoryParams::max_changed_px},
+      {"max_scale_error", &perception::MatchMemoryParams::max_scale_error},
+      {"max_outside_px", &perception::MatchMemoryParams::max_outside_px},
+      {"max_age_frames", &perception::MatchMemoryParams::max_age_frames},
+      {"max_regions", &perception::MatchMemoryParams::max_regions},
+  };
+  return fields;
+}
+
 // stacked: stacked copies of one model split by its size
 const std::vector<Field<perception::StackedCopiesParams>>& StackedFields() {
   static const std::vector<Field<perception::StackedCopiesParams>> fields{
@@ -291,13 +307,16 @@ void SetParam(StackConfig* config, const std::string& name, const std::string& v
     known = SetIn(&config->match, MatchFields(), name, field, value);
   else if (group == "split")
     known = SetIn(&config->split, SplitFields(), name, field, value);
+  else if (group == "reuse")
+    known = SetIn(&config->reuse, ReuseFields(), name, field, value);
   else if (group == "kb")
     known = SetIn(&config->kb, KbFields(), name, field, value);
   else if (group == "rel")
     known = SetIn(&config->rel, RelFields(), name, field, value);
   else
     Bad(name, value,
-        "unknown group '" + group + "' (expected white, seg, stacked, match, split, kb or rel)");
+        "unknown group '" + group +
+            "' (expected white, seg, stacked, match, split, reuse, kb or rel)");
   if (!known) Bad(name, value, "unknown parameter (see `scenecheck params`)");
 }
 
@@ -316,6 +335,7 @@ std::vector<std::string> ParamNames() {
   for (const auto& f : StackedFields()) out.push_back(std::string("stacked.") + f.name);
   for (const auto& f : MatchFields()) out.push_back(std::string("match.") + f.name);
   for (const auto& f : SplitFields()) out.push_back(std::string("split.") + f.name);
+  for (const auto& f : ReuseFields()) out.push_back(std::string("reuse.") + f.name);
   for (const auto& f : KbFields()) out.push_back(std::string("kb.") + f.name);
   for (const auto& f : RelFields()) out.push_back(std::string("rel.") + f.name);
   return out;
@@ -335,6 +355,8 @@ std::string ParamValue(const StackConfig& config, const std::string& name) {
     known = GetIn(config.match, MatchFields(), field, &out);
   else if (group == "split")
     known = GetIn(config.split, SplitFields(), field, &out);
+  else if (group == "reuse")
+    known = GetIn(config.reuse, ReuseFields(), field, &out);
   else if (group == "kb")
     known = GetIn(config.kb, KbFields(), field, &out);
   else if (group == "rel")

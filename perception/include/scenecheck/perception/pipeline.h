@@ -5,7 +5,9 @@
 //   support planes + depth segments   (Segmenter: RANSAC planes, Euclidean clusters, splits)
 //   -> segments                       (stacked copies of one model split by its size,
 //                                      kept whole again when no copy is recognised)
-//   -> recognised                     (LINE-MOD candidates, localised; H-S verifies them)
+//   -> recognised                     (LINE-MOD candidates, localised; H-S verifies them;
+//                                      a region the same as in the frames before takes
+//                                      the candidates LINE-MOD found there then)
 //   -> detections                     (segments split by what was recognised, + recognised,
 //                                      settled onto the tops under them)
 //
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include "scenecheck/perception/detection.h"
+#include "scenecheck/perception/match_memory.h"
 #include "scenecheck/perception/recognition.h"
 #include "scenecheck/perception/rgbd_frame.h"
 #include "scenecheck/perception/segmentation.h"
@@ -38,6 +41,7 @@ struct PipelineParams {
   StackedCopiesParams stacked;
   MatchParams match;
   SplitByRecognitionParams split;
+  MatchMemoryParams reuse;  ///< LINE-MOD's matches kept for regions that stay the same
 
   /// Throws std::invalid_argument naming the first bad field of any stage.
   void Validate() const;
@@ -58,6 +62,10 @@ struct PipelineResult {
   /// The light's colour the frame was balanced by (r, g, b, unit luminance; ones when
   /// white balance is off).
   Eigen::Vector3d light_rgb = Eigen::Vector3d::Ones();
+  /// Regions LINE-MOD searched in this frame, and regions whose matches were recalled
+  /// from the frames before (match_memory.h).
+  int regions_searched = 0;
+  int regions_recalled = 0;
   double segment_ms = 0.0;            ///< planes and segments
   double recognise_ms = 0.0;          ///< stacked copies, recognition and the split
 };
@@ -78,8 +86,8 @@ class Pipeline {
 
  private:
   std::vector<Detection> RecogniseStacked(const RgbdFrame& frame, SegmentResult* seg,
-                                          std::vector<Rejection>* rejections) const;
-  void RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h, bool keep_rejections) const;
+                                          std::vector<Rejection>* rejections);
+  void RecogniseWhole(const RgbdFrame& frame, StackedHypotheses* h, bool keep_rejections);
   std::vector<Detection> ChooseHypotheses(StackedHypotheses* h, SegmentResult* seg,
                                           std::vector<Rejection>* rejections) const;
 
@@ -88,6 +96,7 @@ class Pipeline {
   std::shared_ptr<const Recogniser> recogniser_;
   std::vector<ModelShape> shapes_;  // the recogniser's models, for stacked copies
   cv::Mat balanced_;                // the white-balanced colour image, reused frame to frame
+  MatchMemory memory_;              // LINE-MOD's matches of the frames before
 };
 
 }  // namespace scenecheck::perception

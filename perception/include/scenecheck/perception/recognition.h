@@ -22,6 +22,8 @@
 
 namespace scenecheck::perception {
 
+class MatchMemory;  // match_memory.h
+
 /// The colours of an object in one view: a CV_8UC3 BGR image and a CV_8UC1 mask
 /// (non-zero on the object), of one size.
 struct ColourView {
@@ -224,10 +226,13 @@ class Recogniser {
   /// `rejections` is given, every match turned down appended to it with its reason. Each
   /// detection's `from` names the segment it was found on and its match (shared by the
   /// kLinemod and kLinemodHs detections of one match). Throws std::invalid_argument when
-  /// the parameters are invalid.
+  /// the parameters are invalid. With a `memory`, a region the same as one it remembers
+  /// takes that region's LINE-MOD matches instead of searching again, and every region
+  /// searched is remembered (see match_memory.h).
   std::vector<Detection> Detect(const RgbdFrame& frame, const SegmentResult& segments,
                                 const MatchParams& params,
-                                std::vector<Rejection>* rejections = nullptr) const;
+                                std::vector<Rejection>* rejections = nullptr,
+                                MatchMemory* memory = nullptr) const;
 
   int num_templates() const;
   int skipped() const;  ///< training views that gave no template
@@ -265,10 +270,11 @@ struct SplitByRecognitionParams {
   /// them): the segment is kept as it is.
   double slab_fraction = 0.3;
   int pixel_stride = 2;
-  /// A recognised object whose box's bottom lies within this of the top of what is under
-  /// it (a support plane, a segment, another recognised object) rests on that top
-  /// (SettleRecognised): the template's offset places a model only to a centimetre or
-  /// so, and a pin on a 1.8 cm plate must neither sink into it nor float over it.
+  /// A recognised object whose box's bottom lies at most this above the top of what is
+  /// under it (a support plane, a segment, another recognised object), or below it,
+  /// rests on that top (SettleRecognised): the template's offset places a model only to a
+  /// centimetre or so, and a pin on a 1.8 cm plate must neither sink into it nor float
+  /// over it.
   double settle_max_m = 0.02;
   /// DropMatchesUnderAPrism: a segment reaching at least this above a recognised
   /// object's top has walls above it to compare ...
@@ -313,10 +319,10 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   std::vector<Rejection>* rejections = nullptr);
 
 /// Objects rest on what is under them: each recognised detection (source not
-/// kSegmentation) whose box's bottom lies within params.settle_max_m of the highest top
-/// under its centre (a plane's height there, or the top of another detection whose
-/// footprint holds that centre and whose top is below it) is moved up or down onto it.
-/// Supports are taken as they were before any move.
+/// kSegmentation) whose box's bottom lies below the highest top under its centre (a
+/// plane's height there, or the top of another detection whose footprint holds that
+/// centre and whose top is below it), or at most params.settle_max_m above it, is moved
+/// onto it: two solids share no volume. Supports are taken as they were before any move.
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections);
 

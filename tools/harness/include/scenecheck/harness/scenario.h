@@ -129,6 +129,7 @@ struct StageTiming {
   double recognise_ms = 0.0;
   double kb_ms = 0.0;
   double stack_ms = 0.0;     ///< the stack's whole update (any stack)
+  double stack_median_ms = 0.0;  ///< its median over the frames, not the mean
   double protocol_ms = 0.0;  ///< of stack_ms, an external stack's protocol overhead
   int frames = 0;
 };

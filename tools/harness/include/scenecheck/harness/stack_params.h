@@ -5,7 +5,8 @@
 // perception::SegmentParams), stacked (splitting stacked copies of one model,
 // perception::StackedCopiesParams), match (recognition's matching and localisation,
 // perception::MatchParams), split (segments split by what was recognised,
-// perception::SplitByRecognitionParams), kb (the world model, kb::WorldModelParams) and
+// perception::SplitByRecognitionParams), reuse (LINE-MOD's matches kept where frames
+// stay the same, perception::MatchMemoryParams), kb (the world model, kb::WorldModelParams) and
 // rel (the spatial predicates, kb::RelationParams). The template parameters are part of the trained
 // model (its cache key) and are not settable per run.
 
@@ -25,11 +26,14 @@ struct StackConfig {
   perception::StackedCopiesParams stacked;
   perception::MatchParams match;
   perception::SplitByRecognitionParams split;
+  perception::MatchMemoryParams reuse;
   kb::WorldModelParams kb;
   kb::RelationParams rel;
 
   /// The perception stages' part.
-  perception::PipelineParams Perception() const { return {white, seg, stacked, match, split}; }
+  perception::PipelineParams Perception() const {
+    return {white, seg, stacked, match, split, reuse};
+  }
 };
 
 /// Applies "group.name=value". The value must be a number of the field's kind (an

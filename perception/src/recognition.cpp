@@ -1153,7 +1153,10 @@ class Recogniser::DetectRun {
     return box;
   }
 
-  void MatchAt(std::size_t ri, const CanonicalMap& map, RegionScratch* s) {
+  // The region resampled into s->img, and LINE-MOD's matches in it into s->matches:
+  // searched, or recalled from a region of the frames before that holds this one where
+  // the frame is the same.
+  void Search(std::size_t ri, const CanonicalMap& map, RegionScratch* s) const {
     // Only the types that may be there and whose templates fit (a region cut at
     // max_region_px may be too small for some).
     std::vector<cv::String> classes;
@@ -1165,8 +1168,6 @@ class Recogniser::DetectRun {
     }
     s->matches.clear();
     const float threshold = static_cast<float>(100.0 * mp.min_similarity);
-    // What LINE-MOD found in a region of the frames before that holds this one, where the
-    // frame is the same.
     const bool recalled =
         memory_ && !classes.empty() &&
         memory_->Recall(frame.rgb(), frame.depth(), map, classes, threshold, &s->matches);
@@ -1175,6 +1176,10 @@ class Recogniser::DetectRun {
       im.detector->match({s->img.bgr, s->img.depth_mm}, threshold, s->matches, classes);
       if (memory_) Remember(map, classes, threshold, s);
     }
+  }
+
+  void MatchAt(std::size_t ri, const CanonicalMap& map, RegionScratch* s) {
+    Search(ri, map, s);
     std::map<std::string, int> failures;
     std::vector<Candidate>& out = found[ri];
     std::vector<cv::Rect> accepted_c;  // canonical boxes of out, same order

@@ -572,6 +572,17 @@ void StackedCopiesParams::Validate() const {
   require(max_copies >= 2, "max_copies must be >= 2");
 }
 
+namespace {
+
+// Whether every corner of `part` lies inside `box` grown by `margin`.
+bool Inside(const OrientedBox& part, const OrientedBox& box, double margin) {
+  const auto corners = part.Corners();
+  return std::all_of(corners.begin(), corners.end(),
+                     [&](const Eigen::Vector3d& p) { return box.Contains(p, margin); });
+}
+
+}  // namespace
+
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections) {
   params.Validate();
@@ -593,7 +604,12 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
       // Not itself, nor the other detection of the same match (LINE-MOD's and H-S's).
       const bool same_match =
           other.source != Source::kSegmentation && other.from.match == d.from.match;
-      if (j == i || same_match || !(before[j].top_z() < c.z())) continue;
+      // Nor a part of it: what lies inside its box, within settle_max_m, is a piece of
+      // the object seen (a segment of its lower half), not what holds it up.
+      if (j == i || same_match || !(before[j].top_z() < c.z()) ||
+          Inside(before[j], before[i], params.settle_max_m)) {
+        continue;
+      }
       if (before[j].Contains(Eigen::Vector3d(c.x(), c.y(), before[j].center_W.z()))) {
         support = std::max(support, before[j].top_z());
       }

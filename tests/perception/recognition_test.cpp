@@ -490,6 +490,14 @@ TEST(SettleRecognisedTest, ACubeSunkHalfIntoTheCubeUnderItRestsOnItsTop) {
   std::vector<Detection> apart{lower, upper};
   SettleRecognised({table}, SplitByRecognitionParams{}, &apart);
   EXPECT_NEAR(apart[1].box_W.bottom_z(), 0.809, 1e-9);
+  // A segment of the cube's own lower half holds nothing up: the cube, localised 5 mm
+  // high, settles onto the table, not onto that half's top.
+  Detection on_table = RecognisedCube({1.5, 0.2, 0.755});
+  on_table.from.match = 2;
+  const Detection lower_half = WholeImageSegment({1.5, 0.2, 0.735}, {0.06, 0.06, 0.03});
+  std::vector<Detection> parts{lower_half, on_table};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &parts);
+  EXPECT_NEAR(parts[1].box_W.bottom_z(), 0.72, 1e-9);
 }
 
 TEST(SplitSegmentsTest, ABlockRecognisedOnASegmentLeavesTheSegmentWhole) {

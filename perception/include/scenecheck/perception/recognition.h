@@ -321,8 +321,10 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
 /// Objects rest on what is under them: each recognised detection (source not
 /// kSegmentation) whose box's bottom lies below the highest top under its centre (a
 /// plane's height there, or the top of another detection whose footprint holds that
-/// centre and whose top is below it), or at most params.settle_max_m above it, is moved
-/// onto it: two solids share no volume. Supports are taken as they were before any move.
+/// centre and whose top is below it, and that does not lie inside its box grown by
+/// params.settle_max_m: a piece of the object itself), or at most params.settle_max_m
+/// above it, is moved onto it: two solids share no volume. Supports are taken as they
+/// were before any move.
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections);
 

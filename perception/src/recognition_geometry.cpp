@@ -589,7 +589,11 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
   // The supports as they were before any move: the boxes alone.
   std::vector<OrientedBox> before;
   before.reserve(detections->size());
-  for (const Detection& d : *detections) before.push_back(d.box_W);
+  std::vector<int> verified;  // matches whose histogram verified them
+  for (const Detection& d : *detections) {
+    before.push_back(d.box_W);
+    if (d.source == Source::kLinemodHs) verified.push_back(d.from.match);
+  }
   for (std::size_t i = 0; i < detections->size(); ++i) {
     Detection& d = (*detections)[i];
     if (d.source == Source::kSegmentation) continue;
@@ -614,12 +618,17 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
         support = std::max(support, before[j].top_z());
       }
     }
-    // Two solids share no volume: a box sunk into the top under its centre (its centre
-    // is above that top) rests on it, however deep. A gap is closed only up to
-    // settle_max_m: farther, something else holds it up, or it is not where it was seen.
+    // Two solids share no volume: an object sunk into the top under its centre (its
+    // centre is above that top) rests on it, however deep, once H-S verified that it is
+    // there; a match LINE-MOD alone made, sunk deeper than settle_max_m, is evidence
+    // against itself and stays as seen. A gap is closed only up to settle_max_m: farther,
+    // something else holds it up, or it is not where it was seen.
     const double bottom = before[i].bottom_z();
-    if (std::isfinite(support) && bottom - support <= params.settle_max_m) {
-      d.box_W.center_W.z() += support - bottom;
+    const bool known = std::find(verified.begin(), verified.end(), d.from.match) != verified.end();
+    const double sunk = support - bottom;
+    if (std::isfinite(support) && -sunk <= params.settle_max_m &&
+        (known || sunk <= params.settle_max_m)) {
+      d.box_W.center_W.z() += sunk;
     }
   }
 }

@@ -485,6 +485,12 @@ TEST(SettleRecognisedTest, ACubeSunkHalfIntoTheCubeUnderItRestsOnItsTop) {
   SettleRecognised({table}, SplitByRecognitionParams{}, &tower);
   EXPECT_NEAR(tower[0].box_W.bottom_z(), 0.72, 1e-9);
   EXPECT_NEAR(tower[1].box_W.bottom_z(), 0.78, 1e-9);
+  // A match LINE-MOD alone made (no H-S detection of its match) sunk that deep stays.
+  Detection unverified = upper;
+  unverified.source = Source::kLinemod;
+  std::vector<Detection> guess{lower, unverified};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &guess);
+  EXPECT_NEAR(guess[1].box_W.bottom_z(), 0.751, 1e-9);
   // 2.9 cm over it instead: a gap wider than settle_max_m stays.
   upper.box_W.center_W.z() = 0.839;
   std::vector<Detection> apart{lower, upper};

@@ -572,28 +572,13 @@ void StackedCopiesParams::Validate() const {
   require(max_copies >= 2, "max_copies must be >= 2");
 }
 
-namespace {
-
-// Whether every corner of `part` lies inside `box` grown by `margin`.
-bool Inside(const OrientedBox& part, const OrientedBox& box, double margin) {
-  const auto corners = part.Corners();
-  return std::all_of(corners.begin(), corners.end(),
-                     [&](const Eigen::Vector3d& p) { return box.Contains(p, margin); });
-}
-
-}  // namespace
-
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections) {
   params.Validate();
   // The supports as they were before any move: the boxes alone.
   std::vector<OrientedBox> before;
   before.reserve(detections->size());
-  std::vector<int> verified;  // matches whose histogram verified them
-  for (const Detection& d : *detections) {
-    before.push_back(d.box_W);
-    if (d.source == Source::kLinemodHs) verified.push_back(d.from.match);
-  }
+  for (const Detection& d : *detections) before.push_back(d.box_W);
   for (std::size_t i = 0; i < detections->size(); ++i) {
     Detection& d = (*detections)[i];
     if (d.source == Source::kSegmentation) continue;
@@ -608,27 +593,14 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
       // Not itself, nor the other detection of the same match (LINE-MOD's and H-S's).
       const bool same_match =
           other.source != Source::kSegmentation && other.from.match == d.from.match;
-      // Nor a part of it: what lies inside its box, within settle_max_m, is a piece of
-      // the object seen (a segment of its lower half), not what holds it up.
-      if (j == i || same_match || !(before[j].top_z() < c.z()) ||
-          Inside(before[j], before[i], params.settle_max_m)) {
-        continue;
-      }
+      if (j == i || same_match || !(before[j].top_z() < c.z())) continue;
       if (before[j].Contains(Eigen::Vector3d(c.x(), c.y(), before[j].center_W.z()))) {
         support = std::max(support, before[j].top_z());
       }
     }
-    // Two solids share no volume: an object sunk into the top under its centre (its
-    // centre is above that top) rests on it, however deep, once H-S verified that it is
-    // there; a match LINE-MOD alone made, sunk deeper than settle_max_m, is evidence
-    // against itself and stays as seen. A gap is closed only up to settle_max_m: farther,
-    // something else holds it up, or it is not where it was seen.
     const double bottom = before[i].bottom_z();
-    const bool known = std::find(verified.begin(), verified.end(), d.from.match) != verified.end();
-    const double sunk = support - bottom;
-    if (std::isfinite(support) && -sunk <= params.settle_max_m &&
-        (known || sunk <= params.settle_max_m)) {
-      d.box_W.center_W.z() += sunk;
+    if (std::isfinite(support) && std::abs(bottom - support) <= params.settle_max_m) {
+      d.box_W.center_W.z() += support - bottom;
     }
   }
 }

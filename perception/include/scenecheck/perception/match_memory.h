@@ -5,8 +5,8 @@
 // frame, within the sensor's noise. LINE-MOD's search over a region (quantising its
 // gradients and normals, and sliding every template over it) then finds what it found in
 // the frame before, and it is most of recognition's time. The memory keeps, for each
-// region matched, its canonical images and LINE-MOD's matches; a region of the next frame
-// at the same place and scale whose images are the same within the noise takes those
+// region searched, the frame's pixels there and LINE-MOD's matches; a later region those
+// pixels hold, at about its scale, that is the same within the noise takes those
 // matches. Everything after the search (localisation on the frame's own points, the
 // silhouette, room and see-through checks, H-S verification) runs on every frame.
 //
@@ -32,8 +32,8 @@ namespace scenecheck::perception {
 
 struct MatchMemoryParams {
   /// Off by default: the matches of one frame's noise are then those of the next frames
-  /// too, and the KB's fusion over frames loses their independence (measured in the
-  /// README: `near` and type right fall by about a point on the paper mix). On, LINE-MOD
+  /// too, and the KB's fusion over frames loses their independence (docs/architecture.md:
+  /// `near` and type right fall by about a point on the paper mix). On, LINE-MOD
   /// searches a static scene about once; off, every region of every frame (counted).
   bool enabled = false;
   /// A pixel's depth has changed when it moves by more than this plus

@@ -251,16 +251,7 @@ double HeightExcess(const std::vector<Eigen::Vector3f>& p_W, const OrientedBox& 
   double support = kNone;
   for (const SupportPlane& plane : planes) {
     if (plane.hull_W.size() < 3 || std::abs(plane.normal_W.z()) < 1e-6) continue;
-    // Inside a convex polygon: on one side of every edge (either orientation).
-    bool left = false, right = false;
-    for (std::size_t k = 0; k < plane.hull_W.size(); ++k) {
-      const Eigen::Vector2d& a = plane.hull_W[k];
-      const Eigen::Vector2d& b = plane.hull_W[(k + 1) % plane.hull_W.size()];
-      const double cross = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-      left = left || cross > 0.0;
-      right = right || cross < 0.0;
-    }
-    if (left && right) continue;
+    if (!plane.Holds(c.x(), c.y())) continue;
     const double z = plane.HeightAt(c.x(), c.y());
     if (z <= low + min_height_m) support = std::max(support, z);
   }
@@ -572,19 +563,37 @@ void StackedCopiesParams::Validate() const {
   require(max_copies >= 2, "max_copies must be >= 2");
 }
 
+namespace {
+
+// Whether every corner of `part` lies inside `box` grown by `margin`.
+bool Inside(const OrientedBox& part, const OrientedBox& box, double margin) {
+  const auto corners = part.Corners();
+  return std::all_of(corners.begin(), corners.end(),
+                     [&](const Eigen::Vector3d& p) { return box.Contains(p, margin); });
+}
+
+}  // namespace
+
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections) {
   params.Validate();
   // The supports as they were before any move: the boxes alone.
   std::vector<OrientedBox> before;
   before.reserve(detections->size());
-  for (const Detection& d : *detections) before.push_back(d.box_W);
+  std::vector<int> verified;  // matches whose histogram verified them
+  for (const Detection& d : *detections) {
+    before.push_back(d.box_W);
+    if (d.source == Source::kLinemodHs) verified.push_back(d.from.match);
+  }
   for (std::size_t i = 0; i < detections->size(); ++i) {
     Detection& d = (*detections)[i];
     if (d.source == Source::kSegmentation) continue;
     const Eigen::Vector3d c = before[i].center_W;
     double support = -std::numeric_limits<double>::infinity();
     for (const SupportPlane& plane : planes) {
+      // A plane holds up what stands in its extent only: the top of a box seen as a
+      // plane does not reach the pin beside it.
+      if (!plane.Holds(c.x(), c.y())) continue;
       const double z = plane.HeightAt(c.x(), c.y());
       if (z < c.z()) support = std::max(support, z);
     }
@@ -593,14 +602,34 @@ void SettleRecognised(const std::vector<SupportPlane>& planes,
       // Not itself, nor the other detection of the same match (LINE-MOD's and H-S's).
       const bool same_match =
           other.source != Source::kSegmentation && other.from.match == d.from.match;
-      if (j == i || same_match || !(before[j].top_z() < c.z())) continue;
+      // Nor a part of it: what lies inside its box, within settle_max_m, is a piece of
+      // the object seen (a segment of its lower half), not what holds it up.
+      if (j == i || same_match || !(before[j].top_z() < c.z()) ||
+          Inside(before[j], before[i], params.settle_max_m)) {
+        continue;
+      }
+      // Nor, deeper than settle_max_m, a segment seen mostly where the object is seen:
+      // those are its own pixels (a block localised high over its own segment's box), not
+      // a solid under it. Within settle_max_m such a segment may hold it up (a pin on a
+      // thin plate, the plate's pixels around the pin's foot).
+      const bool own_pixels = other.source == Source::kSegmentation && other.roi.area() > 0 &&
+                              (other.roi & d.roi).area() >= 0.5 * other.roi.area();
+      if (own_pixels && before[j].top_z() - before[i].bottom_z() > params.settle_max_m) continue;
       if (before[j].Contains(Eigen::Vector3d(c.x(), c.y(), before[j].center_W.z()))) {
         support = std::max(support, before[j].top_z());
       }
     }
+    // Two solids share no volume: an object sunk into the top under its centre (its
+    // centre is above that top) rests on it, however deep, once H-S verified that it is
+    // there; a match LINE-MOD alone made, sunk deeper than settle_max_m, is evidence
+    // against itself and stays as seen. A gap is closed only up to settle_max_m: farther,
+    // something else holds it up, or it is not where it was seen.
     const double bottom = before[i].bottom_z();
-    if (std::isfinite(support) && std::abs(bottom - support) <= params.settle_max_m) {
-      d.box_W.center_W.z() += support - bottom;
+    const bool known = std::find(verified.begin(), verified.end(), d.from.match) != verified.end();
+    const double sunk = support - bottom;
+    if (std::isfinite(support) && -sunk <= params.settle_max_m &&
+        (known || sunk <= params.settle_max_m)) {
+      d.box_W.center_W.z() += sunk;
     }
   }
 }

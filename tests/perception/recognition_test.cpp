@@ -463,13 +463,91 @@ TEST(SettleRecognisedTest, ARecognisedObjectRestsOnTheTopUnderItWithinTheToleran
   EXPECT_NEAR(detections[2].box_W.bottom_z(), 0.738, 1e-9) << "not on its own match";
   EXPECT_NEAR(detections[3].box_W.bottom_z(), 0.72, 1e-9);
   EXPECT_NEAR(detections[4].box_W.bottom_z(), 0.768, 1e-9);
-  // A tolerance of 0 moves nothing.
+  // A tolerance of 0 closes no gap; a box sunk into the top under it still rises onto it.
   SplitByRecognitionParams none;
   none.settle_max_m = 0.0;
   std::vector<Detection> kept{plate, on_plate, beside};
   SettleRecognised({table}, none, &kept);
-  EXPECT_NEAR(kept[1].box_W.bottom_z(), 0.726, 1e-9);
+  EXPECT_NEAR(kept[1].box_W.bottom_z(), 0.738, 1e-9);
   EXPECT_NEAR(kept[2].box_W.bottom_z(), 0.728, 1e-9);
+}
+
+TEST(SettleRecognisedTest, ACubeSunkHalfIntoTheCubeUnderItRestsOnItsTop) {
+  // A tower of two 6 cm cubes: the lower one on the table (top 0.78), the upper one
+  // localised 2.9 cm low, its bottom inside the lower one, its centre above that top.
+  SupportPlane table;
+  table.d = -0.72;
+  Detection lower = RecognisedCube({1.2, 0.0, 0.75});
+  lower.from.match = 0;
+  Detection upper = RecognisedCube({1.205, 0.004, 0.781});
+  upper.from.match = 1;
+  std::vector<Detection> tower{lower, upper};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &tower);
+  EXPECT_NEAR(tower[0].box_W.bottom_z(), 0.72, 1e-9);
+  EXPECT_NEAR(tower[1].box_W.bottom_z(), 0.78, 1e-9);
+  // A match LINE-MOD alone made (no H-S detection of its match) sunk that deep stays.
+  Detection unverified = upper;
+  unverified.source = Source::kLinemod;
+  std::vector<Detection> guess{lower, unverified};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &guess);
+  EXPECT_NEAR(guess[1].box_W.bottom_z(), 0.751, 1e-9);
+  // 2.9 cm over it instead: a gap wider than settle_max_m stays.
+  upper.box_W.center_W.z() = 0.839;
+  std::vector<Detection> apart{lower, upper};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &apart);
+  EXPECT_NEAR(apart[1].box_W.bottom_z(), 0.809, 1e-9);
+  // A segment of the cube's own lower half holds nothing up: the cube, localised 5 mm
+  // high, settles onto the table, not onto that half's top.
+  Detection on_table = RecognisedCube({1.5, 0.2, 0.755});
+  on_table.from.match = 2;
+  const Detection lower_half = WholeImageSegment({1.5, 0.2, 0.735}, {0.06, 0.06, 0.03});
+  std::vector<Detection> parts{lower_half, on_table};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &parts);
+  EXPECT_NEAR(parts[1].box_W.bottom_z(), 0.72, 1e-9);
+}
+
+TEST(SettleRecognisedTest, APlaneHoldsUpOnlyWhatStandsInItsExtent) {
+  // The table, and the top of a 15 cm can seen as a plane 25 cm from a pin.
+  SupportPlane table;
+  table.d = -0.72;
+  table.hull_W = {{0.8, -0.4}, {1.8, -0.4}, {1.8, 0.4}, {0.8, 0.4}};
+  SupportPlane can_top;
+  can_top.d = -0.87;
+  can_top.hull_W = {{1.01, 0.01}, {1.09, 0.01}, {1.09, 0.09}, {1.01, 0.09}};
+  // A 30 cm pin localised 5 mm high, its centre over the can top's height but not over
+  // the can; a cube localised 5 mm high on the can.
+  Detection pin = RecognisedCube({1.30, 0.12, 0.875});
+  pin.box_W.size_m = {0.09, 0.09, 0.30};
+  pin.from.match = 0;
+  Detection on_can = RecognisedCube({1.05, 0.05, 0.905});
+  on_can.from.match = 1;
+  std::vector<Detection> detections{pin, on_can};
+  SettleRecognised({table, can_top}, SplitByRecognitionParams{}, &detections);
+  EXPECT_NEAR(detections[0].box_W.bottom_z(), 0.72, 1e-9) << "the pin stands on the table";
+  EXPECT_NEAR(detections[1].box_W.bottom_z(), 0.87, 1e-9) << "the cube stands on the can";
+}
+
+TEST(SettleRecognisedTest, ABlockSeenOverItsOwnSegmentDoesNotRiseOntoIt) {
+  SupportPlane table;
+  table.d = -0.72;
+  // A cube localised 2.4 cm high (bottom 0.744), over a 5.1 cm segment (top 0.771) that
+  // the camera sees where it sees the cube: the cube's own pixels. It stays, 2.4 cm over
+  // the table, more than settle_max_m.
+  Detection cube = RecognisedCube({1.6, 0.05, 0.774});
+  cube.from.match = 0;
+  cube.roi = cv::Rect(300, 100, 40, 40);
+  Detection own = WholeImageSegment({1.592, 0.051, 0.7455}, {0.058, 0.058, 0.051});
+  own.roi = cv::Rect(302, 104, 36, 38);
+  std::vector<Detection> seen{own, cube};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &seen);
+  EXPECT_NEAR(seen[1].box_W.bottom_z(), 0.744, 1e-9);
+  // The same solid seen under the cube in the image, its pixels not the cube's: the cube
+  // is sunk half into it, and rises onto its top.
+  Detection under = own;
+  under.roi = cv::Rect(302, 136, 36, 30);
+  std::vector<Detection> tower{under, cube};
+  SettleRecognised({table}, SplitByRecognitionParams{}, &tower);
+  EXPECT_NEAR(tower[1].box_W.bottom_z(), 0.771, 1e-9);
 }
 
 TEST(SplitSegmentsTest, ABlockRecognisedOnASegmentLeavesTheSegmentWhole) {

@@ -270,10 +270,11 @@ struct SplitByRecognitionParams {
   /// them): the segment is kept as it is.
   double slab_fraction = 0.3;
   int pixel_stride = 2;
-  /// A recognised object whose box's bottom lies within this of the top of what is under
-  /// it (a support plane, a segment, another recognised object) rests on that top
-  /// (SettleRecognised): the template's offset places a model only to a centimetre or
-  /// so, and a pin on a 1.8 cm plate must neither sink into it nor float over it.
+  /// A recognised object whose box's bottom lies at most this above the top of what is
+  /// under it (a support plane, a segment, another recognised object), or below it,
+  /// rests on that top (SettleRecognised): the template's offset places a model only to a
+  /// centimetre or so, and a pin on a 1.8 cm plate must neither sink into it nor float
+  /// over it.
   double settle_max_m = 0.02;
   /// DropMatchesUnderAPrism: a segment reaching at least this above a recognised
   /// object's top has walls above it to compare ...
@@ -318,10 +319,15 @@ std::vector<Detection> SplitSegmentsByRecognition(const RgbdFrame& frame,
                                                   std::vector<Rejection>* rejections = nullptr);
 
 /// Objects rest on what is under them: each recognised detection (source not
-/// kSegmentation) whose box's bottom lies within params.settle_max_m of the highest top
-/// under its centre (a plane's height there, or the top of another detection whose
-/// footprint holds that centre and whose top is below it) is moved up or down onto it.
-/// Supports are taken as they were before any move.
+/// kSegmentation) whose box's bottom lies at most params.settle_max_m above or below the
+/// highest top under its centre, or, verified by H-S (a kLinemodHs detection of its
+/// match), below it however deep, is moved onto it: two solids share no volume. Under the
+/// centre are: a plane whose extent (hull) holds it, at its height there; the top of
+/// another detection whose footprint holds it and whose top is below it, unless that
+/// detection is a piece of the object itself: inside its box grown by
+/// params.settle_max_m, or a segment seen mostly within its image region (its own pixels)
+/// whose top lies more than params.settle_max_m over its bottom. Supports are taken as
+/// they were before any move.
 void SettleRecognised(const std::vector<SupportPlane>& planes,
                       const SplitByRecognitionParams& params, std::vector<Detection>* detections);
 

@@ -4,6 +4,7 @@
 // LINE-MOD.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <vector>
 
 namespace scenecheck::perception {
@@ -20,6 +21,20 @@ struct SupportPlane {
   /// z of the (possibly slightly tilted) plane under the point (x, y).
   double HeightAt(double x, double y) const {
     return -(normal_W.x() * x + normal_W.y() * y + d) / normal_W.z();
+  }
+  /// Whether (x, y) lies in the extent: inside hull_W (on one side of every edge, either
+  /// orientation). A plane without an extent (fewer than three hull points) is unbounded.
+  bool Holds(double x, double y) const {
+    if (hull_W.size() < 3) return true;
+    bool left = false, right = false;
+    for (std::size_t k = 0; k < hull_W.size(); ++k) {
+      const Eigen::Vector2d& a = hull_W[k];
+      const Eigen::Vector2d& b = hull_W[(k + 1) % hull_W.size()];
+      const double cross = (b - a).x() * (y - a.y()) - (b - a).y() * (x - a.x());
+      left = left || cross > 0.0;
+      right = right || cross < 0.0;
+    }
+    return !(left && right);
   }
 };
 

@@ -27,6 +27,7 @@ add_library(scenecheck_perception
   src/recognition.cpp         # LINE-MOD + H-S model, training, persistence, matching
   src/recognition_geometry.cpp  # canonical resampling, histograms, boxes of known size
   src/match_memory.cpp        # LINE-MOD's matches kept for the regions that stay the same
+  src/linemod_score.cpp       # LINE-MOD's similarity of one template at one place
 )
 add_library(scenecheck::perception ALIAS scenecheck_perception)
 target_include_directories(scenecheck_perception PUBLIC

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "linemod_score.h"
 #include "match_memory_internal.h"
 #include "recognition_internal.h"
 #include "scenecheck/perception/output_file.h"
@@ -263,6 +264,7 @@ struct RegionScratch {
   std::vector<std::uint8_t> in_hist;
   std::vector<cv::Point> pixels;
   internal::BoxFitScratch fit;
+  internal::SpreadOrientations orientations;  // a recalled region's, to score its matches
   ViewModel see_through{SeeThroughView()};  // DropSeenThrough's images, kept between frames
   std::vector<OrientedBox> boxes;
 };
@@ -1172,10 +1174,38 @@ class Recogniser::DetectRun {
         memory_ && !classes.empty() &&
         memory_->Recall(frame.rgb(), frame.depth(), map, classes, threshold, &s->matches);
     internal::Resample(frame.rgb(), frame.depth(), map, tp, &s->img);
-    if (!recalled && !classes.empty()) {
+    if (recalled) {
+      if (memory_->params.rescore) Rescore(threshold, s);
+    } else if (!classes.empty()) {
       im.detector->match({s->img.bgr, s->img.depth_mm}, threshold, s->matches, classes);
       if (memory_) Remember(map, classes, threshold, s);
     }
+    internal::DropRepeatedMatches(&s->matches);
+  }
+
+  // Recalled matches scored again on this frame's own orientations, each at the best of
+  // the places nearest it that a search of this frame's region would report: those at or
+  // over the threshold, best first. So each frame ranks the templates by its own noise, as
+  // a search of it would.
+  void Rescore(float threshold, RegionScratch* s) const {
+    cv::Rect area;
+    for (const lm::Match& m : s->matches) {
+      const cv::Rect r = internal::ScoredArea(
+          *im.detector, im.detector->getTemplates(m.class_id, m.template_id), {m.x, m.y});
+      area = area.empty() ? r : (area | r);
+    }
+    s->orientations.Compute(*im.detector, {s->img.bgr, s->img.depth_mm}, area);
+    for (lm::Match& m : s->matches) {
+      cv::Point at;
+      m.similarity = s->orientations.BestNear(im.detector->getTemplates(m.class_id, m.template_id),
+                                              {m.x, m.y}, &at);
+      m.x = at.x;
+      m.y = at.y;
+    }
+    s->matches.erase(std::remove_if(s->matches.begin(), s->matches.end(),
+                                    [&](const lm::Match& m) { return m.similarity < threshold; }),
+                     s->matches.end());
+    std::stable_sort(s->matches.begin(), s->matches.end());
   }
 
   void MatchAt(std::size_t ri, const CanonicalMap& map, RegionScratch* s) {

@@ -404,6 +404,48 @@ TEST(ToolsRecognitionTest, LineModSearchesAgainOnlyWhereTheFrameChanged) {
   EXPECT_EQ(r4.regions_recalled, 0);
 }
 
+// The LINE-MOD similarity of the verified detection of a type; none when it is not there.
+std::optional<double> VerifiedSimilarity(const perception::PipelineResult& r,
+                                         const std::string& type) {
+  for (const perception::Detection& d : r.recognised) {
+    if (d.source == perception::Source::kLinemodHs && d.type == type) return d.similarity;
+  }
+  return std::nullopt;
+}
+
+TEST(ToolsRecognitionTest, RecalledMatchesAreScoredOnTheFrameTheyAreUsedIn) {
+  const Eigen::Vector3d at(1.45, -0.15, 0.72);
+  const Shot first = Capture("red_pin", at, 0.0);
+  const Shot again = Capture("red_pin", at, 0.0, 1.0, 6500.0, 7);
+  perception::PipelineParams params;
+  params.match = SharedPins()->params();
+  // A search of the second frame alone: its own ranking and scores.
+  perception::Pipeline searching(params, SharedPins());
+  const auto searched = VerifiedSimilarity(searching.Run(again.Frame()), "red_pin");
+  ASSERT_TRUE(searched);
+  auto recalled = [&](bool rescore, double* first_similarity) {
+    perception::PipelineParams p = params;
+    p.reuse.enabled = true;
+    p.reuse.rescore = rescore;
+    perception::Pipeline pipeline(p, SharedPins());
+    *first_similarity = VerifiedSimilarity(pipeline.Run(first.Frame()), "red_pin").value_or(-1.0);
+    const perception::PipelineResult r = pipeline.Run(again.Frame());
+    EXPECT_GE(r.regions_recalled, 1);
+    EXPECT_EQ(r.regions_searched, 0);
+    return VerifiedSimilarity(r, "red_pin");
+  };
+  double s0 = 0.0;
+  const auto kept = recalled(false, &s0);
+  ASSERT_TRUE(kept);
+  const auto rescored = recalled(true, &s0);
+  ASSERT_TRUE(rescored);
+  // Not scored again, the second frame's pin has the first frame's score; scored again,
+  // the score a search of the second frame gives it.
+  EXPECT_DOUBLE_EQ(*kept, s0);
+  EXPECT_NEAR(*rescored, *searched, 1e-6);
+  EXPECT_NE(*searched, s0) << "the two frames' noise should tell";
+}
+
 // A scene settled, and the robot's Xtion (with its noise) to capture it in the scene's light.
 struct Staged {
   explicit Staged(const sim::SceneDescription& scene)

@@ -138,6 +138,7 @@ const std::vector<Field<perception::MatchMemoryParams>>& ReuseFields() {
       {"max_outside_px", &perception::MatchMemoryParams::max_outside_px},
       {"max_age_frames", &perception::MatchMemoryParams::max_age_frames},
       {"max_regions", &perception::MatchMemoryParams::max_regions},
+      {"rescore", &perception::MatchMemoryParams::rescore},
   };
   return fields;
 }

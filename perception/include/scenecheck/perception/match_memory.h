@@ -7,8 +7,10 @@
 // the frame before, and it is most of recognition's time. The memory keeps, for each
 // region searched, the frame's pixels there and LINE-MOD's matches; a later region those
 // pixels hold, at about its scale, that is the same within the noise takes those
-// matches. Everything after the search (localisation on the frame's own points, the
-// silhouette, room and see-through checks, H-S verification) runs on every frame.
+// matches, and recognition scores them again on the frame's own quantised orientations,
+// so that each frame ranks the templates by its own noise. Everything after the search
+// (localisation on the frame's own points, the silhouette, room and see-through checks,
+// H-S verification) runs on every frame.
 //
 // "The same" is a model of the sensor's noise: a pixel has changed where its depth differs
 // by more than the axial noise at its depth (which grows with the square of the depth, as a
@@ -31,10 +33,11 @@
 namespace scenecheck::perception {
 
 struct MatchMemoryParams {
-  /// Off by default: the matches of one frame's noise are then those of the next frames
-  /// too, and the KB's fusion over frames loses their independence (docs/architecture.md:
-  /// `near` and type right fall by about a point on the paper mix). On, LINE-MOD
-  /// searches a static scene about once; off, every region of every frame (counted).
+  /// Off by default: a recalled region is scored again on each frame, but its candidates
+  /// are the templates found when it was searched, and one a later frame's noise would
+  /// lift over the threshold is not among them (docs/architecture.md: `stable` and type
+  /// right fall by 1.3 and 2 points on the paper mix). On, LINE-MOD searches a static
+  /// scene about once; off, every region of every frame (counted).
   bool enabled = false;
   /// A pixel's depth has changed when it moves by more than this plus
   /// depth_tolerance_per_m2_mm times the square of its depth in metres (the Xtion's axial
@@ -62,6 +65,11 @@ struct MatchMemoryParams {
   /// searched over many frames hold.
   int max_age_frames = 1000;
   int max_regions = 32;
+  /// Recalled matches are scored again on each frame's own orientations (quantising the
+  /// area they cover: about 4 ms a region, 12-14 ms a frame on the 15-object scene). Off,
+  /// a recalled region's ranking is that of the frame it was searched in, which costs
+  /// more accuracy (docs/architecture.md).
+  bool rescore = true;
 
   /// Throws std::invalid_argument naming the first bad field.
   void Validate() const;

@@ -345,13 +345,20 @@ TEST(ToolsRecognitionTest, PipelineRefusesInvalidStageParameters) {
   EXPECT_THROW(perception::Pipeline{params}, std::invalid_argument);
 }
 
-// The verified pin's box among what the pipeline recognised; none when it is not there.
+// The verified detection of a type among what the pipeline recognised; null when none.
+const perception::Detection* FindVerified(const perception::PipelineResult& r,
+                                          const std::string& type) {
+  for (const perception::Detection& d : r.recognised) {
+    if (d.source == perception::Source::kLinemodHs && d.type == type) return &d;
+  }
+  return nullptr;
+}
+
+// Its box; none when it is not there.
 std::optional<perception::OrientedBox> Verified(const perception::PipelineResult& r,
                                                 const std::string& type) {
-  for (const perception::Detection& d : r.recognised) {
-    if (d.source == perception::Source::kLinemodHs && d.type == type) return d.box_W;
-  }
-  return std::nullopt;
+  const perception::Detection* d = FindVerified(r, type);
+  return d ? std::optional<perception::OrientedBox>(d->box_W) : std::nullopt;
 }
 
 TEST(ToolsRecognitionTest, LineModSearchesAgainOnlyWhereTheFrameChanged) {
@@ -404,13 +411,11 @@ TEST(ToolsRecognitionTest, LineModSearchesAgainOnlyWhereTheFrameChanged) {
   EXPECT_EQ(r4.regions_recalled, 0);
 }
 
-// The LINE-MOD similarity of the verified detection of a type; none when it is not there.
+// Its LINE-MOD similarity; none when it is not there.
 std::optional<double> VerifiedSimilarity(const perception::PipelineResult& r,
                                          const std::string& type) {
-  for (const perception::Detection& d : r.recognised) {
-    if (d.source == perception::Source::kLinemodHs && d.type == type) return d.similarity;
-  }
-  return std::nullopt;
+  const perception::Detection* d = FindVerified(r, type);
+  return d ? std::optional<double>(d->similarity) : std::nullopt;
 }
 
 TEST(ToolsRecognitionTest, RecalledMatchesAreScoredOnTheFrameTheyAreUsedIn) {
@@ -434,11 +439,12 @@ TEST(ToolsRecognitionTest, RecalledMatchesAreScoredOnTheFrameTheyAreUsedIn) {
     EXPECT_EQ(r.regions_searched, 0);
     return VerifiedSimilarity(r, "red_pin");
   };
-  double s0 = 0.0;
+  double s0 = 0.0, s0_again = 0.0;
   const auto kept = recalled(false, &s0);
   ASSERT_TRUE(kept);
-  const auto rescored = recalled(true, &s0);
+  const auto rescored = recalled(true, &s0_again);
   ASSERT_TRUE(rescored);
+  EXPECT_DOUBLE_EQ(s0_again, s0) << "the first frame is searched alike in both";
   // Not scored again, the second frame's pin has the first frame's score; scored again,
   // the score a search of the second frame gives it.
   EXPECT_DOUBLE_EQ(*kept, s0);
